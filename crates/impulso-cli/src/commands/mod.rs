@@ -1,0 +1,4 @@
+//! One module per subcommand: its arguments (clap) and what it runs.
+
+pub mod inspect;
+pub mod stances;

@@ -1,0 +1,53 @@
+//! `impulso`: neuromusculoskeletal modelling of the human leg from the command line.
+//!
+//! Each subcommand is one stage of the method of Sartori et al. (2013) and reads the files
+//! biomechanists already have (OpenSim `.osim`, `.sto`, `.mot`; CSV; CEINMS XML). Run
+//! `impulso help <command>` for the details of one.
+
+use clap::{Parser, Subcommand};
+
+mod commands;
+
+/// Predict muscle forces and joint moments of the leg from joint angles and EMG or excitation
+/// primitives (Sartori, Gizzi, Lloyd & Farina 2013), reading OpenSim and CEINMS files without
+/// an OpenSim install.
+///
+/// Angles are radians inside Impulso; files that say `inDegrees=yes` are converted on reading.
+/// Signs follow OpenSim's gait2392 (knee angle negative in flexion; moment arm = -dl/dq).
+#[derive(Debug, Parser)]
+#[command(name = "impulso", version, propagate_version = true, max_term_width = 100)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    Inspect(commands::inspect::Args),
+    Stances(commands::stances::Args),
+}
+
+fn main() -> std::process::ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Inspect(args) => commands::inspect::run(args),
+        Command::Stances(args) => commands::stances::run(args),
+    };
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        // A closed pipe (`impulso stances … | head`) is not a failure.
+        Err(error) if is_broken_pipe(&error) => std::process::ExitCode::SUCCESS,
+        Err(error) => {
+            eprintln!("error: {error:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+fn is_broken_pipe(error: &anyhow::Error) -> bool {
+    error.chain().any(|cause| {
+        cause
+            .downcast_ref::<std::io::Error>()
+            .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
+    })
+}

@@ -1,0 +1,74 @@
+//! # impulso-io
+//!
+//! Reads and writes the files biomechanists already have, with no OpenSim install:
+//!
+//! * [`storage`]: OpenSim `.sto` / `.mot` (version-1 and the legacy `datacolumns` header that
+//!   CEINMS reads and writes), exact round trip, degree → radian conversion from the header;
+//! * [`csv`]: plain CSV tables and time series;
+//! * [`trial`]: a trial folder (angles, moments, EMG, ground reactions) loaded into an
+//!   [`impulso_core::Trial`] with its stances;
+//! * [`atomic_write`]: files are written whole or not at all.
+//!
+//! Every error names the file, and a parse error the line and the column where the problem is:
+//!
+//! ```
+//! use impulso_io::storage::parse_storage;
+//! let err = parse_storage("ik\nendheader\ntime\tknee_angle_r\n0\t-5\n0.01\toops\n", "ik.mot".as_ref())
+//!     .unwrap_err();
+//! assert_eq!(err.to_string(), "ik.mot:5:6: 'oops' in column 'knee_angle_r' is not a number");
+//! ```
+
+#![deny(missing_docs)]
+
+pub mod csv;
+pub mod error;
+pub mod storage;
+mod text;
+pub mod trial;
+
+use std::io::Write as _;
+use std::path::Path;
+
+pub use error::{IoError, Result};
+pub use storage::{Storage, read_storage, write_storage};
+pub use text::{format_number, format_significant};
+pub use trial::{TrialFiles, load_trial};
+
+use impulso_core::TimeSeries;
+
+/// Reads a time series from `.sto`, `.mot` (OpenSim storage) or `.csv` (first column time),
+/// choosing by the extension. Degree columns stay in degrees and are marked so.
+pub fn read_series(path: impl AsRef<Path>) -> Result<TimeSeries> {
+    let path = path.as_ref();
+    match path.extension().and_then(|e| e.to_str()) {
+        Some(ext) if ext.eq_ignore_ascii_case("csv") => csv::read_csv_series(path),
+        _ => Ok(read_storage(path)?.series),
+    }
+}
+
+/// Writes `bytes` to `path` atomically: into a temporary file beside it, flushed to disk, then
+/// renamed over `path`. A reader never sees a half-written file, and a crash leaves the old
+/// file intact.
+pub fn atomic_write(path: &Path, bytes: &[u8]) -> Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    let file_name = path
+        .file_name()
+        .ok_or_else(|| IoError::os(path, std::io::Error::other("not a file path")))?;
+    let mut tmp_name = std::ffi::OsString::from(".");
+    tmp_name.push(file_name);
+    tmp_name.push(format!(".{}.tmp", std::process::id()));
+    let tmp = dir.join(tmp_name);
+    let result = (|| {
+        let mut file = std::fs::File::create(&tmp)?;
+        file.write_all(bytes)?;
+        file.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    result.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        IoError::os(path, e)
+    })
+}

@@ -1,0 +1,97 @@
+//! Every bundled fixture parses, and the real trials have the stances a 60-s treadmill bout
+//! should have.
+
+use std::path::{Path, PathBuf};
+
+use impulso_core::StanceDetector;
+use impulso_io::{TrialFiles, load_trial, read_series, read_storage};
+
+fn fixtures() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures")
+}
+
+fn files_with_extension(dir: &Path, ext: &str, out: &mut Vec<PathBuf>) {
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            files_with_extension(&path, ext, out);
+        } else if path.extension().is_some_and(|e| e == ext) {
+            out.push(path);
+        }
+    }
+}
+
+#[test]
+fn every_storage_fixture_parses() {
+    let mut files = Vec::new();
+    for ext in ["sto", "mot"] {
+        files_with_extension(&fixtures(), ext, &mut files);
+    }
+    assert!(files.len() >= 20, "found only {} storage files", files.len());
+    for path in files {
+        let storage = read_storage(&path).unwrap_or_else(|e| panic!("{e}"));
+        assert!(!storage.series.is_empty(), "{}", path.display());
+    }
+}
+
+#[test]
+fn every_csv_fixture_parses() {
+    let mut files = Vec::new();
+    files_with_extension(&fixtures(), "csv", &mut files);
+    assert!(files.len() >= 5);
+    for path in files {
+        let table = impulso_io::csv::read_table(&path).unwrap_or_else(|e| panic!("{e}"));
+        assert!(!table.is_empty(), "{}", path.display());
+    }
+}
+
+#[test]
+fn real_trials_have_about_fifty_stances() {
+    let detector = StanceDetector::default();
+    for trial in ["walk36", "walk45", "run81"] {
+        let dir = fixtures().join("ceinmsrt-lowerlimb").join(trial);
+        let t = load_trial(trial, &TrialFiles::ceinms_rt(&dir), &detector).unwrap();
+        let n = t.stances.len();
+        let mean = t.stances.iter().map(|s| s.duration()).sum::<f64>() / n as f64;
+        println!("{trial}: {n} stances, mean duration {mean:.3} s");
+        assert!((40..=90).contains(&n), "{trial}: {n} stances");
+        // Walking stance ~0.6–0.8 s, running ~0.25–0.35 s.
+        let expected = if trial.starts_with("run") { 0.2..0.45 } else { 0.5..0.9 };
+        assert!(expected.contains(&mean), "{trial}: mean stance {mean} s");
+        let angles = &t.angles;
+        assert_eq!(angles.n_columns(), 6);
+        // Knee angles come in degrees and are converted: knee flexion stays within
+        // -130..+10 degrees.
+        let knee = angles.column("knee_angle_r").unwrap();
+        assert!(knee.iter().all(|&q| (-130f64.to_radians()..0.2).contains(&q)));
+        assert_eq!(t.moments.as_ref().unwrap().n_columns(), 6);
+        assert_eq!(t.emg.as_ref().unwrap().n_columns(), 9);
+    }
+}
+
+#[test]
+fn degrees_in_a_radian_file_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("ik.mot");
+    std::fs::write(
+        &path,
+        "Coordinates\nversion=1\ninDegrees=no\nendheader\ntime\tknee_angle_r\n0\t-60\n0.01\t-61\n",
+    )
+    .unwrap();
+    let files = TrialFiles {
+        angles: path.clone(),
+        moments: None,
+        emg: None,
+        ground_reaction: None,
+        dofs: None,
+        channels: None,
+        vertical_force: "ground_force_vy".into(),
+        moment_suffix: "_moment".into(),
+    };
+    let err = load_trial("t", &files, &StanceDetector::default())
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("look like degrees"), "{err}");
+    // The series itself reads fine: the check belongs to loading angles.
+    assert_eq!(read_series(&path).unwrap().len(), 2);
+}

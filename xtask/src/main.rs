@@ -1,0 +1,29 @@
+//! `cargo xtask <task>`: the project's own tasks, reached through the alias in
+//! `.cargo/config.toml`.
+//!
+//! * `cargo xtask validate [--quick]`: the method of Sartori et al. (2013) end to end on the
+//!   bundled real data, with the paper's tests; results under `target/validation/`.
+
+use anyhow::{Result, bail};
+
+mod validate;
+
+const USAGE: &str = "\
+usage: cargo xtask <task> [options]
+
+tasks:
+  validate [--quick]   run the paper's validation on the bundled fixtures
+                       (--quick: reduced budget, used by CI)
+";
+
+fn main() -> Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    match args.first().map(String::as_str) {
+        Some("validate") => validate::run(&args[1..]),
+        Some("help" | "--help" | "-h") | None => {
+            print!("{USAGE}");
+            Ok(())
+        }
+        Some(other) => bail!("unknown task '{other}'\n{USAGE}"),
+    }
+}
