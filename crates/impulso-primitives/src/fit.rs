@@ -337,7 +337,7 @@ fn peak_of(name: &str, percent: &[f64], curve: &[f64]) -> Result<f64> {
     impulso_core::error::ensure_finite("percent of stance", percent)?;
     let max = curve.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let min = curve.iter().copied().fold(f64::INFINITY, f64::min);
-    if !(max - min > 1e-12 * max.abs().max(1.0)) || max <= 0.0 {
+    if max - min <= 1e-12 * max.abs().max(1.0) || max <= 0.0 {
         return Err(PrimitivesError::FlatFactor {
             factor: name.to_string(),
             max,

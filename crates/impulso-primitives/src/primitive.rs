@@ -256,18 +256,17 @@ impl Primitive {
         if !(self.c.is_finite() && self.c > 0.0) {
             return bad("c", self.c, "must be positive (% of stance)");
         }
-        if let Some(second) = &self.second {
-            if !(second.h.is_finite()
+        if let Some(second) = &self.second
+            && !(second.h.is_finite()
                 && second.b.is_finite()
                 && second.c.is_finite()
                 && second.c > 0.0)
-            {
-                return bad(
-                    "second.c",
-                    second.c,
-                    "the second impulse must be finite with c > 0",
-                );
-            }
+        {
+            return bad(
+                "second.c",
+                second.c,
+                "the second impulse must be finite with c > 0",
+            );
         }
         Ok(())
     }

@@ -191,8 +191,9 @@ pub fn label_factors(weights: &Weights, anatomy: &Anatomy, mtus: &MtuSet) -> Lab
             .collect();
         let mut best: (Option<usize>, f64) = (None, 0.0);
         if !rows.is_empty() {
-            for j in 0..weights.factors().len() {
-                let score = rows.iter().map(|&i| by_factor[i][j]).sum::<f64>() / rows.len() as f64;
+            let scores = (0..weights.factors().len())
+                .map(|j| rows.iter().map(|&i| by_factor[i][j]).sum::<f64>() / rows.len() as f64);
+            for (j, score) in scores.enumerate() {
                 if best.0.is_none() || score > best.1 {
                     best = (Some(j), score);
                 }
