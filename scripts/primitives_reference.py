@@ -24,6 +24,13 @@ Writes (small):
 * nmf_k5_factors.csv  -- percent, factorJ_mean, factorJ_sd, factorJ_<task> for J = 1..5
 * nmf_k5_meta.json    -- settings, versions, VAF, number of stances per task
 Nothing in the build runs this script; the Rust tests read its outputs.
+
+With a third argument, also writes a whole synergy directory (contracts.md: weights.csv,
+activations.sto, segments.csv, vaf.csv) there, not committed, to run the command on:
+
+    /work/refvenv/bin/python scripts/primitives_reference.py /tmp/stance_env.csv \
+        fixtures/primitives /tmp/synergies
+    cargo run -p impulso-cli -- primitives /tmp/synergies -o /tmp/primitives.json
 """
 import json
 import sys
@@ -37,7 +44,33 @@ K = 5
 POINTS = 101
 
 
-def main(csv_path: str, out_dir: str) -> None:
+def write_synergy_dir(path, channels, w, h, order, starts, ends, vaf, vaf_centred):
+    """The contract files of `impulso synergies` for this factorisation."""
+    d = Path(path)
+    d.mkdir(parents=True, exist_ok=True)
+    w_norm = w / w.max(axis=1, keepdims=True)
+    with open(d / "weights.csv", "w") as f:
+        cols = [f"factor{j + 1}" for j in range(K)] + [f"factor{j + 1}_normalised" for j in range(K)]
+        f.write("group," + ",".join(cols) + "\n")
+        for i, name in enumerate(channels):
+            f.write(name + "," + ",".join(f"{x:.12g}" for x in list(w[i]) + list(w_norm[i])) + "\n")
+    n = h.shape[1]
+    with open(d / "activations.sto", "w") as f:
+        f.write("activations\nversion=1\n")
+        f.write(f"nRows={n}\nnColumns={K + 1}\ninDegrees=no\n")
+        f.write("time is the running sample index of the concatenated stances\nendheader\n")
+        f.write("time\t" + "\t".join(f"factor{j + 1}" for j in range(K)) + "\n")
+        for t in range(n):
+            f.write(f"{t}\t" + "\t".join(f"{h[j, t]:.12g}" for j in range(K)) + "\n")
+    with open(d / "segments.csv", "w") as f:
+        f.write("segment,source,trial,start_s,end_s,first_sample,n_samples,normalised\n")
+        for k, (task, _) in enumerate(order):
+            f.write(f"{k},{task}/emgFilt.sto,emgFilt,{starts[k]!r},{ends[k]!r},{k * POINTS},{POINTS},true\n")
+    with open(d / "vaf.csv", "w") as f:
+        f.write(f"k,vaf_uncentred,vaf_centred\n{K},{vaf!r},{vaf_centred!r}\n")
+
+
+def main(csv_path: str, out_dir: str, synergy_dir=None) -> None:
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     with open(csv_path) as f:
@@ -115,6 +148,10 @@ def main(csv_path: str, out_dir: str) -> None:
     }
     (out / "nmf_k5_meta.json").write_text(json.dumps(meta, indent=2) + "\n")
     print(json.dumps(meta, indent=2))
+    if synergy_dir:
+        starts = [float(raw[k * POINTS][2]) for k in range(n_stances)]
+        ends = [float(raw[k * POINTS][3]) for k in range(n_stances)]
+        write_synergy_dir(synergy_dir, channels, w, h, order, starts, ends, vaf, vaf_centred)
     for j in range(K):
         top = np.argsort(-w[:, j])[:3]
         print(f"factor{j + 1}: peak at {np.argmax(mean[j])} %, max {mean[j].max():.3f}; "
@@ -122,4 +159,4 @@ def main(csv_path: str, out_dir: str) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1], sys.argv[2])
+    main(sys.argv[1], sys.argv[2], sys.argv[3] if len(sys.argv) > 3 else None)

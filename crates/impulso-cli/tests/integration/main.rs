@@ -3,6 +3,7 @@
 #![allow(clippy::unwrap_used)]
 
 mod foundation;
+mod primitives;
 
 use std::path::PathBuf;
 use std::process::{Command, Output};
