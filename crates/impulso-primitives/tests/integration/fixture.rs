@@ -205,6 +205,36 @@ fn gaussian_fits_of_the_real_factors_against_the_paper() {
             }
         );
     }
+    // scipy's global optimiser on the same objective and bounds (dual_annealing + Nelder–Mead,
+    // scripts/primitives_peer.py) is the independent reference: the same optimum, or better.
+    let scipy = read_table(fixtures().join("primitives/scipy_gaussian_fits.csv")).unwrap();
+    let scipy_rmse = scipy.column("rmse").unwrap();
+    let scipy_b = scipy.column("b").unwrap();
+    for (fit, (rmse, b)) in fits.iter().zip(scipy_rmse.iter().zip(&scipy_b)) {
+        let ours = fit.single.quality.rmse;
+        println!("{}: RMSE {ours:.9} (scipy {rmse:.9})", fit.name);
+        assert!(
+            ours <= rmse * (1.0 + 1e-6),
+            "{}: {ours} vs scipy {rmse}",
+            fit.name
+        );
+        assert!((fit.single.gaussian.b - b).abs() < 1e-3, "{}", fit.name);
+    }
+    let scipy_two = read_table(fixtures().join("primitives/scipy_two_gaussian_fits.csv")).unwrap();
+    for (name, rmse) in scipy_two
+        .text_column("factor")
+        .unwrap()
+        .iter()
+        .zip(scipy_two.column("rmse").unwrap())
+    {
+        let fit = fits.iter().find(|f| f.name == *name).unwrap();
+        let ours = fit.two.unwrap().quality.rmse;
+        println!("{name}, two Gaussians: RMSE {ours:.9} (scipy {rmse:.9})");
+        assert!(
+            ours <= rmse * (1.0 + 1e-6),
+            "{name}: {ours} vs scipy {rmse}"
+        );
+    }
     // Regression floors: the quality reached on this fixture (R² 0.998, 0.887, 0.988 for the
     // three one-impulse factors; the hamstring and tibialis factors are two bursts each).
     let single: Vec<&FactorFit> = fits.iter().filter(|f| f.single_impulse).collect();
