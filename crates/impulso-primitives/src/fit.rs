@@ -141,7 +141,7 @@ impl FitParams {
             ));
         }
         // The annealer's own rules, on a unit peak.
-        self.anneal_params(1.0, 4).check()?;
+        self.anneal_params(1.0).check()?;
         let polish = self.polish.clone().check()?;
         Ok(FitSettings {
             params: self,
@@ -149,7 +149,7 @@ impl FitParams {
         })
     }
 
-    fn anneal_params(&self, peak: f64, _n: usize) -> AnnealParams {
+    fn anneal_params(&self, peak: f64) -> AnnealParams {
         AnnealParams {
             initial_temperature: self.initial_temperature * peak,
             temperature_reduction: self.temperature_reduction,
@@ -369,7 +369,7 @@ fn fit_impulses(
     let bounds = Bounds::new(lower, upper)?;
     let mut start = start.to_vec();
     bounds.clamp_into(&mut start);
-    let anneal = p.anneal_params(peak, start.len()).check()?;
+    let anneal = p.anneal_params(peak).check()?;
     let mut objective = ImpulseSum::new(percent, curve, impulses);
     let mut evaluations = 0;
     let mut best: Option<(Vec<f64>, f64)> = None;

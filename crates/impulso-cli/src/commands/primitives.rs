@@ -590,19 +590,54 @@ fn plot(set: &PrimitiveSet) -> Result<String> {
                         RGBColor(180, 180, 180).mix(0.5).filled(),
                     )))
                     .map_err(|e| anyhow::anyhow!("{e}"))?
-                    .label("factor ± SD");
+                    .label("factor ± SD")
+                    .legend(|(x, y)| {
+                        Rectangle::new(
+                            [(x, y - 4), (x + 16, y + 4)],
+                            RGBColor(180, 180, 180).mix(0.5).filled(),
+                        )
+                    });
                 chart
                     .draw_series(LineSeries::new(
                         f.percent.iter().copied().zip(f.mean.iter().copied()),
                         BLACK.stroke_width(2),
                     ))
                     .map_err(|e| anyhow::anyhow!("{e}"))?
-                    .label(format!("factor mean ({} stances)", f.n_stances));
+                    .label(format!("factor mean ({} stances)", f.n_stances))
+                    .legend(|(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 16, y)], BLACK.stroke_width(2))
+                    });
             }
             chart
                 .draw_series(LineSeries::new(fitted, RED.stroke_width(2)))
                 .map_err(|e| anyhow::anyhow!("{e}"))?
-                .label("primitive");
+                .label("primitive")
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], RED.stroke_width(2)));
+            if let Some(n) = p.not_single_impulse.as_ref().filter(|n| !n.using_two) {
+                let two: Vec<(f64, f64)> = percent
+                    .iter()
+                    .map(|&t| {
+                        (
+                            t,
+                            (n.two[0].value(t) + n.two[1].value(t) - n.two_s).clamp(0.0, 1.0),
+                        )
+                    })
+                    .collect();
+                chart
+                    .draw_series(LineSeries::new(two, BLUE.stroke_width(1)))
+                    .map_err(|e| anyhow::anyhow!("{e}"))?
+                    .label(format!("two Gaussians, R² {:.3}", n.two_fit.r2))
+                    .legend(|(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 16, y)], BLUE.stroke_width(1))
+                    });
+                chart
+                    .configure_series_labels()
+                    .label_font(("sans-serif", 11))
+                    .background_style(WHITE.mix(0.8))
+                    .border_style(BLACK.mix(0.3))
+                    .draw()
+                    .map_err(|e| anyhow::anyhow!("{e}"))?;
+            }
         }
         root.present().map_err(|e| anyhow::anyhow!("{e}"))?;
     }
