@@ -93,14 +93,14 @@ impl Butterworth {
             check_cutoff(name, cutoff, sample_rate_hz)?;
             debug_assert!(cutoff < nyquist_hz);
         }
-        if let Band::BandPass { low_hz, high_hz } | Band::BandStop { low_hz, high_hz } = band {
-            if low_hz >= high_hz {
-                return Err(SignalError::invalid(
-                    "band edges",
-                    format!("{low_hz}–{high_hz} Hz"),
-                    "the lower cut-off must be below the upper one",
-                ));
-            }
+        if let Band::BandPass { low_hz, high_hz } | Band::BandStop { low_hz, high_hz } = band
+            && low_hz >= high_hz
+        {
+            return Err(SignalError::invalid(
+                "band edges",
+                format!("{low_hz}–{high_hz} Hz"),
+                "the lower cut-off must be below the upper one",
+            ));
         }
         let sections = design(order, band, sample_rate_hz)?;
         Ok(Butterworth {
@@ -214,7 +214,8 @@ fn prototype(order: usize) -> Zpk {
     let poles = (0..order)
         .map(|j| {
             let m = -n + 1.0 + 2.0 * j as f64;
-            -Complex::from_angle(std::f64::consts::PI * m / (2.0 * n))
+            // numpy evaluates `1j·π·m / (2N)` as a complex division: a product with 1/(2N).
+            -Complex::from_angle(std::f64::consts::PI * m * (1.0 / (2.0 * n)))
         })
         .collect();
     Zpk {

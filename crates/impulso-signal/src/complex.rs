@@ -76,31 +76,34 @@ impl Sub for Complex {
 
 impl Mul for Complex {
     type Output = Complex;
+    /// As numpy's vectorised complex product on x86-64 (FMA: `re·re' − (im·im')` and
+    /// `re·im' + (im·re')` each rounded once), so that products round as numpy's do.
     fn mul(self, o: Complex) -> Complex {
         Complex::new(
-            self.re * o.re - self.im * o.im,
-            self.re * o.im + self.im * o.re,
+            self.re.mul_add(o.re, -(self.im * o.im)),
+            self.re.mul_add(o.im, self.im * o.re),
         )
     }
 }
 
 impl Div for Complex {
     type Output = Complex;
-    /// Smith's algorithm (robust against overflow).
+    /// Smith's algorithm in numpy's form (scaled by a reciprocal), so that quotients round as
+    /// numpy's do.
     fn div(self, o: Complex) -> Complex {
         if o.re.abs() >= o.im.abs() {
             let ratio = o.im / o.re;
-            let denom = o.re + o.im * ratio;
+            let scale = 1.0 / (o.re + o.im * ratio);
             Complex::new(
-                (self.re + self.im * ratio) / denom,
-                (self.im - self.re * ratio) / denom,
+                (self.re + self.im * ratio) * scale,
+                (self.im - self.re * ratio) * scale,
             )
         } else {
             let ratio = o.re / o.im;
-            let denom = o.re * ratio + o.im;
+            let scale = 1.0 / (o.im + o.re * ratio);
             Complex::new(
-                (self.re * ratio + self.im) / denom,
-                (self.im * ratio - self.re) / denom,
+                (self.re * ratio + self.im) * scale,
+                (self.im * ratio - self.re) * scale,
             )
         }
     }

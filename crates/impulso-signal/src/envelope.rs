@@ -68,23 +68,23 @@ impl EnvelopeSettings {
     pub fn check(&self) -> Result<()> {
         check_order("band-pass order", self.band_pass_order)?;
         check_order("low-pass order", self.low_pass_order)?;
-        if let Some((low, high)) = self.band_pass_hz {
-            if !(low.is_finite() && high.is_finite() && low > 0.0 && low < high) {
-                return Err(SignalError::invalid(
-                    "band-pass",
-                    format!("{low}–{high} Hz"),
-                    "needs 0 < low < high (Hz)",
-                ));
-            }
+        if let Some((low, high)) = self.band_pass_hz
+            && !(low.is_finite() && high.is_finite() && low > 0.0 && low < high)
+        {
+            return Err(SignalError::invalid(
+                "band-pass",
+                format!("{low}–{high} Hz"),
+                "needs 0 < low < high (Hz)",
+            ));
         }
-        if let Some(hz) = self.low_pass_hz {
-            if !(hz.is_finite() && hz > 0.0) {
-                return Err(SignalError::invalid(
-                    "low-pass cut-off",
-                    hz,
-                    "must be a positive frequency in Hz",
-                ));
-            }
+        if let Some(hz) = self.low_pass_hz
+            && !(hz.is_finite() && hz > 0.0)
+        {
+            return Err(SignalError::invalid(
+                "low-pass cut-off",
+                hz,
+                "must be a positive frequency in Hz",
+            ));
         }
         Ok(())
     }
