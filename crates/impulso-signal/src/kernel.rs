@@ -42,9 +42,7 @@ pub(crate) fn forward<const L: usize>(
     state: &mut [State<L>],
     data: &mut [[f64; L]],
 ) {
-    for v in data.iter_mut() {
-        *v = step(sections, state, *v);
-    }
+    dispatch(sections, state, data.iter_mut());
 }
 
 /// Filters `data` in place, last sample to first (the backward pass of a zero-phase filter,
@@ -54,9 +52,55 @@ pub(crate) fn backward<const L: usize>(
     state: &mut [State<L>],
     data: &mut [[f64; L]],
 ) {
-    for v in data.iter_mut().rev() {
-        *v = step(sections, state, *v);
+    dispatch(sections, state, data.iter_mut().rev());
+}
+
+/// Runs the pass with the number of sections known at compile time (up to 8), so that the
+/// whole state stays in registers and the sections' recursions overlap.
+fn dispatch<'a, const L: usize, I: Iterator<Item = &'a mut [f64; L]>>(
+    sections: &[Section],
+    state: &mut [State<L>],
+    data: I,
+) {
+    match sections.len() {
+        1 => pass::<L, 1, I>(sections, state, data),
+        2 => pass::<L, 2, I>(sections, state, data),
+        3 => pass::<L, 3, I>(sections, state, data),
+        4 => pass::<L, 4, I>(sections, state, data),
+        5 => pass::<L, 5, I>(sections, state, data),
+        6 => pass::<L, 6, I>(sections, state, data),
+        7 => pass::<L, 7, I>(sections, state, data),
+        8 => pass::<L, 8, I>(sections, state, data),
+        _ => {
+            for v in data {
+                *v = step(sections, state, *v);
+            }
+        }
     }
+}
+
+fn pass<'a, const L: usize, const N: usize, I: Iterator<Item = &'a mut [f64; L]>>(
+    sections: &[Section],
+    state: &mut [State<L>],
+    data: I,
+) {
+    let (Ok(fixed), Ok(z)) = (
+        <&[Section; N]>::try_from(sections),
+        <&mut [State<L>; N]>::try_from(&mut *state),
+    ) else {
+        // Unreachable by construction (dispatch matched the length); the generic loop is
+        // equivalent anyway.
+        for v in data {
+            *v = step(sections, state, *v);
+        }
+        return;
+    };
+    let fixed: [Section; N] = *fixed;
+    let mut local: [State<L>; N] = *z;
+    for v in data {
+        *v = step(&fixed, &mut local, *v);
+    }
+    *z = local;
 }
 
 /// The state `zi·x` for each lane: the steady state for a constant input `x`.
