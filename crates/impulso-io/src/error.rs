@@ -33,6 +33,15 @@ pub enum IoError {
         message: String,
     },
 
+    /// A binary file that is not a valid file of its format (e.g. a malformed C3D file).
+    #[error("{}: {message}", path.display())]
+    Format {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+
     /// The file parsed, but its contents are not valid data (e.g. time not increasing).
     #[error("{}: {cause}", path.display())]
     Data {

@@ -7,7 +7,9 @@
 //! * [`csv`]: plain CSV tables and time series;
 //! * [`trial`]: a trial folder (angles, moments, EMG, ground reactions) loaded into an
 //!   [`impulso_core::Trial`] with its stances;
-//! * [`atomic_write`]: files are written whole or not at all.
+//! * [`atomic_write`]: files are written whole or not at all;
+//! * `c3d` (cargo feature `c3d`): the analog channels of a C3D file (raw EMG) as a
+//!   [`impulso_core::TimeSeries`].
 //!
 //! Every error names the file, and a parse error the line and the column where the problem is:
 //!
@@ -20,6 +22,8 @@
 
 #![deny(missing_docs)]
 
+#[cfg(feature = "c3d")]
+pub mod c3d;
 pub mod csv;
 pub mod error;
 pub mod storage;

@@ -106,3 +106,38 @@ fn degrees_in_a_radian_file_are_refused() {
     // The series itself reads fine: the check belongs to loading angles.
     assert_eq!(read_series(&path).unwrap().len(), 2);
 }
+
+/// The C3D analog reader on a file written by the Python `c3d` package
+/// (`scripts/signal_reference.py`): the first 2 s of the synthetic raw EMG.
+#[cfg(feature = "c3d")]
+#[test]
+fn c3d_analog_channels() {
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/signal");
+    let c3d = impulso_io::c3d::read_c3d_analog(dir.join("raw_emg.c3d")).expect("c3d");
+    assert_eq!(
+        c3d.labels,
+        ["soleus_r", "med_gas_r", "tib_ant_r", "vas_lat_r"]
+    );
+    assert_eq!(c3d.rate_hz, 2000.0);
+    assert_eq!(c3d.series.len(), 4000);
+    assert_eq!(c3d.series.sample_rate().map(|r| r.round()), Some(2000.0));
+    // The same samples as raw_emg.i16 (1 count = 1 µV), stored as 32-bit floats.
+    let bytes = std::fs::read(dir.join("raw_emg.i16")).expect("i16");
+    for (c, column) in c3d.series.columns().iter().enumerate() {
+        for (i, &v) in column.iter().enumerate() {
+            let k = 2 * (c * 16000 + i);
+            let volts = f64::from(i16::from_le_bytes([bytes[k], bytes[k + 1]])) * 1e-6;
+            assert_eq!(v, f64::from(volts as f32), "channel {c} sample {i}");
+        }
+    }
+    let picked =
+        impulso_io::c3d::read_c3d_channels(dir.join("raw_emg.c3d"), &["tib_ant_r", "soleus_r"])
+            .expect("channels");
+    assert_eq!(picked.labels, ["tib_ant_r", "soleus_r"]);
+    assert_eq!(picked.series.column_at(1), c3d.series.column_at(0));
+    let err = impulso_io::c3d::read_c3d_channels(dir.join("raw_emg.c3d"), &["biceps"]).unwrap_err();
+    assert!(
+        err.to_string().contains("no column named 'biceps'"),
+        "{err}"
+    );
+}
