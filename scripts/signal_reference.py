@@ -104,7 +104,9 @@ def envelope(sos_bp, sos_lp, x):
 
 def make_c3d(volts, path):
     """A C3D file (python `c3d` package) with the 4 channels' first 2 s as analog data: point
-    rate 100 Hz, 20 analog samples per frame, one dummy point, float format."""
+    rate 100 Hz, 20 analog samples per frame, one dummy point, float format, ANALOG:UNITS 'V',
+    SCALE 1, OFFSET 0, GEN_SCALE 1 (the writer leaves UNITS out and SCALE/OFFSET empty unless
+    told; the C3D specification expects them for analog data, and c3dio requires them)."""
     import c3d
 
     frames = 200
@@ -112,6 +114,10 @@ def make_c3d(volts, path):
     writer = c3d.Writer(point_rate=100.0, analog_rate=FS_EMG)
     writer.set_point_labels(["dummy"])
     writer.set_analog_labels(CHANNELS)
+    writer.set_analog_scales([1.0] * len(CHANNELS))
+    writer.set_analog_offsets([0] * len(CHANNELS))
+    writer.set_analog_general_scale(1.0)
+    writer.analog_group.add_str("UNITS", "Analog units.", "V" * len(CHANNELS), 1, len(CHANNELS))
     for f in range(frames):
         points = np.zeros((1, 5), dtype=np.float32)
         analog = volts[:, f * per_frame:(f + 1) * per_frame].astype(np.float32)
