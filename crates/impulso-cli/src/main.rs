@@ -28,6 +28,7 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    Envelope(commands::envelope::Args),
     Inspect(commands::inspect::Args),
     Stances(commands::stances::Args),
 }
@@ -35,6 +36,7 @@ enum Command {
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Envelope(args) => commands::envelope::run(args),
         Command::Inspect(args) => commands::inspect::run(args),
         Command::Stances(args) => commands::stances::run(args),
     };
