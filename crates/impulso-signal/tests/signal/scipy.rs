@@ -154,6 +154,7 @@ fn sosfilt_and_sosfiltfilt_equal_scipy_on_a_short_signal() {
     let designs: Vec<Design> = designs().into_iter().filter(|d| d.fs == 2000.0).collect();
     assert_eq!(outputs.len(), designs.len() * 2 * x.len());
     let mut refs = outputs.chunks(x.len());
+    let (mut worst_zero_phase, mut worst_causal) = (0.0f64, 0.0f64);
     for d in &designs {
         let sos = SecondOrderSections::from_rows(&d.sos).expect("scipy sos");
         let (zero_phase, causal) = (refs.next().expect("ref"), refs.next().expect("ref"));
@@ -165,6 +166,7 @@ fn sosfilt_and_sosfiltfilt_equal_scipy_on_a_short_signal() {
             d.band,
             d.order
         );
+        worst_zero_phase = worst_zero_phase.max(err);
         let mut zi: Vec<[f64; 2]> = sos
             .steady_state()
             .iter()
@@ -178,7 +180,11 @@ fn sosfilt_and_sosfiltfilt_equal_scipy_on_a_short_signal() {
             d.band,
             d.order
         );
+        worst_causal = worst_causal.max(err);
     }
+    eprintln!(
+        "short signal, 32 designs: sosfiltfilt {worst_zero_phase:e}, sosfilt {worst_causal:e}"
+    );
 }
 
 #[test]
@@ -233,6 +239,7 @@ fn normalised_resampled_envelopes_equal_scipy() {
     for (c, name) in header.iter().enumerate().skip(1) {
         let reference: Vec<f64> = rows.iter().map(|r| r[c]).collect();
         let err = relative_error(aligned.column(name).expect("channel"), &reference);
+        eprintln!("normalised 100-Hz envelope {name} vs scipy: {err:e}");
         assert!(err < 1e-9, "{name}: {err:e}");
     }
 }
