@@ -1,0 +1,221 @@
+//! Motions: the model's coordinates at every frame of a trial (an inverse-kinematics `.mot`
+//! read by `impulso-io`), set as OpenSim's analyses set them, and the lengths and moment arms
+//! along it.
+//!
+//! From a time series whose columns are coordinate names (`knee_angle_r`) or OpenSim state
+//! paths (`/jointset/knee_r/knee_angle_r/value`):
+//! * when the file says `inDegrees=yes`, the columns of **rotational** coordinates are
+//!   converted to radians, and only those (OpenSim's `SimbodyEngine::convertDegreesToRadians`
+//!   rule: translational and coupled coordinates are left as they are);
+//! * coordinates that have no column keep their default value (listed in
+//!   [`Motion::defaulted`]);
+//! * a `locked` coordinate keeps its default value whatever the file says, as OpenSim's
+//!   `Coordinate::setValue` refuses to move it ([`Motion::held_locked`]);
+//! * a `clamped` coordinate is clamped to its range ([`Motion::clamped`]);
+//! * columns that are not coordinates (speeds, other data) are skipped ([`Motion::unused`]).
+
+use impulso_core::{TimeSeries, Unit};
+
+use crate::error::{OsimError, Result};
+use crate::evaluator::MtuEvaluator;
+use crate::model::{Model, MotionType};
+
+/// Every model coordinate at every frame of a trial.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Motion {
+    time: Vec<f64>,
+    n_coordinates: usize,
+    values: Vec<f64>,
+    /// Coordinates read from the series.
+    pub from_series: Vec<String>,
+    /// Coordinates with no column, held at their default value.
+    pub defaulted: Vec<String>,
+    /// Locked coordinates the series gave values for, held at their default value.
+    pub held_locked: Vec<String>,
+    /// Clamped coordinates with values outside their range: (name, number of frames clamped).
+    pub clamped: Vec<(String, usize)>,
+    /// Columns converted from degrees to radians.
+    pub converted: Vec<String>,
+    /// Columns that are not coordinates of the model.
+    pub unused: Vec<String>,
+}
+
+/// The coordinate a column label names: `knee_angle_r` or `/jointset/knee_r/knee_angle_r/value`.
+fn coordinate_of(model: &Model, label: &str) -> Option<usize> {
+    if label.ends_with("/speed") || label.ends_with("/acceleration") {
+        return None;
+    }
+    model.coordinate_index(label.strip_suffix("/value").unwrap_or(label))
+}
+
+impl Motion {
+    /// The poses of `series` (time in s). Angles are in degrees when `in_degrees` (as the
+    /// storage header says) or when the column's unit is [`Unit::Degree`], else in radians.
+    /// Fails when two columns name the same coordinate.
+    pub fn from_series(model: &Model, series: &TimeSeries, in_degrees: bool) -> Result<Motion> {
+        let coordinates = model.coordinates();
+        let n = coordinates.len();
+        let frames = series.len();
+        let mut values = Vec::with_capacity(frames * n);
+        for _ in 0..frames {
+            values.extend(coordinates.iter().map(|c| c.default_value));
+        }
+        let mut source: Vec<Option<usize>> = vec![None; n];
+        let mut unused = Vec::new();
+        for (k, label) in series.names().iter().enumerate() {
+            match coordinate_of(model, label) {
+                Some(c) => {
+                    if let Some(first) = source[c] {
+                        return Err(OsimError::Core(impulso_core::Error::DuplicateColumn(
+                            format!(
+                                "{} and {label} both give coordinate '{}'",
+                                series.names()[first],
+                                coordinates[c].name
+                            ),
+                        )));
+                    }
+                    source[c] = Some(k);
+                }
+                None => unused.push(label.clone()),
+            }
+        }
+        let mut motion = Motion {
+            time: series.time().to_vec(),
+            n_coordinates: n,
+            values,
+            from_series: Vec::new(),
+            defaulted: Vec::new(),
+            held_locked: Vec::new(),
+            clamped: Vec::new(),
+            converted: Vec::new(),
+            unused,
+        };
+        for (c, coordinate) in coordinates.iter().enumerate() {
+            let Some(k) = source[c] else {
+                motion.defaulted.push(coordinate.name.clone());
+                continue;
+            };
+            if coordinate.locked {
+                motion.held_locked.push(coordinate.name.clone());
+                continue;
+            }
+            motion.from_series.push(coordinate.name.clone());
+            let convert = (in_degrees || series.unit(k) == Unit::Degree)
+                && coordinate.motion_type == MotionType::Rotational;
+            if convert {
+                motion.converted.push(series.names()[k].clone());
+            }
+            let mut clamped = 0;
+            for (i, &raw) in series.column_at(k).iter().enumerate() {
+                let mut value = if convert { raw.to_radians() } else { raw };
+                if coordinate.clamped
+                    && !(coordinate.range[0]..=coordinate.range[1]).contains(&value)
+                {
+                    value = value.clamp(coordinate.range[0], coordinate.range[1]);
+                    clamped += 1;
+                }
+                motion.values[i * n + c] = value;
+            }
+            if clamped > 0 {
+                motion.clamped.push((coordinate.name.clone(), clamped));
+            }
+        }
+        Ok(motion)
+    }
+
+    /// Number of frames.
+    pub fn len(&self) -> usize {
+        self.time.len()
+    }
+
+    /// True when there are no frames.
+    pub fn is_empty(&self) -> bool {
+        self.time.is_empty()
+    }
+
+    /// Time of every frame, s.
+    pub fn time(&self) -> &[f64] {
+        &self.time
+    }
+
+    /// The model coordinates at frame `i` (radians, metres), in [`Model::coordinates`] order.
+    pub fn pose(&self, i: usize) -> &[f64] {
+        &self.values[i * self.n_coordinates..(i + 1) * self.n_coordinates]
+    }
+}
+
+/// Lengths and moment arms along a motion.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MtuSeries {
+    /// Time of every frame, s.
+    pub time: Vec<f64>,
+    /// The muscles.
+    pub muscles: Vec<String>,
+    /// The coordinates of the moment arms.
+    pub coordinates: Vec<String>,
+    /// `lengths[m][frame]`, m.
+    pub lengths: Vec<Vec<f64>>,
+    /// `moment_arms[c][m][frame]`, m.
+    pub moment_arms: Vec<Vec<Vec<f64>>>,
+}
+
+impl MtuSeries {
+    /// The lengths as a time series, one column per muscle (metres).
+    pub fn length_series(&self) -> Result<TimeSeries> {
+        let series = TimeSeries::new(
+            self.time.clone(),
+            self.muscles.clone(),
+            self.lengths.clone(),
+        )?;
+        Ok(series.with_units(Unit::Metre))
+    }
+
+    /// The moment arms about coordinate `c` (index in [`MtuSeries::coordinates`]) as a time
+    /// series, one column per muscle (metres).
+    pub fn moment_arm_series(&self, c: usize) -> Result<TimeSeries> {
+        let series = TimeSeries::new(
+            self.time.clone(),
+            self.muscles.clone(),
+            self.moment_arms[c].clone(),
+        )?;
+        Ok(series.with_units(Unit::Metre))
+    }
+}
+
+impl MtuEvaluator {
+    /// Evaluates every frame of a motion; `progress` is called after each frame with the
+    /// number of frames done.
+    pub fn evaluate_motion(
+        &mut self,
+        motion: &Motion,
+        mut progress: impl FnMut(usize),
+    ) -> Result<MtuSeries> {
+        let frames = motion.len();
+        let n_muscles = self.muscles().len();
+        let n_columns = self.coordinates().len();
+        let mut lengths = vec![Vec::with_capacity(frames); n_muscles];
+        let mut moment_arms = vec![vec![Vec::with_capacity(frames); n_muscles]; n_columns];
+        for i in 0..frames {
+            let frame = self
+                .evaluate(motion.pose(i))
+                .map_err(|cause| OsimError::AtFrame {
+                    time: motion.time[i],
+                    cause: Box::new(cause),
+                })?;
+            for m in 0..n_muscles {
+                lengths[m].push(frame.length(m));
+                for (c, column) in moment_arms.iter_mut().enumerate() {
+                    column[m].push(frame.moment_arm(m, c));
+                }
+            }
+            progress(i + 1);
+        }
+        Ok(MtuSeries {
+            time: motion.time.clone(),
+            muscles: self.muscles().to_vec(),
+            coordinates: self.coordinates().to_vec(),
+            lengths,
+            moment_arms,
+        })
+    }
+}
