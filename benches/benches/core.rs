@@ -3,8 +3,8 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use impulso_core::{StanceDetector, normalize::time_normalize};
 use impulso_benches::fixtures;
+use impulso_core::{StanceDetector, normalize::time_normalize};
 
 fn core(c: &mut Criterion) {
     let dir = fixtures().join("ceinmsrt-lowerlimb/walk36");

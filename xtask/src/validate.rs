@@ -58,7 +58,10 @@ fn split(trial: &Trial, quick: bool) -> Result<(Vec<Stance>, Vec<Stance>)> {
         "trial {} has only {n} stances",
         trial.name
     );
-    let calibration: Vec<Stance> = CALIBRATION_STANCES.iter().map(|&i| trial.stances[i]).collect();
+    let calibration: Vec<Stance> = CALIBRATION_STANCES
+        .iter()
+        .map(|&i| trial.stances[i])
+        .collect();
     let mut validation: Vec<Stance> = trial
         .stances
         .iter()
@@ -138,11 +141,18 @@ pub fn run(args: &[String]) -> Result<()> {
             mean
         );
         ensure!(n >= 40, "{}: only {n} stances found", t.trial.name);
-        split.calibration.insert(t.trial.name.clone(), t.calibration.len());
-        split.validation.insert(t.trial.name.clone(), t.validation.len());
+        split
+            .calibration
+            .insert(t.trial.name.clone(), t.calibration.len());
+        split
+            .validation
+            .insert(t.trial.name.clone(), t.validation.len());
     }
 
-    let summary = Summary { mode, stances: split };
+    let summary = Summary {
+        mode,
+        stances: split,
+    };
     let path = out.join("summary.json");
     impulso_io::atomic_write(&path, serde_json::to_string_pretty(&summary)?.as_bytes())?;
     println!("\nwrote {}", path.display());

@@ -15,7 +15,12 @@ mod commands;
 /// Angles are radians inside Impulso; files that say `inDegrees=yes` are converted on reading.
 /// Signs follow OpenSim's gait2392 (knee angle negative in flexion; moment arm = -dl/dq).
 #[derive(Debug, Parser)]
-#[command(name = "impulso", version, propagate_version = true, max_term_width = 100)]
+#[command(
+    name = "impulso",
+    version,
+    propagate_version = true,
+    max_term_width = 100
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

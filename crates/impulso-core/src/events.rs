@@ -82,7 +82,11 @@ impl StanceDetector {
         min_stride_fraction: f64,
     ) -> Result<Self> {
         if !(threshold.is_finite() && threshold > 0.0) {
-            return Err(Error::invalid("threshold", threshold, "must be a positive force in N"));
+            return Err(Error::invalid(
+                "threshold",
+                threshold,
+                "must be a positive force in N",
+            ));
         }
         if !(hysteresis.is_finite() && (0.0..threshold).contains(&hysteresis)) {
             return Err(Error::invalid(
@@ -92,7 +96,11 @@ impl StanceDetector {
             ));
         }
         if !(min_duration.is_finite() && min_duration >= 0.0) {
-            return Err(Error::invalid("min_duration", min_duration, "must be >= 0 s"));
+            return Err(Error::invalid(
+                "min_duration",
+                min_duration,
+                "must be >= 0 s",
+            ));
         }
         if !(0.0..1.0).contains(&min_stride_fraction) {
             return Err(Error::invalid(
@@ -127,7 +135,11 @@ impl StanceDetector {
         let off = self.threshold - self.hysteresis;
         let crossing = |i: usize, level: f64| {
             let (f0, f1) = (vertical_force[i - 1], vertical_force[i]);
-            let w = if f1 != f0 { (level - f0) / (f1 - f0) } else { 1.0 };
+            let w = if f1 != f0 {
+                (level - f0) / (f1 - f0)
+            } else {
+                1.0
+            };
             time[i - 1] + w.clamp(0.0, 1.0) * (time[i] - time[i - 1])
         };
         // A contact already under way at the first sample is cut by the file: skip it.
@@ -249,7 +261,11 @@ mod tests {
         let (time, force) = gait(10);
         let stances = StanceDetector::default().detect(&time, &force).unwrap();
         // The first contact is cut by the start, the last stride may be cut by the end.
-        assert!(stances.len() == 9 || stances.len() == 8, "{}", stances.len());
+        assert!(
+            stances.len() == 9 || stances.len() == 8,
+            "{}",
+            stances.len()
+        );
         for s in &stances {
             assert!((s.duration() - 0.65).abs() < 0.01, "{s:?}");
         }
@@ -282,7 +298,12 @@ mod tests {
             .iter()
             .map(|&t| if (0.5..0.6).contains(&t) { 500.0 } else { 0.0 })
             .collect();
-        assert!(StanceDetector::default().detect(&time, &force).unwrap().is_empty());
+        assert!(
+            StanceDetector::default()
+                .detect(&time, &force)
+                .unwrap()
+                .is_empty()
+        );
         assert!(StanceDetector::new(20.0, 25.0, 0.2, 0.3).is_err());
         assert!(StanceDetector::new(20.0, 5.0, 0.2, 1.5).is_err());
         let mut bad = force.clone();

@@ -104,13 +104,13 @@ impl<K: IdKind> IdSet<K> {
         let mut lookup = HashMap::new();
         for (index, item) in items.iter().enumerate() {
             for name in item.all_names() {
-                if let Some(&other) = lookup.get(name) {
-                    if other != index {
-                        return Err(Error::DuplicateName {
-                            kind: K::KIND,
-                            name: name.to_string(),
-                        });
-                    }
+                if let Some(&other) = lookup.get(name)
+                    && other != index
+                {
+                    return Err(Error::DuplicateName {
+                        kind: K::KIND,
+                        name: name.to_string(),
+                    });
                 }
                 lookup.insert(name.to_string(), index);
             }
@@ -290,7 +290,10 @@ mod tests {
         let mtus = gait2392::mtus();
         assert_eq!(mtus.len(), 34);
         assert_eq!(mtus.index_of("med_gas_r"), mtus.index_of("gasmed"));
-        assert_eq!(mtus.require("sol").unwrap(), mtus.require("soleus_r").unwrap());
+        assert_eq!(
+            mtus.require("sol").unwrap(),
+            mtus.require("soleus_r").unwrap()
+        );
         let dofs = gait2392::dofs();
         assert_eq!(dofs.index_of("KneeFE"), Some(3));
         assert_eq!(dofs.index_of("knee"), Some(3));

@@ -141,8 +141,14 @@ mod tests {
 
     #[test]
     fn constant_curves_are_errors_not_nan() {
-        assert!(matches!(r_squared(&[1.0, 1.0], &[0.0, 1.0]), Err(Error::Constant(_))));
-        assert!(matches!(nrmsd(&[1.0, 1.0], &[1.0, 1.0]), Err(Error::Constant(_))));
+        assert!(matches!(
+            r_squared(&[1.0, 1.0], &[0.0, 1.0]),
+            Err(Error::Constant(_))
+        ));
+        assert!(matches!(
+            nrmsd(&[1.0, 1.0], &[1.0, 1.0]),
+            Err(Error::Constant(_))
+        ));
         assert!(r_squared(&[1.0], &[1.0]).is_err());
         assert!(r_squared(&[1.0, f64::NAN], &[1.0, 2.0]).is_err());
     }

@@ -30,7 +30,7 @@ pub fn time_normalize(series: &TimeSeries, stance: Stance, n_points: usize) -> R
     if n_points < 2 {
         return Err(Error::invalid("n_points", n_points, "must be at least 2"));
     }
-    if !(stance.end > stance.start) {
+    if stance.end.partial_cmp(&stance.start) != Some(std::cmp::Ordering::Greater) {
         return Err(Error::invalid(
             "stance",
             format!("[{}, {}]", stance.start, stance.end),
@@ -50,7 +50,9 @@ pub fn time_normalize(series: &TimeSeries, stance: Stance, n_points: usize) -> R
             });
         }
     }
-    let a = time.partition_point(|&t| t < stance.start).saturating_sub(MARGIN);
+    let a = time
+        .partition_point(|&t| t < stance.start)
+        .saturating_sub(MARGIN);
     let b = (time.partition_point(|&t| t <= stance.end) + MARGIN).min(time.len());
     let window = series.slice(a, b);
     let at: Vec<f64> = (0..n_points)

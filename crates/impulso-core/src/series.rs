@@ -256,7 +256,12 @@ impl TimeSeries {
     }
 
     /// Adds a column.
-    pub fn push_column(&mut self, name: impl Into<String>, unit: Unit, data: Vec<f64>) -> Result<()> {
+    pub fn push_column(
+        &mut self,
+        name: impl Into<String>,
+        unit: Unit,
+        data: Vec<f64>,
+    ) -> Result<()> {
         let name = name.into();
         if self.column_index(&name).is_some() {
             return Err(Error::DuplicateColumn(name));
@@ -373,7 +378,11 @@ impl TimeSeries {
         // Allow a rounding-level excursion at either end.
         let slack = 1e-9 * (end - start).abs().max(1.0);
         if let Some(&t) = at.iter().find(|&&t| t < start - slack || t > end + slack) {
-            return Err(Error::OutOfSpan { time: t, start, end });
+            return Err(Error::OutOfSpan {
+                time: t,
+                start,
+                end,
+            });
         }
         let columns = self
             .columns
@@ -425,7 +434,10 @@ mod tests {
         assert_relative_eq!(s.sample_rate().unwrap(), 100.0, epsilon = 1e-9);
         assert!(matches!(s.column("c"), Err(Error::MissingColumn { .. })));
         let err = TimeSeries::new(vec![0.0, 0.0], vec!["x".into()], vec![vec![1.0, 2.0]]);
-        assert!(matches!(err, Err(Error::TimeNotIncreasing { index: 1, .. })));
+        assert!(matches!(
+            err,
+            Err(Error::TimeNotIncreasing { index: 1, .. })
+        ));
         let err = TimeSeries::new(vec![0.0, 1.0], vec!["x".into()], vec![vec![1.0, f64::NAN]]);
         assert!(matches!(err, Err(Error::NonFinite { index: 1, .. })));
         let err = TimeSeries::new(

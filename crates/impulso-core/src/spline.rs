@@ -398,8 +398,8 @@ mod tests {
 
     #[test]
     fn three_and_two_points() {
-        let s = CubicSpline::new(&[0.0, 1.0, 3.0], &[0.0, 1.0, 9.0], EndCondition::NotAKnot)
-            .unwrap();
+        let s =
+            CubicSpline::new(&[0.0, 1.0, 3.0], &[0.0, 1.0, 9.0], EndCondition::NotAKnot).unwrap();
         assert_relative_eq!(s.eval(2.0), 4.0, epsilon = 1e-12);
         let s = CubicSpline::new(&[0.0, 2.0], &[1.0, 5.0], EndCondition::Natural).unwrap();
         assert_relative_eq!(s.eval(0.5), 2.0, epsilon = 1e-12);

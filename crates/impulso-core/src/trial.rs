@@ -55,7 +55,10 @@ impl Trial {
     /// Checks that the parts of the trial fit together.
     pub fn check(&self) -> Result<()> {
         if self.angles.is_empty() {
-            return Err(Error::Empty(format!("joint angles of trial '{}'", self.name)));
+            return Err(Error::Empty(format!(
+                "joint angles of trial '{}'",
+                self.name
+            )));
         }
         if let Some(i) = self.angles.units().iter().position(|&u| u == Unit::Degree) {
             return Err(Error::invalid(

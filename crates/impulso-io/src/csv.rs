@@ -52,10 +52,7 @@ impl Table {
                 &self.path,
                 1,
                 1,
-                format!(
-                    "no column '{name}' (columns: {})",
-                    self.headers.join(", ")
-                ),
+                format!("no column '{name}' (columns: {})", self.headers.join(", ")),
             )
         })
     }
@@ -118,10 +115,7 @@ pub fn parse_table(text: &str, path: &Path) -> Result<Table> {
                 pos.as_ref().map_or(0, |p| p.line() as usize),
                 format!("ragged row: {len} fields where the header has {expected_len}"),
             ),
-            _ => (
-                e.position().map_or(0, |p| p.line() as usize),
-                e.to_string(),
-            ),
+            _ => (e.position().map_or(0, |p| p.line() as usize), e.to_string()),
         };
         parse_error(path, line, 1, message)
     };
@@ -172,7 +166,11 @@ pub fn read_csv_series(path: impl AsRef<Path>) -> Result<TimeSeries> {
             path,
             table.line_of(k),
             1,
-            format!("time is not increasing: {} s follows {} s", time[k], time[k - 1]),
+            format!(
+                "time is not increasing: {} s follows {} s",
+                time[k],
+                time[k - 1]
+            ),
         ));
     }
     let names: Vec<String> = table.headers()[1..].to_vec();

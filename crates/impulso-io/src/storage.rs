@@ -30,7 +30,9 @@ use std::path::Path;
 use impulso_core::{TimeSeries, Unit};
 
 use crate::error::{IoError, Result};
-use crate::text::{format_number, format_significant, parse_error, parse_number, whitespace_fields};
+use crate::text::{
+    format_number, format_significant, parse_error, parse_number, whitespace_fields,
+};
 
 /// Which header style a file uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -240,18 +242,18 @@ pub fn parse_storage(text: &str, path: &Path) -> Result<Storage> {
             ));
         }
     }
-    if let Some((n, at)) = declared_columns {
-        if n != labels.len() {
-            return Err(parse_error(
-                path,
-                at,
-                1,
-                format!(
-                    "the header declares {n} columns (time included) but line {label_line} has {} labels",
-                    labels.len()
-                ),
-            ));
-        }
+    if let Some((n, at)) = declared_columns
+        && n != labels.len()
+    {
+        return Err(parse_error(
+            path,
+            at,
+            1,
+            format!(
+                "the header declares {n} columns (time included) but line {label_line} has {} labels",
+                labels.len()
+            ),
+        ));
     }
 
     // Data rows.
@@ -279,15 +281,15 @@ pub fn parse_storage(text: &str, path: &Path) -> Result<Storage> {
             ));
         }
         let t = parse_number(path, line_no, fields[0], "time")?;
-        if let Some(&previous) = time.last() {
-            if t <= previous {
-                return Err(parse_error(
-                    path,
-                    line_no,
-                    fields[0].column,
-                    format!("time is not increasing: {t} s follows {previous} s"),
-                ));
-            }
+        if let Some(&previous) = time.last()
+            && t <= previous
+        {
+            return Err(parse_error(
+                path,
+                line_no,
+                fields[0].column,
+                format!("time is not increasing: {t} s follows {previous} s"),
+            ));
         }
         time.push(t);
         for (c, field) in fields[1..].iter().enumerate() {
@@ -302,18 +304,18 @@ pub fn parse_storage(text: &str, path: &Path) -> Result<Storage> {
             "no data rows after the column labels".into(),
         ));
     }
-    if let Some((n, at)) = declared_rows {
-        if n != time.len() {
-            return Err(parse_error(
-                path,
-                at,
-                1,
-                format!(
-                    "the header declares {n} rows but the file has {} data rows",
-                    time.len()
-                ),
-            ));
-        }
+    if let Some((n, at)) = declared_rows
+        && n != time.len()
+    {
+        return Err(parse_error(
+            path,
+            at,
+            1,
+            format!(
+                "the header declares {n} rows but the file has {} data rows",
+                time.len()
+            ),
+        ));
     }
     let names: Vec<String> = labels[1..].iter().map(|s| s.to_string()).collect();
     let units = names
@@ -362,7 +364,11 @@ pub fn format_storage(storage: &Storage, options: &WriteOptions) -> String {
             let _ = writeln!(
                 out,
                 "inDegrees={}",
-                if h.in_degrees.unwrap_or(false) { "yes" } else { "no" }
+                if h.in_degrees.unwrap_or(false) {
+                    "yes"
+                } else {
+                    "no"
+                }
             );
         }
         HeaderStyle::Legacy => {
@@ -401,7 +407,11 @@ pub fn format_storage(storage: &Storage, options: &WriteOptions) -> String {
 }
 
 /// Writes a storage file atomically (see [`crate::atomic_write`]).
-pub fn write_storage(path: impl AsRef<Path>, storage: &Storage, options: &WriteOptions) -> Result<()> {
+pub fn write_storage(
+    path: impl AsRef<Path>,
+    storage: &Storage,
+    options: &WriteOptions,
+) -> Result<()> {
     crate::atomic_write(path.as_ref(), format_storage(storage, options).as_bytes())
 }
 

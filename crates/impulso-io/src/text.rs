@@ -62,7 +62,10 @@ pub(crate) fn parse_number(
             path,
             line,
             field.column,
-            format!("non-finite value '{}' ({v}) in column '{label}'", field.text),
+            format!(
+                "non-finite value '{}' ({v}) in column '{label}'",
+                field.text
+            ),
         )),
         Err(_) => Err(parse_error(
             path,
@@ -142,7 +145,15 @@ mod tests {
 
     #[test]
     fn numbers_round_trip() {
-        for v in [0.1, -1.0 / 3.0, 1e-7, 6.02e23, -0.0, 12345.678, f64::MIN_POSITIVE] {
+        for v in [
+            0.1,
+            -1.0 / 3.0,
+            1e-7,
+            6.02e23,
+            -0.0,
+            12345.678,
+            f64::MIN_POSITIVE,
+        ] {
             assert_eq!(format_number(v).parse::<f64>().unwrap(), v);
         }
         assert_eq!(format_number(1e-7), "1e-7");

@@ -11,8 +11,8 @@ fn fixtures() -> PathBuf {
 }
 
 fn files_with_extension(dir: &Path, ext: &str, out: &mut Vec<PathBuf>) {
-    for entry in std::fs::read_dir(dir).unwrap() {
-        let path = entry.unwrap().path();
+    for entry in std::fs::read_dir(dir).expect("the fixtures folder is readable") {
+        let path = entry.expect("a readable directory entry").path();
         if path.is_dir() {
             files_with_extension(&path, ext, out);
         } else if path.extension().is_some_and(|e| e == ext) {
@@ -27,7 +27,11 @@ fn every_storage_fixture_parses() {
     for ext in ["sto", "mot"] {
         files_with_extension(&fixtures(), ext, &mut files);
     }
-    assert!(files.len() >= 20, "found only {} storage files", files.len());
+    assert!(
+        files.len() >= 20,
+        "found only {} storage files",
+        files.len()
+    );
     for path in files {
         let storage = read_storage(&path).unwrap_or_else(|e| panic!("{e}"));
         assert!(!storage.series.is_empty(), "{}", path.display());
@@ -56,14 +60,21 @@ fn real_trials_have_about_fifty_stances() {
         println!("{trial}: {n} stances, mean duration {mean:.3} s");
         assert!((40..=90).contains(&n), "{trial}: {n} stances");
         // Walking stance ~0.6–0.8 s, running ~0.25–0.35 s.
-        let expected = if trial.starts_with("run") { 0.2..0.45 } else { 0.5..0.9 };
+        let expected = if trial.starts_with("run") {
+            0.2..0.45
+        } else {
+            0.5..0.9
+        };
         assert!(expected.contains(&mean), "{trial}: mean stance {mean} s");
         let angles = &t.angles;
         assert_eq!(angles.n_columns(), 6);
         // Knee angles come in degrees and are converted: knee flexion stays within
         // -130..+10 degrees.
         let knee = angles.column("knee_angle_r").unwrap();
-        assert!(knee.iter().all(|&q| (-130f64.to_radians()..0.2).contains(&q)));
+        assert!(
+            knee.iter()
+                .all(|&q| (-130f64.to_radians()..0.2).contains(&q))
+        );
         assert_eq!(t.moments.as_ref().unwrap().n_columns(), 6);
         assert_eq!(t.emg.as_ref().unwrap().n_columns(), 9);
     }

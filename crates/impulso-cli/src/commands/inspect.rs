@@ -59,7 +59,11 @@ pub fn run(args: Args) -> Result<()> {
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
                     (lo.min(v), hi.max(v))
                 });
-            writeln!(out, "    {name:<28} {lo:>14.6} .. {hi:<14.6} {:?}", series.unit(i))?;
+            writeln!(
+                out,
+                "    {name:<28} {lo:>14.6} .. {hi:<14.6} {:?}",
+                series.unit(i)
+            )?;
         }
     }
     Ok(())

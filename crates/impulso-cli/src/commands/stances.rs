@@ -48,10 +48,21 @@ pub fn run(args: Args) -> Result<()> {
         .column(&args.column)
         .with_context(|| format!("{}", args.file.display()))?;
     let stances = detector.detect(series.time(), force)?;
-    writeln!(out, "# {} stances in {}", stances.len(), args.file.display())?;
+    writeln!(
+        out,
+        "# {} stances in {}",
+        stances.len(),
+        args.file.display()
+    )?;
     writeln!(out, "index\tfoot_strike_s\tfoot_off_s\tduration_s")?;
     for (i, s) in stances.iter().enumerate() {
-        writeln!(out, "{i}\t{:.4}\t{:.4}\t{:.4}", s.start, s.end, s.duration())?;
+        writeln!(
+            out,
+            "{i}\t{:.4}\t{:.4}\t{:.4}",
+            s.start,
+            s.end,
+            s.duration()
+        )?;
     }
     Ok(())
 }
