@@ -55,6 +55,11 @@
 //!   OpenSim's degree conversion and defaults for missing coordinates;
 //!   [`MtuEvaluator::evaluate_motion`] runs a whole trial.
 //!
+//! This API (reading a model; preparing an evaluator for chosen muscles and coordinates;
+//! evaluating lengths and moment arms at chosen coordinate values) is stable: later changes
+//! only add to it. [`MtuEvaluator`] is `Send + Sync` and `Clone`: clone one per thread to
+//! sample in parallel.
+//!
 //! ## Example
 //! A pendulum: a `PinJoint` about z at 1 m above ground and a muscle from ground to the
 //! pendulum's tip.

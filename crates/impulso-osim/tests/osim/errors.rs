@@ -1,0 +1,151 @@
+//! Errors name the file, line, column and the muscle, joint or coordinate concerned.
+
+use impulso_osim::{Model, OsimError};
+
+use crate::{gait2392_model, gait2392_text};
+
+/// The 1-based line of the first occurrence of `needle`.
+fn line_of(text: &str, needle: &str) -> u32 {
+    let at = text.find(needle).unwrap();
+    text[..at].matches('\n').count() as u32 + 1
+}
+
+#[test]
+fn a_bad_number_names_file_line_muscle_and_point() {
+    let text = gait2392_text().replacen(
+        "<location>-0.029499999999999998 -0.031099999999999999 0.096799999999999997</location>",
+        "<location>-0.0295 oops 0.0968</location>",
+        1,
+    );
+    let line = line_of(&text, "oops");
+    let err = Model::parse(&text, "gait.osim").unwrap_err();
+    let message = err.to_string();
+    assert!(
+        message.starts_with(&format!("gait.osim:{line}:")),
+        "{message}"
+    );
+    assert!(
+        message.contains("muscle 'rect_fem_r', path point 'rect_fem_r-P1'"),
+        "{message}"
+    );
+    assert!(message.contains("'oops'"), "{message}");
+}
+
+#[test]
+fn an_unknown_coordinate_is_located() {
+    let text = gait2392_text().replacen(
+        "<socket_coordinate>/jointset/knee_r/knee_angle_r</socket_coordinate>",
+        "<socket_coordinate>/jointset/knee_r/knee_flexion</socket_coordinate>",
+        1,
+    );
+    let err = Model::parse(&text, "gait.osim").unwrap_err().to_string();
+    assert!(
+        err.contains("coordinate '/jointset/knee_r/knee_flexion' is not in the model"),
+        "{err}"
+    );
+    assert!(err.contains("path point"), "{err}");
+}
+
+#[test]
+fn an_invalid_parameter_names_muscle_and_field() {
+    let text = gait2392_text().replacen(
+        "<optimal_fiber_length>0.114</optimal_fiber_length>",
+        "<optimal_fiber_length>-0.114</optimal_fiber_length>",
+        1,
+    );
+    let line = line_of(&text, "<optimal_fiber_length>-0.114");
+    let err = Model::parse(&text, "gait.osim").unwrap_err().to_string();
+    assert!(err.starts_with(&format!("gait.osim:{line}:")), "{err}");
+    assert!(
+        err.contains("muscle 'rect_fem_r': invalid optimal_fiber_length = -0.114"),
+        "{err}"
+    );
+}
+
+#[test]
+fn malformed_xml_and_missing_frames() {
+    let err = Model::parse("<OpenSimDocument><Model>\n<BodySet></Model>", "x.osim").unwrap_err();
+    assert!(matches!(err, OsimError::Xml { line: 2, .. }), "{err}");
+    let text = gait2392_text().replacen(
+        "<socket_child_frame>tibia_r_offset</socket_child_frame>",
+        "<socket_child_frame>tibia_offset</socket_child_frame>",
+        1,
+    );
+    let err = Model::parse(&text, "gait.osim").unwrap_err().to_string();
+    assert!(
+        err.contains("joint 'knee_r': frame 'tibia_offset'"),
+        "{err}"
+    );
+    let err = Model::parse("<OpenSimDocument/>", "x.osim")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("no <Model> element"), "{err}");
+}
+
+#[test]
+fn unknown_names_list_what_exists() {
+    let model = gait2392_model();
+    let err = model
+        .evaluator(&["soleus"], &["knee_angle_r"])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("no muscle named 'soleus'") && err.contains("92 muscles"),
+        "{err}"
+    );
+    let err = model
+        .evaluator(&["soleus_r"], &["knee"])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("no coordinate named 'knee'") && err.contains("knee_angle_r"),
+        "{err}"
+    );
+    let mut eval = model.evaluator(&["soleus_r"], &["knee_angle_r"]).unwrap();
+    let mut q = model.default_coordinates();
+    q[model.coordinate_index("ankle_angle_r").unwrap()] = f64::NAN;
+    let err = eval.evaluate(&q).unwrap_err().to_string();
+    assert!(err.contains("coordinate 'ankle_angle_r'"), "{err}");
+    assert!(eval.evaluate(&q[1..]).is_err());
+}
+
+#[test]
+fn wrapping_paths_are_refused_by_name() {
+    // Give soleus_r a wrap over a cylinder on the tibia.
+    let text = gait2392_text().replacen(
+        "<Body name=\"tibia_r\">",
+        "<Body name=\"tibia_r\"><WrapObjectSet><objects><WrapCylinder name=\"calf_cyl\">\
+         <radius>0.05</radius><length>0.3</length></WrapCylinder></objects></WrapObjectSet>",
+        1,
+    );
+    let muscle = text.find("<Thelen2003Muscle name=\"soleus_r\">").unwrap();
+    let wraps = muscle + text[muscle..].find("<PathWrapSet>").unwrap();
+    let empty = wraps + text[wraps..].find("<objects />").unwrap();
+    let text = format!(
+        "{}<objects><PathWrap name=\"w\"><socket_wrap_object>calf_cyl</socket_wrap_object>\
+         </PathWrap></objects>{}",
+        &text[..empty],
+        &text[empty + "<objects />".len()..]
+    );
+    let model = Model::parse(&text, "wrap.osim").unwrap();
+    let cylinders: Vec<_> = model
+        .wrap_objects()
+        .iter()
+        .filter(|w| w.class == "WrapCylinder")
+        .collect();
+    assert_eq!(cylinders.len(), 1);
+    assert_eq!(cylinders[0].body, "tibia_r");
+    assert_eq!(
+        model.muscles_with_wrapping(),
+        vec![("soleus_r", &["calf_cyl".to_string()][..])]
+    );
+    let err = model
+        .evaluator(&["tib_ant_r", "soleus_r"], &["ankle_angle_r"])
+        .unwrap_err();
+    let message = err.to_string();
+    assert!(
+        matches!(&err, OsimError::WrappingNotSupported { muscles, .. } if muscles == &["soleus_r"])
+    );
+    assert!(message.contains("soleus_r (calf_cyl)"), "{message}");
+    assert!(model.evaluator(&["tib_ant_r"], &["ankle_angle_r"]).is_ok());
+}
