@@ -35,7 +35,7 @@ struct ColumnTerms {
     moving: Vec<(usize, usize)>,
 }
 
-/// One muscle's path, with its bodies numbered locally.
+/// One muscle's path, with its bodies numbered locally and its moment-arm terms flattened.
 #[derive(Debug, Clone)]
 struct PreparedPath {
     points: Vec<CompiledPoint>,
@@ -43,7 +43,12 @@ struct PreparedPath {
     point_body: Vec<usize>,
     /// Number of distinct bodies.
     n_bodies: usize,
-    columns: Vec<ColumnTerms>,
+    /// Per column: does the length depend on the coordinate.
+    spanned: Vec<bool>,
+    /// `(column, local body)`: the body lies beyond the column's joint.
+    body_terms: Vec<(usize, usize)>,
+    /// `(column, point, axis)`: a moving-point function of the column's coordinate.
+    moving_terms: Vec<(usize, usize, usize)>,
 }
 
 /// Reusable per-frame storage, sized once.
@@ -240,18 +245,27 @@ impl MtuEvaluator {
         for &m in &muscle_indices {
             let path = &model.paths[m];
             let (point_body, bodies) = local_bodies(path);
-            let terms = columns
-                .iter()
-                .map(|&c| column_terms(model, path, c, &bodies))
-                .collect();
-            max_points = max_points.max(path.points.len());
-            max_bodies = max_bodies.max(bodies.len());
-            paths.push(PreparedPath {
+            let mut prepared = PreparedPath {
                 points: path.points.clone(),
                 point_body,
                 n_bodies: bodies.len(),
-                columns: terms,
-            });
+                spanned: Vec::new(),
+                body_terms: Vec::new(),
+                moving_terms: Vec::new(),
+            };
+            for (column, &c) in columns.iter().enumerate() {
+                let terms = column_terms(model, path, c, &bodies);
+                prepared.spanned.push(terms.spanned);
+                prepared
+                    .body_terms
+                    .extend(terms.bodies.iter().map(|&b| (column, b)));
+                prepared
+                    .moving_terms
+                    .extend(terms.moving.iter().map(|&(j, k)| (column, j, k)));
+            }
+            max_points = max_points.max(path.points.len());
+            max_bodies = max_bodies.max(bodies.len());
+            paths.push(prepared);
         }
         let zero = Vec3::zeros();
         Ok(MtuEvaluator {
@@ -300,7 +314,7 @@ impl MtuEvaluator {
     /// True when the length of muscle `muscle` (output index) depends on coordinate `column`:
     /// otherwise its moment arm is exactly zero.
     pub fn spans(&self, muscle: usize, column: usize) -> bool {
-        self.paths[muscle].columns[column].spanned
+        self.paths[muscle].spanned[column]
     }
 
     /// Evaluates every length and moment arm at the model coordinates `q` (radians and
@@ -397,8 +411,13 @@ impl MtuEvaluator {
                             Some(c) => {
                                 let value = q[c];
                                 let held = value.clamp(component.range[0], component.range[1]);
-                                local[k] = component.function.eval(held).0;
-                                rates[k] = component.function.eval(value).1;
+                                let (position, rate) = component.function.eval(held);
+                                local[k] = position;
+                                rates[k] = if held == value {
+                                    rate
+                                } else {
+                                    component.function.eval(value).1
+                                };
                             }
                             None => local[k] = component.function.eval(0.0).0,
                         }
@@ -425,7 +444,7 @@ impl MtuEvaluator {
             let segment = d.norm();
             length += segment;
             if segment > 0.0 {
-                let unit = d / segment;
+                let unit = d * segment.recip();
                 s.pulls[a] -= unit;
                 s.pulls[b] += unit;
             }
@@ -437,7 +456,7 @@ impl MtuEvaluator {
             });
         }
         self.lengths[m] = length;
-        let n_columns = path.columns.len();
+        let n_columns = path.spanned.len();
         if n_columns == 0 {
             return Ok(());
         }
@@ -449,19 +468,19 @@ impl MtuEvaluator {
             sums.0 += s.pulls[j];
             sums.1 += s.positions[j].cross(&s.pulls[j]);
         }
-        for (column, terms) in path.columns.iter().enumerate() {
-            let mut rate = 0.0;
-            if terms.spanned {
-                let (w, u) = &s.twists[column];
-                for &b in &terms.bodies {
-                    let (force, moment) = &s.body_sums[b];
-                    rate += w.dot(moment) + u.dot(force);
-                }
-                for &(j, k) in &terms.moving {
-                    rate += s.pulls[j].dot(&s.moving_rates[j][k]);
-                }
-            }
-            self.moment_arms[m * n_columns + column] = -rate;
+        // ∂l/∂q per column, then r = −∂l/∂q (written 0 − x so that zeros stay +0).
+        let out = &mut self.moment_arms[m * n_columns..(m + 1) * n_columns];
+        out.fill(0.0);
+        for &(column, b) in &path.body_terms {
+            let (w, u) = &s.twists[column];
+            let (force, moment) = &s.body_sums[b];
+            out[column] += w.dot(moment) + u.dot(force);
+        }
+        for &(column, j, k) in &path.moving_terms {
+            out[column] += s.pulls[j].dot(&s.moving_rates[j][k]);
+        }
+        for value in out {
+            *value = 0.0 - *value;
         }
         Ok(())
     }

@@ -113,6 +113,16 @@ impl Function {
         }
     }
 
+    /// The same function, a [`Function::Constant`] when it does not depend on its argument
+    /// (a two-knot spline with equal values, a zero slope, …), so that it costs nothing.
+    pub fn simplified(self) -> Function {
+        if self.is_constant() {
+            Function::Constant(self.eval(0.0).0)
+        } else {
+            self
+        }
+    }
+
     /// The `LinearFunction` slope, when this is one (OpenSim decides a coordinate's motion
     /// type from it).
     pub fn linear_slope(&self) -> Option<f64> {
@@ -143,7 +153,7 @@ pub(crate) fn function_property(
             None => return Ok(None),
         },
     };
-    parse_function(src, node, what).map(Some)
+    parse_function(src, node, what).map(|f| Some(f.simplified()))
 }
 
 /// Reads one function element.
