@@ -11,8 +11,8 @@
 //!   the tangent at the end knot (value `y₀ + b₀·(x − x₀)`, slope `b₀`), never the end cubic.
 //!   With two knots it is the straight line through them.
 //! * `NaturalCubicSpline`: despite its name, OpenSim's source computes it with exactly the same
-//!   algorithm as `SimmSpline` (same end conditions, same linear extrapolation); Impulso follows
-//!   the source. (OpenSim 4.6 no longer registers the class, so it cannot load such files.)
+//!   algorithm as `SimmSpline` (same end conditions, same linear extrapolation), and OpenSim 4.6
+//!   reads the class as a `SimmSpline` (checked: identical lengths); Impulso does the same.
 //! * `PiecewiseLinearFunction`: straight segments between the knots, continued beyond them with
 //!   the slope of the end segments.
 //! * `MultiplierFunction`: `scale · function(x)` (OpenSim's scaling tool writes these).

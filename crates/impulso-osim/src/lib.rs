@@ -117,8 +117,8 @@
 //! `SimmSpline` is the Forsythe–Malcolm–Moler cubic spline
 //! ([`impulso_core::spline::EndCondition::ForsytheMalcolmMoler`]) continued *linearly* beyond
 //! its end knots with the end slopes (a two-knot spline is a straight line);
-//! `NaturalCubicSpline`'s source is the same algorithm (despite the name; OpenSim 4.6 no
-//! longer registers the class); `PiecewiseLinearFunction` continues with its end segments'
+//! `NaturalCubicSpline` is the same algorithm (despite the name: OpenSim's source, and OpenSim
+//! 4.6 reads it as a `SimmSpline`); `PiecewiseLinearFunction` continues with its end segments'
 //! slopes; `LinearFunction` is `[slope, intercept]`; `PolynomialFunction` lists coefficients
 //! from the highest power; `MultiplierFunction` scales its function.
 //!
@@ -128,6 +128,14 @@
 //! relation when the tree reaches a joint from its child. A coordinate `q` of the joint moves a
 //! point `p` beyond it by `w × p + u` per unit of `q`, with `w = R_GF·ω`, `u = R_GF·v − w × o_M`,
 //! `ω = f₁'a₁ + f₂'R₁a₂ + f₃'R₁R₂a₃` and `v = Σ f₃₊ᵢ'a₃₊ᵢ`.
+//!
+//! `BallJoint` and `FreeJoint` rotations are body-fixed x-y-z angles, as OpenSim's coordinate
+//! values are; Impulso's moment arms about them are `−∂l/∂q` like every other. OpenSim's
+//! `computeMomentArm` reports them about the parent frame's x, y, z axes instead (Simbody's
+//! generalised speeds of these joints are angular velocities, not angle rates): the two agree
+//! after projecting on the angle's rotation axis (checked in the tests), and `Model::notes`
+//! says when a model has such joints. Every other joint class's coordinates are their own
+//! generalised speeds, and the numbers are OpenSim's.
 //!
 //! Sources: Delp et al. (1990) for gait2392's paths; Seth et al. (2018) and the OpenSim 4.6
 //! source (`CustomJoint`, `SpatialTransform`, `GeometryPath`, `ConditionalPathPoint`,

@@ -95,6 +95,7 @@ pub(crate) fn parse_model(text: &str, path: &Path) -> Result<Model> {
     };
     b.read_bodies_and_frames()?;
     b.read_joints()?;
+    b.note_angular_velocity_joints();
     let tree = b.build_tree()?;
     let wrap_objects = b.read_wrap_objects();
     let (muscles, paths) = b.read_muscles()?;
@@ -676,6 +677,22 @@ impl<'a, 'input> Builder<'a, 'input> {
             }
         }
         out
+    }
+
+    fn note_angular_velocity_joints(&mut self) {
+        let joints: Vec<String> = self
+            .joints
+            .iter()
+            .filter(|j| j.class == "BallJoint" || j.class == "FreeJoint")
+            .map(|j| format!("{} '{}'", j.class, j.name))
+            .collect();
+        if !joints.is_empty() {
+            self.notes.push(format!(
+                "moment arms about the rotations of {} are -dl/dq with q the body-fixed x-y-z angles; \
+                 OpenSim's computeMomentArm reports them about the parent frame's axes instead",
+                joints.join(", ")
+            ));
+        }
     }
 
     fn note_constraints(&mut self) {

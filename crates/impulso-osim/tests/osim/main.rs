@@ -10,6 +10,7 @@ use impulso_osim::Model;
 
 mod errors;
 mod invariants;
+mod models;
 mod reference;
 
 /// The repository's `fixtures/`.

@@ -135,6 +135,34 @@ fn real_gait_matches_opensim() {
 }
 
 #[test]
+fn scaled_subject_walking_matches_opensim() {
+    // The scaled subject01 model of OpenSim's Gait2392 pipeline (MultiplierFunction-scaled
+    // knee and patella splines), every 5th frame of its walking trial.
+    let model = Model::from_file(fixtures().join("osim/subject01_simbody_34.osim")).unwrap();
+    let table = read_table(fixtures().join("osim/mtu_walk1_subject01scaled_every5.csv")).unwrap();
+    let worst = compare(&model, &table);
+    println!("subject01 walk1: {worst:?}");
+    assert_eq!((worst.rows, worst.spanned_columns), (43, 96));
+    assert!(worst.length < TOLERANCE, "{worst:?}");
+    assert!(worst.moment_arm < TOLERANCE, "{worst:?}");
+    // Its scaled parameters.
+    let params = reference("muscle_params_gait2392.csv");
+    let names = params.text_column("osim_name").unwrap();
+    let lopt = params.column("subject01_optimal_fiber_length_m").unwrap();
+    let lts = params.column("subject01_tendon_slack_length_m").unwrap();
+    let neutral = params.column("subject01_mtu_length_neutral_m").unwrap();
+    let mut evaluator = model.evaluator(&names, &[] as &[&str]).unwrap();
+    let frame = evaluator.evaluate(&model.default_coordinates()).unwrap();
+    for (i, name) in names.iter().enumerate() {
+        let p = model.muscle(name).unwrap().parameters;
+        let printed = |v: f64| -> f64 { format!("{v:.7e}").parse().unwrap() };
+        assert_eq!(printed(p.optimal_fiber_length()), lopt[i], "{name}");
+        assert_eq!(printed(p.tendon_slack_length()), lts[i], "{name}");
+        assert!((frame.length(i) - neutral[i]).abs() < TOLERANCE, "{name}");
+    }
+}
+
+#[test]
 fn spanned_pairs_are_the_96_opensim_finds() {
     let model = gait2392_model();
     let table = reference("mtu_spanning_gait2392.csv");
