@@ -219,3 +219,98 @@ impl MtuEvaluator {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MODEL: &str = r#"<OpenSimDocument Version="40000"><Model name="m"><Ground name="ground"/>
+      <BodySet name="bodyset"><objects><Body name="a"/><Body name="b"/></objects></BodySet>
+      <JointSet name="jointset"><objects>
+        <PlanarJoint name="slide">
+          <socket_parent_frame>/ground</socket_parent_frame><socket_child_frame>/bodyset/a</socket_child_frame>
+          <coordinates><Coordinate name="rz"><range>-1 1</range><clamped>true</clamped></Coordinate>
+            <Coordinate name="tx"><default_value>0.5</default_value></Coordinate>
+            <Coordinate name="ty"><locked>true</locked><default_value>0.25</default_value></Coordinate></coordinates>
+        </PlanarJoint>
+        <PinJoint name="pin"><socket_parent_frame>/bodyset/a</socket_parent_frame>
+          <socket_child_frame>/bodyset/b</socket_child_frame>
+          <coordinates><Coordinate name="angle"/></coordinates></PinJoint>
+      </objects></JointSet></Model></OpenSimDocument>"#;
+
+    fn series(names: &[&str], columns: Vec<Vec<f64>>) -> TimeSeries {
+        let n = columns[0].len();
+        TimeSeries::new(
+            (0..n).map(|i| i as f64 * 0.01).collect(),
+            names.iter().map(|s| s.to_string()).collect(),
+            columns,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn degrees_defaults_locks_and_clamps_follow_opensim() {
+        let model = Model::parse(MODEL, "m.osim").unwrap();
+        let s = series(
+            &[
+                "/jointset/slide/rz/value",
+                "/jointset/slide/rz/speed",
+                "ty",
+                "angle",
+                "grf",
+            ],
+            vec![
+                vec![10.0, 90.0],
+                vec![0.0, 0.0],
+                vec![3.0, 4.0],
+                vec![-30.0, 45.0],
+                vec![1.0, 2.0],
+            ],
+        );
+        let motion = Motion::from_series(&model, &s, true).unwrap();
+        assert_eq!(motion.len(), 2);
+        // rz: degrees → radians, then clamped to [-1, 1] at 90°.
+        assert!((motion.pose(0)[0] - 10f64.to_radians()).abs() < 1e-15);
+        assert_eq!(motion.pose(1)[0], 1.0);
+        assert_eq!(motion.clamped, vec![("rz".to_string(), 1)]);
+        // tx: not in the file, default; ty: locked, held at its default; translations are
+        // never converted.
+        assert_eq!(motion.pose(1)[1], 0.5);
+        assert_eq!(motion.pose(1)[2], 0.25);
+        assert_eq!(motion.defaulted, vec!["tx"]);
+        assert_eq!(motion.held_locked, vec!["ty"]);
+        assert!((motion.pose(1)[3] - 45f64.to_radians()).abs() < 1e-15);
+        assert_eq!(motion.converted, vec!["/jointset/slide/rz/value", "angle"]);
+        assert_eq!(motion.unused, vec!["/jointset/slide/rz/speed", "grf"]);
+        // Radians stay radians.
+        let motion = Motion::from_series(&model, &s, false).unwrap();
+        assert_eq!(motion.pose(0)[3], -30.0);
+    }
+
+    #[test]
+    fn a_coordinate_given_twice_is_an_error() {
+        let model = Model::parse(MODEL, "m.osim").unwrap();
+        let s = series(
+            &["angle", "/jointset/pin/angle/value"],
+            vec![vec![1.0], vec![2.0]],
+        );
+        let err = Motion::from_series(&model, &s, false)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("both give coordinate 'angle'"), "{err}");
+    }
+
+    #[test]
+    fn a_motion_evaluates_frame_by_frame() {
+        let model = Model::parse(MODEL, "m.osim").unwrap();
+        let s = series(&["angle"], vec![vec![0.0, 0.1, 0.2]]);
+        let motion = Motion::from_series(&model, &s, false).unwrap();
+        let mut evaluator = model.evaluator(&[] as &[&str], &["angle"]).unwrap();
+        let mut calls = 0;
+        let out = evaluator.evaluate_motion(&motion, |_| calls += 1).unwrap();
+        assert_eq!(calls, 3);
+        assert_eq!(out.time, vec![0.0, 0.01, 0.02]);
+        assert!(out.lengths.is_empty());
+        assert_eq!(out.length_series().unwrap().n_columns(), 0);
+    }
+}

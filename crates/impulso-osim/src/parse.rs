@@ -31,6 +31,9 @@ use crate::xml::{
 /// The path point classes Impulso reads.
 const POINT_CLASSES: [&str; 3] = ["PathPoint", "ConditionalPathPoint", "MovingPathPoint"];
 
+/// A joint's rotation axes, translation axes and coordinates (in the order its axes use them).
+type JointAxes = ([AxisMotion; 3], [AxisMotion; 3], Vec<Coordinate>);
+
 /// A frame a socket can name: a body or an offset frame on one.
 struct FrameEntry<'a, 'input> {
     node: Node<'a, 'input>,
@@ -449,14 +452,13 @@ impl<'a, 'input> Builder<'a, 'input> {
 
     /// A `CustomJoint`'s six transform axes; coordinates in the order the axes name them
     /// (as OpenSim reorders them), motion types as OpenSim infers them.
-    #[allow(clippy::type_complexity)]
     fn spatial_transform(
         &self,
         node: Node<'_, '_>,
         what: &str,
         joint: &str,
         mut listed: Vec<Coordinate>,
-    ) -> Result<([AxisMotion; 3], [AxisMotion; 3], Vec<Coordinate>)> {
+    ) -> Result<JointAxes> {
         let transform = child(node, "SpatialTransform").ok_or_else(|| {
             self.src.error(
                 node,
@@ -568,14 +570,13 @@ impl<'a, 'input> Builder<'a, 'input> {
     }
 
     /// The joints with fixed axes, written as spatial transforms (Simbody's mobilizers).
-    #[allow(clippy::type_complexity)]
     fn standard_joint(
         &self,
         node: Node<'_, '_>,
         class: &str,
         what: &str,
         mut coordinates: Vec<Coordinate>,
-    ) -> Result<([AxisMotion; 3], [AxisMotion; 3], Vec<Coordinate>)> {
+    ) -> Result<JointAxes> {
         use MotionType::{Rotational as R, Translational as T};
         let (x, y, z) = (Vec3::x(), Vec3::y(), Vec3::z());
         // (rotation axes driven by coordinates 0.., translation axes driven by the next ones)
