@@ -454,6 +454,47 @@ mod tests {
     }
 
     #[test]
+    fn wrapping_paths_are_skipped_by_default_and_refused_by_name() {
+        let dir = tempfile::tempdir().unwrap();
+        let model = fixtures().join("osim/joints_and_functions.osim");
+        let motion = dir.path().join("trial.mot");
+        std::fs::write(&motion, "trial\nversion=1\ninDegrees=yes\nendheader\ntime\tknee\tslide\n0\t-30\t0.01\n0.01\t-35\t0.02\n").unwrap();
+        let out = dir.path().join("out");
+        let run_with = |muscles: Option<&str>| {
+            let mut argv = vec![
+                "mtu".to_string(),
+                "--model".into(),
+                model.to_str().unwrap().into(),
+                "--coordinates".into(),
+                motion.to_str().unwrap().into(),
+                "-o".into(),
+                out.to_str().unwrap().into(),
+            ];
+            if let Some(m) = muscles {
+                argv.extend(["--muscles".into(), m.into()]);
+            }
+            let argv: Vec<&str> = argv.iter().map(String::as_str).collect();
+            run(parse(&argv).unwrap())
+        };
+        run_with(None).unwrap();
+        let lengths =
+            impulso_io::read_storage(out.join("trial_MuscleAnalysis_Length.sto")).unwrap();
+        assert_eq!(
+            lengths.series.names(),
+            &["hip_knee", "ankle_toe", "arm_chain", "planar", "to_block"]
+        );
+        // 'slide' is translational: kept in metres although the file says inDegrees=yes.
+        let slide =
+            impulso_io::read_storage(out.join("trial_MuscleAnalysis_MomentArm_slide.sto")).unwrap();
+        assert!(slide.series.column("ankle_toe").unwrap()[0] != 0.0);
+        let err = format!("{:#}", run_with(Some("wrapped")).unwrap_err());
+        assert!(
+            err.contains("not supported yet") && err.contains("wrapped (calf)"),
+            "{err}"
+        );
+    }
+
+    #[test]
     fn unknown_muscles_and_files_are_errors() {
         let dir = tempfile::tempdir().unwrap();
         let model = fixtures().join("models/gait2392_thelen2003muscle.osim");
