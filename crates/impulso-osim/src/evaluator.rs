@@ -479,8 +479,17 @@ impl MtuEvaluator {
         for &(column, j, k) in &path.moving_terms {
             out[column] += s.pulls[j].dot(&s.moving_rates[j][k]);
         }
-        for value in out {
+        for value in out.iter_mut() {
             *value = 0.0 - *value;
+        }
+        if let Some(c) = out.iter().position(|v| !v.is_finite()) {
+            return Err(OsimError::NonFinite {
+                what: format!(
+                    "the moment arm of muscle '{}' about '{}'",
+                    self.muscles[m], self.coordinates[c]
+                ),
+                value: out[c],
+            });
         }
         Ok(())
     }
@@ -520,5 +529,83 @@ impl<'a> MtuFrame<'a> {
     /// a translational coordinate).
     pub fn moment_arm(&self, m: usize, c: usize) -> f64 {
         self.moment_arms[m * self.n_columns + c]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{Model, OsimError};
+
+    /// A pin joint about z through the origin; `m` runs from ground to the rod through a point
+    /// that is active only for angle in [0, 1], and `moving` ends on a point whose x follows the
+    /// angle.
+    const MODEL: &str = r#"<OpenSimDocument Version="40000"><Model name="m"><Ground name="ground"/>
+      <BodySet name="bodyset"><objects><Body name="rod"/></objects></BodySet>
+      <JointSet name="jointset"><objects><PinJoint name="pin">
+        <socket_parent_frame>/ground</socket_parent_frame><socket_child_frame>/bodyset/rod</socket_child_frame>
+        <coordinates><Coordinate name="angle"><range>-2 2</range></Coordinate></coordinates>
+      </PinJoint></objects></JointSet>
+      <ForceSet name="forceset"><objects>
+        <Thelen2003Muscle name="m"><GeometryPath name="path"><PathPointSet><objects>
+          <PathPoint name="a"><socket_parent_frame>/ground</socket_parent_frame><location>1 0 0</location></PathPoint>
+          <ConditionalPathPoint name="b"><socket_parent_frame>/ground</socket_parent_frame>
+            <location>1 1 0</location><socket_coordinate>/jointset/pin/angle</socket_coordinate>
+            <range>0 1</range></ConditionalPathPoint>
+          <PathPoint name="c"><socket_parent_frame>/bodyset/rod</socket_parent_frame><location>0 1 0</location></PathPoint>
+        </objects></PathPointSet></GeometryPath></Thelen2003Muscle>
+        <Thelen2003Muscle name="lonely"><GeometryPath name="path"><PathPointSet><objects>
+          <ConditionalPathPoint name="b"><socket_parent_frame>/ground</socket_parent_frame>
+            <location>1 1 0</location><socket_coordinate>angle</socket_coordinate>
+            <range>0 1</range></ConditionalPathPoint>
+          <PathPoint name="c"><socket_parent_frame>/bodyset/rod</socket_parent_frame><location>0 1 0</location></PathPoint>
+        </objects></PathPointSet></GeometryPath></Thelen2003Muscle>
+        <Thelen2003Muscle name="moving"><GeometryPath name="path"><PathPointSet><objects>
+          <PathPoint name="a"><socket_parent_frame>/ground</socket_parent_frame><location>0 0 0</location></PathPoint>
+          <MovingPathPoint name="d"><socket_parent_frame>/ground</socket_parent_frame>
+            <socket_x_coordinate>/jointset/pin/angle</socket_x_coordinate>
+            <x_location><LinearFunction><coefficients>2 3</coefficients></LinearFunction></x_location>
+          </MovingPathPoint>
+        </objects></PathPointSet></GeometryPath></Thelen2003Muscle>
+      </objects></ForceSet></Model></OpenSimDocument>"#;
+
+    #[test]
+    fn conditional_points_switch_with_opensim_tolerance() {
+        let model = Model::parse(MODEL, "m.osim").unwrap();
+        let mut eval = model.evaluator(&["m"], &["angle"]).unwrap();
+        // angle 0.5: a → b → c; the rod tip c = (−sin, cos).
+        let (s, c) = 0.5f64.sin_cos();
+        let via = ((1.0 + s).powi(2) + (1.0 - c).powi(2)).sqrt();
+        let frame = eval.evaluate(&[0.5]).unwrap();
+        assert!((frame.length(0) - (1.0 + via)).abs() < 1e-14);
+        // Just outside the range, within OpenSim's 1e-5: still active.
+        let frame = eval.evaluate(&[1.0 + 0.9e-5]).unwrap();
+        assert!(frame.length(0) > 1.9);
+        // Beyond: a → c directly.
+        let (s, c) = 1.5f64.sin_cos();
+        let direct = ((1.0 + s).powi(2) + c * c).sqrt();
+        let frame = eval.evaluate(&[1.5]).unwrap();
+        assert!((frame.length(0) - direct).abs() < 1e-14);
+        let mut lonely = model.evaluator(&["lonely"], &[] as &[&str]).unwrap();
+        assert!(matches!(
+            lonely.evaluate(&[1.5]),
+            Err(OsimError::TooFewActivePoints { active: 1, .. })
+        ));
+    }
+
+    #[test]
+    fn moving_points_hold_their_place_beyond_the_range_but_keep_their_slope() {
+        let model = Model::parse(MODEL, "m.osim").unwrap();
+        let mut eval = model.evaluator(&["moving"], &["angle"]).unwrap();
+        assert!(eval.spans(0, 0));
+        let frame = eval.evaluate(&[0.5]).unwrap();
+        assert_eq!((frame.length(0), frame.moment_arm(0, 0)), (4.0, -2.0));
+        // angle 3 is beyond the range [-2, 2]: x is held at 2·2 + 3 = 7, the slope stays 2.
+        let frame = eval.evaluate(&[3.0]).unwrap();
+        assert_eq!((frame.length(0), frame.moment_arm(0, 0)), (7.0, -2.0));
+        let mut out = (vec![0.0; 1], vec![0.0; 1]);
+        eval.evaluate_into(&[0.5], &mut out.0, &mut out.1).unwrap();
+        assert_eq!(out, (vec![4.0], vec![-2.0]));
+        assert!(eval.evaluate_into(&[0.5], &mut [], &mut out.1).is_err());
+        assert_eq!(model.spanned_coordinates("moving").unwrap(), vec![0]);
     }
 }
