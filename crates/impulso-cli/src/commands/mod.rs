@@ -2,5 +2,6 @@
 
 pub mod envelope;
 pub mod inspect;
+pub mod mtu;
 pub mod primitives;
 pub mod stances;

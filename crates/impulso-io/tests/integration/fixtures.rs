@@ -11,8 +11,8 @@ fn fixtures() -> PathBuf {
 }
 
 fn files_with_extension(dir: &Path, ext: &str, out: &mut Vec<PathBuf>) {
-    for entry in std::fs::read_dir(dir).unwrap() {
-        let path = entry.unwrap().path();
+    for entry in std::fs::read_dir(dir).expect("the fixtures folder is readable") {
+        let path = entry.expect("a readable directory entry").path();
         if path.is_dir() {
             files_with_extension(&path, ext, out);
         } else if path.extension().is_some_and(|e| e == ext) {
