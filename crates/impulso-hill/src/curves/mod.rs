@@ -1,0 +1,74 @@
+//! The force–length–velocity and tendon curves: CEINMS-style splines through point sets, or
+//! OpenSim's Thelen2003 closed forms.
+
+mod spline;
+mod thelen;
+
+use std::sync::Arc;
+
+pub use spline::{
+    CEINMS_ACTIVE_FORCE_LENGTH, CEINMS_END_CONDITION, CEINMS_FORCE_VELOCITY,
+    CEINMS_PASSIVE_FORCE_LENGTH, CEINMS_TENDON_FORCE_STRAIN, PointSet, SplineCurves,
+};
+pub use thelen::{Thelen2003Curves, Thelen2003Parameters};
+
+/// A complete curve set. Each evaluation returns the value and its slope, so the equilibrium
+/// solver can take Newton steps. Spline sets are shared (`Arc`): 34 MTUs with the CEINMS
+/// defaults hold one copy.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CurveSet {
+    /// Interpolating splines through point sets (CEINMS's curves by default).
+    Spline(Arc<SplineCurves>),
+    /// Thelen (2003) as OpenSim's `Thelen2003Muscle` computes it; its force–velocity
+    /// multiplier depends on activation.
+    Thelen2003(Thelen2003Curves),
+}
+
+impl CurveSet {
+    /// CEINMS's default curves (SPEC §7), built as CEINMS builds them.
+    pub fn ceinms_default() -> Self {
+        CurveSet::Spline(Arc::new(SplineCurves::ceinms_default()))
+    }
+
+    /// Thelen2003 with the given constants (validated).
+    pub fn thelen2003(parameters: Thelen2003Parameters) -> crate::Result<Self> {
+        Ok(CurveSet::Thelen2003(Thelen2003Curves::new(parameters)?))
+    }
+
+    /// Active force–length multiplier and slope at normalised fibre length `x`.
+    #[inline]
+    pub fn active_force_length(&self, x: f64) -> (f64, f64) {
+        match self {
+            CurveSet::Spline(c) => c.active_force_length(x),
+            CurveSet::Thelen2003(c) => c.active_force_length(x),
+        }
+    }
+
+    /// Passive force–length multiplier and slope at normalised fibre length `x`.
+    #[inline]
+    pub fn passive_force_length(&self, x: f64) -> (f64, f64) {
+        match self {
+            CurveSet::Spline(c) => c.passive_force_length(x),
+            CurveSet::Thelen2003(c) => c.passive_force_length(x),
+        }
+    }
+
+    /// Force–velocity multiplier and slope `∂/∂ṽ` at normalised velocity `x` (negative =
+    /// shortening) and activation `a` (used by Thelen2003 only).
+    #[inline]
+    pub fn force_velocity(&self, x: f64, activation: f64) -> (f64, f64) {
+        match self {
+            CurveSet::Spline(c) => c.force_velocity(x),
+            CurveSet::Thelen2003(c) => c.force_velocity(x, activation),
+        }
+    }
+
+    /// Normalised tendon force and slope at tendon strain `x`.
+    #[inline]
+    pub fn tendon_force_strain(&self, x: f64) -> (f64, f64) {
+        match self {
+            CurveSet::Spline(c) => c.tendon_force_strain(x),
+            CurveSet::Thelen2003(c) => c.tendon_force_strain(x),
+        }
+    }
+}

@@ -1,0 +1,106 @@
+//! Pennation at constant thickness (SPEC §7): the fibre keeps the height
+//! `h = l_opt sin φ0` of its parallelogram, so `sin φ = h / l_m`.
+
+/// The pennation geometry of one MTU.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pennation {
+    height: f64,
+}
+
+/// `cos φ`, `d cos φ / d l_m` and `sin φ` at one fibre length.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PennationState {
+    /// `sin φ` (clamped to `[0, 1]`).
+    pub sin: f64,
+    /// `cos φ`.
+    pub cos: f64,
+    /// `∂ cos φ / ∂ l_m`.
+    pub dcos: f64,
+}
+
+impl Pennation {
+    /// From `l_opt` and `φ0`.
+    pub fn new(optimal_fiber_length: f64, pennation_angle_at_optimal: f64) -> Self {
+        Pennation {
+            height: optimal_fiber_length * pennation_angle_at_optimal.sin(),
+        }
+    }
+
+    /// The constant height `h = l_opt sin φ0`, m.
+    pub fn height(&self) -> f64 {
+        self.height
+    }
+
+    /// `sin φ`, `cos φ` and `∂cos φ/∂l_m` at fibre length `l`. As CEINMS
+    /// (`PennationAngle::compute`): `φ = 0` without pennation, `φ = π/2` (cos 0) when
+    /// `l ≤ h`.
+    #[inline]
+    pub fn at(&self, l: f64) -> PennationState {
+        let h = self.height;
+        if h <= 0.0 {
+            return PennationState {
+                sin: 0.0,
+                cos: 1.0,
+                dcos: 0.0,
+            };
+        }
+        if l <= h {
+            return PennationState {
+                sin: 1.0,
+                cos: 0.0,
+                dcos: 0.0,
+            };
+        }
+        let sin = h / l;
+        // √((l − h)(l + h))/l: no cancellation as l → h.
+        let cos = ((l - h) * (l + h)).sqrt() / l;
+        PennationState {
+            sin,
+            cos,
+            dcos: sin * sin / (l * cos),
+        }
+    }
+
+    /// The pennation angle `φ = asin(h / l)`, rad (π/2 when `l ≤ h`).
+    #[inline]
+    pub fn angle(&self, l: f64) -> f64 {
+        self.at(l).sin.asin()
+    }
+
+    /// Fibre length with a rigid tendon: `√(h² + (l_mt − l_ts)²)` (CEINMS `StiffTendon`).
+    #[inline]
+    pub fn rigid_fiber_length(&self, mtu_length: f64, tendon_slack_length: f64) -> f64 {
+        self.height.hypot(mtu_length - tendon_slack_length)
+    }
+
+    /// The shortest fibre whose pennation does not exceed `max_angle`: `h / sin φ_max`.
+    pub fn shortest_fiber(&self, max_angle: f64) -> f64 {
+        self.height / max_angle.sin()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn constant_thickness() {
+        let p = Pennation::new(0.1, 0.3);
+        let h = 0.1 * 0.3_f64.sin();
+        assert!((p.angle(0.1) - 0.3).abs() < 1e-15);
+        for l in [0.05, 0.1, 0.17] {
+            let s = p.at(l);
+            assert!((l * s.sin - h).abs() < 1e-16);
+            assert!((s.sin * s.sin + s.cos * s.cos - 1.0).abs() < 1e-15);
+            let d = 1e-7;
+            let fd = (p.at(l + d).cos - p.at(l - d).cos) / (2.0 * d);
+            assert!((s.dcos - fd).abs() < 1e-6 * fd.abs());
+        }
+        assert_eq!(p.at(h * 0.5).cos, 0.0);
+        assert_eq!(Pennation::new(0.1, 0.0).at(0.02).cos, 1.0);
+        // Rigid tendon: l cos φ = l_mt − l_ts.
+        let l = p.rigid_fiber_length(0.4, 0.32);
+        assert!((l * p.at(l).cos - 0.08).abs() < 1e-16);
+        assert!((p.shortest_fiber(std::f64::consts::FRAC_PI_2) - h).abs() < 1e-18);
+    }
+}

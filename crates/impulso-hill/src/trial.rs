@@ -1,0 +1,104 @@
+//! A whole trial of one MTU at once.
+
+use crate::velocity::trial_spline_velocity;
+use crate::{HillError, Mtu, MtuOutput, Result, TendonModel};
+
+/// How fibre velocity is estimated over a trial.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VelocityEstimate {
+    /// Frame by frame from the past fibre lengths, exactly as [`Mtu::step`] does (causal; the
+    /// only choice with an elastic tendon, whose velocity is part of the equilibrium).
+    History,
+    /// From the Forsythe–Malcolm–Moler spline through the whole trial's fibre lengths
+    /// (CEINMS 0.9 offline with a stiff tendon). Rigid tendon only.
+    TrialSpline,
+}
+
+/// Runs `mtu` over a trial: `time` (s, strictly increasing), MTU lengths (m) and activations,
+/// one per frame, from a fresh state. Errors name the MTU and the frame.
+pub fn simulate_trial(
+    mtu: &Mtu,
+    time: &[f64],
+    mtu_length: &[f64],
+    activation: &[f64],
+    velocity: VelocityEstimate,
+) -> Result<Vec<MtuOutput>> {
+    for (what, found) in [
+        ("MTU lengths", mtu_length.len()),
+        ("activations", activation.len()),
+    ] {
+        if found != time.len() {
+            return Err(HillError::LengthMismatch {
+                what,
+                expected: time.len(),
+                found,
+            });
+        }
+    }
+    for (frame, t) in time.iter().enumerate() {
+        if !t.is_finite() || (frame > 0 && *t <= time[frame - 1]) {
+            return Err(HillError::InvalidInput {
+                mtu: mtu.name().to_string(),
+                input: "time",
+                value: *t,
+                frame,
+                reason: "must be finite and strictly increasing",
+            });
+        }
+    }
+    match velocity {
+        VelocityEstimate::History => {
+            let mut state = mtu.new_state();
+            let mut out = Vec::with_capacity(time.len());
+            for i in 0..time.len() {
+                let dt = if i == 0 { 0.0 } else { time[i] - time[i - 1] };
+                out.push(mtu.step(&mut state, mtu_length[i], activation[i], dt)?);
+            }
+            Ok(out)
+        }
+        VelocityEstimate::TrialSpline => {
+            if mtu.options().tendon != TendonModel::Rigid {
+                return Err(HillError::InvalidOption {
+                    option: "velocity",
+                    value: "TrialSpline".into(),
+                    reason: "a whole-trial spline velocity needs a rigid tendon: an elastic \
+                             tendon's velocity is part of each frame's equilibrium",
+                });
+            }
+            let lengths: Vec<f64> = mtu_length
+                .iter()
+                .map(|&l| mtu.rigid_fiber_length(l))
+                .collect();
+            let velocities = trial_spline_velocity(time, &lengths)?;
+            lengths
+                .iter()
+                .zip(&velocities)
+                .zip(mtu_length.iter().zip(activation))
+                .enumerate()
+                .map(|(frame, ((&l, &v), (&lmt, &a)))| {
+                    mtu.evaluate(lmt, l, v, a)
+                        .map(|mut o| {
+                            o.status = crate::Status::Rigid;
+                            o
+                        })
+                        .map_err(|e| match e {
+                            HillError::InvalidInput {
+                                mtu,
+                                input,
+                                value,
+                                reason,
+                                ..
+                            } => HillError::InvalidInput {
+                                mtu,
+                                input,
+                                value,
+                                frame,
+                                reason,
+                            },
+                            other => other,
+                        })
+                })
+                .collect()
+        }
+    }
+}
