@@ -7,7 +7,7 @@ pub struct Pennation {
     height: f64,
 }
 
-/// `cos φ`, `d cos φ / d l_m` and `sin φ` at one fibre length.
+/// The pennation at one fibre length `l_m`, with the derivatives the equilibrium needs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PennationState {
     /// `sin φ` (clamped to `[0, 1]`).
@@ -16,6 +16,10 @@ pub struct PennationState {
     pub cos: f64,
     /// `∂ cos φ / ∂ l_m`.
     pub dcos: f64,
+    /// `l_m cos φ`, the fibre's length along the tendon.
+    pub along: f64,
+    /// `∂ (l_m cos φ) / ∂ l_m`.
+    pub dalong: f64,
 }
 
 impl Pennation {
@@ -42,6 +46,8 @@ impl Pennation {
                 sin: 0.0,
                 cos: 1.0,
                 dcos: 0.0,
+                along: l,
+                dalong: 1.0,
             };
         }
         if l <= h {
@@ -49,15 +55,21 @@ impl Pennation {
                 sin: 1.0,
                 cos: 0.0,
                 dcos: 0.0,
+                along: 0.0,
+                dalong: 0.0,
             };
         }
-        let sin = h / l;
-        // √((l − h)(l + h))/l: no cancellation as l → h.
-        let cos = ((l - h) * (l + h)).sqrt() / l;
+        let inv_l = 1.0 / l;
+        // l cos φ = √((l − h)(l + h)): no cancellation as l → h.
+        let along = ((l - h) * (l + h)).sqrt();
+        let inv_along = 1.0 / along;
+        let sin = h * inv_l;
         PennationState {
             sin,
-            cos,
-            dcos: sin * sin / (l * cos),
+            cos: along * inv_l,
+            dcos: sin * sin * inv_along,
+            along,
+            dalong: l * inv_along,
         }
     }
 
@@ -70,7 +82,8 @@ impl Pennation {
     /// Fibre length with a rigid tendon: `√(h² + (l_mt − l_ts)²)` (CEINMS `StiffTendon`).
     #[inline]
     pub fn rigid_fiber_length(&self, mtu_length: f64, tendon_slack_length: f64) -> f64 {
-        self.height.hypot(mtu_length - tendon_slack_length)
+        let along = mtu_length - tendon_slack_length;
+        (self.height * self.height + along * along).sqrt()
     }
 
     /// The shortest fibre whose pennation does not exceed `max_angle`: `h / sin φ_max`.
@@ -92,6 +105,9 @@ mod tests {
             let s = p.at(l);
             assert!((l * s.sin - h).abs() < 1e-16);
             assert!((s.sin * s.sin + s.cos * s.cos - 1.0).abs() < 1e-15);
+            assert!((s.along - l * s.cos).abs() < 1e-17);
+            let fa = (p.at(l + 1e-7).along - p.at(l - 1e-7).along) / 2e-7;
+            assert!((s.dalong - fa).abs() < 1e-6 * fa);
             let d = 1e-7;
             let fd = (p.at(l + d).cos - p.at(l - d).cos) / (2.0 * d);
             assert!((s.dcos - fd).abs() < 1e-6 * fd.abs());

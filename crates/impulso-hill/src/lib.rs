@@ -19,10 +19,12 @@
 //!   it ([`Thelen2003Curves`]).
 //! * tendon ([`TendonModel`]): **rigid** (`l_t = l_ts`) or **elastic equilibrium**:
 //!   `s F_max f_T((l_mt − l_m cos φ − l_ts)/l_ts) = F_m(l_m, v_m) cos φ` solved for `l_m` in
-//!   `[0.2, 2] l_opt` at every frame by a bracketed, safeguarded Newton iteration, with `v_m`
-//!   from the fibre-length history ([`FiberHistory`]). When the bracket holds no root the frame
-//!   is flagged [`Status::NoRoot`] and a documented fallback is used ([`NoRootFallback`]);
-//!   no NaN is ever produced.
+//!   `[0.2, 2] l_opt` at every frame, with `v_m` from the fibre-length history
+//!   ([`FiberHistory`]): Newton from a predictor (one step on the last frame's linearisation),
+//!   bracketed as soon as the iterates straddle the root, and safeguarded by bisection on the
+//!   whole bracket when a step misbehaves — about three evaluations per frame, force balance
+//!   to 1e-10 N. When the bracket holds no root the frame is flagged [`Status::NoRoot`] and a
+//!   documented fallback is used ([`NoRootFallback`]); no NaN is ever produced.
 //! * calibration penalty: [`fiber_length_penalty`] (normalised fibre length outside
 //!   `[0.5, 1.5]`), plus [`NO_ROOT_PENALTY`] per frame without equilibrium.
 //!
@@ -73,8 +75,8 @@ mod velocity;
 
 pub use curves::{
     CEINMS_ACTIVE_FORCE_LENGTH, CEINMS_END_CONDITION, CEINMS_FORCE_VELOCITY,
-    CEINMS_PASSIVE_FORCE_LENGTH, CEINMS_TENDON_FORCE_STRAIN, CurveSet, PointSet, SplineCurves,
-    Thelen2003Curves, Thelen2003Parameters,
+    CEINMS_PASSIVE_FORCE_LENGTH, CEINMS_TENDON_FORCE_STRAIN, CurveHints, CurveSet, PointSet,
+    SplineCurves, Thelen2003Curves, Thelen2003Parameters,
 };
 pub use error::{HillError, Result};
 pub use geometry::{Pennation, PennationState};

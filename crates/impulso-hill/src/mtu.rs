@@ -1,8 +1,9 @@
 //! One musculotendon unit, prepared for fast per-frame evaluation, with its streaming state.
 
+use crate::curves::{Curve, CurveHints};
 use crate::geometry::Pennation;
 use crate::options::{MtuOptions, NoRootFallback, TendonModel};
-use crate::solver::{Solve, solve};
+use crate::solver::{Residual, Solve, solve};
 use crate::velocity::FiberHistory;
 use crate::{CurveSet, HillError, MtuParameters, Result};
 
@@ -64,16 +65,73 @@ pub struct FiberForces {
 /// The fibre force components along the fibre, before projection on the tendon.
 #[derive(Debug, Clone, Copy)]
 struct FiberParts {
+    velocity: f64,
     norm_velocity: f64,
     active: f64,
     passive: f64,
     damping: f64,
+    /// `∂(total)/∂v` at fixed length.
+    dv: f64,
+    /// `∂(total)/∂a` at fixed length and velocity.
+    da: f64,
 }
 
 impl FiberParts {
     #[inline]
     fn total(&self) -> f64 {
         self.active + self.passive + self.damping
+    }
+
+    fn forces(&self, sin: f64, cos: f64) -> FiberForces {
+        FiberForces {
+            norm_fiber_velocity: self.norm_velocity,
+            pennation_angle: sin.asin(),
+            active: self.active,
+            passive: self.passive,
+            damping: self.damping,
+            along_tendon: self.total() * cos,
+        }
+    }
+}
+
+/// What stays fixed within a frame: inputs, `1/l_opt(a)` and the velocity line
+/// `v = v_slope·l + v_offset`.
+#[derive(Debug, Clone, Copy)]
+struct Frame {
+    mtu_length: f64,
+    activation: f64,
+    inv_optimal_at: f64,
+    v_slope: f64,
+    v_offset: f64,
+}
+
+/// Everything computed at one trial fibre length.
+#[derive(Debug, Clone, Copy)]
+struct Evaluation {
+    /// The solver's unknown: the fibre length along the tendon, `l cos φ`.
+    along: f64,
+    l: f64,
+    residual: f64,
+    slope: f64,
+    sin: f64,
+    cos: f64,
+    tendon_length: f64,
+    strain: f64,
+    tendon_force: f64,
+    /// `∂F_t/∂along`.
+    dtendon: f64,
+    fiber: FiberParts,
+}
+
+impl Residual for Evaluation {
+    fn x(&self) -> f64 {
+        self.along
+    }
+    fn value(&self) -> f64 {
+        self.residual
+    }
+    fn slope(&self) -> f64 {
+        self.slope
     }
 }
 
@@ -125,6 +183,27 @@ pub struct MtuState {
     history: FiberHistory,
     time: f64,
     frame: usize,
+    tendon_length: Option<f64>,
+    tendon_length_before: Option<f64>,
+    linear: Option<Linearisation>,
+    hints: CurveHints,
+}
+
+/// The last frame's solution and its sensitivities: a first-order predictor of the next.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Linearisation {
+    mtu_length: f64,
+    activation: f64,
+    along: f64,
+    fiber_length: f64,
+    velocity: f64,
+    /// `∂F_t/∂along` (the tendon's stiffness, negated).
+    dtendon: f64,
+    /// `∂(F_m cos φ)/∂v`, `∂(F_m cos φ)/∂a`.
+    dforce_dv: f64,
+    dforce_da: f64,
+    /// `∂(F_t − F_m cos φ)/∂along`.
+    slope: f64,
 }
 
 impl MtuState {
@@ -258,6 +337,21 @@ impl Mtu {
             .rigid_fiber_length(mtu_length, self.params.tendon_slack_length)
     }
 
+    /// The per-frame constants of an evaluation.
+    #[inline]
+    fn frame(&self, mtu_length: f64, activation: f64, v_slope: f64, v_offset: f64) -> Frame {
+        let p = &self.params;
+        let optimal_at =
+            p.optimal_fiber_length * (p.optimal_length_change * (1.0 - activation) + 1.0);
+        Frame {
+            mtu_length,
+            activation,
+            inv_optimal_at: 1.0 / optimal_at,
+            v_slope,
+            v_offset,
+        }
+    }
+
     /// Normalised fibre velocity as CEINMS computes it: `v/l_opt` clipped to `±v_max` (when
     /// clipping is on), divided by `v_max`; and its derivative with respect to `v`.
     #[inline]
@@ -271,30 +365,80 @@ impl Mtu {
         }
     }
 
-    /// The fibre side at fibre length `l` (m), velocity `v` (m/s) and activation `a`, and the
-    /// slope of the total fibre force along the velocity line `dv/dl = v_slope`.
-    #[inline]
-    fn fiber_side(&self, l: f64, v: f64, v_slope: f64, a: f64) -> (FiberParts, f64) {
+    /// The fibre side at fibre length `l`: the force components along the fibre and the slope
+    /// of their sum along the frame's velocity line.
+    #[inline(always)]
+    fn fiber_side(&self, fr: &Frame, l: f64, hints: &mut CurveHints) -> (FiberParts, f64) {
         let p = &self.params;
-        let optimal_at = p.optimal_fiber_length * (p.optimal_length_change * (1.0 - a) + 1.0);
-        let (fa, dfa) = self.curves.active_force_length(l / optimal_at);
-        let (fp, dfp) = self.curves.passive_force_length(l * self.inv_optimal);
+        let a = fr.activation;
+        let v = fr.v_slope * l + fr.v_offset;
+        let c = &self.curves;
+        let (fa, dfa) = c.eval(Curve::Active, l * fr.inv_optimal_at, a, hints);
+        let (fp, dfp) = c.eval(Curve::Passive, l * self.inv_optimal, a, hints);
         let (vn, dvn_dv) = self.norm_velocity(v);
-        let (fv, dfv) = self.curves.force_velocity(vn, a);
+        let (fv, dfv) = c.eval(Curve::Velocity, vn, a, hints);
         let s = self.force_scale;
-        let dvn = dvn_dv * v_slope;
+        let dvn = dvn_dv * fr.v_slope;
         let dtotal = s
-            * (a * (dfa / optimal_at) * fv
+            * (a * dfa * fr.inv_optimal_at * fv
                 + a * fa * dfv * dvn
                 + dfp * self.inv_optimal
                 + p.damping * dvn);
+        let x = l * fr.inv_optimal_at;
+        let dx_da = x * p.optimal_length_change * p.optimal_fiber_length * fr.inv_optimal_at;
         let parts = FiberParts {
+            velocity: v,
             norm_velocity: vn,
             active: s * a * fa * fv,
             passive: s * fp,
             damping: s * p.damping * vn,
+            dv: s * (a * fa * dfv + p.damping) * dvn_dv,
+            da: s * fv * (fa + a * dfa * dx_da),
         };
         (parts, dtotal)
+    }
+
+    /// The whole MTU when the fibre spans `along = l cos φ` along the tendon: tendon, fibre,
+    /// and the force balance with its slope `∂/∂along`. Solving for `along` rather than `l`
+    /// takes the square root off the tendon's path: `l_t = l_mt − along` directly, and
+    /// `l = √(along² + h²)`, `∂l/∂along = cos φ`, `∂cos φ/∂along = h²/l³`.
+    #[inline(always)]
+    fn evaluate_at(&self, fr: &Frame, along: f64, hints: &mut CurveHints) -> Evaluation {
+        let h = self.pennation.height();
+        let tendon_length = fr.mtu_length - along;
+        let strain = (tendon_length - self.params.tendon_slack_length) * self.inv_slack;
+        let (ft, dft) = self
+            .curves
+            .eval(Curve::Tendon, strain, fr.activation, hints);
+        let tendon_force = self.force_scale * ft;
+        let dtendon = -self.force_scale * dft * self.inv_slack;
+        let l = if h > 0.0 {
+            (along * along + h * h).sqrt()
+        } else {
+            along
+        };
+        let (fiber, dtotal) = self.fiber_side(fr, l, hints);
+        let inv_l = 1.0 / l;
+        let (sin, cos, dcos) = if h > 0.0 {
+            (h * inv_l, along * inv_l, h * h * inv_l * inv_l * inv_l)
+        } else {
+            (0.0, 1.0, 0.0)
+        };
+        let total = fiber.total();
+        let dalong = dtotal * cos * cos + total * dcos;
+        Evaluation {
+            along,
+            l,
+            residual: tendon_force - total * cos,
+            slope: dtendon - dalong,
+            sin,
+            cos,
+            tendon_length,
+            strain,
+            tendon_force,
+            dtendon,
+            fiber,
+        }
     }
 
     /// The fibre forces at a given fibre length (m), velocity (m/s) and activation — the
@@ -305,47 +449,24 @@ impl Mtu {
         fiber_velocity: f64,
         activation: f64,
     ) -> FiberForces {
-        let pen = self.pennation.at(fiber_length);
-        let (parts, _) = self.fiber_side(fiber_length, fiber_velocity, 0.0, activation);
-        FiberForces {
-            norm_fiber_velocity: parts.norm_velocity,
-            pennation_angle: pen.sin.asin(),
-            active: parts.active,
-            passive: parts.passive,
-            damping: parts.damping,
-            along_tendon: parts.total() * pen.cos,
+        let fr = self.frame(0.0, activation, 0.0, fiber_velocity);
+        let (parts, _) = self.fiber_side(&fr, fiber_length, &mut CurveHints::default());
+        {
+            let pen = self.pennation.at(fiber_length);
+            parts.forces(pen.sin, pen.cos)
         }
     }
 
     /// Tendon length (m), strain and force (N) when the MTU has length `mtu_length` and the
     /// fibre `fiber_length`.
     pub fn tendon(&self, mtu_length: f64, fiber_length: f64) -> (f64, f64, f64) {
-        let pen = self.pennation.at(fiber_length);
-        let lt = mtu_length - fiber_length * pen.cos;
+        let lt = mtu_length - self.pennation.at(fiber_length).along;
         let strain = (lt - self.params.tendon_slack_length) * self.inv_slack;
         (
             lt,
             strain,
             self.force_scale * self.curves.tendon_force_strain(strain).0,
         )
-    }
-
-    /// Force balance `F_t − F_m cos φ` and its slope at fibre length `l`, with `v = slope·l +
-    /// offset`.
-    #[inline]
-    fn balance(&self, l: f64, mtu_length: f64, a: f64, slope: f64, offset: f64) -> (f64, f64) {
-        let pen = self.pennation.at(l);
-        let lt = mtu_length - l * pen.cos;
-        let strain = (lt - self.params.tendon_slack_length) * self.inv_slack;
-        let (ft, dft) = self.curves.tendon_force_strain(strain);
-        let dlt = -(pen.cos + l * pen.dcos);
-        let tendon = self.force_scale * ft;
-        let dtendon = self.force_scale * dft * self.inv_slack * dlt;
-        let (fiber, dtotal) = self.fiber_side(l, slope * l + offset, slope, a);
-        let total = fiber.total();
-        let along = total * pen.cos;
-        let dalong = dtotal * pen.cos + total * pen.dcos;
-        (tendon - along, dtendon - dalong)
     }
 
     fn check_inputs(&self, frame: usize, mtu_length: f64, activation: f64) -> Result<()> {
@@ -369,12 +490,21 @@ impl Mtu {
         Ok(())
     }
 
-    fn rigid_output(&self, l: f64, v: f64, a: f64, status: Status) -> MtuOutput {
-        let fiber = self.fiber_forces(l, v, a);
+    /// The rigid-tendon frame at fibre length `l`.
+    fn rigid_output(
+        &self,
+        fr: &Frame,
+        l: f64,
+        status: Status,
+        hints: &mut CurveHints,
+    ) -> MtuOutput {
+        let (parts, _) = self.fiber_side(fr, l, hints);
+        let pen = self.pennation.at(l);
+        let fiber = parts.forces(pen.sin, pen.cos);
         MtuOutput {
             fiber_length: l,
             norm_fiber_length: l * self.inv_optimal,
-            fiber_velocity: v,
+            fiber_velocity: parts.velocity,
             fiber,
             tendon_length: self.params.tendon_slack_length,
             tendon_strain: 0.0,
@@ -386,82 +516,76 @@ impl Mtu {
         }
     }
 
-    fn elastic_output(
-        &self,
-        mtu_length: f64,
-        l: f64,
-        v: f64,
-        a: f64,
-        iterations: u32,
-        status: Status,
-    ) -> MtuOutput {
-        let fiber = self.fiber_forces(l, v, a);
-        let (tendon_length, tendon_strain, tendon_force) = self.tendon(mtu_length, l);
+    /// The elastic-tendon frame from an evaluation.
+    fn elastic_output(&self, e: &Evaluation, iterations: u32, status: Status) -> MtuOutput {
         MtuOutput {
-            fiber_length: l,
-            norm_fiber_length: l * self.inv_optimal,
-            fiber_velocity: v,
-            fiber,
-            tendon_length,
-            tendon_strain,
-            tendon_force,
-            force: tendon_force,
-            residual: tendon_force - fiber.along_tendon,
+            fiber_length: e.l,
+            norm_fiber_length: e.l * self.inv_optimal,
+            fiber_velocity: e.fiber.velocity,
+            fiber: e.fiber.forces(e.sin, e.cos),
+            tendon_length: e.tendon_length,
+            tendon_strain: e.strain,
+            tendon_force: e.tendon_force,
+            force: e.tendon_force,
+            residual: e.residual,
             iterations,
             status,
         }
     }
 
-    /// Solves the elastic equilibrium with `v = slope·l + offset`, starting from `guess`.
+    /// Solves the elastic equilibrium of frame `fr` from `guess`, a fibre length along the
+    /// tendon.
     fn equilibrium(
         &self,
-        mtu_length: f64,
-        a: f64,
-        slope: f64,
-        offset: f64,
+        fr: &Frame,
         guess: f64,
-    ) -> (MtuOutput, f64) {
+        hints: &mut CurveHints,
+    ) -> (MtuOutput, Option<Linearisation>) {
         let eq = &self.options.equilibrium;
+        let along = |l: f64| self.pennation.at(l).along;
         let outcome = solve(
-            |l| self.balance(l, mtu_length, a, slope, offset),
-            self.lower,
-            self.upper,
+            |u| self.evaluate_at(fr, u, hints),
+            along(self.lower),
+            along(self.upper),
             guess,
             eq.force_tolerance,
             eq.max_iterations,
         );
         match outcome {
-            Solve::Root(r) => {
-                let status = if r.converged {
+            Solve::Root {
+                best,
+                iterations,
+                converged,
+            } => {
+                let status = if converged {
                     Status::Converged
                 } else {
                     Status::IterationLimit
                 };
-                let v = slope * r.x + offset;
-                (
-                    self.elastic_output(mtu_length, r.x, v, a, r.iterations, status),
-                    r.x,
-                )
+                let cos = best.cos;
+                let linear = Linearisation {
+                    mtu_length: fr.mtu_length,
+                    activation: fr.activation,
+                    along: best.along,
+                    fiber_length: best.l,
+                    velocity: best.fiber.velocity,
+                    dtendon: best.dtendon,
+                    dforce_dv: best.fiber.dv * cos,
+                    dforce_da: best.fiber.da * cos,
+                    slope: best.slope,
+                };
+                (self.elastic_output(&best, iterations, status), Some(linear))
             }
-            Solve::NoSignChange { at_lower } => match eq.fallback {
+            Solve::NoSignChange { lower, upper } => match eq.fallback {
                 NoRootFallback::RigidTendon => {
-                    let l = self.rigid_fiber_length(mtu_length);
-                    (
-                        self.rigid_output(l, slope * l + offset, a, Status::NoRoot),
-                        l,
-                    )
+                    let l = self.rigid_fiber_length(fr.mtu_length);
+                    (self.rigid_output(fr, l, Status::NoRoot, hints), None)
                 }
                 NoRootFallback::NearestBound => {
-                    let l = if at_lower < 0.0 {
-                        self.lower
-                    } else {
-                        self.upper
-                    };
-                    let v = slope * l + offset;
-                    (
-                        self.elastic_output(mtu_length, l, v, a, 0, Status::NoRoot),
-                        l,
-                    )
+                    // Negative error: the fibre force wins everywhere, the fibre is pushed to
+                    // its shortest; positive: the tendon wins, to its longest.
+                    let end = if lower.residual < 0.0 { lower } else { upper };
+                    (self.elastic_output(&end, 0, Status::NoRoot), None)
                 }
             },
         }
@@ -493,27 +617,45 @@ impl Mtu {
                 });
             }
             state.time += dt;
+            state.history.advance(dt);
         }
-        let (slope, offset) = state
-            .history
-            .velocity_line(state.time, self.options.velocity_history);
-        let (out, l) = match self.options.tendon {
+        let (slope, offset) = state.history.velocity_line(self.options.velocity_history);
+        let fr = self.frame(mtu_length, activation, slope, offset);
+        let out = match self.options.tendon {
             TendonModel::Rigid => {
                 let l = self.rigid_fiber_length(mtu_length);
-                (
-                    self.rigid_output(l, slope * l + offset, activation, Status::Rigid),
-                    l,
-                )
+                self.rigid_output(&fr, l, Status::Rigid, &mut state.hints)
             }
             TendonModel::ElasticEquilibrium => {
-                let guess = state
-                    .history
-                    .latest()
-                    .unwrap_or_else(|| self.rigid_fiber_length(mtu_length));
-                self.equilibrium(mtu_length, activation, slope, offset, guess)
+                let guess = match state.linear {
+                    // Warm start: one Newton step on the last frame's linearisation, for the
+                    // changes of MTU length, activation and velocity history.
+                    Some(p) if p.slope != 0.0 => {
+                        let frozen_velocity = slope * p.fiber_length + offset;
+                        let predicted = -p.dtendon * (mtu_length - p.mtu_length)
+                            - p.dforce_dv * (frozen_velocity - p.velocity)
+                            - p.dforce_da * (activation - p.activation);
+                        p.along - predicted / p.slope
+                    }
+                    // Otherwise the tendon length extrapolated from the last two frames, the
+                    // fibre taking the rest of the MTU length.
+                    _ => {
+                        let tendon = match (state.tendon_length, state.tendon_length_before) {
+                            (Some(last), Some(before)) => 2.0 * last - before,
+                            (Some(last), None) => last,
+                            _ => self.params.tendon_slack_length,
+                        };
+                        mtu_length - tendon
+                    }
+                };
+                let (out, linear) = self.equilibrium(&fr, guess, &mut state.hints);
+                state.linear = linear;
+                out
             }
         };
-        state.history.push(state.time, l);
+        state.history.push(out.fiber_length);
+        state.tendon_length_before = state.tendon_length;
+        state.tendon_length = Some(out.tendon_length);
         state.frame += 1;
         Ok(out)
     }
@@ -522,11 +664,14 @@ impl Mtu {
     /// `equilibrateMuscles` with all speeds zero). Rigid tendons give the rigid frame.
     pub fn static_equilibrium(&self, mtu_length: f64, activation: f64) -> Result<MtuOutput> {
         self.check_inputs(0, mtu_length, activation)?;
+        let fr = self.frame(mtu_length, activation, 0.0, 0.0);
         let l = self.rigid_fiber_length(mtu_length);
+        let hints = &mut CurveHints::default();
         Ok(match self.options.tendon {
-            TendonModel::Rigid => self.rigid_output(l, 0.0, activation, Status::Rigid),
+            TendonModel::Rigid => self.rigid_output(&fr, l, Status::Rigid, hints),
             TendonModel::ElasticEquilibrium => {
-                self.equilibrium(mtu_length, activation, 0.0, 0.0, l).0
+                let rigid_along = mtu_length - self.params.tendon_slack_length;
+                self.equilibrium(&fr, rigid_along, hints).0
             }
         })
     }
@@ -542,15 +687,12 @@ impl Mtu {
         activation: f64,
     ) -> Result<MtuOutput> {
         self.check_inputs(0, mtu_length, activation)?;
+        let fr = self.frame(mtu_length, activation, 0.0, fiber_velocity);
+        let hints = &mut CurveHints::default();
         Ok(match self.options.tendon {
-            TendonModel::Rigid => {
-                self.rigid_output(fiber_length, fiber_velocity, activation, Status::Prescribed)
-            }
+            TendonModel::Rigid => self.rigid_output(&fr, fiber_length, Status::Prescribed, hints),
             TendonModel::ElasticEquilibrium => self.elastic_output(
-                mtu_length,
-                fiber_length,
-                fiber_velocity,
-                activation,
+                &self.evaluate_at(&fr, self.pennation.at(fiber_length).along, hints),
                 0,
                 Status::Prescribed,
             ),

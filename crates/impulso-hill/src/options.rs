@@ -10,8 +10,9 @@ pub enum TendonModel {
     /// `StiffTendon`).
     Rigid,
     /// Elastic, in equilibrium at every frame: `F_t(l_mt − l_m cos φ) = F_m(l_m, v_m) cos φ`
-    /// solved for `l_m` by a bracketed, safeguarded Newton iteration, with `v_m` from the fibre
-    /// length history (CEINMS `ElasticTendon_BiSec`, "equilibriumElastic").
+    /// solved for `l_m` by a warm-started, bracketed and safeguarded Newton iteration, with
+    /// `v_m` from the fibre length history (CEINMS `ElasticTendon_BiSec`,
+    /// "equilibriumElastic", which uses Brent's method on the whole bracket instead).
     ElasticEquilibrium,
 }
 

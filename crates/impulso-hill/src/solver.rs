@@ -1,139 +1,237 @@
-//! A bracketed, safeguarded Newton iteration (Numerical Recipes' `rtsafe`): Newton steps
-//! while they stay inside the bracket and shrink it fast enough, bisection otherwise. It never
-//! leaves the bracket, so it cannot diverge, and converges quadratically near a simple root.
+//! Root finding for the elastic equilibrium: Newton from a warm start, bracketed as soon as
+//! the iterates straddle the root, and safeguarded by the whole bracket `[lo, hi]` whenever a
+//! Newton step misbehaves (Numerical Recipes' `rtsafe` once bracketed: Newton while it stays
+//! inside the bracket and shrinks it fast enough, bisection otherwise). The ends of `[lo, hi]`
+//! are only evaluated when the local iteration needs them, so a well-started frame costs two
+//! or three evaluations; a frame whose ends have the same sign and whose Newton iteration does
+//! not converge has no root.
 
-/// A root found inside a bracket.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct Root {
-    pub x: f64,
-    pub residual: f64,
-    pub iterations: u32,
-    pub converged: bool,
+/// One evaluation of the function whose root is sought.
+pub(crate) trait Residual: Copy {
+    /// Where it was evaluated.
+    fn x(&self) -> f64;
+    /// The value.
+    fn value(&self) -> f64;
+    /// The slope.
+    fn slope(&self) -> f64;
 }
 
 /// The outcome of one solve.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) enum Solve {
-    Root(Root),
-    /// The function has the same (non-zero) sign at both ends.
-    NoSignChange {
-        at_lower: f64,
+pub(crate) enum Solve<E> {
+    /// The best evaluation found; `converged` when its value is within the tolerance, or when
+    /// the root is located to machine precision (the tolerance being finer than rounding
+    /// allows there).
+    Root {
+        best: E,
+        iterations: u32,
+        converged: bool,
     },
+    /// The function has the same (non-zero) sign at both ends: no bracketed root.
+    NoSignChange { lower: E, upper: E },
 }
 
-/// Solves `f(x) = 0` on `[lo, hi]` starting from `guess`; `f` returns the value and slope.
-/// Stops when `|f| ≤ tol`; when the bracket has shrunk to rounding (converged if the residual
-/// is what a few units in the last place of `x` make of the slope, i.e. the root is located
-/// to machine precision; not converged at a jump); or after `max_iter` iterations (then the
-/// best iterate is returned with `converged = false`).
-pub(crate) fn solve(
-    mut f: impl FnMut(f64) -> (f64, f64),
+/// Newton steps taken from one side before the ends of the bracket are evaluated.
+const ONE_SIDED_STEPS: u32 = 8;
+
+/// Solves `f(x) = 0` on `[lo, hi]` from `guess`.
+pub(crate) fn solve<E: Residual>(
+    mut f: impl FnMut(f64) -> E,
     lo: f64,
     hi: f64,
     guess: f64,
     tol: f64,
     max_iter: u32,
-) -> Solve {
-    let (f_lo, _) = f(lo);
-    if f_lo.abs() <= tol {
-        return root(lo, f_lo, 0, true);
-    }
-    let (f_hi, _) = f(hi);
-    if f_hi.abs() <= tol {
-        return root(hi, f_hi, 0, true);
-    }
-    if (f_lo > 0.0) == (f_hi > 0.0) {
-        return Solve::NoSignChange { at_lower: f_lo };
-    }
-    // x_neg has f < 0, x_pos has f > 0.
-    let (mut x_neg, mut x_pos) = if f_lo < 0.0 { (lo, hi) } else { (hi, lo) };
-    let mut x = guess.clamp(lo, hi);
+) -> Solve<E> {
+    let mut e = f(guess.clamp(lo, hi));
+    // The best point seen, as (x, value, slope); its full evaluation is `e` unless a later
+    // iterate was worse (then it is evaluated again at the end, which is rare).
+    let mut best = (e.x(), e.value(), e.slope());
+    let finish = |f: &mut dyn FnMut(f64) -> E, e: E, best: (f64, f64, f64)| {
+        if e.x() == best.0 { e } else { f(best.0) }
+    };
+    // Points where f < 0 and f > 0, once known.
+    let mut neg: Option<f64> = None;
+    let mut pos: Option<f64> = None;
     let mut step_before = hi - lo;
     let mut step = step_before;
-    let (mut g, mut dg) = f(x);
-    let mut best = (x, g, dg);
-    for iteration in 1..=max_iter {
+    for iteration in 0..max_iter {
+        let (x, g, dg) = (e.x(), e.value(), e.slope());
         if g.abs() <= best.1.abs() {
             best = (x, g, dg);
         }
         if g.abs() <= tol {
-            return root(x, g, iteration - 1, true);
+            return Solve::Root {
+                best: e,
+                iterations: iteration,
+                converged: true,
+            };
         }
         if g < 0.0 {
-            x_neg = x;
+            neg = Some(x);
         } else {
-            x_pos = x;
+            pos = Some(x);
         }
+        let ulp = f64::EPSILON * x.abs();
         let newton = x - g / dg;
-        let inside = (newton - x_neg) * (newton - x_pos) < 0.0;
-        if dg != 0.0 && inside && (2.0 * g).abs() <= (step_before * dg).abs() {
-            step_before = step;
-            step = g / dg;
-            x = newton;
-        } else {
-            step_before = step;
-            step = 0.5 * (x_pos - x_neg);
-            x = x_neg + step;
+        if newton.is_finite() && (newton - x).abs() <= 4.0 * ulp {
+            // Newton has stagnated at machine precision.
+            return Solve::Root {
+                best: finish(&mut f, e, best),
+                iterations: iteration,
+                converged: best.1.abs() <= tol.max(8.0 * ulp * best.2.abs()),
+            };
         }
-        let ulp = f64::EPSILON * x_neg.abs().max(x_pos.abs());
-        if (x_pos - x_neg).abs() <= 4.0 * ulp {
-            let at_precision = best.1.abs() <= tol.max(8.0 * ulp * best.2.abs());
-            return root(best.0, best.1, iteration, at_precision);
+        let next = match (neg, pos) {
+            (Some(a), Some(b)) => {
+                let inside = (newton - a) * (newton - b) < 0.0;
+                if dg != 0.0 && inside && (2.0 * g).abs() <= (step_before * dg).abs() {
+                    step_before = step;
+                    step = g / dg;
+                    newton
+                } else {
+                    step_before = step;
+                    step = 0.5 * (b - a);
+                    a + step
+                }
+            }
+            _ if newton.is_finite()
+                && (lo..=hi).contains(&newton)
+                && iteration < ONE_SIDED_STEPS =>
+            {
+                newton
+            }
+            _ => {
+                // Newton left the bracket, stalled or is taking too long from one side: the
+                // ends decide whether there is a root at all (evaluated once; afterwards both
+                // signs are known and this arm is not reached again).
+                let lower = f(lo);
+                let upper = f(hi);
+                if (lower.value() > 0.0) == (upper.value() > 0.0)
+                    && lower.value() != 0.0
+                    && upper.value() != 0.0
+                {
+                    return Solve::NoSignChange { lower, upper };
+                }
+                for end in [lower, upper] {
+                    if end.value().abs() <= tol {
+                        return Solve::Root {
+                            best: end,
+                            iterations: iteration + 1,
+                            converged: true,
+                        };
+                    }
+                    // Keep the tightest known point of each sign.
+                    let slot = if end.value() < 0.0 {
+                        &mut neg
+                    } else {
+                        &mut pos
+                    };
+                    if slot.is_none() {
+                        *slot = Some(end.x());
+                    }
+                }
+                let (a, b) = (neg.unwrap_or(lo), pos.unwrap_or(hi));
+                step_before = (b - a).abs();
+                step = step_before;
+                0.5 * (a + b)
+            }
+        };
+        if let (Some(a), Some(b)) = (neg, pos) {
+            let width = (b - a).abs();
+            if width <= 4.0 * f64::EPSILON * a.abs().max(b.abs()) {
+                let at_precision = best.1.abs() <= tol.max(8.0 * width * best.2.abs());
+                return Solve::Root {
+                    best: finish(&mut f, e, best),
+                    iterations: iteration + 1,
+                    converged: at_precision,
+                };
+            }
         }
-        (g, dg) = f(x);
+        e = f(next);
     }
-    if g.abs() < best.1.abs() {
-        best = (x, g, dg);
+    if e.value().abs() < best.1.abs() {
+        best = (e.x(), e.value(), e.slope());
     }
-    root(best.0, best.1, max_iter, best.1.abs() <= tol)
-}
-
-fn root(x: f64, residual: f64, iterations: u32, converged: bool) -> Solve {
-    Solve::Root(Root {
-        x,
-        residual,
-        iterations,
-        converged,
-    })
+    Solve::Root {
+        best: finish(&mut f, e, best),
+        iterations: max_iter,
+        converged: best.1.abs() <= tol,
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    #[test]
-    fn finds_roots_and_reports_no_sign_change() {
-        let f = |x: f64| (x * x * x - 2.0, 3.0 * x * x);
-        match solve(f, 0.0, 3.0, 0.1, 1e-14, 100) {
-            Solve::Root(r) => {
-                assert!((r.x - 2f64.cbrt()).abs() < 1e-14 && r.converged, "{r:?}");
-                assert!(r.iterations < 15);
-            }
-            other => panic!("{other:?}"),
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    struct P(f64, f64, f64);
+
+    impl Residual for P {
+        fn x(&self) -> f64 {
+            self.0
         }
-        assert!(matches!(
-            solve(f, 2.0, 3.0, 2.5, 1e-12, 50),
-            Solve::NoSignChange { .. }
-        ));
-        // A kink (non-smooth) and a zero slope: bisection takes over.
-        let g = |x: f64| (if x < 1.0 { -1.0 } else { x - 1.0 + 1e-3 }, 0.0);
-        match solve(g, 0.0, 2.0, 0.5, 1e-9, 200) {
-            Solve::Root(r) => assert!((r.x - 1.0).abs() < 1e-12, "{r:?}"),
+        fn value(&self) -> f64 {
+            self.1
+        }
+        fn slope(&self) -> f64 {
+            self.2
+        }
+    }
+
+    fn root(s: Solve<P>) -> (f64, u32, bool) {
+        match s {
+            Solve::Root {
+                best,
+                iterations,
+                converged,
+            } => (best.0, iterations, converged),
             other => panic!("{other:?}"),
         }
     }
 
     #[test]
-    fn gives_up_gracefully() {
-        // A discontinuity: no exact root, the bracket collapses onto the jump.
-        let h = |x: f64| (if x < 0.3 { -1.0 } else { 1.0 }, 0.0);
-        match solve(h, 0.0, 1.0, 0.9, 1e-12, 500) {
-            Solve::Root(r) => {
-                assert!(!r.converged);
-                assert!((r.x - 0.3).abs() < 1e-12);
-                assert_eq!(r.residual.abs(), 1.0);
+    fn newton_from_a_warm_start_and_from_far() {
+        let f = |x: f64| P(x, x * x * x - 2.0, 3.0 * x * x);
+        let (x, it, ok) = root(solve(f, 0.0, 3.0, 1.26, 1e-14, 100));
+        assert!(ok && (x - 2f64.cbrt()).abs() < 1e-14 && it <= 3, "{x} {it}");
+        // From a poor start where Newton overshoots out of the bracket.
+        let (x, _, ok) = root(solve(f, 0.0, 3.0, 0.01, 1e-14, 100));
+        assert!(ok && (x - 2f64.cbrt()).abs() < 1e-14);
+        assert!(matches!(
+            solve(f, 2.0, 3.0, 2.5, 1e-12, 50),
+            Solve::NoSignChange { .. }
+        ));
+    }
+
+    #[test]
+    fn kinks_and_flat_pieces_fall_back_to_bisection() {
+        // A useless slope: bisection only.
+        let g = |x: f64| P(x, x - 1.0, 0.0);
+        let (x, _, ok) = root(solve(g, 0.0, 2.0, 0.3, 1e-9, 200));
+        assert!(ok && (x - 1.0).abs() <= 1e-9, "{x}");
+        // A kink at the root.
+        let k = |x: f64| {
+            if x < 1.0 {
+                P(x, 2.0 * (x - 1.0), 2.0)
+            } else {
+                P(x, 0.5 * (x - 1.0), 0.5)
             }
-            other => panic!("{other:?}"),
-        }
+        };
+        let (x, it, ok) = root(solve(k, 0.0, 3.0, 2.5, 1e-12, 200));
+        assert!(ok && (x - 1.0).abs() <= 1e-12 && it < 10, "{x} {it}");
+        // A jump: no exact root, the bracket collapses onto it, not converged.
+        let h = |x: f64| P(x, if x < 0.3 { -1.0 } else { 1.0 }, 0.0);
+        let (x, _, ok) = root(solve(h, 0.0, 1.0, 0.9, 1e-12, 500));
+        assert!(!ok && (x - 0.3).abs() < 1e-12);
+    }
+
+    #[test]
+    fn very_steep_roots_are_located_to_machine_precision() {
+        // Slope 1e12: a residual below 1e-9 is below rounding, yet the root is found.
+        let k = 1e12;
+        let f = |x: f64| P(x, k * (x - 0.123456789), k);
+        let (x, _, ok) = root(solve(f, 0.0, 1.0, 0.2, 1e-9, 100));
+        assert!(ok && (x - 0.123456789).abs() < 1e-15, "{x}");
     }
 }

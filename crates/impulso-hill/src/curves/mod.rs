@@ -1,6 +1,7 @@
 //! The force–length–velocity and tendon curves: CEINMS-style splines through point sets, or
 //! OpenSim's Thelen2003 closed forms.
 
+mod packed;
 mod spline;
 mod thelen;
 
@@ -11,6 +12,20 @@ pub use spline::{
     CEINMS_PASSIVE_FORCE_LENGTH, CEINMS_TENDON_FORCE_STRAIN, PointSet, SplineCurves,
 };
 pub use thelen::{Thelen2003Curves, Thelen2003Parameters};
+
+/// Which of the four curves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Curve {
+    Active,
+    Passive,
+    Velocity,
+    Tendon,
+}
+
+/// The spline interval each curve used last, per MTU: consecutive evaluations of one MTU stay
+/// in the same intervals, and a hit skips the search.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct CurveHints(pub(crate) [u8; 4]);
 
 /// A complete curve set. Each evaluation returns the value and its slope, so the equilibrium
 /// solver can take Newton steps. Spline sets are shared (`Arc`): 34 MTUs with the CEINMS
@@ -69,6 +84,20 @@ impl CurveSet {
         match self {
             CurveSet::Spline(c) => c.tendon_force_strain(x),
             CurveSet::Thelen2003(c) => c.tendon_force_strain(x),
+        }
+    }
+
+    /// One curve at `x` (and activation `a` for force–velocity), using and updating `hints`.
+    #[inline(always)]
+    pub(crate) fn eval(&self, curve: Curve, x: f64, a: f64, hints: &mut CurveHints) -> (f64, f64) {
+        match self {
+            CurveSet::Spline(c) => c.hinted(curve, x, hints),
+            CurveSet::Thelen2003(c) => match curve {
+                Curve::Active => c.active_force_length(x),
+                Curve::Passive => c.passive_force_length(x),
+                Curve::Velocity => c.force_velocity(x, a),
+                Curve::Tendon => c.tendon_force_strain(x),
+            },
         }
     }
 }

@@ -3,6 +3,8 @@
 
 use impulso_core::spline::{CubicSpline, EndCondition, Extrapolation};
 
+use super::packed::{MAX_POINTS, PackedSpline};
+use super::{Curve, CurveHints};
 use crate::{HillError, Result};
 
 /// A curve's points: abscissae (strictly increasing) and ordinates.
@@ -63,19 +65,29 @@ pub const CEINMS_END_CONDITION: EndCondition = EndCondition::ForsytheMalcolmMole
 /// value (as CEINMS's `Curve::getValue` does), with zero slope.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SplineCurves {
-    active_force_length: CubicSpline,
-    passive_force_length: CubicSpline,
-    force_velocity: CubicSpline,
-    tendon_force_strain: CubicSpline,
+    splines: [CubicSpline; 4],
+    active_force_length: PackedSpline,
+    passive_force_length: PackedSpline,
+    force_velocity: PackedSpline,
+    tendon_force_strain: PackedSpline,
 }
 
-fn build(curve: &'static str, points: PointSet<'_>, end: EndCondition) -> Result<CubicSpline> {
-    let spline =
-        CubicSpline::new(points.x, points.y, end).map_err(|e| HillError::InvalidCurve {
-            curve,
-            reason: e.to_string(),
-        })?;
-    Ok(spline.with_extrapolation(Extrapolation::Constant))
+fn build(
+    curve: &'static str,
+    points: PointSet<'_>,
+    end: EndCondition,
+) -> Result<(CubicSpline, PackedSpline)> {
+    let invalid = |reason: String| HillError::InvalidCurve { curve, reason };
+    let spline = CubicSpline::new(points.x, points.y, end)
+        .map_err(|e| invalid(e.to_string()))?
+        .with_extrapolation(Extrapolation::Constant);
+    let packed = PackedSpline::new(&spline).ok_or_else(|| {
+        invalid(format!(
+            "has {} points, at most {MAX_POINTS} are supported",
+            points.x.len()
+        ))
+    })?;
+    Ok((spline, packed))
 }
 
 impl SplineCurves {
@@ -91,7 +103,7 @@ impl SplineCurves {
         .expect("the CEINMS default points are valid")
     }
 
-    /// Curves through user-given points (at least 2 each, `x` strictly increasing, all
+    /// Curves through user-given points (2 to 64 each, `x` strictly increasing, all
     /// finite), with the given end condition (CEINMS: [`CEINMS_END_CONDITION`]; SPEC §7 names
     /// natural splines).
     pub fn from_points(
@@ -101,46 +113,59 @@ impl SplineCurves {
         tendon_force_strain: PointSet<'_>,
         end: EndCondition,
     ) -> Result<Self> {
+        let (a, pa) = build("activeForceLength", active_force_length, end)?;
+        let (p, pp) = build("passiveForceLength", passive_force_length, end)?;
+        let (v, pv) = build("forceVelocity", force_velocity, end)?;
+        let (t, pt) = build("tendonForceStrain", tendon_force_strain, end)?;
         Ok(SplineCurves {
-            active_force_length: build("activeForceLength", active_force_length, end)?,
-            passive_force_length: build("passiveForceLength", passive_force_length, end)?,
-            force_velocity: build("forceVelocity", force_velocity, end)?,
-            tendon_force_strain: build("tendonForceStrain", tendon_force_strain, end)?,
+            splines: [a, p, v, t],
+            active_force_length: pa,
+            passive_force_length: pp,
+            force_velocity: pv,
+            tendon_force_strain: pt,
         })
     }
 
     /// Active force–length multiplier and its slope at normalised fibre length `x`.
     #[inline]
     pub fn active_force_length(&self, x: f64) -> (f64, f64) {
-        self.active_force_length.eval_with_derivative(x)
+        self.active_force_length.eval(x)
     }
 
     /// Passive force–length multiplier and its slope.
     #[inline]
     pub fn passive_force_length(&self, x: f64) -> (f64, f64) {
-        self.passive_force_length.eval_with_derivative(x)
+        self.passive_force_length.eval(x)
     }
 
     /// Force–velocity multiplier and its slope at normalised velocity `x`.
     #[inline]
     pub fn force_velocity(&self, x: f64) -> (f64, f64) {
-        self.force_velocity.eval_with_derivative(x)
+        self.force_velocity.eval(x)
     }
 
     /// Normalised tendon force and its slope at tendon strain `x`.
     #[inline]
     pub fn tendon_force_strain(&self, x: f64) -> (f64, f64) {
-        self.tendon_force_strain.eval_with_derivative(x)
+        self.tendon_force_strain.eval(x)
+    }
+
+    /// The four curves with interval hints (`hints`: active, passive, force–velocity,
+    /// tendon).
+    #[inline(always)]
+    pub(crate) fn hinted(&self, curve: Curve, x: f64, hints: &mut CurveHints) -> (f64, f64) {
+        let (spline, hint) = match curve {
+            Curve::Active => (&self.active_force_length, &mut hints.0[0]),
+            Curve::Passive => (&self.passive_force_length, &mut hints.0[1]),
+            Curve::Velocity => (&self.force_velocity, &mut hints.0[2]),
+            Curve::Tendon => (&self.tendon_force_strain, &mut hints.0[3]),
+        };
+        spline.eval_hinted(x, hint)
     }
 
     /// The underlying splines: active, passive, force–velocity, tendon.
-    pub fn splines(&self) -> [&CubicSpline; 4] {
-        [
-            &self.active_force_length,
-            &self.passive_force_length,
-            &self.force_velocity,
-            &self.tendon_force_strain,
-        ]
+    pub fn splines(&self) -> &[CubicSpline; 4] {
+        &self.splines
     }
 }
 

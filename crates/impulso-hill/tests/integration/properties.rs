@@ -79,8 +79,10 @@ proptest! {
                       o.residual, o.fiber.pennation_angle, o.penalty()] {
                 prop_assert!(v.is_finite(), "{:?}", o);
             }
+            // Balanced to 1e-9 N, or to the rounding floor of a very stiff tendon.
+            let floor = 1e-9 + 1e-11 * p.strength * p.max_isometric_force;
             match o.status {
-                Status::Converged => prop_assert!(o.residual.abs() <= 1e-9),
+                Status::Converged => prop_assert!(o.residual.abs() <= floor, "{:?}", o),
                 Status::Rigid => prop_assert!(!elastic),
                 Status::NoRoot | Status::IterationLimit => prop_assert!(elastic),
                 Status::Prescribed => prop_assert!(false),
@@ -93,10 +95,11 @@ proptest! {
     fn static_equilibrium_balances(p in mtu_strategy(), stretch in 0.6..1.6f64, a in 0.0..=1.0f64) {
         let lmt = p.tendon_slack_length * 1.01 + stretch * p.optimal_fiber_length;
         let options = MtuOptions::ceinms(TendonModel::ElasticEquilibrium);
+        let floor = 1e-9 + 1e-11 * p.strength * p.max_isometric_force;
         let mtu = Mtu::new(p, CurveSet::ceinms_default(), options).unwrap();
         let o = mtu.static_equilibrium(lmt, a).unwrap();
         if o.status == Status::Converged {
-            prop_assert!((o.tendon_force - o.fiber.along_tendon).abs() <= 1e-9);
+            prop_assert!((o.tendon_force - o.fiber.along_tendon).abs() <= floor);
             prop_assert!((o.force - o.tendon_force).abs() == 0.0);
         }
     }
