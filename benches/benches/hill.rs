@@ -2,11 +2,18 @@
 //! (generic parameters, CEINMS default curves, damping 0.1), 1000 frames at 100 Hz. Times are
 //! per MTU-frame (`Throughput::Elements`), the unit CEINMS's and OpenSim's figures in
 //! `PEERS.md` are converted to.
+//!
+//! Every benchmark runs twice: `wall/…` with criterion's wall clock, and `cpu/…` with the
+//! benchmark thread's own CPU time (Linux `/proc/thread-self/schedstat`), which a machine
+//! shared with other jobs does not inflate. On an idle machine the two agree.
 
 use std::hint::black_box;
 use std::sync::Arc;
 
-use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use criterion::measurement::{Measurement, ValueFormatter, WallTime};
+use criterion::{
+    BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main,
+};
 use impulso_activation::{ActivationParameters, ActivationSet, Startup};
 use impulso_benches::fixtures;
 use impulso_hill::{
@@ -95,11 +102,80 @@ fn run(mtus: &[Mtu], inputs: &Inputs) -> f64 {
     total
 }
 
-fn hill(c: &mut Criterion) {
+/// The calling thread's CPU time, ns, from `/proc/thread-self/schedstat` (Linux).
+struct ThreadCpu;
+
+fn thread_cpu_ns() -> u64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse().ok())
+        .expect("/proc/thread-self/schedstat (Linux) gives the thread's CPU time")
+}
+
+impl Measurement for ThreadCpu {
+    type Intermediate = u64;
+    type Value = u64;
+    fn start(&self) -> u64 {
+        thread_cpu_ns()
+    }
+    fn end(&self, start: u64) -> u64 {
+        thread_cpu_ns().saturating_sub(start)
+    }
+    fn add(&self, a: &u64, b: &u64) -> u64 {
+        a + b
+    }
+    fn zero(&self) -> u64 {
+        0
+    }
+    fn to_f64(&self, value: &u64) -> f64 {
+        *value as f64
+    }
+    fn formatter(&self) -> &dyn ValueFormatter {
+        &CpuFormatter
+    }
+}
+
+struct CpuFormatter;
+
+impl ValueFormatter for CpuFormatter {
+    fn scale_values(&self, typical: f64, values: &mut [f64]) -> &'static str {
+        let (divisor, unit) = match typical {
+            t if t < 1e3 => (1.0, "ns cpu"),
+            t if t < 1e6 => (1e3, "µs cpu"),
+            t if t < 1e9 => (1e6, "ms cpu"),
+            _ => (1e9, "s cpu"),
+        };
+        values.iter_mut().for_each(|v| *v /= divisor);
+        unit
+    }
+    fn scale_throughputs(&self, _typical: f64, t: &Throughput, values: &mut [f64]) -> &'static str {
+        let n = match t {
+            Throughput::Elements(n) | Throughput::Bytes(n) | Throughput::BytesDecimal(n) => *n,
+            _ => 1,
+        } as f64;
+        values.iter_mut().for_each(|v| *v = n * 1e3 / *v);
+        "M/s cpu"
+    }
+    fn scale_for_machines(&self, _values: &mut [f64]) -> &'static str {
+        "ns"
+    }
+}
+
+fn hill_wall(c: &mut Criterion<WallTime>) {
+    hill(c, "wall");
+}
+
+fn hill_cpu(c: &mut Criterion<ThreadCpu>) {
+    hill(c, "cpu");
+}
+
+fn hill<M: Measurement>(c: &mut Criterion<M>, clock: &str) {
     let inputs = inputs();
     let n = inputs.names.len();
     let curves = CurveSet::Spline(Arc::new(SplineCurves::ceinms_default()));
-    let mut group = c.benchmark_group("hill step (34 MTUs x 1000 frames)");
+    let mut group = c.benchmark_group(format!("{clock}/hill step (34 MTUs x 1000 frames)"));
+    // Equal, long samples: the CPU clock ticks at scheduler resolution.
+    group.sampling_mode(SamplingMode::Flat);
     group.throughput(Throughput::Elements((n * inputs.frames) as u64));
     for (label, tendon) in [
         ("rigid", TendonModel::Rigid),
@@ -122,7 +198,9 @@ fn hill(c: &mut Criterion) {
             Mtu::new(p, thelen.clone(), MtuOptions::opensim_thelen2003()).expect("valid MTU")
         })
         .collect();
-    let mut group = c.benchmark_group("Thelen2003 static equilibrium");
+    let mut group = c.benchmark_group(format!("{clock}/Thelen2003 static equilibrium"));
+    // Equal, long samples: the CPU clock ticks at scheduler resolution.
+    group.sampling_mode(SamplingMode::Flat);
     group.throughput(Throughput::Elements(n as u64));
     group.bench_with_input(BenchmarkId::new("one pose", n), &mtus, |b, mtus| {
         b.iter(|| {
@@ -150,7 +228,9 @@ fn hill(c: &mut Criterion) {
     let frames: Vec<Vec<f64>> = (0..inputs.frames)
         .map(|f| (0..n).map(|m| inputs.activation[m][f]).collect())
         .collect();
-    let mut group = c.benchmark_group("activation step (34 MTUs x 1000 frames)");
+    let mut group = c.benchmark_group(format!("{clock}/activation step (34 MTUs x 1000 frames)"));
+    // Equal, long samples: the CPU clock ticks at scheduler resolution.
+    group.sampling_mode(SamplingMode::Flat);
     group.throughput(Throughput::Elements((n * inputs.frames) as u64));
     group.bench_function(BenchmarkId::new("streaming", n), |b| {
         let mut out = vec![0.0; n];
@@ -165,5 +245,10 @@ fn hill(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, hill);
-criterion_main!(benches);
+criterion_group!(wall, hill_wall);
+criterion_group! {
+    name = cpu;
+    config = Criterion::default().with_measurement(ThreadCpu);
+    targets = hill_cpu
+}
+criterion_main!(wall, cpu);
