@@ -161,6 +161,7 @@ fn natural_splines_or_backward_velocities_do_not_reproduce_ceinms() {
         })
         .fold(0.0, f64::max);
     // 100 times the absolute tolerance of the reproduction test.
+    println!("natural splines instead of CEINMS's: forces off by up to {worst:.1e} N");
     assert!(worst > 1e-3, "natural splines: {worst} N");
 
     let velocities = read(ceinms("outputs-stiff/FiberVelocities.sto"));
