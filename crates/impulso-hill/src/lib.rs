@@ -83,7 +83,7 @@ pub use geometry::{Pennation, PennationState};
 pub use mtu::{
     FiberForces, Mtu, MtuOutput, MtuState, NO_ROOT_PENALTY, Status, fiber_length_penalty,
 };
-pub use options::{EquilibriumSettings, MtuOptions, NoRootFallback, TendonModel};
+pub use options::{EquilibriumSettings, MtuOptions, NoRootFallback, RootFinder, TendonModel};
 pub use params::MtuParameters;
 pub use trial::{VelocityEstimate, simulate_trial};
 pub use velocity::{FiberHistory, HISTORY_CAPACITY, trial_spline_velocity};

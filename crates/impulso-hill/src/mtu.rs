@@ -2,8 +2,8 @@
 
 use crate::curves::{Curve, CurveHints};
 use crate::geometry::Pennation;
-use crate::options::{MtuOptions, NoRootFallback, TendonModel};
-use crate::solver::{Residual, Solve, solve};
+use crate::options::{MtuOptions, NoRootFallback, RootFinder, TendonModel};
+use crate::solver::{Bracketed, Residual, Solve, brent, solve};
 use crate::velocity::FiberHistory;
 use crate::{CurveSet, HillError, MtuParameters, Result};
 
@@ -533,9 +533,22 @@ impl Mtu {
         }
     }
 
-    /// Solves the elastic equilibrium of frame `fr` from `guess`, a fibre length along the
-    /// tendon.
+    /// Solves the elastic equilibrium of frame `fr` with the configured root finder; `guess`
+    /// (a fibre length along the tendon) is Newton's starting point. Also returns the
+    /// linearisation that warm-starts the next frame (Newton only).
     fn equilibrium(
+        &self,
+        fr: &Frame,
+        guess: f64,
+        hints: &mut CurveHints,
+    ) -> (MtuOutput, Option<Linearisation>) {
+        match self.options.equilibrium.root_finder {
+            RootFinder::Newton => self.newton(fr, guess, hints),
+            RootFinder::Brent { tolerance } => (self.brent(fr, tolerance, hints), None),
+        }
+    }
+
+    fn newton(
         &self,
         fr: &Frame,
         guess: f64,
@@ -576,18 +589,62 @@ impl Mtu {
                 };
                 (self.elastic_output(&best, iterations, status), Some(linear))
             }
-            Solve::NoSignChange { lower, upper } => match eq.fallback {
-                NoRootFallback::RigidTendon => {
-                    let l = self.rigid_fiber_length(fr.mtu_length);
-                    (self.rigid_output(fr, l, Status::NoRoot, hints), None)
-                }
-                NoRootFallback::NearestBound => {
-                    // Negative error: the fibre force wins everywhere, the fibre is pushed to
-                    // its shortest; positive: the tendon wins, to its longest.
-                    let end = if lower.residual < 0.0 { lower } else { upper };
-                    (self.elastic_output(&end, 0, Status::NoRoot), None)
-                }
-            },
+            Solve::NoSignChange { lower, upper } => (self.no_root(fr, &lower, &upper, hints), None),
+        }
+    }
+
+    /// CEINMS's Brent iteration on the fibre length itself, over exactly
+    /// `[lower_fiber_length, upper_fiber_length] l_opt`. Below `h` the fibre is at π/2 pennation
+    /// (CEINMS's `PennationAngle::compute`): it adds nothing along the tendon, the tendon takes
+    /// the whole MTU length — exactly what the evaluation at `along = 0` gives.
+    fn brent(&self, fr: &Frame, tolerance: f64, hints: &mut CurveHints) -> MtuOutput {
+        let eq = &self.options.equilibrium;
+        let lopt = self.params.optimal_fiber_length;
+        let (lo, hi) = (eq.lower_fiber_length * lopt, eq.upper_fiber_length * lopt);
+        let along = |l: f64| self.pennation.at(l).along;
+        let outcome = brent(
+            |l| self.evaluate_at(fr, along(l), hints).residual,
+            lo,
+            hi,
+            tolerance,
+            eq.max_iterations,
+        );
+        match outcome {
+            Bracketed::Root { x, iterations } => {
+                let e = self.evaluate_at(fr, along(x), hints);
+                self.elastic_output(&e, iterations, Status::Converged)
+            }
+            Bracketed::IterationLimit { x } => {
+                let e = self.evaluate_at(fr, along(x), hints);
+                self.elastic_output(&e, eq.max_iterations, Status::IterationLimit)
+            }
+            Bracketed::NoSignChange => {
+                let lower = self.evaluate_at(fr, along(lo), hints);
+                let upper = self.evaluate_at(fr, along(hi), hints);
+                self.no_root(fr, &lower, &upper, hints)
+            }
+        }
+    }
+
+    /// The frame when the bracket holds no root, by the configured fallback.
+    fn no_root(
+        &self,
+        fr: &Frame,
+        lower: &Evaluation,
+        upper: &Evaluation,
+        hints: &mut CurveHints,
+    ) -> MtuOutput {
+        match self.options.equilibrium.fallback {
+            NoRootFallback::RigidTendon => {
+                let l = self.rigid_fiber_length(fr.mtu_length);
+                self.rigid_output(fr, l, Status::NoRoot, hints)
+            }
+            NoRootFallback::NearestBound => {
+                // Negative error: the fibre force wins everywhere, the fibre is pushed to its
+                // shortest; positive: the tendon wins, to its longest.
+                let end = if lower.residual < 0.0 { lower } else { upper };
+                self.elastic_output(end, 0, Status::NoRoot)
+            }
         }
     }
 

@@ -31,9 +31,29 @@ pub enum NoRootFallback {
     NearestBound,
 }
 
+/// Which root finder solves the elastic equilibrium.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum RootFinder {
+    /// Newton from a warm start (one step on the last frame's linearisation), bracketed and
+    /// safeguarded by bisection: the force balance to
+    /// [`EquilibriumSettings::force_tolerance`] in about three evaluations.
+    Newton,
+    /// Brent's method on the whole bracket `[lower, upper] l_opt` (not raised to the
+    /// maximum-pennation length), stopping when the fibre length is bracketed to `tolerance`
+    /// metres: CEINMS 0.9's `wdbSolve`, so a run takes CEINMS's steps, picks CEINMS's root when
+    /// there are several, and stops where CEINMS stops (its default tolerance is 1e-6 m). The
+    /// residual is then whatever that tolerance leaves.
+    Brent {
+        /// Half-width of the final bracket, m (> 0).
+        tolerance: f64,
+    },
+}
+
 /// The elastic-equilibrium solver.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EquilibriumSettings {
+    /// The root finder.
+    pub root_finder: RootFinder,
     /// Lower end of the fibre-length bracket, in optimal fibre lengths (CEINMS: 0.2). The
     /// bracket never goes below the length at [`EquilibriumSettings::maximum_pennation_angle`].
     pub lower_fiber_length: f64,
@@ -56,12 +76,20 @@ impl EquilibriumSettings {
     /// CEINMS 0.9's bracket `[0.2, 2] l_opt`, rigid-tendon fallback; a much tighter tolerance
     /// than CEINMS's 1e-6 m on fibre length.
     pub const CEINMS: EquilibriumSettings = EquilibriumSettings {
+        root_finder: RootFinder::Newton,
         lower_fiber_length: 0.2,
         upper_fiber_length: 2.0,
         maximum_pennation_angle: std::f64::consts::FRAC_PI_2,
         fallback: NoRootFallback::RigidTendon,
         force_tolerance: 1e-10,
         max_iterations: 100,
+    };
+
+    /// CEINMS 0.9 step for step: Brent's method to 1e-6 m on `[0.2, 2] l_opt`, rigid-tendon
+    /// fallback.
+    pub const CEINMS_BRENT: EquilibriumSettings = EquilibriumSettings {
+        root_finder: RootFinder::Brent { tolerance: 1e-6 },
+        ..Self::CEINMS
     };
 
     /// OpenSim `Thelen2003Muscle`: fibres no shorter than at `acos(0.1)` pennation, the fibre
@@ -169,6 +197,15 @@ impl MtuOptions {
                 "must be > 0 N",
             );
         }
+        if let RootFinder::Brent { tolerance } = e.root_finder
+            && !(tolerance.is_finite() && tolerance > 0.0)
+        {
+            return invalid(
+                "equilibrium.root_finder.tolerance",
+                tolerance.to_string(),
+                "must be > 0 m",
+            );
+        }
         if e.max_iterations == 0 {
             return invalid(
                 "equilibrium.max_iterations",
@@ -213,5 +250,9 @@ mod tests {
         o.equilibrium.force_tolerance = 1e-9;
         o.equilibrium.max_iterations = 0;
         assert!(o.validate().is_err());
+        o.equilibrium = EquilibriumSettings::CEINMS_BRENT;
+        assert!(o.validate().is_ok());
+        o.equilibrium.root_finder = RootFinder::Brent { tolerance: 0.0 };
+        assert!(o.validate().unwrap_err().to_string().contains("tolerance"));
     }
 }

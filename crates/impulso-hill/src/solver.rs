@@ -4,7 +4,8 @@
 //! inside the bracket and shrinks it fast enough, bisection otherwise). The ends of `[lo, hi]`
 //! are only evaluated when the local iteration needs them, so a well-started frame costs two
 //! or three evaluations; a frame whose ends have the same sign and whose Newton iteration does
-//! not converge has no root.
+//! not converge has no root. [`brent`] is CEINMS's root finder, for runs that must take its
+//! steps.
 
 /// One evaluation of the function whose root is sought.
 pub(crate) trait Residual: Copy {
@@ -160,6 +161,101 @@ pub(crate) fn solve<E: Residual>(
     }
 }
 
+/// The outcome of [`brent`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Bracketed {
+    /// The root is bracketed to the tolerance (or hit exactly).
+    Root { x: f64, iterations: u32 },
+    /// Same sign at both ends.
+    NoSignChange,
+    /// The iteration limit was reached; the last iterate.
+    IterationLimit { x: f64 },
+}
+
+/// Brent's method (van Wijngaarden–Dekker–Brent; Brent 1973, ch. 4, in the form of Numerical
+/// Recipes' `zbrent`, which CEINMS 0.9's `wdbSolve` uses): inverse quadratic interpolation or
+/// secant steps while they behave, bisection otherwise, on `[x1, x2]` with `f(x1)` evaluated
+/// first. Stops when the bracket is below `tol` (plus rounding) around the best point. With
+/// the same function, bracket and tolerance it takes CEINMS's steps and stops where it stops.
+pub(crate) fn brent(
+    mut f: impl FnMut(f64) -> f64,
+    x1: f64,
+    x2: f64,
+    tol: f64,
+    max_iter: u32,
+) -> Bracketed {
+    let (mut a, mut b) = (x1, x2);
+    let (mut fa, mut fb) = (f(a), f(b));
+    if (fa > 0.0 && fb > 0.0) || (fa < 0.0 && fb < 0.0) {
+        return Bracketed::NoSignChange;
+    }
+    let same_sign = |u: f64, v: f64| (u > 0.0 && v > 0.0) || (u < 0.0 && v < 0.0);
+    // `c` is the point opposite `b`; `d` the last step, `e` the one before.
+    let (mut c, mut fc) = (b, fb);
+    let (mut d, mut e) = (b - a, b - a);
+    for iteration in 0..max_iter {
+        if same_sign(fb, fc) {
+            c = a;
+            fc = fa;
+            d = b - a;
+            e = d;
+        }
+        if fc.abs() < fb.abs() {
+            (a, b, c) = (b, c, b);
+            (fa, fb, fc) = (fb, fc, fb);
+        }
+        let tol1 = 2.0 * f64::EPSILON * b.abs() + 0.5 * tol;
+        let xm = 0.5 * (c - b);
+        if xm.abs() <= tol1 || fb == 0.0 {
+            return Bracketed::Root {
+                x: b,
+                iterations: iteration,
+            };
+        }
+        if e.abs() >= tol1 && fa.abs() > fb.abs() {
+            let s = fb / fa;
+            let (mut p, mut q) = if a == c {
+                (2.0 * xm * s, 1.0 - s)
+            } else {
+                let (qa, r) = (fa / fc, fb / fc);
+                (
+                    s * (2.0 * xm * qa * (qa - r) - (b - a) * (r - 1.0)),
+                    (qa - 1.0) * (r - 1.0) * (s - 1.0),
+                )
+            };
+            if p > 0.0 {
+                q = -q;
+            }
+            p = p.abs();
+            let interpolation_ok = 2.0 * p < (3.0 * xm * q - (tol1 * q).abs()).min((e * q).abs());
+            if interpolation_ok {
+                e = d;
+                d = p / q;
+            } else {
+                d = xm;
+                e = d;
+            }
+        } else {
+            d = xm;
+            e = d;
+        }
+        a = b;
+        fa = fb;
+        // A step of at least tol1 towards c; CEINMS's sign(tol1, xm) is 0 for xm = 0 (only
+        // reached when converged anyway).
+        let nudge = if xm > 0.0 {
+            tol1
+        } else if xm < 0.0 {
+            -tol1
+        } else {
+            0.0
+        };
+        b += if d.abs() > tol1 { d } else { nudge };
+        fb = f(b);
+    }
+    Bracketed::IterationLimit { x: b }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -224,6 +320,29 @@ mod tests {
         let h = |x: f64| P(x, if x < 0.3 { -1.0 } else { 1.0 }, 0.0);
         let (x, _, ok) = root(solve(h, 0.0, 1.0, 0.9, 1e-12, 500));
         assert!(!ok && (x - 0.3).abs() < 1e-12);
+    }
+
+    #[test]
+    fn brent_brackets_to_the_tolerance() {
+        let f = |x: f64| x * x * x - 2.0;
+        match brent(f, 0.0, 3.0, 1e-6, 100) {
+            Bracketed::Root { x, iterations } => {
+                assert!(
+                    (x - 2f64.cbrt()).abs() < 1e-6 && iterations < 20,
+                    "{x} {iterations}"
+                );
+            }
+            other => panic!("{other:?}"),
+        }
+        match brent(f, 0.0, 3.0, 1e-14, 100) {
+            Bracketed::Root { x, .. } => assert!((x - 2f64.cbrt()).abs() < 1e-14),
+            other => panic!("{other:?}"),
+        }
+        assert_eq!(brent(f, 2.0, 3.0, 1e-6, 100), Bracketed::NoSignChange);
+        assert!(matches!(
+            brent(f, 0.0, 3.0, 1e-14, 2),
+            Bracketed::IterationLimit { .. }
+        ));
     }
 
     #[test]

@@ -6,8 +6,8 @@ use std::sync::Arc;
 use impulso_core::spline::EndCondition;
 use impulso_hill::{
     CEINMS_ACTIVE_FORCE_LENGTH, CEINMS_FORCE_VELOCITY, CEINMS_PASSIVE_FORCE_LENGTH,
-    CEINMS_TENDON_FORCE_STRAIN, CurveSet, Mtu, MtuOptions, MtuOutput, PointSet, SplineCurves,
-    Status, TendonModel, VelocityEstimate, simulate_trial,
+    CEINMS_TENDON_FORCE_STRAIN, CurveSet, EquilibriumSettings, Mtu, MtuOptions, MtuOutput,
+    PointSet, SplineCurves, Status, TendonModel, VelocityEstimate, simulate_trial,
 };
 
 use crate::common::{activations, ceinms, read, subject};
@@ -139,4 +139,52 @@ fn rigid_and_elastic_agree_when_the_tendon_is_very_stiff() {
         previous = (worst_length, worst_force);
     }
     assert!(previous.0 < 1e-4 && previous.1 < 1e-3, "{previous:?}");
+}
+
+/// CEINMS's own root finder (Brent to 1e-6 m on the whole bracket) and the default Newton
+/// iteration are independent solvers of the same equilibrium: on walk36 they agree to Brent's
+/// tolerance wherever the MTU is taut (force above 1 % of F_max). Where it is slack, CEINMS's
+/// curves wiggle around zero force (negative passive and tendon values), the equilibrium has
+/// several nearly force-free roots, and the two may pick different ones.
+#[test]
+fn brent_as_ceinms_and_newton_agree() {
+    let s = subject();
+    let lmt = read(ceinms("inputs/lmt.sto"));
+    let a = activations(&s, lmt.time());
+    let curves = CurveSet::Spline(Arc::new(s.curves.clone()));
+    let mut worst: f64 = 0.0;
+    let mut compared = 0;
+    let mut brent_residual: f64 = 0.0;
+    for (p, _) in &s.mtus {
+        let run = |equilibrium| {
+            let mut options = MtuOptions::ceinms(TendonModel::ElasticEquilibrium);
+            options.equilibrium = equilibrium;
+            let mtu = Mtu::new(p.clone(), curves.clone(), options).unwrap();
+            simulate_trial(
+                &mtu,
+                lmt.time(),
+                lmt.column(&p.name).unwrap(),
+                a.column(&p.name).unwrap(),
+                VelocityEstimate::History,
+            )
+            .unwrap()
+        };
+        let newton = run(EquilibriumSettings::CEINMS);
+        let brent = run(EquilibriumSettings::CEINMS_BRENT);
+        for (i, (n, b)) in newton.iter().zip(&brent).enumerate() {
+            assert_eq!(b.status, Status::Converged, "{} frame {i}", p.name);
+            let d = (n.fiber_length - b.fiber_length).abs();
+            if n.force.min(b.force) > 0.01 * p.max_isometric_force {
+                worst = worst.max(d);
+                compared += 1;
+            }
+            brent_residual = brent_residual.max(b.residual.abs() / p.max_isometric_force);
+        }
+    }
+    println!(
+        "Brent (1e-6 m) vs Newton on walk36: fibre lengths within {worst:.1e} m at the \
+         {compared} taut MTU-frames; Brent's residual up to {brent_residual:.1e} F_max"
+    );
+    assert!(compared > 5000);
+    assert!(worst < 1e-6, "{worst}");
 }
