@@ -15,7 +15,12 @@ mod commands;
 /// Angles are radians inside Impulso; files that say `inDegrees=yes` are converted on reading.
 /// Signs follow OpenSim's gait2392 (knee angle negative in flexion; moment arm = -dl/dq).
 #[derive(Debug, Parser)]
-#[command(name = "impulso", version, propagate_version = true, max_term_width = 100)]
+#[command(
+    name = "impulso",
+    version,
+    propagate_version = true,
+    max_term_width = 100
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -25,6 +30,7 @@ struct Cli {
 enum Command {
     Inspect(commands::inspect::Args),
     Stances(commands::stances::Args),
+    Synergies(commands::synergies::Args),
 }
 
 fn main() -> std::process::ExitCode {
@@ -32,6 +38,7 @@ fn main() -> std::process::ExitCode {
     let result = match cli.command {
         Command::Inspect(args) => commands::inspect::run(args),
         Command::Stances(args) => commands::stances::run(args),
+        Command::Synergies(args) => commands::synergies::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -59,7 +59,11 @@ impl NmfSettings {
             return Err(NmfError::invalid("rank", self.rank, "must be at least 1"));
         }
         if !(1..=10_000).contains(&self.starts) {
-            return Err(NmfError::invalid("starts", self.starts, "must be in 1..=10000"));
+            return Err(NmfError::invalid(
+                "starts",
+                self.starts,
+                "must be in 1..=10000",
+            ));
         }
         let tol = self.stopping.tolerance();
         if !(tol.is_finite() && (0.0..1.0).contains(&tol)) {
@@ -131,7 +135,15 @@ impl Nmf {
             Init::Nndsvda => nndsvd(v, k, true)?,
             Init::Random => random(v, k, &mut start_rng(s.seed, index)),
         };
-        let run = iterate(v, &mut w_t, &mut h, k, s.solver, s.stopping, s.max_iterations);
+        let run = iterate(
+            v,
+            &mut w_t,
+            &mut h,
+            k,
+            s.solver,
+            s.stopping,
+            s.max_iterations,
+        );
         let sse = residual_sum_of_squares(v, &w_t, &h, k);
         if !sse.is_finite() {
             return Err(NmfError::NonFinite {
@@ -224,7 +236,11 @@ impl Factorisation {
                 h[t * k + j] = x;
             }
         }
-        if let Some(e) = w_t.iter().chain(&h).position(|x| !x.is_finite() || *x < 0.0) {
+        if let Some(e) = w_t
+            .iter()
+            .chain(&h)
+            .position(|x| !x.is_finite() || *x < 0.0)
+        {
             return Err(NmfError::invalid(
                 "factors",
                 format!("entry {e}"),
@@ -343,7 +359,10 @@ impl Factorisation {
                 *w *= s;
             }
         }
-        let inverse: Vec<f64> = d.iter().map(|s| if *s > 0.0 { 1.0 / s } else { 1.0 }).collect();
+        let inverse: Vec<f64> = d
+            .iter()
+            .map(|s| if *s > 0.0 { 1.0 / s } else { 1.0 })
+            .collect();
         self.activations.par_chunks_mut(k * BLOCK).for_each(|hb| {
             for col in hb.chunks_exact_mut(k) {
                 for (x, s) in col.iter_mut().zip(&inverse) {
@@ -357,7 +376,11 @@ impl Factorisation {
     pub fn reorder(&mut self, order: &[usize]) -> Result<()> {
         let k = self.rank;
         let mut seen = vec![false; k];
-        if order.len() != k || order.iter().any(|&j| j >= k || std::mem::replace(&mut seen[j], true)) {
+        if order.len() != k
+            || order
+                .iter()
+                .any(|&j| j >= k || std::mem::replace(&mut seen[j], true))
+        {
             return Err(NmfError::invalid(
                 "order",
                 format!("{order:?}"),
@@ -382,7 +405,7 @@ impl Factorisation {
     /// stances).
     pub fn peak_phase(&self, period: usize) -> Result<Vec<usize>> {
         let n = self.n_samples();
-        if period == 0 || n % period != 0 {
+        if period == 0 || !n.is_multiple_of(period) {
             return Err(NmfError::invalid(
                 "period",
                 period,

@@ -140,7 +140,10 @@ pub(crate) fn nndsvd(v: &EnvelopeMatrix, k: usize, fill: bool) -> Result<Start> 
         }
         let xn = [x_norms[0].sqrt(), x_norms[1].sqrt()];
         // ‖v‖ of the parts of Vᵀu / σ.
-        let yn = [y_norms[j][0].sqrt() / sigma[j], y_norms[j][1].sqrt() / sigma[j]];
+        let yn = [
+            y_norms[j][0].sqrt() / sigma[j],
+            y_norms[j][1].sqrt() / sigma[j],
+        ];
         let (mp, mn) = (xn[0] * yn[0], xn[1] * yn[1]);
         let part = usize::from(mp <= mn);
         let mass = if part == 0 { mp } else { mn };
@@ -228,7 +231,10 @@ mod tests {
         for i in 0..5 {
             let expected = s[0].sqrt() * svd.U()[(i, 0)].abs();
             let got = start.w_t[i * k];
-            assert!((got - expected).abs() < 1e-8 * expected.max(1.0), "{got} {expected}");
+            assert!(
+                (got - expected).abs() < 1e-8 * expected.max(1.0),
+                "{got} {expected}"
+            );
         }
         for j in (0..3000).step_by(97) {
             let expected = s[0].sqrt() * svd.V()[(j, 0)].abs();
@@ -236,7 +242,13 @@ mod tests {
             let expected = if expected < TRUNCATE { 0.0 } else { expected };
             assert!((got - expected).abs() < 1e-8, "{got} {expected}");
         }
-        assert!(start.w_t.iter().chain(&start.h).all(|x| *x >= 0.0 && x.is_finite()));
+        assert!(
+            start
+                .w_t
+                .iter()
+                .chain(&start.h)
+                .all(|x| *x >= 0.0 && x.is_finite())
+        );
     }
 
     #[test]
@@ -245,7 +257,11 @@ mod tests {
         let row: Vec<f64> = (0..50).map(|j| j as f64).collect();
         let v = EnvelopeMatrix::from_rows(
             vec!["a".into(), "b".into(), "c".into()],
-            &[row.clone(), row.iter().map(|x| 2.0 * x).collect(), row.clone()],
+            &[
+                row.clone(),
+                row.iter().map(|x| 2.0 * x).collect(),
+                row.clone(),
+            ],
         )
         .unwrap();
         let a = nndsvd(&v, 3, true).unwrap();

@@ -8,7 +8,7 @@ use crate::error::{NmfError, Result};
 
 /// Columns per block in every pass over V. Fixed, so that sums are formed in the same order
 /// whatever the number of threads: results are identical for identical inputs and seeds.
-pub(crate) const BLOCK: usize = 1024;
+pub(crate) const BLOCK: usize = 512;
 
 /// A non-negative m × n matrix of envelopes with named rows (muscle groups).
 #[derive(Debug, Clone, PartialEq)]
@@ -63,7 +63,7 @@ impl EnvelopeMatrix {
         if data.is_empty() {
             return Err(NmfError::Empty("the matrix of envelopes".into()));
         }
-        if data.len() % m != 0 {
+        if !data.len().is_multiple_of(m) {
             return Err(NmfError::Shape {
                 what: "column-major envelope data".into(),
                 expected: format!("a multiple of {m} values"),
@@ -101,12 +101,7 @@ impl EnvelopeMatrix {
         // Sums by blocks, then over blocks: accurate and independent of threads.
         let block_sums = |f: &dyn Fn(usize, f64) -> f64| -> f64 {
             data.chunks(BLOCK * m)
-                .map(|c| {
-                    c.iter()
-                        .enumerate()
-                        .map(|(e, &v)| f(e % m, v))
-                        .sum::<f64>()
-                })
+                .map(|c| c.iter().enumerate().map(|(e, &v)| f(e % m, v)).sum::<f64>())
                 .sum()
         };
         let total = block_sums(&|_, v| v);
@@ -207,8 +202,8 @@ mod tests {
 
     #[test]
     fn layout_and_sums() {
-        let v =
-            EnvelopeMatrix::from_rows(names(2), &[vec![1.0, 2.0, 3.0], vec![0.0, 0.0, 6.0]]).unwrap();
+        let v = EnvelopeMatrix::from_rows(names(2), &[vec![1.0, 2.0, 3.0], vec![0.0, 0.0, 6.0]])
+            .unwrap();
         assert_eq!(v.data(), &[1.0, 0.0, 2.0, 0.0, 3.0, 6.0]);
         assert_eq!(v.sample(2), &[3.0, 6.0]);
         assert_eq!(v.row(1), vec![0.0, 0.0, 6.0]);
@@ -224,12 +219,21 @@ mod tests {
         let err = EnvelopeMatrix::from_rows(names(2), &[vec![1.0, 2.0], vec![0.5, -0.1]])
             .unwrap_err()
             .to_string();
-        assert!(err.contains("'g1'") && err.contains("sample 1") && err.contains("-0.1"), "{err}");
+        assert!(
+            err.contains("'g1'") && err.contains("sample 1") && err.contains("-0.1"),
+            "{err}"
+        );
         let err = EnvelopeMatrix::from_rows(names(1), &[vec![f64::NAN]]).unwrap_err();
-        assert!(matches!(err, NmfError::NonFinite { sample: 0, .. }), "{err}");
+        assert!(
+            matches!(err, NmfError::NonFinite { sample: 0, .. }),
+            "{err}"
+        );
         assert!(EnvelopeMatrix::from_rows(names(2), &[vec![1.0], vec![1.0, 2.0]]).is_err());
         assert!(EnvelopeMatrix::from_rows(names(2), &[vec![1.0]]).is_err());
-        assert!(EnvelopeMatrix::from_rows(vec!["a".into(), "a".into()], &[vec![1.0], vec![1.0]]).is_err());
+        assert!(
+            EnvelopeMatrix::from_rows(vec!["a".into(), "a".into()], &[vec![1.0], vec![1.0]])
+                .is_err()
+        );
         assert!(EnvelopeMatrix::from_column_major(names(1), vec![]).is_err());
     }
 }

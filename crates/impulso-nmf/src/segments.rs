@@ -51,6 +51,11 @@ pub struct SegmentedMatrix {
     /// How many values of the time-normalised stances the cubic spline took below zero (from
     /// non-negative samples) and were set to zero.
     pub clamped: usize,
+    /// How many negative input samples were set to zero (only with
+    /// [`MatrixBuilder::clip_negative`]).
+    pub clipped: usize,
+    /// The most negative input sample that was set to zero (0 when none was).
+    pub most_negative: f64,
 }
 
 impl SegmentedMatrix {
@@ -73,12 +78,23 @@ pub struct MatrixBuilder {
     segments: Vec<Segment>,
     time: Vec<f64>,
     clamped: usize,
+    clip: bool,
+    clipped: usize,
+    most_negative: f64,
 }
 
 impl MatrixBuilder {
-    /// An empty builder.
+    /// An empty builder: a negative input sample is an error.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// Sets negative input samples to zero instead of refusing them (zero-phase low-pass
+    /// filters undershoot a little below zero after a burst); they are counted in
+    /// [`SegmentedMatrix::clipped`].
+    pub fn clip_negative(mut self, clip: bool) -> Self {
+        self.clip = clip;
+        self
     }
 
     /// Appends a whole recording.
@@ -131,6 +147,8 @@ impl MatrixBuilder {
             segments: self.segments,
             time: whole_file.then_some(self.time),
             clamped: self.clamped,
+            clipped: self.clipped,
+            most_negative: self.most_negative,
         })
     }
 
@@ -158,18 +176,29 @@ impl MatrixBuilder {
             }
             envelopes.select(&self.groups)?
         };
+        let mut negative = 0;
         for (name, column) in series.names().iter().zip(series.columns()) {
             if let Some(row) = column.iter().position(|v| *v < 0.0) {
-                return Err(NmfError::Negative {
-                    source_name: source.into(),
-                    group: name.clone(),
-                    row,
-                    time: Some(series.time()[row]),
-                    value: column[row],
-                });
+                if !self.clip {
+                    return Err(NmfError::Negative {
+                        source_name: source.into(),
+                        group: name.clone(),
+                        row,
+                        time: Some(series.time()[row]),
+                        value: column[row],
+                    });
+                }
+                for &v in column.iter().filter(|v| **v < 0.0) {
+                    negative += 1;
+                    self.most_negative = self.most_negative.min(v);
+                }
             }
         }
-        Ok(series)
+        if negative == 0 {
+            return Ok(series);
+        }
+        self.clipped += negative;
+        Ok(series.map_columns(|_, c| c.iter().map(|v| v.max(0.0)).collect())?)
     }
 
     fn push(
@@ -202,17 +231,30 @@ mod tests {
     use super::*;
 
     fn series(names: &[&str], values: Vec<Vec<f64>>) -> TimeSeries {
-        TimeSeries::uniform(0.0, 10.0, names.iter().map(|s| s.to_string()).collect(), values)
-            .unwrap()
+        TimeSeries::uniform(
+            0.0,
+            10.0,
+            names.iter().map(|s| s.to_string()).collect(),
+            values,
+        )
+        .unwrap()
     }
 
     #[test]
     fn whole_files_concatenate_and_reorder_by_name() {
         let mut b = MatrixBuilder::new();
-        b.add_whole("a.sto", "a", &series(&["x", "y"], vec![vec![1.0, 2.0], vec![3.0, 4.0]]))
-            .unwrap();
-        b.add_whole("b.sto", "b", &series(&["y", "x"], vec![vec![30.0], vec![10.0]]))
-            .unwrap();
+        b.add_whole(
+            "a.sto",
+            "a",
+            &series(&["x", "y"], vec![vec![1.0, 2.0], vec![3.0, 4.0]]),
+        )
+        .unwrap();
+        b.add_whole(
+            "b.sto",
+            "b",
+            &series(&["y", "x"], vec![vec![30.0], vec![10.0]]),
+        )
+        .unwrap();
         let built = b.build().unwrap();
         assert_eq!(built.matrix.row(0), vec![1.0, 2.0, 10.0]);
         assert_eq!(built.matrix.row(1), vec![3.0, 4.0, 30.0]);
@@ -224,7 +266,8 @@ mod tests {
     #[test]
     fn one_whole_file_keeps_its_time() {
         let mut b = MatrixBuilder::new();
-        b.add_whole("a.sto", "a", &series(&["x"], vec![vec![1.0, 2.0, 3.0]])).unwrap();
+        b.add_whole("a.sto", "a", &series(&["x"], vec![vec![1.0, 2.0, 3.0]]))
+            .unwrap();
         let built = b.build().unwrap();
         assert_eq!(built.time.as_deref(), Some(&[0.0, 0.1, 0.2][..]));
         assert_eq!(built.segments[0].end_s, 0.2);
@@ -233,14 +276,30 @@ mod tests {
     #[test]
     fn mismatched_channels_and_negative_values_are_located() {
         let mut b = MatrixBuilder::new();
-        b.add_whole("a.sto", "a", &series(&["x", "y"], vec![vec![1.0], vec![1.0]])).unwrap();
+        b.add_whole(
+            "a.sto",
+            "a",
+            &series(&["x", "y"], vec![vec![1.0], vec![1.0]]),
+        )
+        .unwrap();
         let err = b
-            .add_whole("b.sto", "b", &series(&["x", "z"], vec![vec![1.0], vec![1.0]]))
+            .add_whole(
+                "b.sto",
+                "b",
+                &series(&["x", "z"], vec![vec![1.0], vec![1.0]]),
+            )
             .unwrap_err()
             .to_string();
-        assert!(err.contains("b.sto") && err.contains("x, z") && err.contains("x, y"), "{err}");
+        assert!(
+            err.contains("b.sto") && err.contains("x, z") && err.contains("x, y"),
+            "{err}"
+        );
         let err = b
-            .add_whole("c.sto", "c", &series(&["x", "y"], vec![vec![1.0, 2.0], vec![0.0, -1e-3]]))
+            .add_whole(
+                "c.sto",
+                "c",
+                &series(&["x", "y"], vec![vec![1.0, 2.0], vec![0.0, -1e-3]]),
+            )
             .unwrap_err()
             .to_string();
         assert!(
@@ -249,6 +308,12 @@ mod tests {
         );
         assert!(err.contains("t = 0.1 s"), "{err}");
         assert!(MatrixBuilder::new().build().is_err());
+        let mut clip = MatrixBuilder::new().clip_negative(true);
+        clip.add_whole("c.sto", "c", &series(&["x"], vec![vec![1.0, -0.5, -0.25]]))
+            .unwrap();
+        let built = clip.build().unwrap();
+        assert_eq!(built.matrix.row(0), vec![1.0, 0.0, 0.0]);
+        assert_eq!((built.clipped, built.most_negative), (2, -0.5));
     }
 
     #[test]
@@ -260,7 +325,17 @@ mod tests {
         }
         let mut b = MatrixBuilder::new();
         let s = series(&["x"], vec![x]);
-        b.add_stances("s.sto", "s", &s, &[Stance { start: 0.5, end: 3.5 }], 101).unwrap();
+        b.add_stances(
+            "s.sto",
+            "s",
+            &s,
+            &[Stance {
+                start: 0.5,
+                end: 3.5,
+            }],
+            101,
+        )
+        .unwrap();
         let built = b.build().unwrap();
         assert!(built.clamped > 0);
         assert!(built.matrix.row(0).iter().all(|v| *v >= 0.0));

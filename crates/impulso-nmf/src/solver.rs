@@ -74,7 +74,11 @@ impl Solver {
 }
 
 fn projected(x: f64, grad: f64) -> f64 {
-    if x == 0.0 { grad.min(0.0).abs() } else { grad.abs() }
+    if x == 0.0 {
+        grad.min(0.0).abs()
+    } else {
+        grad.abs()
+    }
 }
 
 /// `x·xᵀ` of a column-major k × c matrix: k × k, exactly symmetric.
@@ -300,7 +304,8 @@ pub(crate) fn iterate(
         let mut violation = 0.0;
         for i in 0..m {
             let a = &products.hvt[i * k..(i + 1) * k];
-            violation += solver.update(&mut w_t[i * k..(i + 1) * k], a, &products.hht, &mut scratch);
+            violation +=
+                solver.update(&mut w_t[i * k..(i + 1) * k], a, &products.hht, &mut scratch);
         }
         let gram_w = gram(w_t, k);
         let update = HUpdate {
@@ -349,7 +354,10 @@ mod tests {
         assert_eq!(x, [2.0, 0.0]);
         assert_eq!(v, 1.5 + 1.5);
         // At the optimum the violation is zero.
-        assert_eq!(Solver::Hals.update(&mut x, &[2.0, -1.0], &gram, &mut [0.0; 2]), 0.0);
+        assert_eq!(
+            Solver::Hals.update(&mut x, &[2.0, -1.0], &gram, &mut [0.0; 2]),
+            0.0
+        );
     }
 
     #[test]
@@ -363,10 +371,14 @@ mod tests {
     #[test]
     fn products_match_a_direct_computation_across_blocks() {
         let (m, n, k) = (3, 2 * BLOCK + 17, 2);
-        let data: Vec<f64> = (0..m * n).map(|e| ((e * 7919) % 101) as f64 / 100.0).collect();
+        let data: Vec<f64> = (0..m * n)
+            .map(|e| ((e * 7919) % 101) as f64 / 100.0)
+            .collect();
         let v = EnvelopeMatrix::from_column_major(vec!["a".into(), "b".into(), "c".into()], data)
             .unwrap();
-        let mut h: Vec<f64> = (0..k * n).map(|e| ((e * 104_729) % 89) as f64 / 89.0).collect();
+        let mut h: Vec<f64> = (0..k * n)
+            .map(|e| ((e * 104_729) % 89) as f64 / 89.0)
+            .collect();
         let p = block_pass(&v, &mut h, k, None);
         for t in 0..k {
             for i in 0..m {
@@ -377,6 +389,9 @@ mod tests {
         let w_t = vec![0.3, 0.1, 0.2, 0.5, 0.0, 0.7];
         let exact = residual_sum_of_squares(&v, &w_t, &h, k);
         let from_products = loss_from_products(&v, &w_t, &gram(&w_t, k), &p);
-        assert!((exact - from_products).abs() < 1e-9 * exact, "{exact} {from_products}");
+        assert!(
+            (exact - from_products).abs() < 1e-9 * exact,
+            "{exact} {from_products}"
+        );
     }
 }

@@ -60,7 +60,11 @@ pub fn planted(
     seed: u64,
 ) -> Result<Planted> {
     if m == 0 || n == 0 || k == 0 {
-        return Err(NmfError::invalid("size", format!("{m} × {n}, k = {k}"), "must be positive"));
+        return Err(NmfError::invalid(
+            "size",
+            format!("{m} × {n}, k = {k}"),
+            "must be positive",
+        ));
     }
     if period < 2 {
         return Err(NmfError::invalid("period", period, "must be at least 2"));
@@ -74,7 +78,11 @@ pub fn planted(
             (0..k)
                 .map(|j| {
                     let u = uniform(seed, 1, (i * k + j) as u64);
-                    if j == i % k { 0.5 + 0.5 * u } else { 0.25 * u * u * u }
+                    if j == i % k {
+                        0.5 + 0.5 * u
+                    } else {
+                        0.25 * u * u * u
+                    }
                 })
                 .collect()
         })

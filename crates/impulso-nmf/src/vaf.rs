@@ -85,7 +85,10 @@ pub fn select_rank(
     let mut chosen: Option<Factorisation> = None;
     let mut last: Option<Factorisation> = None;
     for k in 1..=m {
-        let settings = NmfSettings { rank: k, ..*template };
+        let settings = NmfSettings {
+            rank: k,
+            ..*template
+        };
         let f = settings.check()?.factorise(v)?;
         let point = VafPoint::of(&f);
         progress(&point);

@@ -69,7 +69,11 @@ pub struct Module {
 impl Module {
     /// The excitation in the paper's notation: `XP3` or `(XP1+XP5)/2` (factors 1-based).
     pub fn excitation(&self) -> String {
-        let names: Vec<String> = self.factors.iter().map(|j| format!("XP{}", j + 1)).collect();
+        let names: Vec<String> = self
+            .factors
+            .iter()
+            .map(|j| format!("XP{}", j + 1))
+            .collect();
         match names.len() {
             0 => "none".into(),
             1 => names[0].clone(),
@@ -121,7 +125,11 @@ impl Modules {
         }
         // Single factors first, then shared ones, then groups with no factor at all.
         modules.sort_by_key(|m| {
-            let size = if m.factors.is_empty() { usize::MAX } else { m.factors.len() };
+            let size = if m.factors.is_empty() {
+                usize::MAX
+            } else {
+                m.factors.len()
+            };
             (size, m.factors.clone())
         });
         Ok(Modules {
@@ -137,7 +145,11 @@ impl Modules {
     pub fn table(&self) -> String {
         let mut out = String::new();
         for (index, module) in self.modules.iter().enumerate() {
-            let names: Vec<&str> = module.groups.iter().map(|&i| self.groups[i].as_str()).collect();
+            let names: Vec<&str> = module
+                .groups
+                .iter()
+                .map(|&i| self.groups[i].as_str())
+                .collect();
             out.push_str(&format!(
                 "Module {} using {}: {}\n",
                 index + 1,
@@ -161,11 +173,10 @@ pub fn dominant_groups(weights: &[Vec<f64>]) -> Vec<Vec<usize>> {
                 .filter(|&i| bar[i][j] >= 1.0 && weights[i][j] > 0.0)
                 .collect();
             if dominant.is_empty() {
-                let best = (0..weights.len())
-                    .fold(None, |best: Option<usize>, i| match best {
-                        Some(b) if bar[b][j] >= bar[i][j] => Some(b),
-                        _ => Some(i),
-                    });
+                let best = (0..weights.len()).fold(None, |best: Option<usize>, i| match best {
+                    Some(b) if bar[b][j] >= bar[i][j] => Some(b),
+                    _ => Some(i),
+                });
                 dominant.extend(best);
             }
             dominant.sort_by(|&a, &b| weights[b][j].total_cmp(&weights[a][j]).then(a.cmp(&b)));
@@ -233,7 +244,11 @@ Module 7 using (XP2+XP3+XP4)/3: tfl
         assert_eq!(modules.table(), expected);
         let labels = factor_labels(&w, &groups);
         assert_eq!(labels[0], "medham/latham");
-        assert!(labels[4].contains("tibant") && labels[4].contains("add"), "{}", labels[4]);
+        assert!(
+            labels[4].contains("tibant") && labels[4].contains("add"),
+            "{}",
+            labels[4]
+        );
     }
 
     #[test]

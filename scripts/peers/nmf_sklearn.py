@@ -1,0 +1,63 @@
+"""scikit-learn's NMF on the matrices of benches/benches/nmf.rs, for the speed ratio.
+
+The matrices are impulso_nmf::synthetic::planted(16, n, 5, 101, 0.02, 1), rebuilt bit for bit
+by planted.py (checked: V[3, 1234] below). scikit-learn runs `NMF(5, init='nndsvda',
+solver='cd', tol, max_iter)`, the same algorithm, start and stopping rule as impulso's
+`NmfSettings::like_scikit_learn(5, tol, max_iter)`; the script prints the time (best of
+--repeat), the iterations and the VAF reached, so that both sides can be compared at the same
+stopping point.
+
+Run: /work/refvenv/bin/python scripts/peers/nmf_sklearn.py [--big] [--repeat 5]
+(unset OPENBLAS_CORETYPE and OPENBLAS_L2_SIZE for this command only, if set, so that numpy runs
+its best kernel.)
+"""
+
+import argparse
+import sys
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+import sklearn
+from sklearn.decomposition import NMF
+from threadpoolctl import threadpool_info
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from planted import planted  # noqa: E402
+
+
+def run(V, tol, max_iter, repeat):
+    best = None
+    for _ in range(repeat):
+        model = NMF(5, init="nndsvda", solver="cd", tol=tol, max_iter=max_iter)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            t0 = time.perf_counter()
+            W = model.fit_transform(V)
+            dt = time.perf_counter() - t0
+        best = dt if best is None else min(best, dt)
+    vaf = 1.0 - np.sum((V - W @ model.components_) ** 2) / np.sum(V**2)
+    return best, model.n_iter_, vaf
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--big", action="store_true", help="also 16 x 1e6 (minutes)")
+    parser.add_argument("--repeat", type=int, default=5)
+    args = parser.parse_args()
+    print(f"scikit-learn {sklearn.__version__}, numpy {np.__version__}, "
+          f"BLAS {[(i['internal_api'], i.get('architecture'), i.get('num_threads')) for i in threadpool_info()]}")
+    V, _, _ = planted(16, 4000, 5, 101, 0.02, 1)
+    assert V[3, 1234].hex() == "0x1.a9b68adaa9311p-4", "not impulso's planted matrix"
+    for tol, max_iter in [(1e-4, 200), (1e-6, 2000)]:
+        dt, it, vaf = run(V, tol, max_iter, args.repeat)
+        print(f"16x4000 k=5 tol={tol:g} max_iter={max_iter}: {dt * 1e3:.1f} ms, {it} iterations, VAF {vaf:.10f}")
+    if args.big:
+        V, _, _ = planted(16, 1_000_000, 5, 101, 0.02, 1)
+        dt, it, vaf = run(V, 1e-4, 200, max(1, args.repeat // 5))
+        print(f"16x1000000 k=5 tol=1e-4 max_iter=200: {dt:.2f} s, {it} iterations, VAF {vaf:.10f}")
+
+
+if __name__ == "__main__":
+    main()
