@@ -35,50 +35,160 @@ pub enum Solver {
 /// Denominator used by the multiplicative updates in place of an exact zero.
 const MU_EPSILON: f64 = f32::EPSILON as f64;
 
-impl Solver {
-    /// Updates `x` (k values) for the gradient `gram·x − a`; returns the violation at the start.
-    fn update(self, x: &mut [f64], a: &[f64], gram: &[f64], scratch: &mut [f64]) -> f64 {
-        let k = x.len();
-        match self {
-            Solver::Hals => {
-                let mut violation = 0.0;
-                for t in 0..k {
-                    let column = &gram[t * k..(t + 1) * k];
-                    let mut grad = -a[t];
-                    for (g, xr) in column.iter().zip(x.iter()) {
-                        grad += g * xr;
-                    }
-                    violation += projected(x[t], grad);
-                    let hess = column[t];
-                    if hess != 0.0 {
-                        x[t] = (x[t] - grad / hess).max(0.0);
-                    }
-                }
-                violation
-            }
-            Solver::Multiplicative => {
-                let mut violation = 0.0;
-                for t in 0..k {
-                    let column = &gram[t * k..(t + 1) * k];
-                    let gx: f64 = column.iter().zip(x.iter()).map(|(g, xr)| g * xr).sum();
-                    violation += projected(x[t], gx - a[t]);
-                    scratch[t] = if gx == 0.0 { MU_EPSILON } else { gx };
-                }
-                for t in 0..k {
-                    x[t] *= a[t] / scratch[t];
-                }
-                violation
-            }
+/// Columns updated together: their coordinate-descent chains are independent, so running
+/// them side by side (SIMD lanes) hides the latency of each chain.
+const LANES: usize = 8;
+
+/// One sweep over columns, run through pulp's dispatch so that the loops are compiled (and
+/// auto-vectorised) for the best instruction set of the machine (AVX2 + FMA where present),
+/// with no unsafe code here. Mul and add stay separate operations (Rust does not contract
+/// them), so the numbers are the same on every machine.
+struct Sweep<'a> {
+    solver: Solver,
+    x: &'a mut [f64],
+    a: &'a [f64],
+    gram: &'a [f64],
+    k: usize,
+    buffer: &'a mut Vec<f64>,
+}
+
+impl pulp::WithSimd for Sweep<'_> {
+    type Output = f64;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> f64 {
+        let Sweep {
+            solver,
+            x,
+            a,
+            gram,
+            k,
+            buffer,
+        } = self;
+        buffer.resize(2 * k * LANES, 0.0);
+        let mut violation = 0.0;
+        let mut xs = x.chunks_exact_mut(k * LANES);
+        let mut as_ = a.chunks_exact(k * LANES);
+        for (xb, ab) in (&mut xs).zip(&mut as_) {
+            violation += solver.update_lanes::<LANES>(xb, ab, gram, k, buffer);
         }
+        for (xc, ac) in xs
+            .into_remainder()
+            .chunks_exact_mut(k)
+            .zip(as_.remainder().chunks_exact(k))
+        {
+            violation += solver.update_lanes::<1>(xc, ac, gram, k, buffer);
+        }
+        violation
     }
 }
 
-fn projected(x: f64, grad: f64) -> f64 {
-    if x == 0.0 {
-        grad.min(0.0).abs()
-    } else {
-        grad.abs()
+impl Solver {
+    /// Updates every column of `x` (k × c column-major) for the gradient `gram·x − a`
+    /// (`a` k × c too); returns the sum of the violations at the start of each update.
+    /// `buffer` is scratch space, reused between calls.
+    fn update_columns(
+        self,
+        x: &mut [f64],
+        a: &[f64],
+        gram: &[f64],
+        k: usize,
+        buffer: &mut Vec<f64>,
+    ) -> f64 {
+        pulp::Arch::new().dispatch(Sweep {
+            solver: self,
+            x,
+            a,
+            gram,
+            k,
+            buffer,
+        })
     }
+
+    /// Updates L columns (k × L column-major) side by side; `buffer` holds ≥ 2kL values.
+    #[inline(always)]
+    fn update_lanes<const L: usize>(
+        self,
+        x: &mut [f64],
+        a: &[f64],
+        gram: &[f64],
+        k: usize,
+        buffer: &mut [f64],
+    ) -> f64 {
+        // Coordinate-major copies: lane c of coordinate t at [t * L + c].
+        let (xs, rest) = buffer.split_at_mut(k * L);
+        let denominators = &mut rest[..k * L];
+        for c in 0..L {
+            for t in 0..k {
+                xs[t * L + c] = x[c * k + t];
+            }
+        }
+        let mut violation = [0.0; L];
+        match self {
+            Solver::Hals => {
+                for t in 0..k {
+                    let column = &gram[t * k..(t + 1) * k];
+                    let mut grad = [0.0; L];
+                    for c in 0..L {
+                        grad[c] = -a[c * k + t];
+                    }
+                    for (r, &g) in column.iter().enumerate() {
+                        let xr = &xs[r * L..(r + 1) * L];
+                        for c in 0..L {
+                            grad[c] += g * xr[c];
+                        }
+                    }
+                    let hess = column[t];
+                    let xt = &mut xs[t * L..(t + 1) * L];
+                    for c in 0..L {
+                        violation[c] += projected(xt[c], grad[c]);
+                    }
+                    if hess != 0.0 {
+                        for c in 0..L {
+                            xt[c] = (xt[c] - grad[c] / hess).max(0.0);
+                        }
+                    }
+                }
+            }
+            Solver::Multiplicative => {
+                denominators.fill(0.0);
+                for t in 0..k {
+                    let column = &gram[t * k..(t + 1) * k];
+                    let d = &mut denominators[t * L..(t + 1) * L];
+                    for (r, &g) in column.iter().enumerate() {
+                        let xr = &xs[r * L..(r + 1) * L];
+                        for c in 0..L {
+                            d[c] += g * xr[c];
+                        }
+                    }
+                    for c in 0..L {
+                        violation[c] += projected(xs[t * L + c], d[c] - a[c * k + t]);
+                        if d[c] == 0.0 {
+                            d[c] = MU_EPSILON;
+                        }
+                    }
+                }
+                for t in 0..k {
+                    for c in 0..L {
+                        xs[t * L + c] *= a[c * k + t] / denominators[t * L + c];
+                    }
+                }
+            }
+        }
+        for c in 0..L {
+            for t in 0..k {
+                x[c * k + t] = xs[t * L + c];
+            }
+        }
+        violation.iter().sum()
+    }
+}
+
+/// |projected gradient|: at a zero coordinate only a negative gradient counts.
+#[inline(always)]
+fn projected(x: f64, grad: f64) -> f64 {
+    let g = if x == 0.0 && grad > 0.0 { 0.0 } else { grad };
+    g.abs()
 }
 
 /// `x·xᵀ` of a column-major k × c matrix: k × k, exactly symmetric.
@@ -153,41 +263,41 @@ pub(crate) fn block_pass(
     let partials: Vec<Products> = h
         .par_chunks_mut(k * BLOCK)
         .zip(v.data().par_chunks(m * BLOCK))
-        .map_init(Vec::new, |scratch: &mut Vec<f64>, (hb, vb)| {
-            let c = vb.len() / m;
-            let vm = MatRef::from_column_major_slice(vb, m, c);
-            let mut violation = 0.0;
-            if let Some(u) = update {
-                scratch.resize(k * c + k, 0.0);
-                let (a, tmp) = scratch.split_at_mut(k * c);
+        .map_init(
+            || (Vec::new(), Vec::new()),
+            |(scratch, buffer): &mut (Vec<f64>, Vec<f64>), (hb, vb)| {
+                let c = vb.len() / m;
+                let vm = MatRef::from_column_major_slice(vb, m, c);
+                let mut violation = 0.0;
+                if let Some(u) = update {
+                    scratch.resize(k * c, 0.0);
+                    matmul(
+                        MatMut::from_column_major_slice_mut(scratch, k, c),
+                        Accum::Replace,
+                        MatRef::from_column_major_slice(u.w_t, k, m),
+                        vm,
+                        1.0,
+                        Par::Seq,
+                    );
+                    violation += u.solver.update_columns(hb, scratch, u.gram_w, k, buffer);
+                }
+                let hm = MatRef::from_column_major_slice(hb, k, c);
+                let mut hvt = vec![0.0; k * m];
                 matmul(
-                    MatMut::from_column_major_slice_mut(a, k, c),
+                    MatMut::from_column_major_slice_mut(&mut hvt, k, m),
                     Accum::Replace,
-                    MatRef::from_column_major_slice(u.w_t, k, m),
-                    vm,
+                    hm,
+                    vm.transpose(),
                     1.0,
                     Par::Seq,
                 );
-                for (x, ab) in hb.chunks_exact_mut(k).zip(a.chunks_exact(k)) {
-                    violation += u.solver.update(x, ab, u.gram_w, tmp);
+                Products {
+                    hvt,
+                    hht: gram(hb, k),
+                    violation,
                 }
-            }
-            let hm = MatRef::from_column_major_slice(hb, k, c);
-            let mut hvt = vec![0.0; k * m];
-            matmul(
-                MatMut::from_column_major_slice_mut(&mut hvt, k, m),
-                Accum::Replace,
-                hm,
-                vm.transpose(),
-                1.0,
-                Par::Seq,
-            );
-            Products {
-                hvt,
-                hht: gram(hb, k),
-                violation,
-            }
-        })
+            },
+        )
         .collect();
     let mut total = partials
         .iter()
@@ -293,20 +403,15 @@ pub(crate) fn iterate(
     stopping: Stopping,
     max_iterations: usize,
 ) -> Run {
-    let m = v.n_groups();
     let mut products = block_pass(v, h, k, None);
-    let mut scratch = vec![0.0; k];
     let mut previous = loss_from_products(v, w_t, &gram(w_t, k), &products);
     let mut first_violation = None;
+    let mut buffer = Vec::new();
     let mut history = Vec::new();
     let floor = 1e-15 * v.sum_of_squares();
     for iteration in 1..=max_iterations {
-        let mut violation = 0.0;
-        for i in 0..m {
-            let a = &products.hvt[i * k..(i + 1) * k];
-            violation +=
-                solver.update(&mut w_t[i * k..(i + 1) * k], a, &products.hht, &mut scratch);
-        }
+        let mut violation =
+            solver.update_columns(w_t, &products.hvt, &products.hht, k, &mut buffer);
         let gram_w = gram(w_t, k);
         let update = HUpdate {
             w_t,
@@ -350,12 +455,12 @@ mod tests {
         // G = I: one sweep gives max(0, a).
         let gram = [1.0, 0.0, 0.0, 1.0];
         let mut x = [0.5, 0.5];
-        let v = Solver::Hals.update(&mut x, &[2.0, -1.0], &gram, &mut [0.0; 2]);
+        let v = Solver::Hals.update_columns(&mut x, &[2.0, -1.0], &gram, 2, &mut Vec::new());
         assert_eq!(x, [2.0, 0.0]);
         assert_eq!(v, 1.5 + 1.5);
         // At the optimum the violation is zero.
         assert_eq!(
-            Solver::Hals.update(&mut x, &[2.0, -1.0], &gram, &mut [0.0; 2]),
+            Solver::Hals.update_columns(&mut x, &[2.0, -1.0], &gram, 2, &mut Vec::new()),
             0.0
         );
     }
@@ -364,8 +469,30 @@ mod tests {
     fn multiplicative_update_and_zero_denominator() {
         let gram = [2.0, 0.0, 0.0, 0.0];
         let mut x = [1.0, 1.0];
-        Solver::Multiplicative.update(&mut x, &[4.0, 0.0], &gram, &mut [0.0; 2]);
+        Solver::Multiplicative.update_columns(&mut x, &[4.0, 0.0], &gram, 2, &mut Vec::new());
         assert_eq!(x, [2.0, 0.0]);
+    }
+
+    #[test]
+    fn lanes_give_the_same_numbers_as_one_column_at_a_time() {
+        let k = 3;
+        let gram = [2.0, 0.3, 0.1, 0.3, 1.5, 0.2, 0.1, 0.2, 1.0];
+        let n = 2 * LANES + 5;
+        let a: Vec<f64> = (0..k * n)
+            .map(|e| ((e * 37) % 11) as f64 / 5.0 - 0.5)
+            .collect();
+        for solver in [Solver::Hals, Solver::Multiplicative] {
+            let x0: Vec<f64> = (0..k * n).map(|e| ((e * 13) % 7) as f64 / 7.0).collect();
+            let mut together = x0.clone();
+            let v = solver.update_columns(&mut together, &a, &gram, k, &mut Vec::new());
+            let mut alone = x0.clone();
+            let mut w = 0.0;
+            for (x, ac) in alone.chunks_exact_mut(k).zip(a.chunks_exact(k)) {
+                w += solver.update_lanes::<1>(x, ac, &gram, k, &mut [0.0; 6]);
+            }
+            assert_eq!(together, alone);
+            assert!((v - w).abs() < 1e-12 * w);
+        }
     }
 
     #[test]
