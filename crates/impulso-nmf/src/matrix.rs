@@ -10,6 +10,10 @@ use crate::error::{NmfError, Result};
 /// whatever the number of threads: results are identical for identical inputs and seeds.
 pub(crate) const BLOCK: usize = 512;
 
+/// Blocks per rayon task: a few thousand samples, below which threads cost more than they
+/// save (16 × 4000 runs on one thread, 16 × 10⁶ on all).
+pub(crate) const MIN_BLOCKS_PER_TASK: usize = 8;
+
 /// A non-negative m × n matrix of envelopes with named rows (muscle groups).
 #[derive(Debug, Clone, PartialEq)]
 pub struct EnvelopeMatrix {

@@ -19,7 +19,7 @@
 use faer::{Accum, MatMut, MatRef, Par, linalg::matmul::matmul};
 use rayon::prelude::*;
 
-use crate::matrix::{BLOCK, EnvelopeMatrix};
+use crate::matrix::{BLOCK, EnvelopeMatrix, MIN_BLOCKS_PER_TASK};
 
 /// The update rule of the alternating solver.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -263,6 +263,7 @@ pub(crate) fn block_pass(
     let partials: Vec<Products> = h
         .par_chunks_mut(k * BLOCK)
         .zip(v.data().par_chunks(m * BLOCK))
+        .with_min_len(MIN_BLOCKS_PER_TASK)
         .map_init(
             || (Vec::new(), Vec::new()),
             |(scratch, buffer): &mut (Vec<f64>, Vec<f64>), (hb, vb)| {
@@ -323,6 +324,7 @@ pub(crate) fn residual_sum_of_squares(v: &EnvelopeMatrix, w_t: &[f64], h: &[f64]
     let partials: Vec<f64> = h
         .par_chunks(k * BLOCK)
         .zip(v.data().par_chunks(m * BLOCK))
+        .with_min_len(MIN_BLOCKS_PER_TASK)
         .map(|(hb, vb)| {
             let c = vb.len() / m;
             let mut wh = vec![0.0; m * c];
