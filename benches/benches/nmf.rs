@@ -9,7 +9,13 @@
 use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use impulso_nmf::{NmfSettings, synthetic::planted};
+use impulso_nmf::{EnvelopeMatrix, Nmf, NmfSettings, synthetic::planted};
+
+/// Prints where one run stops (iterations, VAF), to compare with scikit-learn's.
+fn report(name: &str, nmf: &Nmf, v: &EnvelopeMatrix) {
+    let f = nmf.factorise(v).expect("factorise");
+    eprintln!("{name}: {} iterations, VAF {:.10}", f.iterations, f.vaf);
+}
 
 fn nmf(c: &mut Criterion) {
     let mut group = c.benchmark_group("nmf 16x4000 k5");
@@ -32,6 +38,7 @@ fn nmf(c: &mut Criterion) {
         ),
     ] {
         let nmf = settings.check().expect("settings");
+        report(name, &nmf, &p.matrix);
         group.bench_with_input(BenchmarkId::new(name, "16x4000"), &p.matrix, |b, v| {
             b.iter(|| nmf.factorise(black_box(v)).expect("factorise"))
         });
@@ -44,6 +51,7 @@ fn nmf(c: &mut Criterion) {
     let nmf = NmfSettings::like_scikit_learn(5, 1e-4, 200)
         .check()
         .expect("settings");
+    report("16x1e6 scikit-learn rule tol 1e-4", &nmf, &p.matrix);
     group.bench_with_input(
         BenchmarkId::new("scikit-learn rule tol 1e-4", "16x1000000"),
         &p.matrix,

@@ -129,8 +129,9 @@ mod tests {
         let mean = xs.iter().sum::<f64>() / xs.len() as f64;
         assert!((mean - 0.5).abs() < 0.01, "{mean}");
         assert!(xs.iter().all(|x| (0.0..1.0).contains(x)));
-        // Pinned so that the Python mirror can be checked against it.
-        assert_eq!(uniform(0, 0, 0).to_bits(), uniform(0, 0, 0).to_bits());
+        // The values scripts/peers/planted.py (numpy) gives.
+        assert_eq!(uniform(0, 0, 0), 0.8833108082136426);
+        assert_eq!(uniform(12345, 4, 987_654_321), 0.0771838828495649);
         assert_ne!(uniform(0, 1, 0), uniform(0, 2, 0));
     }
 }

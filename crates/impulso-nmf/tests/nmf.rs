@@ -126,11 +126,6 @@ mod planted_synergies {
         // Written by scripts/peers/planted.py (numpy) for planted(16, 4000, 5, 101, 0.02, 1).
         let p = planted(16, 4000, 5, 101, 0.02, 1).unwrap();
         assert_eq!(p.matrix.get(3, 1234).to_bits(), 0x3FBA_9B68_ADAA_9311);
-        assert_eq!(impulso_nmf::synthetic::uniform(0, 0, 0), 0.8833108082136426);
-        assert_eq!(
-            impulso_nmf::synthetic::uniform(12345, 4, 987654321),
-            0.0771838828495649
-        );
     }
 }
 
