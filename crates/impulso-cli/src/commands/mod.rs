@@ -5,3 +5,4 @@ pub mod inspect;
 pub mod mtu;
 pub mod primitives;
 pub mod stances;
+pub mod synergies;
