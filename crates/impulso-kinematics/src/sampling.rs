@@ -1,0 +1,421 @@
+//! Fitting on a grid from a length sampler.
+//!
+//! Each MTU gets a grid over exactly the DOFs it spans (the other DOFs held at a reference
+//! pose, since the length does not depend on them), on the axes of a [`GridSpec`]: one axis per
+//! DOF shared by every MTU, so that at evaluation the basis of a DOF is computed once per frame.
+//! MTUs spanning the same DOFs are sampled together, pose by pose, in parallel (rayon); the
+//! spline of each MTU then interpolates its samples ([`TensorSpline::interpolate`]).
+//!
+//! The sampler is anything that gives MTU lengths at a pose ([`LengthSampler`]); this crate
+//! knows no model format. [`detect_spans`] finds which DOFs each MTU spans by probing it.
+
+use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use rayon::prelude::*;
+
+use impulso_core::ids::{DofSet, MtuSet};
+
+use crate::axis::Axis;
+use crate::collocation::EndCondition;
+use crate::error::{KinematicsError, Result, SamplerError, ensure_finite};
+use crate::set::{MtuKinematics, MtuSpline};
+use crate::tensor::{MAX_DIMS, TensorSpline, context, n_nodes};
+
+/// Gives musculotendon lengths at a pose; called from several threads at once.
+pub trait LengthSampler: Sync {
+    /// Writes into `lengths[j]` the length (metres) of MTU `mtus[j]` (an index into the MTU
+    /// set being fitted) at `pose` (one angle per DOF of the [`GridSpec`], radians).
+    fn lengths(
+        &self,
+        pose: &[f64],
+        mtus: &[usize],
+        lengths: &mut [f64],
+    ) -> Result<(), SamplerError>;
+}
+
+impl<F> LengthSampler for F
+where
+    F: Fn(&[f64], &[usize], &mut [f64]) -> Result<(), SamplerError> + Sync,
+{
+    fn lengths(
+        &self,
+        pose: &[f64],
+        mtus: &[usize],
+        lengths: &mut [f64],
+    ) -> Result<(), SamplerError> {
+        self(pose, mtus, lengths)
+    }
+}
+
+/// The DOFs, one axis per DOF, and the pose at which DOFs an MTU does not span are held.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridSpec {
+    dofs: DofSet,
+    axes: Vec<Axis>,
+    reference: Vec<f64>,
+}
+
+impl GridSpec {
+    /// One axis and one reference angle (radians) per DOF.
+    pub fn new(dofs: DofSet, axes: Vec<Axis>, reference: Vec<f64>) -> Result<Self> {
+        for (what, len) in [
+            ("grid axes", axes.len()),
+            ("reference pose", reference.len()),
+        ] {
+            if len != dofs.len() {
+                return Err(KinematicsError::LengthMismatch {
+                    what: what.into(),
+                    expected: dofs.len(),
+                    found: len,
+                });
+            }
+        }
+        for (i, &q) in reference.iter().enumerate() {
+            ensure_finite(q, || format!("reference pose, DOF '{}'", dofs[i].name))?;
+        }
+        Ok(GridSpec {
+            dofs,
+            axes,
+            reference,
+        })
+    }
+
+    /// The DOFs.
+    pub fn dofs(&self) -> &DofSet {
+        &self.dofs
+    }
+
+    /// The axis of each DOF.
+    pub fn axes(&self) -> &[Axis] {
+        &self.axes
+    }
+
+    /// The reference pose.
+    pub fn reference(&self) -> &[f64] {
+        &self.reference
+    }
+
+    fn pose_text(&self, pose: &[f64]) -> String {
+        self.dofs
+            .iter()
+            .zip(pose)
+            .map(|(d, q)| format!("{}={q:.6}", d.name))
+            .collect::<Vec<_>>()
+            .join(" ")
+    }
+}
+
+/// Poses sampled per parallel task.
+const POSES_PER_TASK: usize = 64;
+
+/// Fits one spline per MTU of `mtus`, over the DOFs `spans[m]` (indices into `spec.dofs()`,
+/// 1 to 4 each; their order does not matter: axes follow the DOF order), interpolating the
+/// lengths `sampler` gives at the grid nodes with `end` conditions. `progress(done, total)` is
+/// called as poses are sampled.
+pub fn fit_grid(
+    spec: &GridSpec,
+    mtus: MtuSet,
+    spans: &[Vec<usize>],
+    sampler: &dyn LengthSampler,
+    end: EndCondition,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<MtuKinematics> {
+    if spans.len() != mtus.len() {
+        return Err(KinematicsError::LengthMismatch {
+            what: "spans (one per MTU)".into(),
+            expected: mtus.len(),
+            found: spans.len(),
+        });
+    }
+    let mut groups: BTreeMap<Vec<usize>, Vec<usize>> = BTreeMap::new();
+    for (m, span) in spans.iter().enumerate() {
+        let mut span = span.clone();
+        span.sort_unstable();
+        span.dedup();
+        let name = &mtus[m].name;
+        if span.is_empty() || span.len() > MAX_DIMS || span.iter().any(|&d| d >= spec.dofs.len()) {
+            return Err(KinematicsError::invalid(
+                format!("spanned DOFs of MTU '{name}'"),
+                format!("{span:?}"),
+                format!("need 1 to {MAX_DIMS} DOF indices below {}", spec.dofs.len()),
+            ));
+        }
+        groups.entry(span).or_default().push(m);
+    }
+    for (span, _) in groups.iter() {
+        for &d in span {
+            if spec.axes[d].intervals() < end.min_intervals() {
+                return Err(KinematicsError::invalid(
+                    format!("intervals of DOF '{}'", spec.dofs[d].name),
+                    spec.axes[d].intervals(),
+                    format!(
+                        "{end:?} end conditions need at least {}",
+                        end.min_intervals()
+                    ),
+                ));
+            }
+        }
+    }
+    let total: usize = groups
+        .keys()
+        .map(|span| n_nodes(&axes_of(spec, span)))
+        .sum();
+    let done = AtomicUsize::new(0);
+    let mut splines: Vec<Option<MtuSpline>> = vec![None; mtus.len()];
+    for (span, members) in &groups {
+        let axes = axes_of(spec, span);
+        let samples = sample_group(spec, span, &axes, members, sampler, &|n| {
+            progress(done.fetch_add(n, Ordering::Relaxed) + n, total)
+        })?;
+        let g = members.len();
+        let n = n_nodes(&axes);
+        for (j, &m) in members.iter().enumerate() {
+            let values: Vec<f64> = (0..n).map(|node| samples[node * g + j]).collect();
+            let spline = TensorSpline::interpolate(axes.clone(), &values, end)
+                .map_err(|e| context(e, &format!("MTU '{}'", mtus[m].name)))?;
+            splines[m] = Some(MtuSpline {
+                dofs: span.clone(),
+                spline,
+            });
+        }
+    }
+    let splines = splines
+        .into_iter()
+        .map(|s| s.expect("every MTU is in exactly one group"))
+        .collect();
+    let source = format!("grid fit, {end:?} end conditions");
+    MtuKinematics::new(spec.dofs.clone(), mtus, splines, source)
+}
+
+fn axes_of(spec: &GridSpec, span: &[usize]) -> Vec<Axis> {
+    span.iter().map(|&d| spec.axes[d]).collect()
+}
+
+/// The pose at grid node `flat` (axis 0 fastest) of the DOFs `span`.
+fn node_pose(spec: &GridSpec, span: &[usize], axes: &[Axis], flat: usize, pose: &mut [f64]) {
+    pose.copy_from_slice(&spec.reference);
+    let mut rest = flat;
+    for (&d, axis) in span.iter().zip(axes) {
+        pose[d] = axis.node(rest % axis.n_nodes());
+        rest /= axis.n_nodes();
+    }
+}
+
+/// Samples the MTUs `members` at every node of the grid of `span`: node-major,
+/// `out[node * members.len() + j]`.
+fn sample_group(
+    spec: &GridSpec,
+    span: &[usize],
+    axes: &[Axis],
+    members: &[usize],
+    sampler: &dyn LengthSampler,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<Vec<f64>> {
+    let g = members.len();
+    let mut out = vec![0.0; n_nodes(axes) * g];
+    out.par_chunks_mut(POSES_PER_TASK * g)
+        .enumerate()
+        .try_for_each(|(task, chunk)| {
+            let mut pose = vec![0.0; spec.dofs.len()];
+            for (k, lengths) in chunk.chunks_exact_mut(g).enumerate() {
+                node_pose(spec, span, axes, task * POSES_PER_TASK + k, &mut pose);
+                sampler.lengths(&pose, members, lengths).map_err(|source| {
+                    KinematicsError::Sampler {
+                        pose: spec.pose_text(&pose),
+                        source,
+                    }
+                })?;
+                for (j, &l) in lengths.iter().enumerate() {
+                    ensure_finite(l, || {
+                        format!(
+                            "sampled length at pose [{}], MTU index {}",
+                            spec.pose_text(&pose),
+                            members[j]
+                        )
+                    })?;
+                }
+            }
+            progress(chunk.len() / g);
+            Ok::<(), KinematicsError>(())
+        })?;
+    Ok(out)
+}
+
+/// Which DOFs each of `n_mtus` MTUs spans: DOF `d` when a central difference of the length
+/// over ±1 mrad of `d` exceeds `tolerance` (metres per radian) at any of `probes` poses spread
+/// over the grid box (a Halton sequence, deterministic). Paths of gait2392 have exactly zero
+/// moment arm about DOFs they do not cross, so any small tolerance (1e-6 m/rad) separates them.
+pub fn detect_spans(
+    spec: &GridSpec,
+    n_mtus: usize,
+    sampler: &dyn LengthSampler,
+    probes: usize,
+    tolerance: f64,
+) -> Result<Vec<Vec<usize>>> {
+    const DELTA: f64 = 1e-3;
+    let n_dofs = spec.dofs.len();
+    let all: Vec<usize> = (0..n_mtus).collect();
+    let found: Vec<Vec<bool>> = (0..probes.max(1))
+        .into_par_iter()
+        .map(|p| {
+            let mut pose: Vec<f64> = (0..n_dofs)
+                .map(|d| {
+                    let a = spec.axes[d];
+                    a.lower()
+                        + DELTA
+                        + (a.upper() - a.lower() - 2.0 * DELTA)
+                            * halton(p + 1, PRIMES[d % PRIMES.len()])
+                })
+                .collect();
+            let (mut up, mut down) = (vec![0.0; n_mtus], vec![0.0; n_mtus]);
+            let mut spanned = vec![false; n_mtus * n_dofs];
+            for d in 0..n_dofs {
+                let q = pose[d];
+                for (sign, out) in [(1.0, &mut up), (-1.0, &mut down)] {
+                    pose[d] = q + sign * DELTA;
+                    sampler.lengths(&pose, &all, out).map_err(|source| {
+                        KinematicsError::Sampler {
+                            pose: spec.pose_text(&pose),
+                            source,
+                        }
+                    })?;
+                }
+                pose[d] = q;
+                for m in 0..n_mtus {
+                    let slope = (up[m] - down[m]) / (2.0 * DELTA);
+                    ensure_finite(slope, || {
+                        format!(
+                            "length change of MTU index {m} about DOF '{}'",
+                            spec.dofs[d].name
+                        )
+                    })?;
+                    spanned[m * n_dofs + d] = slope.abs() > tolerance;
+                }
+            }
+            Ok(spanned)
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok((0..n_mtus)
+        .map(|m| {
+            (0..n_dofs)
+                .filter(|&d| found.iter().any(|f| f[m * n_dofs + d]))
+                .collect()
+        })
+        .collect())
+}
+
+const PRIMES: [usize; 8] = [2, 3, 5, 7, 11, 13, 17, 19];
+
+/// The `index`-th element of the van der Corput sequence in base `base`, in (0, 1).
+fn halton(mut index: usize, base: usize) -> f64 {
+    let (mut f, mut r) = (1.0, 0.0);
+    while index > 0 {
+        f /= base as f64;
+        r += f * (index % base) as f64;
+        index /= base;
+    }
+    r
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn spec() -> GridSpec {
+        let dofs = DofSet::from_names(&["a", "b", "c"]).unwrap();
+        let axes = vec![
+            Axis::new(-1.0, 1.0, 6).unwrap(),
+            Axis::new(0.0, 2.0, 5).unwrap(),
+            Axis::new(-0.5, 0.5, 4).unwrap(),
+        ];
+        GridSpec::new(dofs, axes, vec![0.0, 1.0, 0.0]).unwrap()
+    }
+
+    /// MTU 0 depends on a and c, MTU 1 on b only.
+    fn sampler(pose: &[f64], mtus: &[usize], out: &mut [f64]) -> Result<(), SamplerError> {
+        for (o, &m) in out.iter_mut().zip(mtus) {
+            *o = match m {
+                0 => 0.3 + 0.02 * pose[0].sin() * (1.0 + pose[2]),
+                _ => 0.2 - 0.03 * pose[1] + 0.001 * pose[1].powi(3),
+            };
+        }
+        Ok(())
+    }
+
+    #[test]
+    fn spans_are_detected_and_the_fit_reproduces_the_sampler() {
+        let spec = spec();
+        let spans = detect_spans(&spec, 2, &sampler, 8, 1e-6).unwrap();
+        assert_eq!(spans, vec![vec![0, 2], vec![1]]);
+        let mtus = MtuSet::from_names(&["m0", "m1"]).unwrap();
+        let calls = AtomicUsize::new(0);
+        let kin = fit_grid(
+            &spec,
+            mtus,
+            &spans,
+            &sampler,
+            EndCondition::NotAKnot,
+            &|done, total| {
+                assert!(done <= total);
+                calls.fetch_add(1, Ordering::Relaxed);
+            },
+        )
+        .unwrap();
+        assert!(calls.load(Ordering::Relaxed) > 0);
+        let mut frame = kin.buffer();
+        let pose = [0.37, 1.21, -0.18];
+        kin.evaluate(&pose, &mut frame).unwrap();
+        let mut exact = [0.0; 2];
+        sampler(&pose, &[0, 1], &mut exact).unwrap();
+        assert!((frame.lengths()[0] - exact[0]).abs() < 2e-6);
+        // MTU 1 is a cubic in b: reproduced exactly.
+        assert!((frame.lengths()[1] - exact[1]).abs() < 1e-14);
+        let expected = -(-0.03 + 0.003 * pose[1] * pose[1]);
+        assert!((frame.moment_arms()[2] - expected).abs() < 1e-13);
+    }
+
+    #[test]
+    fn sampler_failures_name_the_pose() {
+        let spec = spec();
+        let failing = |_: &[f64], _: &[usize], _: &mut [f64]| -> Result<(), SamplerError> {
+            Err("no path".into())
+        };
+        let mtus = MtuSet::from_names(&["m0"]).unwrap();
+        let err = fit_grid(
+            &spec,
+            mtus,
+            &[vec![0]],
+            &failing,
+            EndCondition::NotAKnot,
+            &|_, _| {},
+        )
+        .unwrap_err();
+        assert!(err.to_string().contains("a=-1.000000"), "{err}");
+        let bad = [vec![0, 1, 2, 0, 1]];
+        let mtus = MtuSet::from_names(&["m0"]).unwrap();
+        assert!(
+            fit_grid(
+                &spec,
+                mtus,
+                &bad,
+                &sampler,
+                EndCondition::NotAKnot,
+                &|_, _| {}
+            )
+            .is_ok()
+        );
+        let mtus = MtuSet::from_names(&["m0"]).unwrap();
+        assert!(
+            fit_grid(
+                &spec,
+                mtus,
+                &[vec![7]],
+                &sampler,
+                EndCondition::NotAKnot,
+                &|_, _| {}
+            )
+            .is_err()
+        );
+    }
+}

@@ -1,0 +1,531 @@
+//! [`MtuKinematics`]: the splines of all MTUs of one subject, evaluated together.
+//!
+//! Memory layout, chosen for one frame in about a microsecond:
+//!
+//! * the coefficients of every MTU in one contiguous `Vec<f64>`, MTU after MTU, each with
+//!   axis 0 fastest, so the four coefficients of the innermost contraction are adjacent;
+//! * the distinct axes ("slots": a DOF with its bounds and intervals) listed once; at each
+//!   frame the basis of each slot is computed once and shared by every MTU spanning that DOF;
+//! * per MTU a small record (dimension, slots, strides, offsets) and no pointer chasing.
+//!
+//! Evaluation writes into a caller-owned [`FrameBuffer`] and allocates nothing.
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use impulso_core::ids::{DofSet, Identity, MtuSet, gait2392};
+
+use crate::axis::{Axis, Basis, Clamp};
+use crate::error::{KinematicsError, Result, ensure_finite};
+use crate::kernel::value_and_gradient;
+use crate::tensor::{MAX_DIMS, TensorSpline, strides};
+
+/// One MTU's spline and the DOFs of its axes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MtuSpline {
+    /// Index into the set's DOFs of each spline axis, in axis order (no DOF twice).
+    pub dofs: Vec<usize>,
+    /// The spline of the MTU length (metres) over those DOFs (radians).
+    pub spline: TensorSpline,
+}
+
+/// An MTU's spline with the MTU and its DOFs named (see [`MtuKinematics::from_named`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct NamedSpline {
+    /// The MTU (e.g. `soleus_r`).
+    pub mtu: String,
+    /// The DOF of each spline axis, in axis order.
+    pub dofs: Vec<String>,
+    /// The spline.
+    pub spline: TensorSpline,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Slot {
+    dof: usize,
+    axis: Axis,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Record {
+    dims: usize,
+    slots: [usize; MAX_DIMS],
+    strides: [usize; MAX_DIMS],
+    offset: usize,
+    arm_offset: usize,
+}
+
+/// Lengths and moment arms of a set of MTUs as functions of the joint angles, one
+/// multidimensional cubic B-spline per MTU over exactly the DOFs it spans.
+#[derive(Debug, Clone)]
+pub struct MtuKinematics {
+    dofs: DofSet,
+    mtus: MtuSet,
+    splines: Vec<MtuSpline>,
+    source: String,
+    slots: Vec<Slot>,
+    records: Vec<Record>,
+    coefficients: Vec<f64>,
+    pairs: Vec<(usize, usize)>,
+}
+
+/// Where one frame's results go; made by [`MtuKinematics::buffer`] and reused frame after
+/// frame.
+#[derive(Debug, Clone)]
+pub struct FrameBuffer {
+    bases: Vec<Basis>,
+    lengths: Vec<f64>,
+    moment_arms: Vec<f64>,
+    clamps: Vec<Clamp>,
+}
+
+impl FrameBuffer {
+    /// MTU lengths (metres), in the order of [`MtuKinematics::mtus`].
+    pub fn lengths(&self) -> &[f64] {
+        &self.lengths
+    }
+
+    /// Moment arms `r = −∂l/∂q` (metres per radian), one per (MTU, spanned DOF) pair in the
+    /// order of [`MtuKinematics::moment_arm_pairs`].
+    pub fn moment_arms(&self) -> &[f64] {
+        &self.moment_arms
+    }
+
+    /// Per DOF (order of [`MtuKinematics::dofs`]): whether its angle was clamped into the
+    /// spline bounds at this frame. Lengths and moment arms are then those at the bound.
+    pub fn clamps(&self) -> &[Clamp] {
+        &self.clamps
+    }
+
+    /// True when some DOF was clamped at this frame.
+    pub fn any_clamped(&self) -> bool {
+        self.clamps.iter().any(|c| *c != Clamp::Inside)
+    }
+}
+
+/// How often each DOF was clamped over a batch of frames.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct ClampCount {
+    /// Frames with the angle below the spline's lower bound.
+    pub below: usize,
+    /// Frames with the angle above the spline's upper bound.
+    pub above: usize,
+}
+
+impl ClampCount {
+    /// Frames clamped either way.
+    pub fn total(&self) -> usize {
+        self.below + self.above
+    }
+}
+
+/// The results of [`MtuKinematics::evaluate_frames`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct FramesOutput {
+    /// Number of frames.
+    pub n_frames: usize,
+    /// Lengths, frame-major: `lengths[f * n_mtus + m]`.
+    pub lengths: Vec<f64>,
+    /// Moment arms, frame-major: `moment_arms[f * n_pairs + p]`, pairs as
+    /// [`MtuKinematics::moment_arm_pairs`].
+    pub moment_arms: Vec<f64>,
+    /// Per DOF, how many frames were clamped.
+    pub clamp_counts: Vec<ClampCount>,
+}
+
+/// Frames per parallel task in [`MtuKinematics::evaluate_frames`]: below this, one thread.
+const FRAMES_PER_TASK: usize = 256;
+
+impl MtuKinematics {
+    /// Builds the set. `splines[m]` belongs to `mtus[m]`; its DOF indices refer to `dofs`.
+    /// `source` says where the splines come from (kept in the JSON file).
+    pub fn new(
+        dofs: DofSet,
+        mtus: MtuSet,
+        splines: Vec<MtuSpline>,
+        source: impl Into<String>,
+    ) -> Result<Self> {
+        if mtus.is_empty() {
+            return Err(KinematicsError::invalid(
+                "MTU set",
+                "empty",
+                "need at least one MTU",
+            ));
+        }
+        if splines.len() != mtus.len() {
+            return Err(KinematicsError::LengthMismatch {
+                what: "MTU splines".into(),
+                expected: mtus.len(),
+                found: splines.len(),
+            });
+        }
+        let mut slots: Vec<Slot> = Vec::new();
+        let mut records = Vec::with_capacity(splines.len());
+        let mut coefficients = Vec::new();
+        let mut pairs = Vec::new();
+        for (m, s) in splines.iter().enumerate() {
+            let name = &mtus[m].name;
+            if s.dofs.len() != s.spline.dims() {
+                return Err(KinematicsError::LengthMismatch {
+                    what: format!("DOFs of MTU '{name}'"),
+                    expected: s.spline.dims(),
+                    found: s.dofs.len(),
+                });
+            }
+            let mut record = Record {
+                dims: s.spline.dims(),
+                slots: [0; MAX_DIMS],
+                strides: strides(s.spline.axes()),
+                offset: coefficients.len(),
+                arm_offset: pairs.len(),
+            };
+            for (i, (&dof, &axis)) in s.dofs.iter().zip(s.spline.axes()).enumerate() {
+                if dof >= dofs.len() || s.dofs[..i].contains(&dof) {
+                    return Err(KinematicsError::invalid(
+                        format!("DOF index of MTU '{name}'"),
+                        dof,
+                        format!("must be distinct indices below {}", dofs.len()),
+                    ));
+                }
+                let slot = Slot { dof, axis };
+                record.slots[i] = match slots.iter().position(|x| *x == slot) {
+                    Some(k) => k,
+                    None => {
+                        slots.push(slot);
+                        slots.len() - 1
+                    }
+                };
+                pairs.push((m, dof));
+            }
+            coefficients.extend_from_slice(s.spline.coefficients());
+            records.push(record);
+        }
+        Ok(MtuKinematics {
+            dofs,
+            mtus,
+            splines,
+            source: source.into(),
+            slots,
+            records,
+            coefficients,
+            pairs,
+        })
+    }
+
+    /// Builds a set from splines named by MTU and DOF names. DOFs and MTUs of gait2392 get
+    /// their identities from [`impulso_core::ids::gait2392`] (short names, aliases) and its
+    /// order; others follow in the order they appear. Fails on an MTU given twice.
+    pub fn from_named(entries: Vec<NamedSpline>, source: impl Into<String>) -> Result<Self> {
+        let known_dofs = gait2392::dofs();
+        let known_mtus = gait2392::mtus();
+        let order = |known: Option<usize>, seen: usize| known.map_or((1, seen), |k| (0, k));
+        let mut dof_names: Vec<&str> = Vec::new();
+        for e in &entries {
+            for d in &e.dofs {
+                if !dof_names.contains(&d.as_str()) {
+                    dof_names.push(d);
+                }
+            }
+        }
+        let mut dof_ids: Vec<(usize, &str)> = dof_names.iter().copied().enumerate().collect();
+        dof_ids.sort_by_key(|(seen, name)| order(known_dofs.index_of(name), *seen));
+        let dofs = DofSet::new(
+            dof_ids
+                .iter()
+                .map(|(_, name)| {
+                    known_dofs
+                        .find(name)
+                        .cloned()
+                        .unwrap_or_else(|| Identity::new(*name))
+                })
+                .collect(),
+        )?;
+        let mut entries: Vec<(usize, NamedSpline)> = entries.into_iter().enumerate().collect();
+        entries.sort_by_key(|(seen, e)| order(known_mtus.index_of(&e.mtu), *seen));
+        let mut identities = Vec::with_capacity(entries.len());
+        let mut splines = Vec::with_capacity(entries.len());
+        for (_, e) in entries {
+            identities.push(
+                known_mtus
+                    .find(&e.mtu)
+                    .cloned()
+                    .unwrap_or_else(|| Identity::new(&e.mtu)),
+            );
+            let dofs = e
+                .dofs
+                .iter()
+                .map(|d| dofs.require(d))
+                .collect::<std::result::Result<Vec<_>, _>>()?;
+            splines.push(MtuSpline {
+                dofs,
+                spline: e.spline,
+            });
+        }
+        MtuKinematics::new(dofs, MtuSet::new(identities)?, splines, source)
+    }
+
+    /// The DOFs: a pose is one angle per DOF in this order (radians).
+    pub fn dofs(&self) -> &DofSet {
+        &self.dofs
+    }
+
+    /// The MTUs, in output order.
+    pub fn mtus(&self) -> &MtuSet {
+        &self.mtus
+    }
+
+    /// The spline of MTU `m`.
+    pub fn spline(&self, m: usize) -> &MtuSpline {
+        &self.splines[m]
+    }
+
+    /// Where the splines come from.
+    pub fn source(&self) -> &str {
+        &self.source
+    }
+
+    /// The (MTU index, DOF index) of each moment arm, MTU after MTU, DOFs in axis order.
+    pub fn moment_arm_pairs(&self) -> &[(usize, usize)] {
+        &self.pairs
+    }
+
+    /// Total number of spline coefficients (8 bytes each).
+    pub fn n_coefficients(&self) -> usize {
+        self.coefficients.len()
+    }
+
+    /// The DOFs some spline depends on (a pose must give them finite values).
+    pub fn used_dofs(&self) -> Vec<usize> {
+        let mut used: Vec<usize> = self.slots.iter().map(|s| s.dof).collect();
+        used.sort_unstable();
+        used.dedup();
+        used
+    }
+
+    /// A buffer for [`MtuKinematics::evaluate`].
+    pub fn buffer(&self) -> FrameBuffer {
+        FrameBuffer {
+            bases: self
+                .slots
+                .iter()
+                .map(|s| s.axis.basis(s.axis.lower()))
+                .collect(),
+            lengths: vec![0.0; self.mtus.len()],
+            moment_arms: vec![0.0; self.pairs.len()],
+            clamps: vec![Clamp::Inside; self.dofs.len()],
+        }
+    }
+
+    /// Lengths and moment arms of every MTU at `pose` (one angle per DOF, radians), into
+    /// `buffer`. Angles outside a spline's bounds are clamped and flagged in
+    /// [`FrameBuffer::clamps`]. Fails on a pose of the wrong length, a non-finite angle of a
+    /// used DOF, or a buffer made by another set; allocates nothing.
+    pub fn evaluate(&self, pose: &[f64], buffer: &mut FrameBuffer) -> Result<()> {
+        if pose.len() != self.dofs.len() {
+            return Err(KinematicsError::LengthMismatch {
+                what: "pose".into(),
+                expected: self.dofs.len(),
+                found: pose.len(),
+            });
+        }
+        if buffer.bases.len() != self.slots.len()
+            || buffer.lengths.len() != self.mtus.len()
+            || buffer.moment_arms.len() != self.pairs.len()
+            || buffer.clamps.len() != self.dofs.len()
+        {
+            return Err(KinematicsError::invalid(
+                "frame buffer",
+                "of another kinematics set",
+                "make it with this set's buffer()",
+            ));
+        }
+        buffer.clamps.fill(Clamp::Inside);
+        for (slot, basis) in self.slots.iter().zip(buffer.bases.iter_mut()) {
+            let q = pose[slot.dof];
+            ensure_finite(q, || format!("pose, DOF '{}'", self.dofs[slot.dof].name))?;
+            *basis = slot.axis.basis(q);
+            if basis.clamp != Clamp::Inside {
+                buffer.clamps[slot.dof] = basis.clamp;
+            }
+        }
+        let bases = &buffer.bases;
+        let mut gradient = [0.0; MAX_DIMS];
+        for (record, length) in self.records.iter().zip(buffer.lengths.iter_mut()) {
+            let d = record.dims;
+            let b = [
+                &bases[record.slots[0]],
+                &bases[record.slots[1.min(d - 1)]],
+                &bases[record.slots[2.min(d - 1)]],
+                &bases[record.slots[3.min(d - 1)]],
+            ];
+            let mut base = record.offset;
+            for i in 0..d {
+                base += b[i].first * record.strides[i];
+            }
+            *length = value_and_gradient(
+                d,
+                &self.coefficients,
+                base,
+                &record.strides,
+                &b,
+                &mut gradient,
+            );
+            let arms = &mut buffer.moment_arms[record.arm_offset..record.arm_offset + d];
+            for (r, g) in arms.iter_mut().zip(&gradient) {
+                *r = -g;
+            }
+        }
+        Ok(())
+    }
+
+    /// Evaluates many frames: `poses` is frame-major (`poses[f * n_dofs + i]`). Frames are
+    /// split across threads (rayon) in blocks of 256; results are identical to evaluating
+    /// frame by frame.
+    pub fn evaluate_frames(&self, poses: &[f64]) -> Result<FramesOutput> {
+        let n_dofs = self.dofs.len();
+        if n_dofs == 0 || poses.len() % n_dofs != 0 {
+            return Err(KinematicsError::LengthMismatch {
+                what: "poses (frames × DOFs)".into(),
+                expected: n_dofs * (poses.len() / n_dofs.max(1)).max(1),
+                found: poses.len(),
+            });
+        }
+        let n_frames = poses.len() / n_dofs;
+        let (n_mtus, n_pairs) = (self.mtus.len(), self.pairs.len());
+        let mut lengths = vec![0.0; n_frames * n_mtus];
+        let mut moment_arms = vec![0.0; n_frames * n_pairs];
+        let task =
+            |(block, ((poses, lengths), arms)): (usize, ((&[f64], &mut [f64]), &mut [f64]))| {
+                let mut buffer = self.buffer();
+                let mut counts = vec![ClampCount::default(); n_dofs];
+                for (f, pose) in poses.chunks_exact(n_dofs).enumerate() {
+                    self.evaluate(pose, &mut buffer)
+                        .map_err(|e| at_frame(e, block * FRAMES_PER_TASK + f))?;
+                    lengths[f * n_mtus..(f + 1) * n_mtus].copy_from_slice(&buffer.lengths);
+                    arms[f * n_pairs..(f + 1) * n_pairs].copy_from_slice(&buffer.moment_arms);
+                    for (count, clamp) in counts.iter_mut().zip(&buffer.clamps) {
+                        match clamp {
+                            Clamp::Inside => {}
+                            Clamp::Below => count.below += 1,
+                            Clamp::Above => count.above += 1,
+                        }
+                    }
+                }
+                Ok(counts)
+            };
+        let (pose_block, length_block, arm_block) = (
+            FRAMES_PER_TASK * n_dofs,
+            FRAMES_PER_TASK * n_mtus.max(1),
+            FRAMES_PER_TASK * n_pairs.max(1),
+        );
+        let counts: Vec<Result<Vec<ClampCount>>> = if n_frames > FRAMES_PER_TASK {
+            poses
+                .par_chunks(pose_block)
+                .zip(lengths.par_chunks_mut(length_block))
+                .zip(moment_arms.par_chunks_mut(arm_block))
+                .enumerate()
+                .map(task)
+                .collect()
+        } else {
+            poses
+                .chunks(pose_block)
+                .zip(lengths.chunks_mut(length_block))
+                .zip(moment_arms.chunks_mut(arm_block))
+                .enumerate()
+                .map(task)
+                .collect()
+        };
+        let mut clamp_counts = vec![ClampCount::default(); n_dofs];
+        for block in counts {
+            for (total, c) in clamp_counts.iter_mut().zip(block?) {
+                total.below += c.below;
+                total.above += c.above;
+            }
+        }
+        Ok(FramesOutput {
+            n_frames,
+            lengths,
+            moment_arms,
+            clamp_counts,
+        })
+    }
+
+    /// The set as JSON text (see [`MtuKinematics::from_json`]). Numbers are written so that
+    /// they read back exactly.
+    pub fn to_json(&self) -> Result<String> {
+        let file = KinematicsFile {
+            format: FORMAT.into(),
+            version: VERSION,
+            source: self.source.clone(),
+            dofs: self.dofs.clone(),
+            mtus: self
+                .splines
+                .iter()
+                .zip(self.mtus.iter())
+                .map(|(s, id)| MtuEntry {
+                    identity: id.clone(),
+                    dofs: s.dofs.iter().map(|&d| self.dofs[d].name.clone()).collect(),
+                    spline: s.spline.clone(),
+                })
+                .collect(),
+        };
+        Ok(serde_json::to_string(&file)?)
+    }
+
+    /// Reads a set written by [`MtuKinematics::to_json`], validating every spline.
+    pub fn from_json(text: &str) -> Result<Self> {
+        let file: KinematicsFile = serde_json::from_str(text)?;
+        if file.format != FORMAT || file.version != VERSION {
+            return Err(KinematicsError::invalid(
+                "kinematics file format",
+                format!("{} version {}", file.format, file.version),
+                format!("this build reads '{FORMAT}' version {VERSION}"),
+            ));
+        }
+        let mut identities = Vec::with_capacity(file.mtus.len());
+        let mut splines = Vec::with_capacity(file.mtus.len());
+        for entry in file.mtus {
+            let dofs = entry
+                .dofs
+                .iter()
+                .map(|d| file.dofs.require(d))
+                .collect::<std::result::Result<Vec<_>, _>>()?;
+            identities.push(entry.identity);
+            splines.push(MtuSpline {
+                dofs,
+                spline: entry.spline,
+            });
+        }
+        MtuKinematics::new(file.dofs, MtuSet::new(identities)?, splines, file.source)
+    }
+}
+
+fn at_frame(error: KinematicsError, frame: usize) -> KinematicsError {
+    match error {
+        KinematicsError::NonFinite { what, value } => KinematicsError::NonFinite {
+            what: format!("{what} at frame {frame}"),
+            value,
+        },
+        other => other,
+    }
+}
+
+const FORMAT: &str = "impulso-kinematics";
+const VERSION: u32 = 1;
+
+#[derive(Serialize, Deserialize)]
+struct KinematicsFile {
+    format: String,
+    version: u32,
+    source: String,
+    dofs: DofSet,
+    mtus: Vec<MtuEntry>,
+}
+
+#[derive(Serialize, Deserialize)]
+struct MtuEntry {
+    #[serde(flatten)]
+    identity: Identity,
+    dofs: Vec<String>,
+    spline: TensorSpline,
+}
