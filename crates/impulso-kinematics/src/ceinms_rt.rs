@@ -193,7 +193,7 @@ pub fn parse_ceinms_rt(text: &str, file: &str) -> Result<CeinmsRtCoefficients> {
         splines.push(NamedSpline {
             mtu: name.to_string(),
             dofs: dofs.iter().map(|(d, _)| d.clone()).collect(),
-            spline: TensorSpline::new(axes.clone(), coefficients)?,
+            spline: TensorSpline::new(axes.clone(), coefficients)?.into(),
         });
     }
     Ok(CeinmsRtCoefficients {
@@ -217,7 +217,7 @@ mod tests {
         assert_eq!(c.subject, "S");
         assert_eq!(c.dofs[0].0, "knee_angle_r");
         assert_eq!(
-            c.splines[0].spline.coefficients(),
+            c.splines[0].spline.pieces()[0].coefficients(),
             &[0.1, 0.2, 0.3, 0.4, 0.5]
         );
     }

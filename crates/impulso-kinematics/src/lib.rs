@@ -26,6 +26,9 @@
 //!   at every node of each MTU's grid, and the spline *interpolates* the samples. The tensor
 //!   system is solved dimension by dimension with not-a-knot end conditions (error O(h⁴) up to
 //!   the bounds) or CEINMS-RT's, which reproduce its coefficient files to 1e-8 ([`EndCondition`]).
+//! * **Conditional path points** make the length jump or kink where a point joins the path;
+//!   a smooth spline would ring there. Given the switch angles, a spline is split there into
+//!   pieces ([`piecewise`]), each smooth on its side, so the jump is where OpenSim has it.
 //! * **From a trial** ([`fit_scattered`]): lengths *and* moment arms at the poses of a trial,
 //!   as OpenSim's MuscleAnalysis writes them, fitted by penalised least squares over the box
 //!   the trial covers. Sound only near the poses of that trial; see the module for why.
@@ -51,7 +54,7 @@
 //! let samples: Vec<f64> = knee.nodes().iter().map(|q| 0.25 + 0.02 * q).collect();
 //! let spline = TensorSpline::interpolate(vec![knee], &samples, EndCondition::NotAKnot).unwrap();
 //! let set = MtuKinematics::from_named(
-//!     vec![NamedSpline { mtu: "vas_lat_r".into(), dofs: vec!["knee_angle_r".into()], spline }],
+//!     vec![NamedSpline { mtu: "vas_lat_r".into(), dofs: vec!["knee_angle_r".into()], spline: spline.into() }],
 //!     "example",
 //! )
 //! .unwrap();
@@ -76,6 +79,7 @@ pub mod ceinms_rt;
 pub mod collocation;
 pub mod error;
 mod kernel;
+pub mod piecewise;
 pub mod sampling;
 pub mod scattered;
 pub mod set;
@@ -86,8 +90,11 @@ pub use axis::{Axis, Basis, Clamp};
 pub use ceinms_rt::{CeinmsRtCoefficients, parse_ceinms_rt};
 pub use collocation::EndCondition;
 pub use error::{KinematicsError, Result, SamplerError};
+pub use piecewise::PiecewiseSpline;
 pub use sampling::{GridSpec, LengthSampler, detect_spans, fit_grid};
-pub use scattered::{FitResidual, ScatteredFit, ScatteredOptions, TrialSamples, fit_scattered};
+pub use scattered::{
+    FitResidual, ScatteredFit, ScatteredOptions, TrialSamples, detect_breaks, fit_scattered,
+};
 pub use set::{ClampCount, FrameBuffer, FramesOutput, MtuKinematics, MtuSpline, NamedSpline};
 pub use tensor::TensorSpline;
 pub use trial::{TrialKinematics, evaluate_trial};

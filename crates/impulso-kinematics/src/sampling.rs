@@ -19,6 +19,7 @@ use impulso_core::ids::{DofSet, MtuSet};
 use crate::axis::Axis;
 use crate::collocation::EndCondition;
 use crate::error::{KinematicsError, Result, SamplerError, ensure_finite};
+use crate::piecewise::{PiecewiseSpline, SubAxis, split_axis, tile};
 use crate::set::{MtuKinematics, MtuSpline};
 use crate::tensor::{MAX_DIMS, TensorSpline, context, n_nodes};
 
@@ -109,14 +110,46 @@ impl GridSpec {
 /// Poses sampled per parallel task.
 const POSES_PER_TASK: usize = 64;
 
+/// How far inside a piece its nodes on a break are sampled (radians), so that each piece sees
+/// the path on its own side of the switch.
+const BREAK_OFFSET: f64 = 1e-9;
+
+/// The pieces of the grid of `span` split at `breaks` (`(dof, angle bits)`), each piece one
+/// sub-axis per DOF, axis 0 fastest, with the number of pieces per axis.
+fn piece_grids(
+    spec: &GridSpec,
+    span: &[usize],
+    breaks: &[(usize, u64)],
+    end: EndCondition,
+) -> Result<(Vec<usize>, Vec<Vec<SubAxis>>)> {
+    let per_axis = span
+        .iter()
+        .map(|&d| {
+            let cuts: Vec<f64> = breaks
+                .iter()
+                .filter(|(dof, _)| *dof == d)
+                .map(|(_, bits)| f64::from_bits(*bits))
+                .collect();
+            split_axis(spec.axes[d], &cuts, end.min_intervals())
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok(tile(&per_axis))
+}
+
 /// Fits one spline per MTU of `mtus`, over the DOFs `spans[m]` (indices into `spec.dofs()`,
 /// 1 to 4 each; their order does not matter: axes follow the DOF order), interpolating the
-/// lengths `sampler` gives at the grid nodes with `end` conditions. `progress(done, total)` is
-/// called as poses are sampled.
+/// lengths `sampler` gives at the grid nodes with `end` conditions.
+///
+/// `breaks` is empty, or gives per MTU the `(DOF index, angle)` where its path switches
+/// (conditional path points): the spline is then split there into pieces
+/// ([`crate::piecewise`]), each with intervals in proportion to its width (at least as many as
+/// the end conditions need) and sampled on its own side of the break. Breaks outside an axis
+/// change nothing and are ignored. `progress(done, total)` is called as poses are sampled.
 pub fn fit_grid(
     spec: &GridSpec,
     mtus: MtuSet,
     spans: &[Vec<usize>],
+    breaks: &[Vec<(usize, f64)>],
     sampler: &dyn LengthSampler,
     end: EndCondition,
     progress: &(dyn Fn(usize, usize) + Sync),
@@ -128,7 +161,15 @@ pub fn fit_grid(
             found: spans.len(),
         });
     }
-    let mut groups: BTreeMap<Vec<usize>, Vec<usize>> = BTreeMap::new();
+    if !breaks.is_empty() && breaks.len() != mtus.len() {
+        return Err(KinematicsError::LengthMismatch {
+            what: "breaks (none, or one list per MTU)".into(),
+            expected: mtus.len(),
+            found: breaks.len(),
+        });
+    }
+    type Key = (Vec<usize>, Vec<(usize, u64)>);
+    let mut groups: BTreeMap<Key, Vec<usize>> = BTreeMap::new();
     for (m, span) in spans.iter().enumerate() {
         let mut span = span.clone();
         span.sort_unstable();
@@ -141,10 +182,7 @@ pub fn fit_grid(
                 format!("need 1 to {MAX_DIMS} DOF indices below {}", spec.dofs.len()),
             ));
         }
-        groups.entry(span).or_default().push(m);
-    }
-    for (span, _) in groups.iter() {
-        for &d in span {
+        for &d in &span {
             if spec.axes[d].intervals() < end.min_intervals() {
                 return Err(KinematicsError::invalid(
                     format!("intervals of DOF '{}'", spec.dofs[d].name),
@@ -156,27 +194,53 @@ pub fn fit_grid(
                 ));
             }
         }
+        let mut own: Vec<(usize, u64)> = Vec::new();
+        for &(d, angle) in breaks.get(m).map(Vec::as_slice).unwrap_or(&[]) {
+            ensure_finite(angle, || format!("break angle of MTU '{name}'"))?;
+            if !span.contains(&d) {
+                return Err(KinematicsError::invalid(
+                    format!("break DOF of MTU '{name}'"),
+                    d,
+                    "a break must be on a DOF the MTU spans",
+                ));
+            }
+            own.push((d, angle.to_bits()));
+        }
+        own.sort_unstable();
+        own.dedup();
+        groups.entry((span, own)).or_default().push(m);
     }
-    let total: usize = groups
-        .keys()
-        .map(|span| n_nodes(&axes_of(spec, span)))
+    let mut plans = Vec::with_capacity(groups.len());
+    for ((span, own), members) in &groups {
+        let (counts, pieces) = piece_grids(spec, span, own, end)?;
+        plans.push((span, counts, pieces, members));
+    }
+    let total: usize = plans
+        .iter()
+        .flat_map(|p| p.2.iter())
+        .map(|g| n_nodes(&axes_of(g)))
         .sum();
     let done = AtomicUsize::new(0);
+    let report = |n: usize| progress(done.fetch_add(n, Ordering::Relaxed) + n, total);
     let mut splines: Vec<Option<MtuSpline>> = vec![None; mtus.len()];
-    for (span, members) in &groups {
-        let axes = axes_of(spec, span);
-        let samples = sample_group(spec, span, &axes, members, sampler, &|n| {
-            progress(done.fetch_add(n, Ordering::Relaxed) + n, total)
-        })?;
+    for (span, counts, pieces, members) in plans {
         let g = members.len();
-        let n = n_nodes(&axes);
+        let mut fitted: Vec<Vec<TensorSpline>> = vec![Vec::with_capacity(pieces.len()); g];
+        for piece in &pieces {
+            let samples = sample_group(spec, span, piece, members, sampler, &report)?;
+            let axes = axes_of(piece);
+            let n = n_nodes(&axes);
+            for (j, &m) in members.iter().enumerate() {
+                let values: Vec<f64> = (0..n).map(|node| samples[node * g + j]).collect();
+                let spline = TensorSpline::interpolate(axes.clone(), &values, end)
+                    .map_err(|e| context(e, &format!("MTU '{}'", mtus[m].name)))?;
+                fitted[j].push(spline);
+            }
+        }
         for (j, &m) in members.iter().enumerate() {
-            let values: Vec<f64> = (0..n).map(|node| samples[node * g + j]).collect();
-            let spline = TensorSpline::interpolate(axes.clone(), &values, end)
-                .map_err(|e| context(e, &format!("MTU '{}'", mtus[m].name)))?;
             splines[m] = Some(MtuSpline {
                 dofs: span.clone(),
-                spline,
+                spline: PiecewiseSpline::new(counts.clone(), std::mem::take(&mut fitted[j]))?,
             });
         }
     }
@@ -188,38 +252,44 @@ pub fn fit_grid(
     MtuKinematics::new(spec.dofs.clone(), mtus, splines, source)
 }
 
-fn axes_of(spec: &GridSpec, span: &[usize]) -> Vec<Axis> {
-    span.iter().map(|&d| spec.axes[d]).collect()
+fn axes_of(piece: &[SubAxis]) -> Vec<Axis> {
+    piece.iter().map(|s| s.axis).collect()
 }
 
-/// The pose at grid node `flat` (axis 0 fastest) of the DOFs `span`.
-fn node_pose(spec: &GridSpec, span: &[usize], axes: &[Axis], flat: usize, pose: &mut [f64]) {
+/// The pose at grid node `flat` (axis 0 fastest) of the DOFs `span` of `piece`.
+fn node_pose(spec: &GridSpec, span: &[usize], piece: &[SubAxis], flat: usize, pose: &mut [f64]) {
     pose.copy_from_slice(&spec.reference);
     let mut rest = flat;
-    for (&d, axis) in span.iter().zip(axes) {
-        pose[d] = axis.node(rest % axis.n_nodes());
+    for (&d, sub) in span.iter().zip(piece) {
+        let axis = sub.axis;
+        let j = rest % axis.n_nodes();
         rest /= axis.n_nodes();
+        pose[d] = match j {
+            0 if sub.lower_is_break => axis.lower() + BREAK_OFFSET,
+            j if j == axis.intervals() && sub.upper_is_break => axis.upper() - BREAK_OFFSET,
+            j => axis.node(j),
+        };
     }
 }
 
-/// Samples the MTUs `members` at every node of the grid of `span`: node-major,
+/// Samples the MTUs `members` at every node of `piece`: node-major,
 /// `out[node * members.len() + j]`.
 fn sample_group(
     spec: &GridSpec,
     span: &[usize],
-    axes: &[Axis],
+    piece: &[SubAxis],
     members: &[usize],
     sampler: &dyn LengthSampler,
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<Vec<f64>> {
     let g = members.len();
-    let mut out = vec![0.0; n_nodes(axes) * g];
+    let mut out = vec![0.0; n_nodes(&axes_of(piece)) * g];
     out.par_chunks_mut(POSES_PER_TASK * g)
         .enumerate()
         .try_for_each(|(task, chunk)| {
             let mut pose = vec![0.0; spec.dofs.len()];
             for (k, lengths) in chunk.chunks_exact_mut(g).enumerate() {
-                node_pose(spec, span, axes, task * POSES_PER_TASK + k, &mut pose);
+                node_pose(spec, span, piece, task * POSES_PER_TASK + k, &mut pose);
                 sampler.lengths(&pose, members, lengths).map_err(|source| {
                     KinematicsError::Sampler {
                         pose: spec.pose_text(&pose),
@@ -354,6 +424,7 @@ mod tests {
             &spec,
             mtus,
             &spans,
+            &[],
             &sampler,
             EndCondition::NotAKnot,
             &|done, total| {
@@ -375,6 +446,57 @@ mod tests {
         assert!((frame.moment_arms()[2] - expected).abs() < 1e-13);
     }
 
+    /// A path whose length jumps by 1 mm where b crosses 1.3 (a conditional point): split
+    /// there, the spline reproduces both sides; smooth, it rings around the jump.
+    #[test]
+    fn breaks_reproduce_a_switching_path() {
+        let spec = spec();
+        let jumpy = |pose: &[f64], _: &[usize], out: &mut [f64]| -> Result<(), SamplerError> {
+            out[0] = 0.3 + 0.02 * pose[1].sin() + if pose[1] >= 1.3 { 0.001 } else { 0.0 };
+            Ok(())
+        };
+        let fit = |breaks: &[Vec<(usize, f64)>]| {
+            let mtus = MtuSet::from_names(&["m"]).unwrap();
+            fit_grid(
+                &spec,
+                mtus,
+                &[vec![1]],
+                breaks,
+                &jumpy,
+                EndCondition::NotAKnot,
+                &|_, _| {},
+            )
+            .unwrap()
+        };
+        let (smooth, split) = (fit(&[]), fit(&[vec![(1, 1.3)]]));
+        assert_eq!(split.spline(0).spline.counts(), &[2]);
+        assert_eq!(split.spline(0).spline.breaks(0), &[1.3]);
+        let (mut worst_smooth, mut worst_split) = (0.0f64, 0.0f64);
+        let (mut fs, mut fp) = (smooth.buffer(), split.buffer());
+        let mut exact = [0.0];
+        for i in 0..=400 {
+            let pose = [0.0, 2.0 * i as f64 / 400.0, 0.0];
+            jumpy(&pose, &[0], &mut exact).unwrap();
+            smooth.evaluate(&pose, &mut fs).unwrap();
+            split.evaluate(&pose, &mut fp).unwrap();
+            worst_smooth = worst_smooth.max((fs.lengths()[0] - exact[0]).abs());
+            worst_split = worst_split.max((fp.lengths()[0] - exact[0]).abs());
+        }
+        assert!(worst_smooth > 3e-4, "{worst_smooth:e}");
+        assert!(worst_split < 2e-5, "{worst_split:e}");
+        let mtus = MtuSet::from_names(&["m"]).unwrap();
+        let wrong = fit_grid(
+            &spec,
+            mtus,
+            &[vec![1]],
+            &[vec![(0, 0.5)]],
+            &jumpy,
+            EndCondition::NotAKnot,
+            &|_, _| {},
+        );
+        assert!(wrong.is_err());
+    }
+
     #[test]
     fn sampler_failures_name_the_pose() {
         let spec = spec();
@@ -386,6 +508,7 @@ mod tests {
             &spec,
             mtus,
             &[vec![0]],
+            &[],
             &failing,
             EndCondition::NotAKnot,
             &|_, _| {},
@@ -399,6 +522,7 @@ mod tests {
                 &spec,
                 mtus,
                 &bad,
+                &[],
                 &sampler,
                 EndCondition::NotAKnot,
                 &|_, _| {}
@@ -411,6 +535,7 @@ mod tests {
                 &spec,
                 mtus,
                 &[vec![7]],
+                &[],
                 &sampler,
                 EndCondition::NotAKnot,
                 &|_, _| {}

@@ -37,6 +37,7 @@ use impulso_core::ids::{DofSet, Identity, MtuSet, gait2392};
 
 use crate::axis::{Axis, Basis};
 use crate::error::{KinematicsError, Result, ensure_finite};
+use crate::piecewise::{PiecewiseSpline, locate, split_axis, tile};
 use crate::set::{MtuKinematics, MtuSpline};
 use crate::tensor::{MAX_DIMS, TensorSpline, n_coefficients, strides};
 use crate::trial::poses;
@@ -181,32 +182,41 @@ impl TrialSamples {
 /// Settings of [`fit_scattered`]; checked by [`ScatteredOptions::check`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ScatteredOptions {
-    /// Intervals per DOF over the box (default 5).
-    pub intervals: usize,
+    /// Intervals per DOF over the box, for splines of 1, 2, 3 and 4 DOFs (default
+    /// `[12, 10, 6, 4]`: the 4-D splines are the costly ones, `(n + 3)⁴` coefficients).
+    pub intervals: [usize; MAX_DIMS],
     /// Margin added on each side of the range of each DOF, as a fraction of that range
     /// (default 0.1).
     pub margin: f64,
     /// Smallest half-width of the box of a DOF, radians (default 0.05, about 3°), so that a DOF
     /// that hardly moves still gets a usable axis.
     pub min_half_width: f64,
-    /// The curvature penalty λ (rad⁴; default 1e-7).
+    /// The curvature penalty λ (rad⁴; default 1e-5).
     pub smoothing: f64,
     /// Weight `w` of the moment arm residuals against the length residuals (default 1).
     pub moment_arm_weight: f64,
     /// A DOF is spanned by an MTU when the magnitude of its moment arm exceeds this at some
     /// frame, metres (default 1e-5).
     pub span_tolerance: f64,
+    /// Find the angles where an MTU's length jumps (conditional path points) and split its
+    /// spline there (default true; see [`detect_breaks`]).
+    pub detect_breaks: bool,
+    /// A jump of the length between two frames beyond what the moment arms explain, larger than
+    /// this (metres, default 2e-5), marks a switch.
+    pub jump_tolerance: f64,
 }
 
 impl Default for ScatteredOptions {
     fn default() -> Self {
         ScatteredOptions {
-            intervals: 5,
+            intervals: [12, 10, 6, 4],
             margin: 0.1,
             min_half_width: 0.05,
-            smoothing: 1e-7,
+            smoothing: 1e-5,
             moment_arm_weight: 1.0,
             span_tolerance: 1e-5,
+            detect_breaks: true,
+            jump_tolerance: 2e-5,
         }
     }
 }
@@ -229,18 +239,25 @@ impl ScatteredOptions {
                 ))
             }
         };
-        if !(1..=crate::axis::MAX_INTERVALS).contains(&self.intervals) {
-            return Err(KinematicsError::invalid(
-                "intervals",
-                self.intervals,
-                "valid range 1..=1000",
-            ));
+        for (d, &n) in self.intervals.iter().enumerate() {
+            let k = (n + 3).saturating_pow(d as u32 + 1);
+            if n == 0 || k > MAX_SCATTERED_COEFFICIENTS {
+                return Err(KinematicsError::invalid(
+                    format!("intervals of {}-DOF splines", d + 1),
+                    n,
+                    format!(
+                        "need ≥ 1 and (n + 3)^{} ≤ {MAX_SCATTERED_COEFFICIENTS}",
+                        d + 1
+                    ),
+                ));
+            }
         }
         positive("margin", self.margin, true)?;
         positive("min_half_width", self.min_half_width, false)?;
         positive("smoothing", self.smoothing, false)?;
         positive("moment_arm_weight", self.moment_arm_weight, true)?;
-        positive("span_tolerance", self.span_tolerance, false)
+        positive("span_tolerance", self.span_tolerance, false)?;
+        positive("jump_tolerance", self.jump_tolerance, false)
     }
 }
 
@@ -296,7 +313,7 @@ pub fn fit_scattered(samples: &TrialSamples, options: &ScatteredOptions) -> Resu
                 0.5 * (lo + hi),
                 (0.5 * (hi - lo) + pad).max(options.min_half_width),
             );
-            Axis::new(mid - half, mid + half, options.intervals)
+            Axis::new(mid - half, mid + half, 1)
         })
         .collect::<Result<_>>()?;
     let fits: Vec<(MtuSpline, FitResidual)> = (0..samples.mtus.len())
@@ -305,7 +322,7 @@ pub fn fit_scattered(samples: &TrialSamples, options: &ScatteredOptions) -> Resu
         .collect::<Result<_>>()?;
     let (splines, residuals) = fits.into_iter().unzip();
     let source = format!(
-        "penalised least squares on {} frames of lengths and moment arms, {} intervals, λ = {:e}",
+        "penalised least squares on {} frames of lengths and moment arms, intervals {:?} (1-4 DOFs), λ = {:e}",
         samples.n_frames, options.intervals, options.smoothing
     );
     Ok(ScatteredFit {
@@ -318,6 +335,9 @@ pub fn fit_scattered(samples: &TrialSamples, options: &ScatteredOptions) -> Resu
         residuals,
     })
 }
+
+/// Frames on each side of a break, at least, for it to be used.
+const MIN_FRAMES_PER_SIDE: usize = 5;
 
 fn fit_one(
     samples: &TrialSamples,
@@ -336,17 +356,143 @@ fn fit_one(
             ),
         });
     }
-    let axes: Vec<Axis> = span.iter().map(|&d| all_axes[d]).collect();
-    let k = n_coefficients(&axes);
-    if k > MAX_SCATTERED_COEFFICIENTS {
-        return Err(KinematicsError::Fit {
-            mtu: name,
-            reason: format!(
-                "{k} coefficients exceed {MAX_SCATTERED_COEFFICIENTS}: use fewer intervals"
-            ),
-        });
+    let nd = samples.dofs.len();
+    let frames: Vec<usize> = (0..samples.n_frames).collect();
+    let breaks = if options.detect_breaks {
+        detect_breaks(samples, m, &span, options.jump_tolerance)
+    } else {
+        Vec::new()
+    };
+    let per_axis = span
+        .iter()
+        .map(|&d| {
+            let column = |f: &usize| samples.poses[f * nd + d];
+            let cuts: Vec<f64> = breaks
+                .iter()
+                .filter(|(dof, b)| {
+                    let below = frames.iter().filter(|f| column(f) < *b).count();
+                    *dof == d
+                        && below >= MIN_FRAMES_PER_SIDE
+                        && frames.len() - below >= MIN_FRAMES_PER_SIDE
+                })
+                .map(|(_, b)| *b)
+                .collect();
+            let (lo, hi) = (all_axes[d].lower(), all_axes[d].upper());
+            split_axis(
+                Axis::new(lo, hi, options.intervals[span.len() - 1])?,
+                &cuts,
+                2,
+            )
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let (counts, tiles) = tile(&per_axis);
+    let cuts: Vec<Vec<f64>> = per_axis
+        .iter()
+        .map(|subs| subs[1..].iter().map(|s| s.axis.lower()).collect())
+        .collect();
+    let mut members = vec![Vec::new(); tiles.len()];
+    let mut q = [0.0; MAX_DIMS];
+    for &f in &frames {
+        for (i, &d) in span.iter().enumerate() {
+            q[i] = samples.poses[f * nd + d];
+        }
+        members[locate(&cuts, &counts, &q[..span.len()])].push(f);
     }
-    let (nm, nd, nf) = (samples.mtus.len(), samples.dofs.len(), samples.n_frames);
+    let pieces = tiles
+        .iter()
+        .zip(&members)
+        .map(|(tile, frames)| {
+            let axes: Vec<Axis> = tile.iter().map(|s| s.axis).collect();
+            fit_piece(samples, m, &span, axes, frames, options).map_err(|reason| {
+                KinematicsError::Fit {
+                    mtu: name.clone(),
+                    reason,
+                }
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let spline = PiecewiseSpline::new(counts, pieces)?;
+    let residual = residuals(samples, m, &span, &spline, name)?;
+    Ok((MtuSpline { dofs: span, spline }, residual))
+}
+
+/// Where MTU `m`'s length jumps: between frames `t` and `t + 1` the length changes by
+/// `Δl`, while its moment arms account for `−½ Σ_i (r_{t,i} + r_{t+1,i}) Δq_i` (trapezoidal;
+/// smooth paths leave a residual of order `Δq³`). Each residual above `tolerance` is a crossing
+/// of a switch, which lies between `q_t` and `q_{t+1}` of the switching DOF. The break is put
+/// where most crossing intervals of one DOF overlap (the middle of their intersection); the
+/// crossings it explains are removed and the search repeats, so a DOF may get several breaks.
+/// A stationary DOF cannot be mistaken for the switching one: its intervals are too narrow to
+/// overlap across strides.
+pub fn detect_breaks(
+    samples: &TrialSamples,
+    m: usize,
+    span: &[usize],
+    tolerance: f64,
+) -> Vec<(usize, f64)> {
+    let (nm, nd) = (samples.mtus.len(), samples.dofs.len());
+    let q = |f: usize, d: usize| samples.poses[f * nd + d];
+    let r = |f: usize, d: usize| samples.moment_arms[(f * nm + m) * nd + d];
+    let mut crossings: Vec<usize> = (0..samples.n_frames.saturating_sub(1))
+        .filter(|&t| {
+            let dl = samples.lengths[(t + 1) * nm + m] - samples.lengths[t * nm + m];
+            let predicted: f64 = span
+                .iter()
+                .map(|&d| -0.5 * (r(t, d) + r(t + 1, d)) * (q(t + 1, d) - q(t, d)))
+                .sum();
+            (dl - predicted).abs() > tolerance
+        })
+        .collect();
+    let mut breaks = Vec::new();
+    while crossings.len() >= 2 {
+        // The (DOF, angle) covered by the most crossing intervals.
+        let mut best: Option<(usize, usize, f64, f64)> = None; // (coverage, dof, lo, hi)
+        for &d in span {
+            let intervals: Vec<(f64, f64)> = crossings
+                .iter()
+                .map(|&t| (q(t, d).min(q(t + 1, d)), q(t, d).max(q(t + 1, d))))
+                .collect();
+            for &(start, _) in &intervals {
+                let covering: Vec<&(f64, f64)> = intervals
+                    .iter()
+                    .filter(|(a, b)| *a <= start && start <= *b)
+                    .collect();
+                let lo = covering
+                    .iter()
+                    .map(|c| c.0)
+                    .fold(f64::NEG_INFINITY, f64::max);
+                let hi = covering.iter().map(|c| c.1).fold(f64::INFINITY, f64::min);
+                if best.is_none_or(|b| covering.len() > b.0) {
+                    best = Some((covering.len(), d, lo, hi));
+                }
+            }
+        }
+        let Some((coverage, d, lo, hi)) = best else {
+            break;
+        };
+        if coverage < 2 {
+            break;
+        }
+        let angle = 0.5 * (lo + hi);
+        breaks.push((d, angle));
+        crossings
+            .retain(|&t| !(q(t, d).min(q(t + 1, d)) <= angle && angle <= q(t, d).max(q(t + 1, d))));
+    }
+    breaks
+}
+
+/// Fits one piece over `axes` to the frames `frames`; the error is a reason for the user.
+fn fit_piece(
+    samples: &TrialSamples,
+    m: usize,
+    span: &[usize],
+    axes: Vec<Axis>,
+    frames: &[usize],
+    options: &ScatteredOptions,
+) -> std::result::Result<TensorSpline, String> {
+    let k = n_coefficients(&axes);
+    let (nm, nd) = (samples.mtus.len(), samples.dofs.len());
+    let nf = frames.len().max(1);
     let dims = span.len();
     let s = strides(&axes);
     let local = 4usize.pow(dims as u32);
@@ -361,12 +507,14 @@ fn fit_one(
         w[0] = 1.0 / nf as f64;
         w
     };
-    for f in 0..nf {
-        let bases: Vec<Basis> = span
-            .iter()
-            .zip(&axes)
-            .map(|(&d, a)| a.basis(samples.poses[f * nd + d]))
-            .collect();
+    let mut bases: Vec<Basis> = Vec::with_capacity(dims);
+    for &f in frames {
+        bases.clear();
+        bases.extend(
+            span.iter()
+                .zip(&axes)
+                .map(|(&d, a)| a.basis(samples.poses[f * nd + d])),
+        );
         design_rows(&bases, &s, &mut index, &mut rows);
         targets[0] = samples.lengths[f * nm + m];
         for (i, &d) in span.iter().enumerate() {
@@ -397,20 +545,12 @@ fn fit_one(
             normal[i * k + j]
         }
     });
-    let factor = matrix.llt(Side::Lower).map_err(|e| KinematicsError::Fit {
-        mtu: name.clone(),
-        reason: format!(
-            "the normal equations are not positive definite ({e:?}); raise the smoothing"
-        ),
+    let factor = matrix.llt(Side::Lower).map_err(|e| {
+        format!("the normal equations are not positive definite ({e:?}); raise the smoothing")
     })?;
     let solution = factor.solve(Mat::<f64>::from_fn(k, 1, |i, _| rhs[i]));
     let coefficients: Vec<f64> = (0..k).map(|i| solution[(i, 0)]).collect();
-    let spline = TensorSpline::new(axes, coefficients).map_err(|e| KinematicsError::Fit {
-        mtu: name.clone(),
-        reason: e.to_string(),
-    })?;
-    let residual = residuals(samples, m, &span, &spline, name)?;
-    Ok((MtuSpline { dofs: span, spline }, residual))
+    TensorSpline::new(axes, coefficients).map_err(|e| e.to_string())
 }
 
 /// The global coefficient index of each of the `4^D` local terms and the design rows: row 0
@@ -481,7 +621,7 @@ fn residuals(
     samples: &TrialSamples,
     m: usize,
     span: &[usize],
-    spline: &TensorSpline,
+    spline: &PiecewiseSpline,
     mtu: String,
 ) -> Result<FitResidual> {
     let (nm, nd) = (samples.mtus.len(), samples.dofs.len());

@@ -18,15 +18,17 @@ use impulso_core::ids::{DofSet, Identity, MtuSet, gait2392};
 use crate::axis::{Axis, Basis, Clamp};
 use crate::error::{KinematicsError, Result, ensure_finite};
 use crate::kernel::value_and_gradient;
-use crate::tensor::{MAX_DIMS, TensorSpline, strides};
+use crate::piecewise::PiecewiseSpline;
+use crate::tensor::{MAX_DIMS, strides};
 
 /// One MTU's spline and the DOFs of its axes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MtuSpline {
     /// Index into the set's DOFs of each spline axis, in axis order (no DOF twice).
     pub dofs: Vec<usize>,
-    /// The spline of the MTU length (metres) over those DOFs (radians).
-    pub spline: TensorSpline,
+    /// The spline of the MTU length (metres) over those DOFs (radians), in one piece or
+    /// split at break angles ([`crate::piecewise`]).
+    pub spline: PiecewiseSpline,
 }
 
 /// An MTU's spline with the MTU and its DOFs named (see [`MtuKinematics::from_named`]).
@@ -37,7 +39,7 @@ pub struct NamedSpline {
     /// The DOF of each spline axis, in axis order.
     pub dofs: Vec<String>,
     /// The spline.
-    pub spline: TensorSpline,
+    pub spline: PiecewiseSpline,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -46,13 +48,26 @@ struct Slot {
     axis: Axis,
 }
 
+/// Per MTU: its DOFs, its box, how it is split and where its pieces and moment arms are.
 #[derive(Debug, Clone, Copy)]
 struct Record {
     dims: usize,
+    dofs: [usize; MAX_DIMS],
+    lower: [f64; MAX_DIMS],
+    upper: [f64; MAX_DIMS],
+    counts: [usize; MAX_DIMS],
+    /// Range of this axis' break angles in `MtuKinematics::breaks`.
+    breaks: [(usize, usize); MAX_DIMS],
+    first_piece: usize,
+    arm_offset: usize,
+}
+
+/// Per piece: the slot of each axis, the coefficient strides and where its coefficients start.
+#[derive(Debug, Clone, Copy)]
+struct PieceRecord {
     slots: [usize; MAX_DIMS],
     strides: [usize; MAX_DIMS],
     offset: usize,
-    arm_offset: usize,
 }
 
 /// Lengths and moment arms of a set of MTUs as functions of the joint angles, one
@@ -65,6 +80,8 @@ pub struct MtuKinematics {
     source: String,
     slots: Vec<Slot>,
     records: Vec<Record>,
+    pieces: Vec<PieceRecord>,
+    breaks: Vec<f64>,
     coefficients: Vec<f64>,
     pairs: Vec<(usize, usize)>,
 }
@@ -92,7 +109,8 @@ impl FrameBuffer {
     }
 
     /// Per DOF (order of [`MtuKinematics::dofs`]): whether its angle was clamped into the
-    /// spline bounds at this frame. Lengths and moment arms are then those at the bound.
+    /// bounds of some spline at this frame; that spline's length and moment arms are then
+    /// those at the bound (so `r = −∂l/∂q` holds inside the bounds only).
     pub fn clamps(&self) -> &[Clamp] {
         &self.clamps
     }
@@ -133,6 +151,10 @@ pub struct FramesOutput {
     pub clamp_counts: Vec<ClampCount>,
 }
 
+/// One block of frames in [`MtuKinematics::evaluate_frames`]: its index, poses, lengths and
+/// moment arms.
+type Block<'a> = (usize, ((&'a [f64], &'a mut [f64]), &'a mut [f64]));
+
 /// Frames per parallel task in [`MtuKinematics::evaluate_frames`]: below this, one thread.
 const FRAMES_PER_TASK: usize = 256;
 
@@ -161,25 +183,31 @@ impl MtuKinematics {
         }
         let mut slots: Vec<Slot> = Vec::new();
         let mut records = Vec::with_capacity(splines.len());
+        let mut pieces = Vec::new();
+        let mut breaks = Vec::new();
         let mut coefficients = Vec::new();
         let mut pairs = Vec::new();
         for (m, s) in splines.iter().enumerate() {
             let name = &mtus[m].name;
-            if s.dofs.len() != s.spline.dims() {
+            let dims = s.spline.dims();
+            if s.dofs.len() != dims {
                 return Err(KinematicsError::LengthMismatch {
                     what: format!("DOFs of MTU '{name}'"),
-                    expected: s.spline.dims(),
+                    expected: dims,
                     found: s.dofs.len(),
                 });
             }
             let mut record = Record {
-                dims: s.spline.dims(),
-                slots: [0; MAX_DIMS],
-                strides: strides(s.spline.axes()),
-                offset: coefficients.len(),
+                dims,
+                dofs: [0; MAX_DIMS],
+                lower: [0.0; MAX_DIMS],
+                upper: [0.0; MAX_DIMS],
+                counts: [1; MAX_DIMS],
+                breaks: [(0, 0); MAX_DIMS],
+                first_piece: pieces.len(),
                 arm_offset: pairs.len(),
             };
-            for (i, (&dof, &axis)) in s.dofs.iter().zip(s.spline.axes()).enumerate() {
+            for (i, &dof) in s.dofs.iter().enumerate() {
                 if dof >= dofs.len() || s.dofs[..i].contains(&dof) {
                     return Err(KinematicsError::invalid(
                         format!("DOF index of MTU '{name}'"),
@@ -187,17 +215,33 @@ impl MtuKinematics {
                         format!("must be distinct indices below {}", dofs.len()),
                     ));
                 }
-                let slot = Slot { dof, axis };
-                record.slots[i] = match slots.iter().position(|x| *x == slot) {
-                    Some(k) => k,
-                    None => {
-                        slots.push(slot);
-                        slots.len() - 1
-                    }
-                };
+                record.dofs[i] = dof;
+                record.lower[i] = s.spline.lower(i);
+                record.upper[i] = s.spline.upper(i);
+                record.counts[i] = s.spline.counts()[i];
+                record.breaks[i] = (breaks.len(), breaks.len() + s.spline.breaks(i).len());
+                breaks.extend_from_slice(s.spline.breaks(i));
                 pairs.push((m, dof));
             }
-            coefficients.extend_from_slice(s.spline.coefficients());
+            for piece in s.spline.pieces() {
+                let mut p = PieceRecord {
+                    slots: [0; MAX_DIMS],
+                    strides: strides(piece.axes()),
+                    offset: coefficients.len(),
+                };
+                for (i, (&dof, &axis)) in s.dofs.iter().zip(piece.axes()).enumerate() {
+                    let slot = Slot { dof, axis };
+                    p.slots[i] = match slots.iter().position(|x| *x == slot) {
+                        Some(k) => k,
+                        None => {
+                            slots.push(slot);
+                            slots.len() - 1
+                        }
+                    };
+                }
+                coefficients.extend_from_slice(piece.coefficients());
+                pieces.push(p);
+            }
             records.push(record);
         }
         Ok(MtuKinematics {
@@ -207,6 +251,8 @@ impl MtuKinematics {
             source: source.into(),
             slots,
             records,
+            pieces,
+            breaks,
             coefficients,
             pairs,
         })
@@ -339,34 +385,48 @@ impl MtuKinematics {
                 "make it with this set's buffer()",
             ));
         }
-        buffer.clamps.fill(Clamp::Inside);
         for (slot, basis) in self.slots.iter().zip(buffer.bases.iter_mut()) {
             let q = pose[slot.dof];
             ensure_finite(q, || format!("pose, DOF '{}'", self.dofs[slot.dof].name))?;
             *basis = slot.axis.basis(q);
-            if basis.clamp != Clamp::Inside {
-                buffer.clamps[slot.dof] = basis.clamp;
-            }
         }
+        buffer.clamps.fill(Clamp::Inside);
         let bases = &buffer.bases;
         let mut gradient = [0.0; MAX_DIMS];
         for (record, length) in self.records.iter().zip(buffer.lengths.iter_mut()) {
             let d = record.dims;
-            let b = [
-                &bases[record.slots[0]],
-                &bases[record.slots[1.min(d - 1)]],
-                &bases[record.slots[2.min(d - 1)]],
-                &bases[record.slots[3.min(d - 1)]],
-            ];
-            let mut base = record.offset;
+            let (mut flat, mut stride) = (0, 1);
             for i in 0..d {
-                base += b[i].first * record.strides[i];
+                let q = pose[record.dofs[i]];
+                if q < record.lower[i] {
+                    buffer.clamps[record.dofs[i]] = Clamp::Below;
+                } else if q > record.upper[i] {
+                    buffer.clamps[record.dofs[i]] = Clamp::Above;
+                }
+                if record.counts[i] > 1 {
+                    let (a, b) = record.breaks[i];
+                    flat += stride * self.breaks[a..b].iter().filter(|&&x| q >= x).count();
+                    stride *= record.counts[i];
+                }
             }
+            let piece = &self.pieces[record.first_piece + flat];
+            let b = [
+                &bases[piece.slots[0]],
+                &bases[piece.slots[1.min(d - 1)]],
+                &bases[piece.slots[2.min(d - 1)]],
+                &bases[piece.slots[3.min(d - 1)]],
+            ];
+            let base = piece.offset
+                + b[..d]
+                    .iter()
+                    .zip(&piece.strides)
+                    .map(|(x, s)| x.first * s)
+                    .sum::<usize>();
             *length = value_and_gradient(
                 d,
                 &self.coefficients,
                 base,
-                &record.strides,
+                &piece.strides,
                 &b,
                 &mut gradient,
             );
@@ -383,7 +443,7 @@ impl MtuKinematics {
     /// frame by frame.
     pub fn evaluate_frames(&self, poses: &[f64]) -> Result<FramesOutput> {
         let n_dofs = self.dofs.len();
-        if n_dofs == 0 || poses.len() % n_dofs != 0 {
+        if n_dofs == 0 || !poses.len().is_multiple_of(n_dofs) {
             return Err(KinematicsError::LengthMismatch {
                 what: "poses (frames × DOFs)".into(),
                 expected: n_dofs * (poses.len() / n_dofs.max(1)).max(1),
@@ -394,25 +454,24 @@ impl MtuKinematics {
         let (n_mtus, n_pairs) = (self.mtus.len(), self.pairs.len());
         let mut lengths = vec![0.0; n_frames * n_mtus];
         let mut moment_arms = vec![0.0; n_frames * n_pairs];
-        let task =
-            |(block, ((poses, lengths), arms)): (usize, ((&[f64], &mut [f64]), &mut [f64]))| {
-                let mut buffer = self.buffer();
-                let mut counts = vec![ClampCount::default(); n_dofs];
-                for (f, pose) in poses.chunks_exact(n_dofs).enumerate() {
-                    self.evaluate(pose, &mut buffer)
-                        .map_err(|e| at_frame(e, block * FRAMES_PER_TASK + f))?;
-                    lengths[f * n_mtus..(f + 1) * n_mtus].copy_from_slice(&buffer.lengths);
-                    arms[f * n_pairs..(f + 1) * n_pairs].copy_from_slice(&buffer.moment_arms);
-                    for (count, clamp) in counts.iter_mut().zip(&buffer.clamps) {
-                        match clamp {
-                            Clamp::Inside => {}
-                            Clamp::Below => count.below += 1,
-                            Clamp::Above => count.above += 1,
-                        }
+        let task = |(block, ((poses, lengths), arms)): Block<'_>| {
+            let mut buffer = self.buffer();
+            let mut counts = vec![ClampCount::default(); n_dofs];
+            for (f, pose) in poses.chunks_exact(n_dofs).enumerate() {
+                self.evaluate(pose, &mut buffer)
+                    .map_err(|e| at_frame(e, block * FRAMES_PER_TASK + f))?;
+                lengths[f * n_mtus..(f + 1) * n_mtus].copy_from_slice(&buffer.lengths);
+                arms[f * n_pairs..(f + 1) * n_pairs].copy_from_slice(&buffer.moment_arms);
+                for (count, clamp) in counts.iter_mut().zip(&buffer.clamps) {
+                    match clamp {
+                        Clamp::Inside => {}
+                        Clamp::Below => count.below += 1,
+                        Clamp::Above => count.above += 1,
                     }
                 }
-                Ok(counts)
-            };
+            }
+            Ok(counts)
+        };
         let (pose_block, length_block, arm_block) = (
             FRAMES_PER_TASK * n_dofs,
             FRAMES_PER_TASK * n_mtus.max(1),
@@ -527,5 +586,5 @@ struct MtuEntry {
     #[serde(flatten)]
     identity: Identity,
     dofs: Vec<String>,
-    spline: TensorSpline,
+    spline: PiecewiseSpline,
 }
