@@ -15,7 +15,12 @@ mod commands;
 /// Angles are radians inside Impulso; files that say `inDegrees=yes` are converted on reading.
 /// Signs follow OpenSim's gait2392 (knee angle negative in flexion; moment arm = -dl/dq).
 #[derive(Debug, Parser)]
-#[command(name = "impulso", version, propagate_version = true, max_term_width = 100)]
+#[command(
+    name = "impulso",
+    version,
+    propagate_version = true,
+    max_term_width = 100
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -24,6 +29,7 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     Inspect(commands::inspect::Args),
+    Mtu(commands::mtu::Args),
     Stances(commands::stances::Args),
 }
 
@@ -31,6 +37,7 @@ fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Inspect(args) => commands::inspect::run(args),
+        Command::Mtu(args) => commands::mtu::run(args),
         Command::Stances(args) => commands::stances::run(args),
     };
     match result {
