@@ -91,7 +91,10 @@ pub use ceinms_rt::{CeinmsRtCoefficients, parse_ceinms_rt};
 pub use collocation::EndCondition;
 pub use error::{KinematicsError, Result, SamplerError};
 pub use piecewise::PiecewiseSpline;
-pub use sampling::{GridSpec, LengthSampler, detect_spans, fit_grid};
+pub use sampling::{
+    GridOptions, GridSpec, KinkOptions, LengthSampler, detect_kinks, detect_spans, fit_grid,
+    merge_breaks,
+};
 pub use scattered::{
     FitResidual, ScatteredFit, ScatteredOptions, TrialSamples, detect_breaks, fit_scattered,
 };

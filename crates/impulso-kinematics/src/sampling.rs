@@ -107,6 +107,42 @@ impl GridSpec {
     }
 }
 
+/// How [`fit_grid`] builds each spline; checked by [`GridOptions::check`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct GridOptions {
+    /// End conditions of the interpolation (default not-a-knot).
+    pub end: EndCondition,
+    /// Factor on a DOF's intervals for splines of 1, 2, 3 and 4 DOFs (default `[4, 2, 2, 1]`):
+    /// low-dimensional splines are cheap, so they get finer grids. A spline over `D` DOFs has
+    /// `Π (refine[D−1]·n_i + 3)` coefficients.
+    pub refine: [usize; MAX_DIMS],
+}
+
+impl Default for GridOptions {
+    fn default() -> Self {
+        GridOptions {
+            end: EndCondition::NotAKnot,
+            refine: [4, 2, 2, 1],
+        }
+    }
+}
+
+impl GridOptions {
+    /// Checks the refinement factors (1 to 16).
+    pub fn check(&self) -> Result<()> {
+        for (d, &r) in self.refine.iter().enumerate() {
+            if !(1..=16).contains(&r) {
+                return Err(KinematicsError::invalid(
+                    format!("refinement of {}-DOF splines", d + 1),
+                    r,
+                    "valid range 1..=16",
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Poses sampled per parallel task.
 const POSES_PER_TASK: usize = 64;
 
@@ -120,7 +156,7 @@ fn piece_grids(
     spec: &GridSpec,
     span: &[usize],
     breaks: &[(usize, u64)],
-    end: EndCondition,
+    options: &GridOptions,
 ) -> Result<(Vec<usize>, Vec<Vec<SubAxis>>)> {
     let per_axis = span
         .iter()
@@ -130,7 +166,19 @@ fn piece_grids(
                 .filter(|(dof, _)| *dof == d)
                 .map(|(_, bits)| f64::from_bits(*bits))
                 .collect();
-            split_axis(spec.axes[d], &cuts, end.min_intervals())
+            let axis = spec.axes[d];
+            let n = axis.intervals() * options.refine[span.len() - 1];
+            let refined = Axis::new(axis.lower(), axis.upper(), n).map_err(|e| {
+                context(
+                    e,
+                    &format!(
+                        "DOF '{}' refined ×{}",
+                        spec.dofs[d].name,
+                        options.refine[span.len() - 1]
+                    ),
+                )
+            })?;
+            split_axis(refined, &cuts, options.end.min_intervals())
         })
         .collect::<Result<Vec<_>>>()?;
     Ok(tile(&per_axis))
@@ -138,7 +186,8 @@ fn piece_grids(
 
 /// Fits one spline per MTU of `mtus`, over the DOFs `spans[m]` (indices into `spec.dofs()`,
 /// 1 to 4 each; their order does not matter: axes follow the DOF order), interpolating the
-/// lengths `sampler` gives at the grid nodes with `end` conditions.
+/// lengths `sampler` gives at the grid nodes, as `options` say (end conditions, finer grids for
+/// low-dimensional splines).
 ///
 /// `breaks` is empty, or gives per MTU the `(DOF index, angle)` where its path switches
 /// (conditional path points): the spline is then split there into pieces
@@ -151,9 +200,11 @@ pub fn fit_grid(
     spans: &[Vec<usize>],
     breaks: &[Vec<(usize, f64)>],
     sampler: &dyn LengthSampler,
-    end: EndCondition,
+    options: &GridOptions,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<MtuKinematics> {
+    options.check()?;
+    let end = options.end;
     if spans.len() != mtus.len() {
         return Err(KinematicsError::LengthMismatch {
             what: "spans (one per MTU)".into(),
@@ -212,7 +263,7 @@ pub fn fit_grid(
     }
     let mut plans = Vec::with_capacity(groups.len());
     for ((span, own), members) in &groups {
-        let (counts, pieces) = piece_grids(spec, span, own, end)?;
+        let (counts, pieces) = piece_grids(spec, span, own, options)?;
         plans.push((span, counts, pieces, members));
     }
     let total: usize = plans
@@ -248,7 +299,10 @@ pub fn fit_grid(
         .into_iter()
         .map(|s| s.expect("every MTU is in exactly one group"))
         .collect();
-    let source = format!("grid fit, {end:?} end conditions");
+    let source = format!(
+        "grid fit, {end:?} end conditions, refinement {:?} for 1-4 DOFs",
+        options.refine
+    );
     MtuKinematics::new(spec.dofs.clone(), mtus, splines, source)
 }
 
@@ -375,6 +429,133 @@ pub fn detect_spans(
         .collect())
 }
 
+/// Settings of [`detect_kinks`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KinkOptions {
+    /// Scan step, radians (default 2e-4).
+    pub step: f64,
+    /// A change of slope between neighbouring steps above this (m/rad) is a jump or a kink
+    /// (default 5e-5: a 0.05 mm moment arm jump).
+    pub slope_tolerance: f64,
+    /// A change of curvature between neighbouring steps above this (m/rad²) is a corner of the
+    /// moment arm (default 0.01; smooth gait2392 paths stay below 1e-4).
+    pub curvature_tolerance: f64,
+}
+
+impl Default for KinkOptions {
+    fn default() -> Self {
+        KinkOptions {
+            step: 2e-4,
+            slope_tolerance: 5e-5,
+            curvature_tolerance: 0.01,
+        }
+    }
+}
+
+/// Where each MTU's length is not smooth along one of its DOFs: a jump (a conditional path
+/// point joining or leaving the path), a kink (a moment arm that jumps) or a corner of the
+/// moment arm (a moving point whose function turns sharply, e.g. gait2392's vasti and rectus
+/// femoris at knee 0°, where their `SimmSpline`s have three knots within 0.02°). A cubic
+/// spline across any of these is off by about the jump, or `h × the kink`, or `h² × the
+/// corner`, within an interval of it; split there, it is not.
+///
+/// Each DOF is scanned alone, the others at the reference pose, in steps of `options.step`:
+/// with `s_i` the slope between samples `i` and `i + 1` and `c_i = (s_i − s_{i−1})/step`,
+/// sample `i` is flagged when `|s_i − s_{i−1}|` or `|c_i − c_{i−1}|` exceeds its tolerance.
+/// Runs of flagged samples become one break at their middle. Returns, per MTU, `(DOF index,
+/// angle)` breaks for [`fit_grid`]. Costs about `range / step` poses per DOF.
+pub fn detect_kinks(
+    spec: &GridSpec,
+    spans: &[Vec<usize>],
+    sampler: &dyn LengthSampler,
+    options: &KinkOptions,
+) -> Result<Vec<Vec<(usize, f64)>>> {
+    let step = options.step;
+    for (name, v) in [
+        ("kink scan step", step),
+        ("kink slope tolerance", options.slope_tolerance),
+        ("kink curvature tolerance", options.curvature_tolerance),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(KinematicsError::invalid(name, v, "must be finite and > 0"));
+        }
+    }
+    let mut breaks = vec![Vec::new(); spans.len()];
+    for (d, axis) in spec.axes.iter().enumerate() {
+        let members: Vec<usize> = (0..spans.len())
+            .filter(|&m| spans[m].contains(&d))
+            .collect();
+        if members.is_empty() {
+            continue;
+        }
+        let n = ((axis.upper() - axis.lower()) / step).floor() as usize + 1;
+        let at = |i: usize| axis.lower() + i as f64 * step;
+        let g = members.len();
+        let mut lengths = vec![0.0; n * g];
+        lengths
+            .par_chunks_mut(POSES_PER_TASK * g)
+            .enumerate()
+            .try_for_each(|(task, chunk)| {
+                let mut pose = spec.reference.clone();
+                for (k, out) in chunk.chunks_exact_mut(g).enumerate() {
+                    pose[d] = at(task * POSES_PER_TASK + k);
+                    sampler.lengths(&pose, &members, out).map_err(|source| {
+                        KinematicsError::Sampler {
+                            pose: spec.pose_text(&pose),
+                            source,
+                        }
+                    })?;
+                }
+                Ok::<(), KinematicsError>(())
+            })?;
+        for (j, &m) in members.iter().enumerate() {
+            let slope = |i: usize| (lengths[(i + 1) * g + j] - lengths[i * g + j]) / step;
+            let bend = |i: usize| (slope(i) - slope(i - 1)) / step;
+            let flagged: Vec<usize> = (2..n.saturating_sub(1))
+                .filter(|&i| {
+                    (slope(i) - slope(i - 1)).abs() > options.slope_tolerance
+                        || (bend(i) - bend(i - 1)).abs() > options.curvature_tolerance
+                })
+                .collect();
+            let mut run: Vec<usize> = Vec::new();
+            for (k, &i) in flagged.iter().enumerate() {
+                run.push(i);
+                if flagged.get(k + 1).is_none_or(|&next| next > i + 2) {
+                    let middle = run.iter().map(|&r| at(r)).sum::<f64>() / run.len() as f64;
+                    breaks[m].push((d, middle));
+                    run.clear();
+                }
+            }
+        }
+    }
+    Ok(breaks)
+}
+
+/// `primary` with the breaks of `extra` that are farther than `tolerance` (radians) from every
+/// break of `primary` on the same DOF, per MTU.
+pub fn merge_breaks(
+    primary: &[Vec<(usize, f64)>],
+    extra: &[Vec<(usize, f64)>],
+    tolerance: f64,
+) -> Vec<Vec<(usize, f64)>> {
+    primary
+        .iter()
+        .zip(extra)
+        .map(|(p, e)| {
+            let mut out = p.clone();
+            for &(d, b) in e {
+                if !p
+                    .iter()
+                    .any(|&(pd, pb)| pd == d && (pb - b).abs() <= tolerance)
+                {
+                    out.push((d, b));
+                }
+            }
+            out
+        })
+        .collect()
+}
+
 const PRIMES: [usize; 8] = [2, 3, 5, 7, 11, 13, 17, 19];
 
 /// The `index`-th element of the van der Corput sequence in base `base`, in (0, 1).
@@ -426,7 +607,7 @@ mod tests {
             &spans,
             &[],
             &sampler,
-            EndCondition::NotAKnot,
+            &GridOptions::default(),
             &|done, total| {
                 assert!(done <= total);
                 calls.fetch_add(1, Ordering::Relaxed);
@@ -463,11 +644,15 @@ mod tests {
                 &[vec![1]],
                 breaks,
                 &jumpy,
-                EndCondition::NotAKnot,
+                &GridOptions::default(),
                 &|_, _| {},
             )
             .unwrap()
         };
+        let found = detect_kinks(&spec, &[vec![1]], &jumpy, &KinkOptions::default()).unwrap();
+        assert_eq!(found.len(), 1);
+        assert_eq!(found[0].len(), 1, "{found:?}");
+        assert!((found[0][0].1 - 1.3).abs() < 3e-4, "{found:?}");
         let (smooth, split) = (fit(&[]), fit(&[vec![(1, 1.3)]]));
         assert_eq!(split.spline(0).spline.counts(), &[2]);
         assert_eq!(split.spline(0).spline.breaks(0), &[1.3]);
@@ -491,7 +676,7 @@ mod tests {
             &[vec![1]],
             &[vec![(0, 0.5)]],
             &jumpy,
-            EndCondition::NotAKnot,
+            &GridOptions::default(),
             &|_, _| {},
         );
         assert!(wrong.is_err());
@@ -510,7 +695,7 @@ mod tests {
             &[vec![0]],
             &[],
             &failing,
-            EndCondition::NotAKnot,
+            &GridOptions::default(),
             &|_, _| {},
         )
         .unwrap_err();
@@ -524,7 +709,7 @@ mod tests {
                 &bad,
                 &[],
                 &sampler,
-                EndCondition::NotAKnot,
+                &GridOptions::default(),
                 &|_, _| {}
             )
             .is_ok()
@@ -537,7 +722,7 @@ mod tests {
                 &[vec![7]],
                 &[],
                 &sampler,
-                EndCondition::NotAKnot,
+                &GridOptions::default(),
                 &|_, _| {}
             )
             .is_err()

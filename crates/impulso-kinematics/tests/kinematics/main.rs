@@ -7,3 +7,4 @@ mod analytic;
 mod ceinms_rt;
 mod common;
 mod muscle_analysis;
+mod osim;
