@@ -117,9 +117,12 @@ pub fn fit_gait2392() -> MtuKinematics {
     .unwrap()
 }
 
+/// An MTU, the (RMS, max) of its length errors and the worst (RMS, max) of its moment arms.
+type ErrorRow = (String, (f64, f64), (f64, f64));
+
 /// Per MTU: (RMS, max) of length errors and the worst (RMS, max) of its moment arms, against a
 /// reference table, over its poses.
-fn errors(kin: &MtuKinematics, table: &str) -> Vec<(String, (f64, f64), (f64, f64))> {
+fn errors(kin: &MtuKinematics, table: &str) -> Vec<ErrorRow> {
     let table = reference(table);
     let poses = reference_poses(&table);
     let out = kin.evaluate_frames(&poses).unwrap();
@@ -153,7 +156,7 @@ fn errors(kin: &MtuKinematics, table: &str) -> Vec<(String, (f64, f64), (f64, f6
         .collect()
 }
 
-fn print(title: &str, rows: &[(String, (f64, f64), (f64, f64))]) {
+fn print(title: &str, rows: &[ErrorRow]) {
     println!("{title}");
     println!(
         "{:<12} {:>10} {:>10} {:>10} {:>10}",
