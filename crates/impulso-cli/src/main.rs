@@ -29,6 +29,7 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     Inspect(commands::inspect::Args),
+    Kinematics(commands::kinematics::Args),
     Mtu(commands::mtu::Args),
     Stances(commands::stances::Args),
 }
@@ -37,6 +38,7 @@ fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Inspect(args) => commands::inspect::run(args),
+        Command::Kinematics(args) => commands::kinematics::run(args),
         Command::Mtu(args) => commands::mtu::run(args),
         Command::Stances(args) => commands::stances::run(args),
     };

@@ -1,5 +1,7 @@
 //! One module per subcommand: its arguments (clap) and what it runs.
 
 pub mod inspect;
+pub mod kinematics;
 pub mod mtu;
+pub mod muscle_analysis;
 pub mod stances;

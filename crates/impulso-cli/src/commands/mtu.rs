@@ -5,7 +5,6 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use impulso_io::storage::{Storage, WriteOptions, write_storage};
 use impulso_osim::{Model, motion::Motion};
 
 /// Compute musculotendon lengths and moment arms from an OpenSim model (.osim) and a motion
@@ -174,20 +173,18 @@ fn run_lengths(args: LengthArgs) -> Result<()> {
         .with_context(|| format!("{}", motion_path.display()))?;
     bar.finish_and_clear();
 
-    std::fs::create_dir_all(output).with_context(|| format!("creating {}", output.display()))?;
     let stem = motion_path
         .file_stem()
         .and_then(|s| s.to_str())
         .unwrap_or("motion");
-    let mut written = Vec::new();
-    let name = format!("{stem}_MuscleAnalysis_Length");
-    write_sto(output, &name, series.length_series()?)?;
-    written.push(name);
-    for (c, coordinate) in series.coordinates.iter().enumerate() {
-        let name = format!("{stem}_MuscleAnalysis_MomentArm_{coordinate}");
-        write_sto(output, &name, series.moment_arm_series(c)?)?;
-        written.push(name);
-    }
+    let moment_arms = series
+        .coordinates
+        .iter()
+        .enumerate()
+        .map(|(c, coordinate)| Ok((coordinate.clone(), series.moment_arm_series(c)?)))
+        .collect::<Result<Vec<_>>>()?;
+    let written =
+        super::muscle_analysis::write(output, stem, series.length_series()?, moment_arms)?;
     let mut out = std::io::stdout().lock();
     writeln!(
         out,
@@ -200,20 +197,8 @@ fn run_lengths(args: LengthArgs) -> Result<()> {
         output.display()
     )?;
     for name in written {
-        writeln!(out, "  {name}.sto")?;
+        writeln!(out, "  {name}")?;
     }
-    Ok(())
-}
-
-fn write_sto(dir: &Path, name: &str, series: impulso_core::TimeSeries) -> Result<()> {
-    let mut storage = Storage::new(name, series);
-    storage.header.in_degrees = Some(false);
-    storage
-        .header
-        .extra
-        .push("Units are S.I. units (second, meters, Newtons, ...)".into());
-    let path = dir.join(format!("{name}.sto"));
-    write_storage(&path, &storage, &WriteOptions::default())?;
     Ok(())
 }
 

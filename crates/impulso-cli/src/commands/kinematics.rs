@@ -1,0 +1,804 @@
+//! `impulso kinematics`: multidimensional B-spline musculotendon kinematics (fit, eval,
+//! import-ceinms-rt).
+
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use anyhow::{Context, Result, bail};
+use impulso_core::ids::{DofSet, Identity, MtuSet, gait2392};
+use impulso_kinematics::{
+    Axis, EndCondition, GridOptions, GridSpec, KinkOptions, LengthSampler, MtuKinematics,
+    NamedSpline, SamplerError, ScatteredOptions, TrialSamples, detect_kinks, evaluate_trial,
+    fit_grid, fit_scattered, merge_breaks, parse_ceinms_rt,
+};
+use impulso_osim::{Model, MotionType, MtuEvaluator, PathPointKind};
+
+/// Musculotendon lengths and moment arms as multidimensional cubic B-splines of the joint
+/// angles (Sartori et al. 2012): fit them once per subject, then evaluate any trial in
+/// microseconds per frame.
+///
+/// * `fit --model MODEL.osim -o kinematics.json`: from the exact path computation of the model,
+///   on a grid over the DOFs each muscle spans;
+/// * `fit --muscle-analysis X_MuscleAnalysis_Length.sto --coordinates IK.mot -o kinematics.json`:
+///   from OpenSim MuscleAnalysis results of a trial (for models with wrapping surfaces);
+/// * `eval kinematics.json --coordinates IK.mot -o DIR`: MuscleAnalysis-style files, as
+///   `impulso mtu` writes them;
+/// * `import-ceinms-rt SplineCoeff/ -o kinematics.json`: CEINMS-RT coefficient files.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    command: KinematicsCommand,
+}
+
+#[derive(Debug, clap::Subcommand)]
+enum KinematicsCommand {
+    Fit(FitArgs),
+    Eval(EvalArgs),
+    ImportCeinmsRt(ImportArgs),
+}
+
+/// Fit one spline per muscle over the DOFs it spans.
+///
+/// From a model (--model): each muscle's length is computed exactly (impulso-osim) at every
+/// node of a grid over its spanned coordinates, the others at their default values, and the
+/// spline interpolates them (not-a-knot end conditions unless --end ceinms-rt). The grid spans
+/// each coordinate's range in the model unless --range gives another (degrees for rotations;
+/// a tighter box spends the nodes where the motion is: docs/kinematics.md gives one for gait),
+/// with --intervals per coordinate (--dof-intervals for one), multiplied by --refine for
+/// splines of 1, 2, 3, 4 coordinates. Splines are split where a path switches: at the ranges of
+/// conditional path points and at the kinks a scan of each coordinate finds (--no-kink-scan to
+/// skip the scan).
+///
+/// From MuscleAnalysis results (--muscle-analysis with --coordinates): penalised least squares
+/// on the lengths and moment arms of the trial, over the box the trial covers; sound for poses
+/// like those of the trial only (docs/kinematics.md).
+#[derive(Debug, clap::Args)]
+struct FitArgs {
+    /// The OpenSim model (.osim) to sample.
+    #[arg(
+        long,
+        conflicts_with = "muscle_analysis",
+        required_unless_present = "muscle_analysis"
+    )]
+    model: Option<PathBuf>,
+    /// An OpenSim MuscleAnalysis lengths file (<name>_MuscleAnalysis_Length.sto, with its
+    /// _MomentArm_<coordinate>.sto files beside it; or CEINMS's lmt.sto with ma_<coordinate>.sto).
+    #[arg(long, requires = "coordinates")]
+    muscle_analysis: Option<PathBuf>,
+    /// The joint angles of the MuscleAnalysis trial (.mot/.sto).
+    #[arg(long)]
+    coordinates: Option<PathBuf>,
+    /// The kinematics file to write (JSON).
+    #[arg(short = 'o', long = "output")]
+    output: PathBuf,
+    /// Muscles, comma separated (default: every muscle of the model whose path has no
+    /// wrapping and spans 1 to 4 coordinates).
+    #[arg(long, value_delimiter = ',')]
+    muscles: Vec<String>,
+    /// Intervals per coordinate (model fits).
+    #[arg(long, default_value_t = 12)]
+    intervals: usize,
+    /// Intervals of one coordinate, NAME=N (repeatable).
+    #[arg(long = "dof-intervals", value_name = "NAME=N")]
+    dof_intervals: Vec<String>,
+    /// Grid range of one coordinate, NAME=LOW:HIGH in degrees (metres for translations);
+    /// repeatable.
+    #[arg(long = "range", value_name = "NAME=LOW:HIGH")]
+    ranges: Vec<String>,
+    /// Factors on the intervals for splines of 1, 2, 3 and 4 coordinates.
+    #[arg(long, value_delimiter = ',', default_value = "4,2,2,1")]
+    refine: Vec<usize>,
+    /// End conditions: not-a-knot, or ceinms-rt (as CEINMS-RT fits).
+    #[arg(long, default_value = "not-a-knot", value_parser = ["not-a-knot", "ceinms-rt"])]
+    end: String,
+    /// Do not scan the coordinates for kinks (conditional point ranges still split splines).
+    #[arg(long)]
+    no_kink_scan: bool,
+    /// Curvature penalty of MuscleAnalysis fits (rad⁴).
+    #[arg(long, default_value_t = ScatteredOptions::default().smoothing)]
+    smoothing: f64,
+}
+
+/// Evaluate a kinematics file (or a CEINMS-RT SplineCoeff folder) along a motion.
+///
+/// Writes DIR/<stem>_MuscleAnalysis_Length.sto and DIR/<stem>_MuscleAnalysis_MomentArm_<coordinate>.sto
+/// (the layout of `impulso mtu` and OpenSim's MuscleAnalysis), <stem> being the motion file's.
+/// Angles beyond a spline's range are clamped to it, and every clamped coordinate is reported.
+#[derive(Debug, clap::Args)]
+struct EvalArgs {
+    /// The kinematics file (JSON from `fit` or `import-ceinms-rt`), or a SplineCoeff folder.
+    kinematics: PathBuf,
+    /// The motion (.mot/.sto), e.g. an inverse-kinematics result.
+    #[arg(long)]
+    coordinates: PathBuf,
+    /// The folder to write to (created if needed).
+    #[arg(short = 'o', long = "output")]
+    output: PathBuf,
+}
+
+/// Convert CEINMS-RT B-spline coefficient files (every *.bin of a SplineCoeff folder, or the
+/// files given) into a kinematics file.
+#[derive(Debug, clap::Args)]
+struct ImportArgs {
+    /// A SplineCoeff folder, or coefficient files.
+    #[arg(required = true)]
+    inputs: Vec<PathBuf>,
+    /// The kinematics file to write (JSON).
+    #[arg(short = 'o', long = "output")]
+    output: PathBuf,
+}
+
+/// Runs `impulso kinematics`.
+pub fn run(args: Args) -> Result<()> {
+    match args.command {
+        KinematicsCommand::Fit(a) => match (&a.model, &a.muscle_analysis) {
+            (Some(model), _) => fit_model(model, &a),
+            (None, Some(lengths)) => fit_muscle_analysis(lengths, &a),
+            (None, None) => bail!("give --model or --muscle-analysis"),
+        },
+        KinematicsCommand::Eval(a) => eval(&a),
+        KinematicsCommand::ImportCeinmsRt(a) => {
+            let kinematics = import_ceinms_rt(&a.inputs)?;
+            save(&kinematics, &a.output)
+        }
+    }
+}
+
+fn save(kinematics: &MtuKinematics, path: &Path) -> Result<()> {
+    impulso_io::atomic_write(path, kinematics.to_json()?.as_bytes())?;
+    let mut out = std::io::stdout().lock();
+    writeln!(
+        out,
+        "{}: {} MTUs over {} DOFs, {} moment arms, {} coefficients ({:.1} MB); {}",
+        path.display(),
+        kinematics.mtus().len(),
+        kinematics.used_dofs().len(),
+        kinematics.moment_arm_pairs().len(),
+        kinematics.n_coefficients(),
+        kinematics.n_coefficients() as f64 * 8e-6,
+        kinematics.source()
+    )?;
+    Ok(())
+}
+
+fn load(path: &Path) -> Result<MtuKinematics> {
+    if path.is_dir() {
+        return import_ceinms_rt(&[path.to_path_buf()]);
+    }
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    MtuKinematics::from_json(&text).with_context(|| format!("{}", path.display()))
+}
+
+fn import_ceinms_rt(inputs: &[PathBuf]) -> Result<MtuKinematics> {
+    let mut files = Vec::new();
+    for input in inputs {
+        if input.is_dir() {
+            let mut found: Vec<PathBuf> = std::fs::read_dir(input)
+                .with_context(|| format!("listing {}", input.display()))?
+                .map(|e| e.map(|e| e.path()))
+                .collect::<std::io::Result<_>>()?;
+            found.retain(|p| p.extension().is_some_and(|e| e == "bin"));
+            found.sort();
+            if found.is_empty() {
+                bail!("{}: no *.bin coefficient file", input.display());
+            }
+            files.extend(found);
+        } else {
+            files.push(input.clone());
+        }
+    }
+    let mut splines: Vec<NamedSpline> = Vec::new();
+    for file in &files {
+        let text =
+            std::fs::read_to_string(file).with_context(|| format!("reading {}", file.display()))?;
+        splines.extend(parse_ceinms_rt(&text, &file.display().to_string())?.splines);
+    }
+    let source = format!("CEINMS-RT coefficients ({} files)", files.len());
+    Ok(MtuKinematics::from_named(splines, source)?)
+}
+
+fn eval(args: &EvalArgs) -> Result<()> {
+    let kinematics = load(&args.kinematics)?;
+    let storage = impulso_io::read_storage(&args.coordinates)?;
+    let angles = impulso_io::trial::angles_in_radians(&args.coordinates, storage.series)?;
+    let trial = evaluate_trial(&kinematics, &angles)
+        .with_context(|| format!("{}", args.coordinates.display()))?;
+    let mut err = std::io::stderr().lock();
+    for (dof, count) in &trial.clamp_counts {
+        if count.total() > 0 {
+            writeln!(
+                err,
+                "warning: {}: {dof} outside the splines' range at {} of {} frames ({} below, {} above): lengths and moment arms there are those at the bound",
+                args.coordinates.display(),
+                count.total(),
+                angles.len(),
+                count.below,
+                count.above
+            )?;
+        }
+    }
+    let stem = args
+        .coordinates
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("motion");
+    let n_frames = trial.lengths.len();
+    let written =
+        super::muscle_analysis::write(&args.output, stem, trial.lengths, trial.moment_arms)?;
+    let mut out = std::io::stdout().lock();
+    writeln!(
+        out,
+        "{}: {} MTUs x {n_frames} frames; wrote {} files to {}",
+        args.kinematics.display(),
+        kinematics.mtus().len(),
+        written.len(),
+        args.output.display()
+    )?;
+    for name in written {
+        writeln!(out, "  {name}")?;
+    }
+    Ok(())
+}
+
+/// Lengths from the model, one evaluator per thread (kept in a pool between calls).
+struct OsimSampler<'a> {
+    template: &'a MtuEvaluator,
+    pool: Mutex<Vec<MtuEvaluator>>,
+    default: Vec<f64>,
+    /// Model coordinate of each fitted DOF.
+    columns: Vec<usize>,
+}
+
+impl LengthSampler for OsimSampler<'_> {
+    fn lengths(
+        &self,
+        pose: &[f64],
+        mtus: &[usize],
+        lengths: &mut [f64],
+    ) -> Result<(), SamplerError> {
+        let pooled = self.pool.lock().map_err(|_| "sampler pool poisoned")?.pop();
+        let mut evaluator = pooled.unwrap_or_else(|| self.template.clone());
+        let mut q = self.default.clone();
+        for (&c, &v) in self.columns.iter().zip(pose) {
+            q[c] = v;
+        }
+        {
+            let frame = evaluator.evaluate(&q)?;
+            for (l, &m) in lengths.iter_mut().zip(mtus) {
+                *l = frame.length(m);
+            }
+        }
+        self.pool
+            .lock()
+            .map_err(|_| "sampler pool poisoned")?
+            .push(evaluator);
+        Ok(())
+    }
+}
+
+/// `NAME=VALUE` pairs of a repeatable option.
+fn pairs<'a>(values: &'a [String], flag: &str) -> Result<Vec<(&'a str, &'a str)>> {
+    values
+        .iter()
+        .map(|v| {
+            v.split_once('=')
+                .with_context(|| format!("{flag} {v}: expected NAME=VALUE"))
+        })
+        .collect()
+}
+
+fn fit_model(model_path: &Path, args: &FitArgs) -> Result<()> {
+    let mut err = std::io::stderr().lock();
+    let model = Model::from_file(model_path)?;
+    for note in model.notes() {
+        writeln!(err, "note: {}: {note}", model_path.display())?;
+    }
+    let muscles: Vec<String> = if args.muscles.is_empty() {
+        let mut chosen = Vec::new();
+        for m in model.muscles() {
+            let spans = model.spanned_coordinates(&m.name)?.len();
+            if !m.wrap_objects.is_empty() {
+                writeln!(
+                    err,
+                    "warning: {} wraps over {}: not supported yet, skipped",
+                    m.name,
+                    m.wrap_objects.join(", ")
+                )?;
+            } else if !(1..=4).contains(&spans) {
+                writeln!(
+                    err,
+                    "warning: {} spans {spans} coordinates (1 to 4 are supported), skipped",
+                    m.name
+                )?;
+            } else {
+                chosen.push(m.name.clone());
+            }
+        }
+        chosen
+    } else {
+        args.muscles.clone()
+    };
+    if muscles.is_empty() {
+        bail!("{}: no muscle to fit", model_path.display());
+    }
+    // The DOFs: every coordinate some chosen muscle spans, in model order.
+    let mut spanned = vec![false; model.coordinates().len()];
+    let mut model_spans = Vec::with_capacity(muscles.len());
+    for m in &muscles {
+        let s = model.spanned_coordinates(m)?;
+        if !(1..=4).contains(&s.len()) {
+            bail!("{m} spans {} coordinates; 1 to 4 are supported", s.len());
+        }
+        for &c in &s {
+            spanned[c] = true;
+        }
+        model_spans.push(s);
+    }
+    let columns: Vec<usize> = (0..spanned.len()).filter(|&c| spanned[c]).collect();
+    let known_dofs = gait2392::dofs();
+    let known_mtus = gait2392::mtus();
+    let dofs = DofSet::new(
+        columns
+            .iter()
+            .map(|&c| {
+                let name = &model.coordinates()[c].name;
+                known_dofs
+                    .find(name)
+                    .cloned()
+                    .unwrap_or_else(|| Identity::new(name))
+            })
+            .collect(),
+    )?;
+    let mtus = MtuSet::new(
+        muscles
+            .iter()
+            .map(|m| {
+                known_mtus
+                    .find(m)
+                    .cloned()
+                    .unwrap_or_else(|| Identity::new(m))
+            })
+            .collect(),
+    )?;
+    let dof_of = |c: usize| {
+        columns
+            .iter()
+            .position(|&x| x == c)
+            .expect("spanned coordinates are DOFs")
+    };
+    let spans: Vec<Vec<usize>> = model_spans
+        .iter()
+        .map(|s| s.iter().map(|&c| dof_of(c)).collect())
+        .collect();
+
+    let ranges = pairs(&args.ranges, "--range")?;
+    let intervals = pairs(&args.dof_intervals, "--dof-intervals")?;
+    for (name, _) in ranges.iter().chain(&intervals) {
+        dofs.require(name)
+            .with_context(|| format!("{name} is not a coordinate the muscles span"))?;
+    }
+    let mut axes = Vec::with_capacity(columns.len());
+    for (d, &c) in columns.iter().enumerate() {
+        let coordinate = &model.coordinates()[c];
+        let matches = |name: &str| dofs.index_of(name) == Some(d);
+        let [mut lo, mut hi] = coordinate.range;
+        if let Some((_, range)) = ranges.iter().find(|(n, _)| matches(n)) {
+            let (a, b) = range
+                .split_once(':')
+                .with_context(|| format!("--range {range}: expected LOW:HIGH"))?;
+            let scale = if coordinate.motion_type == MotionType::Rotational {
+                1f64.to_radians()
+            } else {
+                1.0
+            };
+            lo = a
+                .trim()
+                .parse::<f64>()
+                .with_context(|| format!("--range {range}"))?
+                * scale;
+            hi = b
+                .trim()
+                .parse::<f64>()
+                .with_context(|| format!("--range {range}"))?
+                * scale;
+        }
+        let n = match intervals.iter().find(|(n, _)| matches(n)) {
+            Some((_, v)) => v.parse().with_context(|| format!("--dof-intervals {v}"))?,
+            None => args.intervals,
+        };
+        axes.push(Axis::new(lo, hi, n).with_context(|| format!("grid of {}", coordinate.name))?);
+    }
+    let default = model.default_coordinates();
+    let reference: Vec<f64> = columns.iter().map(|&c| default[c]).collect();
+    let spec = GridSpec::new(dofs, axes, reference)?;
+
+    // OpenSim keeps a conditional point while its coordinate is within its range ± 1e-5.
+    let mut breaks: Vec<Vec<(usize, f64)>> = Vec::with_capacity(muscles.len());
+    for m in &muscles {
+        let mut own = Vec::new();
+        for p in &model.muscle(m)?.path_points {
+            if let PathPointKind::Conditional { coordinate, range } = &p.kind
+                && let Some(c) = model.coordinate_index(coordinate).filter(|c| spanned[*c])
+            {
+                own.push((dof_of(c), range[0] - 1e-5));
+                own.push((dof_of(c), range[1] + 1e-5));
+            }
+        }
+        breaks.push(own);
+    }
+    let none: [&str; 0] = [];
+    let template = model.evaluator(&muscles, &none)?;
+    let sampler = OsimSampler {
+        template: &template,
+        pool: Mutex::new(Vec::new()),
+        default,
+        columns: columns.clone(),
+    };
+    if !args.no_kink_scan {
+        let kinks = detect_kinks(&spec, &spans, &sampler, &KinkOptions::default())?;
+        breaks = merge_breaks(&breaks, &kinks, 1e-3);
+    }
+    let mut refine = [1; 4];
+    if args.refine.len() != 4 {
+        bail!(
+            "--refine takes 4 factors (splines of 1, 2, 3, 4 coordinates), got {}",
+            args.refine.len()
+        );
+    }
+    refine.copy_from_slice(&args.refine);
+    let options = GridOptions {
+        end: if args.end == "ceinms-rt" {
+            EndCondition::CeinmsRt
+        } else {
+            EndCondition::NotAKnot
+        },
+        refine,
+    };
+    let bar = indicatif::ProgressBar::new(0);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} poses")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar.set_message("sampling the model");
+    let mut kinematics = fit_grid(
+        &spec,
+        mtus,
+        &spans,
+        &breaks,
+        &sampler,
+        &options,
+        &|done, total| {
+            bar.set_length(total as u64);
+            bar.set_position(done as u64);
+        },
+    )?;
+    bar.finish_and_clear();
+    let source = format!("{} (from {})", kinematics.source(), model_path.display());
+    kinematics = MtuKinematics::new(
+        kinematics.dofs().clone(),
+        kinematics.mtus().clone(),
+        (0..kinematics.mtus().len())
+            .map(|m| kinematics.spline(m).clone())
+            .collect(),
+        source,
+    )?;
+    for m in 0..kinematics.mtus().len() {
+        let s = kinematics.spline(m);
+        let mut listing = Vec::new();
+        for (i, &d) in s.dofs.iter().enumerate() {
+            for b in s.spline.breaks(i) {
+                listing.push(format!(
+                    "{} {:.2}°",
+                    kinematics.dofs()[d].name,
+                    b.to_degrees()
+                ));
+            }
+        }
+        if !listing.is_empty() {
+            writeln!(
+                err,
+                "note: {} split at {}",
+                kinematics.mtus()[m].name,
+                listing.join(", ")
+            )?;
+        }
+    }
+    save(&kinematics, &args.output)
+}
+
+fn fit_muscle_analysis(lengths_path: &Path, args: &FitArgs) -> Result<()> {
+    let coordinates = args
+        .coordinates
+        .as_deref()
+        .context("--coordinates is required with --muscle-analysis")?;
+    let (mut lengths, arms) = super::muscle_analysis::read(lengths_path)?;
+    if !args.muscles.is_empty() {
+        lengths = lengths.select(&args.muscles)?;
+    }
+    let storage = impulso_io::read_storage(coordinates)?;
+    let angles = impulso_io::trial::angles_in_radians(coordinates, storage.series)?;
+    let samples = TrialSamples::from_series(&lengths, &arms, &angles)
+        .with_context(|| format!("{} with {}", lengths_path.display(), coordinates.display()))?;
+    let options = ScatteredOptions {
+        smoothing: args.smoothing,
+        ..ScatteredOptions::default()
+    };
+    let fit = fit_scattered(&samples, &options)?;
+    let mut err = std::io::stderr().lock();
+    let worst = fit
+        .residuals
+        .iter()
+        .map(|r| r.length_rms)
+        .fold(0.0, f64::max);
+    let worst_arm = fit
+        .residuals
+        .iter()
+        .map(|r| r.moment_arm_rms)
+        .fold(0.0, f64::max);
+    writeln!(
+        err,
+        "note: fitted {} frames; worst residual RMS {worst:.2e} m (lengths), {worst_arm:.2e} m (moment arms)",
+        samples.n_frames()
+    )?;
+    save(&fit.kinematics, &args.output)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Debug, clap::Parser)]
+    struct Cli {
+        #[command(subcommand)]
+        command: Command,
+    }
+
+    #[derive(Debug, clap::Subcommand)]
+    enum Command {
+        Kinematics(Args),
+    }
+
+    fn fixtures() -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures")
+    }
+
+    fn parse(args: &[&str]) -> Result<Args, clap::Error> {
+        let Command::Kinematics(args) =
+            Cli::try_parse_from(std::iter::once("impulso").chain(args.iter().copied()))?.command;
+        Ok(args)
+    }
+
+    fn path(p: &Path) -> &str {
+        p.to_str().unwrap()
+    }
+
+    #[test]
+    fn the_clap_structure_reads_like_the_issue() {
+        let a = parse(&[
+            "kinematics",
+            "fit",
+            "--model",
+            "m.osim",
+            "-o",
+            "k.json",
+            "--intervals",
+            "8",
+        ])
+        .unwrap();
+        assert!(matches!(
+            a.command,
+            KinematicsCommand::Fit(FitArgs { intervals: 8, .. })
+        ));
+        assert!(parse(&["kinematics", "fit", "-o", "k.json"]).is_err());
+        assert!(
+            parse(&[
+                "kinematics",
+                "fit",
+                "--muscle-analysis",
+                "l.sto",
+                "-o",
+                "k.json"
+            ])
+            .is_err()
+        );
+        assert!(
+            parse(&[
+                "kinematics",
+                "fit",
+                "--model",
+                "m.osim",
+                "--muscle-analysis",
+                "l.sto",
+                "--coordinates",
+                "ik.mot",
+                "-o",
+                "k.json"
+            ])
+            .is_err()
+        );
+        let a = parse(&[
+            "kinematics",
+            "eval",
+            "k.json",
+            "--coordinates",
+            "ik.mot",
+            "-o",
+            "out",
+        ])
+        .unwrap();
+        assert!(matches!(a.command, KinematicsCommand::Eval(_)));
+        let a = parse(&[
+            "kinematics",
+            "import-ceinms-rt",
+            "SplineCoeff/",
+            "-o",
+            "k.json",
+        ])
+        .unwrap();
+        assert!(matches!(a.command, KinematicsCommand::ImportCeinmsRt(_)));
+    }
+
+    /// The user's path: fit from the model, evaluate along walk36, read the files back and
+    /// compare with OpenSim 4.6 on the same angles.
+    #[test]
+    fn fit_then_eval_matches_opensim_on_walk36() {
+        let dir = tempfile::tempdir().unwrap();
+        let model = fixtures().join("models/gait2392_thelen2003muscle.osim");
+        let ik = fixtures().join("ceinmsrt-lowerlimb/walk36/ik.sto");
+        let json = dir.path().join("k.json");
+        let out = dir.path().join("out");
+        let muscles = "soleus_r,med_gas_r,rect_fem_r,vas_lat_r";
+        run(parse(&[
+            "kinematics",
+            "fit",
+            "--model",
+            path(&model),
+            "-o",
+            path(&json),
+            "--muscles",
+            muscles,
+            "--range",
+            "hip_flexion_r=-40:130",
+            "--range",
+            "hip_adduction_r=-50:40",
+            "--range",
+            "hip_rotation_r=-50:50",
+            "--range",
+            "ankle_angle_r=-60:50",
+            "--range",
+            "subtalar_angle_r=-35:35",
+            "--dof-intervals",
+            "knee_angle_r=18",
+        ])
+        .unwrap())
+        .unwrap();
+        run(parse(&[
+            "kinematics",
+            "eval",
+            path(&json),
+            "--coordinates",
+            path(&ik),
+            "-o",
+            path(&out),
+        ])
+        .unwrap())
+        .unwrap();
+        let reference = impulso_io::csv::read_table(
+            fixtures().join("opensim-reference/mtu_walk36_first10s_gait2392generic.csv"),
+        )
+        .unwrap();
+        let lengths = impulso_io::read_series(out.join("ik_MuscleAnalysis_Length.sto")).unwrap();
+        // The order of --muscles.
+        assert_eq!(
+            lengths.names(),
+            &["soleus_r", "med_gas_r", "rect_fem_r", "vas_lat_r"]
+        );
+        let rms = |a: &[f64], b: &[f64]| {
+            (a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / b.len() as f64).sqrt()
+        };
+        for (osim, team) in [
+            ("soleus_r", "sol"),
+            ("med_gas_r", "gasmed"),
+            ("rect_fem_r", "recfem"),
+            ("vas_lat_r", "vaslat"),
+        ] {
+            let expected = reference.column(&format!("L_{team}")).unwrap();
+            let got = &lengths.column(osim).unwrap()[..expected.len()];
+            assert!(
+                rms(got, &expected) < 1e-4,
+                "{osim}: {}",
+                rms(got, &expected)
+            );
+        }
+        let knee =
+            impulso_io::read_series(out.join("ik_MuscleAnalysis_MomentArm_knee_angle_r.sto"))
+                .unwrap();
+        let expected = reference.column("MA_recfem__knee").unwrap();
+        let got = &knee.column("rect_fem_r").unwrap()[..expected.len()];
+        assert!(rms(got, &expected) < 5e-4, "{}", rms(got, &expected));
+        // Soleus does not cross the knee: exactly zero there, as OpenSim writes it.
+        assert!(knee.column("soleus_r").unwrap().iter().all(|&r| r == 0.0));
+    }
+
+    #[test]
+    fn ceinms_rt_folders_import_and_evaluate() {
+        let dir = tempfile::tempdir().unwrap();
+        let coefficients = fixtures().join("ceinmsrt-lowerlimb/SplineCoeff");
+        let ik = fixtures().join("ceinmsrt-lowerlimb/run81/ik.sto");
+        let json = dir.path().join("k.json");
+        run(parse(&[
+            "kinematics",
+            "import-ceinms-rt",
+            path(&coefficients),
+            "-o",
+            path(&json),
+        ])
+        .unwrap())
+        .unwrap();
+        let from_json = load(&json).unwrap();
+        let from_folder = load(&coefficients).unwrap();
+        assert_eq!(from_json.mtus().len(), 11);
+        assert_eq!(from_json.spline(0), from_folder.spline(0));
+        let out = dir.path().join("out");
+        run(parse(&[
+            "kinematics",
+            "eval",
+            path(&coefficients),
+            "--coordinates",
+            path(&ik),
+            "-o",
+            path(&out),
+        ])
+        .unwrap())
+        .unwrap();
+        for f in [
+            "Length",
+            "MomentArm_hip_flexion_r",
+            "MomentArm_knee_angle_r",
+            "MomentArm_ankle_angle_r",
+        ] {
+            assert!(
+                out.join(format!("ik_MuscleAnalysis_{f}.sto")).exists(),
+                "{f}"
+            );
+        }
+        let err = run(parse(&[
+            "kinematics",
+            "import-ceinms-rt",
+            path(dir.path()),
+            "-o",
+            path(&json),
+        ])
+        .unwrap())
+        .unwrap_err();
+        assert!(err.to_string().contains("no *.bin"), "{err}");
+    }
+
+    #[test]
+    fn muscle_analysis_results_fit() {
+        let dir = tempfile::tempdir().unwrap();
+        let lengths = fixtures().join("kinematics/walk36_MuscleAnalysis_Length.sto");
+        let ik = fixtures().join("ceinmsrt-lowerlimb/walk36/ik.sto");
+        let json = dir.path().join("k.json");
+        run(parse(&[
+            "kinematics",
+            "fit",
+            "--muscle-analysis",
+            path(&lengths),
+            "--coordinates",
+            path(&ik),
+            "-o",
+            path(&json),
+            "--muscles",
+            "soleus_r,tib_ant_r",
+        ])
+        .unwrap())
+        .unwrap();
+        let k = load(&json).unwrap();
+        assert_eq!(k.mtus().names(), vec!["soleus_r", "tib_ant_r"]);
+        assert_eq!(k.moment_arm_pairs().len(), 4);
+    }
+}
