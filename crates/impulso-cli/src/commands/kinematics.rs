@@ -95,6 +95,10 @@ struct FitArgs {
     /// Do not scan the coordinates for kinks (conditional point ranges still split splines).
     #[arg(long)]
     no_kink_scan: bool,
+    /// Never split splines: one smooth spline per muscle, as CEINMS-RT fits them (a length
+    /// jump at a conditional path point is then smoothed over about one interval).
+    #[arg(long, conflicts_with = "no_kink_scan")]
+    unsplit: bool,
     /// Curvature penalty of MuscleAnalysis fits (rad⁴).
     #[arg(long, default_value_t = ScatteredOptions::default().smoothing)]
     smoothing: f64,
@@ -436,7 +440,9 @@ fn fit_model(model_path: &Path, args: &FitArgs) -> Result<()> {
         default,
         columns: columns.clone(),
     };
-    if !args.no_kink_scan {
+    if args.unsplit {
+        breaks.iter_mut().for_each(Vec::clear);
+    } else if !args.no_kink_scan {
         let kinks = detect_kinks(&spec, &spans, &sampler, &KinkOptions::default())?;
         breaks = merge_breaks(&breaks, &kinks, 1e-3);
     }

@@ -1,0 +1,190 @@
+//! Musculotendon kinematics by B-splines: one frame of the 34 gait2392 MTU lengths and their 96
+//! spanned moment arms, and the whole 61-s walk36 trial, against the exact path computation of
+//! `impulso-osim` on the same poses (and, in docs/kinematics.md, OpenSim 4.6's 0.9 ms per frame
+//! by central differences and 6.0 ms with `computeMomentArm`, PEERS.md). Also the fit itself.
+//!
+//! The splines are fitted from the model outside the timed closures, as
+//! `impulso kinematics fit` does (box and intervals of docs/kinematics.md; splines split at the
+//! conditional path points; the kink scan is left out here, it adds a few breaks only).
+
+use std::hint::black_box;
+use std::sync::Mutex;
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use impulso_benches::fixtures;
+use impulso_core::ids::gait2392;
+use impulso_kinematics::{Axis, GridOptions, GridSpec, MtuKinematics, SamplerError, fit_grid};
+use impulso_osim::{Model, PathPointKind, motion::Motion};
+
+/// Box (degrees) and intervals per DOF of the recommended gait2392 fit.
+const BOX: [(f64, f64, usize); 6] = [
+    (-40.0, 130.0, 12),
+    (-50.0, 40.0, 12),
+    (-50.0, 50.0, 12),
+    (-120.0, 10.0, 18),
+    (-60.0, 50.0, 12),
+    (-35.0, 35.0, 12),
+];
+
+fn fit(model: &Model) -> MtuKinematics {
+    fit_with(model, 1, &GridOptions::default())
+}
+
+/// The fit with every DOF's intervals divided by `coarsen` (to show what memory costs).
+fn fit_with(model: &Model, coarsen: usize, options: &GridOptions) -> MtuKinematics {
+    let (dofs, mtus) = (gait2392::dofs(), gait2392::mtus());
+    let column = |name: &str| model.coordinate_index(name).expect("gait2392 coordinate");
+    let columns: Vec<usize> = dofs.iter().map(|d| column(&d.name)).collect();
+    let ours = |c: usize| columns.iter().position(|&x| x == c);
+    let spans: Vec<Vec<usize>> = mtus
+        .iter()
+        .map(|m| {
+            model
+                .spanned_coordinates(&m.name)
+                .expect("muscle")
+                .into_iter()
+                .filter_map(ours)
+                .collect()
+        })
+        .collect();
+    let breaks: Vec<Vec<(usize, f64)>> = mtus
+        .iter()
+        .map(|m| {
+            let points = &model.muscle(&m.name).expect("muscle").path_points;
+            points
+                .iter()
+                .filter_map(|p| match &p.kind {
+                    PathPointKind::Conditional { coordinate, range } => {
+                        ours(column(coordinate)).map(|d| (d, *range))
+                    }
+                    _ => None,
+                })
+                .flat_map(|(d, [lo, hi])| [(d, lo - 1e-5), (d, hi + 1e-5)])
+                .collect()
+        })
+        .collect();
+    let axes = BOX
+        .iter()
+        .map(|&(lo, hi, n)| {
+            Axis::new(lo.to_radians(), hi.to_radians(), (n / coarsen).max(3)).expect("axis")
+        })
+        .collect();
+    let spec = GridSpec::new(dofs, axes, vec![0.0; 6]).expect("grid");
+    let none: [&str; 0] = [];
+    let evaluator = Mutex::new(model.evaluator(&mtus.names(), &none).expect("evaluator"));
+    let default = model.default_coordinates();
+    let sampler = |pose: &[f64], wanted: &[usize], out: &mut [f64]| -> Result<(), SamplerError> {
+        let mut q = default.clone();
+        for (&c, &v) in columns.iter().zip(pose) {
+            q[c] = v;
+        }
+        let mut guard = evaluator.lock().map_err(|_| "poisoned")?;
+        let frame = guard.evaluate(&q)?;
+        for (o, &m) in out.iter_mut().zip(wanted) {
+            *o = frame.length(m);
+        }
+        Ok(())
+    };
+    fit_grid(&spec, mtus, &spans, &breaks, &sampler, options, &|_, _| {}).expect("fit")
+}
+
+fn kinematics(c: &mut Criterion) {
+    let model =
+        Model::from_file(fixtures().join("models/gait2392_thelen2003muscle.osim")).expect("model");
+    let storage = impulso_io::read_storage(fixtures().join("ceinmsrt-lowerlimb/walk36/ik.sto"))
+        .expect("fixture");
+    let motion =
+        Motion::from_series(&model, &storage.series, storage.in_degrees()).expect("motion");
+    let kin = fit(&model);
+    let columns: Vec<usize> = gait2392::DOFS
+        .iter()
+        .map(|d| model.coordinate_index(d.0).expect("coordinate"))
+        .collect();
+    // Every frame of walk36 (61 s at 100 Hz) as a 6-DOF pose; the single-frame benchmarks
+    // cycle through the first 1000 so that no branch predictor learns one pose.
+    let motion_ref = &motion;
+    let poses: Vec<f64> = (0..motion.len())
+        .flat_map(|f| columns.iter().map(move |&c| motion_ref.pose(f)[c]))
+        .collect();
+    let n_frames = motion.len();
+
+    let mut group = c.benchmark_group("gait2392 34 MTUs + 96 moment arms, one frame");
+    // The same splines on coarser grids: the work per frame is the same, the memory is not.
+    let coarse = fit_with(
+        &model,
+        2,
+        &GridOptions {
+            refine: [2, 1, 1, 1],
+            ..GridOptions::default()
+        },
+    );
+    for set in [&kin, &coarse] {
+        let mut frame = set.buffer();
+        let mut i = 0;
+        let id = BenchmarkId::new("B-splines (coefficients)", set.n_coefficients());
+        group.bench_function(id, |b| {
+            b.iter(|| {
+                i = (i + 1) % 1000;
+                set.evaluate(black_box(&poses[i * 6..i * 6 + 6]), &mut frame)
+                    .expect("finite pose");
+                black_box(frame.lengths()[0] + frame.moment_arms()[95])
+            })
+        });
+    }
+    let mut frame = kin.buffer();
+    let muscles: Vec<&str> = gait2392::MTUS.iter().map(|m| m.0).collect();
+    let dofs: Vec<&str> = gait2392::DOFS.iter().map(|d| d.0).collect();
+    let mut exact = model.evaluator(&muscles, &dofs).expect("evaluator");
+    let mut j = 0;
+    group.bench_function(BenchmarkId::new("exact paths (impulso-osim)", 34), |b| {
+        b.iter(|| {
+            j = (j + 1) % 1000;
+            let f = exact
+                .evaluate(black_box(motion.pose(j)))
+                .expect("finite pose");
+            black_box(f.length(0) + f.moment_arms()[0])
+        })
+    });
+    group.finish();
+
+    let mut group = c.benchmark_group("walk36 trial, 34 MTUs + 96 moment arms per frame");
+    group.sample_size(20);
+    group.bench_function(BenchmarkId::new("B-splines, rayon", n_frames), |b| {
+        b.iter(|| {
+            kin.evaluate_frames(black_box(&poses))
+                .expect("finite poses")
+        })
+    });
+    group.bench_function(BenchmarkId::new("B-splines, one thread", n_frames), |b| {
+        b.iter(|| {
+            let mut sum = 0.0;
+            for pose in poses.chunks_exact(6) {
+                kin.evaluate(black_box(pose), &mut frame)
+                    .expect("finite pose");
+                sum += frame.lengths()[0];
+            }
+            sum
+        })
+    });
+    group.bench_function(
+        BenchmarkId::new("exact paths (impulso-osim)", n_frames),
+        |b| {
+            b.iter(|| {
+                exact
+                    .evaluate_motion(black_box(&motion), |_| {})
+                    .expect("motion")
+            })
+        },
+    );
+    group.finish();
+
+    let mut group = c.benchmark_group("fit 34 gait2392 MTUs from the model");
+    group.sample_size(10);
+    group.bench_function(BenchmarkId::new("grid fit", kin.n_coefficients()), |b| {
+        b.iter(|| fit(black_box(&model)))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, kinematics);
+criterion_main!(benches);
