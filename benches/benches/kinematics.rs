@@ -131,6 +131,42 @@ fn kinematics(c: &mut Criterion) {
             })
         });
     }
+    // The share of each spline dimension.
+    for dims in 1..=4 {
+        let keep: Vec<usize> = (0..34)
+            .filter(|&m| kin.spline(m).dofs.len() == dims)
+            .collect();
+        let sub = MtuKinematics::new(
+            kin.dofs().clone(),
+            kin.mtus()
+                .subset(
+                    &keep
+                        .iter()
+                        .map(|&m| kin.mtus()[m].name.clone())
+                        .collect::<Vec<_>>(),
+                )
+                .expect("names of the set"),
+            keep.iter().map(|&m| kin.spline(m).clone()).collect(),
+            "subset",
+        )
+        .expect("subset");
+        let mut frame = sub.buffer();
+        let mut i = 0;
+        group.bench_function(
+            BenchmarkId::new(
+                format!("only {dims}-D ({} MTUs)", keep.len()),
+                sub.n_coefficients(),
+            ),
+            |b| {
+                b.iter(|| {
+                    i = (i + 1) % 1000;
+                    sub.evaluate(black_box(&poses[i * 6..i * 6 + 6]), &mut frame)
+                        .expect("finite pose");
+                    black_box(frame.lengths()[0])
+                })
+            },
+        );
+    }
     let mut frame = kin.buffer();
     let muscles: Vec<&str> = gait2392::MTUS.iter().map(|m| m.0).collect();
     let dofs: Vec<&str> = gait2392::DOFS.iter().map(|d| d.0).collect();

@@ -169,7 +169,8 @@ impl Axis {
         let (x, clamp) = self.clamp(q);
         let u = (x - self.lower) * self.inv_step;
         // `u` is in [0, n]; the last cell [n − 1, n] includes u = n.
-        let first = (u.floor().max(0.0) as usize).min(self.intervals - 1);
+        // `as` truncates, which is the floor of a non-negative `u`.
+        let first = (u as usize).min(self.intervals - 1);
         let t = u - first as f64;
         let s = 1.0 - t;
         let (t2, s2) = (t * t, s * s);

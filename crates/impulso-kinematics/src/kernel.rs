@@ -12,33 +12,30 @@
 
 use crate::axis::Basis;
 
+/// The weights of the first two axes of a spline: `[B_{j0}B_{j1}, B'_{j0}B_{j1},
+/// B_{j0}B'_{j1}]`, index `4·j1 + j0`. Shared by every spline on the same two axes.
+pub(crate) type PairWeights = [[f64; 16]; 3];
+
+/// The [`PairWeights`] of two axes.
+#[inline]
+pub(crate) fn pair_weights(b0: &Basis, b1: &Basis) -> PairWeights {
+    let mut pair = [[0.0; 16]; 3];
+    for j1 in 0..4 {
+        for j0 in 0..4 {
+            pair[0][4 * j1 + j0] = b0.value[j0] * b1.value[j1];
+            pair[1][4 * j1 + j0] = b0.slope[j0] * b1.value[j1];
+            pair[2][4 * j1 + j0] = b0.value[j0] * b1.slope[j1];
+        }
+    }
+    pair
+}
+
 /// What the contraction of one spline at one frame needs.
 struct Context<'a> {
     c: &'a [f64],
     strides: &'a [usize; 4],
     bases: &'a [&'a Basis; 4],
-    /// `[B_{j0}B_{j1}, B'_{j0}B_{j1}, B_{j0}B'_{j1}]`, index `4·j1 + j0`.
-    pair: [[f64; 16]; 3],
-}
-
-impl<'a> Context<'a> {
-    fn new(c: &'a [f64], strides: &'a [usize; 4], bases: &'a [&'a Basis; 4]) -> Self {
-        let (b0, b1) = (bases[0], bases[1]);
-        let mut pair = [[0.0; 16]; 3];
-        for j1 in 0..4 {
-            for j0 in 0..4 {
-                pair[0][4 * j1 + j0] = b0.value[j0] * b1.value[j1];
-                pair[1][4 * j1 + j0] = b0.slope[j0] * b1.value[j1];
-                pair[2][4 * j1 + j0] = b0.value[j0] * b1.slope[j1];
-            }
-        }
-        Context {
-            c,
-            strides,
-            bases,
-            pair,
-        }
-    }
+    pair: &'a PairWeights,
 }
 
 /// Contracts axis 0 alone: `[Σ c_j B_j, Σ c_j B'_j]` over the four coefficients at `base`.
@@ -59,7 +56,7 @@ fn level2(x: &Context<'_>, base: usize) -> [f64; 3] {
     for j1 in 0..4 {
         let start = base + j1 * x.strides[1];
         let row = &x.c[start..start + 4];
-        for (a, w) in acc.iter_mut().zip(&x.pair) {
+        for (a, w) in acc.iter_mut().zip(x.pair) {
             let w = &w[4 * j1..4 * j1 + 4];
             for k in 0..4 {
                 a[k] += row[k] * w[k];
@@ -98,7 +95,7 @@ level!(level4, level3, 4);
 /// to `gradient[..dims]`. `base` is the index of the coefficient at the first non-zero basis
 /// function of every axis, `strides[i]` the distance between neighbouring coefficients along
 /// axis `i` (`strides[0] == 1`), `bases[i]` the basis of axis `i` (entries beyond `dims` are
-/// ignored).
+/// ignored), `pair` the [`pair_weights`] of axes 0 and 1 (ignored in 1-D).
 #[inline]
 pub(crate) fn value_and_gradient(
     dims: usize,
@@ -106,6 +103,7 @@ pub(crate) fn value_and_gradient(
     base: usize,
     strides: &[usize; 4],
     bases: &[&Basis; 4],
+    pair: &PairWeights,
     gradient: &mut [f64],
 ) -> f64 {
     fn split<const N: usize>(r: [f64; N], gradient: &mut [f64]) -> f64 {
@@ -115,7 +113,12 @@ pub(crate) fn value_and_gradient(
     if dims == 1 {
         return split(level1(c, base, bases[0]), gradient);
     }
-    let x = Context::new(c, strides, bases);
+    let x = Context {
+        c,
+        strides,
+        bases,
+        pair,
+    };
     match dims {
         2 => split(level2(&x, base), gradient),
         3 => split(level3(&x, base), gradient),
