@@ -167,7 +167,6 @@ fn kinematics(c: &mut Criterion) {
             },
         );
     }
-    let mut frame = kin.buffer();
     let muscles: Vec<&str> = gait2392::MTUS.iter().map(|m| m.0).collect();
     let dofs: Vec<&str> = gait2392::DOFS.iter().map(|d| d.0).collect();
     let mut exact = model.evaluator(&muscles, &dofs).expect("evaluator");
@@ -182,6 +181,39 @@ fn kinematics(c: &mut Criterion) {
         })
     });
     group.finish();
+
+    // On a machine shared with other jobs the mean is inflated; the fastest of many short
+    // bursts (1000 frames each) is what one undisturbed core does.
+    let burst = |f: &mut dyn FnMut(usize)| {
+        (0..200)
+            .map(|_| {
+                let start = std::time::Instant::now();
+                for k in 0..1000 {
+                    f(k);
+                }
+                start.elapsed().as_secs_f64() / 1000.0
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    let mut frame = kin.buffer();
+    let spline = burst(&mut |k| {
+        kin.evaluate(black_box(&poses[k * 6..k * 6 + 6]), &mut frame)
+            .expect("finite pose");
+    });
+    let exact_min = burst(&mut |k| {
+        black_box(
+            exact
+                .evaluate(black_box(motion.pose(k)))
+                .expect("finite pose")
+                .length(0),
+        );
+    });
+    println!(
+        "fastest burst, per frame: B-splines {:.2} µs, exact paths {:.2} µs (ratio {:.2})",
+        spline * 1e6,
+        exact_min * 1e6,
+        exact_min / spline
+    );
 
     let mut group = c.benchmark_group("walk36 trial, 34 MTUs + 96 moment arms per frame");
     group.sample_size(20);
