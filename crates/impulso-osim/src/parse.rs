@@ -31,6 +31,9 @@ use crate::xml::{
 /// The path point classes Impulso reads.
 const POINT_CLASSES: [&str; 3] = ["PathPoint", "ConditionalPathPoint", "MovingPathPoint"];
 
+/// A joint's rotation axes, translation axes and coordinates (in the order its axes use them).
+type JointAxes = ([AxisMotion; 3], [AxisMotion; 3], Vec<Coordinate>);
+
 /// A frame a socket can name: a body or an offset frame on one.
 struct FrameEntry<'a, 'input> {
     node: Node<'a, 'input>,
@@ -95,6 +98,7 @@ pub(crate) fn parse_model(text: &str, path: &Path) -> Result<Model> {
     };
     b.read_bodies_and_frames()?;
     b.read_joints()?;
+    b.note_angular_velocity_joints();
     let tree = b.build_tree()?;
     let wrap_objects = b.read_wrap_objects();
     let (muscles, paths) = b.read_muscles()?;
@@ -448,14 +452,13 @@ impl<'a, 'input> Builder<'a, 'input> {
 
     /// A `CustomJoint`'s six transform axes; coordinates in the order the axes name them
     /// (as OpenSim reorders them), motion types as OpenSim infers them.
-    #[allow(clippy::type_complexity)]
     fn spatial_transform(
         &self,
         node: Node<'_, '_>,
         what: &str,
         joint: &str,
         mut listed: Vec<Coordinate>,
-    ) -> Result<([AxisMotion; 3], [AxisMotion; 3], Vec<Coordinate>)> {
+    ) -> Result<JointAxes> {
         let transform = child(node, "SpatialTransform").ok_or_else(|| {
             self.src.error(
                 node,
@@ -567,14 +570,13 @@ impl<'a, 'input> Builder<'a, 'input> {
     }
 
     /// The joints with fixed axes, written as spatial transforms (Simbody's mobilizers).
-    #[allow(clippy::type_complexity)]
     fn standard_joint(
         &self,
         node: Node<'_, '_>,
         class: &str,
         what: &str,
         mut coordinates: Vec<Coordinate>,
-    ) -> Result<([AxisMotion; 3], [AxisMotion; 3], Vec<Coordinate>)> {
+    ) -> Result<JointAxes> {
         use MotionType::{Rotational as R, Translational as T};
         let (x, y, z) = (Vec3::x(), Vec3::y(), Vec3::z());
         // (rotation axes driven by coordinates 0.., translation axes driven by the next ones)
@@ -676,6 +678,22 @@ impl<'a, 'input> Builder<'a, 'input> {
             }
         }
         out
+    }
+
+    fn note_angular_velocity_joints(&mut self) {
+        let joints: Vec<String> = self
+            .joints
+            .iter()
+            .filter(|j| j.class == "BallJoint" || j.class == "FreeJoint")
+            .map(|j| format!("{} '{}'", j.class, j.name))
+            .collect();
+        if !joints.is_empty() {
+            self.notes.push(format!(
+                "moment arms about the rotations of {} are -dl/dq with q the body-fixed x-y-z angles; \
+                 OpenSim's computeMomentArm reports them about the parent frame's axes instead",
+                joints.join(", ")
+            ));
+        }
     }
 
     fn note_constraints(&mut self) {
