@@ -31,7 +31,12 @@ pub const INTERVALS: [usize; 6] = [12, 12, 12, 18, 12, 12];
 /// Fits the 34 gait2392 MTUs over [`BOX_DEGREES`], split at their conditional path points and
 /// at the kinks found by scanning, from the exact lengths of `impulso-osim`.
 pub fn fit_gait2392() -> MtuKinematics {
-    let model = Model::from_file(fixtures().join("models/gait2392_thelen2003muscle.osim")).unwrap();
+    fit_model("models/gait2392_thelen2003muscle.osim")
+}
+
+/// [`fit_gait2392`] for any gait2392-like model under `fixtures/`.
+pub fn fit_model(path: &str) -> MtuKinematics {
+    let model = Model::from_file(fixtures().join(path)).unwrap();
     let dofs = gait2392::dofs();
     let mtus = gait2392::mtus();
     let coordinate = |name: &str| model.coordinate_index(name).unwrap();
@@ -123,7 +128,11 @@ type ErrorRow = (String, (f64, f64), (f64, f64));
 /// Per MTU: (RMS, max) of length errors and the worst (RMS, max) of its moment arms, against a
 /// reference table, over its poses.
 fn errors(kin: &MtuKinematics, table: &str) -> Vec<ErrorRow> {
-    let table = reference(table);
+    let table = if table.contains('/') {
+        impulso_io::csv::read_table(fixtures().join(table)).unwrap()
+    } else {
+        reference(table)
+    };
     let poses = reference_poses(&table);
     let out = kin.evaluate_frames(&poses).unwrap();
     let (n_mtus, pairs) = (kin.mtus().len(), kin.moment_arm_pairs());
@@ -195,4 +204,19 @@ fn gait2392_splines_meet_the_accuracy_goal_against_opensim() {
         }
     }
     assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// A subject-scaled model (subject01 of OpenSim's Gait2392 pipeline, its 34 right-leg MTUs),
+/// along its own walking trial: the spline fit holds for scaled models as for the generic one.
+#[test]
+fn scaled_subject_splines_meet_the_accuracy_goal() {
+    let kin = fit_model("osim/subject01_simbody_34.osim");
+    let rows = errors(&kin, "osim/mtu_walk1_subject01scaled_every5.csv");
+    print("subject01 (scaled) walk1, OpenSim 4.6, metres", &rows);
+    for (name, (lr, _), (rr, _)) in &rows {
+        assert!(
+            *lr <= 1e-4 && *rr <= 5e-4,
+            "{name}: length RMS {lr:e}, moment arm RMS {rr:e}"
+        );
+    }
 }
