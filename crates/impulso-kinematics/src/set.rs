@@ -17,7 +17,7 @@ use impulso_core::ids::{DofSet, Identity, MtuSet, gait2392};
 
 use crate::axis::{Axis, Basis, Clamp};
 use crate::error::{KinematicsError, Result, ensure_finite};
-use crate::kernel::{PairWeights, pair_weights, value_and_gradient};
+use crate::kernel::value_and_gradient;
 use crate::piecewise::PiecewiseSpline;
 use crate::tensor::{MAX_DIMS, strides};
 
@@ -62,14 +62,12 @@ struct Record {
     arm_offset: usize,
 }
 
-/// Per piece: the slot of each axis, the coefficient strides, where its coefficients start and
-/// which pair of slots its first two axes are (for 2 to 4 axes).
+/// Per piece: the slot of each axis, the coefficient strides and where its coefficients start.
 #[derive(Debug, Clone, Copy)]
 struct PieceRecord {
     slots: [usize; MAX_DIMS],
     strides: [usize; MAX_DIMS],
     offset: usize,
-    pair: usize,
 }
 
 /// Lengths and moment arms of a set of MTUs as functions of the joint angles, one
@@ -81,8 +79,6 @@ pub struct MtuKinematics {
     splines: Vec<MtuSpline>,
     source: String,
     slots: Vec<Slot>,
-    /// Distinct (slot of axis 0, slot of axis 1) of the pieces with 2 or more axes.
-    pair_slots: Vec<(usize, usize)>,
     records: Vec<Record>,
     pieces: Vec<PieceRecord>,
     breaks: Vec<f64>,
@@ -95,7 +91,6 @@ pub struct MtuKinematics {
 #[derive(Debug, Clone)]
 pub struct FrameBuffer {
     bases: Vec<Basis>,
-    pairs: Vec<PairWeights>,
     lengths: Vec<f64>,
     moment_arms: Vec<f64>,
     clamps: Vec<Clamp>,
@@ -187,7 +182,6 @@ impl MtuKinematics {
             });
         }
         let mut slots: Vec<Slot> = Vec::new();
-        let mut pair_slots: Vec<(usize, usize)> = Vec::new();
         let mut records = Vec::with_capacity(splines.len());
         let mut pieces = Vec::new();
         let mut breaks = Vec::new();
@@ -234,7 +228,6 @@ impl MtuKinematics {
                     slots: [0; MAX_DIMS],
                     strides: strides(piece.axes()),
                     offset: coefficients.len(),
-                    pair: 0,
                 };
                 for (i, (&dof, &axis)) in s.dofs.iter().zip(piece.axes()).enumerate() {
                     let slot = Slot { dof, axis };
@@ -243,16 +236,6 @@ impl MtuKinematics {
                         None => {
                             slots.push(slot);
                             slots.len() - 1
-                        }
-                    };
-                }
-                if dims >= 2 {
-                    let key = (p.slots[0], p.slots[1]);
-                    p.pair = match pair_slots.iter().position(|x| *x == key) {
-                        Some(k) => k,
-                        None => {
-                            pair_slots.push(key);
-                            pair_slots.len() - 1
                         }
                     };
                 }
@@ -267,7 +250,6 @@ impl MtuKinematics {
             splines,
             source: source.into(),
             slots,
-            pair_slots,
             records,
             pieces,
             breaks,
@@ -374,7 +356,6 @@ impl MtuKinematics {
                 .iter()
                 .map(|s| s.axis.basis(s.axis.lower()))
                 .collect(),
-            pairs: vec![[[0.0; 16]; 3]; self.pair_slots.len().max(1)],
             lengths: vec![0.0; self.mtus.len()],
             moment_arms: vec![0.0; self.pairs.len()],
             clamps: vec![Clamp::Inside; self.dofs.len()],
@@ -394,7 +375,6 @@ impl MtuKinematics {
             });
         }
         if buffer.bases.len() != self.slots.len()
-            || buffer.pairs.len() != self.pair_slots.len().max(1)
             || buffer.lengths.len() != self.mtus.len()
             || buffer.moment_arms.len() != self.pairs.len()
             || buffer.clamps.len() != self.dofs.len()
@@ -409,9 +389,6 @@ impl MtuKinematics {
             let q = pose[slot.dof];
             ensure_finite(q, || format!("pose, DOF '{}'", self.dofs[slot.dof].name))?;
             *basis = slot.axis.basis(q);
-        }
-        for (&(a, b), pair) in self.pair_slots.iter().zip(buffer.pairs.iter_mut()) {
-            *pair = pair_weights(&buffer.bases[a], &buffer.bases[b]);
         }
         buffer.clamps.fill(Clamp::Inside);
         let bases = &buffer.bases;
@@ -445,14 +422,12 @@ impl MtuKinematics {
                     .zip(&piece.strides)
                     .map(|(x, s)| x.first * s)
                     .sum::<usize>();
-            let pair = &buffer.pairs[piece.pair];
             *length = value_and_gradient(
                 d,
                 &self.coefficients,
                 base,
                 &piece.strides,
                 &b,
-                pair,
                 &mut gradient,
             );
             let arms = &mut buffer.moment_arms[record.arm_offset..record.arm_offset + d];
