@@ -2,7 +2,9 @@
 
 pub mod envelope;
 pub mod inspect;
+pub mod kinematics;
 pub mod mtu;
+pub mod muscle_analysis;
 pub mod primitives;
 pub mod stances;
 pub mod synergies;
