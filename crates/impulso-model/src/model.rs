@@ -1,0 +1,545 @@
+//! [`Model`]: a subject prepared for execution, frame by frame ([`Model::step`], no allocation)
+//! or over a whole trial ([`Model::simulate`], MTUs in parallel), with identical numbers.
+
+use rayon::prelude::*;
+
+use impulso_activation::{
+    ActivationFilter, ActivationParameters, DelayLine, ElectromechanicalDelay, Startup,
+};
+use impulso_hill::{
+    EquilibriumSettings, Mtu, MtuOptions, MtuOutput, MtuParameters, MtuState, TendonModel,
+    VelocityEstimate, simulate_trial,
+};
+use impulso_kinematics::{FrameBuffer, MtuKinematics};
+
+use crate::error::check_len;
+use crate::output::{FrameOutput, MtuColumns, MtuTrace, TrialOutput};
+use crate::prepared::{PreparedTrial, delay_at};
+use crate::subject::{Subject, kinematics_dof, kinematics_mtu};
+use crate::{ModelError, Result};
+
+/// Below this many MTU-frames, [`Model::simulate`] stays on one thread.
+const PARALLEL_WORK: usize = 20_000;
+
+/// How the model computes what the subject does not say: the activation start-up, the
+/// elastic-equilibrium solver, the fibre-velocity estimate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModelOptions {
+    /// How the activation filter starts (default CEINMS 0.9's rule).
+    pub startup: Startup,
+    /// The elastic-equilibrium solver (default Newton to 1e-10 N on CEINMS's bracket;
+    /// `EquilibriumSettings::CEINMS_BRENT` takes CEINMS's own steps).
+    pub equilibrium: EquilibriumSettings,
+    /// Past fibre lengths in the streaming velocity estimate (1–3; 3 as CEINMS).
+    pub velocity_history: usize,
+    /// Fibre velocity: from the fibre-length history (causal: the only choice for
+    /// [`Model::step`] and for elastic tendons), or, with rigid tendons in
+    /// [`Model::simulate`] only, from a spline through the whole trial (CEINMS 0.9 offline).
+    pub velocity: VelocityEstimate,
+}
+
+impl Default for ModelOptions {
+    fn default() -> Self {
+        ModelOptions {
+            startup: Startup::Ceinms,
+            equilibrium: EquilibriumSettings::CEINMS,
+            velocity_history: 3,
+            velocity: VelocityEstimate::History,
+        }
+    }
+}
+
+impl ModelOptions {
+    /// CEINMS 0.9 offline, step for step: whole-trial spline velocities (rigid tendons) and
+    /// Brent's solver to 1e-6 m (elastic tendons). With a rigid tendon this reproduces
+    /// CEINMS's stiff outputs to their print precision; it cannot [`Model::step`].
+    pub fn ceinms_offline(tendon: TendonModel) -> Self {
+        ModelOptions {
+            equilibrium: EquilibriumSettings::CEINMS_BRENT,
+            velocity: match tendon {
+                TendonModel::Rigid => VelocityEstimate::TrialSpline,
+                TendonModel::ElasticEquilibrium => VelocityEstimate::History,
+            },
+            ..ModelOptions::default()
+        }
+    }
+}
+
+/// The subject's kinematics and where its MTUs and pairs are in them.
+#[derive(Debug, Clone)]
+struct Bound {
+    kinematics: MtuKinematics,
+    buffer: FrameBuffer,
+    /// Subject MTU → kinematics MTU.
+    mtu: Vec<usize>,
+    /// Subject pair → kinematics moment-arm pair.
+    pair: Vec<usize>,
+    angle_dofs: Vec<String>,
+}
+
+impl Bound {
+    fn new(subject: &Subject, k: &MtuKinematics, pairs: &[(usize, usize)]) -> Result<Self> {
+        let mtu = subject
+            .mtus
+            .iter()
+            .map(|m| {
+                kinematics_mtu(k, m).ok_or_else(|| {
+                    ModelError::invalid(format!("MTU '{}', kinematics", m.name), "no spline")
+                })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let pair = pairs
+            .iter()
+            .map(|&(m, d)| {
+                let kd = kinematics_dof(k, &subject.dofs[d]);
+                k.moment_arm_pairs()
+                    .iter()
+                    .position(|&(km, kdof)| km == mtu[m] && Some(kdof) == kd)
+                    .ok_or_else(|| {
+                        ModelError::invalid(
+                            format!("MTU '{}', kinematics", subject.mtus[m].name),
+                            format!("no moment arm about '{}'", subject.dofs[d]),
+                        )
+                    })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Bound {
+            buffer: k.buffer(),
+            angle_dofs: k.dofs().iter().map(|d| d.name.clone()).collect(),
+            kinematics: k.clone(),
+            mtu,
+            pair,
+        })
+    }
+}
+
+/// A subject prepared for open-loop execution at one sample rate: its MTUs (`impulso-hill`),
+/// activation filters and delay lines (`impulso-activation`) and kinematics
+/// (`impulso-kinematics`), with the state of a run.
+///
+/// * [`Model::step`]`(angles, excitations)` advances one frame from joint angles, and
+///   [`Model::step_prescribed`] from given MTU lengths and moment arms; the excitations are
+///   those of the current instant (the model applies the delay). Neither allocates.
+/// * [`Model::simulate`] runs a [`PreparedTrial`] (MTUs on several threads); its numbers are
+///   exactly those of stepping the same frames after [`Model::preload`]ing the trial's
+///   pre-roll.
+/// * [`Model::simulate_mtu`] runs one MTU with given parameters into an [`MtuTrace`] (for
+///   calibration).
+#[derive(Debug, Clone)]
+pub struct Model {
+    mtu_names: Vec<String>,
+    dof_names: Vec<String>,
+    mtus: Vec<Mtu>,
+    filters: Vec<ActivationFilter>,
+    states: Vec<MtuState>,
+    delay_lines: Vec<DelayLine>,
+    pairs: Vec<(usize, usize)>,
+    kinematics: Option<Bound>,
+    rate: f64,
+    dt: f64,
+    delay: ElectromechanicalDelay,
+    options: ModelOptions,
+    out: FrameOutput,
+    frames: usize,
+}
+
+impl Model {
+    /// Prepares `subject` (validated again) to run at `rate` Hz, the rate of the trial's
+    /// kinematics; the electromechanical delay must be a whole number of samples at it.
+    pub fn new(subject: &Subject, rate: f64, options: ModelOptions) -> Result<Self> {
+        subject.validate()?;
+        if !(rate.is_finite() && rate > 0.0) {
+            return Err(ModelError::input(
+                "model rate",
+                format!("{rate} Hz: must be > 0"),
+            ));
+        }
+        let tendon = subject.tendon.model();
+        if options.velocity == VelocityEstimate::TrialSpline && tendon != TendonModel::Rigid {
+            return Err(ModelError::input(
+                "model options, velocity",
+                "a whole-trial spline velocity needs rigid tendons",
+            ));
+        }
+        let delay = delay_at(subject, rate)?;
+        let curves = subject.curves.curve_set()?;
+        let mtu_options = MtuOptions {
+            tendon,
+            velocity_history: options.velocity_history,
+            clip_velocity: true,
+            equilibrium: options.equilibrium,
+        };
+        let mtus = (0..subject.mtus.len())
+            .map(|m| Mtu::new(subject.hill_parameters(m), curves.clone(), mtu_options))
+            .collect::<std::result::Result<Vec<_>, _>>()?;
+        let filters = subject
+            .mtus
+            .iter()
+            .map(|m| {
+                ActivationFilter::new(m.name.clone(), m.activation_parameters(), options.startup)
+            })
+            .collect::<std::result::Result<Vec<_>, _>>()?;
+        let pairs = subject.moment_arm_pairs();
+        let kinematics = subject
+            .kinematics
+            .as_ref()
+            .map(|k| Bound::new(subject, k, &pairs))
+            .transpose()?;
+        let n = mtus.len();
+        Ok(Model {
+            mtu_names: subject.mtus.iter().map(|m| m.name.clone()).collect(),
+            dof_names: subject.dofs.clone(),
+            states: vec![MtuState::new(); n],
+            delay_lines: vec![DelayLine::new(delay, 0.0); n],
+            out: FrameOutput::new(n, pairs.len(), subject.dofs.len()),
+            mtus,
+            filters,
+            pairs,
+            kinematics,
+            rate,
+            dt: 1.0 / rate,
+            delay,
+            options,
+            frames: 0,
+        })
+    }
+
+    /// A model at the rate of `trial`.
+    pub fn for_trial(
+        subject: &Subject,
+        trial: &PreparedTrial,
+        options: ModelOptions,
+    ) -> Result<Self> {
+        Model::new(subject, trial.rate(), options)
+    }
+
+    /// The MTU names (output order).
+    pub fn mtu_names(&self) -> &[String] {
+        &self.mtu_names
+    }
+
+    /// The DOF names of the moments (output order).
+    pub fn dof_names(&self) -> &[String] {
+        &self.dof_names
+    }
+
+    /// The DOFs of the angles [`Model::step`] takes, in order (the kinematics' DOFs; empty
+    /// without kinematics).
+    pub fn angle_dofs(&self) -> &[String] {
+        self.kinematics.as_ref().map_or(&[], |k| &k.angle_dofs)
+    }
+
+    /// The (MTU, DOF) pair of each moment arm.
+    pub fn pairs(&self) -> &[(usize, usize)] {
+        &self.pairs
+    }
+
+    /// The sample rate, Hz.
+    pub fn rate(&self) -> f64 {
+        self.rate
+    }
+
+    /// The electromechanical delay.
+    pub fn delay(&self) -> ElectromechanicalDelay {
+        self.delay
+    }
+
+    /// The options.
+    pub fn options(&self) -> &ModelOptions {
+        &self.options
+    }
+
+    /// MTU `m` (its parameters, curves and options).
+    pub fn mtu(&self, m: usize) -> &Mtu {
+        &self.mtus[m]
+    }
+
+    /// The activation parameters of MTU `m`.
+    pub fn activation_parameters(&self, m: usize) -> ActivationParameters {
+        self.filters[m].parameters()
+    }
+
+    /// Replaces MTU `m`'s parameters (validated; nothing changes on error) and resets the run.
+    pub fn set_mtu_parameters(
+        &mut self,
+        m: usize,
+        hill: MtuParameters,
+        activation: ActivationParameters,
+    ) -> Result<()> {
+        let mut mtu = self.mtus[m].clone();
+        mtu.set_parameters(hill)?;
+        let mut filter = self.filters[m].clone();
+        filter.set_parameters(activation)?;
+        self.mtus[m] = mtu;
+        self.filters[m] = filter;
+        self.reset();
+        Ok(())
+    }
+
+    /// Frames stepped since the last reset.
+    pub fn frames(&self) -> usize {
+        self.frames
+    }
+
+    /// The last frame's output.
+    pub fn output(&self) -> &FrameOutput {
+        &self.out
+    }
+
+    /// Back to rest: delay lines empty (zero excitation), filters and MTU states reset.
+    pub fn reset(&mut self) {
+        self.delay_lines.iter_mut().for_each(DelayLine::reset);
+        self.filters.iter_mut().for_each(ActivationFilter::reset);
+        self.states.iter_mut().for_each(MtuState::reset);
+        self.frames = 0;
+    }
+
+    /// Feeds one frame of excitations (the subject's MTU order) into the delay lines without
+    /// advancing: call it `delay().samples()` times before the first [`Model::step`] to start
+    /// with a known excitation history (a trial's pre-roll) instead of rest.
+    pub fn preload(&mut self, excitations: &[f64]) -> Result<()> {
+        check_len("excitations", self.mtus.len(), excitations.len())?;
+        for (m, (line, &e)) in self.delay_lines.iter_mut().zip(excitations).enumerate() {
+            finite_excitation(&self.mtu_names[m], e, self.frames)?;
+            line.push(e);
+        }
+        Ok(())
+    }
+
+    /// One frame from joint angles (radians, one per [`Model::angle_dofs`]) and the MTUs'
+    /// current excitations. Allocates nothing. After an error, [`Model::reset`] before
+    /// stepping on.
+    pub fn step(&mut self, angles: &[f64], excitations: &[f64]) -> Result<&FrameOutput> {
+        let bound = self.kinematics.as_mut().ok_or_else(|| {
+            ModelError::input(
+                "Model::step",
+                "the subject has no kinematics: use step_prescribed",
+            )
+        })?;
+        bound.kinematics.evaluate(angles, &mut bound.buffer)?;
+        let lengths = bound.buffer.lengths();
+        for (l, &k) in self.out.mtu_length_mut().iter_mut().zip(&bound.mtu) {
+            *l = lengths[k];
+        }
+        let arms = bound.buffer.moment_arms();
+        for (r, &k) in self.out.moment_arms.iter_mut().zip(&bound.pair) {
+            *r = arms[k];
+        }
+        self.out.clamped = bound.buffer.any_clamped();
+        self.advance(excitations)
+    }
+
+    /// One frame from given MTU lengths (m, one per MTU) and moment arms (m, one per
+    /// [`Model::pairs`]) and the MTUs' current excitations. Allocates nothing.
+    pub fn step_prescribed(
+        &mut self,
+        mtu_lengths: &[f64],
+        moment_arms: &[f64],
+        excitations: &[f64],
+    ) -> Result<&FrameOutput> {
+        check_len("MTU lengths", self.mtus.len(), mtu_lengths.len())?;
+        check_len("moment arms", self.pairs.len(), moment_arms.len())?;
+        if let Some(p) = moment_arms.iter().position(|r| !r.is_finite()) {
+            let (m, d) = self.pairs[p];
+            return Err(ModelError::input(
+                format!(
+                    "moment arm of MTU '{}' about '{}'",
+                    self.mtu_names[m], self.dof_names[d]
+                ),
+                format!("non-finite at frame {}", self.frames),
+            ));
+        }
+        self.out.mtu_length_mut().copy_from_slice(mtu_lengths);
+        self.out.moment_arms.copy_from_slice(moment_arms);
+        self.out.clamped = false;
+        self.advance(excitations)
+    }
+
+    /// Activation, MTU dynamics and moments for the frame whose geometry is in `self.out`.
+    fn advance(&mut self, excitations: &[f64]) -> Result<&FrameOutput> {
+        check_len("excitations", self.mtus.len(), excitations.len())?;
+        if self.options.velocity == VelocityEstimate::TrialSpline {
+            return Err(ModelError::input(
+                "Model::step",
+                "whole-trial spline velocities need the whole trial: use simulate",
+            ));
+        }
+        for (m, &e) in excitations.iter().enumerate() {
+            finite_excitation(&self.mtu_names[m], e, self.frames)?;
+            let delayed = self.delay_lines[m].push(e);
+            let a = self.filters[m].step(delayed)?;
+            let l_mt = self.out.get(crate::Quantity::MtuLength)[m];
+            let o = self.mtus[m].step(&mut self.states[m], l_mt, a, self.dt)?;
+            self.out.set_mtu(m, e, a, l_mt, &o);
+        }
+        let FrameOutput {
+            values,
+            moment_arms,
+            moments,
+            ..
+        } = &mut self.out;
+        let forces = &values[crate::Quantity::Force.index()];
+        moments.fill(0.0);
+        for (&(m, d), r) in self.pairs.iter().zip(moment_arms.iter()) {
+            moments[d] += r * forces[m];
+        }
+        self.frames += 1;
+        Ok(&self.out)
+    }
+
+    fn check_trial(&self, trial: &PreparedTrial) -> Result<()> {
+        if ((trial.rate() - self.rate) / self.rate).abs() > 1e-9 || trial.delay() != self.delay {
+            return Err(ModelError::input(
+                "prepared trial",
+                format!(
+                    "is at {} Hz, the model at {} Hz: build the model for the trial (Model::for_trial)",
+                    trial.rate(),
+                    self.rate
+                ),
+            ));
+        }
+        if trial.geometry().pairs() != self.pairs.as_slice() {
+            return Err(ModelError::input(
+                "prepared trial",
+                "was prepared for another subject (its MTU–DOF pairs differ)",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Runs MTU `m` of `trial` with `mtu` and `filter` from rest, calling `sink(e, a, l_mt,
+    /// output)` at every frame.
+    fn run_mtu(
+        &self,
+        trial: &PreparedTrial,
+        m: usize,
+        mtu: &Mtu,
+        filter: &mut ActivationFilter,
+        mut sink: impl FnMut(f64, f64, f64, &MtuOutput),
+    ) -> Result<()> {
+        filter.reset();
+        let lengths = trial.geometry().mtu_length(m);
+        let excitation = trial.excitation(m);
+        match self.options.velocity {
+            VelocityEstimate::History => {
+                let mut state = MtuState::new();
+                for (k, input) in trial.filter_input(m).enumerate() {
+                    let a = filter.step(input)?;
+                    let o = mtu.step(&mut state, lengths[k], a, self.dt)?;
+                    sink(excitation[k], a, lengths[k], &o);
+                }
+            }
+            VelocityEstimate::TrialSpline => {
+                let activation = trial
+                    .filter_input(m)
+                    .map(|e| filter.step(e))
+                    .collect::<std::result::Result<Vec<f64>, _>>()?;
+                let outputs = simulate_trial(
+                    mtu,
+                    trial.time(),
+                    lengths,
+                    &activation,
+                    VelocityEstimate::TrialSpline,
+                )?;
+                for (k, o) in outputs.iter().enumerate() {
+                    sink(excitation[k], activation[k], lengths[k], o);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Runs a whole prepared trial from rest (the model's own state is left alone). MTUs run
+    /// on several threads; the numbers are those of [`Model::step_prescribed`] frame by
+    /// frame after [`Model::preload`]ing the pre-roll.
+    pub fn simulate(&self, trial: &PreparedTrial) -> Result<TrialOutput> {
+        self.check_trial(trial)?;
+        let n_frames = trial.len();
+        let one = |m: usize| -> Result<MtuColumns> {
+            let mut columns = MtuColumns::with_frames(n_frames);
+            let mut filter = self.filters[m].clone();
+            self.run_mtu(trial, m, &self.mtus[m], &mut filter, |e, a, l, o| {
+                columns.push(e, a, l, o)
+            })?;
+            columns.clamped_excitations = filter.clamped_samples();
+            Ok(columns)
+        };
+        let per_mtu: Vec<MtuColumns> = if n_frames * self.mtus.len() >= PARALLEL_WORK {
+            (0..self.mtus.len())
+                .into_par_iter()
+                .map(one)
+                .collect::<Result<_>>()?
+        } else {
+            (0..self.mtus.len()).map(one).collect::<Result<_>>()?
+        };
+        let mut values: [Vec<Vec<f64>>; 10] = Default::default();
+        let (mut penalty, mut no_root_frames, mut clamped_excitations) =
+            (Vec::new(), Vec::new(), Vec::new());
+        for columns in per_mtu {
+            for (q, column) in values.iter_mut().zip(columns.values) {
+                q.push(column);
+            }
+            penalty.push(columns.penalty);
+            no_root_frames.push(columns.no_root_frames);
+            clamped_excitations.push(columns.clamped_excitations);
+        }
+        let forces = &values[crate::Quantity::Force.index()];
+        let mut moments = vec![vec![0.0; n_frames]; self.dof_names.len()];
+        for (p, &(m, d)) in self.pairs.iter().enumerate() {
+            let arms = trial.geometry().moment_arm(p);
+            for ((total, r), f) in moments[d].iter_mut().zip(arms).zip(&forces[m]) {
+                *total += r * f;
+            }
+        }
+        Ok(TrialOutput {
+            time: trial.time().to_vec(),
+            mtu_names: self.mtu_names.clone(),
+            dof_names: self.dof_names.clone(),
+            values,
+            moments,
+            penalty,
+            no_root_frames,
+            clamped_excitations,
+        })
+    }
+
+    /// Runs MTU `m` of `trial` alone with the given parameters (validated; the model is not
+    /// changed) into `trace`, whose buffers are reused. With the model's own parameters the
+    /// trace equals that MTU's columns of [`Model::simulate`].
+    pub fn simulate_mtu(
+        &self,
+        trial: &PreparedTrial,
+        m: usize,
+        hill: &MtuParameters,
+        activation: ActivationParameters,
+        trace: &mut MtuTrace,
+    ) -> Result<()> {
+        self.check_trial(trial)?;
+        if m >= self.mtus.len() {
+            return Err(ModelError::input(
+                "MTU index",
+                format!("{m}: the model has {} MTUs", self.mtus.len()),
+            ));
+        }
+        let mtu = Mtu::new(
+            hill.clone(),
+            self.mtus[m].curves().clone(),
+            *self.mtus[m].options(),
+        )?;
+        let mut filter =
+            ActivationFilter::new(self.mtu_names[m].clone(), activation, self.options.startup)?;
+        trace.clear();
+        self.run_mtu(trial, m, &mtu, &mut filter, |_, a, _, o| trace.push(a, o))
+    }
+}
+
+fn finite_excitation(mtu: &str, e: f64, frame: usize) -> Result<()> {
+    if e.is_finite() {
+        Ok(())
+    } else {
+        Err(ModelError::input(
+            format!("excitation of MTU '{mtu}'"),
+            format!("non-finite ({e}) at frame {frame}"),
+        ))
+    }
+}

@@ -1,0 +1,398 @@
+//! A [`Subject`] from an OpenSim model (`impulso-osim`): the muscles' parameters, the DOFs
+//! they span, and their kinematics fitted on a grid from the exact path lengths
+//! (`impulso-kinematics`), split where the paths switch.
+
+use std::sync::Mutex;
+
+use impulso_core::ids::{DofSet, Identity, MtuSet, gait2392};
+use impulso_kinematics::{
+    Axis, EndCondition, GridOptions, GridSpec, KinkOptions, LengthSampler, SamplerError,
+    detect_kinks, fit_grid, merge_breaks,
+};
+use impulso_osim::{Model as OsimModel, MtuEvaluator, PathPointKind};
+
+use crate::curves::Curves;
+use crate::groups::{StrengthGroup, gait2392_strength_groups};
+use crate::subject::{Activation, Subject, SubjectMtu, Tendon};
+use crate::{ModelError, Result};
+
+/// The box of the kinematics grid, degrees, for gait2392's six DOFs (hip flexion, adduction,
+/// rotation, knee, ankle, subtalar): walking, running and the OpenSim reference sweeps with a
+/// margin, as `impulso-kinematics` validates it against OpenSim (the models' own ±120° hip
+/// and ±90° ankle spend nodes on poses no one reaches). Angles beyond are clamped and reported.
+pub const GAIT_BOX_DEGREES: [(&str, f64, f64, usize); 6] = [
+    ("hip_flexion_r", -40.0, 130.0, 12),
+    ("hip_adduction_r", -50.0, 40.0, 12),
+    ("hip_rotation_r", -50.0, 50.0, 12),
+    ("knee_angle_r", -120.0, 10.0, 18),
+    ("ankle_angle_r", -60.0, 50.0, 12),
+    ("subtalar_angle_r", -35.0, 35.0, 12),
+];
+
+/// One DOF of the kinematics grid: its range (radians) and number of intervals.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridAxis {
+    /// The coordinate.
+    pub dof: String,
+    /// Lower bound, rad.
+    pub lower: f64,
+    /// Upper bound, rad.
+    pub upper: f64,
+    /// Intervals (before the refinement of low-dimensional splines).
+    pub intervals: usize,
+}
+
+/// How [`subject_from_osim`] builds a subject.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OsimSubjectOptions {
+    /// The subject's name (the model's when `None`).
+    pub name: Option<String>,
+    /// The DOFs whose moments are computed. Empty: gait2392's six right-leg DOFs when the
+    /// model has them all, else every coordinate the chosen muscles span.
+    pub dofs: Vec<String>,
+    /// The muscles. Empty: gait2392's 34 right-leg MTUs when the model has them all, else
+    /// every muscle without wrapping that spans 1 to 4 coordinates, one of them a DOF.
+    pub muscles: Vec<String>,
+    /// Grid ranges and intervals per coordinate; coordinates not listed use
+    /// [`GAIT_BOX_DEGREES`] when they are gait2392's, else the model's range and 12 intervals.
+    pub grid: Vec<GridAxis>,
+    /// Interval factors for splines of 1, 2, 3, 4 DOFs ([`GridOptions::refine`]).
+    pub refine: [usize; 4],
+    /// Spline end conditions.
+    pub end: EndCondition,
+    /// Scan each coordinate for kinks and split the splines there (as well as at the
+    /// conditional path points, which always split them).
+    pub kink_scan: bool,
+    /// Every MTU's damping `δ`.
+    pub damping: f64,
+    /// Every MTU's activation parameters.
+    pub activation: Activation,
+    /// Every MTU's strength coefficient.
+    pub strength: f64,
+    /// The tendon model.
+    pub tendon: Tendon,
+    /// The electromechanical delay, s.
+    pub electromechanical_delay: f64,
+    /// `γ` of the activation-dependent optimal fibre length.
+    pub optimal_fiber_length_change: f64,
+    /// The strength groups; `None`: SPEC §9's (the members present).
+    pub strength_groups: Option<Vec<StrengthGroup>>,
+}
+
+impl Default for OsimSubjectOptions {
+    /// The paper's model from gait2392: its 6 DOFs and 34 MTUs, elastic tendons, CEINMS's
+    /// uncalibrated activation (`C1 = C2 = A = −0.5`), damping 0.1 (CEINMS), strength 1,
+    /// 10 ms delay, `γ = 0.15`, SPEC §9's strength groups, splines over [`GAIT_BOX_DEGREES`].
+    fn default() -> Self {
+        OsimSubjectOptions {
+            name: None,
+            dofs: Vec::new(),
+            muscles: Vec::new(),
+            grid: Vec::new(),
+            refine: GridOptions::default().refine,
+            end: EndCondition::NotAKnot,
+            kink_scan: true,
+            damping: 0.1,
+            activation: Activation::default(),
+            strength: 1.0,
+            tendon: Tendon::ElasticEquilibrium,
+            electromechanical_delay: 0.01,
+            optimal_fiber_length_change: 0.15,
+            strength_groups: None,
+        }
+    }
+}
+
+/// Lengths from the model, one evaluator per thread (kept in a pool between calls).
+struct OsimSampler<'a> {
+    template: &'a MtuEvaluator,
+    pool: Mutex<Vec<MtuEvaluator>>,
+    default: Vec<f64>,
+    /// Model coordinate of each grid DOF.
+    columns: Vec<usize>,
+}
+
+impl LengthSampler for OsimSampler<'_> {
+    fn lengths(
+        &self,
+        pose: &[f64],
+        mtus: &[usize],
+        lengths: &mut [f64],
+    ) -> std::result::Result<(), SamplerError> {
+        let pooled = self.pool.lock().map_err(|_| "sampler pool poisoned")?.pop();
+        let mut evaluator = pooled.unwrap_or_else(|| self.template.clone());
+        let mut q = self.default.clone();
+        for (&c, &v) in self.columns.iter().zip(pose) {
+            q[c] = v;
+        }
+        {
+            let frame = evaluator.evaluate(&q)?;
+            for (l, &m) in lengths.iter_mut().zip(mtus) {
+                *l = frame.length(m);
+            }
+        }
+        self.pool
+            .lock()
+            .map_err(|_| "sampler pool poisoned")?
+            .push(evaluator);
+        Ok(())
+    }
+}
+
+/// What [`subject_from_osim`] noticed: muscles left out and why, splines split.
+pub type Notes = Vec<String>;
+
+/// The identity `known` has for `name`, or a plain one.
+fn identity<K: impulso_core::ids::IdKind>(
+    known: &impulso_core::ids::IdSet<K>,
+    name: &str,
+) -> Identity {
+    known
+        .find(name)
+        .cloned()
+        .unwrap_or_else(|| Identity::new(name))
+}
+
+fn gait2392_if_complete<'a>(
+    have: impl Fn(&str) -> bool,
+    names: impl Iterator<Item = &'a str>,
+) -> Option<Vec<String>> {
+    let names: Vec<String> = names.map(str::to_string).collect();
+    names.iter().all(|n| have(n)).then_some(names)
+}
+
+/// Builds a subject from an OpenSim model: parameters from the model's muscles, the DOFs each
+/// spans, and its kinematics fitted on a grid (see [`OsimSubjectOptions`]). `progress(done,
+/// total)` follows the sampling of poses. Returns the subject (validated) and notes.
+pub fn subject_from_osim(
+    model: &OsimModel,
+    options: &OsimSubjectOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<(Subject, Notes)> {
+    let mut notes = Notes::new();
+    let coordinates = model.coordinates();
+    let dofs: Vec<String> = if options.dofs.is_empty() {
+        gait2392_if_complete(
+            |n| model.coordinate_index(n).is_some(),
+            gait2392::DOFS.iter().map(|d| d.0),
+        )
+        .unwrap_or_default()
+    } else {
+        options.dofs.clone()
+    };
+    for d in &dofs {
+        model.require_coordinate(d)?;
+    }
+    let explicit = !options.muscles.is_empty();
+    let candidates: Vec<String> = if explicit {
+        options.muscles.clone()
+    } else {
+        gait2392_if_complete(
+            |n| model.muscle_index(n).is_some(),
+            gait2392::MTUS.iter().map(|m| m.0),
+        )
+        .unwrap_or_else(|| model.muscles().iter().map(|m| m.name.clone()).collect())
+    };
+    // Muscles kept, with their spanned model coordinates.
+    let mut muscles: Vec<(String, Vec<usize>)> = Vec::new();
+    for name in candidates {
+        let muscle = model.muscle(&name)?;
+        let spans = model.spanned_coordinates(&name)?;
+        let reason = if !muscle.wrap_objects.is_empty() {
+            Some(format!(
+                "wraps over {} (not supported yet)",
+                muscle.wrap_objects.join(", ")
+            ))
+        } else if !(1..=4).contains(&spans.len()) {
+            Some(format!(
+                "spans {} coordinates (1 to 4 are supported)",
+                spans.len()
+            ))
+        } else if !dofs.is_empty() && !spans.iter().any(|&c| dofs.contains(&coordinates[c].name)) {
+            Some("spans none of the subject's DOFs".into())
+        } else {
+            None
+        };
+        match reason {
+            Some(why) if explicit => {
+                return Err(ModelError::invalid(format!("muscle '{name}'"), why));
+            }
+            Some(why) => notes.push(format!("{name} left out: {why}")),
+            None => muscles.push((name, spans)),
+        }
+    }
+    if muscles.is_empty() {
+        return Err(ModelError::invalid(
+            format!("model '{}'", model.name()),
+            "no muscle can be used",
+        ));
+    }
+    // The grid DOFs: every coordinate some muscle spans, in model order.
+    let mut spanned = vec![false; coordinates.len()];
+    for (_, s) in &muscles {
+        s.iter().for_each(|&c| spanned[c] = true);
+    }
+    let columns: Vec<usize> = (0..coordinates.len()).filter(|&c| spanned[c]).collect();
+    let dofs = if dofs.is_empty() {
+        columns
+            .iter()
+            .map(|&c| coordinates[c].name.clone())
+            .collect()
+    } else {
+        dofs
+    };
+    let known_dofs = gait2392::dofs();
+    let known_mtus = gait2392::mtus();
+    let grid_dofs = DofSet::new(
+        columns
+            .iter()
+            .map(|&c| identity(&known_dofs, &coordinates[c].name))
+            .collect(),
+    )?;
+    let mtus = MtuSet::new(
+        muscles
+            .iter()
+            .map(|(n, _)| identity(&known_mtus, n))
+            .collect(),
+    )?;
+    let grid_of = |c: usize| {
+        columns
+            .iter()
+            .position(|&x| x == c)
+            .expect("spanned coordinates are grid DOFs")
+    };
+    let spans: Vec<Vec<usize>> = muscles
+        .iter()
+        .map(|(_, s)| s.iter().map(|&c| grid_of(c)).collect())
+        .collect();
+    let mut axes = Vec::with_capacity(columns.len());
+    for &c in &columns {
+        let coordinate = &coordinates[c];
+        let given = options.grid.iter().find(|g| g.dof == coordinate.name);
+        let gait = GAIT_BOX_DEGREES.iter().find(|g| g.0 == coordinate.name);
+        let (lower, upper, n) = match (given, gait) {
+            (Some(g), _) => (g.lower, g.upper, g.intervals),
+            (None, Some(&(_, lo, hi, n))) => (lo.to_radians(), hi.to_radians(), n),
+            (None, None) => (coordinate.range[0], coordinate.range[1], 12),
+        };
+        axes.push(Axis::new(lower, upper, n).map_err(|e| {
+            ModelError::invalid(
+                format!("kinematics grid of DOF '{}'", coordinate.name),
+                e.to_string(),
+            )
+        })?);
+    }
+    let default = model.default_coordinates();
+    let reference: Vec<f64> = columns.iter().map(|&c| default[c]).collect();
+    let spec = GridSpec::new(grid_dofs, axes, reference)?;
+
+    // OpenSim keeps a conditional point while its coordinate is within its range ± 1e-5.
+    let mut breaks: Vec<Vec<(usize, f64)>> = Vec::with_capacity(muscles.len());
+    for (name, _) in &muscles {
+        let mut own = Vec::new();
+        for p in &model.muscle(name)?.path_points {
+            if let PathPointKind::Conditional { coordinate, range } = &p.kind
+                && let Some(c) = model.coordinate_index(coordinate).filter(|c| spanned[*c])
+            {
+                own.push((grid_of(c), range[0] - 1e-5));
+                own.push((grid_of(c), range[1] + 1e-5));
+            }
+        }
+        breaks.push(own);
+    }
+    let names: Vec<&str> = muscles.iter().map(|(n, _)| n.as_str()).collect();
+    let none: [&str; 0] = [];
+    let template = model.evaluator(&names, &none)?;
+    let sampler = OsimSampler {
+        template: &template,
+        pool: Mutex::new(Vec::new()),
+        default,
+        columns: columns.clone(),
+    };
+    if options.kink_scan {
+        let kinks = detect_kinks(&spec, &spans, &sampler, &KinkOptions::default())?;
+        breaks = merge_breaks(&breaks, &kinks, 1e-3);
+    }
+    let grid = GridOptions {
+        end: options.end,
+        refine: options.refine,
+    };
+    let fitted = fit_grid(&spec, mtus, &spans, &breaks, &sampler, &grid, progress)?;
+    let source = format!("{} from the paths of '{}'", fitted.source(), model.name());
+    let kinematics = impulso_kinematics::MtuKinematics::new(
+        fitted.dofs().clone(),
+        fitted.mtus().clone(),
+        (0..fitted.mtus().len())
+            .map(|m| fitted.spline(m).clone())
+            .collect(),
+        source,
+    )?;
+
+    let subject_mtus = muscles
+        .iter()
+        .enumerate()
+        .map(|(m, (name, s))| {
+            let p = &model.muscle(name)?.parameters;
+            let id = &kinematics.mtus()[m];
+            Ok(SubjectMtu {
+                name: name.clone(),
+                short_name: id.short_name.clone(),
+                dofs: s
+                    .iter()
+                    .map(|&c| coordinates[c].name.clone())
+                    .filter(|n| dofs.contains(n))
+                    .collect(),
+                max_isometric_force: p.max_isometric_force(),
+                optimal_fiber_length: p.optimal_fiber_length(),
+                tendon_slack_length: p.tendon_slack_length(),
+                pennation_angle_at_optimal: p.pennation_angle_at_optimal(),
+                max_contraction_velocity: p.max_contraction_velocity(),
+                damping: options.damping,
+                strength: options.strength,
+                activation: options.activation,
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let strength_groups = match &options.strength_groups {
+        Some(g) => g.clone(),
+        None => gait2392_strength_groups(|n| subject_mtus.iter().any(|m| m.name == n)),
+    };
+    let k = &kinematics;
+    for m in 0..k.mtus().len() {
+        let s = k.spline(m);
+        let listing: Vec<String> = s
+            .dofs
+            .iter()
+            .enumerate()
+            .flat_map(|(i, &d)| {
+                s.spline
+                    .breaks(i)
+                    .iter()
+                    .map(move |b| format!("{} {:.2}°", k.dofs()[d].name, b.to_degrees()))
+            })
+            .collect();
+        if !listing.is_empty() {
+            notes.push(format!(
+                "{} spline split at {}",
+                k.mtus()[m].name,
+                listing.join(", ")
+            ));
+        }
+    }
+    let subject = Subject {
+        name: options
+            .name
+            .clone()
+            .unwrap_or_else(|| model.name().to_string()),
+        dofs,
+        mtus: subject_mtus,
+        strength_groups,
+        electromechanical_delay: options.electromechanical_delay,
+        tendon: options.tendon,
+        optimal_fiber_length_change: options.optimal_fiber_length_change,
+        curves: Curves::default(),
+        kinematics: Some(kinematics),
+    };
+    subject.validate()?;
+    Ok((subject, notes))
+}

@@ -1,0 +1,218 @@
+//! [`PreparedTrial`]: a trial's inputs computed once — the MTU geometry and the excitations of
+//! every MTU at every frame — so that a calibration can simulate it again and again.
+
+use impulso_activation::ElectromechanicalDelay;
+use impulso_core::TimeSeries;
+
+use crate::drive::ExcitationDrive;
+use crate::geometry::TrialGeometry;
+use crate::subject::Subject;
+use crate::{ModelError, Result};
+
+/// The inputs of one trial, ready for the model.
+///
+/// The model runs at the rate of the geometry's frames (the trial's kinematics), which must be
+/// uniformly sampled, and the electromechanical delay `d` must be a whole number `D` of
+/// samples at that rate (an error says so otherwise: resample the angles first). The
+/// activation filter at frame `k` is fed `e(t_k − d)`: the excitation of frame `k − D`, or,
+/// for the first `D` frames, the excitation the drive gives at the `D` instants before the
+/// first frame (the *pre-roll*: EMG recorded before the kinematics start, or primitives and
+/// held values). Stepping a `Model` frame by frame after `Model::preload`ing the pre-roll
+/// gives exactly the same numbers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PreparedTrial {
+    geometry: TrialGeometry,
+    rate: f64,
+    delay: ElectromechanicalDelay,
+    excitations: Vec<Vec<f64>>,
+    pre_roll: Vec<Vec<f64>>,
+    drive: String,
+    notes: Vec<String>,
+}
+
+impl PreparedTrial {
+    /// The geometry and the excitations `drive` gives for `subject`'s MTUs.
+    pub fn new(
+        subject: &Subject,
+        geometry: TrialGeometry,
+        drive: &mut dyn ExcitationDrive,
+    ) -> Result<Self> {
+        let (rate, delay) = model_rate(subject, &geometry)?;
+        let n = subject.mtus.len();
+        crate::error::check_len("MTUs of the excitation drive", n, drive.n_mtus())?;
+        let d = delay.samples();
+        let t0 = geometry.time()[0];
+        let mut times: Vec<f64> = (0..d).map(|j| t0 - (d - j) as f64 / rate).collect();
+        times.extend_from_slice(geometry.time());
+        let mut all = vec![Vec::new(); n];
+        drive.excitations(&times, &mut all)?;
+        let mut excitations = Vec::with_capacity(n);
+        let mut pre_roll = Vec::with_capacity(n);
+        for (m, mut column) in all.into_iter().enumerate() {
+            crate::error::check_len(
+                &format!("excitations of MTU '{}'", subject.mtus[m].name),
+                times.len(),
+                column.len(),
+            )?;
+            if let Some(k) = column.iter().position(|e| !e.is_finite()) {
+                return Err(ModelError::input(
+                    format!("excitation of MTU '{}'", subject.mtus[m].name),
+                    format!("non-finite ({}) at t = {} s", column[k], times[k]),
+                ));
+            }
+            let frames = column.split_off(d);
+            pre_roll.push(column);
+            excitations.push(frames);
+        }
+        Ok(PreparedTrial {
+            geometry,
+            rate,
+            delay,
+            excitations,
+            pre_roll,
+            drive: drive.describe(),
+            notes: drive.notes(),
+        })
+    }
+
+    /// The geometry.
+    pub fn geometry(&self) -> &TrialGeometry {
+        &self.geometry
+    }
+
+    /// Frame times, s.
+    pub fn time(&self) -> &[f64] {
+        self.geometry.time()
+    }
+
+    /// Number of frames.
+    pub fn len(&self) -> usize {
+        self.geometry.len()
+    }
+
+    /// True with no frame (never).
+    pub fn is_empty(&self) -> bool {
+        self.geometry.is_empty()
+    }
+
+    /// The model's sample rate for this trial, Hz.
+    pub fn rate(&self) -> f64 {
+        self.rate
+    }
+
+    /// The electromechanical delay at that rate.
+    pub fn delay(&self) -> ElectromechanicalDelay {
+        self.delay
+    }
+
+    /// Excitation of MTU `m` at each frame time (before the delay).
+    pub fn excitation(&self, m: usize) -> &[f64] {
+        &self.excitations[m]
+    }
+
+    /// Excitation of MTU `m` at the `D` instants before the first frame.
+    pub fn pre_roll(&self, m: usize) -> &[f64] {
+        &self.pre_roll[m]
+    }
+
+    /// The pre-roll frame `j` (`0..D`) of every MTU, for `Model::preload`.
+    pub fn pre_roll_frame(&self, j: usize) -> Vec<f64> {
+        self.pre_roll.iter().map(|p| p[j]).collect()
+    }
+
+    /// What the activation filter of MTU `m` is fed at each frame: `e(t_k − d)`.
+    pub fn filter_input(&self, m: usize) -> impl Iterator<Item = f64> + '_ {
+        let n = self.len() - self.delay.samples().min(self.len());
+        self.pre_roll[m]
+            .iter()
+            .chain(&self.excitations[m][..n])
+            .copied()
+            .take(self.len())
+    }
+
+    /// Frames `start..end` only, e.g. the stances a calibration uses. The pre-roll of the
+    /// slice is the excitation of the `D` instants before `start` (the trial's own frames, or
+    /// its pre-roll), so frame `start`'s filter input is the same as in the whole trial; the
+    /// model's state still starts from rest at `start`.
+    pub fn slice(&self, start: usize, end: usize) -> Result<Self> {
+        let geometry = self.geometry.slice(start, end)?;
+        let d = self.delay.samples();
+        let before = |m: usize| -> Vec<f64> {
+            (start as isize - d as isize..start as isize)
+                .map(|k| {
+                    if k >= 0 {
+                        self.excitations[m][k as usize]
+                    } else {
+                        self.pre_roll[m][(k + d as isize) as usize]
+                    }
+                })
+                .collect()
+        };
+        let n = self.excitations.len();
+        Ok(PreparedTrial {
+            geometry,
+            rate: self.rate,
+            delay: self.delay,
+            excitations: self
+                .excitations
+                .iter()
+                .map(|e| e[start..end].to_vec())
+                .collect(),
+            pre_roll: (0..n).map(before).collect(),
+            drive: self.drive.clone(),
+            notes: self.notes.clone(),
+        })
+    }
+
+    /// The excitations as a series (one column per MTU, named as `names`).
+    pub fn excitation_series(&self, names: &[String]) -> Result<TimeSeries> {
+        Ok(TimeSeries::new(
+            self.time().to_vec(),
+            names.to_vec(),
+            self.excitations.clone(),
+        )?)
+    }
+
+    /// The drive, as it describes itself.
+    pub fn drive(&self) -> &str {
+        &self.drive
+    }
+
+    /// What the drive did to its inputs (resampling, held values).
+    pub fn notes(&self) -> &[String] {
+        &self.notes
+    }
+}
+
+/// The model's rate (that of the geometry's frames) and the delay in samples at that rate.
+pub(crate) fn model_rate(
+    subject: &Subject,
+    geometry: &TrialGeometry,
+) -> Result<(f64, ElectromechanicalDelay)> {
+    let time = TimeSeries::new(geometry.time().to_vec(), Vec::new(), Vec::new())?;
+    let rate = time.sample_rate().ok_or_else(|| {
+        ModelError::input(
+            "trial frames",
+            "are not uniformly sampled (or fewer than 2): the model runs at the rate of the \
+             trial's kinematics; resample them first (TimeSeries::resample_uniform)",
+        )
+    })?;
+    let delay = delay_at(subject, rate)?;
+    Ok((rate, delay))
+}
+
+/// The subject's electromechanical delay at `rate`, with an error that says what to do.
+pub(crate) fn delay_at(subject: &Subject, rate: f64) -> Result<ElectromechanicalDelay> {
+    ElectromechanicalDelay::from_seconds(subject.electromechanical_delay, rate).map_err(|_| {
+        ModelError::input(
+            "electromechanical delay",
+            format!(
+                "{} s is {} samples at the model's rate of {rate} Hz (the rate of the trial's \
+                 kinematics), not a whole number: resample the kinematics to a rate that makes \
+                 it one (e.g. 100, 200 or 1000 Hz for 10 ms)",
+                subject.electromechanical_delay,
+                subject.electromechanical_delay * rate
+            ),
+        )
+    })
+}

@@ -1,0 +1,604 @@
+//! [`Subject`]: everything the model knows about one person, as JSON a person can read and
+//! edit, validated on load.
+
+use serde::{Deserialize, Serialize};
+
+use impulso_activation::ActivationParameters;
+use impulso_core::ids::{DofSet, Identity, MtuSet, gait2392};
+use impulso_hill::{MtuParameters, TendonModel};
+use impulso_kinematics::MtuKinematics;
+
+use crate::curves::Curves;
+use crate::groups::StrengthGroup;
+use crate::json::to_readable_json;
+use crate::{ModelError, Result};
+
+/// The `format` field of a subject file.
+pub const SUBJECT_FORMAT: &str = "impulso-subject";
+/// The `version` field of a subject file this build writes and reads.
+pub const SUBJECT_VERSION: u32 = 1;
+
+/// How the tendons of a subject are modelled (SPEC §7).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Tendon {
+    /// Inextensible: `l_t = l_ts` (CEINMS "stiff").
+    Rigid,
+    /// Elastic, in equilibrium with the fibre at every frame (CEINMS "equilibriumElastic").
+    ElasticEquilibrium,
+}
+
+impl Tendon {
+    /// The `impulso-hill` tendon model.
+    pub fn model(self) -> TendonModel {
+        match self {
+            Tendon::Rigid => TendonModel::Rigid,
+            Tendon::ElasticEquilibrium => TendonModel::ElasticEquilibrium,
+        }
+    }
+}
+
+/// One MTU's excitation-to-activation parameters (SPEC §6).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Activation {
+    /// First recursive-filter coefficient `C1`, in `(−1, 0)`.
+    pub c1: f64,
+    /// Second recursive-filter coefficient `C2`, in `(−1, 0)`.
+    pub c2: f64,
+    /// Shape factor `A`, in `(−3, 0]` (0 = linear).
+    pub shape_factor: f64,
+}
+
+impl Default for Activation {
+    /// CEINMS's (and the paper's) uncalibrated values: `C1 = C2 = −0.5`, `A = −0.5`.
+    fn default() -> Self {
+        let p = ActivationParameters::CEINMS_DEFAULT;
+        Activation {
+            c1: p.c1,
+            c2: p.c2,
+            shape_factor: p.shape_factor,
+        }
+    }
+}
+
+impl From<Activation> for ActivationParameters {
+    fn from(a: Activation) -> Self {
+        ActivationParameters::new(a.c1, a.c2, a.shape_factor)
+    }
+}
+
+impl From<ActivationParameters> for Activation {
+    fn from(p: ActivationParameters) -> Self {
+        Activation {
+            c1: p.c1,
+            c2: p.c2,
+            shape_factor: p.shape_factor,
+        }
+    }
+}
+
+/// One musculotendon unit of a subject. SI units: newtons, metres, radians, seconds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SubjectMtu {
+    /// OpenSim name, e.g. `soleus_r`.
+    pub name: String,
+    /// Short (paper) name, e.g. `sol`; the name itself when left empty.
+    #[serde(default)]
+    pub short_name: String,
+    /// The DOFs of the subject this MTU exerts a moment about (it spans them), by name.
+    pub dofs: Vec<String>,
+    /// `F_max`, N.
+    pub max_isometric_force: f64,
+    /// `l_opt`, m.
+    pub optimal_fiber_length: f64,
+    /// `l_ts`, m.
+    pub tendon_slack_length: f64,
+    /// `φ0`, rad.
+    pub pennation_angle_at_optimal: f64,
+    /// `v_max`, optimal fibre lengths per second.
+    pub max_contraction_velocity: f64,
+    /// `δ`, damping on the normalised fibre velocity (0 = the paper's Eq. 4).
+    pub damping: f64,
+    /// `s`, the strength coefficient (scales `F_max`).
+    pub strength: f64,
+    /// Excitation-to-activation parameters.
+    pub activation: Activation,
+}
+
+impl SubjectMtu {
+    /// An MTU with the four parameters every model gives, spanning `dofs`, and the defaults
+    /// for the rest: `v_max = 10 l_opt/s`, damping 0.1 (CEINMS), strength 1, CEINMS's
+    /// uncalibrated activation. Set the other fields directly.
+    pub fn new(
+        name: impl Into<String>,
+        dofs: Vec<String>,
+        max_isometric_force: f64,
+        optimal_fiber_length: f64,
+        tendon_slack_length: f64,
+        pennation_angle_at_optimal: f64,
+    ) -> Self {
+        SubjectMtu {
+            name: name.into(),
+            short_name: String::new(),
+            dofs,
+            max_isometric_force,
+            optimal_fiber_length,
+            tendon_slack_length,
+            pennation_angle_at_optimal,
+            max_contraction_velocity: 10.0,
+            damping: 0.1,
+            strength: 1.0,
+            activation: Activation::default(),
+        }
+    }
+
+    /// The `impulso-hill` parameters, with the subject's `γ`.
+    pub fn hill_parameters(&self, optimal_fiber_length_change: f64) -> MtuParameters {
+        MtuParameters::new(
+            self.name.clone(),
+            self.max_isometric_force,
+            self.optimal_fiber_length,
+            self.tendon_slack_length,
+            self.pennation_angle_at_optimal,
+        )
+        .with_max_contraction_velocity(self.max_contraction_velocity)
+        .with_damping(self.damping)
+        .with_strength(self.strength)
+        .with_optimal_length_change(optimal_fiber_length_change)
+    }
+
+    /// The `impulso-activation` parameters.
+    pub fn activation_parameters(&self) -> ActivationParameters {
+        self.activation.into()
+    }
+
+    /// The MTU's identity (name, short name; gait2392's aliases when it is one of its MTUs).
+    pub fn identity(&self) -> Identity {
+        let short = if self.short_name.is_empty() {
+            &self.name
+        } else {
+            &self.short_name
+        };
+        Identity::with_short_name(self.name.clone(), short.clone())
+    }
+}
+
+/// A subject: its DOFs, MTUs with their parameters, strength groups, the global settings of
+/// the model and (optionally) its MTU kinematics.
+///
+/// Plain data with public fields: edit it, then [`Subject::validate`] (done by
+/// [`Subject::from_json`] and by `Model::new`). Without `kinematics`, trials must give the
+/// MTU geometry themselves (`TrialGeometry::prescribed`).
+#[derive(Debug, Clone)]
+pub struct Subject {
+    /// A name for reports.
+    pub name: String,
+    /// The DOFs whose moments the model computes, in output order (OpenSim coordinate
+    /// names).
+    pub dofs: Vec<String>,
+    /// The MTUs, in output order.
+    pub mtus: Vec<SubjectMtu>,
+    /// MTUs sharing a strength coefficient in calibration.
+    pub strength_groups: Vec<StrengthGroup>,
+    /// The electromechanical delay `d`, s (global; 0.01 in the paper and CEINMS).
+    pub electromechanical_delay: f64,
+    /// Rigid or elastic-equilibrium tendons.
+    pub tendon: Tendon,
+    /// `γ` of the activation-dependent optimal fibre length `l_opt (1 + γ (1 − a))`
+    /// (0.15; CEINMS `percentageChange`).
+    pub optimal_fiber_length_change: f64,
+    /// The force curves (CEINMS's default points unless given).
+    pub curves: Curves,
+    /// MTU lengths and moment arms as B-splines of the joint angles (`impulso-kinematics`).
+    pub kinematics: Option<MtuKinematics>,
+}
+
+/// The subject as written: the kinematics as its own JSON document, inline.
+#[derive(Serialize)]
+struct SubjectFile<'a> {
+    format: &'static str,
+    version: u32,
+    name: &'a str,
+    dofs: &'a [String],
+    electromechanical_delay: f64,
+    tendon: Tendon,
+    optimal_fiber_length_change: f64,
+    strength_groups: &'a [StrengthGroup],
+    mtus: &'a [SubjectMtu],
+    curves: &'a Curves,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    kinematics: Option<serde_json::Value>,
+}
+
+/// The subject as read, before each MTU and the kinematics are parsed with context.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSubject {
+    #[serde(default)]
+    format: Option<String>,
+    #[serde(default)]
+    version: Option<u32>,
+    name: String,
+    dofs: Vec<String>,
+    electromechanical_delay: f64,
+    tendon: Tendon,
+    optimal_fiber_length_change: f64,
+    #[serde(default)]
+    strength_groups: Vec<StrengthGroup>,
+    mtus: Vec<serde_json::Value>,
+    #[serde(default)]
+    curves: Curves,
+    #[serde(default)]
+    kinematics: Option<serde_json::Value>,
+}
+
+impl TryFrom<RawSubject> for Subject {
+    type Error = ModelError;
+
+    fn try_from(raw: RawSubject) -> Result<Self> {
+        if let Some(f) = &raw.format
+            && f != SUBJECT_FORMAT
+        {
+            return Err(ModelError::invalid(
+                "subject file, field 'format'",
+                format!("'{f}': expected '{SUBJECT_FORMAT}'"),
+            ));
+        }
+        if let Some(v) = raw.version
+            && v != SUBJECT_VERSION
+        {
+            return Err(ModelError::invalid(
+                "subject file, field 'version'",
+                format!("{v}: this build reads version {SUBJECT_VERSION}"),
+            ));
+        }
+        let mtus = raw
+            .mtus
+            .into_iter()
+            .enumerate()
+            .map(|(i, value)| {
+                let name = value
+                    .get("name")
+                    .and_then(|n| n.as_str())
+                    .map_or_else(|| format!("MTU #{}", i + 1), |n| format!("MTU '{n}'"));
+                serde_json::from_value::<SubjectMtu>(value).map_err(|e| ModelError::json(name, e))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let kinematics = raw
+            .kinematics
+            .map(|k| {
+                MtuKinematics::from_json(&k.to_string()).map_err(|e| {
+                    ModelError::invalid("subject file, field 'kinematics'", e.to_string())
+                })
+            })
+            .transpose()?;
+        let subject = Subject {
+            name: raw.name,
+            dofs: raw.dofs,
+            mtus,
+            strength_groups: raw.strength_groups,
+            electromechanical_delay: raw.electromechanical_delay,
+            tendon: raw.tendon,
+            optimal_fiber_length_change: raw.optimal_fiber_length_change,
+            curves: raw.curves,
+            kinematics,
+        };
+        subject.validate()?;
+        Ok(subject)
+    }
+}
+
+impl Serialize for Subject {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::Error as _;
+        let kinematics = self
+            .kinematics
+            .as_ref()
+            .map(|k| {
+                let text = k.to_json().map_err(S::Error::custom)?;
+                serde_json::from_str::<serde_json::Value>(&text).map_err(S::Error::custom)
+            })
+            .transpose()?;
+        SubjectFile {
+            format: SUBJECT_FORMAT,
+            version: SUBJECT_VERSION,
+            name: &self.name,
+            dofs: &self.dofs,
+            electromechanical_delay: self.electromechanical_delay,
+            tendon: self.tendon,
+            optimal_fiber_length_change: self.optimal_fiber_length_change,
+            strength_groups: &self.strength_groups,
+            mtus: &self.mtus,
+            curves: &self.curves,
+            kinematics,
+        }
+        .serialize(s)
+    }
+}
+
+impl<'de> Deserialize<'de> for Subject {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        use serde::de::Error as _;
+        let raw = RawSubject::deserialize(d)?;
+        Subject::try_from(raw).map_err(D::Error::custom)
+    }
+}
+
+fn duplicates<'a>(names: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    let mut seen = std::collections::HashSet::new();
+    names.into_iter().find(|n| !seen.insert(*n))
+}
+
+impl Subject {
+    /// A subject with these DOFs and MTUs and the defaults for the rest: no strength group,
+    /// 10 ms delay, elastic-equilibrium tendons, `γ = 0.15`, CEINMS's curves, no kinematics
+    /// (prescribed geometry). Set the other fields directly, then [`Subject::validate`].
+    pub fn new(name: impl Into<String>, dofs: Vec<String>, mtus: Vec<SubjectMtu>) -> Self {
+        Subject {
+            name: name.into(),
+            dofs,
+            mtus,
+            strength_groups: Vec::new(),
+            electromechanical_delay: 0.01,
+            tendon: Tendon::ElasticEquilibrium,
+            optimal_fiber_length_change: 0.15,
+            curves: Curves::default(),
+            kinematics: None,
+        }
+    }
+
+    /// Reads a subject file (JSON), then validates it. Errors name the field, and the MTU or
+    /// DOF concerned; JSON syntax errors give the line and column.
+    pub fn from_json(text: &str) -> Result<Subject> {
+        let raw: RawSubject =
+            serde_json::from_str(text).map_err(|e| ModelError::json("subject file", e))?;
+        Subject::try_from(raw)
+    }
+
+    /// The subject as readable JSON: one field per line, short lists on one line, the spline
+    /// coefficients wrapped; numbers read back exactly.
+    pub fn to_json(&self) -> Result<String> {
+        to_readable_json(self, "subject")
+    }
+
+    /// The MTUs as an identity set (output order).
+    pub fn mtu_set(&self) -> Result<MtuSet> {
+        Ok(MtuSet::new(
+            self.mtus.iter().map(SubjectMtu::identity).collect(),
+        )?)
+    }
+
+    /// The DOFs as an identity set (output order); gait2392's DOFs answer to their paper
+    /// names and aliases too (`KneeFE`, `knee`).
+    pub fn dof_set(&self) -> Result<DofSet> {
+        let known = gait2392::dofs();
+        Ok(DofSet::new(
+            self.dofs
+                .iter()
+                .map(|d| known.find(d).cloned().unwrap_or_else(|| Identity::new(d)))
+                .collect(),
+        )?)
+    }
+
+    /// Index of the MTU called `name` (any of its names).
+    pub fn mtu_index(&self, name: &str) -> Option<usize> {
+        self.mtus
+            .iter()
+            .position(|m| m.name == name || (!m.short_name.is_empty() && m.short_name == name))
+    }
+
+    /// Index of the DOF called `name`.
+    pub fn dof_index(&self, name: &str) -> Option<usize> {
+        self.dofs.iter().position(|d| d == name)
+    }
+
+    /// Every (MTU, DOF) pair with a moment arm: MTU after MTU, each MTU's DOFs in the order of
+    /// its `dofs` list (indices into [`Subject::mtus`] and [`Subject::dofs`]).
+    pub fn moment_arm_pairs(&self) -> Vec<(usize, usize)> {
+        self.mtus
+            .iter()
+            .enumerate()
+            .flat_map(|(m, mtu)| {
+                mtu.dofs
+                    .iter()
+                    .filter_map(move |d| self.dof_index(d).map(|d| (m, d)))
+            })
+            .collect()
+    }
+
+    /// The `impulso-hill` parameters of MTU `m`.
+    pub fn hill_parameters(&self, m: usize) -> MtuParameters {
+        self.mtus[m].hill_parameters(self.optimal_fiber_length_change)
+    }
+
+    /// The group of MTU `m`, if it is in one.
+    pub fn strength_group_of(&self, m: usize) -> Option<&StrengthGroup> {
+        let mtu = &self.mtus[m];
+        self.strength_groups.iter().find(|g| {
+            g.mtus
+                .iter()
+                .any(|x| *x == mtu.name || (!mtu.short_name.is_empty() && *x == mtu.short_name))
+        })
+    }
+
+    /// Checks everything a model needs, in this order: DOFs; MTUs (names, DOFs, every Hill and
+    /// activation parameter in its range); strength groups (known MTUs, at most one group
+    /// per MTU, equal strengths inside a group); the delay; the curves; the kinematics (a
+    /// spline for every MTU, over exactly the subject DOFs it spans). The first problem is
+    /// returned, naming the field, the MTU and the DOF.
+    pub fn validate(&self) -> Result<()> {
+        if self.dofs.is_empty() {
+            return Err(ModelError::invalid(
+                "subject field 'dofs'",
+                "no DOF is given",
+            ));
+        }
+        if let Some(d) = duplicates(self.dofs.iter().map(String::as_str)) {
+            return Err(ModelError::invalid(
+                "subject field 'dofs'",
+                format!("DOF '{d}' is listed twice"),
+            ));
+        }
+        if self.mtus.is_empty() {
+            return Err(ModelError::invalid(
+                "subject field 'mtus'",
+                "no MTU is given",
+            ));
+        }
+        let names = self.mtus.iter().flat_map(|m| {
+            std::iter::once(m.name.as_str()).chain(
+                (!m.short_name.is_empty() && m.short_name != m.name)
+                    .then_some(m.short_name.as_str()),
+            )
+        });
+        if let Some(n) = duplicates(names) {
+            return Err(ModelError::invalid(
+                "subject field 'mtus'",
+                format!("the name '{n}' is used by two MTUs"),
+            ));
+        }
+        for m in &self.mtus {
+            self.validate_mtu(m)?;
+        }
+        self.validate_groups()?;
+        let d = self.electromechanical_delay;
+        if !(d.is_finite() && (0.0..=1.0).contains(&d)) {
+            return Err(ModelError::invalid(
+                "subject field 'electromechanical_delay'",
+                format!("{d} s: must be in [0, 1] s (the paper and CEINMS use 0.01)"),
+            ));
+        }
+        self.curves.curve_set()?;
+        if let Some(k) = &self.kinematics {
+            self.validate_kinematics(k)?;
+        }
+        Ok(())
+    }
+
+    fn validate_mtu(&self, m: &SubjectMtu) -> Result<()> {
+        let context = || format!("MTU '{}', field 'dofs'", m.name);
+        if m.name.is_empty() {
+            return Err(ModelError::invalid("an MTU", "its 'name' is empty"));
+        }
+        if m.dofs.is_empty() {
+            return Err(ModelError::invalid(
+                context(),
+                "spans no DOF: list the DOFs of the subject it exerts a moment about",
+            ));
+        }
+        for d in &m.dofs {
+            if self.dof_index(d).is_none() {
+                return Err(ModelError::invalid(
+                    context(),
+                    format!(
+                        "unknown DOF '{d}' (the subject's DOFs: {})",
+                        self.dofs.join(", ")
+                    ),
+                ));
+            }
+        }
+        if let Some(d) = duplicates(m.dofs.iter().map(String::as_str)) {
+            return Err(ModelError::invalid(
+                context(),
+                format!("DOF '{d}' is listed twice"),
+            ));
+        }
+        m.hill_parameters(self.optimal_fiber_length_change)
+            .validate()?;
+        m.activation_parameters().validate(&m.name)?;
+        Ok(())
+    }
+
+    fn validate_groups(&self) -> Result<()> {
+        let mut owner: Vec<Option<&str>> = vec![None; self.mtus.len()];
+        for g in &self.strength_groups {
+            let context = || format!("strength group '{}'", g.name);
+            if g.mtus.is_empty() {
+                return Err(ModelError::invalid(context(), "has no MTU"));
+            }
+            let mut strength: Option<(f64, &str)> = None;
+            for name in &g.mtus {
+                let m = self.mtu_index(name).ok_or_else(|| {
+                    ModelError::invalid(context(), format!("unknown MTU '{name}'"))
+                })?;
+                if let Some(other) = owner[m] {
+                    return Err(ModelError::invalid(
+                        context(),
+                        format!("MTU '{name}' is already in strength group '{other}'"),
+                    ));
+                }
+                owner[m] = Some(&g.name);
+                let s = self.mtus[m].strength;
+                match strength {
+                    Some((first, who)) if first != s => {
+                        return Err(ModelError::invalid(
+                            context(),
+                            format!(
+                                "its MTUs share one strength coefficient, but '{who}' has \
+                                 {first} and '{name}' has {s}"
+                            ),
+                        ));
+                    }
+                    None => strength = Some((s, name)),
+                    _ => {}
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_kinematics(&self, k: &MtuKinematics) -> Result<()> {
+        for m in &self.mtus {
+            let context = || format!("MTU '{}', kinematics", m.name);
+            let km = kinematics_mtu(k, m).ok_or_else(|| {
+                ModelError::invalid(context(), "no spline for this MTU in the kinematics")
+            })?;
+            let spline_dofs: Vec<&str> = k
+                .spline(km)
+                .dofs
+                .iter()
+                .map(|&d| k.dofs()[d].name.as_str())
+                .collect();
+            for d in &m.dofs {
+                if kinematics_dof(k, d).is_none_or(|kd| !k.spline(km).dofs.contains(&kd)) {
+                    return Err(ModelError::invalid(
+                        context(),
+                        format!(
+                            "the MTU spans DOF '{d}' but its spline does not depend on it \
+                             (it depends on {})",
+                            spline_dofs.join(", ")
+                        ),
+                    ));
+                }
+            }
+            for d in &self.dofs {
+                let on_spline =
+                    kinematics_dof(k, d).is_some_and(|kd| k.spline(km).dofs.contains(&kd));
+                if on_spline && !m.dofs.contains(d) {
+                    return Err(ModelError::invalid(
+                        context(),
+                        format!(
+                            "its spline depends on DOF '{d}', a DOF of the subject, but '{d}' is \
+                             not in the MTU's 'dofs': its moment would be left out"
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The index in `k` of the subject MTU `m` (by name or short name).
+pub(crate) fn kinematics_mtu(k: &MtuKinematics, m: &SubjectMtu) -> Option<usize> {
+    k.mtus()
+        .index_of(&m.name)
+        .or_else(|| (!m.short_name.is_empty()).then(|| k.mtus().index_of(&m.short_name))?)
+}
+
+/// The index in `k` of the DOF called `name`.
+pub(crate) fn kinematics_dof(k: &MtuKinematics, name: &str) -> Option<usize> {
+    k.dofs().index_of(name)
+}

@@ -1,0 +1,171 @@
+//! CEINMS 0.9 open loop on walk36 (first 10 s, 34 MTUs, 3 DOFs), stiff tendon: the assembled
+//! model, fed CEINMS's own inputs through the prescribed-geometry and EMG-mapping paths,
+//! reproduces CEINMS's activations, forces and torques to their print precision.
+
+use impulso_hill::{Status, TendonModel};
+use impulso_model::{EmgDrive, Model, ModelOptions, MtuTrace, PreparedTrial, Quantity, Tendon};
+
+use crate::common::{ceinms, ceinms_geometry, ceinms_mapping, ceinms_subject, compare, read};
+
+fn prepared(tendon: Tendon) -> (impulso_model::Subject, PreparedTrial) {
+    let subject = ceinms_subject(tendon);
+    subject.validate().unwrap();
+    let geometry = ceinms_geometry(&subject);
+    let emg = read(ceinms("inputs/emg.sto"));
+    let mut drive = EmgDrive::new(&subject, emg, &ceinms_mapping()).unwrap();
+    let trial = PreparedTrial::new(&subject, geometry, &mut drive).unwrap();
+    (subject, trial)
+}
+
+#[test]
+fn stiff_tendon_reproduces_ceinms_activations_forces_and_torques() {
+    let (subject, trial) = prepared(Tendon::Rigid);
+    assert_eq!((trial.len(), trial.delay().samples()), (1000, 1));
+    assert!(trial.notes().is_empty(), "{:?}", trial.notes());
+    let model = Model::for_trial(
+        &subject,
+        &trial,
+        ModelOptions::ceinms_offline(TendonModel::Rigid),
+    )
+    .unwrap();
+    let out = model.simulate(&trial).unwrap();
+    let reference = |f: &str| read(ceinms(&format!("outputs-stiff/{f}.sto")));
+    let (activations, forces, torques) = (
+        reference("Activations"),
+        reference("MuscleForces"),
+        reference("Torques"),
+    );
+    let (mut worst_a, mut worst_f, mut worst_t) = (0.0_f64, 0.0_f64, 0.0_f64);
+    for (m, name) in out.mtu_names().iter().enumerate() {
+        worst_a = worst_a.max(compare(
+            &format!("activation {name}"),
+            out.mtu(Quantity::Activation, m),
+            activations.column(name).unwrap(),
+            1e-5,
+            1e-8,
+            1e-3,
+        ));
+        worst_f = worst_f.max(compare(
+            &format!("force {name}"),
+            out.mtu(Quantity::Force, m),
+            forces.column(name).unwrap(),
+            1e-4,
+            1e-5,
+            1e-3,
+        ));
+    }
+    for (d, dof) in out.dof_names().iter().enumerate() {
+        worst_t = worst_t.max(compare(
+            &format!("torque {dof}"),
+            out.moment(d),
+            torques.column(dof).unwrap(),
+            1e-4,
+            1e-4,
+            1e-2,
+        ));
+    }
+    println!(
+        "CEINMS 0.9 stiff, walk36 1000 frames: worst relative difference activations {worst_a:.1e}, \
+         forces {worst_f:.1e}, torques {worst_t:.1e}"
+    );
+    // Print precision is 6 significant digits.
+    assert!(worst_a < 1e-5 && worst_f < 1e-5 && worst_t < 1e-5);
+}
+
+#[test]
+fn single_mtu_simulation_equals_the_trial_columns() {
+    let (subject, trial) = prepared(Tendon::ElasticEquilibrium);
+    let model = Model::for_trial(&subject, &trial, ModelOptions::default()).unwrap();
+    let out = model.simulate(&trial).unwrap();
+    let mut trace = MtuTrace::with_frames(trial.len());
+    for m in [0, 8, 26, 28] {
+        model
+            .simulate_mtu(
+                &trial,
+                m,
+                &subject.hill_parameters(m),
+                subject.mtus[m].activation_parameters(),
+                &mut trace,
+            )
+            .unwrap();
+        assert_eq!(trace.force, out.mtu(Quantity::Force, m));
+        assert_eq!(trace.fiber_length, out.mtu(Quantity::FiberLength, m));
+        assert_eq!(trace.activation, out.mtu(Quantity::Activation, m));
+        assert_eq!(trace.penalty, out.penalty(m));
+    }
+    // Another tendon slack length changes that MTU only, as a calibration move would.
+    let m = subject.mtu_index("soleus_r").unwrap();
+    let mut p = subject.hill_parameters(m);
+    p.tendon_slack_length *= 1.03;
+    model
+        .simulate_mtu(
+            &trial,
+            m,
+            &p,
+            subject.mtus[m].activation_parameters(),
+            &mut trace,
+        )
+        .unwrap();
+    assert_ne!(trace.force, out.mtu(Quantity::Force, m));
+    // Bad parameters are refused by name.
+    p.optimal_fiber_length = -1.0;
+    let err = model
+        .simulate_mtu(
+            &trial,
+            m,
+            &p,
+            subject.mtus[m].activation_parameters(),
+            &mut trace,
+        )
+        .unwrap_err();
+    assert!(err.to_string().contains("optimal_fiber_length"), "{err}");
+}
+
+#[test]
+fn stepping_prescribed_frames_gives_the_batch_numbers_elastic() {
+    let (subject, trial) = prepared(Tendon::ElasticEquilibrium);
+    let mut model = Model::for_trial(&subject, &trial, ModelOptions::default()).unwrap();
+    let out = model.simulate(&trial).unwrap();
+    let n = subject.mtus.len();
+    let pairs = trial.geometry().pairs().to_vec();
+    let (mut l, mut r, mut e) = (vec![0.0; n], vec![0.0; pairs.len()], vec![0.0; n]);
+    for j in 0..trial.delay().samples() {
+        model.preload(&trial.pre_roll_frame(j)).unwrap();
+    }
+    let mut converged = 0;
+    for k in 0..trial.len() {
+        for m in 0..n {
+            l[m] = trial.geometry().mtu_length(m)[k];
+            e[m] = trial.excitation(m)[k];
+        }
+        for (p, x) in r.iter_mut().enumerate() {
+            *x = trial.geometry().moment_arm(p)[k];
+        }
+        let frame = model.step_prescribed(&l, &r, &e).unwrap();
+        for m in 0..n {
+            for q in Quantity::ALL {
+                assert_eq!(frame.get(q)[m], out.mtu(q, m)[k], "{q:?} MTU {m} frame {k}");
+            }
+        }
+        assert_eq!(
+            frame.moments(),
+            [out.moment(0)[k], out.moment(1)[k], out.moment(2)[k]]
+        );
+        converged += frame
+            .status()
+            .iter()
+            .filter(|s| **s == Status::Converged)
+            .count();
+    }
+    // Every elastic frame found its equilibrium.
+    assert_eq!(converged, n * trial.len());
+    // The moment is Σ r F.
+    let k = 500;
+    let hip = pairs
+        .iter()
+        .enumerate()
+        .filter(|(_, (_, d))| *d == 0)
+        .map(|(p, &(m, _))| trial.geometry().moment_arm(p)[k] * out.mtu(Quantity::Force, m)[k])
+        .sum::<f64>();
+    assert!((hip - out.moment(0)[k]).abs() <= 1e-9 * hip.abs().max(1.0));
+}

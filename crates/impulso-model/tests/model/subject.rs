@@ -1,0 +1,175 @@
+//! Subject files: readable JSON that round-trips exactly; validation on load with errors that
+//! name the MTU, the DOF and the field.
+
+use impulso_model::{Subject, Tendon};
+
+use crate::common::synthetic_subject;
+
+fn json() -> String {
+    synthetic_subject(Tendon::ElasticEquilibrium)
+        .to_json()
+        .unwrap()
+}
+
+/// The error of loading `text` with `edit` applied to its JSON value.
+fn error_after(edit: impl FnOnce(&mut serde_json::Value)) -> String {
+    let mut v: serde_json::Value = serde_json::from_str(&json()).unwrap();
+    edit(&mut v);
+    Subject::from_json(&v.to_string()).unwrap_err().to_string()
+}
+
+fn soleus(v: &mut serde_json::Value) -> &mut serde_json::Value {
+    &mut v["mtus"][0]
+}
+
+#[test]
+fn subject_files_are_readable_and_round_trip_exactly() {
+    let s = synthetic_subject(Tendon::ElasticEquilibrium);
+    let text = s.to_json().unwrap();
+    let back = Subject::from_json(&text).unwrap();
+    assert_eq!(back.to_json().unwrap(), text);
+    assert_eq!(back.mtus, s.mtus);
+    // Named fields, one per line, in a sensible order; MTUs by name.
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[1].trim(), r#""format": "impulso-subject","#);
+    for field in [
+        r#""name": "soleus_r","#,
+        r#""short_name": "sol","#,
+        r#""dofs": ["ankle_angle_r"],"#,
+        r#""max_isometric_force": 3549.0,"#,
+        r#""tendon_slack_length": 0.25,"#,
+        r#""activation": {"c1": -0.5, "c2": -0.5, "shape_factor": -0.5}"#,
+        r#""tendon": "elastic_equilibrium","#,
+    ] {
+        assert!(
+            lines.iter().any(|l| l.trim() == field),
+            "{field} in\n{text}"
+        );
+    }
+    assert!(text.find("\"mtus\"").unwrap() < text.find("\"kinematics\"").unwrap());
+    // Every line is short except none: the coefficients are wrapped.
+    if let Some(l) = lines.iter().find(|l| l.len() > 100) {
+        panic!("long line: {l}");
+    }
+    // Curves default to CEINMS's when left out, groups to none.
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let o = v.as_object_mut().unwrap();
+    o.remove("curves");
+    o.remove("strength_groups");
+    o.remove("format");
+    o.remove("version");
+    let s2 = Subject::from_json(&v.to_string()).unwrap();
+    assert_eq!(s2.curves, s.curves);
+    assert!(s2.strength_groups.is_empty());
+    // Serde embedding works too.
+    let embedded: Subject = serde_json::from_str(&text).unwrap();
+    assert_eq!(embedded.mtus.len(), 4);
+}
+
+#[test]
+fn invalid_subjects_are_refused_naming_mtu_dof_and_field() {
+    let cases: Vec<(String, &[&str])> = vec![
+        (
+            error_after(|v| soleus(v)["dofs"] = serde_json::json!(["ankle_r"])),
+            &["MTU 'soleus_r'", "field 'dofs'", "unknown DOF 'ankle_r'"],
+        ),
+        (
+            error_after(|v| {
+                soleus(v)
+                    .as_object_mut()
+                    .unwrap()
+                    .remove("tendon_slack_length");
+            }),
+            &["MTU 'soleus_r'", "missing field `tendon_slack_length`"],
+        ),
+        (
+            error_after(|v| soleus(v)["pennation_angle_at_optimal"] = serde_json::json!(2.0)),
+            &[
+                "MTU 'soleus_r'",
+                "pennation_angle_at_optimal = 2",
+                "[0, pi/2)",
+            ],
+        ),
+        (
+            error_after(|v| soleus(v)["tendon_slack_lenght"] = serde_json::json!(0.2)),
+            &["MTU 'soleus_r'", "unknown field `tendon_slack_lenght`"],
+        ),
+        (
+            error_after(|v| soleus(v)["activation"]["shape_factor"] = serde_json::json!(0.1)),
+            &["MTU 'soleus_r'", "shape_factor = 0.1", "(-3, 0]"],
+        ),
+        (
+            error_after(|v| v["mtus"][1]["max_isometric_force"] = serde_json::json!(-3.0)),
+            &["MTU 'tib_ant_r'", "max_isometric_force"],
+        ),
+        (
+            error_after(|v| v["strength_groups"][0]["mtus"] = serde_json::json!(["vasint"])),
+            &["strength group", "unknown MTU 'vasint'"],
+        ),
+        (
+            error_after(|v| {
+                v["strength_groups"]
+                    .as_array_mut()
+                    .unwrap()
+                    .push(serde_json::json!({"name": "extra", "mtus": ["sol"]}))
+            }),
+            &[
+                "strength group 'extra'",
+                "'sol' is already in strength group",
+            ],
+        ),
+        (
+            error_after(|v| {
+                v["strength_groups"] =
+                    serde_json::json!([{"name": "calf", "mtus": ["sol", "gasmed"]}]);
+                v["mtus"][2]["strength"] = serde_json::json!(1.5);
+            }),
+            &["strength group 'calf'", "'sol' has 1", "'gasmed' has 1.5"],
+        ),
+        (
+            // The gastrocnemius' spline depends on the knee, a subject DOF.
+            error_after(|v| v["mtus"][2]["dofs"] = serde_json::json!(["ankle_angle_r"])),
+            &[
+                "MTU 'med_gas_r', kinematics",
+                "depends on DOF 'knee_angle_r'",
+            ],
+        ),
+        (
+            error_after(|v| {
+                v["mtus"][0]["dofs"] = serde_json::json!(["ankle_angle_r", "knee_angle_r"])
+            }),
+            &["MTU 'soleus_r', kinematics", "spans DOF 'knee_angle_r'"],
+        ),
+        (
+            error_after(|v| {
+                v["mtus"][3]["name"] = serde_json::json!("vas_med_r");
+                v["mtus"][3]["short_name"] = serde_json::json!("vasmed");
+                v["strength_groups"] = serde_json::json!([]);
+            }),
+            &["MTU 'vas_med_r', kinematics", "no spline"],
+        ),
+        (
+            error_after(|v| v["dofs"] = serde_json::json!(["knee_angle_r", "knee_angle_r"])),
+            &["'dofs'", "listed twice"],
+        ),
+        (
+            error_after(|v| v["electromechanical_delay"] = serde_json::json!(-0.01)),
+            &["electromechanical_delay", "-0.01"],
+        ),
+        (
+            error_after(|v| v["tendon"] = serde_json::json!("stiff")),
+            &["unknown variant `stiff`", "rigid", "elastic_equilibrium"],
+        ),
+        (
+            error_after(|v| v["curves"]["force_velocity"]["y"] = serde_json::json!([0.0, 1.0])),
+            &["forceVelocity"],
+        ),
+    ];
+    for (message, needles) in cases {
+        for needle in needles {
+            assert!(message.contains(needle), "'{needle}' not in: {message}");
+        }
+    }
+    let syntax = Subject::from_json("{\n  \"name\": \"x\",\n  \"dofs\": [,]\n}").unwrap_err();
+    assert!(syntax.to_string().contains("line 3"), "{syntax}");
+}
