@@ -34,6 +34,8 @@ enum Command {
     Kinematics(commands::kinematics::Args),
     Mtu(commands::mtu::Args),
     Stances(commands::stances::Args),
+    Run(commands::run::Args),
+    Subject(commands::subject::Args),
 }
 
 fn main() -> std::process::ExitCode {
@@ -45,6 +47,8 @@ fn main() -> std::process::ExitCode {
         Command::Kinematics(args) => commands::kinematics::run(args),
         Command::Mtu(args) => commands::mtu::run(args),
         Command::Stances(args) => commands::stances::run(args),
+        Command::Run(args) => commands::run::run(args),
+        Command::Subject(args) => commands::subject::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

@@ -6,4 +6,6 @@ pub mod kinematics;
 pub mod mtu;
 pub mod muscle_analysis;
 pub mod primitives;
+pub mod run;
 pub mod stances;
+pub mod subject;

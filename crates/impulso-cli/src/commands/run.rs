@@ -1,0 +1,357 @@
+//! `impulso run`: the model open loop over a trial, EMG-driven or XP-driven.
+
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use impulso_core::{StanceDetector, TimeSeries, Trial};
+use impulso_io::storage::{Storage, WriteOptions, write_storage};
+use impulso_io::{TrialFiles, load_trial};
+use impulso_model::{
+    EmgDrive, EmgMapping, ExcitationDrive, Model, ModelOptions, OutsideStance, PreparedTrial,
+    Quantity, Subject, TrialGeometry, XpStanceDrive, moment_agreement,
+};
+use impulso_primitives::{MtuMapping, PrimitiveSet};
+
+/// Run a subject's model open loop over a trial: muscle activations, fibre lengths, MTU forces
+/// and joint moments, EMG-driven (--emg) or driven by excitation primitives stretched to each
+/// stance (--primitives).
+///
+/// The trial is a folder in the CEINMS-RT layout (ik.sto, and when present id.sto, emgFilt.sto
+/// and XLD.mot for the stances) or a joint-angle file (.mot/.sto) with --grf and --id. The MTU
+/// geometry comes from the subject's B-splines at the trial's angles, or from OpenSim
+/// MuscleAnalysis / CEINMS files (--muscle-analysis). The model runs at the rate of the
+/// angles; EMG at another rate is resampled by a cubic spline, and the electromechanical delay
+/// must be a whole number of samples.
+///
+/// Writes into OUT, each with the trial's time column: Excitations.sto, Activations.sto,
+/// MuscleTendonLengths.sto, FiberLengths.sto, NormFiberLengths.sto, FiberVelocities.sto,
+/// NormFiberVelocities.sto, PennationAngles.sto, TendonStrains.sto, MuscleTendonForces.sto
+/// (one column per MTU) and Torques.sto (one column per DOF, N·m). With inverse-dynamics
+/// moments and stances, prints R² and NRMSD per DOF over the stances (SPEC §10).
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The subject file (JSON from `impulso subject new`).
+    #[arg(long)]
+    subject: PathBuf,
+    /// The trial: a CEINMS-RT folder (ik.sto, id.sto, emgFilt.sto, XLD.mot) or a joint-angle
+    /// file (.mot/.sto).
+    #[arg(long)]
+    trial: PathBuf,
+    /// Ground reactions for the stances (default: XLD.mot of a trial folder).
+    #[arg(long)]
+    grf: Option<PathBuf>,
+    /// Inverse-dynamics moments to compare with (default: id.sto of a trial folder).
+    #[arg(long)]
+    id: Option<PathBuf>,
+    /// The vertical ground-reaction column.
+    #[arg(long, default_value = "ground_force_vy")]
+    vertical_force: String,
+    /// EMG envelopes (.sto/.mot/.csv, one column per channel, normalised): EMG-driven.
+    #[arg(
+        long,
+        conflicts_with = "primitives",
+        required_unless_present = "primitives"
+    )]
+    emg: Option<PathBuf>,
+    /// Channels → MTUs with weights (JSON; default: each MTU from the channel of its name).
+    #[arg(long, requires = "emg", conflicts_with = "primitives")]
+    emg_mapping: Option<PathBuf>,
+    /// Excitation primitives (primitives.json from `impulso primitives`): XP-driven.
+    #[arg(long)]
+    primitives: Option<PathBuf>,
+    /// The XP→MTU mapping (JSON; default: <stem>_mapping.json beside the primitives if it
+    /// exists, else the paper's Table 1).
+    #[arg(long, requires = "primitives", conflicts_with = "emg")]
+    mapping: Option<PathBuf>,
+    /// XP-driven excitation outside the stances: hold (the coming stance's start value) or
+    /// zero.
+    #[arg(long, default_value = "hold", value_parser = ["hold", "zero"])]
+    outside_stance: String,
+    /// MTU lengths from a MuscleAnalysis file (<name>_MuscleAnalysis_Length.sto with its
+    /// _MomentArm_<dof>.sto files, or CEINMS's lmt.sto with ma_<dof>.sto) instead of the
+    /// subject's splines.
+    #[arg(long)]
+    muscle_analysis: Option<PathBuf>,
+    /// Override the subject's tendon model.
+    #[arg(long, value_parser = ["rigid", "elastic"])]
+    tendon: Option<String>,
+    /// The folder to write to (created if needed).
+    #[arg(short = 'o', long = "output")]
+    output: PathBuf,
+}
+
+/// File name and header name of each per-MTU output.
+const OUTPUTS: [(Quantity, &str); 10] = [
+    (Quantity::Excitation, "Excitations"),
+    (Quantity::Activation, "Activations"),
+    (Quantity::MtuLength, "MuscleTendonLengths"),
+    (Quantity::FiberLength, "FiberLengths"),
+    (Quantity::NormFiberLength, "NormFiberLengths"),
+    (Quantity::FiberVelocity, "FiberVelocities"),
+    (Quantity::NormFiberVelocity, "NormFiberVelocities"),
+    (Quantity::PennationAngle, "PennationAngles"),
+    (Quantity::TendonStrain, "TendonStrains"),
+    (Quantity::Force, "MuscleTendonForces"),
+];
+
+/// Reads and validates a subject file.
+pub fn read_subject(path: &Path) -> Result<Subject> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    Subject::from_json(&text).with_context(|| format!("{}", path.display()))
+}
+
+fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    serde_json::from_str(&text).with_context(|| format!("{}", path.display()))
+}
+
+fn load(args: &Args) -> Result<Trial> {
+    let mut files = if args.trial.is_dir() {
+        TrialFiles::ceinms_rt(&args.trial)
+    } else {
+        TrialFiles {
+            angles: args.trial.clone(),
+            moments: None,
+            emg: None,
+            ground_reaction: None,
+            dofs: None,
+            channels: None,
+            vertical_force: String::new(),
+            moment_suffix: "_moment".into(),
+        }
+    };
+    if !args.trial.join("ik.sto").exists() && args.trial.is_dir() {
+        bail!("{}: no ik.sto in this trial folder", args.trial.display());
+    }
+    files.emg = None; // the envelopes come from --emg
+    files.vertical_force.clone_from(&args.vertical_force);
+    if let Some(grf) = &args.grf {
+        files.ground_reaction = Some(grf.clone());
+    }
+    if let Some(id) = &args.id {
+        files.moments = Some(id.clone());
+    }
+    let name = args
+        .trial
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("trial")
+        .to_string();
+    Ok(load_trial(name, &files, &StanceDetector::default())?)
+}
+
+fn drive(args: &Args, subject: &Subject, trial: &Trial) -> Result<Box<dyn ExcitationDrive>> {
+    if let Some(path) = &args.emg {
+        let envelopes = impulso_io::read_series(path)?;
+        let mapping = match &args.emg_mapping {
+            Some(m) => read_json::<EmgMapping>(m)?,
+            None => EmgMapping::by_name(subject, envelopes.names())?,
+        };
+        return Ok(Box::new(
+            EmgDrive::new(subject, envelopes, &mapping)
+                .with_context(|| path.display().to_string())?,
+        ));
+    }
+    let path = args
+        .primitives
+        .as_ref()
+        .context("give --emg or --primitives")?;
+    let set: PrimitiveSet = read_json(path)?;
+    let beside = path.with_file_name(format!(
+        "{}_mapping.json",
+        path.file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or("primitives")
+    ));
+    let mapping = match &args.mapping {
+        Some(m) => read_json::<MtuMapping>(m)?,
+        None if beside.exists() => read_json::<MtuMapping>(&beside)?,
+        None => MtuMapping::sartori2013(),
+    };
+    let outside = if args.outside_stance == "zero" {
+        OutsideStance::Zero
+    } else {
+        OutsideStance::Hold
+    };
+    Ok(Box::new(XpStanceDrive::new(
+        subject,
+        set,
+        &mapping,
+        trial.stances.clone(),
+        outside,
+    )?))
+}
+
+fn write(dir: &Path, name: &str, series: TimeSeries) -> Result<String> {
+    let mut storage = Storage::new(name, series);
+    storage.header.in_degrees = Some(false);
+    storage
+        .header
+        .extra
+        .push("Units are S.I. units (second, meters, Newtons, ...)".into());
+    let file = format!("{name}.sto");
+    write_storage(dir.join(&file), &storage, &WriteOptions::default())?;
+    Ok(file)
+}
+
+/// Runs `impulso run`.
+pub fn run(args: Args) -> Result<()> {
+    let mut subject = read_subject(&args.subject)?;
+    if let Some(t) = &args.tendon {
+        subject.tendon = if t == "rigid" {
+            impulso_model::Tendon::Rigid
+        } else {
+            impulso_model::Tendon::ElasticEquilibrium
+        };
+    }
+    let trial = load(&args)?;
+    let geometry = match &args.muscle_analysis {
+        Some(path) => {
+            let (lengths, arms) = super::muscle_analysis::read(path)?;
+            TrialGeometry::prescribed(&subject, &lengths, &arms)
+                .with_context(|| path.display().to_string())?
+        }
+        None => TrialGeometry::from_angles(&subject, &trial.angles)
+            .with_context(|| args.trial.display().to_string())?,
+    };
+    let mut err = std::io::stderr().lock();
+    for (dof, count) in geometry.clamp_counts() {
+        if count.total() > 0 {
+            writeln!(
+                err,
+                "warning: {dof} outside the splines' range at {} of {} frames ({} below, {} \
+                 above): lengths and moment arms there are those at the bound",
+                count.total(),
+                geometry.len(),
+                count.below,
+                count.above
+            )?;
+        }
+    }
+    let mut drive = drive(&args, &subject, &trial)?;
+    let prepared = PreparedTrial::new(&subject, geometry, drive.as_mut())?;
+    for note in prepared.notes() {
+        writeln!(err, "note: {note}")?;
+    }
+    let model = Model::for_trial(&subject, &prepared, ModelOptions::default())?;
+    let started = std::time::Instant::now();
+    let out = model.simulate(&prepared)?;
+    let elapsed = started.elapsed();
+    for m in 0..out.mtu_names().len() {
+        if out.no_root_frames(m) > 0 {
+            writeln!(
+                err,
+                "warning: {}: no elastic equilibrium at {} frames (computed as a rigid tendon \
+                 there)",
+                out.mtu_names()[m],
+                out.no_root_frames(m)
+            )?;
+        }
+        if out.clamped_excitations(m) > 0 {
+            writeln!(
+                err,
+                "note: {}: {} excitations outside [0, 1] clamped",
+                out.mtu_names()[m],
+                out.clamped_excitations(m)
+            )?;
+        }
+    }
+    std::fs::create_dir_all(&args.output)
+        .with_context(|| format!("creating {}", args.output.display()))?;
+    let mut written = Vec::new();
+    for (quantity, name) in OUTPUTS {
+        written.push(write(&args.output, name, out.series(quantity)?)?);
+    }
+    written.push(write(&args.output, "Torques", out.moments_series()?)?);
+
+    let mut stdout = std::io::stdout().lock();
+    writeln!(
+        stdout,
+        "{}: {} MTUs, {} DOFs, {:?} tendon; {}",
+        subject.name,
+        subject.mtus.len(),
+        subject.dofs.len(),
+        subject.tendon,
+        prepared.drive()
+    )?;
+    writeln!(
+        stdout,
+        "{} frames at {:.6} Hz ({:.2} s), delay {} samples; simulated in {:.1} ms ({:.2} µs per \
+         frame); wrote {} files to {}",
+        out.len(),
+        prepared.rate(),
+        out.time().last().unwrap_or(&0.0) - out.time()[0],
+        prepared.delay().samples(),
+        elapsed.as_secs_f64() * 1e3,
+        elapsed.as_secs_f64() * 1e6 / out.len() as f64,
+        written.len(),
+        args.output.display()
+    )?;
+    if let Some(moments) = &trial.moments {
+        match moment_agreement(
+            &out.moments_series()?,
+            moments,
+            &subject.dofs,
+            &trial.stances,
+        ) {
+            Ok(agreement) => {
+                writeln!(
+                    stdout,
+                    "against inverse dynamics over {} stances (time-normalised):",
+                    agreement[0].per_stance.len()
+                )?;
+                writeln!(stdout, "dof\tR2_mean\tNRMSD_mean\tR2_pooled\tNRMSD_pooled")?;
+                for a in agreement {
+                    writeln!(
+                        stdout,
+                        "{}\t{:.3}\t{:.3}\t{:.3}\t{:.3}",
+                        a.dof, a.mean.r2, a.mean.nrmsd, a.pooled.r2, a.pooled.nrmsd
+                    )?;
+                }
+            }
+            Err(e) => writeln!(err, "note: no comparison with inverse dynamics: {e}")?,
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Debug, clap::Parser)]
+    struct Cli {
+        #[command(subcommand)]
+        command: Command,
+    }
+
+    #[derive(Debug, clap::Subcommand)]
+    enum Command {
+        Run(Args),
+    }
+
+    pub(crate) fn parse(args: &[&str]) -> Result<Args, clap::Error> {
+        let Command::Run(args) =
+            Cli::try_parse_from(std::iter::once("impulso").chain(args.iter().copied()))?.command;
+        Ok(args)
+    }
+
+    #[test]
+    fn one_drive_is_required() {
+        let base = ["run", "--subject", "s.json", "--trial", "t", "-o", "out"];
+        assert!(parse(&base).is_err());
+        let with = |extra: &[&'static str]| {
+            let mut v = base.to_vec();
+            v.extend_from_slice(extra);
+            parse(&v)
+        };
+        assert!(with(&["--emg", "e.sto"]).is_ok());
+        assert!(with(&["--primitives", "p.json", "--mapping", "m.json"]).is_ok());
+        assert!(with(&["--emg", "e.sto", "--primitives", "p.json"]).is_err());
+        assert!(with(&["--emg", "e.sto", "--mapping", "m.json"]).is_err());
+    }
+}

@@ -1,0 +1,327 @@
+//! `impulso subject`: build a subject file from an OpenSim model, or check one.
+
+use std::io::Write as _;
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use impulso_model::{Activation, OsimSubjectOptions, Subject, Tendon, subject_from_osim};
+
+/// Subject files: the MTUs with their parameters, DOFs, strength groups, the model's settings
+/// and the MTU kinematics, as JSON a person can read and edit.
+///
+/// * `new --model MODEL.osim -o SUBJECT.json`: from an OpenSim model, fitting the kinematics
+///   from its exact paths (by default gait2392's 34 right-leg MTUs and 6 DOFs, SPEC §9's
+///   strength groups, elastic tendons);
+/// * `check SUBJECT.json`: validate a file and summarise it.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    command: SubjectCommand,
+}
+
+#[derive(Debug, clap::Subcommand)]
+enum SubjectCommand {
+    New(NewArgs),
+    Check(CheckArgs),
+}
+
+/// Build a subject from an OpenSim model.
+///
+/// Parameters come from the model's muscles; the DOFs each MTU exerts a moment about from its
+/// path; the kinematics are B-splines fitted on a grid from the exact path lengths, split at
+/// conditional path points and kinks (the gait box of docs/model.md for gait2392's DOFs, the
+/// model's ranges otherwise). Activation starts at CEINMS's uncalibrated values
+/// (C1 = C2 = A = -0.5), strength 1, damping 0.1, delay 10 ms.
+#[derive(Debug, clap::Args)]
+struct NewArgs {
+    /// The OpenSim model (.osim).
+    #[arg(long)]
+    model: PathBuf,
+    /// The DOFs whose moments the model computes, comma separated (default: gait2392's six
+    /// right-leg DOFs, or every coordinate the muscles span).
+    #[arg(long, value_delimiter = ',')]
+    dofs: Vec<String>,
+    /// The muscles, comma separated (default: gait2392's 34 right-leg MTUs, or every muscle
+    /// without wrapping that spans one of the DOFs).
+    #[arg(long, value_delimiter = ',')]
+    muscles: Vec<String>,
+    /// The tendon model.
+    #[arg(long, default_value = "elastic", value_parser = ["rigid", "elastic"])]
+    tendon: String,
+    /// Every MTU's damping (0 is the paper's Eq. 4; CEINMS uses 0.1).
+    #[arg(long, default_value_t = 0.1)]
+    damping: f64,
+    /// The electromechanical delay, s.
+    #[arg(long, default_value_t = 0.01)]
+    delay: f64,
+    /// A name for the subject (default: the model's).
+    #[arg(long)]
+    name: Option<String>,
+    /// Do not scan the coordinates for kinks (conditional path points still split splines).
+    #[arg(long)]
+    no_kink_scan: bool,
+    /// The subject file to write (JSON).
+    #[arg(short = 'o', long = "output")]
+    output: PathBuf,
+}
+
+/// Validate a subject file and print a summary.
+#[derive(Debug, clap::Args)]
+struct CheckArgs {
+    /// The subject file (JSON).
+    subject: PathBuf,
+}
+
+/// Runs `impulso subject`.
+pub fn run(args: Args) -> Result<()> {
+    match args.command {
+        SubjectCommand::New(a) => new(&a),
+        SubjectCommand::Check(a) => {
+            let subject = super::run::read_subject(&a.subject)?;
+            summarise(&subject, &mut std::io::stdout().lock())
+        }
+    }
+}
+
+fn new(args: &NewArgs) -> Result<()> {
+    let model = impulso_osim::Model::from_file(&args.model)?;
+    let mut err = std::io::stderr().lock();
+    for note in model.notes() {
+        writeln!(err, "note: {}: {note}", args.model.display())?;
+    }
+    let options = OsimSubjectOptions {
+        name: args.name.clone(),
+        dofs: args.dofs.clone(),
+        muscles: args.muscles.clone(),
+        kink_scan: !args.no_kink_scan,
+        damping: args.damping,
+        activation: Activation::default(),
+        tendon: if args.tendon == "rigid" {
+            Tendon::Rigid
+        } else {
+            Tendon::ElasticEquilibrium
+        },
+        electromechanical_delay: args.delay,
+        ..OsimSubjectOptions::default()
+    };
+    let bar = indicatif::ProgressBar::new(0);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} poses")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar.set_message("fitting the MTU kinematics");
+    let (subject, notes) = subject_from_osim(&model, &options, &|done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    })
+    .with_context(|| args.model.display().to_string())?;
+    bar.finish_and_clear();
+    for note in notes {
+        writeln!(err, "note: {note}")?;
+    }
+    impulso_io::atomic_write(&args.output, subject.to_json()?.as_bytes())?;
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "wrote {}", args.output.display())?;
+    summarise(&subject, &mut out)
+}
+
+fn summarise(subject: &Subject, out: &mut impl std::io::Write) -> Result<()> {
+    writeln!(
+        out,
+        "subject '{}': {} MTUs, {} DOFs ({}), {} moment arms; {:?} tendon, delay {} s, γ = {}",
+        subject.name,
+        subject.mtus.len(),
+        subject.dofs.len(),
+        subject.dofs.join(", "),
+        subject.moment_arm_pairs().len(),
+        subject.tendon,
+        subject.electromechanical_delay,
+        subject.optimal_fiber_length_change
+    )?;
+    match &subject.kinematics {
+        Some(k) => writeln!(
+            out,
+            "kinematics: {} splines over {} DOFs, {} coefficients; {}",
+            k.mtus().len(),
+            k.used_dofs().len(),
+            k.n_coefficients(),
+            k.source()
+        )?,
+        None => writeln!(
+            out,
+            "kinematics: none (give MTU lengths and moment arms: impulso run --muscle-analysis)"
+        )?,
+    }
+    writeln!(
+        out,
+        "mtu\tF_max_N\tl_opt_m\tl_ts_m\tpennation_rad\tstrength\tc1\tc2\tA\tgroup\tdofs"
+    )?;
+    for (m, mtu) in subject.mtus.iter().enumerate() {
+        writeln!(
+            out,
+            "{}\t{}\t{}\t{}\t{:.4}\t{}\t{}\t{}\t{}\t{}\t{}",
+            mtu.name,
+            mtu.max_isometric_force,
+            mtu.optimal_fiber_length,
+            mtu.tendon_slack_length,
+            mtu.pennation_angle_at_optimal,
+            mtu.strength,
+            mtu.activation.c1,
+            mtu.activation.c2,
+            mtu.activation.shape_factor,
+            subject
+                .strength_group_of(m)
+                .map_or("-", |g| g.name.as_str()),
+            mtu.dofs.join(",")
+        )?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+    use std::path::Path;
+
+    #[derive(Debug, clap::Parser)]
+    struct Cli {
+        #[command(subcommand)]
+        command: Command,
+    }
+
+    #[derive(Debug, clap::Subcommand)]
+    enum Command {
+        Subject(Args),
+        Run(super::super::run::Args),
+    }
+
+    fn fixtures() -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures")
+    }
+
+    fn path(p: &Path) -> &str {
+        p.to_str().unwrap()
+    }
+
+    fn cli(args: &[&str]) -> Command {
+        Cli::try_parse_from(std::iter::once("impulso").chain(args.iter().copied()))
+            .unwrap()
+            .command
+    }
+
+    fn exec(args: &[&str]) -> Result<()> {
+        match cli(args) {
+            Command::Subject(a) => run(a),
+            Command::Run(a) => super::super::run::run(a),
+        }
+    }
+
+    /// The user's path: a subject from gait2392, checked, then run EMG-driven and XP-driven
+    /// over walk36, the files read back.
+    #[test]
+    fn new_check_and_run_on_walk36() {
+        let dir = tempfile::tempdir().unwrap();
+        let subject = dir.path().join("subject.json");
+        let model = fixtures().join("models/gait2392_thelen2003muscle.osim");
+        exec(&[
+            "subject",
+            "new",
+            "--model",
+            path(&model),
+            "--tendon",
+            "rigid",
+            "-o",
+            path(&subject),
+        ])
+        .unwrap();
+        exec(&["subject", "check", path(&subject)]).unwrap();
+        let s = super::super::run::read_subject(&subject).unwrap();
+        assert_eq!(
+            (s.mtus.len(), s.dofs.len(), s.strength_groups.len()),
+            (34, 6, 11)
+        );
+
+        let walk = fixtures().join("ceinmsrt-lowerlimb/walk36");
+        let out = dir.path().join("emg");
+        exec(&[
+            "run",
+            "--subject",
+            path(&subject),
+            "--trial",
+            path(&walk),
+            "--emg",
+            path(&walk.join("emgFilt.sto")),
+            "-o",
+            path(&out),
+        ])
+        .unwrap();
+        let ik = impulso_io::read_series(walk.join("ik.sto")).unwrap();
+        let torques = impulso_io::read_series(out.join("Torques.sto")).unwrap();
+        assert_eq!(torques.time(), ik.time());
+        assert_eq!(torques.names(), s.dofs);
+        for file in [
+            "Activations",
+            "FiberLengths",
+            "MuscleTendonForces",
+            "Excitations",
+        ] {
+            let series = impulso_io::read_series(out.join(format!("{file}.sto"))).unwrap();
+            assert_eq!(series.n_columns(), 34, "{file}");
+            assert_eq!(series.len(), ik.len(), "{file}");
+        }
+        // The 9 channels drive the MTUs of their names; the vastus intermedius has none.
+        let a = impulso_io::read_series(out.join("Activations.sto")).unwrap();
+        assert!(a.column("soleus_r").unwrap().iter().any(|&x| x > 0.05));
+        assert!(a.column("vas_int_r").unwrap().iter().all(|&x| x == 0.0));
+
+        // XP-driven with five Gaussians and the paper's Table 1.
+        let set = impulso_primitives::PrimitiveSet::new(
+            (1..=5)
+                .map(|k| {
+                    impulso_primitives::Primitive::gaussian(
+                        format!("XP{k}"),
+                        0.5,
+                        10.0 + 20.0 * (k - 1) as f64,
+                        8.0,
+                        0.0,
+                    )
+                })
+                .collect(),
+        )
+        .unwrap();
+        let xp = dir.path().join("xp.json");
+        std::fs::write(&xp, serde_json::to_string(&set).unwrap()).unwrap();
+        let out = dir.path().join("xp");
+        exec(&[
+            "run",
+            "--subject",
+            path(&subject),
+            "--trial",
+            path(&walk),
+            "--primitives",
+            path(&xp),
+            "--tendon",
+            "elastic",
+            "-o",
+            path(&out),
+        ])
+        .unwrap();
+        let e = impulso_io::read_series(out.join("Excitations.sto")).unwrap();
+        assert!(e.column("tfl_r").unwrap().iter().any(|&x| x > 0.1));
+
+        // A broken file is refused with the MTU and the field named.
+        let text = std::fs::read_to_string(&subject).unwrap().replacen(
+            "\"tendon_slack_length\": ",
+            "\"tendon_slack_length\": -",
+            1,
+        );
+        std::fs::write(&subject, text).unwrap();
+        let err = exec(&["subject", "check", path(&subject)]).unwrap_err();
+        let msg = format!("{err:#}");
+        assert!(
+            msg.contains("MTU 'add_brev_r'") && msg.contains("tendon_slack_length"),
+            "{msg}"
+        );
+    }
+}
