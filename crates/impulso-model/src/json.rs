@@ -11,9 +11,9 @@ use crate::{ModelError, Result};
 const WIDTH: usize = 100;
 
 /// A JSON document in document order (serde_json's `Value` sorts object keys).
-enum Node {
-    /// A number, string, boolean or null, already written as JSON text.
-    Scalar(String),
+pub(crate) enum Node {
+    /// A number, string, boolean or null.
+    Scalar(serde_json::Value),
     Array(Vec<Node>),
     Object(Vec<(String, Node)>),
 }
@@ -32,25 +32,25 @@ impl<'de> Visitor<'de> for NodeVisitor {
         f.write_str("any JSON value")
     }
     fn visit_bool<E>(self, v: bool) -> std::result::Result<Node, E> {
-        Ok(Node::Scalar(text(&v)))
+        Ok(Node::Scalar(v.into()))
     }
     fn visit_i64<E>(self, v: i64) -> std::result::Result<Node, E> {
-        Ok(Node::Scalar(text(&v)))
+        Ok(Node::Scalar(v.into()))
     }
     fn visit_u64<E>(self, v: u64) -> std::result::Result<Node, E> {
-        Ok(Node::Scalar(text(&v)))
+        Ok(Node::Scalar(v.into()))
     }
     fn visit_f64<E>(self, v: f64) -> std::result::Result<Node, E> {
-        Ok(Node::Scalar(text(&v)))
+        Ok(Node::Scalar(v.into()))
     }
     fn visit_str<E>(self, v: &str) -> std::result::Result<Node, E> {
-        Ok(Node::Scalar(text(v)))
+        Ok(Node::Scalar(v.into()))
     }
     fn visit_unit<E>(self) -> std::result::Result<Node, E> {
-        Ok(Node::Scalar("null".into()))
+        Ok(Node::Scalar(serde_json::Value::Null))
     }
     fn visit_none<E>(self) -> std::result::Result<Node, E> {
-        Ok(Node::Scalar("null".into()))
+        Ok(Node::Scalar(serde_json::Value::Null))
     }
     fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> std::result::Result<Node, A::Error> {
         let mut items = Vec::new();
@@ -74,6 +74,29 @@ impl<'de> Deserialize<'de> for Node {
     }
 }
 
+impl Serialize for Node {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::{SerializeMap, SerializeSeq};
+        match self {
+            Node::Scalar(v) => v.serialize(s),
+            Node::Array(items) => {
+                let mut seq = s.serialize_seq(Some(items.len()))?;
+                for item in items {
+                    seq.serialize_element(item)?;
+                }
+                seq.end()
+            }
+            Node::Object(fields) => {
+                let mut map = s.serialize_map(Some(fields.len()))?;
+                for (k, v) in fields {
+                    map.serialize_entry(k, v)?;
+                }
+                map.end()
+            }
+        }
+    }
+}
+
 impl Node {
     fn is_scalar(&self) -> bool {
         matches!(self, Node::Scalar(_))
@@ -82,7 +105,7 @@ impl Node {
     /// The node on one line, if it is short and flat enough to be read that way.
     fn inline(&self) -> Option<String> {
         match self {
-            Node::Scalar(s) => Some(s.clone()),
+            Node::Scalar(v) => Some(text(v)),
             Node::Array(items) if items.iter().all(Node::is_scalar) => Some(format!(
                 "[{}]",
                 items
@@ -113,7 +136,7 @@ impl Node {
         }
         let pad = " ".repeat(indent + 2);
         match self {
-            Node::Scalar(s) => out.push_str(s),
+            Node::Scalar(v) => out.push_str(&text(v)),
             Node::Array(items) if items.iter().all(Node::is_scalar) => {
                 // A long list of numbers: wrapped, several per line.
                 out.push('[');

@@ -10,7 +10,7 @@ use impulso_kinematics::MtuKinematics;
 
 use crate::curves::Curves;
 use crate::groups::StrengthGroup;
-use crate::json::to_readable_json;
+use crate::json::{Node, to_readable_json};
 use crate::{ModelError, Result};
 
 /// The `format` field of a subject file.
@@ -209,7 +209,7 @@ struct SubjectFile<'a> {
     mtus: &'a [SubjectMtu],
     curves: &'a Curves,
     #[serde(skip_serializing_if = "Option::is_none")]
-    kinematics: Option<serde_json::Value>,
+    kinematics: Option<Node>,
 }
 
 /// The subject as read, before each MTU and the kinematics are parsed with context.
@@ -298,7 +298,7 @@ impl Serialize for Subject {
             .as_ref()
             .map(|k| {
                 let text = k.to_json().map_err(S::Error::custom)?;
-                serde_json::from_str::<serde_json::Value>(&text).map_err(S::Error::custom)
+                serde_json::from_str::<Node>(&text).map_err(S::Error::custom)
             })
             .transpose()?;
         SubjectFile {

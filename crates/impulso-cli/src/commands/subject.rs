@@ -4,7 +4,9 @@ use std::io::Write as _;
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use impulso_model::{Activation, OsimSubjectOptions, Subject, Tendon, subject_from_osim};
+use impulso_model::{
+    Activation, GAIT_BOX_DEGREES, GridAxis, OsimSubjectOptions, Subject, Tendon, subject_from_osim,
+};
 
 /// Subject files: the MTUs with their parameters, DOFs, strength groups, the model's settings
 /// and the MTU kinematics, as JSON a person can read and edit.
@@ -60,6 +62,13 @@ struct NewArgs {
     /// Do not scan the coordinates for kinks (conditional path points still split splines).
     #[arg(long)]
     no_kink_scan: bool,
+    /// Grid intervals of every DOF (default: 12, the knee 18): fewer make a smaller file and
+    /// a less accurate spline.
+    #[arg(long)]
+    intervals: Option<usize>,
+    /// Interval factors for splines of 1, 2, 3 and 4 DOFs.
+    #[arg(long, value_delimiter = ',', default_value = "4,2,2,1")]
+    refine: Vec<usize>,
     /// The subject file to write (JSON).
     #[arg(short = 'o', long = "output")]
     output: PathBuf,
@@ -89,7 +98,36 @@ fn new(args: &NewArgs) -> Result<()> {
     for note in model.notes() {
         writeln!(err, "note: {}: {note}", args.model.display())?;
     }
+    let refine: [usize; 4] = args.refine.as_slice().try_into().map_err(|_| {
+        anyhow::anyhow!(
+            "--refine takes 4 factors (splines of 1, 2, 3, 4 DOFs), got {}",
+            args.refine.len()
+        )
+    })?;
+    let grid = match args.intervals {
+        None => Vec::new(),
+        Some(n) => model
+            .coordinates()
+            .iter()
+            .map(|c| {
+                let (lower, upper) = GAIT_BOX_DEGREES
+                    .iter()
+                    .find(|g| g.0 == c.name)
+                    .map_or((c.range[0], c.range[1]), |g| {
+                        (g.1.to_radians(), g.2.to_radians())
+                    });
+                GridAxis {
+                    dof: c.name.clone(),
+                    lower,
+                    upper,
+                    intervals: n,
+                }
+            })
+            .collect(),
+    };
     let options = OsimSubjectOptions {
+        grid,
+        refine,
         name: args.name.clone(),
         dofs: args.dofs.clone(),
         muscles: args.muscles.clone(),

@@ -1,0 +1,217 @@
+//! The assembled model (`impulso-model`) on real data: gait2392's 34 right-leg MTUs and 6 DOFs
+//! built from `fixtures/models/gait2392_thelen2003muscle.osim` (kinematics fitted from the exact
+//! paths), EMG-driven by the 9 walk36 envelopes mapped as CEINMS-RT maps them (11 MTUs
+//! excited, 23 passive), CEINMS default curves, damping 0.1.
+//!
+//! * `frame/…`: [`Model::step`] frame by frame over the first 1000 frames of walk36 — joint
+//!   angles in, B-spline kinematics (34 lengths, 96 moment arms), delay, activation, Hill-type
+//!   MTUs and 6 moments out. Throughput in frames, so the time per element is the time per
+//!   frame (peers: the paper's 20.32 ms; CEINMS 0.9 6.1 µs stiff, 176 µs elastic, PEERS.md).
+//! * `trial/…`: the whole 61-s walk36 trial (6097 frames): preparing it (kinematics of every
+//!   frame, excitations) and [`Model::simulate`] (MTUs on the rayon pool, or on one thread).
+//!   Peer: OpenSim 4.6's AnalyzeTool + MuscleAnalysis on the same trial
+//!   (`scripts/model_peer_timing.py`).
+//!
+//! The build machine is shared: besides criterion's wall clock, the single-threaded cases are
+//! also timed by the benchmark thread's own CPU time (`… cpu`, Linux
+//! `/proc/thread-self/schedstat`, through `iter_custom`), which other jobs do not inflate.
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{
+    BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main,
+};
+use impulso_benches::fixtures;
+use impulso_core::{StanceDetector, Trial};
+use impulso_model::{
+    EmgDrive, EmgMapping, Model, ModelOptions, MtuChannels, OsimSubjectOptions, PreparedTrial,
+    Subject, Tendon, TrialGeometry, WeightedChannel, subject_from_osim,
+};
+
+/// The calling thread's CPU time, ns (Linux).
+fn thread_cpu_ns() -> u64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse().ok())
+        .expect("/proc/thread-self/schedstat (Linux) gives the thread's CPU time")
+}
+
+/// `iters` runs of `f`, timed by the thread's CPU time.
+fn cpu_time<R>(iters: u64, mut f: impl FnMut() -> R) -> Duration {
+    let start = thread_cpu_ns();
+    for _ in 0..iters {
+        black_box(f());
+    }
+    Duration::from_nanos(thread_cpu_ns().saturating_sub(start))
+}
+
+/// Frames of the per-frame benchmark.
+const FRAMES: usize = 1000;
+
+fn subject() -> Subject {
+    let model =
+        impulso_osim::Model::from_file(fixtures().join("models/gait2392_thelen2003muscle.osim"))
+            .expect("fixture");
+    subject_from_osim(&model, &OsimSubjectOptions::default(), &|_, _| {})
+        .expect("gait2392 subject")
+        .0
+}
+
+fn walk36() -> Trial {
+    let files = impulso_io::TrialFiles::ceinms_rt(fixtures().join("ceinmsrt-lowerlimb/walk36"));
+    impulso_io::load_trial("walk36", &files, &StanceDetector::default()).expect("fixture")
+}
+
+/// The 9 channels → 11 MTUs of the CEINMS-RT subject file: each MTU from the channel of its
+/// name, the short head of biceps femoris from the long head's, the vastus intermedius from
+/// the mean of the medial and lateral vasti.
+fn mapping(subject: &Subject, channels: &[String]) -> EmgMapping {
+    let mut mapping = EmgMapping::by_name(subject, channels).expect("mapping");
+    let entry = |mtu: &str, from: &[&str]| MtuChannels {
+        mtu: mtu.into(),
+        channels: from
+            .iter()
+            .map(|c| WeightedChannel {
+                channel: (*c).into(),
+                weight: 1.0 / from.len() as f64,
+            })
+            .collect(),
+    };
+    mapping.mtus.push(entry("bifemsh_r", &["bifemlh_r"]));
+    mapping
+        .mtus
+        .push(entry("vas_int_r", &["vas_med_r", "vas_lat_r"]));
+    mapping
+}
+
+fn prepare(subject: &Subject, trial: &Trial, mapping: &EmgMapping) -> PreparedTrial {
+    let geometry = TrialGeometry::from_angles(subject, &trial.angles).expect("geometry");
+    let emg = trial.emg.clone().expect("walk36 has EMG");
+    let mut drive = EmgDrive::new(subject, emg, mapping).expect("drive");
+    PreparedTrial::new(subject, geometry, &mut drive).expect("trial")
+}
+
+fn model(c: &mut Criterion) {
+    let elastic = subject();
+    let mut rigid = elastic.clone();
+    rigid.tendon = Tendon::Rigid;
+    let trial = walk36();
+    let mapping = mapping(&elastic, trial.emg.as_ref().expect("EMG").names());
+    let prepared = prepare(&elastic, &trial, &mapping);
+
+    // Frame by frame: inputs laid out as a controller would receive them.
+    let n = elastic.mtus.len();
+    let angle_names: Vec<String> = Model::new(&elastic, prepared.rate(), ModelOptions::default())
+        .expect("model")
+        .angle_dofs()
+        .to_vec();
+    let angles: Vec<Vec<f64>> = (0..FRAMES)
+        .map(|k| {
+            angle_names
+                .iter()
+                .map(|d| trial.angles.column(d).expect("angle")[k])
+                .collect()
+        })
+        .collect();
+    let excitations: Vec<Vec<f64>> = (0..FRAMES)
+        .map(|k| (0..n).map(|m| prepared.excitation(m)[k]).collect())
+        .collect();
+    let geometry: Vec<(Vec<f64>, Vec<f64>)> = (0..FRAMES)
+        .map(|k| {
+            let g = prepared.geometry();
+            (
+                (0..n).map(|m| g.mtu_length(m)[k]).collect(),
+                (0..g.pairs().len()).map(|p| g.moment_arm(p)[k]).collect(),
+            )
+        })
+        .collect();
+    let (angles, excitations, geometry) = (&angles, &excitations, &geometry);
+    let mut group = c.benchmark_group("frame: step, 34 MTUs x 6 DOFs, kinematics included");
+    group.sampling_mode(SamplingMode::Flat);
+    group.throughput(Throughput::Elements(FRAMES as u64));
+    for (label, subject) in [("elastic", &elastic), ("rigid", &rigid)] {
+        let mut model =
+            Model::new(subject, prepared.rate(), ModelOptions::default()).expect("model");
+        let mut run = move || {
+            model.reset();
+            let mut total = 0.0;
+            for (q, e) in angles.iter().zip(excitations) {
+                total += model
+                    .step(black_box(q), black_box(e))
+                    .expect("frame")
+                    .moments()[4];
+            }
+            total
+        };
+        group.bench_function(BenchmarkId::new(format!("{label} wall"), FRAMES), |b| {
+            b.iter(&mut run)
+        });
+        group.bench_function(BenchmarkId::new(format!("{label} cpu"), FRAMES), |b| {
+            b.iter_custom(|iters| cpu_time(iters, &mut run))
+        });
+        // The same frames with the geometry given: the difference is the kinematics.
+        let mut model =
+            Model::new(subject, prepared.rate(), ModelOptions::default()).expect("model");
+        let mut run = move || {
+            model.reset();
+            let mut total = 0.0;
+            for ((l, r), e) in geometry.iter().zip(excitations) {
+                total += model
+                    .step_prescribed(black_box(l), black_box(r), black_box(e))
+                    .expect("frame")
+                    .moments()[4];
+            }
+            total
+        };
+        group.bench_function(
+            BenchmarkId::new(format!("{label}, geometry given, cpu"), FRAMES),
+            |b| b.iter_custom(|iters| cpu_time(iters, &mut run)),
+        );
+    }
+    group.finish();
+
+    // The whole trial.
+    let frames = prepared.len();
+    let mut group = c.benchmark_group("trial: walk36, 61 s");
+    group.sampling_mode(SamplingMode::Flat);
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(frames as u64));
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("thread pool");
+    group.bench_function(
+        BenchmarkId::new("prepare (kinematics + EMG), wall", frames),
+        |b| b.iter(|| prepare(black_box(&elastic), &trial, &mapping).len()),
+    );
+    group.bench_function(
+        BenchmarkId::new("prepare (kinematics + EMG), one thread, cpu", frames),
+        |b| {
+            b.iter_custom(|iters| {
+                one.install(|| cpu_time(iters, || prepare(&elastic, &trial, &mapping).len()))
+            })
+        },
+    );
+    for (label, subject) in [("elastic", &elastic), ("rigid", &rigid)] {
+        let model = Model::for_trial(subject, &prepared, ModelOptions::default()).expect("model");
+        group.bench_function(
+            BenchmarkId::new(format!("simulate {label}, rayon"), frames),
+            |b| b.iter(|| model.simulate(black_box(&prepared)).expect("run").len()),
+        );
+        let run = || model.simulate(black_box(&prepared)).expect("run").len();
+        group.bench_function(
+            BenchmarkId::new(format!("simulate {label}, one thread, wall"), frames),
+            |b| b.iter(|| one.install(run)),
+        );
+        // Timed on the pool's one thread, where all the work is done.
+        group.bench_function(
+            BenchmarkId::new(format!("simulate {label}, one thread, cpu"), frames),
+            |b| b.iter_custom(|iters| one.install(|| cpu_time(iters, run))),
+        );
+    }
+    group.finish();
+}
+
+criterion_group!(benches, model);
+criterion_main!(benches);
