@@ -28,7 +28,8 @@
 //! given) and, inline, its `kinematics` (the spline coefficients are the only long arrays).
 //! [`Subject::validate`] (run on load and by [`Model::new`]) rejects unknown DOFs, unknown
 //! fields, missing parameters, values out of range, bad groups and kinematics that do not
-//! fit, naming the MTU, the DOF and the field.
+//! fit, naming the MTU, the DOF and the field. [`Subject::new`] and [`SubjectMtu::new`] fill
+//! the defaults for a subject built in code (CEINMS subject files, tests).
 //!
 //! [`subject_from_osim`] builds one from an OpenSim model (`impulso-osim`): parameters from the
 //! muscles, DOFs from their paths, kinematics fitted on a grid from the exact path lengths
@@ -53,7 +54,8 @@
 //!   electromechanical delay must be a whole number `D` of samples at the model's rate (an
 //!   error says so: resample the kinematics). Frame `k`'s activation filter is fed
 //!   `e(t_k − d)`; for the first `D` frames that is the drive's excitation before the first
-//!   frame (the *pre-roll*).
+//!   frame (the *pre-roll*). [`PreparedTrial::slice`] cuts frames out (e.g. the stances a
+//!   calibration uses) keeping each frame's delayed input.
 //!
 //! ## Running
 //! [`Model::new`]`(subject, rate, options)` prepares the MTUs, filters, delay lines and
@@ -71,7 +73,8 @@
 //!
 //! [`moment_agreement`] compares predicted and inverse-dynamics moments over stances as the
 //! paper does (R², NRMSD). This crate does no file I/O: the `impulso run` and
-//! `impulso subject` commands read and write the files.
+//! `impulso subject` commands read and write the files. `docs/model.md` has the file format,
+//! the verification against CEINMS 0.9 and OpenSim 4.6, and the timings.
 //!
 //! ## Example
 //!

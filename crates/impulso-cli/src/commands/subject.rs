@@ -347,6 +347,39 @@ mod tests {
         .unwrap();
         let e = impulso_io::read_series(out.join("Excitations.sto")).unwrap();
         assert!(e.column("tfl_r").unwrap().iter().any(|&x| x > 0.1));
+        // An angles file instead of a folder: stances need --grf.
+        let ik = walk.join("ik.sto");
+        let err = exec(&[
+            "run",
+            "--subject",
+            path(&subject),
+            "--trial",
+            path(&ik),
+            "--primitives",
+            path(&xp),
+            "-o",
+            path(&out),
+        ])
+        .unwrap_err();
+        assert!(format!("{err:#}").contains("no stance"), "{err:#}");
+        exec(&[
+            "run",
+            "--subject",
+            path(&subject),
+            "--trial",
+            path(&ik),
+            "--grf",
+            path(&walk.join("XLD.mot")),
+            "--id",
+            path(&walk.join("id.sto")),
+            "--primitives",
+            path(&xp),
+            "--outside-stance",
+            "zero",
+            "-o",
+            path(&out),
+        ])
+        .unwrap();
 
         // A broken file is refused with the MTU and the field named.
         let text = std::fs::read_to_string(&subject).unwrap().replacen(

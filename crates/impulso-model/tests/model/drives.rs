@@ -337,3 +337,41 @@ fn a_slice_keeps_the_delayed_inputs_of_its_frames() {
     }
     assert!(trial.slice(10, 10).is_err() && trial.slice(0, 1000).is_err());
 }
+
+#[test]
+fn full_excitation_never_takes_the_activation_past_one() {
+    // Fed 1, the recursive filter can return 1 + 1 ulp (found by proptest): the model keeps the
+    // activation in [0, 1] instead of stopping at the MTU's range check.
+    let mut subject = synthetic_subject(Tendon::ElasticEquilibrium);
+    let gas = subject.mtu_index("med_gas_r").unwrap();
+    subject.mtus[gas].activation = impulso_model::Activation {
+        c1: -0.21629717353334985,
+        c2: -0.139971372456678,
+        shape_factor: 0.0,
+    };
+    let time: Vec<f64> = (0..20).map(|i| i as f64 / 100.0).collect();
+    let e: Vec<f64> = (0..20).map(|i| if i < 2 { 1.0 } else { 0.0 }).collect();
+    let emg = TimeSeries::new(time.clone(), vec!["med_gas_r".into()], vec![e]).unwrap();
+    let angles = TimeSeries::new(
+        time,
+        vec!["ankle_angle_r".into(), "knee_angle_r".into()],
+        vec![vec![0.1; 20], vec![-0.5; 20]],
+    )
+    .unwrap();
+    let geometry = TrialGeometry::from_angles(&subject, &angles).unwrap();
+    let mut drive = EmgDrive::new(
+        &subject,
+        emg.clone(),
+        &EmgMapping::by_name(&subject, emg.names()).unwrap(),
+    )
+    .unwrap();
+    let trial = PreparedTrial::new(&subject, geometry, &mut drive).unwrap();
+    let model = Model::for_trial(&subject, &trial, ModelOptions::default()).unwrap();
+    let out = model.simulate(&trial).unwrap();
+    assert!(
+        out.mtu(Quantity::Activation, gas)
+            .iter()
+            .all(|a| (0.0..=1.0).contains(a))
+    );
+    assert_eq!(out.mtu(Quantity::Activation, gas)[2], 1.0);
+}
