@@ -35,6 +35,8 @@ enum Command {
     Mtu(commands::mtu::Args),
     Stances(commands::stances::Args),
     Synergies(commands::synergies::Args),
+    Run(commands::run::Args),
+    Subject(commands::subject::Args),
 }
 
 fn main() -> std::process::ExitCode {
@@ -47,6 +49,8 @@ fn main() -> std::process::ExitCode {
         Command::Mtu(args) => commands::mtu::run(args),
         Command::Stances(args) => commands::stances::run(args),
         Command::Synergies(args) => commands::synergies::run(args),
+        Command::Run(args) => commands::run::run(args),
+        Command::Subject(args) => commands::subject::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

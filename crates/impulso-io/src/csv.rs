@@ -98,12 +98,14 @@ pub fn read_table(path: impl AsRef<Path>) -> Result<Table> {
     parse_table(&text, path)
 }
 
-/// Parses CSV text; `path` is used in error messages only.
+/// Parses CSV text; `path` is used in error messages only. Lines that start with `#` are
+/// comments (reference files carry their provenance that way) and are skipped.
 pub fn parse_table(text: &str, path: &Path) -> Result<Table> {
     let mut reader = ::csv::ReaderBuilder::new()
         .has_headers(true)
         .flexible(false)
         .trim(::csv::Trim::All)
+        .comment(Some(b'#'))
         .from_reader(text.as_bytes());
     let located = |e: ::csv::Error| {
         let (line, message) = match e.kind() {
@@ -125,14 +127,18 @@ pub fn parse_table(text: &str, path: &Path) -> Result<Table> {
         .iter()
         .map(str::to_string)
         .collect();
+    let header_line = text
+        .lines()
+        .position(|l| !l.starts_with('#'))
+        .map_or(1, |k| k + 1);
     if headers.is_empty() || headers.iter().all(String::is_empty) {
-        return Err(parse_error(path, 1, 1, "no header row".into()));
+        return Err(parse_error(path, header_line, 1, "no header row".into()));
     }
     for (k, h) in headers.iter().enumerate() {
         if headers[..k].contains(h) {
             return Err(parse_error(
                 path,
-                1,
+                header_line,
                 k + 1,
                 format!("duplicate column '{h}'"),
             ));
@@ -219,6 +225,18 @@ mod tests {
         assert!(err.contains("r.csv:3:") && err.contains("ragged"), "{err}");
         let err = parse_table("a,a\n1,2\n", p).unwrap_err().to_string();
         assert!(err.contains("duplicate"), "{err}");
+    }
+
+    #[test]
+    fn comment_lines_are_skipped_and_lines_still_counted() {
+        let p = Path::new("c.csv");
+        let t = parse_table("# provenance, with commas\na,b\n1,2\n3,x\n", p).unwrap();
+        assert_eq!(t.headers(), ["a", "b"]);
+        assert_eq!(t.column("a").unwrap(), vec![1.0, 3.0]);
+        let err = t.column("b").unwrap_err().to_string();
+        assert!(err.starts_with("c.csv:4:2:"), "{err}");
+        let err = parse_table("# x\na,a\n1,2\n", p).unwrap_err().to_string();
+        assert!(err.starts_with("c.csv:2:2:"), "{err}");
     }
 
     #[test]
