@@ -31,6 +31,7 @@ enum Command {
     Envelope(commands::envelope::Args),
     Inspect(commands::inspect::Args),
     Primitives(commands::primitives::Args),
+    Kinematics(commands::kinematics::Args),
     Mtu(commands::mtu::Args),
     Stances(commands::stances::Args),
 }
@@ -41,6 +42,7 @@ fn main() -> std::process::ExitCode {
         Command::Envelope(args) => commands::envelope::run(args),
         Command::Inspect(args) => commands::inspect::run(args),
         Command::Primitives(args) => commands::primitives::run(args),
+        Command::Kinematics(args) => commands::kinematics::run(args),
         Command::Mtu(args) => commands::mtu::run(args),
         Command::Stances(args) => commands::stances::run(args),
     };

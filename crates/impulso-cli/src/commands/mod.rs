@@ -2,6 +2,8 @@
 
 pub mod envelope;
 pub mod inspect;
+pub mod kinematics;
 pub mod mtu;
+pub mod muscle_analysis;
 pub mod primitives;
 pub mod stances;
