@@ -6,7 +6,7 @@ use thiserror::Error;
 pub type Result<T, E = CalibrationError> = std::result::Result<T, E>;
 
 /// What can go wrong when setting up or running a calibration.
-#[derive(Debug, Clone, PartialEq, Error)]
+#[derive(Debug, Error)]
 pub enum CalibrationError {
     /// A problem found by a core type (a constant curve, a non-finite sample, …).
     #[error(transparent)]
@@ -15,6 +15,10 @@ pub enum CalibrationError {
     /// A problem found by the optimiser (its settings, bounds, a saved state).
     #[error(transparent)]
     Anneal(#[from] impulso_anneal::AnnealError),
+
+    /// A problem found by the model (an invalid parameter, a trial it cannot run, …).
+    #[error(transparent)]
+    Model(#[from] impulso_model::ModelError),
 
     /// A setting outside its valid range.
     #[error("invalid {name} = {value}: {reason}")]

@@ -603,14 +603,13 @@ mod tests {
             ],
         };
         let err = Layout::resolve(&twice, &t, &d).unwrap_err();
-        assert_eq!(
-            err,
-            CalibrationError::Conflict {
-                quantity: "strength",
-                mtu: "soleus_r".into(),
-                first: 0,
-                second: 1
-            }
+        assert!(
+            matches!(
+                &err,
+                CalibrationError::Conflict { quantity: "strength", mtu, first: 0, second: 1 }
+                    if mtu == "soleus_r"
+            ),
+            "{err}"
         );
         let nothing = one(ParameterSpec::new(
             Quantity::C1,

@@ -6,6 +6,7 @@
 
 mod error;
 mod layout;
+mod model_trial;
 mod objective;
 mod parameters;
 mod run;
@@ -15,6 +16,7 @@ mod toy;
 
 pub use error::{CalibrationError, Result};
 pub use layout::{Coordinate, CoordinateReport, Layout, MtuEntry, QuantityValues, SubjectTable};
+pub use model_trial::{ModelScratch, ModelTrial, Window, window_trial};
 pub use objective::{Caching, CalibrationObjective, Parallelism, TrialModel};
 pub use parameters::{Assignment, MtuGroup, ParameterSet, ParameterSpec, Quantity, Range};
 pub use run::{

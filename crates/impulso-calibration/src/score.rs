@@ -2,15 +2,17 @@
 //! and CEINMS 0.9's `minimizeTorqueError`.
 //!
 //! For calibration trial `k` with `n_k` scored frames, calibrated DOF `X`, experimental moment
-//! `M̂` and predicted `M`, and `P_k` the sum over the scored frames and the calibrated MTUs of
+//! `M̂` and predicted `M`, and `P_k` the sum over the simulated frames and the calibrated MTUs of
 //! the per-frame fibre-length penalty (`impulso_hill::fiber_length_penalty`, plus
 //! `impulso_hill::NO_ROOT_PENALTY` for a frame without elastic equilibrium):
 //!
 //! * [`ObjectiveKind::Sartori2013`]: `f = Σ_k [ Σ_X RMSE_kX / SD_kX + w P_k / n_k ]`, with
 //!   `SD` the (population) standard deviation of `M̂` on the trial: every DOF weighs the same
 //!   whatever its moment's size, as the paper asks, and a prediction equal to the mean of the
-//!   experimental moment scores 1 per DOF and trial. The penalty is per frame (summed over
-//!   MTUs), weighted by `w` ([`ObjectiveSettings::penalty_weight`], 1 by default).
+//!   experimental moment scores 1 per DOF and trial. The penalty is per simulated frame
+//!   (`m_k` of them: the scored ones and any lead-in before them, see
+//!   [`TrialScore::with_penalty_frames`]), summed over MTUs, weighted by `w`
+//!   ([`ObjectiveSettings::penalty_weight`], 1 by default): `w P_k / m_k`.
 //! * [`ObjectiveKind::Ceinms`]: `f = Σ_k [ Σ_X SSE_kX / var_kX + n_X w P_k ] / n_k` exactly as
 //!   CEINMS 0.9's `MinTorqueError::calculate` sums it, with `var` the sample variance (n − 1)
 //!   and the penalty counted once per calibrated DOF.
@@ -74,6 +76,7 @@ pub struct TrialScore {
     /// Per DOF: `1/SD` (Sartori) or `1/var` (CEINMS).
     inverse_scale: Vec<f64>,
     frames: usize,
+    penalty_frames: usize,
     settings: ObjectiveSettings,
 }
 
@@ -128,8 +131,17 @@ impl TrialScore {
             experimental,
             inverse_scale,
             frames,
+            penalty_frames: frames,
             settings,
         })
+    }
+
+    /// The penalty is summed over `frames` simulated frames (the scored ones and a lead-in
+    /// before them): the per-frame penalty of [`ObjectiveKind::Sartori2013`] divides by them.
+    /// By default, the scored frames.
+    pub fn with_penalty_frames(mut self, frames: usize) -> Self {
+        self.penalty_frames = frames.max(1);
+        self
     }
 
     /// Scored frames.
@@ -159,10 +171,10 @@ impl TrialScore {
     /// The penalty term of the trial given `P`, the penalty summed over frames and MTUs.
     #[inline]
     pub fn penalty_term(&self, penalty: f64) -> f64 {
-        let per_frame = self.settings.penalty_weight * penalty / self.frames as f64;
+        let w = self.settings.penalty_weight;
         match self.settings.kind {
-            ObjectiveKind::Sartori2013 => per_frame,
-            ObjectiveKind::Ceinms => self.dofs() as f64 * per_frame,
+            ObjectiveKind::Sartori2013 => w * penalty / self.penalty_frames as f64,
+            ObjectiveKind::Ceinms => self.dofs() as f64 * w * penalty / self.frames as f64,
         }
     }
 
