@@ -272,7 +272,8 @@ pub struct Window {
 /// radians and N·m) over `window`: the frames from `window.start − window.lead_in` to
 /// `window.end` are prepared with `drive` (geometry from the subject's kinematics), those from
 /// `window.start` on are scored against the moments of `dofs` (interpolated at the frame
-/// times when the moments are on another grid). `model` must be built for the trial's rate.
+/// times when the moments are on another grid). `model` should be built for the trial's rate
+/// (it is rebuilt for the window when the window's own rate estimate differs from it).
 #[allow(clippy::too_many_arguments)]
 pub fn window_trial(
     name: impl Into<String>,
@@ -308,6 +309,13 @@ pub fn window_trial(
     let angles = trial.angles.slice(first, last);
     let geometry = TrialGeometry::from_angles(subject, &angles)?;
     let prepared = Arc::new(PreparedTrial::new(subject, geometry, drive)?);
+    // The model refuses a trial whose rate differs from its own in the last bits (the rate of
+    // a window is estimated from its own times): build one for the window then.
+    let model = if model.delay() == prepared.delay() {
+        model
+    } else {
+        Arc::new(Model::for_trial(subject, &prepared, *model.options())?)
+    };
     let scored = scored_first - first..last - first;
     let model_trial = ModelTrial::new(name.clone(), subject, model, prepared, scored, dofs)?;
     let moments = trial

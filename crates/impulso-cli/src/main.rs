@@ -35,6 +35,7 @@ enum Command {
     Mtu(commands::mtu::Args),
     Stances(commands::stances::Args),
     Run(commands::run::Args),
+    Calibrate(commands::calibrate::Args),
     Subject(commands::subject::Args),
 }
 
@@ -48,6 +49,7 @@ fn main() -> std::process::ExitCode {
         Command::Mtu(args) => commands::mtu::run(args),
         Command::Stances(args) => commands::stances::run(args),
         Command::Run(args) => commands::run::run(args),
+        Command::Calibrate(args) => commands::calibrate::run(args),
         Command::Subject(args) => commands::subject::run(args),
     };
     match result {

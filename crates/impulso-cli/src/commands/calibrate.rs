@@ -1,0 +1,681 @@
+//! `impulso calibrate`: the subject's parameters adjusted by simulated annealing until the
+//! model's joint moments match inverse dynamics on a set of calibration trials (SPEC §9).
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result, bail, ensure};
+use impulso_calibration::{
+    Caching, Calibration, CalibrationSettings, Checkpoint, Layout, ModelTrial, ObjectiveKind,
+    Parallelism, ParameterSet, RunControl, RunProgress, SubjectTable, TrialScore, Window,
+    window_trial,
+};
+use impulso_core::metrics::{nrmsd, r_squared, rmse};
+use impulso_core::{StanceDetector, Trial};
+use impulso_io::{TrialFiles, atomic_write, load_trial};
+use impulso_model::{
+    EmgDrive, EmgMapping, ExcitationDrive, Model, ModelOptions, OutsideStance, Subject,
+    XpStanceDrive,
+};
+use impulso_primitives::{MtuMapping, PrimitiveSet};
+use serde::Serialize;
+
+use super::run::read_subject;
+
+/// Calibrate a subject: adjust its activation, muscle and strength parameters by simulated
+/// annealing (Corana 1987 / Goffe 1994) until the model's joint moments match the
+/// inverse-dynamics moments of the calibration trials (SPEC §9; Sartori et al. 2013).
+///
+/// Each TRIAL is a folder in the CEINMS-RT layout (ik.sto, id.sto, emgFilt.sto, XLD.mot),
+/// optionally followed by what of it calibrates:
+///
+///   walk36            every frame of the trial
+///
+///   walk36#10,30      stances 10 and 30 (as `impulso stances walk36/XLD.mot` lists them,
+///                     from 0), each its own calibration trial; ranges too: walk36#3-5,9
+///
+///   walk36@12.0:12.8  the frames from 12.0 s to 12.8 s
+///
+/// Stances and windows are simulated from LEAD_IN seconds before their first frame, so that
+/// the activation filter and the fibre-length history are settled when scoring starts.
+///
+/// By default the parameters are SPEC §9's (per MTU C1, C2, A, tendon slack length ±5 %,
+/// optimal fibre length ±2.5 %; strength in [0.5, 2] per strength group of the subject) for
+/// every MTU spanning a calibrated DOF; --parameters gives another set (JSON, see
+/// docs/calibration.md). Prints the objective and per-DOF RMSE, R² and NRMSD on the
+/// calibration trials before and after; writes the calibrated subject atomically. Ctrl-C stops
+/// cleanly: the best subject so far and a checkpoint are written, and --resume CHECKPOINT
+/// continues exactly where the run stopped.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// The uncalibrated subject (JSON from `impulso subject new`).
+    #[arg(long)]
+    subject: PathBuf,
+    /// The calibration trials: DIR, DIR#STANCES or DIR@START:END (see above).
+    #[arg(long, num_args = 1.., required = true)]
+    trials: Vec<TrialSpec>,
+    /// EMG-driven: each trial's emgFilt.sto (normalised envelopes), mapped onto MTUs by name
+    /// or by --emg-mapping.
+    #[arg(
+        long,
+        conflicts_with = "primitives",
+        required_unless_present = "primitives"
+    )]
+    emg: bool,
+    /// Channels → MTUs with weights (JSON; default: each MTU from the channel of its name).
+    #[arg(long, requires = "emg")]
+    emg_mapping: Option<PathBuf>,
+    /// XP-driven: excitation primitives (primitives.json from `impulso primitives`), stretched
+    /// to each stance.
+    #[arg(long)]
+    primitives: Option<PathBuf>,
+    /// The XP→MTU mapping (JSON; default: <stem>_mapping.json beside the primitives if it
+    /// exists, else the paper's Table 1).
+    #[arg(long, requires = "primitives")]
+    mapping: Option<PathBuf>,
+    /// Where to write the calibrated subject (JSON).
+    #[arg(short = 'o', long = "output")]
+    output: PathBuf,
+    /// The DOFs to calibrate, comma separated (default: every DOF of the subject the trials
+    /// have moments for).
+    #[arg(long, value_delimiter = ',')]
+    dofs: Option<Vec<String>>,
+    /// The parameter set (JSON; default SPEC §9's).
+    #[arg(long)]
+    parameters: Option<PathBuf>,
+    /// Evaluations of the objective per annealing chain.
+    #[arg(long)]
+    budget: Option<u64>,
+    /// Seed of the annealer.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Independent annealing chains run side by side (the best wins).
+    #[arg(long)]
+    chains: Option<usize>,
+    /// The objective: SPEC §9's Σ RMSE/SD (sartori2013) or CEINMS's Σ SSE/variance per frame
+    /// (ceinms); both with the fibre-length penalty.
+    #[arg(long, value_parser = ["sartori2013", "ceinms"])]
+    objective: Option<String>,
+    /// All run settings as JSON (annealing, seed, chains, objective; see docs/calibration.md);
+    /// the options above override it.
+    #[arg(long)]
+    settings: Option<PathBuf>,
+    /// Seconds simulated before each stance or window.
+    #[arg(long, default_value_t = 0.3)]
+    lead_in: f64,
+    /// Re-simulate every MTU at every evaluation (the uncached baseline; same result, slower).
+    #[arg(long)]
+    no_cache: bool,
+    /// Evaluate the trials of an evaluation one after the other on one thread.
+    #[arg(long)]
+    serial: bool,
+    /// Continue the run saved in this checkpoint (its settings are used).
+    #[arg(long)]
+    resume: Option<PathBuf>,
+    /// Where to save checkpoints (default: OUTPUT with `.checkpoint.json`).
+    #[arg(long)]
+    checkpoint: Option<PathBuf>,
+    /// Seconds between two checkpoints.
+    #[arg(long, default_value_t = 5.0)]
+    checkpoint_every: f64,
+    /// Also write a report (JSON): settings, timings, objective and per-DOF metrics before
+    /// and after, every coordinate.
+    #[arg(long)]
+    report: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// Which part of a trial folder calibrates.
+#[derive(Debug, Clone, PartialEq)]
+enum Selection {
+    /// Every frame.
+    All,
+    /// These stances (indices as `impulso stances` lists them), each its own trial.
+    Stances(Vec<usize>),
+    /// One window, s.
+    Window(f64, f64),
+}
+
+/// `DIR`, `DIR#10,30`, `DIR#3-5,9` or `DIR@12.0:12.8`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrialSpec {
+    dir: PathBuf,
+    selection: Selection,
+}
+
+fn parse_stances(list: &str) -> Option<Vec<usize>> {
+    let mut out = Vec::new();
+    for part in list.split(',') {
+        let part = part.trim();
+        match part.split_once('-') {
+            Some((a, b)) => {
+                let (a, b): (usize, usize) = (a.trim().parse().ok()?, b.trim().parse().ok()?);
+                if b < a {
+                    return None;
+                }
+                out.extend(a..=b);
+            }
+            None => out.push(part.parse().ok()?),
+        }
+    }
+    (!out.is_empty()).then_some(out)
+}
+
+impl std::str::FromStr for TrialSpec {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        if let Some((dir, list)) = s.rsplit_once('#') {
+            let stances = parse_stances(list).ok_or_else(|| {
+                format!("'{s}': after '#' give stance indices, e.g. '#10,30' or '#3-5'")
+            })?;
+            return Ok(TrialSpec {
+                dir: dir.into(),
+                selection: Selection::Stances(stances),
+            });
+        }
+        if let Some((dir, window)) = s.rsplit_once('@') {
+            let parsed = window.split_once(':').and_then(|(a, b)| {
+                Some((a.trim().parse::<f64>().ok()?, b.trim().parse::<f64>().ok()?))
+            });
+            return match parsed {
+                Some((a, b)) if a.is_finite() && b.is_finite() && a < b => Ok(TrialSpec {
+                    dir: dir.into(),
+                    selection: Selection::Window(a, b),
+                }),
+                _ => Err(format!(
+                    "'{s}': after '@' give a time window in seconds, e.g. '@12.0:12.8'"
+                )),
+            };
+        }
+        Ok(TrialSpec {
+            dir: s.into(),
+            selection: Selection::All,
+        })
+    }
+}
+
+static STOP: AtomicBool = AtomicBool::new(false);
+
+fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    serde_json::from_str(&text).with_context(|| format!("{}", path.display()))
+}
+
+/// How each calibration trial gets its excitations.
+enum Drives {
+    Emg(Option<EmgMapping>),
+    Xp(PrimitiveSet, MtuMapping),
+}
+
+impl Drives {
+    fn from_args(args: &Args) -> Result<Self> {
+        if args.emg {
+            return Ok(Drives::Emg(
+                args.emg_mapping.as_deref().map(read_json).transpose()?,
+            ));
+        }
+        let path = args
+            .primitives
+            .as_ref()
+            .context("give --emg or --primitives")?;
+        let stem = path
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or("primitives");
+        let beside = path.with_file_name(format!("{stem}_mapping.json"));
+        let mapping = match &args.mapping {
+            Some(m) => read_json(m)?,
+            None if beside.exists() => read_json(&beside)?,
+            None => MtuMapping::sartori2013(),
+        };
+        Ok(Drives::Xp(read_json(path)?, mapping))
+    }
+
+    fn for_trial(&self, subject: &Subject, trial: &Trial) -> Result<Box<dyn ExcitationDrive>> {
+        Ok(match self {
+            Drives::Emg(mapping) => {
+                let emg = trial
+                    .emg
+                    .clone()
+                    .with_context(|| format!("trial {} has no emgFilt.sto", trial.name))?;
+                let mapping = match mapping {
+                    Some(m) => m.clone(),
+                    None => EmgMapping::by_name(subject, emg.names())?,
+                };
+                Box::new(EmgDrive::new(subject, emg, &mapping)?)
+            }
+            Drives::Xp(set, mapping) => Box::new(XpStanceDrive::new(
+                subject,
+                set.clone(),
+                mapping,
+                trial.stances.clone(),
+                OutsideStance::Hold,
+            )?),
+        })
+    }
+}
+
+/// The windows a spec selects, with their names.
+fn windows(spec: &TrialSpec, trial: &Trial, lead_in: f64) -> Result<Vec<(String, Window)>> {
+    let stem = spec
+        .dir
+        .file_name()
+        .and_then(|s| s.to_str())
+        .unwrap_or("trial");
+    Ok(match &spec.selection {
+        Selection::All => {
+            let (start, end) = trial.angles.span().context("empty trial")?;
+            vec![(
+                stem.to_string(),
+                Window {
+                    start,
+                    end,
+                    lead_in: 0.0,
+                },
+            )]
+        }
+        Selection::Window(start, end) => vec![(
+            format!("{stem}@{start}:{end}"),
+            Window {
+                start: *start,
+                end: *end,
+                lead_in,
+            },
+        )],
+        Selection::Stances(list) => list
+            .iter()
+            .map(|&i| {
+                let s = trial.stances.get(i).with_context(|| {
+                    format!(
+                        "{}: stance {i} asked for, {} stances found (0 to {})",
+                        spec.dir.display(),
+                        trial.stances.len(),
+                        trial.stances.len().saturating_sub(1)
+                    )
+                })?;
+                Ok((
+                    format!("{stem}#{i}"),
+                    Window {
+                        start: s.start,
+                        end: s.end,
+                        lead_in,
+                    },
+                ))
+            })
+            .collect::<Result<_>>()?,
+    })
+}
+
+/// Per-DOF agreement over the calibration trials: the mean over trials of RMSE, R², NRMSD.
+#[derive(Debug, Clone, Serialize)]
+struct DofMetrics {
+    dof: String,
+    rmse: f64,
+    r2: f64,
+    nrmsd: f64,
+}
+
+fn metrics(
+    dofs: &[String],
+    scores: &[TrialScore],
+    predicted: &[Vec<Vec<f64>>],
+) -> Result<Vec<DofMetrics>> {
+    dofs.iter()
+        .enumerate()
+        .map(|(d, dof)| {
+            let (mut a, mut b, mut c) = (0.0, 0.0, 0.0);
+            for (score, p) in scores.iter().zip(predicted) {
+                let e = score.experimental(d);
+                a += rmse(&p[d], e)?;
+                // A DOF no calibrated MTU spans predicts a constant 0: R² is undefined, 0.
+                b += r_squared(&p[d], e).unwrap_or(0.0);
+                c += nrmsd(&p[d], e)?;
+            }
+            let n = scores.len() as f64;
+            Ok(DofMetrics {
+                dof: dof.clone(),
+                rmse: a / n,
+                r2: b / n,
+                nrmsd: c / n,
+            })
+        })
+        .collect()
+}
+
+#[derive(Debug, Serialize)]
+struct Report<'a> {
+    subject: String,
+    trials: Vec<String>,
+    dofs: &'a [String],
+    settings: &'a CalibrationSettings,
+    coordinates: usize,
+    status: String,
+    evaluations: u64,
+    wall_time_s: f64,
+    objective_before: f64,
+    objective_after: f64,
+    before: Vec<DofMetrics>,
+    after: Vec<DofMetrics>,
+    parameters: Vec<impulso_calibration::CoordinateReport>,
+}
+
+fn print_metrics(before: &[DofMetrics], after: &[DofMetrics]) {
+    println!(
+        "  {:<20} {:>10} {:>10}   {:>6} {:>6}   {:>6} {:>6}",
+        "DOF", "RMSE N·m", "", "R²", "", "NRMSD", ""
+    );
+    println!(
+        "  {:<20} {:>10} {:>10}   {:>6} {:>6}   {:>6} {:>6}",
+        "", "before", "after", "before", "after", "before", "after"
+    );
+    for (b, a) in before.iter().zip(after) {
+        println!(
+            "  {:<20} {:>10.2} {:>10.2}   {:>6.3} {:>6.3}   {:>6.3} {:>6.3}",
+            b.dof, b.rmse, a.rmse, b.r2, a.r2, b.nrmsd, a.nrmsd
+        );
+    }
+}
+
+fn settings(args: &Args) -> Result<CalibrationSettings> {
+    let mut s = match &args.settings {
+        Some(p) => read_json(p)?,
+        None => CalibrationSettings::recommended(),
+    };
+    if let Some(b) = args.budget {
+        s.anneal.max_evaluations = b;
+    }
+    if let Some(seed) = args.seed {
+        s.seed = seed;
+    }
+    if let Some(c) = args.chains {
+        s.chains = c;
+    }
+    if let Some(o) = &args.objective {
+        s.objective.kind = if o == "ceinms" {
+            ObjectiveKind::Ceinms
+        } else {
+            ObjectiveKind::Sartori2013
+        };
+    }
+    if args.no_cache {
+        s.caching = Caching::Off;
+    }
+    if args.serial {
+        s.parallelism = Parallelism::Serial;
+    }
+    Ok(s)
+}
+
+/// Runs `impulso calibrate`.
+pub fn run(args: Args) -> Result<()> {
+    ensure!(
+        args.lead_in.is_finite() && args.lead_in >= 0.0,
+        "--lead-in must be >= 0 s"
+    );
+    ensure!(
+        args.checkpoint_every.is_finite() && args.checkpoint_every > 0.0,
+        "--checkpoint-every must be > 0 s"
+    );
+    let subject = read_subject(&args.subject)?;
+    let drives = Drives::from_args(&args)?;
+    let detector = StanceDetector::default();
+    let mut loaded = Vec::new();
+    for spec in &args.trials {
+        ensure!(
+            spec.dir.join("ik.sto").exists(),
+            "{}: not a trial folder (no ik.sto)",
+            spec.dir.display()
+        );
+        let name = spec
+            .dir
+            .file_name()
+            .and_then(|s| s.to_str())
+            .unwrap_or("trial")
+            .to_string();
+        let trial = load_trial(name, &TrialFiles::ceinms_rt(&spec.dir), &detector)
+            .with_context(|| format!("loading {}", spec.dir.display()))?;
+        ensure!(
+            trial.moments.is_some(),
+            "{}: no id.sto (inverse-dynamics moments)",
+            spec.dir.display()
+        );
+        loaded.push((spec, trial));
+    }
+    let dofs: Vec<String> = match &args.dofs {
+        Some(d) => d.clone(),
+        None => subject
+            .dofs
+            .iter()
+            .filter(|d| {
+                loaded.iter().all(|(_, t)| {
+                    t.moments
+                        .as_ref()
+                        .is_some_and(|m| m.column_index(d).is_some())
+                })
+            })
+            .cloned()
+            .collect(),
+    };
+    ensure!(
+        !dofs.is_empty(),
+        "no DOF of the subject has moments in every trial"
+    );
+    let set = match &args.parameters {
+        Some(p) => read_json::<ParameterSet>(p)?,
+        None => ParameterSet::sartori2013(),
+    };
+    let layout = Layout::resolve(&set, &SubjectTable::from_subject(&subject)?, &dofs)?;
+    let mut settings = settings(&args)?;
+
+    let mut models: Vec<(f64, Arc<Model>)> = Vec::new();
+    let mut trials: Vec<(ModelTrial, TrialScore)> = Vec::new();
+    for (spec, trial) in &loaded {
+        let rate = trial
+            .angles
+            .sample_rate()
+            .with_context(|| format!("{}: the angles are not uniformly sampled", trial.name))?;
+        let model = match models.iter().find(|(r, _)| (r - rate).abs() <= 1e-9 * rate) {
+            Some((_, m)) => m.clone(),
+            None => {
+                let m = Arc::new(Model::new(&subject, rate, ModelOptions::default())?);
+                models.push((rate, m.clone()));
+                m
+            }
+        };
+        for (name, window) in windows(spec, trial, args.lead_in)? {
+            let mut drive = drives.for_trial(&subject, trial)?;
+            trials.push(window_trial(
+                name,
+                &subject,
+                model.clone(),
+                trial,
+                window,
+                drive.as_mut(),
+                &dofs,
+                settings.objective,
+            )?);
+        }
+    }
+    let names: Vec<String> = trials
+        .iter()
+        .map(|(t, _)| impulso_calibration::TrialModel::name(t).to_string())
+        .collect();
+    let scores: Vec<TrialScore> = trials.iter().map(|(_, s)| s.clone()).collect();
+    let frames: usize = scores.iter().map(TrialScore::frames).sum();
+
+    let checkpoint_path = args.checkpoint.clone().unwrap_or_else(|| {
+        let mut p = args.output.clone().into_os_string();
+        p.push(".checkpoint.json");
+        PathBuf::from(p)
+    });
+    let mut calibration = match &args.resume {
+        Some(path) => {
+            let checkpoint: Checkpoint = read_json(path)?;
+            let c = Calibration::resume(layout.clone(), trials, checkpoint)
+                .with_context(|| format!("resuming from {}", path.display()))?;
+            settings = c.settings().clone();
+            c
+        }
+        None => Calibration::new(layout.clone(), trials, settings.clone())?,
+    };
+    println!(
+        "Calibrating {} ({} MTUs) on {} trials ({} scored frames), DOFs {}",
+        subject.name,
+        layout.calibrated_mtus().len(),
+        names.len(),
+        frames,
+        dofs.join(", ")
+    );
+    println!(
+        "  {} coordinates; {:?} objective; {} chain(s) x {} evaluations; seed {}{}",
+        layout.len(),
+        settings.objective.kind,
+        settings.chains,
+        settings.anneal.max_evaluations,
+        settings.seed,
+        if args.resume.is_some() {
+            format!("; resumed at {} evaluations", calibration.evaluations())
+        } else {
+            String::new()
+        }
+    );
+    for &i in layout.clamped() {
+        println!(
+            "  note: {} started outside its bounds and was clamped",
+            layout.coordinates()[i].label
+        );
+    }
+    let start = layout.start();
+    let before_value = calibration.evaluate(&start)?;
+    let before = metrics(&dofs, &scores, &calibration.moments(&start)?)?;
+
+    ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed))
+        .context("installing the Ctrl-C handler")?;
+    let bar = if args.quiet {
+        indicatif::ProgressBar::hidden()
+    } else {
+        indicatif::ProgressBar::new(settings.anneal.max_evaluations * settings.chains as u64)
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:30}] {pos}/{len} evaluations, {msg}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let mut on_progress = |p: &RunProgress| {
+        bar.set_position(p.evaluations);
+        bar.set_message(format!("best {:.5}, T {:.3e}", p.best_value, p.temperature));
+    };
+    let mut checkpoint_error: Option<anyhow::Error> = None;
+    let mut on_checkpoint = |c: &Checkpoint| {
+        let written = serde_json::to_string(c)
+            .map_err(anyhow::Error::from)
+            .and_then(|text| Ok(atomic_write(&checkpoint_path, text.as_bytes())?));
+        if let Err(e) = written {
+            checkpoint_error.get_or_insert(e);
+            STOP.store(true, Ordering::Relaxed);
+        }
+    };
+    let started = Instant::now();
+    let outcome = calibration.run(
+        &mut RunControl::new()
+            .with_stop(&STOP)
+            .with_progress(&mut on_progress)
+            .with_checkpoint(
+                &mut on_checkpoint,
+                Duration::from_secs_f64(args.checkpoint_every),
+            ),
+    )?;
+    let wall = started.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    if let Some(e) = checkpoint_error {
+        return Err(e.context(format!("writing {}", checkpoint_path.display())));
+    }
+
+    let after = metrics(&dofs, &scores, &calibration.moments(&outcome.best)?)?;
+    let calibrated = layout.calibrated_subject(&outcome.best, &subject)?;
+    atomic_write(&args.output, calibrated.to_json()?.as_bytes())
+        .with_context(|| format!("writing {}", args.output.display()))?;
+
+    let stopped = STOP.load(Ordering::Relaxed);
+    let evaluations = outcome.evaluations;
+    println!(
+        "{:?} after {} evaluations in {:.2} s ({:.0} evaluations/s{})",
+        outcome.status,
+        evaluations,
+        wall,
+        (evaluations as f64 - 0.0) / wall.max(1e-9),
+        if calibration.elapsed_before() > 0.0 {
+            format!(
+                "; {:.2} s in earlier sessions",
+                calibration.elapsed_before()
+            )
+        } else {
+            String::new()
+        }
+    );
+    println!("objective {before_value:.5} -> {:.5}", outcome.best_value);
+    print_metrics(&before, &after);
+    let rows = layout.describe(&outcome.best);
+    let at_bound = rows.iter().filter(|r| r.at_bound).count();
+    println!("{at_bound} of {} coordinates ended on a bound", rows.len());
+    println!("wrote {}", args.output.display());
+    if stopped {
+        println!(
+            "stopped: the best subject so far is written; continue with --resume {}",
+            checkpoint_path.display()
+        );
+    } else if checkpoint_path.exists() && args.resume.is_none() {
+        let _ = std::fs::remove_file(&checkpoint_path);
+    }
+    if let Some(path) = &args.report {
+        let report = Report {
+            subject: subject.name.clone(),
+            trials: names,
+            dofs: &dofs,
+            settings: &settings,
+            coordinates: layout.len(),
+            status: format!("{:?}", outcome.status),
+            evaluations,
+            wall_time_s: wall + calibration.elapsed_before(),
+            objective_before: before_value,
+            objective_after: outcome.best_value,
+            before,
+            after,
+            parameters: rows,
+        };
+        atomic_write(path, serde_json::to_string_pretty(&report)?.as_bytes())
+            .with_context(|| format!("writing {}", path.display()))?;
+        println!("wrote {}", path.display());
+    }
+    if stopped {
+        bail!("interrupted");
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn trial_specs() {
+        let s: TrialSpec = "fixtures/walk36#10,30".parse().unwrap();
+        assert_eq!(s.dir, PathBuf::from("fixtures/walk36"));
+        assert_eq!(s.selection, Selection::Stances(vec![10, 30]));
+        let s: TrialSpec = "walk36#3-5,9".parse().unwrap();
+        assert_eq!(s.selection, Selection::Stances(vec![3, 4, 5, 9]));
+        let s: TrialSpec = "a/b@12.0:12.8".parse().unwrap();
+        assert_eq!(s.selection, Selection::Window(12.0, 12.8));
+        let s: TrialSpec = "a/walk36".parse().unwrap();
+        assert_eq!(s.selection, Selection::All);
+        for bad in ["w#", "w#x", "w#5-3", "w@1", "w@2:1", "w@a:b"] {
+            assert!(bad.parse::<TrialSpec>().is_err(), "{bad}");
+        }
+    }
+}
