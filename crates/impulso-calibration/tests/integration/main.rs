@@ -1,0 +1,6 @@
+//! Integration tests of impulso-calibration: synthetic subjects made by the model from known
+//! parameters (recovery, bounds, resume, caching), and CEINMS 0.9's own objective values.
+
+mod ceinms;
+mod common;
+mod synthetic;
