@@ -56,10 +56,10 @@ fn calibration_recovers_moments_and_parameters() {
 
     let moments = calibration.moments(&outcome.best).unwrap();
     for (k, (score, predicted)) in scores.iter().zip(&moments).enumerate() {
-        for d in 0..2 {
-            let r2 = r_squared(&predicted[d], score.experimental(d)).unwrap();
-            println!("window {k} {}: R² {r2:.5}", dofs()[d]);
-            assert!(r2 > 0.99, "window {k} {}: R² {r2}", dofs()[d]);
+        for (d, (p, dof)) in predicted.iter().zip(dofs()).enumerate() {
+            let r2 = r_squared(p, score.experimental(d)).unwrap();
+            println!("window {k} {dof}: R² {r2:.5}");
+            assert!(r2 > 0.99, "window {k} {dof}: R² {r2}");
         }
     }
 
