@@ -98,7 +98,7 @@ pub enum Parallelism {
     /// Everything on the calling thread.
     #[default]
     Serial,
-    /// The trials of one evaluation in parallel (rayon).
+    /// The trials of one evaluation in parallel (rayon), when it simulates something.
     Trials,
 }
 
@@ -114,6 +114,9 @@ struct TrialState<T: TrialModel> {
     pending: Vec<Vec<f64>>,
     pending_penalty: Vec<f64>,
     predicted: Vec<f64>,
+    /// Per calibrated DOF: its term at the current point, and at the point being evaluated.
+    terms: Vec<f64>,
+    candidate_terms: Vec<f64>,
     scratch: T::Scratch,
     value: f64,
     error: Option<CalibrationError>,
@@ -156,11 +159,25 @@ impl<T: TrialModel> TrialState<T> {
         }
     }
 
-    fn evaluate(&mut self, values: &[QuantityValues], is_pending: &[bool], calibrated: &[usize]) {
+    /// The trial's value at the candidate point: the terms of the `dirty` DOFs are computed
+    /// afresh, the others are the current point's (their MTUs did not change).
+    fn evaluate(
+        &mut self,
+        values: &[QuantityValues],
+        is_pending: &[bool],
+        calibrated: &[usize],
+        dirty: &[bool],
+    ) {
         let mut total = 0.0;
-        for d in 0..self.spanning.len() {
-            self.predict(d, values, is_pending);
-            total += self.score.dof_term(d, self.score.sse(d, &self.predicted));
+        for (d, &dirty) in dirty.iter().enumerate() {
+            if dirty {
+                self.predict(d, values, is_pending);
+                self.candidate_terms[d] =
+                    self.score.dof_term(d, self.score.sse(d, &self.predicted));
+            } else {
+                self.candidate_terms[d] = self.terms[d];
+            }
+            total += self.candidate_terms[d];
         }
         let penalty: f64 = calibrated
             .iter()
@@ -180,6 +197,7 @@ impl<T: TrialModel> TrialState<T> {
             std::mem::swap(&mut self.cache[m], &mut self.pending[m]);
             self.cache_penalty[m] = self.pending_penalty[m];
         }
+        self.terms.copy_from_slice(&self.candidate_terms);
     }
 }
 
@@ -196,6 +214,11 @@ pub struct CalibrationObjective<T: TrialModel> {
     candidate: Vec<QuantityValues>,
     /// The MTUs whose forces of the candidate are in the trials' `pending` buffers.
     pending: PendingSet,
+    /// The MTUs whose values differ between the candidate and the current point.
+    changed: PendingSet,
+    /// Per MTU, the calibrated DOFs it spans; per DOF, whether the candidate changes it.
+    mtu_dofs: Vec<Vec<usize>>,
+    dirty: Vec<bool>,
     /// Whether the cache holds any forces yet.
     primed: bool,
     /// Values the cached forces were simulated with (strength aside).
@@ -269,8 +292,26 @@ impl<T: TrialModel> CalibrationObjective<T> {
                 pending: is_calibrated.iter().map(|&c| buffers(c)).collect(),
                 pending_penalty: vec![0.0; n_mtus],
                 predicted: vec![0.0; frames],
+                terms: vec![0.0; layout.dofs().len()],
+                candidate_terms: vec![0.0; layout.dofs().len()],
                 value: 0.0,
                 error: None,
+            });
+        }
+        let n_dofs = layout.dofs().len();
+        let mut mtu_dofs = vec![Vec::new(); n_mtus];
+        for (d, spanning) in states[0].spanning.iter().enumerate() {
+            for &m in spanning {
+                mtu_dofs[m].push(d);
+            }
+        }
+        if let Some(t) = states.iter().find(|t| t.spanning != states[0].spanning) {
+            return Err(CalibrationError::InvalidTrial {
+                trial: t.model.name().to_string(),
+                reason: format!(
+                    "its MTUs span other DOFs than those of trial '{}'",
+                    states[0].model.name()
+                ),
             });
         }
         let initial = layout.initial_values().to_vec();
@@ -281,10 +322,10 @@ impl<T: TrialModel> CalibrationObjective<T> {
             current: initial.clone(),
             candidate: initial.clone(),
             simulated: initial,
-            pending: PendingSet {
-                list: Vec::with_capacity(n_mtus),
-                flags: vec![false; n_mtus],
-            },
+            pending: PendingSet::new(n_mtus),
+            changed: PendingSet::new(n_mtus),
+            dirty: vec![true; n_dofs],
+            mtu_dofs,
             primed: false,
             first_error: None,
             evaluations: 0,
@@ -325,21 +366,33 @@ impl<T: TrialModel> CalibrationObjective<T> {
             .any(|q| q.needs_simulation() && a[q.index()].to_bits() != b[q.index()].to_bits())
     }
 
-    /// Simulates the pending MTUs at the candidate values and evaluates every trial.
+    /// Simulates the pending MTUs at the candidate values and evaluates every trial, the DOFs
+    /// spanned by a changed MTU afresh.
     fn run(&mut self, simulate: bool) -> f64 {
+        let all_dirty = !self.primed;
+        for (d, dirty) in self.dirty.iter_mut().enumerate() {
+            *dirty = all_dirty
+                || self
+                    .changed
+                    .list
+                    .iter()
+                    .any(|&m| self.mtu_dofs[m].contains(&d));
+        }
         let candidate = &self.candidate;
         let pending = &self.pending.list;
         let is_pending = &self.pending.flags;
+        let dirty = &self.dirty;
         let calibrated = self.layout.calibrated_mtus();
         let work = |t: &mut TrialState<T>| {
             if simulate {
                 t.simulate_into_pending(pending, candidate);
             }
-            t.evaluate(candidate, is_pending, calibrated);
+            t.evaluate(candidate, is_pending, calibrated, dirty);
         };
-        match self.parallelism {
-            Parallelism::Serial => self.trials.iter_mut().for_each(work),
-            Parallelism::Trials => self.trials.par_iter_mut().for_each(work),
+        // Without simulation an evaluation is a few microseconds of sums: not worth a thread.
+        match (self.parallelism, simulate) {
+            (Parallelism::Trials, true) => self.trials.par_iter_mut().for_each(work),
+            _ => self.trials.iter_mut().for_each(work),
         }
         if simulate {
             self.simulations += (pending.len() * self.trials.len()) as u64;
@@ -359,8 +412,9 @@ impl<T: TrialModel> CalibrationObjective<T> {
     /// Evaluates at `x` from scratch (every calibrated MTU simulated), whatever the cache holds.
     fn evaluate_all(&mut self, x: &[f64]) -> f64 {
         self.layout.values_into(x, &mut self.candidate);
-        self.pending
-            .set(self.layout.calibrated_mtus().iter().copied());
+        let all = self.layout.calibrated_mtus().iter().copied();
+        self.pending.set(all.clone());
+        self.changed.set(all);
         self.run(true)
     }
 
@@ -394,6 +448,7 @@ impl<T: TrialModel> CalibrationObjective<T> {
             self.simulated[m] = self.candidate[m];
         }
         self.pending.set(std::iter::empty());
+        self.changed.set(std::iter::empty());
         self.current.copy_from_slice(&self.candidate);
         self.primed = true;
     }
@@ -406,6 +461,13 @@ struct PendingSet {
 }
 
 impl PendingSet {
+    fn new(n: usize) -> Self {
+        PendingSet {
+            list: Vec::with_capacity(n),
+            flags: vec![false; n],
+        }
+    }
+
     fn set(&mut self, mtus: impl IntoIterator<Item = usize>) {
         for &m in &self.list {
             self.flags[m] = false;
@@ -432,6 +494,7 @@ impl<T: TrialModel> impulso_anneal::Objective for CalibrationObjective<T> {
         self.candidate.copy_from_slice(&self.current);
         self.layout.apply_coordinate(i, x[i], &mut self.candidate);
         let c = &self.layout.coordinates()[i];
+        self.changed.set(c.members.iter().copied());
         if c.quantity.needs_simulation() {
             self.pending.set(c.members.iter().copied());
             self.run(true)
@@ -452,14 +515,21 @@ impl<T: TrialModel> impulso_anneal::Objective for CalibrationObjective<T> {
         }
         self.layout.values_into(x, &mut self.candidate);
         let primed = self.primed;
-        let (simulated, candidate) = (&self.simulated, &self.candidate);
+        let (simulated, candidate, current) = (&self.simulated, &self.candidate, &self.current);
+        let calibrated = self.layout.calibrated_mtus();
         self.pending.set(
-            self.layout
-                .calibrated_mtus()
+            calibrated
                 .iter()
                 .copied()
                 .filter(|&m| !primed || Self::needs_simulation(&simulated[m], &candidate[m])),
         );
+        self.changed.set(calibrated.iter().copied().filter(|&m| {
+            !primed
+                || candidate[m]
+                    .iter()
+                    .zip(&current[m])
+                    .any(|(a, b)| a.to_bits() != b.to_bits())
+        }));
         self.run(true);
         self.commit();
     }

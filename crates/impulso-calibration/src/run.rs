@@ -38,8 +38,9 @@ pub struct CalibrationSettings {
 impl CalibrationSettings {
     /// The defaults of this crate: the paper's objective, one chain, caching, trials in
     /// parallel, and annealing at `T0 = 1`, `r_T = 0.5`, `N_S = 10`, `N_T = 2`, `ε = 1e-4`,
-    /// `N_ε = 3` with a budget of 60 000 evaluations (see `docs/calibration.md` for how these
-    /// were chosen on the fixture).
+    /// `N_ε = 3` with a budget of 100 000 evaluations. On the fixture's full problem (34 MTUs,
+    /// 6 DOFs, 6 stances, 181 coordinates) this converges after about 83 000 evaluations to
+    /// the objective that schedules 17 times longer reach (`docs/calibration.md`).
     pub fn recommended() -> Self {
         CalibrationSettings {
             anneal: AnnealParams {
@@ -49,7 +50,7 @@ impl CalibrationSettings {
                 step_adjustments_per_temperature: 2,
                 tolerance: 1e-4,
                 tolerance_temperatures: 3,
-                max_evaluations: 60_000,
+                max_evaluations: 100_000,
                 ..AnnealParams::default()
             },
             seed: 1,

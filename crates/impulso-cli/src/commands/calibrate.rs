@@ -554,8 +554,10 @@ pub fn run(args: Args) -> Result<()> {
     let before_value = calibration.evaluate(&start)?;
     let before = metrics(&dofs, &scores, &calibration.moments(&start)?)?;
 
-    ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed))
-        .context("installing the Ctrl-C handler")?;
+    static HANDLER: std::sync::Once = std::sync::Once::new();
+    let mut installed = Ok(());
+    HANDLER.call_once(|| installed = ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed)));
+    installed.context("installing the Ctrl-C handler")?;
     let bar = if args.quiet {
         indicatif::ProgressBar::hidden()
     } else {
@@ -630,7 +632,8 @@ pub fn run(args: Args) -> Result<()> {
             "stopped: the best subject so far is written; continue with --resume {}",
             checkpoint_path.display()
         );
-    } else if checkpoint_path.exists() && args.resume.is_none() {
+    } else if checkpoint_path.exists() {
+        // Finished: the checkpoint has served.
         let _ = std::fs::remove_file(&checkpoint_path);
     }
     if let Some(path) = &args.report {
@@ -677,5 +680,101 @@ mod tests {
         for bad in ["w#", "w#x", "w#5-3", "w@1", "w@2:1", "w@a:b"] {
             assert!(bad.parse::<TrialSpec>().is_err(), "{bad}");
         }
+    }
+
+    fn args(dir: &Path, subject: &Path, name: &str) -> Args {
+        let trials = ["walk36#10", "run81#30"]
+            .iter()
+            .map(|t| {
+                format!(
+                    "{}/fixtures/ceinmsrt-lowerlimb/{t}",
+                    env!("CARGO_MANIFEST_DIR").to_owned() + "/../.."
+                )
+                .parse()
+                .unwrap()
+            })
+            .collect();
+        Args {
+            subject: subject.to_path_buf(),
+            trials,
+            emg: true,
+            emg_mapping: None,
+            primitives: None,
+            mapping: None,
+            output: dir.join(format!("{name}.json")),
+            dofs: None,
+            parameters: None,
+            budget: Some(3000),
+            seed: Some(3),
+            chains: None,
+            objective: None,
+            settings: None,
+            lead_in: 0.3,
+            no_cache: false,
+            serial: false,
+            resume: None,
+            checkpoint: Some(dir.join("checkpoint.json")),
+            checkpoint_every: 3600.0,
+            report: Some(dir.join(format!("{name}.report.json"))),
+            quiet: true,
+        }
+    }
+
+    /// The whole command on the fixture (a 3-MTU ankle subject, two stances): a run
+    /// interrupted as by Ctrl-C writes the best subject and a checkpoint, and `--resume`
+    /// finishes it with exactly the result of an uninterrupted run.
+    #[test]
+    fn interrupted_and_resumed_equals_uninterrupted() {
+        let dir = tempfile::tempdir().unwrap();
+        let osim = impulso_osim::Model::from_file(
+            PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+                .join("../../fixtures/models/gait2392_thelen2003muscle.osim"),
+        )
+        .unwrap();
+        let options = impulso_model::OsimSubjectOptions {
+            dofs: vec!["ankle_angle_r".into()],
+            muscles: ["soleus_r", "tib_ant_r", "med_gas_r"]
+                .map(String::from)
+                .to_vec(),
+            ..Default::default()
+        };
+        let (subject, _) = impulso_model::subject_from_osim(&osim, &options, &|_, _| {}).unwrap();
+        let subject_path = dir.path().join("subject.json");
+        std::fs::write(&subject_path, subject.to_json().unwrap()).unwrap();
+
+        run(args(dir.path(), &subject_path, "whole")).unwrap();
+        let report = |name: &str| -> serde_json::Value {
+            serde_json::from_str(
+                &std::fs::read_to_string(dir.path().join(format!("{name}.report.json"))).unwrap(),
+            )
+            .unwrap()
+        };
+        let whole = report("whole");
+        assert_eq!(whole["evaluations"], 3000);
+        assert!(
+            whole["objective_after"].as_f64().unwrap()
+                < whole["objective_before"].as_f64().unwrap()
+        );
+        assert!(!dir.path().join("checkpoint.json").exists());
+
+        // Interrupted at once (the flag Ctrl-C raises): stops after the first slice.
+        STOP.store(true, Ordering::Relaxed);
+        let err = run(args(dir.path(), &subject_path, "part")).unwrap_err();
+        STOP.store(false, Ordering::Relaxed);
+        assert!(err.to_string().contains("interrupted"), "{err}");
+        assert!(report("part")["evaluations"].as_u64().unwrap() < 3000);
+        Subject::from_json(&std::fs::read_to_string(dir.path().join("part.json")).unwrap())
+            .unwrap();
+        let mut resume = args(dir.path(), &subject_path, "resumed");
+        resume.resume = Some(dir.path().join("checkpoint.json"));
+        run(resume).unwrap();
+        let resumed = report("resumed");
+        assert_eq!(resumed["evaluations"], 3000);
+        assert_eq!(resumed["objective_after"], whole["objective_after"]);
+        assert_eq!(resumed["parameters"], whole["parameters"]);
+        assert_eq!(
+            std::fs::read_to_string(dir.path().join("resumed.json")).unwrap(),
+            std::fs::read_to_string(dir.path().join("whole.json")).unwrap()
+        );
     }
 }
