@@ -36,6 +36,7 @@ enum Command {
     Stances(commands::stances::Args),
     Synergies(commands::synergies::Args),
     Run(commands::run::Args),
+    Calibrate(commands::calibrate::Args),
     Subject(commands::subject::Args),
 }
 
@@ -50,6 +51,7 @@ fn main() -> std::process::ExitCode {
         Command::Stances(args) => commands::stances::run(args),
         Command::Synergies(args) => commands::synergies::run(args),
         Command::Run(args) => commands::run::run(args),
+        Command::Calibrate(args) => commands::calibrate::run(args),
         Command::Subject(args) => commands::subject::run(args),
     };
     match result {
