@@ -1,0 +1,76 @@
+//! Errors of the CEINMS readers, writers and runs: each names the file, and an XML error the
+//! line and column (1-based, as editors count) of the element at fault.
+
+use std::path::PathBuf;
+
+use thiserror::Error;
+
+/// Result alias of `impulso-ceinms`.
+pub type Result<T, E = CeinmsError> = std::result::Result<T, E>;
+
+/// What can go wrong reading, writing or running CEINMS files.
+#[derive(Debug, Error)]
+pub enum CeinmsError {
+    /// An XML file is malformed or does not hold what CEINMS expects there.
+    #[error("{}:{line}:{column}: {message}", path.display())]
+    Xml {
+        /// The file.
+        path: PathBuf,
+        /// Line, 1-based.
+        line: u32,
+        /// Column, 1-based.
+        column: u32,
+        /// What is wrong, naming the element and the field.
+        message: String,
+    },
+
+    /// A data file (`.sto`) could not be read, or the operating system refused.
+    #[error(transparent)]
+    Io(#[from] impulso_io::IoError),
+
+    /// A data file was read but does not fit the subject (a missing column, a row count that
+    /// differs between the lengths and the moment arms, …).
+    #[error("{}: {message}", path.display())]
+    Data {
+        /// The file.
+        path: PathBuf,
+        /// What does not fit, naming the column, MTU or DOF.
+        message: String,
+    },
+
+    /// The files are each valid but do not fit together (an MTU of the subject that the
+    /// excitation generator does not map, a DOF with no moment-arm file, …).
+    #[error("{message}")]
+    Mismatch {
+        /// What does not fit, naming both files' items.
+        message: String,
+    },
+
+    /// A setting CEINMS has but Impulso does not run (hybrid mode, piecewise activation, …).
+    #[error("{}: {what} is not supported: {why}", path.display())]
+    Unsupported {
+        /// The file that asks for it.
+        path: PathBuf,
+        /// The setting.
+        what: String,
+        /// Why, and what to use instead.
+        why: String,
+    },
+}
+
+impl CeinmsError {
+    /// A [`CeinmsError::Data`] error.
+    pub(crate) fn data(path: impl Into<PathBuf>, message: impl Into<String>) -> Self {
+        CeinmsError::Data {
+            path: path.into(),
+            message: message.into(),
+        }
+    }
+
+    /// A [`CeinmsError::Mismatch`] error.
+    pub(crate) fn mismatch(message: impl Into<String>) -> Self {
+        CeinmsError::Mismatch {
+            message: message.into(),
+        }
+    }
+}

@@ -1,0 +1,294 @@
+//! Execution files (`execution.xsd`): how CEINMS runs the model. Impulso runs what CEINMS
+//! runs open loop and offline, with exponential activation and a stiff or equilibrium-elastic
+//! tendon; the other choices are read and refused with [`CeinmsError::Unsupported`] when run.
+
+use std::path::{Path, PathBuf};
+
+use crate::error::{CeinmsError, Result};
+use crate::xml::{Element, XmlWriter, parse_xml, read_xml_file};
+
+/// CEINMS's tolerance of the elastic-tendon equilibrium when the file gives none: 1e-6 m on
+/// the fibre length (`ElasticTendon_BiSec::tolerance_`).
+pub const DEFAULT_TENDON_TOLERANCE: f64 = 1e-6;
+
+/// `<NMSmodel><type>`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ModelType {
+    /// `<openLoop/>`: excitations from the EMG only.
+    OpenLoop,
+    /// `<hybrid>`: some excitations synthesised by optimisation (read, not run).
+    Hybrid,
+}
+
+/// `<NMSmodel><tendon>`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Tendon {
+    /// `<stiff/>`: rigid tendon.
+    Stiff,
+    /// `<equilibriumElastic>`: elastic tendon in force equilibrium, solved to `tolerance` m.
+    EquilibriumElastic {
+        /// Tolerance on the fibre length, m.
+        tolerance: f64,
+    },
+    /// `<integrationElastic>`: elastic tendon integrated in time (read, not run).
+    IntegrationElastic {
+        /// Tolerance of the integrator.
+        tolerance: f64,
+    },
+}
+
+/// `<NMSmodel><activation>`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ActivationModel {
+    /// `<exponential/>`: the recursive filter and the exponential shape non-linearity.
+    Exponential,
+    /// `<piecewise/>`: the piecewise (linear above a threshold) shape (read, not run).
+    Piecewise,
+}
+
+/// `<online/>` or `<offline/>`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    /// The whole trial is known in advance (fibre velocity from a spline over the trial).
+    Offline,
+    /// Frames arrive one at a time (read, not run).
+    Online,
+}
+
+/// An execution file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Execution {
+    /// The file it was read from (for messages), empty when built in code.
+    pub path: PathBuf,
+    /// Open loop or hybrid.
+    pub model_type: ModelType,
+    /// The tendon model.
+    pub tendon: Tendon,
+    /// The activation model.
+    pub activation: ActivationModel,
+    /// Offline or online.
+    pub mode: Mode,
+    /// `elaboratedDoFs`, when given.
+    pub elaborated_dofs: Option<Vec<String>>,
+}
+
+impl Execution {
+    /// Open loop, offline, exponential activation, with `tendon`.
+    pub fn open_loop(tendon: Tendon) -> Self {
+        Execution {
+            path: PathBuf::new(),
+            model_type: ModelType::OpenLoop,
+            tendon,
+            activation: ActivationModel::Exponential,
+            mode: Mode::Offline,
+            elaborated_dofs: None,
+        }
+    }
+
+    /// Fails unless Impulso runs this execution as CEINMS does: open loop, offline,
+    /// exponential activation, stiff or equilibrium-elastic tendon.
+    pub fn check_supported(&self) -> Result<()> {
+        let refuse = |what: &str, why: &str| {
+            Err(CeinmsError::Unsupported {
+                path: self.path.clone(),
+                what: what.to_string(),
+                why: why.to_string(),
+            })
+        };
+        if self.model_type == ModelType::Hybrid {
+            return refuse(
+                "<hybrid>",
+                "only the open-loop model is run (use <openLoop/>)",
+            );
+        }
+        if let Tendon::IntegrationElastic { .. } = self.tendon {
+            return refuse(
+                "<integrationElastic>",
+                "use <equilibriumElastic/> (or <stiff/>) for the elastic tendon",
+            );
+        }
+        if self.activation == ActivationModel::Piecewise {
+            return refuse("<piecewise/>", "only <exponential/> activation is run");
+        }
+        if self.mode == Mode::Online {
+            return refuse(
+                "<online/>",
+                "CEINMS's online fibre velocity (a 15-point spline) is not reproduced; use <offline/>",
+            );
+        }
+        Ok(())
+    }
+}
+
+/// Reads an execution file.
+pub fn read_execution(path: impl AsRef<Path>) -> Result<Execution> {
+    let path = path.as_ref();
+    read_xml_file(path, |root| execution_from_xml(root, path))
+}
+
+/// Parses the text of an execution file; `path` is used in messages only.
+pub fn parse_execution(text: &str, path: impl AsRef<Path>) -> Result<Execution> {
+    let path = path.as_ref();
+    parse_xml(text, path, |root| execution_from_xml(root, path))
+}
+
+/// Reads `<NMSmodel>` (shared by the execution and the calibration files).
+pub(crate) fn nms_model_from_xml(
+    model: Element<'_, '_>,
+) -> Result<(ModelType, Tendon, ActivationModel)> {
+    model.only(&["type", "tendon", "activation"])?;
+    let model_type = match model
+        .required("type")?
+        .choice(&["openLoop", "hybrid"])?
+        .tag()
+    {
+        "openLoop" => ModelType::OpenLoop,
+        _ => ModelType::Hybrid,
+    };
+    let tendon_el =
+        model
+            .required("tendon")?
+            .choice(&["stiff", "equilibriumElastic", "integrationElastic"])?;
+    tendon_el.only(&["tolerance"])?;
+    let tolerance = tendon_el.optional_number_of("tolerance")?;
+    if let Some(t) = tolerance.filter(|t| *t <= 0.0) {
+        return Err(tendon_el.error(format!("<tolerance> must be positive, found {t}")));
+    }
+    let tolerance = tolerance.unwrap_or(DEFAULT_TENDON_TOLERANCE);
+    let tendon = match tendon_el.tag() {
+        "stiff" => Tendon::Stiff,
+        "equilibriumElastic" => Tendon::EquilibriumElastic { tolerance },
+        _ => Tendon::IntegrationElastic { tolerance },
+    };
+    let activation = match model
+        .required("activation")?
+        .choice(&["exponential", "piecewise"])?
+        .tag()
+    {
+        "exponential" => ActivationModel::Exponential,
+        _ => ActivationModel::Piecewise,
+    };
+    Ok((model_type, tendon, activation))
+}
+
+fn execution_from_xml(root: Element<'_, '_>, path: &Path) -> Result<Execution> {
+    if root.tag() != "execution" {
+        return Err(root.error(format!(
+            "an execution file starts with <execution>, not <{}>",
+            root.tag()
+        )));
+    }
+    root.only(&["NMSmodel", "online", "offline", "elaboratedDoFs", "logging"])?;
+    let (model_type, tendon, activation) = nms_model_from_xml(root.required("NMSmodel")?)?;
+    let mode = match (root.child("offline"), root.child("online")) {
+        (Some(_), None) => Mode::Offline,
+        (None, Some(_)) => Mode::Online,
+        (Some(_), Some(o)) => return Err(o.error("<online/> and <offline/> are both given")),
+        (None, None) => return Err(root.error("<execution> has neither <offline/> nor <online/>")),
+    };
+    Ok(Execution {
+        path: path.to_path_buf(),
+        model_type,
+        tendon,
+        activation,
+        mode,
+        elaborated_dofs: root.child("elaboratedDoFs").map(|e| e.tokens()),
+    })
+}
+
+/// Writes `<NMSmodel>` (shared by the execution and the calibration files).
+pub(crate) fn write_nms_model(
+    w: &mut XmlWriter,
+    model_type: &ModelType,
+    tendon: Tendon,
+    activation: ActivationModel,
+) {
+    w.open("NMSmodel", &[]);
+    w.open("type", &[]);
+    match model_type {
+        ModelType::OpenLoop => w.leaf("openLoop", &[], ""),
+        ModelType::Hybrid => w.leaf("hybrid", &[], ""),
+    }
+    w.close();
+    w.open("tendon", &[]);
+    let (tag, tolerance) = match tendon {
+        Tendon::Stiff => ("stiff", None),
+        Tendon::EquilibriumElastic { tolerance } => ("equilibriumElastic", Some(tolerance)),
+        Tendon::IntegrationElastic { tolerance } => ("integrationElastic", Some(tolerance)),
+    };
+    match tolerance {
+        Some(t) if t != DEFAULT_TENDON_TOLERANCE => {
+            // `open` takes a static tag: the three names above are.
+            let tag: &'static str = tag;
+            w.open(tag, &[]);
+            w.number("tolerance", t);
+            w.close();
+        }
+        _ => w.leaf(tag, &[], ""),
+    }
+    w.close();
+    w.open("activation", &[]);
+    match activation {
+        ActivationModel::Exponential => w.leaf("exponential", &[], ""),
+        ActivationModel::Piecewise => w.leaf("piecewise", &[], ""),
+    }
+    w.close();
+    w.close();
+}
+
+/// The text of an execution file; it reads back as `execution` (except for the path).
+pub fn format_execution(execution: &Execution) -> String {
+    let mut w = XmlWriter::new();
+    w.open("execution", &[]);
+    write_nms_model(
+        &mut w,
+        &execution.model_type,
+        execution.tendon,
+        execution.activation,
+    );
+    match execution.mode {
+        Mode::Offline => w.leaf("offline", &[], ""),
+        Mode::Online => w.leaf("online", &[], ""),
+    }
+    if let Some(d) = &execution.elaborated_dofs {
+        w.leaf("elaboratedDoFs", &[], &d.join(" "));
+    }
+    w.finish()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tolerance_default_and_round_trip() {
+        let text = "<execution><NMSmodel><type><openLoop/></type>\
+            <tendon><equilibriumElastic/></tendon><activation><exponential/></activation>\
+            </NMSmodel><offline/></execution>";
+        let e = parse_execution(text, "x.xml").unwrap();
+        assert_eq!(e.tendon, Tendon::EquilibriumElastic { tolerance: 1e-6 });
+        e.check_supported().unwrap();
+        let mut tight = e.clone();
+        tight.tendon = Tendon::EquilibriumElastic { tolerance: 1e-9 };
+        let again = parse_execution(&format_execution(&tight), "x.xml").unwrap();
+        assert_eq!(again, tight);
+    }
+
+    #[test]
+    fn unsupported_settings_are_named() {
+        let mut e = Execution::open_loop(Tendon::Stiff);
+        e.mode = Mode::Online;
+        assert!(
+            e.check_supported()
+                .unwrap_err()
+                .to_string()
+                .contains("<online/>")
+        );
+        let text = "<execution><NMSmodel><type><closedLoop/></type></NMSmodel></execution>";
+        let err = parse_execution(text, "x.xml").unwrap_err().to_string();
+        assert!(
+            err.contains("<closedLoop> in <type> is not one of"),
+            "{err}"
+        );
+    }
+}

@@ -1,0 +1,6 @@
+//! Integration tests of impulso-ceinms against CEINMS 0.9's own files and outputs
+//! (`fixtures/ceinms-reference`) and CEINMS-RT's subject files (`fixtures/ceinmsrt-lowerlimb`).
+
+mod common;
+mod files;
+mod output;
