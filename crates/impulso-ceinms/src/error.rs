@@ -46,6 +46,14 @@ pub enum CeinmsError {
         message: String,
     },
 
+    /// The musculotendon model refused a parameter or an input (the message names the MTU).
+    #[error(transparent)]
+    Hill(#[from] impulso_hill::HillError),
+
+    /// The activation model refused a parameter or an input (the message names the MTU).
+    #[error(transparent)]
+    Activation(#[from] impulso_activation::ActivationError),
+
     /// A setting CEINMS has but Impulso does not run (hybrid mode, piecewise activation, …).
     #[error("{}: {what} is not supported: {why}", path.display())]
     Unsupported {

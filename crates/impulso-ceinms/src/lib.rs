@@ -26,6 +26,7 @@
 //! | excitation generator | [`read_excitation_generator`] | [`format_excitation_generator`] |
 //! | trial (`inputData`) and its `.sto` files | [`read_input_data`], [`CeinmsTrial::load`] | [`format_input_data`] |
 //! | execution | [`read_execution`] | [`format_execution`] |
+//! | calibration, setup files | [`read_calibration`], [`read_run_setup`], [`read_calibration_setup`] | [`format_calibration`] |
 //! | outputs (`Torques.sto`, `Activations.sto`, …) | `impulso_io::read_storage` | [`write_ceinms_output`] |
 //!
 //! Every reader reports errors with the file, line and column of the element at fault.
@@ -55,16 +56,23 @@
 
 #![deny(missing_docs)]
 
+pub mod calibration;
 mod error;
 pub mod excitation;
 pub mod execution;
 pub mod input_data;
 pub mod output;
+pub mod run;
 pub mod schedule;
 pub mod subject;
 pub mod trial;
 mod xml;
 
+pub use calibration::{
+    Assignment, Calibration, CalibrationSetup, CalibrationStep, ParameterKind, ParameterSpec,
+    Range, RunSetup, format_calibration, parse_calibration, read_calibration,
+    read_calibration_setup, read_run_setup,
+};
 pub use error::{CeinmsError, Result};
 pub use excitation::{
     Excitation, ExcitationGenerator, WeightedInput, format_excitation_generator,
@@ -76,6 +84,10 @@ pub use execution::{
 };
 pub use input_data::{InputData, format_input_data, parse_input_data, read_input_data};
 pub use output::{OUTPUT_FILES, format_ceinms_output, format_cpp_double, write_ceinms_output};
+pub use run::{
+    CeinmsModel, CeinmsRun, DofMtus, MtuTrace, PreparedTrial, mtu_options, mtu_parameters,
+    simulate_mtu, subject_curves,
+};
 pub use schedule::{Schedule, ScheduledFrame};
 pub use subject::{
     CalibrationInfo, CeinmsSubject, Channel, Curve, Dialect, MtuDefaults, SubjectDof, SubjectMtu,

@@ -1,0 +1,497 @@
+//! CEINMS 0.9's open-loop offline run (`ModelEvaluationOffline` + `NMSmodel`), on Impulso's
+//! activation (`impulso-activation`) and Hill-type MTUs (`impulso-hill`).
+//!
+//! Per MTU, over the frames of the [`Schedule`]:
+//!
+//! 1. excitation = the generator's weighted sum at the frame's EMG row; the filter is stepped
+//!    for every pre-roll row, then once per frame (CEINMS's start-up, `Startup::Ceinms`);
+//! 2. stiff tendon: the fibre length from the MTU length; the velocity is the derivative at
+//!    each logged time of the Forsythe–Malcolm–Moler spline through the whole trial's fibre
+//!    lengths (CEINMS's preparatory pass `initOfflineCurve`, then `updateFibreVelocity_OFFLINE`);
+//! 3. equilibrium-elastic tendon: the fibre length from the force equilibrium solved as CEINMS
+//!    solves it (Brent on `[0.2, 2] l_opt` to the execution's tolerance, velocity inside the
+//!    solve from the last four lengths); the logged velocity is again the whole-trial spline's,
+//!    and the logged force is the fibre force along the tendon at that velocity
+//!    (`MTU::updateMuscleForce`), not the tendon force of the solve;
+//! 4. torque of each DOF = Σ r F over its MTUs, in the subject's order.
+//!
+//! Everything is logged at the frame's EMG time plus the delay, as CEINMS logs it.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use impulso_activation::{ActivationFilter, ActivationParameters, Startup};
+use impulso_core::TimeSeries;
+use impulso_hill::{
+    CEINMS_ACTIVE_FORCE_LENGTH, CEINMS_END_CONDITION, CEINMS_FORCE_VELOCITY,
+    CEINMS_PASSIVE_FORCE_LENGTH, CEINMS_TENDON_FORCE_STRAIN, CurveSet, EquilibriumSettings, Mtu,
+    MtuOptions, MtuParameters, PointSet, RootFinder, SplineCurves, TendonModel, VelocityEstimate,
+    simulate_trial, trial_spline_velocity,
+};
+
+use crate::error::{CeinmsError, Result};
+use crate::execution::{Execution, Tendon};
+use crate::output::{OUTPUT_FILES, write_ceinms_output};
+use crate::schedule::Schedule;
+use crate::subject::{CeinmsSubject, SubjectMtu};
+use crate::trial::CeinmsTrial;
+
+/// The curves of `subject`: its own points where it gives them, CEINMS's defaults otherwise,
+/// through Forsythe–Malcolm–Moler splines as CEINMS's `Curve` draws them.
+pub fn subject_curves(subject: &CeinmsSubject) -> Result<CurveSet> {
+    let points = |name: &str, default: PointSet<'static>| -> (Vec<f64>, Vec<f64>) {
+        match subject.defaults.curve(name) {
+            Some(c) => (c.x.clone(), c.y.clone()),
+            None => (default.x.to_vec(), default.y.to_vec()),
+        }
+    };
+    let a = points("activeForceLength", CEINMS_ACTIVE_FORCE_LENGTH);
+    let p = points("passiveForceLength", CEINMS_PASSIVE_FORCE_LENGTH);
+    let v = points("forceVelocity", CEINMS_FORCE_VELOCITY);
+    let t = points("tendonForceStrain", CEINMS_TENDON_FORCE_STRAIN);
+    let curves = SplineCurves::from_points(
+        point_set(&a),
+        point_set(&p),
+        point_set(&v),
+        point_set(&t),
+        CEINMS_END_CONDITION,
+    )?;
+    Ok(CurveSet::Spline(Arc::new(curves)))
+}
+
+fn point_set(points: &(Vec<f64>, Vec<f64>)) -> PointSet<'_> {
+    PointSet {
+        x: &points.0,
+        y: &points.1,
+    }
+}
+
+/// The Hill-type parameters of one subject MTU.
+pub fn mtu_parameters(subject: &CeinmsSubject, mtu: &SubjectMtu) -> MtuParameters {
+    MtuParameters::new(
+        &mtu.name,
+        mtu.max_isometric_force,
+        mtu.optimal_fibre_length,
+        mtu.tendon_slack_length,
+        mtu.pennation_angle,
+    )
+    .with_damping(subject.defaults.damping)
+    .with_strength(mtu.strength_coefficient)
+    .with_max_contraction_velocity(mtu.max_contraction_velocity())
+    .with_optimal_length_change(subject.defaults.percentage_change)
+}
+
+/// The options of an MTU under `tendon`, as CEINMS runs it.
+pub fn mtu_options(tendon: Tendon) -> MtuOptions {
+    match tendon {
+        Tendon::Stiff => MtuOptions::ceinms(TendonModel::Rigid),
+        Tendon::EquilibriumElastic { tolerance } | Tendon::IntegrationElastic { tolerance } => {
+            let mut options = MtuOptions::ceinms(TendonModel::ElasticEquilibrium);
+            options.equilibrium = EquilibriumSettings {
+                root_finder: RootFinder::Brent { tolerance },
+                ..EquilibriumSettings::CEINMS
+            };
+            options
+        }
+    }
+}
+
+/// A trial laid out on CEINMS's frames: for every MTU its excitations in filter order
+/// (pre-roll first), its length at each frame; for every DOF its moment arms and external
+/// torque at each frame. Built once, it serves every run and calibration evaluation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PreparedTrial {
+    /// The pairing of EMG samples and frames.
+    pub schedule: Schedule,
+    /// Logged time of each frame, s.
+    pub time: Vec<f64>,
+    /// Per MTU: the excitations fed to the filter, pre-roll rows first, then one per frame.
+    pub excitations: Vec<Vec<f64>>,
+    /// Per MTU: its length at each frame, m.
+    pub mtu_lengths: Vec<Vec<f64>>,
+    /// Per DOF: per MTU of the DOF (its order), the moment arm at each frame, m.
+    pub moment_arms: Vec<Vec<Vec<f64>>>,
+    /// Per DOF: the external torque at each frame, N·m (when the trial has them).
+    pub external_torques: Option<Vec<Vec<f64>>>,
+}
+
+impl PreparedTrial {
+    /// Number of frames.
+    pub fn frames(&self) -> usize {
+        self.time.len()
+    }
+
+    /// Number of pre-roll samples.
+    pub fn pre_roll(&self) -> usize {
+        self.schedule.pre_roll.len()
+    }
+}
+
+/// Everything the model logs for one MTU over a trial, one value per frame.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct MtuTrace {
+    /// Activation.
+    pub activation: Vec<f64>,
+    /// Fibre length, m.
+    pub fiber_length: Vec<f64>,
+    /// Fibre length / optimal fibre length.
+    pub norm_fiber_length: Vec<f64>,
+    /// Fibre velocity, m/s.
+    pub fiber_velocity: Vec<f64>,
+    /// Fibre velocity / (optimal fibre length · maximum contraction velocity), clipped to ±1.
+    pub norm_fiber_velocity: Vec<f64>,
+    /// Pennation angle, rad.
+    pub pennation_angle: Vec<f64>,
+    /// MTU force, N.
+    pub force: Vec<f64>,
+    /// CEINMS's penalty (`MTU::getPenalty`) at each frame.
+    pub penalty: Vec<f64>,
+}
+
+impl MtuTrace {
+    /// The sum of the penalties over the trial.
+    pub fn total_penalty(&self) -> f64 {
+        self.penalty.iter().sum()
+    }
+}
+
+/// A DOF of the model: its name and the indices of its MTUs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DofMtus {
+    /// The DOF's name.
+    pub name: String,
+    /// Indices into the model's MTUs, in the DOF's order.
+    pub mtus: Vec<usize>,
+}
+
+/// A subject ready to run as CEINMS runs it.
+#[derive(Debug, Clone)]
+pub struct CeinmsModel {
+    mtus: Vec<Mtu>,
+    activation: Vec<ActivationParameters>,
+    dofs: Vec<DofMtus>,
+    tendon: Tendon,
+    em_delay: f64,
+}
+
+impl CeinmsModel {
+    /// The model of `subject` under `execution` (which must be supported, see
+    /// [`Execution::check_supported`]). Parameters are validated here; errors name the MTU and
+    /// the field.
+    pub fn new(subject: &CeinmsSubject, execution: &Execution) -> Result<Self> {
+        execution.check_supported()?;
+        Self::with_tendon(subject, execution.tendon)
+    }
+
+    /// The model of `subject` with `tendon`, open loop, offline, exponential activation.
+    pub fn with_tendon(subject: &CeinmsSubject, tendon: Tendon) -> Result<Self> {
+        let curves = subject_curves(subject)?;
+        let options = mtu_options(tendon);
+        let mut mtus = Vec::with_capacity(subject.mtus.len());
+        let mut activation = Vec::with_capacity(subject.mtus.len());
+        for m in &subject.mtus {
+            mtus.push(Mtu::new(
+                mtu_parameters(subject, m),
+                curves.clone(),
+                options,
+            )?);
+            let a = ActivationParameters::new(m.c1, m.c2, m.shape_factor);
+            a.validate(&m.name)?;
+            activation.push(a);
+        }
+        let dofs = subject
+            .dofs
+            .iter()
+            .map(|d| DofMtus {
+                name: d.name.clone(),
+                mtus: d
+                    .mtus
+                    .iter()
+                    // Checked when the subject was read: every MTU of a DOF exists.
+                    .filter_map(|n| subject.mtu_index(n))
+                    .collect(),
+            })
+            .collect();
+        Ok(CeinmsModel {
+            mtus,
+            activation,
+            dofs,
+            tendon,
+            em_delay: subject.em_delay(),
+        })
+    }
+
+    /// The MTUs.
+    pub fn mtus(&self) -> &[Mtu] {
+        &self.mtus
+    }
+
+    /// The activation parameters of each MTU.
+    pub fn activation_parameters(&self) -> &[ActivationParameters] {
+        &self.activation
+    }
+
+    /// The DOFs.
+    pub fn dofs(&self) -> &[DofMtus] {
+        &self.dofs
+    }
+
+    /// The tendon model.
+    pub fn tendon(&self) -> Tendon {
+        self.tendon
+    }
+
+    /// Replaces MTU `index`'s Hill-type and activation parameters (validated).
+    pub fn set_mtu(
+        &mut self,
+        index: usize,
+        params: MtuParameters,
+        activation: ActivationParameters,
+    ) -> Result<()> {
+        activation.validate(&params.name)?;
+        self.mtus[index].set_parameters(params)?;
+        self.activation[index] = activation;
+        Ok(())
+    }
+
+    /// Lays `trial` out on CEINMS's frames ([`Schedule::ceinms`]).
+    pub fn prepare(&self, trial: &CeinmsTrial) -> Result<PreparedTrial> {
+        let lmt = &trial.mtu_lengths;
+        let emg = &trial.excitations;
+        if lmt.n_columns() != self.mtus.len() || emg.n_columns() != self.mtus.len() {
+            return Err(CeinmsError::mismatch(format!(
+                "the trial has {} MTU lengths and {} excitations for a model of {} MTUs",
+                lmt.n_columns(),
+                emg.n_columns(),
+                self.mtus.len()
+            )));
+        }
+        let torque_time = trial.external_torques.as_ref().map(|t| t.time());
+        let schedule = Schedule::ceinms(lmt.time(), emg.time(), self.em_delay, torque_time);
+        if schedule.frames.is_empty() {
+            return Err(CeinmsError::mismatch(
+                "no frame to run: the excitations end before the first MTU-length frame",
+            ));
+        }
+        let times = schedule.times();
+        if let Some(k) = (1..times.len()).find(|&k| times[k] <= times[k - 1]) {
+            return Err(CeinmsError::mismatch(format!(
+                "frames {} and {} would both be logged at t = {} s: the excitations are sampled \
+                 more slowly than the MTU lengths (CEINMS reuses one EMG sample for both); \
+                 resample the excitations to the MTU-length rate",
+                k,
+                k + 1,
+                times[k]
+            )));
+        }
+        let emg_rows: Vec<usize> = schedule
+            .pre_roll
+            .iter()
+            .copied()
+            .chain(schedule.frames.iter().map(|f| f.emg))
+            .collect();
+        let excitations = (0..self.mtus.len())
+            .map(|m| emg_rows.iter().map(|&r| emg.column_at(m)[r]).collect())
+            .collect();
+        let mtu_lengths = (0..self.mtus.len())
+            .map(|m| {
+                schedule
+                    .frames
+                    .iter()
+                    .map(|f| lmt.column_at(m)[f.lmt])
+                    .collect()
+            })
+            .collect();
+        let moment_arms = trial
+            .moment_arms
+            .iter()
+            .map(|arms| {
+                (0..arms.n_columns())
+                    .map(|j| {
+                        schedule
+                            .frames
+                            .iter()
+                            .map(|f| arms.column_at(j)[f.lmt])
+                            .collect()
+                    })
+                    .collect()
+            })
+            .collect();
+        let external_torques = trial.external_torques.as_ref().map(|torques| {
+            (0..torques.n_columns())
+                .map(|d| {
+                    schedule
+                        .frames
+                        .iter()
+                        .map(|f| f.torque.map_or(0.0, |r| torques.column_at(d)[r]))
+                        .collect()
+                })
+                .collect()
+        });
+        Ok(PreparedTrial {
+            time: times,
+            schedule,
+            excitations,
+            mtu_lengths,
+            moment_arms,
+            external_torques,
+        })
+    }
+
+    /// Simulates MTU `index` over `trial` with its current parameters.
+    pub fn simulate_mtu(&self, index: usize, trial: &PreparedTrial) -> Result<MtuTrace> {
+        simulate_mtu(&self.mtus[index], self.activation[index], index, trial)
+    }
+
+    /// Runs every MTU over `trial` and sums the torques.
+    pub fn run(&self, trial: &PreparedTrial) -> Result<CeinmsRun> {
+        let traces = (0..self.mtus.len())
+            .map(|m| self.simulate_mtu(m, trial))
+            .collect::<Result<Vec<_>>>()?;
+        let torques = self.torques(trial, &traces);
+        Ok(CeinmsRun {
+            time: trial.time.clone(),
+            mtu_names: self.mtus.iter().map(|m| m.name().to_string()).collect(),
+            dof_names: self.dofs.iter().map(|d| d.name.clone()).collect(),
+            traces,
+            torques,
+        })
+    }
+
+    /// The torque of each DOF at each frame from the MTU forces of `traces`.
+    pub fn torques(&self, trial: &PreparedTrial, traces: &[MtuTrace]) -> Vec<Vec<f64>> {
+        self.dofs
+            .iter()
+            .zip(&trial.moment_arms)
+            .map(|(dof, arms)| {
+                (0..trial.frames())
+                    .map(|k| {
+                        dof.mtus
+                            .iter()
+                            .zip(arms)
+                            .fold(0.0, |torque, (&m, r)| torque + traces[m].force[k] * r[k])
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+}
+
+/// Simulates one MTU over a prepared trial as CEINMS does (see the module documentation).
+pub fn simulate_mtu(
+    mtu: &Mtu,
+    activation: ActivationParameters,
+    index: usize,
+    trial: &PreparedTrial,
+) -> Result<MtuTrace> {
+    let n = trial.frames();
+    let mut filter = ActivationFilter::new(mtu.name(), activation, Startup::Ceinms)?;
+    let excitations = &trial.excitations[index];
+    let pre = trial.pre_roll();
+    for &e in &excitations[..pre] {
+        filter.step(e)?;
+    }
+    let a = excitations[pre..]
+        .iter()
+        .map(|&e| filter.step(e))
+        .collect::<std::result::Result<Vec<f64>, _>>()?;
+    let lengths = &trial.mtu_lengths[index];
+    let time = &trial.time;
+    let mut trace = MtuTrace {
+        activation: a,
+        ..MtuTrace::default()
+    };
+    match mtu.options().tendon {
+        TendonModel::Rigid => {
+            let out = simulate_trial(
+                mtu,
+                time,
+                lengths,
+                &trace.activation,
+                VelocityEstimate::TrialSpline,
+            )?;
+            for o in &out {
+                trace.fiber_length.push(o.fiber_length);
+                trace.norm_fiber_length.push(o.norm_fiber_length);
+                trace.fiber_velocity.push(o.fiber_velocity);
+                trace.norm_fiber_velocity.push(o.fiber.norm_fiber_velocity);
+                trace.pennation_angle.push(o.fiber.pennation_angle);
+                trace.force.push(o.force);
+                trace.penalty.push(o.penalty());
+            }
+        }
+        TendonModel::ElasticEquilibrium => {
+            let mut state = mtu.new_state();
+            let mut solved = Vec::with_capacity(n);
+            for k in 0..n {
+                let dt = if k == 0 { 0.0 } else { time[k] - time[k - 1] };
+                solved.push(mtu.step(&mut state, lengths[k], trace.activation[k], dt)?);
+            }
+            trace.fiber_length = solved.iter().map(|o| o.fiber_length).collect();
+            trace.fiber_velocity = trial_spline_velocity(time, &trace.fiber_length)?;
+            let l_opt = mtu.parameters().optimal_fiber_length;
+            for (k, out) in solved.iter().enumerate() {
+                let (l, v) = (trace.fiber_length[k], trace.fiber_velocity[k]);
+                let fiber = mtu.fiber_forces(l, v, trace.activation[k]);
+                trace.norm_fiber_length.push(l / l_opt);
+                trace.norm_fiber_velocity.push(fiber.norm_fiber_velocity);
+                trace.pennation_angle.push(fiber.pennation_angle);
+                trace.force.push(fiber.along_tendon);
+                trace.penalty.push(out.penalty());
+            }
+        }
+    }
+    Ok(trace)
+}
+
+/// The outputs of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CeinmsRun {
+    /// Logged time of each frame, s.
+    pub time: Vec<f64>,
+    /// MTU names, in the subject's order.
+    pub mtu_names: Vec<String>,
+    /// DOF names, in the subject's order.
+    pub dof_names: Vec<String>,
+    /// One trace per MTU.
+    pub traces: Vec<MtuTrace>,
+    /// Per DOF, the torque at each frame, N·m.
+    pub torques: Vec<Vec<f64>>,
+}
+
+impl CeinmsRun {
+    /// One of CEINMS's outputs ([`OUTPUT_FILES`]) as a time series; `None` for another name.
+    pub fn output(&self, name: &str) -> Option<TimeSeries> {
+        let per_mtu = |f: fn(&MtuTrace) -> &Vec<f64>| -> Vec<Vec<f64>> {
+            self.traces.iter().map(|t| f(t).clone()).collect()
+        };
+        let (names, columns) = match name {
+            "Torques" => (self.dof_names.clone(), self.torques.clone()),
+            "Activations" => (self.mtu_names.clone(), per_mtu(|t| &t.activation)),
+            "FiberLenghts" => (self.mtu_names.clone(), per_mtu(|t| &t.fiber_length)),
+            "NormFiberLengths" => (self.mtu_names.clone(), per_mtu(|t| &t.norm_fiber_length)),
+            "FiberVelocities" => (self.mtu_names.clone(), per_mtu(|t| &t.fiber_velocity)),
+            "NormFiberVelocities" => (self.mtu_names.clone(), per_mtu(|t| &t.norm_fiber_velocity)),
+            "PennationAngles" => (self.mtu_names.clone(), per_mtu(|t| &t.pennation_angle)),
+            "MuscleForces" => (self.mtu_names.clone(), per_mtu(|t| &t.force)),
+            _ => return None,
+        };
+        // The columns are built from the same frames as the time axis.
+        TimeSeries::new(self.time.clone(), names, columns).ok()
+    }
+
+    /// Writes CEINMS's eight output files into `dir` (which must exist).
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        for name in OUTPUT_FILES {
+            if let Some(series) = self.output(name) {
+                write_ceinms_output(dir, name, &series)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The sum of every MTU's penalties over the trial.
+    pub fn total_penalty(&self) -> f64 {
+        self.traces.iter().map(MtuTrace::total_penalty).sum()
+    }
+}
