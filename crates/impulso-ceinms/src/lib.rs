@@ -61,6 +61,7 @@ mod error;
 pub mod excitation;
 pub mod execution;
 pub mod input_data;
+pub mod objective;
 pub mod output;
 pub mod run;
 pub mod schedule;
@@ -83,6 +84,7 @@ pub use execution::{
     read_execution,
 };
 pub use input_data::{InputData, format_input_data, parse_input_data, read_input_data};
+pub use objective::{TorqueErrorObjective, ceinms_variance};
 pub use output::{OUTPUT_FILES, format_ceinms_output, format_cpp_double, write_ceinms_output};
 pub use run::{
     CeinmsModel, CeinmsRun, DofMtus, MtuTrace, PreparedTrial, mtu_options, mtu_parameters,

@@ -28,6 +28,7 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    Ceinms(commands::ceinms::Args),
     Envelope(commands::envelope::Args),
     Inspect(commands::inspect::Args),
     Primitives(commands::primitives::Args),
@@ -38,6 +39,7 @@ enum Command {
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Ceinms(args) => commands::ceinms::run(args),
         Command::Envelope(args) => commands::envelope::run(args),
         Command::Inspect(args) => commands::inspect::run(args),
         Command::Primitives(args) => commands::primitives::run(args),

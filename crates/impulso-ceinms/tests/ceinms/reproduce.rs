@@ -117,3 +117,28 @@ fn written_files_read_back_as_the_run() {
         compare(file, &back, &ours, 5.1e-6, 1e-300);
     }
 }
+
+/// The objective CEINMS reported before calibrating (PEERS.md: 117.8 stiff, 101.2 elastic,
+/// printed to one decimal): the model, the penalty and `minimizeTorqueError` together.
+#[test]
+fn starting_objectives_are_ceinms_s() {
+    for (execution, ceinms) in [("exec_stiff.xml", 117.8), ("exec_eq.xml", 101.2)] {
+        let subject = read_subject(inputs().join("subject_3dof.xml")).unwrap();
+        let generator =
+            read_excitation_generator(inputs().join("excitationGenerator.xml")).unwrap();
+        let trial =
+            CeinmsTrial::load_file(inputs().join("trial_3dof.xml"), &subject, &generator).unwrap();
+        let model =
+            CeinmsModel::new(&subject, &read_execution(inputs().join(execution)).unwrap()).unwrap();
+        let prepared = model.prepare(&trial).unwrap();
+        let run = model.run(&prepared).unwrap();
+        let dofs: Vec<String> = run.dof_names.clone();
+        let objective = TorqueErrorObjective::new(&model, &prepared, &dofs).unwrap();
+        let f = objective.evaluate(&run.torques, run.total_penalty());
+        println!("{execution}: starting objective {f:.4} (CEINMS {ceinms})");
+        assert!(
+            (f - ceinms).abs() < 0.05,
+            "{execution}: {f} vs CEINMS {ceinms}"
+        );
+    }
+}

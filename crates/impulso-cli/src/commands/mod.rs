@@ -1,5 +1,6 @@
 //! One module per subcommand: its arguments (clap) and what it runs.
 
+pub mod ceinms;
 pub mod envelope;
 pub mod inspect;
 pub mod mtu;
