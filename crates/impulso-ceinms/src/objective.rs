@@ -65,7 +65,7 @@ impl TorqueErrorObjective {
                     ))
                 })?;
             let var = ceinms_variance(&torques[d]);
-            if !(var > 0.0) {
+            if var.is_nan() || var <= 0.0 {
                 return Err(CeinmsError::mismatch(format!(
                     "the external torque of DOF '{name}' is constant over the trial: its \
                      variance ({var}) cannot normalise the error"
