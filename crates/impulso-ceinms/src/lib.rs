@@ -88,7 +88,7 @@ pub use objective::{TorqueErrorObjective, ceinms_variance};
 pub use output::{OUTPUT_FILES, format_ceinms_output, format_cpp_double, write_ceinms_output};
 pub use run::{
     CeinmsModel, CeinmsRun, DofMtus, MtuTrace, PreparedTrial, mtu_options, mtu_parameters,
-    simulate_mtu, subject_curves,
+    simulate_mtu, simulate_mtu_into, subject_curves,
 };
 pub use schedule::{Schedule, ScheduledFrame};
 pub use subject::{

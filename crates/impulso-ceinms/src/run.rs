@@ -22,11 +22,12 @@ use std::sync::Arc;
 
 use impulso_activation::{ActivationFilter, ActivationParameters, Startup};
 use impulso_core::TimeSeries;
+use impulso_core::spline::{CubicSpline, EndCondition};
 use impulso_hill::{
     CEINMS_ACTIVE_FORCE_LENGTH, CEINMS_END_CONDITION, CEINMS_FORCE_VELOCITY,
     CEINMS_PASSIVE_FORCE_LENGTH, CEINMS_TENDON_FORCE_STRAIN, CurveSet, EquilibriumSettings, Mtu,
-    MtuOptions, MtuParameters, PointSet, RootFinder, SplineCurves, TendonModel, VelocityEstimate,
-    simulate_trial, trial_spline_velocity,
+    MtuOptions, MtuParameters, PointSet, RootFinder, SplineCurves, TendonModel,
+    fiber_length_penalty,
 };
 
 use crate::error::{CeinmsError, Result};
@@ -149,6 +150,23 @@ pub struct MtuTrace {
 }
 
 impl MtuTrace {
+    /// Empties every buffer, keeping room for `frames` values.
+    fn clear(&mut self, frames: usize) {
+        for v in [
+            &mut self.activation,
+            &mut self.fiber_length,
+            &mut self.norm_fiber_length,
+            &mut self.fiber_velocity,
+            &mut self.norm_fiber_velocity,
+            &mut self.pennation_angle,
+            &mut self.force,
+            &mut self.penalty,
+        ] {
+            v.clear();
+            v.reserve(frames);
+        }
+    }
+
     /// The sum of the penalties over the trial.
     pub fn total_penalty(&self) -> f64 {
         self.penalty.iter().sum()
@@ -384,64 +402,85 @@ pub fn simulate_mtu(
     index: usize,
     trial: &PreparedTrial,
 ) -> Result<MtuTrace> {
+    let mut trace = MtuTrace::default();
+    simulate_mtu_into(mtu, activation, index, trial, &mut trace)?;
+    Ok(trace)
+}
+
+/// [`simulate_mtu`] into `trace`, whose buffers are reused (no allocation once they have the
+/// trial's length, except the velocity spline's).
+pub fn simulate_mtu_into(
+    mtu: &Mtu,
+    activation: ActivationParameters,
+    index: usize,
+    trial: &PreparedTrial,
+    trace: &mut MtuTrace,
+) -> Result<()> {
     let n = trial.frames();
+    trace.clear(n);
     let mut filter = ActivationFilter::new(mtu.name(), activation, Startup::Ceinms)?;
     let excitations = &trial.excitations[index];
     let pre = trial.pre_roll();
     for &e in &excitations[..pre] {
         filter.step(e)?;
     }
-    let a = excitations[pre..]
-        .iter()
-        .map(|&e| filter.step(e))
-        .collect::<std::result::Result<Vec<f64>, _>>()?;
+    for &e in &excitations[pre..] {
+        trace.activation.push(filter.step(e)?);
+    }
     let lengths = &trial.mtu_lengths[index];
     let time = &trial.time;
-    let mut trace = MtuTrace {
-        activation: a,
-        ..MtuTrace::default()
-    };
-    match mtu.options().tendon {
-        TendonModel::Rigid => {
-            let out = simulate_trial(
-                mtu,
-                time,
-                lengths,
-                &trace.activation,
-                VelocityEstimate::TrialSpline,
-            )?;
-            for o in &out {
-                trace.fiber_length.push(o.fiber_length);
-                trace.norm_fiber_length.push(o.norm_fiber_length);
-                trace.fiber_velocity.push(o.fiber_velocity);
-                trace.norm_fiber_velocity.push(o.fiber.norm_fiber_velocity);
-                trace.pennation_angle.push(o.fiber.pennation_angle);
-                trace.force.push(o.force);
-                trace.penalty.push(o.penalty());
-            }
-        }
-        TendonModel::ElasticEquilibrium => {
-            let mut state = mtu.new_state();
-            let mut solved = Vec::with_capacity(n);
-            for k in 0..n {
-                let dt = if k == 0 { 0.0 } else { time[k] - time[k - 1] };
-                solved.push(mtu.step(&mut state, lengths[k], trace.activation[k], dt)?);
-            }
-            trace.fiber_length = solved.iter().map(|o| o.fiber_length).collect();
-            trace.fiber_velocity = trial_spline_velocity(time, &trace.fiber_length)?;
-            let l_opt = mtu.parameters().optimal_fiber_length;
-            for (k, out) in solved.iter().enumerate() {
-                let (l, v) = (trace.fiber_length[k], trace.fiber_velocity[k]);
-                let fiber = mtu.fiber_forces(l, v, trace.activation[k]);
-                trace.norm_fiber_length.push(l / l_opt);
-                trace.norm_fiber_velocity.push(fiber.norm_fiber_velocity);
-                trace.pennation_angle.push(fiber.pennation_angle);
-                trace.force.push(fiber.along_tendon);
-                trace.penalty.push(out.penalty());
-            }
+    let rigid = mtu.options().tendon == TendonModel::Rigid;
+    // Fibre lengths: geometric (stiff) or from the equilibrium (elastic).
+    if rigid {
+        trace
+            .fiber_length
+            .extend(lengths.iter().map(|&l| mtu.rigid_fiber_length(l)));
+    } else {
+        let mut state = mtu.new_state();
+        for k in 0..n {
+            let dt = if k == 0 { 0.0 } else { time[k] - time[k - 1] };
+            let out = mtu.step(&mut state, lengths[k], trace.activation[k], dt)?;
+            trace.fiber_length.push(out.fiber_length);
+            // The no-root penalty; the fibre-length one is added below.
+            trace
+                .penalty
+                .push(out.penalty() - fiber_length_penalty(out.norm_fiber_length));
         }
     }
-    Ok(trace)
+    knot_derivatives(time, &trace.fiber_length, &mut trace.fiber_velocity)?;
+    let l_opt = mtu.parameters().optimal_fiber_length;
+    for k in 0..n {
+        let (l, v) = (trace.fiber_length[k], trace.fiber_velocity[k]);
+        let fiber = mtu.fiber_forces(l, v, trace.activation[k]);
+        let norm = l / l_opt;
+        trace.norm_fiber_length.push(norm);
+        trace.norm_fiber_velocity.push(fiber.norm_fiber_velocity);
+        trace.pennation_angle.push(fiber.pennation_angle);
+        trace.force.push(fiber.along_tendon);
+        if rigid {
+            trace.penalty.push(fiber_length_penalty(norm));
+        } else {
+            trace.penalty[k] += fiber_length_penalty(norm);
+        }
+    }
+    Ok(())
+}
+
+/// The derivative at every knot of the Forsythe–Malcolm–Moler spline through `(time, y)`:
+/// CEINMS's offline fibre velocity (`MTU::updateFibreVelocity_OFFLINE` at each logged time).
+/// At a knot the derivative is the spline's linear coefficient there.
+fn knot_derivatives(time: &[f64], y: &[f64], out: &mut Vec<f64>) -> Result<()> {
+    out.clear();
+    if y.len() < 2 {
+        // A one-frame trial: CEINMS's spline through one point has no slope.
+        out.extend(y.iter().map(|_| 0.0));
+        return Ok(());
+    }
+    let spline = CubicSpline::new(time, y, EndCondition::ForsytheMalcolmMoler)
+        .map_err(|e| CeinmsError::mismatch(format!("fibre-length spline: {e}")))?;
+    let (b, _, _) = spline.coefficients();
+    out.extend_from_slice(&b[..y.len()]);
+    Ok(())
 }
 
 /// The outputs of a run.

@@ -1,0 +1,126 @@
+//! CEINMS 0.9's open-loop offline run of walk36 (`fixtures/ceinms-reference`): 34 gait2392
+//! right-leg MTUs, 1000 frames at 100 Hz, 3 DOFs (59 MTU–DOF pairs) or 6 DOFs (96), stiff or
+//! equilibrium-elastic tendon. Times are per frame (`Throughput::Elements(frames)`), the unit
+//! of CEINMS's "model work only" figures in `PEERS.md` (6.1 µs stiff, 176 µs elastic).
+//!
+//! `model work` is `CeinmsModel::run` on a prepared trial (activations, fibre lengths,
+//! velocities, forces and torques of every MTU and DOF at every frame), as CEINMS's figure
+//! excludes file I/O; `prepare` lays the trial out on CEINMS's frames (done once per trial).
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use impulso_benches::fixtures;
+use impulso_ceinms::{
+    CeinmsModel, CeinmsTrial, PreparedTrial, read_excitation_generator, read_execution,
+    read_subject,
+};
+
+fn case(dofs: usize, execution: &str) -> (CeinmsModel, CeinmsTrial, PreparedTrial) {
+    let dir = fixtures().join("ceinms-reference/inputs");
+    let subject = read_subject(dir.join(format!("subject_{dofs}dof.xml"))).expect("fixture");
+    let generator =
+        read_excitation_generator(dir.join("excitationGenerator.xml")).expect("fixture");
+    let execution = read_execution(dir.join(execution)).expect("fixture");
+    let trial = CeinmsTrial::load_file(
+        dir.join(format!("trial_{dofs}dof.xml")),
+        &subject,
+        &generator,
+    )
+    .expect("fixture");
+    let model = CeinmsModel::new(&subject, &execution).expect("valid subject");
+    let prepared = model.prepare(&trial).expect("valid trial");
+    (model, trial, prepared)
+}
+
+/// The calling thread's CPU time (Linux `/proc/thread-self/schedstat`), which other jobs on a
+/// shared machine do not inflate.
+fn thread_cpu() -> Duration {
+    let ns = std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next()?.parse().ok())
+        .expect("/proc/thread-self/schedstat (Linux)");
+    Duration::from_nanos(ns)
+}
+
+/// Benchmarks `work` twice: `wall` (criterion's clock) and `cpu` (the thread's CPU time).
+fn both<I>(
+    group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    name: &str,
+    parameter: &str,
+    input: &I,
+    work: impl Fn(&I),
+) {
+    group.bench_with_input(
+        BenchmarkId::new(format!("wall/{name}"), parameter),
+        input,
+        |b, i| b.iter(|| work(black_box(i))),
+    );
+    group.bench_with_input(
+        BenchmarkId::new(format!("cpu/{name}"), parameter),
+        input,
+        |b, i| {
+            b.iter_custom(|iters| {
+                let start = thread_cpu();
+                for _ in 0..iters {
+                    work(black_box(i));
+                }
+                thread_cpu() - start
+            })
+        },
+    );
+}
+
+fn open_loop(c: &mut Criterion) {
+    let mut group = c.benchmark_group("ceinms/open loop, model work (34 MTUs, 1000 frames)");
+    group
+        .sample_size(20)
+        .measurement_time(Duration::from_secs(4));
+    for (label, execution) in [("stiff", "exec_stiff.xml"), ("elastic", "exec_eq.xml")] {
+        for dofs in [3, 6] {
+            let (model, _, prepared) = case(dofs, execution);
+            group.throughput(Throughput::Elements(prepared.frames() as u64));
+            both(&mut group, label, &format!("{dofs} DOF"), &prepared, |p| {
+                black_box(model.run(p).expect("run"));
+            });
+        }
+    }
+    group.finish();
+}
+
+/// Laying a trial out on CEINMS's frames, and one MTU re-simulated over the trial (the unit of
+/// work of a calibration move).
+fn parts(c: &mut Criterion) {
+    let mut group = c.benchmark_group("ceinms/parts (1000 frames)");
+    group
+        .sample_size(20)
+        .measurement_time(Duration::from_secs(3));
+    for (label, execution) in [("stiff", "exec_stiff.xml"), ("elastic", "exec_eq.xml")] {
+        let (model, trial, prepared) = case(3, execution);
+        group.throughput(Throughput::Elements(prepared.frames() as u64));
+        if label == "stiff" {
+            both(&mut group, "prepare", "3 DOF", &trial, |t| {
+                black_box(model.prepare(t).expect("prepare"));
+            });
+        }
+        let soleus = model
+            .mtus()
+            .iter()
+            .position(|m| m.name() == "soleus_r")
+            .expect("soleus_r");
+        both(
+            &mut group,
+            &format!("one MTU/{label}"),
+            "soleus_r",
+            &prepared,
+            |p| {
+                black_box(model.simulate_mtu(soleus, p).expect("simulate"));
+            },
+        );
+    }
+    group.finish();
+}
+
+criterion_group!(benches, open_loop, parts);
+criterion_main!(benches);
