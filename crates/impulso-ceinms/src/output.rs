@@ -35,28 +35,68 @@ pub const OUTPUT_FILES: [&str; 8] = [
 /// A number as C++'s default `std::ostream << double` writes it (`%g`, 6 significant
 /// digits, at least two exponent digits, the sign of negative zero kept).
 pub fn format_cpp_double(value: f64) -> String {
+    let mut out = String::new();
+    push_cpp_double(&mut out, value, &mut String::new());
+    out
+}
+
+/// Appends `value` as [`format_cpp_double`] writes it; `scratch` is working memory.
+fn push_cpp_double(out: &mut String, value: f64, scratch: &mut String) {
+    use std::fmt::Write as _;
     if value == 0.0 {
-        return if value.is_sign_negative() { "-0" } else { "0" }.to_string();
+        out.push_str(if value.is_sign_negative() { "-0" } else { "0" });
+        return;
     }
     if !value.is_finite() {
-        return if value.is_nan() {
-            "nan".to_string()
+        out.push_str(if value.is_nan() {
+            "nan"
         } else if value > 0.0 {
-            "inf".to_string()
+            "inf"
         } else {
-            "-inf".to_string()
-        };
+            "-inf"
+        });
+        return;
     }
-    let text = impulso_io::format_significant(value, 6);
-    match text.split_once('e') {
-        Some((mantissa, exponent)) => {
-            let (sign, digits) = match exponent.strip_prefix('-') {
-                Some(d) => ('-', d),
-                None => ('+', exponent.trim_start_matches('+')),
-            };
-            format!("{mantissa}e{sign}{digits:0>2}")
+    // Correctly rounded to 6 significant digits: "d.ddddde±x".
+    scratch.clear();
+    let _ = write!(scratch, "{:.5e}", value.abs());
+    let (mantissa, exponent) = scratch.split_once('e').unwrap_or((scratch.as_str(), "0"));
+    let exponent: i32 = exponent.parse().unwrap_or(0);
+    let digits: Vec<u8> = mantissa.bytes().filter(u8::is_ascii_digit).collect();
+    // Significant digits without trailing zeros (at least one).
+    let used = digits.iter().rposition(|&d| d != b'0').map_or(1, |i| i + 1);
+    if value < 0.0 {
+        out.push('-');
+    }
+    if !(-4..6).contains(&exponent) {
+        out.push(char::from(digits[0]));
+        if used > 1 {
+            out.push('.');
+            digits[1..used]
+                .iter()
+                .for_each(|&d| out.push(char::from(d)));
         }
-        None => text,
+        let _ = write!(
+            out,
+            "e{}{:02}",
+            if exponent < 0 { '-' } else { '+' },
+            exponent.abs()
+        );
+    } else if exponent < 0 {
+        out.push_str("0.");
+        (1..-exponent).for_each(|_| out.push('0'));
+        digits[..used].iter().for_each(|&d| out.push(char::from(d)));
+    } else {
+        let whole = exponent as usize + 1;
+        for i in 0..whole {
+            out.push(char::from(*digits.get(i).unwrap_or(&b'0')));
+        }
+        if used > whole {
+            out.push('.');
+            digits[whole..used]
+                .iter()
+                .for_each(|&d| out.push(char::from(d)));
+        }
     }
 }
 
@@ -72,11 +112,12 @@ pub fn format_ceinms_output(series: &TimeSeries) -> String {
         out.push('\t');
     }
     out.push('\n');
+    let mut scratch = String::new();
     for (i, t) in series.time().iter().enumerate() {
-        out.push_str(&format_cpp_double(*t));
+        push_cpp_double(&mut out, *t, &mut scratch);
         out.push('\t');
         for column in series.columns() {
-            out.push_str(&format_cpp_double(column[i]));
+            push_cpp_double(&mut out, column[i], &mut scratch);
             out.push('\t');
         }
         out.push('\n');
@@ -108,8 +149,38 @@ mod tests {
             (1e100, "1e+100"),
             (100.0, "100"),
             (0.0001, "0.0001"),
+            (123456.4, "123456"),
+            (999999.7, "1e+06"),
+            (-0.000123456789, "-0.000123457"),
+            (0.00099999995, "0.001"),
+            (12.5, "12.5"),
+            (1e-5, "1e-05"),
         ] {
             assert_eq!(format_cpp_double(v), text, "{v}");
+        }
+    }
+
+    /// The same numbers through `impulso_io::format_significant` (a different algorithm: two
+    /// exact formattings), with C's exponent spelling.
+    fn through_io(v: f64) -> String {
+        let text = impulso_io::format_significant(v, 6);
+        match text.split_once('e') {
+            Some((m, e)) => {
+                let (sign, d) = e.strip_prefix('-').map_or(('+', e), |d| ('-', d));
+                format!("{m}e{sign}{d:0>2}")
+            }
+            None => text,
+        }
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn agrees_with_impulso_io(mantissa in -1.0f64..1.0, exponent in -12i32..12) {
+            let v = mantissa * 10f64.powi(exponent);
+            proptest::prop_assume!(v != 0.0);
+            proptest::prop_assert_eq!(format_cpp_double(v), through_io(v));
+            let back: f64 = format_cpp_double(v).parse().unwrap();
+            proptest::prop_assert!((back - v).abs() <= 5.0000001e-6 * v.abs());
         }
     }
 
