@@ -3,6 +3,8 @@
 pub mod ceinms;
 pub mod envelope;
 pub mod inspect;
+pub mod kinematics;
 pub mod mtu;
+pub mod muscle_analysis;
 pub mod primitives;
 pub mod stances;
