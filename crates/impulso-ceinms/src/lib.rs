@@ -57,6 +57,7 @@
 #![deny(missing_docs)]
 
 pub mod calibration;
+pub mod convert;
 mod error;
 pub mod excitation;
 pub mod execution;
@@ -74,6 +75,7 @@ pub use calibration::{
     Range, RunSetup, format_calibration, parse_calibration, read_calibration,
     read_calibration_setup, read_run_setup,
 };
+pub use convert::{ModelSubject, channel_mapping, to_model_subject};
 pub use error::{CeinmsError, Result};
 pub use excitation::{
     Excitation, ExcitationGenerator, WeightedInput, format_excitation_generator,

@@ -5,5 +5,6 @@
 
 mod common;
 mod files;
+mod model;
 mod output;
 mod reproduce;
