@@ -163,3 +163,38 @@ fn a_missing_column_is_named() {
         "{err}"
     );
 }
+
+#[test]
+fn shared_case_calibration_files() {
+    let dir = crate::common::fixtures().join("ceinms");
+    for tendon in ["stiff", "eq"] {
+        let setup =
+            read_calibration_setup(dir.join(format!("ceinmsCalibrationSetup_{tendon}.xml")))
+                .unwrap();
+        let c = read_calibration(&setup.calibration).unwrap();
+        assert_eq!(
+            (
+                c.annealing.ns,
+                c.annealing.nt,
+                c.annealing.t,
+                c.annealing.rt
+            ),
+            (10, 2, 20.0, 0.1)
+        );
+        let subject = read_subject(&setup.subject).unwrap();
+        assert_eq!(c.steps[0].parameters.len(), 5);
+        // 4 × 34 single parameters and 11 strength groups: 147.
+        let count: usize = c.steps[0]
+            .parameters
+            .iter()
+            .map(|p| match &p.assignment {
+                Assignment::Groups(g) => g.len(),
+                _ => subject.mtus.len(),
+            })
+            .sum();
+        assert_eq!(count, 147);
+        assert!(c.trials[0].exists(), "{}", c.trials[0].display());
+        let run = read_run_setup(dir.join(format!("ceinmsSetup_{tendon}.xml"))).unwrap();
+        assert!(run.input_data.exists() && run.execution.exists());
+    }
+}

@@ -142,3 +142,29 @@ fn starting_objectives_are_ceinms_s() {
         );
     }
 }
+
+/// CEINMS's `NormFiberVelocities.sto` is not among the fixtures: it is its fibre velocity over
+/// `l_opt v_max`, clipped to ±1, which CEINMS's `FiberVelocities.sto` and the subject give.
+#[test]
+fn normalised_velocities_follow_ceinms_velocities() {
+    let run = run("subject_3dof.xml", "trial_3dof.xml", "exec_stiff.xml");
+    let subject = read_subject(inputs().join("subject_3dof.xml")).unwrap();
+    let velocities = reference("FiberVelocities");
+    let ours = run.output("NormFiberVelocities").unwrap();
+    for (m, mtu) in subject.mtus.iter().enumerate() {
+        let scale = mtu.optimal_fibre_length * mtu.max_contraction_velocity();
+        let derived: Vec<f64> = velocities
+            .column(&mtu.name)
+            .unwrap()
+            .iter()
+            .map(|v| (v / scale).clamp(-1.0, 1.0))
+            .collect();
+        for (k, (o, r)) in ours.column_at(m).iter().zip(&derived).enumerate() {
+            assert!(
+                (o - r).abs() <= 1e-4 * r.abs() + 1e-6,
+                "{} frame {k}: {o} vs {r}",
+                mtu.name
+            );
+        }
+    }
+}
