@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use impulso_ceinms::{
-    CeinmsModel, CeinmsTrial, OUTPUT_FILES, read_excitation_generator, read_execution,
+    CeinmsModel, CeinmsTrial, OUTPUT_FILES, Tendon, read_excitation_generator, read_execution,
     read_input_data, read_run_setup, read_subject,
 };
 
@@ -117,13 +117,18 @@ fn run_open_loop(args: RunArgs) -> Result<()> {
             );
         }
         println!(
-            "{} frames ({:.3}–{:.3} s), {} MTUs, {} DOFs, {:?} tendon: wrote {} files to {} in {:.0} ms",
+            "{} frames ({:.3}–{:.3} s), {} MTUs, {} DOFs, {} tendon: wrote {} files to {} in {:.0} ms",
             prepared.frames(),
             prepared.time.first().copied().unwrap_or(0.0),
             prepared.time.last().copied().unwrap_or(0.0),
             run.mtu_names.len(),
             run.dof_names.len(),
-            execution.tendon,
+            match execution.tendon {
+                Tendon::Stiff => "stiff".to_string(),
+                Tendon::EquilibriumElastic { tolerance }
+                | Tendon::IntegrationElastic { tolerance } =>
+                    format!("equilibrium-elastic (to {tolerance} m)"),
+            },
             OUTPUT_FILES.len(),
             output.display(),
             start.elapsed().as_secs_f64() * 1e3
