@@ -127,7 +127,7 @@ fn run_open_loop(args: RunArgs) -> Result<()> {
                 Tendon::Stiff => "stiff".to_string(),
                 Tendon::EquilibriumElastic { tolerance }
                 | Tendon::IntegrationElastic { tolerance } =>
-                    format!("equilibrium-elastic (to {tolerance} m)"),
+                    format!("equilibrium-elastic (to {tolerance:e} m)"),
             },
             OUTPUT_FILES.len(),
             output.display(),
