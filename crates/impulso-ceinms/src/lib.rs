@@ -56,6 +56,7 @@
 
 #![deny(missing_docs)]
 
+pub mod calibrate;
 pub mod calibration;
 pub mod convert;
 mod error;
@@ -70,6 +71,10 @@ pub mod subject;
 pub mod trial;
 mod xml;
 
+pub use calibrate::{
+    CeinmsTrialModel, PreparedCalibration, calibrated_subject, calibration_settings, ceinms_budget,
+    parameter_set, prepare_calibration,
+};
 pub use calibration::{
     Assignment, Calibration, CalibrationSetup, CalibrationStep, ParameterKind, ParameterSpec,
     Range, RunSetup, format_calibration, parse_calibration, read_calibration,

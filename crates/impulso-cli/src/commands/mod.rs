@@ -1,5 +1,6 @@
 //! One module per subcommand: its arguments (clap) and what it runs.
 
+pub mod calibrate;
 pub mod ceinms;
 pub mod envelope;
 pub mod inspect;
@@ -7,4 +8,6 @@ pub mod kinematics;
 pub mod mtu;
 pub mod muscle_analysis;
 pub mod primitives;
+pub mod run;
 pub mod stances;
+pub mod subject;

@@ -1,0 +1,326 @@
+//! CEINMS calibrations run with `impulso-calibration`: a calibration file's step (DOFs,
+//! `minimizeTorqueError`, parameter set) over its trials, each trial simulated as CEINMS
+//! simulates it ([`CeinmsTrialModel`]), and the result written back into the CEINMS subject.
+//!
+//! What maps onto what:
+//!
+//! * CEINMS's parameters `c1`, `c2`, `shapeFactor`, `optimalFibreLength`, `tendonSlackLength`,
+//!   `strengthCoefficient`; the four CEINMS reads and ignores (`pennationAngle`,
+//!   `maxIsometricForce`, `emDelay`, `percentageChange`) are ignored here too; `damping` and
+//!   `maxContractionVelocity` (which CEINMS calibrates) are refused.
+//! * `<single/>` → one value per MTU spanning a calibrated DOF, `<global/>` → one value,
+//!   `<muscleGroups>` → one value per group; `<absolute>` and `<relativeToSubjectValue>` ranges.
+//!   CEINMS bounds a relative group by its first MTU's value; Impulso scales each MTU's own
+//!   value (the same when the members start equal, as CEINMS's strength coefficients do).
+//! * the objective is CEINMS's (`impulso_calibration::ObjectiveKind::Ceinms`, the same as
+//!   [`crate::TorqueErrorObjective`]); the annealer is Corana/Goffe with CEINMS's settings and
+//!   CEINMS's initial steps (half of each range). CEINMS checks its evaluation budget only after
+//!   a whole temperature: [`ceinms_budget`] gives the number of evaluations it then makes.
+
+use std::sync::Arc;
+
+use impulso_activation::ActivationParameters;
+use impulso_calibration::{
+    Assignment as GroupAssignment, CalibrationError, CalibrationSettings, Layout, MtuGroup,
+    ObjectiveKind, ObjectiveSettings, ParameterSet, ParameterSpec as Spec, Quantity,
+    QuantityValues, Range as Bounds, SubjectTable, TrialModel, TrialScore,
+};
+use impulso_hill::Mtu;
+
+use crate::calibration::{
+    AnnealingSettings, Assignment, Calibration, CalibrationStep, ParameterKind, Range,
+};
+use crate::convert::to_model_subject;
+use crate::error::{CeinmsError, Result};
+use crate::excitation::ExcitationGenerator;
+use crate::execution::Tendon;
+use crate::run::{CeinmsModel, MtuTrace, PreparedTrial, simulate_mtu_into};
+use crate::subject::{CalibrationInfo, CeinmsSubject};
+use crate::trial::CeinmsTrial;
+
+/// One calibration trial, simulated as CEINMS simulates it.
+#[derive(Debug, Clone)]
+pub struct CeinmsTrialModel {
+    name: String,
+    model: Arc<CeinmsModel>,
+    trial: Arc<PreparedTrial>,
+    /// Calibrated DOF → the model's DOF.
+    dofs: Vec<usize>,
+    /// Per MTU, per calibrated DOF: the MTU's position in that DOF's list.
+    positions: Vec<Vec<Option<usize>>>,
+}
+
+impl CeinmsTrialModel {
+    /// The trial `trial` of `model` scored on the DOFs `dofs` (names of the model's DOFs).
+    pub fn new(
+        name: impl Into<String>,
+        model: Arc<CeinmsModel>,
+        trial: Arc<PreparedTrial>,
+        dofs: &[String],
+    ) -> Result<Self> {
+        let indices = dofs
+            .iter()
+            .map(|name| {
+                model
+                    .dofs()
+                    .iter()
+                    .position(|d| &d.name == name)
+                    .ok_or_else(|| {
+                        CeinmsError::mismatch(format!(
+                            "DOF '{name}' to calibrate is not the subject's"
+                        ))
+                    })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let positions = (0..model.mtus().len())
+            .map(|m| {
+                indices
+                    .iter()
+                    .map(|&d| model.dofs()[d].mtus.iter().position(|&k| k == m))
+                    .collect()
+            })
+            .collect();
+        Ok(CeinmsTrialModel {
+            name: name.into(),
+            model,
+            trial,
+            dofs: indices,
+            positions,
+        })
+    }
+
+    /// The external torques of the calibrated DOFs, for the trial's [`TrialScore`].
+    pub fn experimental(&self) -> Result<Vec<Vec<f64>>> {
+        let torques = self.trial.external_torques.as_ref().ok_or_else(|| {
+            CeinmsError::mismatch(format!(
+                "trial '{}' has no external torques to calibrate against",
+                self.name
+            ))
+        })?;
+        Ok(self.dofs.iter().map(|&d| torques[d].clone()).collect())
+    }
+}
+
+impl TrialModel for CeinmsTrialModel {
+    type Scratch = MtuTrace;
+
+    fn new_scratch(&self) -> MtuTrace {
+        MtuTrace::default()
+    }
+
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn scored_frames(&self) -> usize {
+        self.trial.frames()
+    }
+
+    fn moment_arm(&self, mtu: usize, dof: usize) -> Option<&[f64]> {
+        let k = (*self.positions.get(mtu)?.get(dof)?)?;
+        Some(&self.trial.moment_arms[self.dofs[dof]][k])
+    }
+
+    fn simulate(
+        &self,
+        mtu: usize,
+        values: &QuantityValues,
+        force: &mut [f64],
+        scratch: &mut MtuTrace,
+    ) -> impulso_calibration::Result<f64> {
+        let base = &self.model.mtus()[mtu];
+        let mut params = base.parameters().clone();
+        params.optimal_fiber_length = values[Quantity::OptimalFiberLength.index()];
+        params.tendon_slack_length = values[Quantity::TendonSlackLength.index()];
+        params.strength = 1.0;
+        let activation = ActivationParameters::new(
+            values[Quantity::C1.index()],
+            values[Quantity::C2.index()],
+            values[Quantity::ShapeFactor.index()],
+        );
+        let invalid = |e: CeinmsError| CalibrationError::InvalidTrial {
+            trial: self.name.clone(),
+            reason: e.to_string(),
+        };
+        let hill = Mtu::new(params, base.curves().clone(), *base.options())
+            .map_err(|e| invalid(e.into()))?;
+        simulate_mtu_into(&hill, activation, mtu, &self.trial, scratch).map_err(invalid)?;
+        force.copy_from_slice(&scratch.force);
+        Ok(scratch.total_penalty())
+    }
+}
+
+/// The number of evaluations CEINMS makes with `settings` on `n` parameters: it checks
+/// `maxNoEval` only after each temperature (`NS · NT · n` evaluations), and counts the first
+/// evaluation too.
+pub fn ceinms_budget(settings: &AnnealingSettings, n: usize) -> u64 {
+    let per_temperature = u64::from(settings.ns) * u64::from(settings.nt) * n as u64;
+    if per_temperature == 0 {
+        return 1;
+    }
+    1 + settings.max_no_eval.div_ceil(per_temperature) * per_temperature
+}
+
+/// `impulso-calibration` settings equal to CEINMS's annealing settings, for `n` parameters,
+/// with CEINMS's objective and a budget of [`ceinms_budget`] evaluations.
+pub fn calibration_settings(
+    settings: &AnnealingSettings,
+    n: usize,
+    seed: u64,
+) -> CalibrationSettings {
+    let mut out = CalibrationSettings::recommended();
+    out.anneal.initial_temperature = settings.t;
+    out.anneal.temperature_reduction = settings.rt;
+    out.anneal.cycles_per_step_adjustment = settings.ns as usize;
+    out.anneal.step_adjustments_per_temperature = settings.nt as usize;
+    out.anneal.tolerance = settings.epsilon;
+    out.anneal.tolerance_temperatures = settings.no_epsilon as usize;
+    out.anneal.max_evaluations = ceinms_budget(settings, n);
+    out.anneal.initial_steps = impulso_anneal::InitialSteps::FractionOfRange(0.5);
+    out.seed = seed;
+    out.objective = ObjectiveSettings {
+        kind: ObjectiveKind::Ceinms,
+        penalty_weight: 1.0,
+    };
+    out
+}
+
+/// The parameter set of a CEINMS calibration step.
+pub fn parameter_set(step: &CalibrationStep) -> Result<ParameterSet> {
+    let mut parameters = Vec::new();
+    for p in &step.parameters {
+        let quantity = match p.kind {
+            ParameterKind::C1 => Quantity::C1,
+            ParameterKind::C2 => Quantity::C2,
+            ParameterKind::ShapeFactor => Quantity::ShapeFactor,
+            ParameterKind::OptimalFibreLength => Quantity::OptimalFiberLength,
+            ParameterKind::TendonSlackLength => Quantity::TendonSlackLength,
+            ParameterKind::StrengthCoefficient => Quantity::Strength,
+            ParameterKind::Damping | ParameterKind::MaxContractionVelocity => {
+                return Err(CeinmsError::mismatch(format!(
+                    "calibrating '{}' is not supported (c1, c2, shapeFactor, optimalFibreLength, \
+                     tendonSlackLength and strengthCoefficient are)",
+                    p.kind.name()
+                )));
+            }
+            // CEINMS reads these and leaves the subject unchanged.
+            _ => continue,
+        };
+        let assignment = match &p.assignment {
+            Assignment::Single => GroupAssignment::PerMtu,
+            Assignment::Global => GroupAssignment::Global,
+            Assignment::Groups(groups) => GroupAssignment::Groups(
+                groups
+                    .iter()
+                    .enumerate()
+                    .map(|(i, g)| {
+                        MtuGroup::new(format!("{} group {}", p.kind.name(), i + 1), g.clone())
+                    })
+                    .collect(),
+            ),
+        };
+        let range = match p.range {
+            Range::Absolute(l, u) => Bounds::Absolute([l, u]),
+            Range::RelativeToSubjectValue(l, u) => Bounds::Relative([l, u]),
+        };
+        parameters.push(Spec {
+            quantity,
+            assignment,
+            range,
+            mtus: None,
+        });
+    }
+    Ok(ParameterSet { parameters })
+}
+
+/// A CEINMS calibration step ready to run: the layout of its parameters and its trials.
+pub struct PreparedCalibration {
+    /// Where each parameter goes.
+    pub layout: Layout,
+    /// The trials and their scoring.
+    pub trials: Vec<(CeinmsTrialModel, TrialScore)>,
+    /// The model the trials were prepared with (the starting subject).
+    pub model: Arc<CeinmsModel>,
+}
+
+/// Prepares step `step` of `calibration` for `subject`, its excitations made by `generator`.
+pub fn prepare_calibration(
+    subject: &CeinmsSubject,
+    generator: &ExcitationGenerator,
+    calibration: &Calibration,
+    step: usize,
+) -> Result<PreparedCalibration> {
+    let tendon = match calibration.tendon {
+        t @ (Tendon::Stiff | Tendon::EquilibriumElastic { .. }) => t,
+        Tendon::IntegrationElastic { .. } => {
+            return Err(CeinmsError::mismatch(
+                "<integrationElastic> is not supported: use <equilibriumElastic/> or <stiff/>",
+            ));
+        }
+    };
+    let step = calibration.steps.get(step).ok_or_else(|| {
+        CeinmsError::mismatch(format!(
+            "the calibration has {} steps, not {}",
+            calibration.steps.len(),
+            step + 1
+        ))
+    })?;
+    let model = Arc::new(CeinmsModel::with_tendon(subject, tendon)?);
+    let converted = to_model_subject(subject, impulso_model::Tendon::Rigid)?;
+    let table = SubjectTable::from_subject(&converted.subject).map_err(calibration_error)?;
+    let layout =
+        Layout::resolve(&parameter_set(step)?, &table, &step.dofs).map_err(calibration_error)?;
+    let objective = ObjectiveSettings {
+        kind: ObjectiveKind::Ceinms,
+        penalty_weight: 1.0,
+    };
+    let mut trials = Vec::new();
+    for path in &calibration.trials {
+        let trial = CeinmsTrial::load_file(path, subject, generator)?;
+        let prepared = Arc::new(model.prepare(&trial)?);
+        let name = path.display().to_string();
+        let trial_model = CeinmsTrialModel::new(name.clone(), model.clone(), prepared, &step.dofs)?;
+        let score = TrialScore::new(&name, &step.dofs, trial_model.experimental()?, objective)
+            .map_err(calibration_error)?;
+        trials.push((trial_model, score));
+    }
+    Ok(PreparedCalibration {
+        layout,
+        trials,
+        model,
+    })
+}
+
+fn calibration_error(e: CalibrationError) -> CeinmsError {
+    CeinmsError::mismatch(e.to_string())
+}
+
+/// `subject` with the values of the optimiser's point `x` of `layout` (c1, c2, shape factor,
+/// optimal fibre length, tendon slack length, strength coefficient of every MTU), and its
+/// `<calibrationInfo>` saying where it comes from.
+pub fn calibrated_subject(
+    subject: &CeinmsSubject,
+    layout: &Layout,
+    x: &[f64],
+    start_subject_file: &str,
+    steps: &[String],
+) -> CeinmsSubject {
+    let values = layout.values(x);
+    let mut out = subject.clone();
+    for (m, name) in layout.mtu_names().iter().enumerate() {
+        if let Some(mtu) = out.mtus.iter_mut().find(|k| &k.name == name) {
+            let v = &values[m];
+            mtu.c1 = v[Quantity::C1.index()];
+            mtu.c2 = v[Quantity::C2.index()];
+            mtu.shape_factor = v[Quantity::ShapeFactor.index()];
+            mtu.optimal_fibre_length = v[Quantity::OptimalFiberLength.index()];
+            mtu.tendon_slack_length = v[Quantity::TendonSlackLength.index()];
+            mtu.strength_coefficient = v[Quantity::Strength.index()];
+        }
+    }
+    out.calibration_info = Some(CalibrationInfo::Calibrated {
+        start_subject_file: start_subject_file.to_string(),
+        calibration_sequence: steps.to_vec(),
+    });
+    out
+}
