@@ -76,8 +76,8 @@ pub use calibrate::{
     parameter_set, prepare_calibration,
 };
 pub use calibration::{
-    Assignment, Calibration, CalibrationSetup, CalibrationStep, ParameterKind, ParameterSpec,
-    Range, RunSetup, format_calibration, parse_calibration, read_calibration,
+    AnnealingSettings, Assignment, Calibration, CalibrationSetup, CalibrationStep, ParameterKind,
+    ParameterSpec, Range, RunSetup, format_calibration, parse_calibration, read_calibration,
     read_calibration_setup, read_run_setup,
 };
 pub use convert::{ModelSubject, channel_mapping, to_model_subject};

@@ -3,6 +3,7 @@
 
 #![allow(clippy::unwrap_used)]
 
+mod calibrate;
 mod common;
 mod files;
 mod model;
