@@ -31,6 +31,19 @@
 //!
 //! Every reader reports errors with the file, line and column of the element at fault.
 //!
+//! ## Running and calibrating
+//!
+//! * [`CeinmsModel`]: CEINMS 0.9's open-loop offline run on `impulso-activation` and
+//!   `impulso-hill` — CEINMS's pairing of EMG samples and frames ([`Schedule`]), the
+//!   whole-trial spline fibre velocity, the elastic force at that velocity; [`CeinmsRun`]
+//!   writes CEINMS's eight output files. It reproduces CEINMS's stiff outputs on walk36 to
+//!   their print precision.
+//! * [`TorqueErrorObjective`]: CEINMS's `minimizeTorqueError`; [`prepare_calibration`] runs a
+//!   CEINMS calibration file's step on `impulso-calibration` ([`CeinmsTrialModel`]), and
+//!   [`calibrated_subject`] writes the result back into the CEINMS subject.
+//! * [`to_model_subject`], [`CeinmsTrial::geometry`], [`ExcitationGenerator::emg_mapping`],
+//!   [`channel_mapping`]: the same files as `impulso-model` inputs.
+//!
 //! ## Example
 //!
 //! ```
