@@ -35,7 +35,7 @@ use crate::error::{CeinmsError, Result};
 use crate::excitation::ExcitationGenerator;
 use crate::execution::Tendon;
 use crate::run::{CeinmsModel, MtuTrace, PreparedTrial, simulate_mtu_into};
-use crate::subject::{CalibrationInfo, CeinmsSubject};
+use crate::subject::{CalibrationInfo, CeinmsSubject, Dialect};
 use crate::trial::CeinmsTrial;
 
 /// One calibration trial, simulated as CEINMS simulates it.
@@ -250,6 +250,12 @@ pub fn prepare_calibration(
     calibration: &Calibration,
     step: usize,
 ) -> Result<PreparedCalibration> {
+    if subject.dialect == Dialect::CeinmsRt {
+        return Err(CeinmsError::mismatch(
+            "CEINMS calibration files calibrate CEINMS 0.9 subjects; convert a CEINMS-RT subject \
+             first (set its dialect to CEINMS 0.9 and give it an excitation generator)",
+        ));
+    }
     let tendon = match calibration.tendon {
         t @ (Tendon::Stiff | Tendon::EquilibriumElastic { .. }) => t,
         Tendon::IntegrationElastic { .. } => {
