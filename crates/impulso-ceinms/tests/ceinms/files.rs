@@ -198,3 +198,46 @@ fn shared_case_calibration_files() {
         assert!(run.input_data.exists() && run.execution.exists());
     }
 }
+
+#[test]
+fn moment_arms_on_other_rows_and_unsupported_runs_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    for f in [
+        "lmt.sto",
+        "emg.sto",
+        "id.sto",
+        "ma_hip_flexion_r.sto",
+        "ma_ankle_angle_r.sto",
+    ] {
+        std::fs::copy(inputs().join(f), dir.path().join(f)).unwrap();
+    }
+    // The knee's moment arms lose their last row.
+    let knee = std::fs::read_to_string(inputs().join("ma_knee_angle_r.sto")).unwrap();
+    let short: Vec<&str> = knee.lines().collect();
+    std::fs::write(
+        dir.path().join("ma_knee_angle_r.sto"),
+        short[..short.len() - 1]
+            .join("\n")
+            .replace("nRows=1000", "nRows=999"),
+    )
+    .unwrap();
+    std::fs::copy(
+        inputs().join("trial_3dof.xml"),
+        dir.path().join("trial.xml"),
+    )
+    .unwrap();
+    let subject = read_subject(inputs().join("subject_3dof.xml")).unwrap();
+    let generator = read_excitation_generator(inputs().join("excitationGenerator.xml")).unwrap();
+    let err = CeinmsTrial::load_file(dir.path().join("trial.xml"), &subject, &generator)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("ma_knee_angle_r.sto") && err.contains("999 rows"),
+        "{err}"
+    );
+
+    let mut online = read_execution(inputs().join("exec_stiff.xml")).unwrap();
+    online.mode = Mode::Online;
+    let err = CeinmsModel::new(&subject, &online).unwrap_err().to_string();
+    assert!(err.contains("<online/> is not supported"), "{err}");
+}
