@@ -684,6 +684,40 @@ mod tests {
         assert!(err.contains("unexpected <C2> in <mtu>"), "{err}");
     }
 
+    proptest::proptest! {
+        /// Any parameter values survive writing and reading, in both dialects (a CEINMS-RT
+        /// pennation angle goes through degrees and back: it is one read from degrees, as
+        /// every CEINMS-RT angle is; not every radian value is the image of a degree value).
+        #[test]
+        fn any_subject_round_trips(
+            c in -0.99f64..-0.01,
+            lengths in (1e-3f64..1.0, 1e-3f64..1.0),
+            pennation_degrees in 0.0f64..85.0,
+            force in 1.0f64..1e4,
+            strength in 0.1f64..3.0,
+            rt in proptest::bool::ANY,
+        ) {
+            let mut s = parse_subject(MINIMAL, "s.xml").unwrap();
+            let m = &mut s.mtus[0];
+            m.c1 = c;
+            m.c2 = c / 3.0;
+            m.optimal_fibre_length = lengths.0;
+            m.tendon_slack_length = lengths.1;
+            m.pennation_angle = pennation_degrees.to_radians();
+            m.max_isometric_force = force;
+            m.strength_coefficient = strength;
+            if rt {
+                s.dialect = Dialect::CeinmsRt;
+                s.calibration_info = None;
+                s.defaults.em_delay = None;
+                m.em_delay = None;
+                m.max_contraction_velocity = None;
+            }
+            let again = parse_subject(&format_subject(&s), "again.xml").unwrap();
+            proptest::prop_assert_eq!(again, s);
+        }
+    }
+
     #[test]
     fn degrees_written_read_back_exactly() {
         for deg in [7.99999999086, 19.0000001215, 0.0, 25.0, 1e-3, 89.999] {
