@@ -28,31 +28,33 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
-    Envelope(commands::envelope::Args),
     Inspect(commands::inspect::Args),
-    Primitives(commands::primitives::Args),
-    Kinematics(commands::kinematics::Args),
-    Mtu(commands::mtu::Args),
     Stances(commands::stances::Args),
+    Envelope(commands::envelope::Args),
     Synergies(commands::synergies::Args),
-    Run(commands::run::Args),
-    Calibrate(commands::calibrate::Args),
+    Primitives(commands::primitives::Args),
+    Mtu(commands::mtu::Args),
+    Kinematics(commands::kinematics::Args),
     Subject(commands::subject::Args),
+    Calibrate(commands::calibrate::Args),
+    Run(commands::run::Args),
+    Ceinms(commands::ceinms::Args),
 }
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Envelope(args) => commands::envelope::run(args),
         Command::Inspect(args) => commands::inspect::run(args),
-        Command::Primitives(args) => commands::primitives::run(args),
-        Command::Kinematics(args) => commands::kinematics::run(args),
-        Command::Mtu(args) => commands::mtu::run(args),
         Command::Stances(args) => commands::stances::run(args),
+        Command::Envelope(args) => commands::envelope::run(args),
         Command::Synergies(args) => commands::synergies::run(args),
-        Command::Run(args) => commands::run::run(args),
-        Command::Calibrate(args) => commands::calibrate::run(args),
+        Command::Primitives(args) => commands::primitives::run(args),
+        Command::Mtu(args) => commands::mtu::run(args),
+        Command::Kinematics(args) => commands::kinematics::run(args),
         Command::Subject(args) => commands::subject::run(args),
+        Command::Calibrate(args) => commands::calibrate::run(args),
+        Command::Run(args) => commands::run::run(args),
+        Command::Ceinms(args) => commands::ceinms::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
