@@ -33,6 +33,7 @@ enum Command {
     Primitives(commands::primitives::Args),
     Mtu(commands::mtu::Args),
     Stances(commands::stances::Args),
+    Synergies(commands::synergies::Args),
 }
 
 fn main() -> std::process::ExitCode {
@@ -43,6 +44,7 @@ fn main() -> std::process::ExitCode {
         Command::Primitives(args) => commands::primitives::run(args),
         Command::Mtu(args) => commands::mtu::run(args),
         Command::Stances(args) => commands::stances::run(args),
+        Command::Synergies(args) => commands::synergies::run(args),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
