@@ -30,6 +30,7 @@ struct Cli {
 enum Command {
     Envelope(commands::envelope::Args),
     Inspect(commands::inspect::Args),
+    Kinematics(commands::kinematics::Args),
     Primitives(commands::primitives::Args),
     Mtu(commands::mtu::Args),
     Stances(commands::stances::Args),
@@ -41,6 +42,7 @@ fn main() -> std::process::ExitCode {
     let result = match cli.command {
         Command::Envelope(args) => commands::envelope::run(args),
         Command::Inspect(args) => commands::inspect::run(args),
+        Command::Kinematics(args) => commands::kinematics::run(args),
         Command::Primitives(args) => commands::primitives::run(args),
         Command::Mtu(args) => commands::mtu::run(args),
         Command::Stances(args) => commands::stances::run(args),
