@@ -1,16 +1,15 @@
-//! `cargo xtask validate`: the paper's validation on the bundled fixtures.
-//!
-//! Stage by stage (SPEC §10): stance segmentation of the three trials and the fixed split into
-//! calibration and validation stances; the later stages add their tests here as they land.
-//! Everything is written under `target/validation/`, with `summary.json` for machines.
+//! The data: the three tasks of the CEINMS-RT subject 06 fixture, their stances and the fixed
+//! split into calibration and validation stances (SPEC §10: never overlapping).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, bail, ensure};
+use anyhow::{Context, Result, ensure};
 use impulso_core::{Stance, StanceDetector, Trial};
 use impulso_io::{TrialFiles, load_trial};
-use serde::Serialize;
+
+use super::report::Report;
+use super::table::Table;
 
 /// The three tasks of the CEINMS-RT subject 06 fixture.
 pub const TASKS: [&str; 3] = ["walk36", "walk45", "run81"];
@@ -22,19 +21,8 @@ pub const CALIBRATION_STANCES: [usize; 2] = [10, 30];
 /// Validation stances per task in `--quick` mode.
 const QUICK_VALIDATION_STANCES: usize = 6;
 
-#[derive(Debug, Serialize)]
-struct Split {
-    calibration: BTreeMap<String, usize>,
-    validation: BTreeMap<String, usize>,
-}
-
-#[derive(Debug, Serialize)]
-struct Summary {
-    mode: &'static str,
-    stances: Split,
-}
-
-fn root() -> PathBuf {
+/// The workspace root.
+pub fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .parent()
         .map(Path::to_path_buf)
@@ -108,53 +96,58 @@ pub fn load_tasks(quick: bool) -> Result<Vec<TaskData>> {
         .collect()
 }
 
-/// Runs the validation.
-pub fn run(args: &[String]) -> Result<()> {
-    let mut quick = false;
-    for arg in args {
-        match arg.as_str() {
-            "--quick" => quick = true,
-            other => bail!("validate: unknown option '{other}' (options: --quick)"),
+/// Stance counts per task: `calibration` and `validation` → task → count.
+pub type StanceCounts = BTreeMap<String, BTreeMap<String, usize>>;
+
+/// Item 1: the segmentation and the split, reported; returns the counts for the summary.
+pub fn report_split(tasks: &[TaskData], report: &mut Report) -> Result<StanceCounts> {
+    report.section("Stance segmentation and the calibration / validation split");
+    report.text(format!(
+        "Stance: right vertical ground reaction force above 20 N (hysteresis 5 N), at least 0.2 s, \
+         not cut by the file's ends. Calibration: stances {} (0-based) of each task; validation: \
+         every other complete stance.",
+        CALIBRATION_STANCES.map(|i| i.to_string()).join(" and ")
+    ));
+    let mut t = Table::new(
+        "stances",
+        "Stances per task",
+        &[
+            "task",
+            "stances",
+            "calibration",
+            "validation",
+            "mean stance (s)",
+            "calibration stances (s)",
+        ],
+    );
+    let mut counts = StanceCounts::new();
+    for task in tasks {
+        let n = task.trial.stances.len();
+        ensure!(n >= 40, "{}: only {n} stances found", task.trial.name);
+        let mean = task.trial.stances.iter().map(Stance::duration).sum::<f64>() / n as f64;
+        let spans: Vec<String> = task
+            .calibration
+            .iter()
+            .map(|s| format!("{:.2}–{:.2}", s.start, s.end))
+            .collect();
+        t.row(vec![
+            task.trial.name.clone(),
+            n.to_string(),
+            task.calibration.len().to_string(),
+            task.validation.len().to_string(),
+            format!("{mean:.3}"),
+            spans.join(", "),
+        ]);
+        for (set, count) in [
+            ("calibration", task.calibration.len()),
+            ("validation", task.validation.len()),
+        ] {
+            counts
+                .entry(set.to_string())
+                .or_default()
+                .insert(task.trial.name.clone(), count);
         }
     }
-    let mode = if quick { "quick" } else { "full" };
-    let out = root().join("target/validation");
-    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
-    println!("Impulso validation ({mode}) on fixtures/ceinmsrt-lowerlimb (subject 06)\n");
-
-    println!("[1] stance segmentation (vertical GRF > 20 N, hysteresis 5 N, >= 0.2 s)");
-    let tasks = load_tasks(quick)?;
-    let mut split = Split {
-        calibration: BTreeMap::new(),
-        validation: BTreeMap::new(),
-    };
-    println!("    task     stances  calibration  validation  mean stance (s)");
-    for t in &tasks {
-        let n = t.trial.stances.len();
-        let mean = t.trial.stances.iter().map(Stance::duration).sum::<f64>() / n as f64;
-        println!(
-            "    {:<8} {:>7}  {:>11}  {:>10}  {:>15.3}",
-            t.trial.name,
-            n,
-            t.calibration.len(),
-            t.validation.len(),
-            mean
-        );
-        ensure!(n >= 40, "{}: only {n} stances found", t.trial.name);
-        split
-            .calibration
-            .insert(t.trial.name.clone(), t.calibration.len());
-        split
-            .validation
-            .insert(t.trial.name.clone(), t.validation.len());
-    }
-
-    let summary = Summary {
-        mode,
-        stances: split,
-    };
-    let path = out.join("summary.json");
-    impulso_io::atomic_write(&path, serde_json::to_string_pretty(&summary)?.as_bytes())?;
-    println!("\nwrote {}", path.display());
-    Ok(())
+    report.table(t)?;
+    Ok(counts)
 }

@@ -1,0 +1,109 @@
+//! Test 2: XP- against EMG-driven MTU activations, R² and NRMSD of the ensemble means per
+//! MTU, per task and over all tasks (Table A2), and Figure 3.
+//!
+//! Only MTUs that the EMG-driven model excites can be compared: the others have zero
+//! excitation there (passive force only, as the paper's iliacus and psoas), so their EMG-driven
+//! activation is constant and R² undefined.
+
+use std::collections::BTreeMap;
+
+use anyhow::Result;
+
+use super::curves::{TaskCurves, agreement_of_means, cell};
+use super::ensemble::percent_axis;
+use super::plot::{self, Curve, Grid, Panel};
+use super::report::Report;
+use super::summary::ByTask;
+use super::synergies::short_mtu;
+use super::table::Table;
+
+/// Runs Test 2 on the tasks and their pooling; returns task (and `all`) → MTU → agreement.
+pub fn run(tasks: &[TaskCurves], pooled: &TaskCurves, report: &mut Report) -> Result<ByTask> {
+    report.section("Test 2: XP- against EMG-driven activations (Table A2, Figure 3)");
+    let mut out = ByTask::new();
+    let all: Vec<&TaskCurves> = tasks.iter().chain(std::iter::once(pooled)).collect();
+    for t in &all {
+        let mut by_mtu = BTreeMap::new();
+        for (m, name) in t.emg.activations.names.iter().enumerate() {
+            let emg = t.emg.activations.ensemble(m)?;
+            let xp = t.xp.activations.ensemble(t.xp.activations.index(name)?)?;
+            if let Some(a) = agreement_of_means(&xp, &emg) {
+                by_mtu.insert(short_mtu(name), a);
+            }
+        }
+        out.insert(t.task.clone(), by_mtu);
+    }
+    let mut header = vec!["MTU".to_string()];
+    header.extend(tasks.iter().map(|t| format!("{} (R²/NRMSD)", t.task)));
+    header.push("all tasks".into());
+    let refs: Vec<&str> = header.iter().map(String::as_str).collect();
+    let mut table = Table::new(
+        "table_a2",
+        "Table A2: XP-driven against EMG-driven MTU activations",
+        &refs,
+    );
+    let mut compared = 0;
+    for name in &pooled.emg.activations.names {
+        let short = short_mtu(name);
+        let cells: Vec<Option<_>> = all
+            .iter()
+            .map(|t| out.get(&t.task).and_then(|m| m.get(&short)).copied())
+            .collect();
+        if cells.iter().all(Option::is_none) {
+            continue;
+        }
+        compared += 1;
+        let mut row = vec![short];
+        row.extend(cells.into_iter().map(cell));
+        table.row(row);
+    }
+    let uncompared: Vec<String> = pooled
+        .emg
+        .activations
+        .names
+        .iter()
+        .map(|n| short_mtu(n))
+        .filter(|s| !out.values().any(|m| m.contains_key(s)))
+        .collect();
+    table.note("Ensemble means over the validation stances; * misses a bar (R² ≥ 0.7, NRMSD ≤ 0.3).");
+    table.note(format!(
+        "{compared} MTUs compared; not compared (no EMG channel, zero excitation in the EMG-driven model): {}.",
+        uncompared.join(", ")
+    ));
+    report.table(table)?;
+    report.figure(
+        "fig3_activations",
+        "Figure 3-like: MTU activations over stance, XP-driven (red) and EMG-driven (blue), mean ± SD over all validation stances of all tasks",
+        figure(pooled)?,
+    )?;
+    Ok(out)
+}
+
+fn figure(pooled: &TaskCurves) -> Result<String> {
+    let x = percent_axis();
+    let mut panels = Vec::new();
+    for (m, name) in pooled.xp.activations.names.iter().enumerate() {
+        let xp = pooled.xp.activations.ensemble(m)?;
+        let mut curves = vec![Curve::with_sd("XP-driven", plot::XP, xp.mean, xp.sd)];
+        if let Ok(e) = pooled.emg.activations.index(name) {
+            let emg = pooled.emg.activations.ensemble(e)?;
+            if emg.mean.iter().any(|v| *v != 0.0) {
+                curves.push(Curve::with_sd("EMG-driven", plot::EMG, emg.mean, emg.sd));
+            }
+        }
+        panels.push(Panel {
+            title: short_mtu(name),
+            x: x.clone(),
+            curves,
+            reference: None,
+        });
+    }
+    Grid {
+        panels: &panels,
+        columns: 6,
+        x_label: "% of stance",
+        y_label: "activation",
+        panel_size: (260, 190),
+    }
+    .render()
+}

@@ -1,0 +1,207 @@
+//! Test 3: predicted against inverse-dynamics moments, R² and NRMSD per DOF and task, for both
+//! models (Tables A3 and A4: the ensemble means over the validation stances of each task),
+//! the mean ± SD over all DOFs and tasks next to the paper's, the acceptance bars for every
+//! DOF and task, and Figure 5.
+
+use std::collections::BTreeMap;
+
+use anyhow::Result;
+use impulso_core::metrics::{Agreement, NRMSD_ACCEPTABLE, R2_ACCEPTABLE, mean_sd};
+
+use super::PAPER;
+use super::curves::{Curves, TaskCurves, agreement_of_means, cell};
+use super::ensemble::percent_axis;
+use super::plot::{self, Curve, Grid, Panel};
+use super::report::Report;
+use super::summary::ByTask;
+use super::table::Table;
+
+/// The paper's means over all DOFs, tasks and subjects: (NRMSD mean, SD, R² mean, SD).
+pub const PAPER_XP: (f64, f64, f64, f64) = (0.18, 0.08, 0.73, 0.22);
+/// The same for the EMG-driven model.
+pub const PAPER_EMG: (f64, f64, f64, f64) = (0.16, 0.07, 0.78, 0.18);
+
+/// The two models' agreements: model (`xp`, `emg`) → task → DOF.
+pub type MomentAgreements = BTreeMap<String, ByTask>;
+
+fn agreements(tasks: &[TaskCurves], pick: impl Fn(&TaskCurves) -> &Curves) -> Result<ByTask> {
+    let mut out = ByTask::new();
+    for t in tasks {
+        let predicted = pick(t);
+        let mut by_dof = BTreeMap::new();
+        for (d, name) in t.experimental.names.iter().enumerate() {
+            let p = predicted.ensemble(predicted.index(name)?)?;
+            let e = t.experimental.ensemble(d)?;
+            if let Some(a) = agreement_of_means(&p, &e) {
+                by_dof.insert(name.clone(), a);
+            }
+        }
+        out.insert(t.task.clone(), by_dof);
+    }
+    Ok(out)
+}
+
+fn table(stem: &str, title: &str, tasks: &[TaskCurves], by_task: &ByTask) -> Table {
+    let mut header = vec!["DOF".to_string()];
+    header.extend(tasks.iter().map(|t| format!("{} (R²/NRMSD)", t.task)));
+    let refs: Vec<&str> = header.iter().map(String::as_str).collect();
+    let mut table = Table::new(stem, title, &refs);
+    if let Some(first) = tasks.first() {
+        for dof in &first.experimental.names {
+            let mut row = vec![dof.clone()];
+            for t in tasks {
+                row.push(cell(by_task.get(&t.task).and_then(|m| m.get(dof)).copied()));
+            }
+            table.row(row);
+        }
+    }
+    table.note(format!(
+        "Ensemble means over each task's validation stances (as the paper's tables); * misses a bar (R² ≥ {R2_ACCEPTABLE}, NRMSD ≤ {NRMSD_ACCEPTABLE})."
+    ));
+    table
+}
+
+/// Mean ± SD of NRMSD and R² over every DOF and task, and how many meet both bars.
+pub struct Overall {
+    /// NRMSD mean and SD.
+    pub nrmsd: (f64, f64),
+    /// R² mean and SD.
+    pub r2: (f64, f64),
+    /// Comparisons meeting both bars.
+    pub met: usize,
+    /// Comparisons.
+    pub n: usize,
+}
+
+/// The overall figures of one model.
+pub fn overall(by_task: &ByTask) -> Result<Overall> {
+    let all: Vec<Agreement> = by_task.values().flat_map(|m| m.values().copied()).collect();
+    let nrmsd: Vec<f64> = all.iter().map(|a| a.nrmsd).collect();
+    let r2: Vec<f64> = all.iter().map(|a| a.r2).collect();
+    Ok(Overall {
+        nrmsd: mean_sd(&nrmsd)?,
+        r2: mean_sd(&r2)?,
+        met: all.iter().filter(|a| a.acceptable()).count(),
+        n: all.len(),
+    })
+}
+
+/// Runs Test 3 and reports it; returns the agreements for the summary.
+pub fn run(tasks: &[TaskCurves], report: &mut Report) -> Result<MomentAgreements> {
+    report.section("Test 3: predicted against inverse-dynamics joint moments (Tables A3, A4, Figure 5)");
+    let xp = agreements(tasks, |t| &t.xp.moments)?;
+    let emg = agreements(tasks, |t| &t.emg.moments)?;
+    report.table(table(
+        "table_a3",
+        "Table A3: XP-driven moments against inverse dynamics",
+        tasks,
+        &xp,
+    ))?;
+    report.table(table(
+        "table_a4",
+        "Table A4: EMG-driven moments against inverse dynamics",
+        tasks,
+        &emg,
+    ))?;
+    let mut t = Table::new(
+        "test3_overall",
+        "Test 3: mean ± SD over all DOFs and tasks",
+        &["model", "NRMSD", "R²", "both bars met", "paper NRMSD", "paper R²"],
+    );
+    for (name, by_task, paper) in [("XP-driven", &xp, PAPER_XP), ("EMG-driven", &emg, PAPER_EMG)] {
+        let o = overall(by_task)?;
+        t.row(vec![
+            name.into(),
+            format!("{:.2} ± {:.2}", o.nrmsd.0, o.nrmsd.1),
+            format!("{:.2} ± {:.2}", o.r2.0, o.r2.1),
+            format!("{} of {}", o.met, o.n),
+            format!("{:.2} ± {:.2}", paper.0, paper.1),
+            format!("{:.2} ± {:.2}", paper.2, paper.3),
+        ]);
+    }
+    t.note(format!(
+        "paper: {PAPER}, 6 DOFs × 4 tasks × 2 subjects; here 6 DOFs × {} tasks × 1 subject.",
+        tasks.len()
+    ));
+    report.table(t)?;
+    report.table(bars_table(tasks, &xp, &emg))?;
+    report.figure(
+        "fig5_moments",
+        "Figure 5-like: joint moments over stance, experimental (black), XP-driven (red), EMG-driven (blue), mean ± SD over the validation stances of each task",
+        figure(tasks)?,
+    )?;
+    let mut out = MomentAgreements::new();
+    out.insert("xp".into(), xp);
+    out.insert("emg".into(), emg);
+    Ok(out)
+}
+
+fn verdict(a: Option<&Agreement>) -> String {
+    match a {
+        None => "–".into(),
+        Some(a) => match (a.r2 >= R2_ACCEPTABLE, a.nrmsd <= NRMSD_ACCEPTABLE) {
+            (true, true) => "met".into(),
+            (false, true) => format!("R² {:.2} < {R2_ACCEPTABLE}*", a.r2),
+            (true, false) => format!("NRMSD {:.2} > {NRMSD_ACCEPTABLE}*", a.nrmsd),
+            (false, false) => format!("both missed ({:.2}, {:.2})*", a.r2, a.nrmsd),
+        },
+    }
+}
+
+fn bars_table(tasks: &[TaskCurves], xp: &ByTask, emg: &ByTask) -> Table {
+    let mut header = vec!["DOF".to_string()];
+    for t in tasks {
+        header.push(format!("{} XP", t.task));
+        header.push(format!("{} EMG", t.task));
+    }
+    let refs: Vec<&str> = header.iter().map(String::as_str).collect();
+    let mut table = Table::new(
+        "test3_bars",
+        format!("Test 3: the paper's acceptance bars (R² ≥ {R2_ACCEPTABLE}, NRMSD ≤ {NRMSD_ACCEPTABLE}) for every DOF and task"),
+        &refs,
+    );
+    if let Some(first) = tasks.first() {
+        for dof in &first.experimental.names {
+            let mut row = vec![dof.clone()];
+            for t in tasks {
+                row.push(verdict(xp.get(&t.task).and_then(|m| m.get(dof))));
+                row.push(verdict(emg.get(&t.task).and_then(|m| m.get(dof))));
+            }
+            table.row(row);
+        }
+    }
+    table
+}
+
+fn figure(tasks: &[TaskCurves]) -> Result<String> {
+    let x = percent_axis();
+    let mut panels = Vec::new();
+    let Some(first) = tasks.first() else {
+        return Ok(String::new());
+    };
+    for (d, dof) in first.experimental.names.iter().enumerate() {
+        for t in tasks {
+            let e = t.experimental.ensemble(d)?;
+            let xp = t.xp.moments.ensemble(t.xp.moments.index(dof)?)?;
+            let emg = t.emg.moments.ensemble(t.emg.moments.index(dof)?)?;
+            panels.push(Panel {
+                title: format!("{dof}, {} (N·m)", t.task),
+                x: x.clone(),
+                curves: vec![
+                    Curve::with_sd("inverse dynamics", plot::EXPERIMENTAL, e.mean, e.sd),
+                    Curve::with_sd("XP-driven", plot::XP, xp.mean, xp.sd),
+                    Curve::with_sd("EMG-driven", plot::EMG, emg.mean, emg.sd),
+                ],
+                reference: None,
+            });
+        }
+    }
+    Grid {
+        panels: &panels,
+        columns: tasks.len(),
+        x_label: "% of stance",
+        y_label: "moment (N·m)",
+        panel_size: (380, 240),
+    }
+    .render()
+}

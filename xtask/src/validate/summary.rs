@@ -1,0 +1,111 @@
+//! `target/validation/summary.json`: the machine-readable summary, in exactly the schema of
+//! issue 12.
+
+use std::collections::BTreeMap;
+
+use anyhow::Result;
+use impulso_core::Agreement;
+use serde::{Deserialize, Serialize};
+
+use super::Mode;
+use super::data::StanceCounts;
+use super::report::Report;
+use super::synergies::Synergies;
+
+/// `nmf`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NmfSummary {
+    /// k chosen at VAF ≥ 0.8.
+    pub k: usize,
+    /// Its VAF.
+    pub vaf: f64,
+    /// VAF for k = 1..m.
+    pub vaf_curve: Vec<f64>,
+}
+
+/// One entry of `primitives`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PrimitiveSummary {
+    /// Peak height.
+    pub h: f64,
+    /// Centre, % of stance.
+    pub b: f64,
+    /// Width, % of stance.
+    pub c: f64,
+    /// Vertical shift.
+    pub s: f64,
+    /// R² against the averaged factor.
+    pub r2: f64,
+    /// NRMSD against the averaged factor.
+    pub nrmsd: f64,
+}
+
+/// `calibration_seconds`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+pub struct CalibrationSeconds {
+    /// XP-driven model.
+    pub xp: f64,
+    /// EMG-driven model.
+    pub emg: f64,
+}
+
+/// task → name → agreement.
+pub type ByTask = BTreeMap<String, BTreeMap<String, Agreement>>;
+
+/// The summary.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// "quick" or "full".
+    pub mode: String,
+    /// Test 1's factorisation.
+    pub nmf: NmfSummary,
+    /// Test 1's primitives.
+    pub primitives: Vec<PrimitiveSummary>,
+    /// Test 3: `xp` | `emg` → task → DOF → agreement with inverse dynamics.
+    pub moments: BTreeMap<String, ByTask>,
+    /// Test 2: task → MTU → agreement of XP- with EMG-driven activations.
+    pub activations: ByTask,
+    /// Test 5: calibration wall time.
+    pub calibration_seconds: CalibrationSeconds,
+    /// Test 5: open-loop time per frame, µs.
+    pub frame_us: f64,
+    /// `calibration` | `validation` → task → stances.
+    pub stances: StanceCounts,
+}
+
+impl Summary {
+    /// The summary of Test 1 and the split; the model tests fill in the rest.
+    pub fn new(mode: Mode, synergies: &Synergies, stances: StanceCounts) -> Self {
+        Summary {
+            mode: mode.name().to_string(),
+            nmf: NmfSummary {
+                k: synergies.k,
+                vaf: synergies.vaf,
+                vaf_curve: synergies.curve.iter().map(|p| p.vaf).collect(),
+            },
+            primitives: synergies
+                .primitives
+                .primitives()
+                .iter()
+                .map(|p| PrimitiveSummary {
+                    h: p.h,
+                    b: p.b,
+                    c: p.c,
+                    s: p.s,
+                    r2: p.r2,
+                    nrmsd: p.nrmsd,
+                })
+                .collect(),
+            moments: BTreeMap::new(),
+            activations: BTreeMap::new(),
+            calibration_seconds: CalibrationSeconds::default(),
+            frame_us: 0.0,
+            stances,
+        }
+    }
+
+    /// Writes `summary.json`.
+    pub fn write(&self, report: &mut Report) -> Result<()> {
+        report.write("summary.json", &serde_json::to_string_pretty(self)?)
+    }
+}

@@ -1,0 +1,64 @@
+//! Test 4: the standard-deviation envelopes of the moments (Table 2): R² and NRMSD between the
+//! predicted and the experimental upper (mean + SD) and lower (mean − SD) curves, over all
+//! validation stances of all tasks (the paper's Table 2 is per subject, over its tasks), and
+//! per task (the paper's Figure 5); the SD curves themselves are compared too.
+
+use anyhow::Result;
+use impulso_core::metrics::Agreement;
+
+use super::curves::{Curves, TaskCurves, cell};
+use super::report::Report;
+use super::table::Table;
+
+fn row(dof: &str, predicted: &Curves, experimental: &Curves) -> Result<Vec<String>> {
+    let e = experimental.ensemble(experimental.index(dof)?)?;
+    let p = predicted.ensemble(predicted.index(dof)?)?;
+    let upper = Agreement::between(&p.upper(), &e.upper()).ok();
+    let lower = Agreement::between(&p.lower(), &e.lower()).ok();
+    let sd = Agreement::between(&p.sd, &e.sd).ok();
+    Ok(vec![dof.to_string(), cell(upper), cell(lower), cell(sd)])
+}
+
+fn table(stem: &str, title: String, t: &TaskCurves, pick: impl Fn(&TaskCurves) -> &Curves) -> Result<Table> {
+    let mut table = Table::new(
+        stem,
+        title,
+        &["DOF", "upper SD (R²/NRMSD)", "lower SD (R²/NRMSD)", "SD curve (R²/NRMSD)"],
+    );
+    for dof in &t.experimental.names {
+        table.row(row(dof, pick(t), &t.experimental)?);
+    }
+    Ok(table)
+}
+
+/// Runs Test 4 and reports it.
+pub fn run(tasks: &[TaskCurves], pooled: &TaskCurves, report: &mut Report) -> Result<()> {
+    report.section("Test 4: standard-deviation envelopes of the moments (Table 2)");
+    let mut t = table(
+        "table_2",
+        format!(
+            "Table 2: XP-driven against experimental moment SD envelopes, all {} validation stances",
+            pooled.experimental.n_stances()
+        ),
+        pooled,
+        |t| &t.xp.moments,
+    )?;
+    t.note("upper SD = mean + SD, lower SD = mean − SD over the stances; SD curve: the SD alone. * misses a bar.");
+    t.note("paper (Table 2): R² 0.12–0.99, NRMSD 0.06–0.48 over 2 subjects; ≥ 0.73 / ≤ 0.19 outside HipAA and AnkleSF.");
+    report.table(t)?;
+    report.table(table(
+        "test4_emg",
+        "Test 4: EMG-driven against experimental moment SD envelopes, all validation stances".into(),
+        pooled,
+        |t| &t.emg.moments,
+    )?)?;
+    for task in tasks {
+        report.table(table(
+            &format!("test4_xp_{}", task.task),
+            format!("Test 4: XP-driven against experimental SD envelopes, {}", task.task),
+            task,
+            |t| &t.xp.moments,
+        )?)?;
+    }
+    Ok(())
+}
