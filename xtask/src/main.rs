@@ -1,8 +1,9 @@
 //! `cargo xtask <task>`: the project's own tasks, reached through the alias in
 //! `.cargo/config.toml`.
 //!
-//! * `cargo xtask validate [--quick]`: the method of Sartori et al. (2013) end to end on the
-//!   bundled real data, with the paper's tests; results under `target/validation/`.
+//! * `cargo xtask validate [--quick] [--write-baseline REASON]`: the method of Sartori et al.
+//!   (2013) end to end on the bundled real data, with the paper's tests; results under
+//!   `target/validation/`.
 
 use anyhow::{Result, bail};
 
@@ -12,8 +13,13 @@ const USAGE: &str = "\
 usage: cargo xtask <task> [options]
 
 tasks:
-  validate [--quick]   run the paper's validation on the bundled fixtures
-                       (--quick: reduced budget, used by CI)
+  validate [--quick] [--write-baseline REASON]
+        run the paper's validation on the bundled fixtures; results under
+        target/validation/ (report.html, summary.json, tables, figures)
+        --quick: reduced calibration budget, 6 validation stances per task,
+                 checked against fixtures/validation-baseline.json (CI)
+        --write-baseline REASON: with --quick, move the baseline to this
+                 run's figures, recording why
 ";
 
 fn main() -> Result<()> {

@@ -65,7 +65,9 @@ pub fn run(tasks: &[TaskCurves], pooled: &TaskCurves, report: &mut Report) -> Re
         .map(|n| short_mtu(n))
         .filter(|s| !out.values().any(|m| m.contains_key(s)))
         .collect();
-    table.note("Ensemble means over the validation stances; * misses a bar (R² ≥ 0.7, NRMSD ≤ 0.3).");
+    table.note(
+        "Ensemble means over the validation stances; * misses a bar (R² ≥ 0.7, NRMSD ≤ 0.3).",
+    );
     table.note(format!(
         "{compared} MTUs compared; not compared (no EMG channel, zero excitation in the EMG-driven model): {}.",
         uncompared.join(", ")

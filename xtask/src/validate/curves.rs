@@ -42,7 +42,10 @@ impl Curves {
 
     /// Appends every stance of `other` (same quantities).
     pub fn extend(&mut self, other: &Curves) -> Result<()> {
-        ensure!(self.names == other.names, "pooling curves of different quantities");
+        ensure!(
+            self.names == other.names,
+            "pooling curves of different quantities"
+        );
         for (q, o) in self.stances.iter_mut().zip(&other.stances) {
             q.extend(o.iter().cloned());
         }
@@ -59,8 +62,7 @@ impl Curves {
 
     /// The ensemble (mean ± SD over stances) of quantity `q`.
     pub fn ensemble(&self, q: usize) -> Result<Ensemble> {
-        Ensemble::of(&self.stances[q])
-            .with_context(|| format!("ensemble of '{}'", self.names[q]))
+        Ensemble::of(&self.stances[q]).with_context(|| format!("ensemble of '{}'", self.names[q]))
     }
 
     /// Number of stances.
@@ -70,7 +72,11 @@ impl Curves {
 
     /// True when every value is finite.
     pub fn all_finite(&self) -> bool {
-        self.stances.iter().flatten().flatten().all(|v| v.is_finite())
+        self.stances
+            .iter()
+            .flatten()
+            .flatten()
+            .all(|v| v.is_finite())
     }
 }
 
@@ -158,7 +164,10 @@ mod tests {
         assert_eq!(all.experimental.n_stances(), 2);
         assert_eq!(all.task, "all");
         assert_eq!(cell(None), "–");
-        let a = Agreement { r2: 0.5, nrmsd: 0.1 };
+        let a = Agreement {
+            r2: 0.5,
+            nrmsd: 0.1,
+        };
         assert_eq!(cell(Some(a)), "0.50/0.10*");
     }
 }

@@ -10,13 +10,20 @@
 
 use anyhow::{Result, bail};
 
+mod activations;
+mod checks;
+mod curves;
 mod data;
 mod ensemble;
+mod moments;
+mod pipeline;
 mod plot;
 mod report;
 mod summary;
 mod synergies;
 mod table;
+mod timing;
+mod variability;
 
 /// The source every comparison cites.
 pub const PAPER: &str = "Sartori, Gizzi, Lloyd & Farina 2013";
@@ -45,16 +52,39 @@ impl Mode {
     }
 }
 
+/// Progress on stderr, every 10 %.
+pub fn progress(label: &str, done: usize, total: usize) {
+    let step = (total / 10).max(1);
+    if total > 0 && (done % step == 0 || done == total) {
+        eprint!("\r   {label}: {:>3} %", done * 100 / total);
+        if done == total {
+            eprintln!();
+        }
+    }
+}
+
+const OPTIONS: &str = "options: --quick, --write-baseline REASON (with --quick)";
+
 /// Runs the validation.
 pub fn run(args: &[String]) -> Result<()> {
     let mut mode = Mode::Full;
-    for arg in args {
+    let mut write_baseline: Option<String> = None;
+    let mut args = args.iter();
+    while let Some(arg) = args.next() {
         match arg.as_str() {
             "--quick" => mode = Mode::Quick,
-            other => bail!("validate: unknown option '{other}' (options: --quick)"),
+            "--write-baseline" => match args.next() {
+                Some(reason) if !reason.trim().is_empty() => write_baseline = Some(reason.clone()),
+                _ => bail!("validate: --write-baseline needs the reason the figures move"),
+            },
+            other => bail!("validate: unknown option '{other}' ({OPTIONS})"),
         }
     }
-    let out = data::root().join("target/validation");
+    if write_baseline.is_some() && mode != Mode::Quick {
+        bail!("validate: the baseline holds the figures of a quick run: add --quick");
+    }
+    let root = data::root();
+    let out = root.join("target/validation");
     let mut report = report::Report::new(
         &out,
         format!(
@@ -65,7 +95,42 @@ pub fn run(args: &[String]) -> Result<()> {
     let tasks = data::load_tasks(mode == Mode::Quick)?;
     let stances = data::report_split(&tasks, &mut report)?;
     let synergies = synergies::run(&tasks, mode, &mut report)?;
-    let summary = summary::Summary::new(mode, &synergies, stances);
+    let mut summary = summary::Summary::new(mode, &synergies, stances);
+
+    report.section("The models: subject, drives, calibration");
+    let subject = pipeline::generic_subject(&mut report)?;
+    let prepared = pipeline::prepare(&subject, &tasks, &synergies)?;
+    let (xp, emg) = (subject.clone(), subject.clone());
+    let curves = pipeline::validate(&xp, &emg, &tasks, &prepared)?;
+    eprintln!();
+    let pooled = curves::TaskCurves::pooled(&curves)?;
+    summary.activations = activations::run(&curves, &pooled, &mut report)?;
+    summary.moments = moments::run(&curves, &mut report)?;
+    variability::run(&curves, &pooled, &mut report)?;
+    let frame = timing::frame_time(&xp, &synergies, &tasks[0], mode.pick(3, 10))?;
+    summary.frame_us = frame.0;
+    timing::report_timing(summary.calibration_seconds, frame, &mut report)?;
+
+    let task_names: Vec<String> = tasks.iter().map(|t| t.trial.name.clone()).collect();
+    let floors = checks::floors(&summary, &pipeline::dof_short_names(&subject), &task_names);
+    let baseline = match mode {
+        Mode::Quick if write_baseline.is_none() => checks::read_baseline(&root)?,
+        _ => None,
+    };
+    let regressions = match (&baseline, mode, &write_baseline) {
+        (Some(b), _, _) => Some(checks::regressions(&summary, b)),
+        (None, Mode::Quick, None) => Some(vec![format!(
+            "no baseline: run `cargo xtask validate --quick --write-baseline REASON` and commit {}",
+            checks::BASELINE
+        )]),
+        _ => None,
+    };
+    let failures = checks::report_checks(
+        &floors,
+        regressions.as_deref(),
+        baseline.as_ref().map(|b| b.reason.as_str()),
+        &mut report,
+    );
     report.finish()?;
     summary.write(&mut report)?;
     println!(
@@ -73,5 +138,18 @@ pub fn run(args: &[String]) -> Result<()> {
         report.written().len(),
         out.display()
     );
+    if let Some(reason) = &write_baseline {
+        if !floors.is_empty() {
+            bail!("not writing a baseline that misses the floors");
+        }
+        checks::write_baseline(&root, &summary, reason)?;
+        println!("wrote {} ({reason})", checks::BASELINE);
+    }
+    if !failures.is_empty() {
+        bail!(
+            "validation failed: {} check(s), listed under Checks above",
+            failures.len()
+        );
+    }
     Ok(())
 }

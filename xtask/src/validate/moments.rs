@@ -88,7 +88,9 @@ pub fn overall(by_task: &ByTask) -> Result<Overall> {
 
 /// Runs Test 3 and reports it; returns the agreements for the summary.
 pub fn run(tasks: &[TaskCurves], report: &mut Report) -> Result<MomentAgreements> {
-    report.section("Test 3: predicted against inverse-dynamics joint moments (Tables A3, A4, Figure 5)");
+    report.section(
+        "Test 3: predicted against inverse-dynamics joint moments (Tables A3, A4, Figure 5)",
+    );
     let xp = agreements(tasks, |t| &t.xp.moments)?;
     let emg = agreements(tasks, |t| &t.emg.moments)?;
     report.table(table(
@@ -106,9 +108,19 @@ pub fn run(tasks: &[TaskCurves], report: &mut Report) -> Result<MomentAgreements
     let mut t = Table::new(
         "test3_overall",
         "Test 3: mean ± SD over all DOFs and tasks",
-        &["model", "NRMSD", "R²", "both bars met", "paper NRMSD", "paper R²"],
+        &[
+            "model",
+            "NRMSD",
+            "R²",
+            "both bars met",
+            "paper NRMSD",
+            "paper R²",
+        ],
     );
-    for (name, by_task, paper) in [("XP-driven", &xp, PAPER_XP), ("EMG-driven", &emg, PAPER_EMG)] {
+    for (name, by_task, paper) in [
+        ("XP-driven", &xp, PAPER_XP),
+        ("EMG-driven", &emg, PAPER_EMG),
+    ] {
         let o = overall(by_task)?;
         t.row(vec![
             name.into(),
@@ -157,7 +169,9 @@ fn bars_table(tasks: &[TaskCurves], xp: &ByTask, emg: &ByTask) -> Table {
     let refs: Vec<&str> = header.iter().map(String::as_str).collect();
     let mut table = Table::new(
         "test3_bars",
-        format!("Test 3: the paper's acceptance bars (R² ≥ {R2_ACCEPTABLE}, NRMSD ≤ {NRMSD_ACCEPTABLE}) for every DOF and task"),
+        format!(
+            "Test 3: the paper's acceptance bars (R² ≥ {R2_ACCEPTABLE}, NRMSD ≤ {NRMSD_ACCEPTABLE}) for every DOF and task"
+        ),
         &refs,
     );
     if let Some(first) = tasks.first() {

@@ -261,7 +261,7 @@ impl Bars<'_> {
                 .copied()
                 .fold(self.reference.unwrap_or(0.0), f64::max)
                 .max(1e-9)
-                * 1.3;
+                * 1.55;
             let mut chart = ChartBuilder::on(&root)
                 .caption(self.title, ("sans-serif", 15))
                 .margin(8)

@@ -18,7 +18,7 @@ use impulso_primitives::{
 use super::data::TaskData;
 use super::plot::{self, Bars, Curve, Grid, Panel};
 use super::report::Report;
-use super::table::{Table, num};
+use super::table::Table;
 use super::{Mode, PAPER};
 
 /// The paper's number of factors.

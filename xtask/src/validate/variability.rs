@@ -19,11 +19,21 @@ fn row(dof: &str, predicted: &Curves, experimental: &Curves) -> Result<Vec<Strin
     Ok(vec![dof.to_string(), cell(upper), cell(lower), cell(sd)])
 }
 
-fn table(stem: &str, title: String, t: &TaskCurves, pick: impl Fn(&TaskCurves) -> &Curves) -> Result<Table> {
+fn table(
+    stem: &str,
+    title: String,
+    t: &TaskCurves,
+    pick: impl Fn(&TaskCurves) -> &Curves,
+) -> Result<Table> {
     let mut table = Table::new(
         stem,
         title,
-        &["DOF", "upper SD (R²/NRMSD)", "lower SD (R²/NRMSD)", "SD curve (R²/NRMSD)"],
+        &[
+            "DOF",
+            "upper SD (R²/NRMSD)",
+            "lower SD (R²/NRMSD)",
+            "SD curve (R²/NRMSD)",
+        ],
     );
     for dof in &t.experimental.names {
         table.row(row(dof, pick(t), &t.experimental)?);
@@ -48,14 +58,18 @@ pub fn run(tasks: &[TaskCurves], pooled: &TaskCurves, report: &mut Report) -> Re
     report.table(t)?;
     report.table(table(
         "test4_emg",
-        "Test 4: EMG-driven against experimental moment SD envelopes, all validation stances".into(),
+        "Test 4: EMG-driven against experimental moment SD envelopes, all validation stances"
+            .into(),
         pooled,
         |t| &t.emg.moments,
     )?)?;
     for task in tasks {
         report.table(table(
             &format!("test4_xp_{}", task.task),
-            format!("Test 4: XP-driven against experimental SD envelopes, {}", task.task),
+            format!(
+                "Test 4: XP-driven against experimental SD envelopes, {}",
+                task.task
+            ),
             task,
             |t| &t.xp.moments,
         )?)?;

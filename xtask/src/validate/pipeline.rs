@@ -1,0 +1,254 @@
+//! The models of SPEC §10: the generic gait2392 subject (34 MTUs, 6 DOFs, kinematics fitted
+//! from the bundled `.osim`), its two drives (EMG as the CEINMS-RT subject maps the nine
+//! channels; the primitives of Test 1 through their modules), the prepared trials, and the
+//! open-loop runs that give the per-stance curves of Tests 2–4.
+
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use impulso_core::ids::gait2392;
+use impulso_core::normalize::{STANCE_POINTS, time_normalize};
+use impulso_core::{Stance, TimeSeries};
+use impulso_model::{
+    EmgDrive, EmgMapping, Model, ModelOptions, MtuChannels, OsimSubjectOptions, OutsideStance,
+    PreparedTrial, Quantity, Subject, TrialGeometry, WeightedChannel, XpStanceDrive,
+    subject_from_osim,
+};
+
+use super::curves::{Curves, Predicted, TaskCurves};
+use super::data::{TaskData, root};
+use super::report::Report;
+use super::synergies::Synergies;
+
+/// The bundled generic model.
+pub const OSIM: &str = "fixtures/models/gait2392_thelen2003muscle.osim";
+
+/// The two drives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Drive {
+    /// Excitation primitives through their modules.
+    Xp,
+    /// EMG envelopes, as CEINMS-RT maps them.
+    Emg,
+}
+
+impl Drive {
+    /// `xp` or `emg` (the summary's keys).
+    pub fn key(self) -> &'static str {
+        match self {
+            Drive::Xp => "xp",
+            Drive::Emg => "emg",
+        }
+    }
+
+    /// For reports.
+    pub fn label(self) -> &'static str {
+        match self {
+            Drive::Xp => "XP-driven",
+            Drive::Emg => "EMG-driven",
+        }
+    }
+}
+
+/// The generic subject, fitted from the `.osim`.
+pub fn generic_subject(report: &mut Report) -> Result<Subject> {
+    let path = root().join(OSIM);
+    let started = Instant::now();
+    let model = impulso_osim::Model::from_file(&path)?;
+    let (subject, notes) =
+        subject_from_osim(&model, &OsimSubjectOptions::default(), &|done, total| {
+            super::progress("sampling the .osim paths", done, total)
+        })
+        .with_context(|| format!("building the subject from {}", path.display()))?;
+    report.text(format!(
+        "Subject: generic gait2392 ({OSIM}), {} MTUs, {} DOFs, elastic-equilibrium tendons, \
+         kinematics fitted from the exact .osim paths in {:.1} s ({} notes). Not scaled to \
+         subject 06: the CEINMS-RT files of this subject use the generic parameters and \
+         generic-model splines too (see docs/validation.md for what this costs).",
+        subject.mtus.len(),
+        subject.dofs.len(),
+        started.elapsed().as_secs_f64(),
+        notes.len()
+    ));
+    Ok(subject)
+}
+
+/// The CEINMS-RT subject's excitation generator: each of the nine channels drives its MTU,
+/// `bifemlh` also `bifemsh`, `vas_int` = ½ `vas_med` + ½ `vas_lat`; the other 23 MTUs get no
+/// excitation (fixtures/ceinms-reference/inputs/excitationGenerator.xml).
+pub fn emg_mapping() -> EmgMapping {
+    let one = |mtu: &str, channel: &str| MtuChannels {
+        mtu: mtu.into(),
+        channels: vec![WeightedChannel {
+            channel: channel.into(),
+            weight: 1.0,
+        }],
+    };
+    let mut mtus: Vec<MtuChannels> = [
+        "soleus_r",
+        "med_gas_r",
+        "lat_gas_r",
+        "tib_ant_r",
+        "semimem_r",
+        "bifemlh_r",
+        "vas_lat_r",
+        "rect_fem_r",
+        "vas_med_r",
+    ]
+    .iter()
+    .map(|c| one(c, c))
+    .collect();
+    mtus.push(one("bifemsh_r", "bifemlh_r"));
+    mtus.push(MtuChannels {
+        mtu: "vas_int_r".into(),
+        channels: ["vas_med_r", "vas_lat_r"]
+            .iter()
+            .map(|c| WeightedChannel {
+                channel: (*c).into(),
+                weight: 0.5,
+            })
+            .collect(),
+    });
+    EmgMapping { mtus }
+}
+
+/// One task's whole trial prepared for both drives.
+pub struct PreparedTask {
+    /// The task's name.
+    pub task: String,
+    /// XP-driven inputs.
+    pub xp: PreparedTrial,
+    /// EMG-driven inputs.
+    pub emg: PreparedTrial,
+}
+
+impl PreparedTask {
+    /// The inputs of one drive.
+    pub fn of(&self, drive: Drive) -> &PreparedTrial {
+        match drive {
+            Drive::Xp => &self.xp,
+            Drive::Emg => &self.emg,
+        }
+    }
+}
+
+/// Geometry and excitations of every task, for both drives (the geometry depends on
+/// the kinematics only, which calibration does not change).
+pub fn prepare(
+    subject: &Subject,
+    tasks: &[TaskData],
+    synergies: &Synergies,
+) -> Result<Vec<PreparedTask>> {
+    tasks
+        .iter()
+        .map(|t| {
+            let geometry = TrialGeometry::from_angles(subject, &t.trial.angles)
+                .with_context(|| format!("{}: MTU geometry", t.trial.name))?;
+            let emg = t.trial.emg.clone().context("no EMG")?;
+            let mut emg_drive = EmgDrive::new(subject, emg, &emg_mapping())?;
+            let emg = PreparedTrial::new(subject, geometry.clone(), &mut emg_drive)?;
+            let mut xp_drive = XpStanceDrive::new(
+                subject,
+                synergies.primitives.clone(),
+                &synergies.mapping,
+                t.trial.stances.clone(),
+                OutsideStance::Hold,
+            )?;
+            let xp = PreparedTrial::new(subject, geometry, &mut xp_drive)?;
+            Ok(PreparedTask {
+                task: t.trial.name.clone(),
+                xp,
+                emg,
+            })
+        })
+        .collect()
+}
+
+/// Frame range `[start, end)` of `time` covering `stance` plus `lead` seconds before it.
+pub fn frames_of(time: &[f64], stance: Stance, lead: f64) -> (usize, usize) {
+    let start = time.partition_point(|&t| t < stance.start - lead);
+    let end = (time.partition_point(|&t| t <= stance.end) + 1).min(time.len());
+    (start, end)
+}
+
+fn normalised(series: &TimeSeries, names: &[String], stances: &[Stance]) -> Result<Curves> {
+    let mut curves = Curves::new(names.to_vec());
+    let selected = series.select(names)?;
+    for &s in stances {
+        let cycle = time_normalize(&selected, s, STANCE_POINTS)?;
+        curves.push_stance(cycle.columns().to_vec())?;
+    }
+    Ok(curves)
+}
+
+/// The paper's short names of the subject's DOFs.
+pub fn dof_short_names(subject: &Subject) -> Vec<String> {
+    subject
+        .dofs
+        .iter()
+        .map(|d| {
+            gait2392::DOFS
+                .iter()
+                .find(|x| x.0 == d)
+                .map_or_else(|| d.clone(), |x| x.1.to_string())
+        })
+        .collect()
+}
+
+/// Runs one calibrated model open loop over a whole task and cuts out the validation stances.
+pub fn open_loop(
+    subject: &Subject,
+    trial: &PreparedTrial,
+    validation: &[Stance],
+) -> Result<Predicted> {
+    let model = Model::for_trial(subject, trial, ModelOptions::default())?;
+    let out = model.simulate(trial)?;
+    let mut moments = out.moments_series()?;
+    let short = dof_short_names(subject);
+    for (from, to) in subject.dofs.iter().zip(&short) {
+        moments.rename(from, to.as_str())?;
+    }
+    let activations = out.series(Quantity::Activation)?;
+    let mtus: Vec<String> = subject.mtus.iter().map(|m| m.name.clone()).collect();
+    Ok(Predicted {
+        moments: normalised(&moments, &short, validation)?,
+        activations: normalised(&activations, &mtus, validation)?,
+    })
+}
+
+/// The experimental moments of the validation stances, DOFs by their short names.
+pub fn experimental(subject: &Subject, task: &TaskData) -> Result<Curves> {
+    let mut moments = task
+        .trial
+        .moments
+        .clone()
+        .with_context(|| format!("{} has no inverse-dynamics moments", task.trial.name))?
+        .select(&subject.dofs)?;
+    let short = dof_short_names(subject);
+    for (from, to) in subject.dofs.iter().zip(&short) {
+        moments.rename(from, to.as_str())?;
+    }
+    normalised(&moments, &short, &task.validation)
+}
+
+/// Both calibrated models open loop on every validation stance of every task.
+pub fn validate(
+    xp: &Subject,
+    emg: &Subject,
+    tasks: &[TaskData],
+    prepared: &[PreparedTask],
+) -> Result<Vec<TaskCurves>> {
+    tasks
+        .iter()
+        .zip(prepared)
+        .map(|(t, p)| {
+            eprint!("\r   open loop: {}   ", t.trial.name);
+            Ok(TaskCurves {
+                task: t.trial.name.clone(),
+                experimental: experimental(xp, t)?,
+                xp: open_loop(xp, &p.xp, &t.validation)?,
+                emg: open_loop(emg, &p.emg, &t.validation)?,
+            })
+        })
+        .collect()
+}
