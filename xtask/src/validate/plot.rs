@@ -130,8 +130,22 @@ impl Grid<'_> {
                 .into_drawing_area();
             root.fill(&WHITE).map_err(err)?;
             let areas = root.split_evenly((rows, columns));
+            // The legend goes on the first panel with the most curves.
+            let most = self
+                .panels
+                .iter()
+                .map(|p| p.curves.len())
+                .max()
+                .unwrap_or(0);
+            let legend = self.panels.iter().position(|p| p.curves.len() == most);
             for (index, (panel, area)) in self.panels.iter().zip(areas.iter()).enumerate() {
-                draw_panel(panel, area, self.x_label, self.y_label, index == 0)?;
+                draw_panel(
+                    panel,
+                    area,
+                    self.x_label,
+                    self.y_label,
+                    Some(index) == legend,
+                )?;
             }
             root.present().map_err(err)?;
         }

@@ -3,7 +3,7 @@
 
 use std::time::Instant;
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 use impulso_core::metrics::mean_sd;
 use impulso_model::{Model, ModelOptions, Subject};
 use impulso_primitives::XpDrive;
@@ -31,7 +31,12 @@ pub fn frame_time(
     task: &TaskData,
     batches: usize,
 ) -> Result<(f64, f64)> {
-    let mut model = Model::new(subject, 100.0, ModelOptions::default())?;
+    let rate = task
+        .trial
+        .angles
+        .sample_rate()
+        .context("angles not uniformly sampled")?;
+    let mut model = Model::new(subject, rate, ModelOptions::default())?;
     let angles = task.trial.angles.select(model.angle_dofs())?;
     let mut drive = XpDrive::new(
         synergies.primitives.clone(),

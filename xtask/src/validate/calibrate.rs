@@ -1,0 +1,295 @@
+//! Item 3: both models calibrated on the calibration stances (two per task) by simulated
+//! annealing (`impulso-calibration`, SPEC §9's objective and parameter set), and the report of
+//! what the calibration did.
+//!
+//! * XP-driven: per MTU C1, C2, A, tendon slack length (±5 %), optimal fibre length (±2.5 %),
+//!   strength by the eleven functional groups, as the paper.
+//! * EMG-driven: the paper uses one C1, C2 and A for all MTUs ("a global transformation"); here
+//!   they are shared by the eleven MTUs the EMG drives (the others have no excitation, their
+//!   activation parameters do nothing), the rest as the XP-driven model.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use impulso_calibration::{
+    Assignment, Calibration, CalibrationSettings, Layout, ModelTrial, ObjectiveSettings,
+    ParameterSet, Quantity, RunControl, RunProgress, SubjectTable, TrialScore, Window,
+    window_trial,
+};
+use impulso_core::Agreement;
+use impulso_model::{
+    EmgDrive, ExcitationDrive, Model, ModelOptions, OutsideStance, Subject, XpStanceDrive,
+};
+
+use super::Mode;
+use super::data::TaskData;
+use super::pipeline::{Drive, dof_short_names, emg_mapping};
+use super::report::Report;
+use super::synergies::Synergies;
+use super::table::Table;
+
+/// Seconds simulated before each calibration stance and not scored: the activation filter
+/// and the fibre-length history settle there.
+pub const LEAD_IN: f64 = 0.3;
+
+/// A calibrated model and what its calibration did.
+pub struct Calibrated {
+    /// The calibrated subject.
+    pub subject: Subject,
+    /// Wall time of the annealing, s.
+    pub seconds: f64,
+    /// Objective evaluations.
+    pub evaluations: u64,
+    /// Calibrated parameters.
+    pub parameters: usize,
+    /// Objective at the start and at the end.
+    pub objective: (f64, f64),
+    /// How the run ended.
+    pub status: String,
+    /// In-sample agreement on the calibration stances: DOF → mean over the stances.
+    pub in_sample: Vec<(String, Agreement)>,
+}
+
+/// The annealing settings of each mode.
+pub fn settings(mode: Mode) -> CalibrationSettings {
+    let recommended = CalibrationSettings::recommended();
+    let mut anneal = recommended.anneal.clone();
+    anneal.max_evaluations = mode.pick(QUICK_BUDGET, FULL_BUDGET);
+    CalibrationSettings {
+        anneal,
+        chains: mode.pick(1, 2),
+        ..recommended
+    }
+}
+
+/// Evaluations per chain in `--quick` mode.
+pub const QUICK_BUDGET: u64 = 12_000;
+/// Evaluations per chain in a full run.
+pub const FULL_BUDGET: u64 = 150_000;
+
+fn parameter_set(drive: Drive) -> ParameterSet {
+    let set = ParameterSet::sartori2013();
+    match drive {
+        Drive::Xp => set,
+        Drive::Emg => {
+            let driven: Vec<String> = emg_mapping().mtus.into_iter().map(|m| m.mtu).collect();
+            ParameterSet {
+                parameters: set
+                    .parameters
+                    .into_iter()
+                    .map(|p| match p.quantity {
+                        Quantity::C1 | Quantity::C2 | Quantity::ShapeFactor => {
+                            let mut p = p.only(driven.clone());
+                            p.assignment = Assignment::Global;
+                            p
+                        }
+                        _ => p,
+                    })
+                    .collect(),
+            }
+        }
+    }
+}
+
+fn trials(
+    drive: Drive,
+    subject: &Subject,
+    tasks: &[TaskData],
+    synergies: &Synergies,
+) -> Result<Vec<(ModelTrial, TrialScore)>> {
+    let mut out = Vec::new();
+    for t in tasks {
+        for (i, stance) in t.calibration.iter().enumerate() {
+            let window = Window {
+                start: stance.start,
+                end: stance.end,
+                lead_in: LEAD_IN,
+            };
+            // The model runs at the rate of the window's frames (as `window_trial` cuts them).
+            let time = t.trial.angles.time();
+            let first = time.partition_point(|&x| x < window.start - window.lead_in - 1e-9);
+            let last = time.partition_point(|&x| x <= window.end + 1e-9);
+            let rate = t
+                .trial
+                .angles
+                .slice(first, last)
+                .sample_rate()
+                .context("calibration window not uniformly sampled")?;
+            let model = Arc::new(Model::new(subject, rate, ModelOptions::default())?);
+            let mut excitation: Box<dyn ExcitationDrive> = match drive {
+                Drive::Xp => Box::new(XpStanceDrive::new(
+                    subject,
+                    synergies.primitives.clone(),
+                    &synergies.mapping,
+                    vec![*stance],
+                    OutsideStance::Hold,
+                )?),
+                Drive::Emg => Box::new(EmgDrive::new(
+                    subject,
+                    t.trial.emg.clone().context("no EMG")?,
+                    &emg_mapping(),
+                )?),
+            };
+            out.push(window_trial(
+                format!("{} calibration stance {}", t.trial.name, i + 1),
+                subject,
+                model,
+                &t.trial,
+                window,
+                excitation.as_mut(),
+                &subject.dofs,
+                ObjectiveSettings::default(),
+            )?);
+        }
+    }
+    Ok(out)
+}
+
+/// Calibrates one model on the calibration stances of every task.
+pub fn calibrate(
+    drive: Drive,
+    subject: &Subject,
+    tasks: &[TaskData],
+    synergies: &Synergies,
+    mode: Mode,
+) -> Result<Calibrated> {
+    let trials = trials(drive, subject, tasks, synergies)?;
+    let scores: Vec<TrialScore> = trials.iter().map(|(_, s)| s.clone()).collect();
+    let layout = Layout::resolve(
+        &parameter_set(drive),
+        &SubjectTable::from_subject(subject)?,
+        &subject.dofs,
+    )?;
+    let parameters = layout.len();
+    let mut calibration = Calibration::new(layout, trials, settings(mode))?;
+    let start = calibration.layout().start();
+    let before = calibration.evaluate(&start)?;
+    let label = drive.label();
+    let mut progress = |p: &RunProgress| {
+        super::progress(
+            &format!(
+                "calibrating the {label} model (objective {:.3})",
+                p.best_value
+            ),
+            p.evaluations as usize,
+            p.max_evaluations as usize,
+        )
+    };
+    let started = Instant::now();
+    let outcome = calibration.run(&mut RunControl::new().with_progress(&mut progress))?;
+    let seconds = started.elapsed().as_secs_f64();
+    eprintln!();
+    let calibrated = calibration
+        .layout()
+        .calibrated_subject(&outcome.best, subject)?;
+    let moments = calibration.moments(&outcome.best)?;
+    let short = dof_short_names(subject);
+    let mut in_sample = Vec::new();
+    for (d, dof) in short.iter().enumerate() {
+        let per_trial: Vec<Agreement> = moments
+            .iter()
+            .zip(&scores)
+            .filter_map(|(m, s)| Agreement::between(&m[d], s.experimental(d)).ok())
+            .collect();
+        if per_trial.is_empty() {
+            continue;
+        }
+        let n = per_trial.len() as f64;
+        in_sample.push((
+            dof.clone(),
+            Agreement {
+                r2: per_trial.iter().map(|a| a.r2).sum::<f64>() / n,
+                nrmsd: per_trial.iter().map(|a| a.nrmsd).sum::<f64>() / n,
+            },
+        ));
+    }
+    Ok(Calibrated {
+        subject: calibrated,
+        seconds,
+        evaluations: outcome.evaluations,
+        parameters,
+        objective: (before, outcome.best_value),
+        status: format!("{:?}", outcome.status),
+        in_sample,
+    })
+}
+
+/// Reports both calibrations.
+pub fn report(xp: &Calibrated, emg: &Calibrated, mode: Mode, report: &mut Report) -> Result<()> {
+    let s = settings(mode);
+    report.text(format!(
+        "Calibration: simulated annealing (Corana/Goffe, impulso-anneal) of SPEC §9's objective \
+         (Σ over stances and the 6 DOFs of RMSE/SD plus the fibre-length penalty) on the 6 \
+         calibration stances ({} s lead-in each), T0 {}, r_T {}, N_S {}, N_T {}, {} chain(s) of \
+         at most {} evaluations, seed {}.",
+        LEAD_IN,
+        s.anneal.initial_temperature,
+        s.anneal.temperature_reduction,
+        s.anneal.cycles_per_step_adjustment,
+        s.anneal.step_adjustments_per_temperature,
+        s.chains,
+        s.anneal.max_evaluations,
+        s.seed
+    ));
+    let mut t = Table::new(
+        "calibration",
+        "Calibration of the two models",
+        &[
+            "model",
+            "parameters",
+            "evaluations",
+            "objective before → after",
+            "wall time",
+            "per evaluation",
+            "ended",
+        ],
+    );
+    for (name, c) in [("XP-driven", xp), ("EMG-driven", emg)] {
+        t.row(vec![
+            name.into(),
+            c.parameters.to_string(),
+            c.evaluations.to_string(),
+            format!("{:.3} → {:.3}", c.objective.0, c.objective.1),
+            format!("{:.1} s", c.seconds),
+            format!("{:.3} ms", 1e3 * c.seconds / c.evaluations.max(1) as f64),
+            c.status.clone(),
+        ]);
+    }
+    report.table(t)?;
+    let mut t = Table::new(
+        "calibration_in_sample",
+        "Calibration stances (in-sample): mean R²/NRMSD over the 6 stances",
+        &["DOF", "XP-driven", "EMG-driven"],
+    );
+    for ((dof, a), (_, b)) in xp.in_sample.iter().zip(&emg.in_sample) {
+        t.row(vec![
+            dof.clone(),
+            super::curves::cell(Some(*a)),
+            super::curves::cell(Some(*b)),
+        ]);
+    }
+    t.note("Frames of each calibration stance as the objective scores them (not time-normalised). The validation below is on other stances.");
+    report.table(t)?;
+    let mut t = Table::new(
+        "calibration_strength",
+        "Calibrated strength coefficients",
+        &["group", "XP-driven", "EMG-driven"],
+    );
+    for g in &xp.subject.strength_groups {
+        let strength = |s: &Subject| {
+            g.mtus
+                .first()
+                .and_then(|m| s.mtu_index(m))
+                .map_or_else(|| "–".to_string(), |i| format!("{:.2}", s.mtus[i].strength))
+        };
+        t.row(vec![
+            g.name.clone(),
+            strength(&xp.subject),
+            strength(&emg.subject),
+        ]);
+    }
+    t.note("range [0.5, 2]; a value at a bound means the generic model could not match the moments within it.");
+    report.table(t)?;
+    Ok(())
+}
