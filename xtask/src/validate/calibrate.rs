@@ -64,7 +64,7 @@ pub fn settings(mode: Mode) -> CalibrationSettings {
 }
 
 /// Evaluations per chain in `--quick` mode.
-pub const QUICK_BUDGET: u64 = 12_000;
+pub const QUICK_BUDGET: u64 = 30_000;
 /// Evaluations per chain in a full run.
 pub const FULL_BUDGET: u64 = 150_000;
 

@@ -13,6 +13,7 @@ use anyhow::{Context, Result};
 use impulso_core::Agreement;
 use serde::{Deserialize, Serialize};
 
+use super::curves::TaskCurves;
 use super::report::Report;
 use super::summary::{ByTask, Summary};
 
@@ -59,9 +60,30 @@ pub struct Baseline {
     pub summary: Summary,
 }
 
-/// The floors: every failure, as a sentence.
-pub fn floors(summary: &Summary, calibrated_dofs: &[String], tasks: &[String]) -> Vec<String> {
+/// The floors: every failure, as a sentence. `curves` are the per-stance curves the model
+/// tests compared.
+pub fn floors(
+    summary: &Summary,
+    calibrated_dofs: &[String],
+    tasks: &[String],
+    curves: &[TaskCurves],
+) -> Vec<String> {
     let mut failures = Vec::new();
+    for t in curves {
+        for (what, c) in [
+            ("inverse-dynamics moments", &t.experimental),
+            ("XP-driven moments", &t.xp.moments),
+            ("XP-driven activations", &t.xp.activations),
+            ("EMG-driven moments", &t.emg.moments),
+            ("EMG-driven activations", &t.emg.activations),
+        ] {
+            if c.n_stances() == 0 {
+                failures.push(format!("{}: no {what}", t.task));
+            } else if !c.all_finite() {
+                failures.push(format!("{}: {what} not finite", t.task));
+            }
+        }
+    }
     if summary.nmf.vaf < 0.8 {
         failures.push(format!(
             "VAF {:.4} < 0.8 at the chosen k = {}",
@@ -335,4 +357,127 @@ pub fn report_checks(
         all.extend(r.iter().cloned());
     }
     all
+}
+
+#[cfg(test)]
+mod tests {
+    use std::collections::BTreeMap;
+
+    use super::*;
+    use crate::validate::summary::{CalibrationSeconds, NmfSummary, PrimitiveSummary};
+
+    fn agreement(r2: f64, nrmsd: f64) -> Agreement {
+        Agreement { r2, nrmsd }
+    }
+
+    fn summary(r2: f64, nrmsd: f64) -> Summary {
+        let by_dof: BTreeMap<String, Agreement> = ["HipFE", "KneeFE"]
+            .iter()
+            .map(|d| (d.to_string(), agreement(r2, nrmsd)))
+            .collect();
+        let by_task: ByTask = [("walk36".to_string(), by_dof)].into_iter().collect();
+        Summary {
+            mode: "quick".into(),
+            nmf: NmfSummary {
+                k: 1,
+                vaf: 0.85,
+                vaf_curve: vec![0.85, 0.93],
+            },
+            primitives: vec![PrimitiveSummary {
+                h: 0.3,
+                b: 40.0,
+                c: 10.0,
+                s: 0.0,
+                r2: 0.9,
+                nrmsd: 0.05,
+            }],
+            moments: [
+                ("xp".to_string(), by_task.clone()),
+                ("emg".to_string(), by_task.clone()),
+            ]
+            .into_iter()
+            .collect(),
+            activations: by_task,
+            calibration_seconds: CalibrationSeconds { xp: 5.0, emg: 6.0 },
+            frame_us: 20.0,
+            stances: BTreeMap::new(),
+        }
+    }
+
+    fn dofs() -> Vec<String> {
+        vec!["HipFE".into(), "KneeFE".into()]
+    }
+
+    #[test]
+    fn floors_catch_what_no_working_run_misses() {
+        let tasks = vec!["walk36".to_string()];
+        assert!(floors(&summary(0.5, 0.2), &dofs(), &tasks, &[]).is_empty());
+        let mut s = summary(0.5, 0.2);
+        s.nmf.vaf = 0.7;
+        s.frame_us = f64::NAN;
+        let f = floors(&s, &dofs(), &tasks, &[]);
+        assert_eq!(f.len(), 2, "{f:?}"); // VAF; frame_us not finite
+        // A DOF without a comparison, and R² = 0.
+        let f = floors(
+            &summary(0.0, 0.2),
+            &["HipAA".into(), "KneeFE".into()],
+            &tasks,
+            &[],
+        );
+        assert!(
+            f.iter()
+                .any(|m| m.contains("no xp moment comparison for walk36 HipAA")),
+            "{f:?}"
+        );
+        assert!(
+            f.iter()
+                .any(|m| m.contains("KneeFE: moment R² 0 is not > 0")),
+            "{f:?}"
+        );
+    }
+
+    #[test]
+    fn regressions_beyond_the_margins_fail_improvements_do_not() {
+        let baseline = Baseline {
+            reason: "test".into(),
+            margins: Margins::default(),
+            summary: summary(0.6, 0.2),
+        };
+        assert!(regressions(&summary(0.6, 0.2), &baseline).is_empty());
+        assert!(regressions(&summary(0.9, 0.1), &baseline).is_empty());
+        // Within the per-comparison margin but beyond the margin of the mean.
+        let r = regressions(&summary(0.55, 0.2), &baseline);
+        assert!(
+            r.iter().all(|m| m.contains("mean over DOFs and tasks")) && r.len() == 2,
+            "{r:?}"
+        );
+        // Beyond both.
+        let r = regressions(&summary(0.6, 0.3), &baseline);
+        assert!(
+            r.iter()
+                .any(|m| m.contains("xp moment walk36 HipFE: NRMSD")),
+            "{r:?}"
+        );
+        assert!(
+            r.iter()
+                .any(|m| m.contains("activation walk36 KneeFE: NRMSD")),
+            "{r:?}"
+        );
+        // A comparison that disappeared.
+        let mut gone = summary(0.6, 0.2);
+        gone.activations.clear();
+        let r = regressions(&gone, &baseline);
+        assert!(r.iter().any(|m| m.contains("missing now")), "{r:?}");
+    }
+
+    #[test]
+    fn the_baseline_round_trips() {
+        let b = Baseline {
+            reason: "why".into(),
+            margins: Margins::default(),
+            summary: summary(0.6, 0.2),
+        };
+        let json = serde_json::to_string(&b).unwrap();
+        assert_eq!(serde_json::from_str::<Baseline>(&json).unwrap(), b);
+    }
 }

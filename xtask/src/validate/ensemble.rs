@@ -3,8 +3,7 @@
 
 use anyhow::{Result, ensure};
 use impulso_core::metrics::mean_sd;
-use impulso_core::normalize::{STANCE_POINTS, time_normalize};
-use impulso_core::{Stance, TimeSeries};
+use impulso_core::normalize::STANCE_POINTS;
 
 /// Percent of stance of each of the 101 points.
 pub fn percent_axis() -> Vec<f64> {
@@ -62,23 +61,6 @@ impl Ensemble {
     }
 }
 
-/// Column `column` of `series` over each stance, on 101 points.
-pub fn stance_curves(
-    series: &TimeSeries,
-    column: &str,
-    stances: &[Stance],
-) -> Result<Vec<Vec<f64>>> {
-    let one = series.select(&[column])?;
-    stances
-        .iter()
-        .map(|&s| {
-            Ok(time_normalize(&one, s, STANCE_POINTS)?
-                .column_at(0)
-                .to_vec())
-        })
-        .collect()
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -91,27 +73,5 @@ mod tests {
         assert_eq!(e.upper()[0], 2.0 + 2f64.sqrt());
         assert!(Ensemble::of(&[vec![1.0], vec![1.0, 2.0]]).is_err());
         assert!(Ensemble::of(&[]).is_err());
-    }
-
-    #[test]
-    fn stance_curves_cover_the_stance() {
-        let series = TimeSeries::uniform(
-            0.0,
-            100.0,
-            vec!["x".into()],
-            vec![(0..300).map(|i| i as f64).collect()],
-        )
-        .unwrap();
-        let c = stance_curves(
-            &series,
-            "x",
-            &[Stance {
-                start: 1.0,
-                end: 2.0,
-            }],
-        )
-        .unwrap();
-        assert_eq!(c[0].len(), 101);
-        assert!((c[0][0] - 100.0).abs() < 1e-9 && (c[0][100] - 200.0).abs() < 1e-9);
     }
 }

@@ -55,7 +55,7 @@ impl Mode {
 /// Progress on stderr, every 10 %.
 pub fn progress(label: &str, done: usize, total: usize) {
     let step = (total / 10).max(1);
-    if total > 0 && (done % step == 0 || done == total) {
+    if total > 0 && (done.is_multiple_of(step) || done == total) {
         eprint!("\r   {label}: {:>3} %", done * 100 / total);
         if done == total {
             eprintln!();
@@ -112,7 +112,12 @@ pub fn run(args: &[String]) -> Result<()> {
     timing::report_timing(summary.calibration_seconds, frame, &mut report)?;
 
     let task_names: Vec<String> = tasks.iter().map(|t| t.trial.name.clone()).collect();
-    let floors = checks::floors(&summary, &pipeline::dof_short_names(&subject), &task_names);
+    let floors = checks::floors(
+        &summary,
+        &pipeline::dof_short_names(&subject),
+        &task_names,
+        &curves,
+    );
     let baseline = match mode {
         Mode::Quick if write_baseline.is_none() => checks::read_baseline(&root)?,
         _ => None,

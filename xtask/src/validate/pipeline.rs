@@ -33,14 +33,6 @@ pub enum Drive {
 }
 
 impl Drive {
-    /// `xp` or `emg` (the summary's keys).
-    pub fn key(self) -> &'static str {
-        match self {
-            Drive::Xp => "xp",
-            Drive::Emg => "emg",
-        }
-    }
-
     /// For reports.
     pub fn label(self) -> &'static str {
         match self {
@@ -114,22 +106,10 @@ pub fn emg_mapping() -> EmgMapping {
 
 /// One task's whole trial prepared for both drives.
 pub struct PreparedTask {
-    /// The task's name.
-    pub task: String,
     /// XP-driven inputs.
     pub xp: PreparedTrial,
     /// EMG-driven inputs.
     pub emg: PreparedTrial,
-}
-
-impl PreparedTask {
-    /// The inputs of one drive.
-    pub fn of(&self, drive: Drive) -> &PreparedTrial {
-        match drive {
-            Drive::Xp => &self.xp,
-            Drive::Emg => &self.emg,
-        }
-    }
 }
 
 /// Geometry and excitations of every task, for both drives (the geometry depends on
@@ -155,20 +135,9 @@ pub fn prepare(
                 OutsideStance::Hold,
             )?;
             let xp = PreparedTrial::new(subject, geometry, &mut xp_drive)?;
-            Ok(PreparedTask {
-                task: t.trial.name.clone(),
-                xp,
-                emg,
-            })
+            Ok(PreparedTask { xp, emg })
         })
         .collect()
-}
-
-/// Frame range `[start, end)` of `time` covering `stance` plus `lead` seconds before it.
-pub fn frames_of(time: &[f64], stance: Stance, lead: f64) -> (usize, usize) {
-    let start = time.partition_point(|&t| t < stance.start - lead);
-    let end = (time.partition_point(|&t| t <= stance.end) + 1).min(time.len());
-    (start, end)
 }
 
 fn normalised(series: &TimeSeries, names: &[String], stances: &[Stance]) -> Result<Curves> {

@@ -46,11 +46,6 @@ impl Report {
         })
     }
 
-    /// The output directory.
-    pub fn dir(&self) -> &Path {
-        &self.dir
-    }
-
     /// Every file written so far.
     pub fn written(&self) -> &[PathBuf] {
         &self.written

@@ -184,15 +184,6 @@ pub fn escape(text: &str) -> String {
         .replace('>', "&gt;")
 }
 
-/// A number with `digits` decimals, or "–" when absent.
-pub fn num(value: Option<f64>, digits: usize) -> String {
-    match value {
-        Some(v) if v.is_finite() => format!("{v:.digits$}"),
-        Some(_) => "non-finite".into(),
-        None => "–".into(),
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
