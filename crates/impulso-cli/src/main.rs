@@ -34,6 +34,8 @@ enum Command {
     Primitives(commands::primitives::Args),
     Mtu(commands::mtu::Args),
     Stances(commands::stances::Args),
+    Run(commands::run::Args),
+    Subject(commands::subject::Args),
     Synergies(commands::synergies::Args),
 }
 
@@ -46,6 +48,8 @@ fn main() -> std::process::ExitCode {
         Command::Primitives(args) => commands::primitives::run(args),
         Command::Mtu(args) => commands::mtu::run(args),
         Command::Stances(args) => commands::stances::run(args),
+        Command::Run(args) => commands::run::run(args),
+        Command::Subject(args) => commands::subject::run(args),
         Command::Synergies(args) => commands::synergies::run(args),
     };
     match result {

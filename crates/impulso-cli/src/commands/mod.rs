@@ -6,5 +6,7 @@ pub mod kinematics;
 pub mod mtu;
 pub mod muscle_analysis;
 pub mod primitives;
+pub mod run;
 pub mod stances;
+pub mod subject;
 pub mod synergies;
