@@ -11,6 +11,7 @@ use anyhow::Result;
 
 use super::curves::{TaskCurves, agreement_of_means, cell};
 use super::ensemble::percent_axis;
+use super::paper;
 use super::plot::{self, Curve, Grid, Panel};
 use super::report::Report;
 use super::summary::ByTask;
@@ -36,6 +37,7 @@ pub fn run(tasks: &[TaskCurves], pooled: &TaskCurves, report: &mut Report) -> Re
     let mut header = vec!["MTU".to_string()];
     header.extend(tasks.iter().map(|t| format!("{} (R²/NRMSD)", t.task)));
     header.push("all tasks".into());
+    header.push("paper, all tasks".into());
     let refs: Vec<&str> = header.iter().map(String::as_str).collect();
     let mut table = Table::new(
         "table_a2",
@@ -53,8 +55,10 @@ pub fn run(tasks: &[TaskCurves], pooled: &TaskCurves, report: &mut Report) -> Re
             continue;
         }
         compared += 1;
+        let published = paper::row(&paper::TABLE_A2_ALL, &short).map_or("–".into(), paper::one);
         let mut row = vec![short];
         row.extend(cells.into_iter().map(cell));
+        row.push(published);
         table.row(row);
     }
     let uncompared: Vec<String> = pooled
@@ -66,7 +70,8 @@ pub fn run(tasks: &[TaskCurves], pooled: &TaskCurves, report: &mut Report) -> Re
         .filter(|s| !out.values().any(|m| m.contains_key(s)))
         .collect();
     table.note(
-        "Ensemble means over the validation stances; * misses a bar (R² ≥ 0.7, NRMSD ≤ 0.3).",
+        "Ensemble means over the validation stances; * misses a bar (R² ≥ 0.7, NRMSD ≤ 0.3). \
+         paper: Table A2, subjects 1 and 2, all four tasks.",
     );
     table.note(format!(
         "{compared} MTUs compared; not compared (no EMG channel, zero excitation in the EMG-driven model): {}.",

@@ -16,6 +16,7 @@ mod curves;
 mod data;
 mod ensemble;
 mod moments;
+mod paper;
 mod pipeline;
 mod plot;
 mod report;

@@ -11,15 +11,11 @@ use impulso_core::metrics::{Agreement, NRMSD_ACCEPTABLE, R2_ACCEPTABLE, mean_sd}
 use super::PAPER;
 use super::curves::{Curves, TaskCurves, agreement_of_means, cell};
 use super::ensemble::percent_axis;
+use super::paper;
 use super::plot::{self, Curve, Grid, Panel};
 use super::report::Report;
 use super::summary::ByTask;
 use super::table::Table;
-
-/// The paper's means over all DOFs, tasks and subjects: (NRMSD mean, SD, R² mean, SD).
-pub const PAPER_XP: (f64, f64, f64, f64) = (0.18, 0.08, 0.73, 0.22);
-/// The same for the EMG-driven model.
-pub const PAPER_EMG: (f64, f64, f64, f64) = (0.16, 0.07, 0.78, 0.18);
 
 /// The two models' agreements: model (`xp`, `emg`) → task → DOF.
 pub type MomentAgreements = BTreeMap<String, ByTask>;
@@ -41,9 +37,17 @@ fn agreements(tasks: &[TaskCurves], pick: impl Fn(&TaskCurves) -> &Curves) -> Re
     Ok(out)
 }
 
-fn table(stem: &str, title: &str, tasks: &[TaskCurves], by_task: &ByTask) -> Table {
+fn table(
+    stem: &str,
+    title: &str,
+    tasks: &[TaskCurves],
+    by_task: &ByTask,
+    published: &[(&str, [paper::Pair; 4])],
+) -> Table {
     let mut header = vec!["DOF".to_string()];
     header.extend(tasks.iter().map(|t| format!("{} (R²/NRMSD)", t.task)));
+    header.push("paper FW (S1; S2)".into());
+    header.push("paper RN (S1; S2)".into());
     let refs: Vec<&str> = header.iter().map(String::as_str).collect();
     let mut table = Table::new(stem, title, &refs);
     if let Some(first) = tasks.first() {
@@ -52,12 +56,17 @@ fn table(stem: &str, title: &str, tasks: &[TaskCurves], by_task: &ByTask) -> Tab
             for t in tasks {
                 row.push(cell(by_task.get(&t.task).and_then(|m| m.get(dof)).copied()));
             }
+            if let Some(p) = paper::row(published, dof) {
+                row.push(paper::two(p[0], p[1]));
+                row.push(paper::two(p[2], p[3]));
+            }
             table.row(row);
         }
     }
     table.note(format!(
         "Ensemble means over each task's validation stances (as the paper's tables); * misses a bar (R² ≥ {R2_ACCEPTABLE}, NRMSD ≤ {NRMSD_ACCEPTABLE})."
     ));
+    table.note("paper: fast walking (FW) and running (RN), subjects 1 and 2 (its sidestepping and crossover tasks have no counterpart here).");
     table
 }
 
@@ -98,12 +107,14 @@ pub fn run(tasks: &[TaskCurves], report: &mut Report) -> Result<MomentAgreements
         "Table A3: XP-driven moments against inverse dynamics",
         tasks,
         &xp,
+        &paper::TABLE_A3,
     ))?;
     report.table(table(
         "table_a4",
         "Table A4: EMG-driven moments against inverse dynamics",
         tasks,
         &emg,
+        &paper::TABLE_A4,
     ))?;
     let mut t = Table::new(
         "test3_overall",
@@ -118,8 +129,8 @@ pub fn run(tasks: &[TaskCurves], report: &mut Report) -> Result<MomentAgreements
         ],
     );
     for (name, by_task, paper) in [
-        ("XP-driven", &xp, PAPER_XP),
-        ("EMG-driven", &emg, PAPER_EMG),
+        ("XP-driven", &xp, paper::MEANS_XP),
+        ("EMG-driven", &emg, paper::MEANS_EMG),
     ] {
         let o = overall(by_task)?;
         t.row(vec![

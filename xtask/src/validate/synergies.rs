@@ -133,6 +133,11 @@ pub fn run(tasks: &[TaskData], mode: Mode, report: &mut Report) -> Result<Synerg
     let mapping = derived.mapping;
     mapping.resolve(&mtus, &primitives)?;
 
+    report.write(
+        "primitives.json",
+        &serde_json::to_string_pretty(&primitives)?,
+    )?;
+    report.write("xp_mapping.json", &serde_json::to_string_pretty(&mapping)?)?;
     report.table(primitives_table(&primitives))?;
     let (a1, same_modules) = table_a1(&weights, &primitives, &labelling)?;
     report.table(a1)?;

@@ -9,15 +9,11 @@ use impulso_model::{Model, ModelOptions, Subject};
 use impulso_primitives::XpDrive;
 
 use super::data::TaskData;
+use super::paper;
 use super::report::Report;
 use super::summary::CalibrationSeconds;
 use super::synergies::Synergies;
 use super::table::Table;
-
-/// The paper's calibration time, s (21 h 24 min).
-pub const PAPER_CALIBRATION_S: f64 = 21.0 * 3600.0 + 24.0 * 60.0;
-/// The paper's open-loop time per frame, µs.
-pub const PAPER_FRAME_US: f64 = 20_320.0;
 
 /// Frames stepped per timed batch (the paper repeated one time point 1000 times).
 const BATCH: usize = 1000;
@@ -91,14 +87,14 @@ pub fn report_timing(
             name.into(),
             format!("{s:.1} s"),
             "21 h 24 min".into(),
-            format!("{:.0}×", PAPER_CALIBRATION_S / s.max(1e-9)),
+            format!("{:.0}×", paper::CALIBRATION_S / s.max(1e-9)),
         ]);
     }
     t.row(vec![
         "open loop per frame (6 DOF moments, 34 MTUs)".into(),
         format!("{:.1} ± {:.1} µs", frame.0, frame.1),
         "20.32 ± 0.2 ms".into(),
-        format!("{:.0}×", PAPER_FRAME_US / frame.0.max(1e-9)),
+        format!("{:.0}×", paper::FRAME_US / frame.0.max(1e-9)),
     ]);
     t.note("Impulso: this machine (2 shared cores), the build `cargo xtask` uses (dev profile: opt-level 1 for the workspace, 3 for dependencies); the paper: an Intel i7 in 2013, 8 calibration trials. Ratios across machines and budgets are indicative only.");
     t.note("open loop: the calibrated XP-driven model stepped frame by frame (primitives, B-spline kinematics, activation, elastic-tendon Hill model, moments), one thread, batches of 1000 frames.");

@@ -7,16 +7,27 @@ use anyhow::Result;
 use impulso_core::metrics::Agreement;
 
 use super::curves::{Curves, TaskCurves, cell};
+use super::paper;
 use super::report::Report;
 use super::table::Table;
 
-fn row(dof: &str, predicted: &Curves, experimental: &Curves) -> Result<Vec<String>> {
+fn row(
+    dof: &str,
+    predicted: &Curves,
+    experimental: &Curves,
+    with_paper: bool,
+) -> Result<Vec<String>> {
     let e = experimental.ensemble(experimental.index(dof)?)?;
     let p = predicted.ensemble(predicted.index(dof)?)?;
     let upper = Agreement::between(&p.upper(), &e.upper()).ok();
     let lower = Agreement::between(&p.lower(), &e.lower()).ok();
     let sd = Agreement::between(&p.sd, &e.sd).ok();
-    Ok(vec![dof.to_string(), cell(upper), cell(lower), cell(sd)])
+    let mut row = vec![dof.to_string(), cell(upper), cell(lower), cell(sd)];
+    if with_paper && let Some(p) = paper::row(&paper::TABLE_2, dof) {
+        row.push(paper::two(p[0], p[2]));
+        row.push(paper::two(p[1], p[3]));
+    }
+    Ok(row)
 }
 
 fn table(
@@ -24,19 +35,20 @@ fn table(
     title: String,
     t: &TaskCurves,
     pick: impl Fn(&TaskCurves) -> &Curves,
+    with_paper: bool,
 ) -> Result<Table> {
-    let mut table = Table::new(
-        stem,
-        title,
-        &[
-            "DOF",
-            "upper SD (R²/NRMSD)",
-            "lower SD (R²/NRMSD)",
-            "SD curve (R²/NRMSD)",
-        ],
-    );
+    let mut header = vec![
+        "DOF",
+        "upper SD (R²/NRMSD)",
+        "lower SD (R²/NRMSD)",
+        "SD curve (R²/NRMSD)",
+    ];
+    if with_paper {
+        header.extend(["paper upper SD (S1; S2)", "paper lower SD (S1; S2)"]);
+    }
+    let mut table = Table::new(stem, title, &header);
     for dof in &t.experimental.names {
-        table.row(row(dof, pick(t), &t.experimental)?);
+        table.row(row(dof, pick(t), &t.experimental, with_paper)?);
     }
     Ok(table)
 }
@@ -52,9 +64,10 @@ pub fn run(tasks: &[TaskCurves], pooled: &TaskCurves, report: &mut Report) -> Re
         ),
         pooled,
         |t| &t.xp.moments,
+        true,
     )?;
     t.note("upper SD = mean + SD, lower SD = mean − SD over the stances; SD curve: the SD alone. * misses a bar.");
-    t.note("paper (Table 2): R² 0.12–0.99, NRMSD 0.06–0.48 over 2 subjects; ≥ 0.73 / ≤ 0.19 outside HipAA and AnkleSF.");
+    t.note("paper: Table 2, subjects 1 and 2, each over all its tasks.");
     report.table(t)?;
     report.table(table(
         "test4_emg",
@@ -62,6 +75,7 @@ pub fn run(tasks: &[TaskCurves], pooled: &TaskCurves, report: &mut Report) -> Re
             .into(),
         pooled,
         |t| &t.emg.moments,
+        false,
     )?)?;
     for task in tasks {
         report.table(table(
@@ -72,6 +86,7 @@ pub fn run(tasks: &[TaskCurves], pooled: &TaskCurves, report: &mut Report) -> Re
             ),
             task,
             |t| &t.xp.moments,
+            false,
         )?)?;
     }
     Ok(())
