@@ -60,6 +60,54 @@ pub struct Baseline {
     pub summary: Summary,
 }
 
+/// The tables and figures every run writes (`<stem>.md` and `<stem>.csv`, or `<stem>.svg`),
+/// besides the per-task Test 4 tables.
+pub const OUTPUTS: [&str; 24] = [
+    "stances.md",
+    "test1_vaf.md",
+    "test1_primitives.md",
+    "table_a1.md",
+    "table_1.md",
+    "calibration.md",
+    "calibration_in_sample.md",
+    "calibration_strength.md",
+    "table_a2.md",
+    "table_a3.md",
+    "table_a4.md",
+    "test3_overall.md",
+    "test3_bars.md",
+    "table_2.md",
+    "test4_emg.md",
+    "test5_timing.md",
+    "ceinms.md",
+    "vaf_curve.svg",
+    "fig2_factors.svg",
+    "fig2_weights.svg",
+    "fig3_activations.svg",
+    "fig5_moments.svg",
+    "primitives.json",
+    "xp_mapping.json",
+];
+
+/// The outputs of [`OUTPUTS`] that are missing or empty in `dir` (a `.md` table must also have
+/// its `.csv`).
+pub fn missing_outputs(dir: &Path) -> Vec<String> {
+    let mut missing = Vec::new();
+    for name in OUTPUTS {
+        let mut names = vec![name.to_string()];
+        if let Some(stem) = name.strip_suffix(".md") {
+            names.push(format!("{stem}.csv"));
+        }
+        for n in names {
+            let ok = std::fs::metadata(dir.join(&n)).is_ok_and(|m| m.len() > 0);
+            if !ok {
+                missing.push(format!("output {n} missing or empty"));
+            }
+        }
+    }
+    missing
+}
+
 /// The floors: every failure, as a sentence. `curves` are the per-stance curves the model
 /// tests compared.
 pub fn floors(
@@ -468,6 +516,23 @@ mod tests {
         gone.activations.clear();
         let r = regressions(&gone, &baseline);
         assert!(r.iter().any(|m| m.contains("missing now")), "{r:?}");
+    }
+
+    #[test]
+    fn missing_outputs_are_named() {
+        let dir = std::env::temp_dir().join(format!("impulso-outputs-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let all = missing_outputs(&dir);
+        assert!(all.iter().any(|m| m.contains("table_a3.csv")));
+        std::fs::write(dir.join("table_a3.md"), "x").unwrap();
+        std::fs::write(dir.join("table_a3.csv"), "").unwrap();
+        let now = missing_outputs(&dir);
+        assert_eq!(now.len(), all.len() - 1);
+        assert!(
+            now.iter()
+                .any(|m| m == "output table_a3.csv missing or empty")
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

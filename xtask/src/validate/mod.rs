@@ -113,12 +113,13 @@ pub fn run(args: &[String]) -> Result<()> {
     timing::report_timing(summary.calibration_seconds, frame, &mut report)?;
 
     let task_names: Vec<String> = tasks.iter().map(|t| t.trial.name.clone()).collect();
-    let floors = checks::floors(
+    let mut floors = checks::floors(
         &summary,
         &pipeline::dof_short_names(&subject),
         &task_names,
         &curves,
     );
+    floors.extend(checks::missing_outputs(&out));
     let baseline = match mode {
         Mode::Quick if write_baseline.is_none() => checks::read_baseline(&root)?,
         _ => None,

@@ -33,8 +33,12 @@ pub struct Report {
 }
 
 impl Report {
-    /// A report written into `dir` (created).
+    /// A report written into `dir`, emptied first (so that nothing from an earlier run is
+    /// taken for an output of this one).
     pub fn new(dir: &Path, title: impl Into<String>) -> Result<Self> {
+        if dir.exists() {
+            std::fs::remove_dir_all(dir).with_context(|| format!("emptying {}", dir.display()))?;
+        }
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         let title = title.into();
         println!("{title}");
