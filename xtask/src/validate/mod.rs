@@ -11,12 +11,14 @@
 use anyhow::{Result, bail};
 
 mod activations;
+mod calibrate;
 mod checks;
 mod curves;
 mod data;
 mod ensemble;
 mod moments;
 mod paper;
+mod peers;
 mod pipeline;
 mod plot;
 mod report;
@@ -101,16 +103,23 @@ pub fn run(args: &[String]) -> Result<()> {
     report.section("The models: subject, drives, calibration");
     let subject = pipeline::generic_subject(&mut report)?;
     let prepared = pipeline::prepare(&subject, &tasks, &synergies)?;
-    let (xp, emg) = (subject.clone(), subject.clone());
-    let curves = pipeline::validate(&xp, &emg, &tasks, &prepared)?;
+    let xp = calibrate::calibrate(pipeline::Drive::Xp, &subject, &tasks, &synergies, mode)?;
+    let emg = calibrate::calibrate(pipeline::Drive::Emg, &subject, &tasks, &synergies, mode)?;
+    calibrate::report(&xp, &emg, mode, &mut report)?;
+    summary.calibration_seconds = summary::CalibrationSeconds {
+        xp: xp.seconds,
+        emg: emg.seconds,
+    };
+    let curves = pipeline::validate(&xp.subject, &emg.subject, &tasks, &prepared)?;
     eprintln!();
     let pooled = curves::TaskCurves::pooled(&curves)?;
     summary.activations = activations::run(&curves, &pooled, &mut report)?;
     summary.moments = moments::run(&curves, &mut report)?;
     variability::run(&curves, &pooled, &mut report)?;
-    let frame = timing::frame_time(&xp, &synergies, &tasks[0], mode.pick(3, 10))?;
+    let frame = timing::frame_time(&xp.subject, &synergies, &tasks[0], mode.pick(3, 10))?;
     summary.frame_us = frame.0;
     timing::report_timing(summary.calibration_seconds, frame, &mut report)?;
+    peers::run(&emg, frame.0, &tasks, &prepared, &mut report)?;
 
     let task_names: Vec<String> = tasks.iter().map(|t| t.trial.name.clone()).collect();
     let mut floors = checks::floors(
