@@ -1,12 +1,21 @@
 //! `cargo xtask validate`: the method of Sartori et al. (2013) end to end on the bundled real
-//! data (SPEC §10), from files to report.
+//! data (SPEC §10), from files to report (`docs/validation.md`).
 //!
 //! 1. [`data`]: stance segmentation of walk36, walk45 and run81 and the fixed split into
 //!    calibration and validation stances;
 //! 2. [`synergies`]: Test 1 (NMF, VAF curve, primitives, Tables 1 and A1, Figure 2);
+//! 3. [`pipeline`] and [`calibrate`]: the generic gait2392 subject, its EMG and XP drives, both
+//!    models calibrated on the calibration stances, then run open loop on every validation
+//!    stance ([`curves`], [`ensemble`]);
+//! 4. [`activations`] (Test 2, Table A2, Figure 3), [`moments`] (Test 3, Tables A3 and A4,
+//!    Figure 5), [`variability`] (Test 4, Table 2), [`timing`] (Test 5), [`peers`] (CEINMS 0.9
+//!    on the same data), each next to the published figures ([`paper`]);
+//! 5. [`checks`]: the floors and, with `--quick`, the regression check against
+//!    `fixtures/validation-baseline.json`.
 //!
-//! Everything is written under `target/validation/` ([`report`]): tables as Markdown and
-//! CSV, figures as SVG, `report.md`, `report.html` and `summary.json` ([`summary`]).
+//! Everything is written under `target/validation/` ([`report`], [`table`], [`plot`]): tables
+//! as Markdown and CSV, figures as SVG, `report.md`, `report.html` and `summary.json`
+//! ([`summary`]).
 
 use anyhow::{Result, bail};
 
