@@ -21,6 +21,9 @@ import time
 
 import opensim as osim
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "peers"))
+from record import record  # noqa: E402
+
 ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
 MODEL = os.path.join(ROOT, "fixtures/models/gait2392_thelen2003muscle.osim")
 IK = os.path.join(ROOT, "fixtures/ceinmsrt-lowerlimb/walk36/ik.sto")
@@ -101,10 +104,12 @@ def main():
             _ = [-(p - m) / (2 * h) for p, m in zip(plus, minus)]
         model.realizePosition(state)
 
-    for name, case, n in [
-        ("(a) 6 DOFs + realizePosition + 34 lengths", case_a, frames),
-        ("(b) (a) + 96 computeMomentArm", case_b, max(20, frames // 10)),
-        ("(c) (a) + 34x6 moment arms by central differences", case_c, frames),
+    for name, key, case, n in [
+        ("(a) 6 DOFs + realizePosition + 34 lengths", "34 lengths", case_a, frames),
+        ("(b) (a) + 96 computeMomentArm", "34 lengths + 96 computeMomentArm", case_b,
+         max(20, frames // 10)),
+        ("(c) (a) + 34x6 moment arms by central differences",
+         "34 lengths + moment arms by central differences", case_c, frames),
     ]:
         wall0, cpu0 = time.perf_counter(), time.process_time()
         for pose in poses[:n]:
@@ -112,6 +117,8 @@ def main():
         wall = (time.perf_counter() - wall0) / n * 1e6
         cpu = (time.process_time() - cpu0) / n * 1e6
         print(f"{name}: {wall:.1f} us/frame wall, {cpu:.1f} us/frame CPU ({n} frames)")
+        record(f"opensim/{key} per frame", wall * 1e-6, f"OpenSim {osim.__version__}",
+               f"mean wall time over {n} walk36 frames; CPU {cpu:.1f} us")
 
 
 if __name__ == "__main__":

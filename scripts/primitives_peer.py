@@ -15,9 +15,14 @@ each of the five factors: the independent reference the Rust fit must match or b
 """
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
+import scipy
 from scipy.optimize import curve_fit, dual_annealing, minimize
+
+sys.path.insert(0, str(Path(__file__).resolve().parent / "peers"))
+from record import record  # noqa: E402
 
 
 def reference(path, out):
@@ -96,6 +101,10 @@ def main(path):
         print(f"{name}: dual_annealing + Nelder-Mead {da * 1e3:.1f} ms (nfev {res.nfev} + {pol.nfev}), "
               f"RMSE {pol.fun:.6f} at h b c s = {np.round(pol.x, 4)}; curve_fit {lm * 1e3:.2f} ms, "
               f"RMSE {rmse(cf):.6f}")
+        record(f"scipy/gaussian fit {name} dual_annealing+nelder-mead", da, f"scipy {scipy.__version__}",
+               f"mean of {runs} seeds; RMSE {pol.fun:.6f}")
+        record(f"scipy/gaussian fit {name} curve_fit", lm, f"scipy {scipy.__version__}",
+               f"local least squares from the peak, mean of {runs}")
 
 
 if __name__ == "__main__":

@@ -10,15 +10,19 @@
 use std::hint::black_box;
 use std::sync::Arc;
 
-use criterion::measurement::{Measurement, ValueFormatter, WallTime};
+use criterion::measurement::{Measurement, WallTime};
 use criterion::{
     BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main,
 };
 use impulso_activation::{ActivationParameters, ActivationSet, Startup};
-use impulso_benches::fixtures;
+use impulso_benches::{ThreadCpu, fixtures};
 use impulso_hill::{
     CurveSet, Mtu, MtuOptions, MtuParameters, SplineCurves, TendonModel, Thelen2003Parameters,
 };
+use impulso_osim::motion::Motion;
+
+/// Walk36 poses of the 92-muscle static equilibrium.
+const POSES: usize = 200;
 
 struct Inputs {
     names: Vec<String>,
@@ -87,6 +91,47 @@ fn model(inputs: &Inputs, curves: &CurveSet, options: MtuOptions) -> Vec<Mtu> {
         .collect()
 }
 
+/// Every muscle of the gait2392 model with OpenSim's Thelen2003 curves, and its MTU lengths
+/// at the first [`POSES`] right-leg poses of walk36 (other coordinates at their defaults;
+/// exact paths, `impulso-osim`), pose after pose.
+fn all_muscles(curves: &CurveSet) -> (Vec<Mtu>, Vec<Vec<f64>>) {
+    let model = impulso_benches::subjects::gait2392();
+    let storage = impulso_io::read_storage(fixtures().join("ceinmsrt-lowerlimb/walk36/ik.sto"))
+        .expect("fixture");
+    let motion =
+        Motion::from_series(&model, &storage.series, storage.in_degrees()).expect("motion");
+    let names: Vec<&str> = model.muscles().iter().map(|m| m.name.as_str()).collect();
+    let none: [&str; 0] = [];
+    let mut evaluator = model.evaluator(&names, &none).expect("evaluator");
+    let lengths = (0..POSES)
+        .map(|i| {
+            evaluator
+                .evaluate(motion.pose(i))
+                .expect("walk36 pose")
+                .lengths()
+                .to_vec()
+        })
+        .collect();
+    let mtus = model
+        .muscles()
+        .iter()
+        .map(|m| {
+            let p = &m.parameters;
+            let p = MtuParameters::new(
+                m.name.clone(),
+                p.max_isometric_force(),
+                p.optimal_fiber_length(),
+                p.tendon_slack_length(),
+                p.pennation_angle_at_optimal(),
+            )
+            .with_damping(0.0)
+            .with_optimal_length_change(0.0);
+            Mtu::new(p, curves.clone(), MtuOptions::opensim_thelen2003()).expect("valid MTU")
+        })
+        .collect();
+    (mtus, lengths)
+}
+
 /// Every MTU, every frame, from fresh states: what one open-loop trial costs.
 fn run(mtus: &[Mtu], inputs: &Inputs) -> f64 {
     let mut states: Vec<_> = mtus.iter().map(Mtu::new_state).collect();
@@ -100,65 +145,6 @@ fn run(mtus: &[Mtu], inputs: &Inputs) -> f64 {
         }
     }
     total
-}
-
-/// The calling thread's CPU time, ns, from `/proc/thread-self/schedstat` (Linux).
-struct ThreadCpu;
-
-fn thread_cpu_ns() -> u64 {
-    std::fs::read_to_string("/proc/thread-self/schedstat")
-        .ok()
-        .and_then(|s| s.split_whitespace().next()?.parse().ok())
-        .expect("/proc/thread-self/schedstat (Linux) gives the thread's CPU time")
-}
-
-impl Measurement for ThreadCpu {
-    type Intermediate = u64;
-    type Value = u64;
-    fn start(&self) -> u64 {
-        thread_cpu_ns()
-    }
-    fn end(&self, start: u64) -> u64 {
-        thread_cpu_ns().saturating_sub(start)
-    }
-    fn add(&self, a: &u64, b: &u64) -> u64 {
-        a + b
-    }
-    fn zero(&self) -> u64 {
-        0
-    }
-    fn to_f64(&self, value: &u64) -> f64 {
-        *value as f64
-    }
-    fn formatter(&self) -> &dyn ValueFormatter {
-        &CpuFormatter
-    }
-}
-
-struct CpuFormatter;
-
-impl ValueFormatter for CpuFormatter {
-    fn scale_values(&self, typical: f64, values: &mut [f64]) -> &'static str {
-        let (divisor, unit) = match typical {
-            t if t < 1e3 => (1.0, "ns cpu"),
-            t if t < 1e6 => (1e3, "µs cpu"),
-            t if t < 1e9 => (1e6, "ms cpu"),
-            _ => (1e9, "s cpu"),
-        };
-        values.iter_mut().for_each(|v| *v /= divisor);
-        unit
-    }
-    fn scale_throughputs(&self, _typical: f64, t: &Throughput, values: &mut [f64]) -> &'static str {
-        let n = match t {
-            Throughput::Elements(n) | Throughput::Bytes(n) | Throughput::BytesDecimal(n) => *n,
-            _ => 1,
-        } as f64;
-        values.iter_mut().for_each(|v| *v = n * 1e3 / *v);
-        "M/s cpu"
-    }
-    fn scale_for_machines(&self, _values: &mut [f64]) -> &'static str {
-        "ns"
-    }
 }
 
 fn hill_wall(c: &mut Criterion<WallTime>) {
@@ -214,6 +200,28 @@ fn hill<M: Measurement>(c: &mut Criterion<M>, clock: &str) {
                 .sum::<f64>()
         })
     });
+    // All 92 gait2392 muscles at walk36 poses, one pose per iteration, as
+    // scripts/peers/opensim_equilibrium.py times OpenSim's equilibrateMuscles (activation 0.5).
+    let (all, lengths) = all_muscles(&thelen);
+    group.throughput(Throughput::Elements(all.len() as u64));
+    let mut pose = 0;
+    group.bench_with_input(
+        BenchmarkId::new("walk36 poses, all muscles", all.len()),
+        &all,
+        |b, mtus| {
+            b.iter(|| {
+                pose = (pose + 1) % POSES;
+                mtus.iter()
+                    .zip(&lengths[pose])
+                    .map(|(mtu, &l)| {
+                        mtu.static_equilibrium(black_box(l), 0.5)
+                            .expect("valid frame")
+                            .force
+                    })
+                    .sum::<f64>()
+            })
+        },
+    );
     group.finish();
 
     // Activation: the 34 filters, one frame at a time over the trial.

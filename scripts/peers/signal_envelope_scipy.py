@@ -8,11 +8,16 @@ rectification, sosfiltfilt low-pass 6 Hz (N = 4), all channels in one call along
 Prints the best and the median of 15 runs (one thread; numpy's BLAS is not involved).
 """
 import statistics
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import scipy
 from scipy import signal
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from record import record  # noqa: E402
 
 FS = 2000.0
 CHANNELS = 16
@@ -37,6 +42,8 @@ def main():
     print(f"scipy {scipy.__version__}, numpy {np.__version__}: envelope {CHANNELS} ch x "
           f"{SECONDS} s at {FS:.0f} Hz: best {min(times) * 1e3:.1f} ms, "
           f"median {statistics.median(times) * 1e3:.1f} ms")
+    record(f"scipy/envelope {CHANNELS} ch x {SECONDS} s", min(times), f"scipy {scipy.__version__}",
+           f"best of 15, median {statistics.median(times) * 1e3:.1f} ms")
 
 
 if __name__ == "__main__":

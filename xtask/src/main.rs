@@ -3,9 +3,12 @@
 //!
 //! * `cargo xtask validate [--quick]`: the method of Sartori et al. (2013) end to end on the
 //!   bundled real data, with the paper's tests; results under `target/validation/`.
+//! * `cargo xtask bench [--filter …] [--save NAME] [--compare BASELINE] [--scaling] …`: the
+//!   criterion benchmarks, a summary under `target/bench/`, baselines (`docs/performance.md`).
 
 use anyhow::{Result, bail};
 
+mod bench;
 mod validate;
 
 const USAGE: &str = "\
@@ -14,12 +17,15 @@ usage: cargo xtask <task> [options]
 tasks:
   validate [--quick]   run the paper's validation on the bundled fixtures
                        (--quick: reduced budget, used by CI)
+  bench [options]      run the criterion benchmarks, summarise, save or compare
+                       baselines (cargo xtask bench --help)
 ";
 
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
         Some("validate") => validate::run(&args[1..]),
+        Some("bench") => bench::run(&args[1..]),
         Some("help" | "--help" | "-h") | None => {
             print!("{USAGE}");
             Ok(())

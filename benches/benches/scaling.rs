@@ -1,0 +1,108 @@
+//! How costs grow (docs/performance.md, "Scaling"; `cargo xtask bench --scaling` runs this
+//! file and plots it into docs/figures/):
+//!
+//! * `scaling/model frame`: one [`Model::step`] (B-spline kinematics, delay, activation,
+//!   Hill-type MTUs, moments) against the number of MTUs: gait2392's 34 right-leg MTUs
+//!   replicated to 68, 136 and 300 (`… replicated`: the same work per MTU, only the count
+//!   grows), and all 92 gait2392 muscles about their 17 DOFs (`… gait2392 92`: both legs and
+//!   the trunk, the real full-body set). Joint angles of walk36 (the left leg half a stride
+//!   later), smooth synthetic excitations; 200 frames per sample, time per frame
+//!   (`Throughput::Elements`), timed by the thread's CPU time (the step runs on one thread).
+//! * `scaling/nmf`: NMF of a planted 16 × n matrix (k = 5), a fixed 50 HALS iterations
+//!   (scikit-learn's update, `tol = 0`) so that only n changes, on one thread and on the
+//!   rayon pool; `scripts/peers/nmf_sklearn.py --scaling` times scikit-learn on the same
+//!   matrices and iterations.
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{
+    BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main,
+};
+use impulso_benches::cpu_time;
+use impulso_benches::subjects::{
+    excitations, gait2392, gait2392_34, gait2392_92, poses, replicated, walk36,
+};
+use impulso_model::{Model, ModelOptions, Subject, Tendon};
+use impulso_nmf::{NmfSettings, synthetic::planted};
+
+/// Frames per sample of the model-frame benchmarks.
+const FRAMES: usize = 200;
+
+/// MTU counts of the replicated subjects.
+const REPLICATED: [usize; 4] = [34, 68, 136, 300];
+
+/// Sample counts of the NMF benchmarks.
+const NMF_SAMPLES: [usize; 6] = [1_000, 4_000, 16_000, 64_000, 256_000, 1_000_000];
+
+fn model_frame(c: &mut Criterion) {
+    let osim = gait2392();
+    let trial = walk36();
+    let mut group = c.benchmark_group("scaling/model frame");
+    group.sampling_mode(SamplingMode::Flat);
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(4));
+    group.throughput(Throughput::Elements(FRAMES as u64));
+    for (label, tendon) in [
+        ("elastic", Tendon::ElasticEquilibrium),
+        ("rigid", Tendon::Rigid),
+    ] {
+        let base = gait2392_34(&osim, tendon);
+        let mut cases: Vec<(String, Subject)> = REPLICATED
+            .iter()
+            .map(|&n| (format!("{label}, replicated, cpu"), replicated(&base, n)))
+            .collect();
+        cases.push((
+            format!("{label}, gait2392 92, cpu"),
+            gait2392_92(&osim, tendon),
+        ));
+        for (name, subject) in cases {
+            let n = subject.mtus.len();
+            let mut model =
+                Model::new(&subject, 100.0, ModelOptions::default()).expect("valid subject");
+            let angles = poses(&trial, model.angle_dofs(), FRAMES);
+            let excitations = excitations(n, FRAMES);
+            let mut run = || {
+                model.reset();
+                let mut total = 0.0;
+                for (q, e) in angles.iter().zip(&excitations) {
+                    let frame = model.step(black_box(q), black_box(e)).expect("frame");
+                    total += frame.moments()[0];
+                }
+                total
+            };
+            group.bench_function(BenchmarkId::new(name, n), |b| {
+                b.iter_custom(|iters| cpu_time(iters, &mut run))
+            });
+        }
+    }
+    group.finish();
+}
+
+fn nmf(c: &mut Criterion) {
+    let mut group = c.benchmark_group("scaling/nmf 16 x n, k 5, 50 iterations");
+    group.sampling_mode(SamplingMode::Flat);
+    group.sample_size(10);
+    let nmf = NmfSettings::like_scikit_learn(5, 0.0, 50)
+        .check()
+        .expect("settings");
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("thread pool");
+    for n in NMF_SAMPLES {
+        let p = planted(16, n, 5, 101, 0.02, 1).expect("planted");
+        group.throughput(Throughput::Elements(n as u64));
+        group.measurement_time(Duration::from_secs(if n > 100_000 { 20 } else { 4 }));
+        group.bench_with_input(BenchmarkId::new("1 thread", n), &p.matrix, |b, v| {
+            b.iter(|| one.install(|| nmf.factorise(black_box(v)).expect("factorise")))
+        });
+        group.bench_with_input(BenchmarkId::new("rayon", n), &p.matrix, |b, v| {
+            b.iter(|| nmf.factorise(black_box(v)).expect("factorise"))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, model_frame, nmf);
+criterion_main!(benches);
