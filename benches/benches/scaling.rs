@@ -12,6 +12,14 @@
 //!   (scikit-learn's update, `tol = 0`) so that only n changes, on one thread and on the
 //!   rayon pool; `scripts/peers/nmf_sklearn.py --scaling` times scikit-learn on the same
 //!   matrices and iterations.
+//! * `scaling/calibration evaluation, trials`: one annealing move of CEINMS's 147 parameters
+//!   (cycling through all coordinates), evaluated over 1, 2, 4 and 8 walk36 stance windows
+//!   (0.3 s lead-in each; hip, knee and ankle flexion scored), on one thread.
+//! * `scaling/calibration evaluation, parameters` and `scaling/calibration run, parameters`:
+//!   the same on 4 stance windows against the number of calibrated parameters (SPEC §9's set
+//!   grown entry by entry: strength groups only, then `C1`, `C2`, `A`, `l_ts`, `l_opt` per
+//!   MTU: 11 to 181 coordinates); the run is one temperature of Corana's annealing
+//!   (`N_S N_T n` = 20 n evaluations), the unit a calibration repeats until it converges.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -19,9 +27,15 @@ use std::time::Duration;
 use criterion::{
     BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main,
 };
+use impulso_anneal::{AnnealParams, Objective};
+use impulso_benches::calibration::{CEINMS_DOFS, layout, stances};
 use impulso_benches::cpu_time;
 use impulso_benches::subjects::{
     excitations, gait2392, gait2392_34, gait2392_92, poses, replicated, walk36,
+};
+use impulso_calibration::{
+    Caching, Calibration, CalibrationObjective, CalibrationSettings, Layout, ModelTrial,
+    Parallelism, ParameterSet, RunControl, TrialScore,
 };
 use impulso_model::{Model, ModelOptions, Subject, Tendon};
 use impulso_nmf::{NmfSettings, synthetic::planted};
@@ -104,5 +118,123 @@ fn nmf(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, model_frame, nmf);
+/// Stance windows of the calibration scaling.
+const TRIALS: [usize; 4] = [1, 2, 4, 8];
+
+/// A rejected annealing move per call, cycling through every coordinate of `layout`.
+fn moves(layout: &Layout, trials: Vec<(ModelTrial, TrialScore)>) -> impl FnMut() -> f64 {
+    let mut objective =
+        CalibrationObjective::new(layout.clone(), trials, Caching::PerMtu, Parallelism::Serial)
+            .expect("objective");
+    let start = layout.start();
+    let mut x = start.clone();
+    objective.evaluate(&x, None);
+    objective.accepted(&x, None);
+    let coordinates = layout.coordinates().to_vec();
+    let mut k = 0;
+    move || {
+        k += 1;
+        let i = k % coordinates.len();
+        let c = &coordinates[i];
+        x[i] = c.lower + if k % 2 == 0 { 0.37 } else { 0.63 } * (c.upper - c.lower);
+        let value = objective.evaluate(black_box(&x), Some(i));
+        x[i] = start[i];
+        value
+    }
+}
+
+/// SPEC §9's set grown entry by entry, strength groups first.
+fn growing_sets() -> Vec<ParameterSet> {
+    let full = ParameterSet::sartori2013().parameters;
+    let (strength, per_mtu) = full.split_last().expect("six entries");
+    (0..=per_mtu.len())
+        .map(|k| ParameterSet {
+            parameters: per_mtu[..k]
+                .iter()
+                .chain(std::iter::once(strength))
+                .cloned()
+                .collect(),
+        })
+        .collect()
+}
+
+fn calibration(c: &mut Criterion) {
+    let osim = gait2392();
+    let trial = walk36();
+    let dofs: Vec<String> = CEINMS_DOFS.iter().map(|d| d.to_string()).collect();
+    let set = impulso_benches::calibration::ceinms_parameters();
+    let subjects = [
+        ("rigid", gait2392_34(&osim, Tendon::Rigid)),
+        ("elastic", gait2392_34(&osim, Tendon::ElasticEquilibrium)),
+    ];
+
+    let mut group = c.benchmark_group("scaling/calibration evaluation, trials");
+    group.sampling_mode(SamplingMode::Flat);
+    group.sample_size(10);
+    for (label, subject) in &subjects {
+        let layout = layout(subject, &set, &dofs);
+        let windows = stances(subject, &trial, 8, &dofs);
+        for n in TRIALS {
+            let mut run = moves(&layout, windows[..n].to_vec());
+            group.bench_function(BenchmarkId::new(format!("{label}, cpu"), n), |b| {
+                b.iter_custom(|iters| cpu_time(iters, &mut run))
+            });
+        }
+    }
+    group.finish();
+
+    let mut group = c.benchmark_group("scaling/calibration evaluation, parameters");
+    group.sampling_mode(SamplingMode::Flat);
+    group.sample_size(10);
+    let sets = growing_sets();
+    for (label, subject) in &subjects {
+        let windows = stances(subject, &trial, 4, &dofs);
+        for set in &sets {
+            let layout = layout(subject, set, &dofs);
+            let mut run = moves(&layout, windows.clone());
+            group.bench_function(
+                BenchmarkId::new(format!("{label}, cpu"), layout.len()),
+                |b| b.iter_custom(|iters| cpu_time(iters, &mut run)),
+            );
+        }
+    }
+    group.finish();
+
+    let mut group = c.benchmark_group("scaling/calibration run, parameters");
+    group.sampling_mode(SamplingMode::Flat);
+    group.sample_size(10);
+    for (label, subject) in &subjects {
+        let windows = stances(subject, &trial, 4, &dofs);
+        for set in &sets {
+            let layout = layout(subject, set, &dofs);
+            let mut settings = CalibrationSettings::recommended();
+            settings.parallelism = Parallelism::Serial;
+            let per_temperature = (settings.anneal.cycles_per_step_adjustment
+                * settings.anneal.step_adjustments_per_temperature
+                * layout.len()) as u64;
+            settings.anneal = AnnealParams {
+                max_evaluations: per_temperature,
+                ..settings.anneal
+            };
+            group.throughput(Throughput::Elements(per_temperature));
+            group.bench_function(
+                BenchmarkId::new(format!("{label}, one temperature"), layout.len()),
+                |b| {
+                    b.iter(|| {
+                        let mut calibration =
+                            Calibration::new(layout.clone(), windows.clone(), settings.clone())
+                                .expect("calibration");
+                        calibration
+                            .run(&mut RunControl::new())
+                            .expect("run")
+                            .best_value
+                    })
+                },
+            );
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, model_frame, nmf, calibration);
 criterion_main!(benches);

@@ -14,6 +14,7 @@ use std::time::Duration;
 use criterion::Throughput;
 use criterion::measurement::{Measurement, ValueFormatter};
 
+pub mod calibration;
 pub mod subjects;
 
 /// The repository's `fixtures/` folder.

@@ -73,6 +73,16 @@ const FIGURES: &[Figure] = &[
         y: |r| Some(r.median_ns / 1e3),
         peer: None,
     },
+    Figure {
+        group: "scaling/calibration run, parameters",
+        file: "scaling-calibration-run.svg",
+        title: "One temperature of annealing (20 n evaluations) against the parameters n",
+        x_label: "calibrated parameters n",
+        y_label: "ms per temperature",
+        log: false,
+        y: |r| Some(r.median_ns / 1e6),
+        peer: None,
+    },
 ];
 
 /// Least-squares line `y = a + b x` through the points (None below two distinct x).

@@ -1,0 +1,113 @@
+//! Calibration problems of the calibration and scaling benchmarks, built from walk36 and the
+//! gait2392 subject: CEINMS's case of `PEERS.md` (one 10-s window, 3 DOFs, 147 parameters) and
+//! stance windows, one calibration trial each.
+
+use std::sync::Arc;
+
+use impulso_calibration::{
+    Layout, ModelTrial, ObjectiveKind, ObjectiveSettings, ParameterSet, Quantity, SubjectTable,
+    TrialScore, Window, window_trial,
+};
+use impulso_core::Trial;
+use impulso_model::{
+    EmgDrive, EmgMapping, Model, ModelOptions, MtuChannels, Subject, WeightedChannel,
+};
+
+/// The DOFs CEINMS's calibration of `PEERS.md` scores.
+pub const CEINMS_DOFS: [&str; 3] = ["hip_flexion_r", "knee_angle_r", "ankle_angle_r"];
+
+/// The 9 EMG channels → 11 MTUs of the CEINMS-RT subject file: each MTU from the channel of
+/// its name, the short head of biceps femoris from the long head's, the vastus intermedius
+/// from the mean of the medial and lateral vasti; the other MTUs passive.
+pub fn ceinms_rt_mapping(subject: &Subject, channels: &[String]) -> EmgMapping {
+    let mut mapping = EmgMapping::by_name(subject, channels).expect("mapping");
+    let entry = |mtu: &str, from: &[&str]| MtuChannels {
+        mtu: mtu.into(),
+        channels: from
+            .iter()
+            .map(|c| WeightedChannel {
+                channel: (*c).into(),
+                weight: 1.0 / from.len() as f64,
+            })
+            .collect(),
+    };
+    mapping.mtus.push(entry("bifemsh_r", &["bifemlh_r"]));
+    mapping
+        .mtus
+        .push(entry("vas_int_r", &["vas_med_r", "vas_lat_r"]));
+    mapping
+}
+
+/// CEINMS's calibration parameters (`PEERS.md`): `C1, C2, A, l_ts` per MTU and the strength
+/// groups: SPEC §9's set without `l_opt` (147 coordinates for 34 MTUs and 11 groups).
+pub fn ceinms_parameters() -> ParameterSet {
+    ParameterSet::sartori2013().without(Quantity::OptimalFiberLength)
+}
+
+/// The layout of `set` on `subject` for `dofs`.
+pub fn layout(subject: &Subject, set: &ParameterSet, dofs: &[String]) -> Layout {
+    let table = SubjectTable::from_subject(subject).expect("subject table");
+    Layout::resolve(set, &table, dofs).expect("layout")
+}
+
+/// One calibration trial: `trial`'s `window`, EMG-driven as CEINMS-RT maps it.
+pub fn window(
+    subject: &Subject,
+    trial: &Trial,
+    window: Window,
+    dofs: &[String],
+    kind: ObjectiveKind,
+) -> (ModelTrial, TrialScore) {
+    let emg = trial.emg.clone().expect("walk36 has EMG");
+    let mapping = ceinms_rt_mapping(subject, emg.names());
+    let mut drive = EmgDrive::new(subject, emg, &mapping).expect("drive");
+    let model = Arc::new(Model::new(subject, 100.0, ModelOptions::default()).expect("model"));
+    let objective = ObjectiveSettings {
+        kind,
+        ..ObjectiveSettings::default()
+    };
+    window_trial(
+        trial.name.clone(),
+        subject,
+        model,
+        trial,
+        window,
+        &mut drive,
+        dofs,
+        objective,
+    )
+    .expect("calibration window")
+}
+
+/// CEINMS's case: walk36 from 0.01 to 10.00 s (1000 frames), CEINMS's objective.
+pub fn ceinms_case(subject: &Subject, trial: &Trial) -> (ModelTrial, TrialScore) {
+    let dofs: Vec<String> = CEINMS_DOFS.iter().map(|d| d.to_string()).collect();
+    let w = Window {
+        start: 0.01,
+        end: 10.0,
+        lead_in: 0.0,
+    };
+    window(subject, trial, w, &dofs, ObjectiveKind::Ceinms)
+}
+
+/// `n` stance windows of walk36 (stances 1, 2, … each with 0.3 s of lead-in), the paper's
+/// objective on `dofs`.
+pub fn stances(
+    subject: &Subject,
+    trial: &Trial,
+    n: usize,
+    dofs: &[String],
+) -> Vec<(ModelTrial, TrialScore)> {
+    assert!(trial.stances.len() > n, "walk36 has enough stances");
+    trial.stances[1..=n]
+        .iter()
+        .map(|s| {
+            let w = Window {
+                start: s.start,
+                end: s.end,
+                lead_in: 0.3,
+            };
+            window(subject, trial, w, dofs, ObjectiveKind::Sartori2013)
+        })
+        .collect()
+}
