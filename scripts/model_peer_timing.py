@@ -21,6 +21,9 @@ from pathlib import Path
 
 import opensim as osim
 
+sys.path.insert(0, str(Path(__file__).resolve().parent / "peers"))
+from record import record  # noqa: E402
+
 ROOT = Path(__file__).resolve().parent.parent
 MODEL = ROOT / "fixtures/models/gait2392_thelen2003muscle.osim"
 IK = ROOT / "fixtures/ceinmsrt-lowerlimb/walk36/ik.sto"
@@ -79,6 +82,9 @@ def main():
     print(f"OpenSim {osim.__version__} AnalyzeTool + MuscleAnalysis, 34 MTUs x 6 DOFs, walk36 0-{seconds} s:")
     print(f"{frames} frames in {wall:.2f} s wall, {cpu:.2f} s CPU; {wall / frames * 1e3:.3f} ms/frame wall, "
           f"{cpu / frames * 1e3:.3f} ms/frame CPU; {len(written)} files")
+    record("opensim/muscle analysis per frame", wall / frames, f"OpenSim {osim.__version__}",
+           f"AnalyzeTool + MuscleAnalysis, walk36 0-{seconds:g} s ({frames} frames), wall; "
+           f"CPU {cpu / frames * 1e3:.3f} ms/frame")
 
 
 if __name__ == "__main__":

@@ -17,73 +17,19 @@
 //! `/proc/thread-self/schedstat`, through `iter_custom`), which other jobs do not inflate.
 
 use std::hint::black_box;
-use std::time::Duration;
 
 use criterion::{
     BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main,
 };
-use impulso_benches::fixtures;
-use impulso_core::{StanceDetector, Trial};
+use impulso_benches::cpu_time;
+use impulso_benches::subjects::{ceinms_rt_mapping as mapping, gait2392, gait2392_34, walk36};
+use impulso_core::Trial;
 use impulso_model::{
-    EmgDrive, EmgMapping, Model, ModelOptions, MtuChannels, OsimSubjectOptions, PreparedTrial,
-    Subject, Tendon, TrialGeometry, WeightedChannel, subject_from_osim,
+    EmgDrive, EmgMapping, Model, ModelOptions, PreparedTrial, Subject, Tendon, TrialGeometry,
 };
-
-/// The calling thread's CPU time, ns (Linux).
-fn thread_cpu_ns() -> u64 {
-    std::fs::read_to_string("/proc/thread-self/schedstat")
-        .ok()
-        .and_then(|s| s.split_whitespace().next()?.parse().ok())
-        .expect("/proc/thread-self/schedstat (Linux) gives the thread's CPU time")
-}
-
-/// `iters` runs of `f`, timed by the thread's CPU time.
-fn cpu_time<R>(iters: u64, mut f: impl FnMut() -> R) -> Duration {
-    let start = thread_cpu_ns();
-    for _ in 0..iters {
-        black_box(f());
-    }
-    Duration::from_nanos(thread_cpu_ns().saturating_sub(start))
-}
 
 /// Frames of the per-frame benchmark.
 const FRAMES: usize = 1000;
-
-fn subject() -> Subject {
-    let model =
-        impulso_osim::Model::from_file(fixtures().join("models/gait2392_thelen2003muscle.osim"))
-            .expect("fixture");
-    subject_from_osim(&model, &OsimSubjectOptions::default(), &|_, _| {})
-        .expect("gait2392 subject")
-        .0
-}
-
-fn walk36() -> Trial {
-    let files = impulso_io::TrialFiles::ceinms_rt(fixtures().join("ceinmsrt-lowerlimb/walk36"));
-    impulso_io::load_trial("walk36", &files, &StanceDetector::default()).expect("fixture")
-}
-
-/// The 9 channels → 11 MTUs of the CEINMS-RT subject file: each MTU from the channel of its
-/// name, the short head of biceps femoris from the long head's, the vastus intermedius from
-/// the mean of the medial and lateral vasti.
-fn mapping(subject: &Subject, channels: &[String]) -> EmgMapping {
-    let mut mapping = EmgMapping::by_name(subject, channels).expect("mapping");
-    let entry = |mtu: &str, from: &[&str]| MtuChannels {
-        mtu: mtu.into(),
-        channels: from
-            .iter()
-            .map(|c| WeightedChannel {
-                channel: (*c).into(),
-                weight: 1.0 / from.len() as f64,
-            })
-            .collect(),
-    };
-    mapping.mtus.push(entry("bifemsh_r", &["bifemlh_r"]));
-    mapping
-        .mtus
-        .push(entry("vas_int_r", &["vas_med_r", "vas_lat_r"]));
-    mapping
-}
 
 fn prepare(subject: &Subject, trial: &Trial, mapping: &EmgMapping) -> PreparedTrial {
     let geometry = TrialGeometry::from_angles(subject, &trial.angles).expect("geometry");
@@ -93,7 +39,7 @@ fn prepare(subject: &Subject, trial: &Trial, mapping: &EmgMapping) -> PreparedTr
 }
 
 fn model(c: &mut Criterion) {
-    let elastic = subject();
+    let elastic = gait2392_34(&gait2392(), Tendon::ElasticEquilibrium);
     let mut rigid = elastic.clone();
     rigid.tendon = Tendon::Rigid;
     let trial = walk36();

@@ -9,34 +9,12 @@ use impulso_calibration::{
     TrialScore, Window, window_trial,
 };
 use impulso_core::Trial;
-use impulso_model::{
-    EmgDrive, EmgMapping, Model, ModelOptions, MtuChannels, Subject, WeightedChannel,
-};
+use impulso_model::{EmgDrive, Model, ModelOptions, Subject};
+
+use crate::subjects::ceinms_rt_mapping;
 
 /// The DOFs CEINMS's calibration of `PEERS.md` scores.
 pub const CEINMS_DOFS: [&str; 3] = ["hip_flexion_r", "knee_angle_r", "ankle_angle_r"];
-
-/// The 9 EMG channels → 11 MTUs of the CEINMS-RT subject file: each MTU from the channel of
-/// its name, the short head of biceps femoris from the long head's, the vastus intermedius
-/// from the mean of the medial and lateral vasti; the other MTUs passive.
-pub fn ceinms_rt_mapping(subject: &Subject, channels: &[String]) -> EmgMapping {
-    let mut mapping = EmgMapping::by_name(subject, channels).expect("mapping");
-    let entry = |mtu: &str, from: &[&str]| MtuChannels {
-        mtu: mtu.into(),
-        channels: from
-            .iter()
-            .map(|c| WeightedChannel {
-                channel: (*c).into(),
-                weight: 1.0 / from.len() as f64,
-            })
-            .collect(),
-    };
-    mapping.mtus.push(entry("bifemsh_r", &["bifemlh_r"]));
-    mapping
-        .mtus
-        .push(entry("vas_int_r", &["vas_med_r", "vas_lat_r"]));
-    mapping
-}
 
 /// CEINMS's calibration parameters (`PEERS.md`): `C1, C2, A, l_ts` per MTU and the strength
 /// groups: SPEC §9's set without `l_opt` (147 coordinates for 34 MTUs and 11 groups).

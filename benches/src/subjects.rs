@@ -6,7 +6,10 @@
 use impulso_core::ids::{Identity, MtuSet};
 use impulso_core::{StanceDetector, Trial};
 use impulso_kinematics::MtuKinematics;
-use impulso_model::{OsimSubjectOptions, Subject, Tendon, subject_from_osim};
+use impulso_model::{
+    EmgMapping, MtuChannels, OsimSubjectOptions, Subject, Tendon, WeightedChannel,
+    subject_from_osim,
+};
 
 use crate::fixtures;
 
@@ -100,6 +103,28 @@ pub fn replicated(subject: &Subject, n: usize) -> Subject {
     );
     out.validate().expect("a valid replicated subject");
     out
+}
+
+/// The 9 EMG channels → 11 MTUs of the CEINMS-RT subject file: each MTU from the channel of
+/// its name, the short head of biceps femoris from the long head's, the vastus intermedius
+/// from the mean of the medial and lateral vasti; the other MTUs passive.
+pub fn ceinms_rt_mapping(subject: &Subject, channels: &[String]) -> EmgMapping {
+    let mut mapping = EmgMapping::by_name(subject, channels).expect("mapping");
+    let entry = |mtu: &str, from: &[&str]| MtuChannels {
+        mtu: mtu.into(),
+        channels: from
+            .iter()
+            .map(|c| WeightedChannel {
+                channel: (*c).into(),
+                weight: 1.0 / from.len() as f64,
+            })
+            .collect(),
+    };
+    mapping.mtus.push(entry("bifemsh_r", &["bifemlh_r"]));
+    mapping
+        .mtus
+        .push(entry("vas_int_r", &["vas_med_r", "vas_lat_r"]));
+    mapping
 }
 
 /// The walk36 trial of the CEINMS-RT data (61 s at 100 Hz: angles, EMG, moments, stances).
