@@ -24,25 +24,26 @@ use criterion::{
 use impulso_anneal::{AnnealParams, Objective};
 use impulso_benches::calibration::{CEINMS_DOFS, ceinms_case, ceinms_parameters, layout};
 use impulso_benches::cpu_time;
-use impulso_benches::subjects::{gait2392, gait2392_34, walk36};
+use impulso_benches::subjects::{gait2392, gait2392_34, walk36, with_tendon};
 use impulso_calibration::{
     Caching, Calibration, CalibrationObjective, CalibrationSettings, ObjectiveKind, Parallelism,
     RunControl,
 };
-use impulso_model::Tendon;
+use impulso_model::{Subject, Tendon};
 
 /// CEINMS's evaluation count in PEERS.md.
 const CEINMS_EVALUATIONS: u64 = 20_581;
 
-fn tendons() -> [(&'static str, Tendon); 2] {
+/// The gait2392 subject with each tendon model.
+fn subjects() -> [(&'static str, Subject); 2] {
+    let elastic = gait2392_34(&gait2392(), Tendon::ElasticEquilibrium);
     [
-        ("rigid", Tendon::Rigid),
-        ("elastic", Tendon::ElasticEquilibrium),
+        ("rigid", with_tendon(&elastic, Tendon::Rigid)),
+        ("elastic", elastic),
     ]
 }
 
 fn evaluation(c: &mut Criterion) {
-    let osim = gait2392();
     let trial = walk36();
     let dofs: Vec<String> = CEINMS_DOFS.iter().map(|d| d.to_string()).collect();
     let mut group = c.benchmark_group(
@@ -51,8 +52,7 @@ fn evaluation(c: &mut Criterion) {
     group.sampling_mode(SamplingMode::Flat);
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(4));
-    for (label, tendon) in tendons() {
-        let subject = gait2392_34(&osim, tendon);
+    for (label, subject) in subjects() {
         let case = ceinms_case(&subject, &trial);
         let layout = layout(&subject, &ceinms_parameters(), &dofs);
         let n = layout.len();
@@ -97,15 +97,13 @@ fn evaluation(c: &mut Criterion) {
 }
 
 fn run(c: &mut Criterion) {
-    let osim = gait2392();
     let trial = walk36();
     let dofs: Vec<String> = CEINMS_DOFS.iter().map(|d| d.to_string()).collect();
     let mut group = c.benchmark_group("calibration/run, CEINMS case and annealing");
     group.sampling_mode(SamplingMode::Flat);
     group.sample_size(10);
     group.throughput(Throughput::Elements(CEINMS_EVALUATIONS));
-    for (label, tendon) in tendons() {
-        let subject = gait2392_34(&osim, tendon);
+    for (label, subject) in subjects() {
         let case = ceinms_case(&subject, &trial);
         let layout = layout(&subject, &ceinms_parameters(), &dofs);
         let mut settings = CalibrationSettings::recommended();
@@ -118,9 +116,9 @@ fn run(c: &mut Criterion) {
             ..settings.anneal
         };
         settings.objective.kind = ObjectiveKind::Ceinms;
-        group.measurement_time(Duration::from_secs(match tendon {
-            Tendon::Rigid => 20,
-            Tendon::ElasticEquilibrium => 60,
+        group.measurement_time(Duration::from_secs(match subject.tendon {
+            Tendon::Rigid => 15,
+            Tendon::ElasticEquilibrium => 40,
         }));
         group.bench_function(
             BenchmarkId::new(format!("{label}, 20581 evaluations"), layout.len()),

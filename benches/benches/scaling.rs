@@ -31,7 +31,7 @@ use impulso_anneal::{AnnealParams, Objective};
 use impulso_benches::calibration::{CEINMS_DOFS, layout, stances};
 use impulso_benches::cpu_time;
 use impulso_benches::subjects::{
-    excitations, gait2392, gait2392_34, gait2392_92, poses, replicated, walk36,
+    excitations, gait2392, gait2392_34, gait2392_92, poses, replicated, walk36, with_tendon,
 };
 use impulso_calibration::{
     Caching, Calibration, CalibrationObjective, CalibrationSettings, Layout, ModelTrial,
@@ -57,18 +57,20 @@ fn model_frame(c: &mut Criterion) {
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(4));
     group.throughput(Throughput::Elements(FRAMES as u64));
+    let elastic_34 = gait2392_34(&osim, Tendon::ElasticEquilibrium);
+    let elastic_92 = gait2392_92(&osim, Tendon::ElasticEquilibrium);
     for (label, tendon) in [
         ("elastic", Tendon::ElasticEquilibrium),
         ("rigid", Tendon::Rigid),
     ] {
-        let base = gait2392_34(&osim, tendon);
+        let base = with_tendon(&elastic_34, tendon);
         let mut cases: Vec<(String, Subject)> = REPLICATED
             .iter()
             .map(|&n| (format!("{label}, replicated, cpu"), replicated(&base, n)))
             .collect();
         cases.push((
             format!("{label}, gait2392 92, cpu"),
-            gait2392_92(&osim, tendon),
+            with_tendon(&elastic_92, tendon),
         ));
         for (name, subject) in cases {
             let n = subject.mtus.len();
@@ -163,9 +165,10 @@ fn calibration(c: &mut Criterion) {
     let trial = walk36();
     let dofs: Vec<String> = CEINMS_DOFS.iter().map(|d| d.to_string()).collect();
     let set = impulso_benches::calibration::ceinms_parameters();
+    let elastic = gait2392_34(&osim, Tendon::ElasticEquilibrium);
     let subjects = [
-        ("rigid", gait2392_34(&osim, Tendon::Rigid)),
-        ("elastic", gait2392_34(&osim, Tendon::ElasticEquilibrium)),
+        ("rigid", with_tendon(&elastic, Tendon::Rigid)),
+        ("elastic", elastic),
     ];
 
     let mut group = c.benchmark_group("scaling/calibration evaluation, trials");

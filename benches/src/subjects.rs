@@ -31,6 +31,13 @@ pub fn gait2392_34(model: &impulso_osim::Model, tendon: Tendon) -> Subject {
         .0
 }
 
+/// `subject` with another tendon model (the kinematics fit is the slow part of building one).
+pub fn with_tendon(subject: &Subject, tendon: Tendon) -> Subject {
+    let mut out = subject.clone();
+    out.tendon = tendon;
+    out
+}
+
 /// Every muscle of gait2392 (92: both legs and the trunk) about every coordinate they span
 /// (17 DOFs: both legs' hips, knees, ankles, subtalar and toe joints, the lumbar joint).
 pub fn gait2392_92(model: &impulso_osim::Model, tendon: Tendon) -> Subject {
