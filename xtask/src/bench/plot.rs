@@ -72,6 +72,20 @@ fn range(values: impl Iterator<Item = f64>, log: bool, from_zero: bool) -> (f64,
     }
 }
 
+/// An axis label without trailing zeros: `1000000`, `2.5`, `0.02`.
+fn tick(v: &f64) -> String {
+    let text = if v.abs() >= 100.0 {
+        format!("{v:.0}")
+    } else {
+        format!("{v:.3}")
+    };
+    if text.contains('.') {
+        text.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        text
+    }
+}
+
 impl Chart {
     /// Renders the chart as an SVG document of `size` pixels.
     pub fn render(&self, size: (u32, u32)) -> Result<String> {
@@ -112,6 +126,8 @@ impl Chart {
             .x_desc(self.x_label.as_str())
             .y_desc(self.y_label.as_str())
             .light_line_style(RGBColor(235, 235, 235))
+            .x_label_formatter(&tick)
+            .y_label_formatter(&tick)
             .label_style(("sans-serif", 12))
             .draw()
             .map_err(err)?;
@@ -173,6 +189,14 @@ mod tests {
         chart.log_x = true;
         chart.log_y = true;
         assert!(chart.render((640, 400)).unwrap().contains("MTUs"));
+    }
+
+    #[test]
+    fn ticks_are_compact() {
+        assert_eq!(tick(&1_000_000.0), "1000000");
+        assert_eq!(tick(&50.0), "50");
+        assert_eq!(tick(&2.5), "2.5");
+        assert_eq!(tick(&0.02), "0.02");
     }
 
     #[test]
