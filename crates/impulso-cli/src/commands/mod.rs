@@ -1,6 +1,7 @@
 //! One module per subcommand: its arguments (clap) and what it runs.
 
 pub mod calibrate;
+pub mod ceinms;
 pub mod envelope;
 pub mod inspect;
 pub mod kinematics;

@@ -1,0 +1,290 @@
+//! `impulso ceinms`: run CEINMS 0.9 setups with Impulso, writing what CEINMS writes.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use impulso_ceinms::{
+    CeinmsModel, CeinmsTrial, OUTPUT_FILES, Tendon, read_excitation_generator, read_execution,
+    read_input_data, read_run_setup, read_subject,
+};
+
+/// Run CEINMS 0.9 files with Impulso: the same inputs, the same outputs, much faster.
+///
+/// `impulso ceinms run` reads a CEINMS subject, trial (inputData), excitation generator and
+/// execution file and writes CEINMS's output files (Activations.sto, FiberLenghts.sto [sic],
+/// NormFiberLengths.sto, FiberVelocities.sto, NormFiberVelocities.sto, PennationAngles.sto,
+/// MuscleForces.sto, Torques.sto) in CEINMS's format. docs/ceinms.md lists the conventions.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    command: CeinmsCommand,
+}
+
+#[derive(Debug, clap::Subcommand)]
+enum CeinmsCommand {
+    Run(RunArgs),
+    Calibrate(CalibrateArgs),
+}
+
+/// Run a subject open loop, offline, on one trial, as CEINMS's `CEINMS -S setup.xml` does.
+///
+/// Give either --setup (a ceinmsSetup.xml naming the four files) or the four files. Relative
+/// paths inside the XML files are resolved from each file's folder, as CEINMS does. Supported:
+/// open loop, offline, exponential activation, stiff or equilibrium-elastic tendon.
+#[derive(Debug, clap::Args)]
+struct RunArgs {
+    /// A CEINMS setup file (ceinmsSetup.xml: subjectFile, inputDataFile, executionFile,
+    /// excitationGeneratorFile, outputDirectory).
+    #[arg(long, conflicts_with_all = ["subject", "trial", "excitation_generator", "execution"])]
+    setup: Option<PathBuf>,
+    /// The subject (CEINMS 0.9 subject.xml, or a CEINMS-RT subject).
+    #[arg(long, required_unless_present = "setup")]
+    subject: Option<PathBuf>,
+    /// The trial: a CEINMS inputData XML file naming the .sto files.
+    #[arg(long, required_unless_present = "setup")]
+    trial: Option<PathBuf>,
+    /// The excitation generator (input signals → MTU excitations).
+    #[arg(long, required_unless_present = "setup")]
+    excitation_generator: Option<PathBuf>,
+    /// The execution file (tendon and activation models, offline).
+    #[arg(long, required_unless_present = "setup")]
+    execution: Option<PathBuf>,
+    /// The folder to write to (created if needed; default: the setup's outputDirectory).
+    #[arg(short = 'o', long = "output")]
+    output: Option<PathBuf>,
+    /// Print nothing but errors.
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+/// Runs `impulso ceinms …`.
+pub fn run(args: Args) -> Result<()> {
+    match args.command {
+        CeinmsCommand::Run(run) => run_open_loop(run),
+        CeinmsCommand::Calibrate(c) => run_calibrate(c),
+    }
+}
+
+fn run_open_loop(args: RunArgs) -> Result<()> {
+    let start = Instant::now();
+    let (subject_file, trial_file, generator_file, execution_file, setup_output) = match &args.setup
+    {
+        Some(setup) => {
+            let s = read_run_setup(setup)?;
+            (
+                s.subject,
+                s.input_data,
+                s.excitation_generator,
+                s.execution,
+                s.output_directory,
+            )
+        }
+        None => (
+            required(args.subject, "--subject")?,
+            required(args.trial, "--trial")?,
+            required(args.excitation_generator, "--excitation-generator")?,
+            required(args.execution, "--execution")?,
+            None,
+        ),
+    };
+    let Some(output) = args.output.or(setup_output) else {
+        bail!("give the output folder with -o (the setup file has no <outputDirectory>)");
+    };
+    let subject = read_subject(&subject_file)?;
+    let generator = read_excitation_generator(&generator_file)?;
+    let execution = read_execution(&execution_file)?;
+    let input = read_input_data(&trial_file)?;
+    let trial = CeinmsTrial::load(&input, &subject, &generator)?;
+    let model = CeinmsModel::new(&subject, &execution)?;
+    let prepared = model.prepare(&trial)?;
+    let run = model.run(&prepared)?;
+    std::fs::create_dir_all(&output)
+        .with_context(|| format!("creating the output folder {}", output.display()))?;
+    run.write(&output)?;
+    if !args.quiet {
+        let clamped = prepared
+            .excitations
+            .iter()
+            .zip(&run.mtu_names)
+            .filter_map(|(e, name)| {
+                let n = e.iter().filter(|v| !(0.0..=1.0).contains(*v)).count();
+                (n > 0).then(|| format!("{name} ({n})"))
+            })
+            .collect::<Vec<_>>();
+        if !clamped.is_empty() {
+            eprintln!(
+                "warning: excitations outside [0, 1] were clamped, as CEINMS clamps them: {}",
+                clamped.join(", ")
+            );
+        }
+        println!(
+            "{} frames ({:.3}–{:.3} s), {} MTUs, {} DOFs, {} tendon: wrote {} files to {} in {:.0} ms",
+            prepared.frames(),
+            prepared.time.first().copied().unwrap_or(0.0),
+            prepared.time.last().copied().unwrap_or(0.0),
+            run.mtu_names.len(),
+            run.dof_names.len(),
+            match execution.tendon {
+                Tendon::Stiff => "stiff".to_string(),
+                Tendon::EquilibriumElastic { tolerance }
+                | Tendon::IntegrationElastic { tolerance } =>
+                    format!("equilibrium-elastic (to {tolerance:e} m)"),
+            },
+            OUTPUT_FILES.len(),
+            output.display(),
+            start.elapsed().as_secs_f64() * 1e3
+        );
+    }
+    Ok(())
+}
+
+fn required(value: Option<PathBuf>, flag: &str) -> Result<PathBuf> {
+    value.with_context(|| format!("{flag} is required without --setup"))
+}
+
+/// Calibrate a subject as CEINMS's `CEINMScalibrate -S setup.xml` does, and write the
+/// calibrated subject in CEINMS's format.
+///
+/// Give either --setup (a ceinmsCalibrationSetup.xml naming the subject, the excitation
+/// generator, the calibration file and the output subject) or the three input files and -o.
+/// Each step of the calibration file is run in turn: simulated annealing (Corana/Goffe) with
+/// the file's NS, NT, T, rt, epsilon, noEpsilon and CEINMS's evaluation count (its budget is
+/// checked after each temperature), CEINMS's minimizeTorqueError objective, the step's
+/// parameter set, every trial simulated as `impulso ceinms run` simulates it. Ctrl-C stops the
+/// annealing and writes the best subject found so far.
+#[derive(Debug, clap::Args)]
+struct CalibrateArgs {
+    /// A CEINMS calibration setup file (ceinmsCalibrationSetup.xml).
+    #[arg(long, conflicts_with_all = ["subject", "excitation_generator", "calibration"])]
+    setup: Option<PathBuf>,
+    /// The uncalibrated subject.
+    #[arg(long, required_unless_present = "setup")]
+    subject: Option<PathBuf>,
+    /// The excitation generator.
+    #[arg(long, required_unless_present = "setup")]
+    excitation_generator: Option<PathBuf>,
+    /// The calibration file (algorithm, model, steps, trials).
+    #[arg(long, required_unless_present = "setup")]
+    calibration: Option<PathBuf>,
+    /// Where to write the calibrated subject (default: the setup's outputSubjectFile).
+    #[arg(short = 'o', long = "output")]
+    output: Option<PathBuf>,
+    /// The annealer's random seed (the same seed gives the same calibration).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Print nothing but errors.
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+fn run_calibrate(args: CalibrateArgs) -> Result<()> {
+    use impulso_calibration::{Calibration as Annealing, RunControl, RunProgress};
+    use impulso_ceinms::{
+        calibrated_subject, calibration_settings, prepare_calibration, read_calibration,
+        read_calibration_setup, write_subject,
+    };
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicBool, Ordering};
+
+    let (subject_file, generator_file, calibration_file, setup_output) = match &args.setup {
+        Some(setup) => {
+            let s = read_calibration_setup(setup)?;
+            (
+                s.subject,
+                s.excitation_generator,
+                s.calibration,
+                Some(s.output_subject),
+            )
+        }
+        None => (
+            required(args.subject, "--subject")?,
+            required(args.excitation_generator, "--excitation-generator")?,
+            required(args.calibration, "--calibration")?,
+            None,
+        ),
+    };
+    let Some(output) = args.output.or(setup_output) else {
+        bail!("give the calibrated subject's path with -o");
+    };
+    let mut subject = read_subject(&subject_file)?;
+    let generator = read_excitation_generator(&generator_file)?;
+    let calibration = read_calibration(&calibration_file)?;
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        // A second handler cannot be installed (e.g. in tests): run without one.
+        let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
+    }
+    let mut sequence = Vec::new();
+    for step in 0..calibration.steps.len() {
+        let start = Instant::now();
+        let prepared = prepare_calibration(&subject, &generator, &calibration, step)?;
+        let n = prepared.layout.len();
+        let settings = calibration_settings(&calibration.annealing, n, args.seed);
+        let budget = settings.anneal.max_evaluations;
+        let layout = prepared.layout.clone();
+        let mut annealing = Annealing::new(layout.clone(), prepared.trials, settings)?;
+        let initial = annealing.evaluate(&layout.start())?;
+        let bar = if args.quiet {
+            indicatif::ProgressBar::hidden()
+        } else {
+            let bar = indicatif::ProgressBar::new(budget);
+            bar.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{elapsed_precise} [{bar:40}] {pos}/{len} evaluations {msg}",
+                )?
+                .progress_chars("=> "),
+            );
+            bar
+        };
+        let mut progress = |p: &RunProgress| {
+            bar.set_position(p.evaluations);
+            bar.set_message(format!(
+                "best {:.4}, T = {:.3e}",
+                p.best_value, p.temperature
+            ));
+        };
+        let mut control = RunControl::new()
+            .with_stop(&stop)
+            .with_progress(&mut progress);
+        let outcome = annealing.run(&mut control)?;
+        bar.finish_and_clear();
+        sequence.push(format!(
+            "{}#{}",
+            calibration_file
+                .file_name()
+                .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
+            step + 1
+        ));
+        subject = calibrated_subject(
+            &subject,
+            &layout,
+            &outcome.best,
+            &subject_file.to_string_lossy(),
+            &sequence,
+        );
+        if !args.quiet {
+            println!(
+                "step {}: {} parameters, DOFs {}: objective {:.4} → {:.4} in {} evaluations, {:.1} s ({:?})",
+                step + 1,
+                n,
+                calibration.steps[step].dofs.join(" "),
+                initial,
+                outcome.best_value,
+                outcome.evaluations,
+                start.elapsed().as_secs_f64(),
+                outcome.status
+            );
+        }
+        if stop.load(Ordering::Relaxed) {
+            eprintln!("stopped: writing the best subject found so far");
+            break;
+        }
+    }
+    write_subject(&output, &subject)?;
+    if !args.quiet {
+        println!("wrote the calibrated subject to {}", output.display());
+    }
+    Ok(())
+}
