@@ -11,7 +11,7 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use impulso_benches::fixtures;
+use impulso_benches::{cpu_time, fixtures};
 use impulso_ceinms::{
     CeinmsModel, CeinmsTrial, PreparedTrial, read_excitation_generator, read_execution,
     read_subject,
@@ -34,16 +34,6 @@ fn case(dofs: usize, execution: &str) -> (CeinmsModel, CeinmsTrial, PreparedTria
     (model, trial, prepared)
 }
 
-/// The calling thread's CPU time (Linux `/proc/thread-self/schedstat`), which other jobs on a
-/// shared machine do not inflate.
-fn thread_cpu() -> Duration {
-    let ns = std::fs::read_to_string("/proc/thread-self/schedstat")
-        .ok()
-        .and_then(|s| s.split_whitespace().next()?.parse().ok())
-        .expect("/proc/thread-self/schedstat (Linux)");
-    Duration::from_nanos(ns)
-}
-
 /// Benchmarks `work` twice: `wall` (criterion's clock) and `cpu` (the thread's CPU time).
 fn both<I>(
     group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
@@ -60,15 +50,7 @@ fn both<I>(
     group.bench_with_input(
         BenchmarkId::new(format!("cpu/{name}"), parameter),
         input,
-        |b, i| {
-            b.iter_custom(|iters| {
-                let start = thread_cpu();
-                for _ in 0..iters {
-                    work(black_box(i));
-                }
-                thread_cpu() - start
-            })
-        },
+        |b, i| b.iter_custom(|iters| cpu_time(iters, || work(black_box(i)))),
     );
 }
 
