@@ -13,7 +13,10 @@
 //!   accepted move adds a buffer swap).
 //! * `calibration/run …`: a whole calibration with CEINMS's annealing (T0 = 20, r_T = 0.1,
 //!   N_S = 10, N_T = 2) and its evaluation count (20 581; CEINMS: 24.5 s stiff, 172.1 s
-//!   elastic; the paper: 21 h 24 min on 8 trials).
+//!   elastic), and a calibration as the paper's fifth test times it (21 h 24 min on eight
+//!   calibration trials): eight walk36 stance windows (0.3 s lead-in each), hip, knee and
+//!   ankle flexion, SPEC §9's 181 parameters, [`CalibrationSettings::recommended`] (budget
+//!   60 000 evaluations), trials in parallel, elastic tendons.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -22,12 +25,12 @@ use criterion::{
     BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main,
 };
 use impulso_anneal::{AnnealParams, Objective};
-use impulso_benches::calibration::{CEINMS_DOFS, ceinms_case, ceinms_parameters, layout};
+use impulso_benches::calibration::{CEINMS_DOFS, ceinms_case, ceinms_parameters, layout, stances};
 use impulso_benches::cpu_time;
 use impulso_benches::subjects::{gait2392, gait2392_34, walk36, with_tendon};
 use impulso_calibration::{
     Caching, Calibration, CalibrationObjective, CalibrationSettings, ObjectiveKind, Parallelism,
-    RunControl,
+    ParameterSet, RunControl,
 };
 use impulso_model::{Subject, Tendon};
 
@@ -138,5 +141,35 @@ fn run(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, evaluation, run);
+fn paper_run(c: &mut Criterion) {
+    let trial = walk36();
+    let dofs: Vec<String> = CEINMS_DOFS.iter().map(|d| d.to_string()).collect();
+    let [_, (_, subject)] = subjects();
+    let windows = stances(&subject, &trial, 8, &dofs);
+    let layout = layout(&subject, &ParameterSet::sartori2013(), &dofs);
+    let settings = CalibrationSettings::recommended();
+    let calibrate = || {
+        let mut calibration = Calibration::new(layout.clone(), windows.clone(), settings.clone())
+            .expect("calibration");
+        calibration.run(&mut RunControl::new()).expect("run")
+    };
+    let outcome = calibrate();
+    eprintln!(
+        "8 stance windows, {} parameters: {} evaluations, objective {:.4}",
+        layout.len(),
+        outcome.evaluations,
+        outcome.best_value
+    );
+    let mut group = c.benchmark_group("calibration/run, 8 stance windows, recommended settings");
+    group.sampling_mode(SamplingMode::Flat);
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(60));
+    group.throughput(Throughput::Elements(outcome.evaluations));
+    group.bench_function(BenchmarkId::new("elastic, rayon", layout.len()), |b| {
+        b.iter(|| calibrate().best_value)
+    });
+    group.finish();
+}
+
+criterion_group!(benches, evaluation, run, paper_run);
 criterion_main!(benches);

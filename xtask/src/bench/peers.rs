@@ -214,6 +214,56 @@ const ROWS: &[Row] = &[
         ),
         peer_name: "CEINMS 0.9",
     },
+    Row {
+        figure: "one calibration objective evaluation, CEINMS case (1000 frames, 147 parameters), rigid tendon",
+        ours: Ours::Id(
+            "calibration/objective evaluation, CEINMS case (34 MTUs, 1000 frames, 3 DOFs)/rigid, any coordinate, cpu/147",
+        ),
+        per: Per::Iteration,
+        peer: Peer::Fixed(
+            1.19e-3,
+            "CEINMS 0.9, stiff tendon, per evaluation (PEERS.md)",
+        ),
+        peer_name: "CEINMS 0.9",
+    },
+    Row {
+        figure: "one calibration objective evaluation, CEINMS case, elastic tendon",
+        ours: Ours::Id(
+            "calibration/objective evaluation, CEINMS case (34 MTUs, 1000 frames, 3 DOFs)/elastic, any coordinate, cpu/147",
+        ),
+        per: Per::Iteration,
+        peer: Peer::Fixed(
+            8.36e-3,
+            "CEINMS 0.9, equilibrium elastic, per evaluation (PEERS.md)",
+        ),
+        peer_name: "CEINMS 0.9",
+    },
+    Row {
+        figure: "whole calibration, CEINMS case and annealing (20 581 evaluations), rigid tendon",
+        ours: Ours::Id("calibration/run, CEINMS case and annealing/rigid, 20581 evaluations/147"),
+        per: Per::Iteration,
+        peer: Peer::Fixed(24.5, "CEINMS 0.9, stiff tendon (PEERS.md)"),
+        peer_name: "CEINMS 0.9",
+    },
+    Row {
+        figure: "whole calibration, CEINMS case and annealing (20 581 evaluations), elastic tendon",
+        ours: Ours::Id("calibration/run, CEINMS case and annealing/elastic, 20581 evaluations/147"),
+        per: Per::Iteration,
+        peer: Peer::Fixed(172.1, "CEINMS 0.9, equilibrium elastic (PEERS.md)"),
+        peer_name: "CEINMS 0.9",
+    },
+    Row {
+        figure: "whole calibration on 8 trials (8 stance windows, 181 parameters, elastic, rayon)",
+        ours: Ours::Id(
+            "calibration/run, 8 stance windows, recommended settings/elastic, rayon/181",
+        ),
+        per: Per::Iteration,
+        peer: Peer::Fixed(
+            77_040.0,
+            "the paper: 21 h 24 min on 8 calibration trials (Intel i7, 2013)",
+        ),
+        peer_name: "Sartori et al. 2013",
+    },
 ];
 
 /// A resolved row: our record and both times in seconds.
