@@ -1,140 +1,175 @@
-//! One evaluation of the calibration objective on the full problem of `impulso calibrate`'s
-//! figure: the 34-MTU, 6-DOF gait2392 subject (elastic or rigid tendons), EMG-driven, on the six
-//! calibration stances of the fixture (stances 10 and 30 of walk36, walk45 and run81, each with
-//! 0.3 s of lead-in: 523 simulated frames, 343 scored), SPEC §9's 181 coordinates.
+//! Calibration (`impulso-calibration`) on CEINMS's case of `PEERS.md`: walk36 0.01–10 s
+//! (1000 frames at 100 Hz), the 34 gait2392 right-leg MTUs (generic parameters, kinematics
+//! fitted from the .osim), EMG-driven as CEINMS-RT maps the 9 envelopes, hip, knee and ankle
+//! flexion scored with CEINMS's objective, CEINMS's 147 parameters (`C1, C2, A, l_ts` per MTU,
+//! 11 strength groups).
 //!
-//! Three kinds of evaluation, as the annealer makes them:
-//! * `c1 move`: one MTU's filter coefficient changes — that MTU is re-simulated on the six
-//!   stances, the two DOFs it spans are summed again;
-//! * `strength move`: a strength group changes — nothing is re-simulated;
-//! * `full`: every coordinate changes (the first evaluation, a restart, or every evaluation of
-//!   an annealer without the cache) — all 34 MTUs are re-simulated.
-//!
-//! Each with the trials evaluated one after the other (`serial`) or in parallel (`trials`).
-//! Wall clock: on a machine shared with other jobs, read the serial figures.
+//! * `calibration/objective evaluation …`: one annealing move, evaluated. `any coordinate`
+//!   cycles through all 147 coordinates (a strength move re-simulates nothing, any other move
+//!   the one MTU it sets: the average an annealer sees; CEINMS: 1.19 ms stiff, 8.36 ms elastic
+//!   per evaluation); `one MTU re-simulated` cycles through the per-MTU coordinates only;
+//!   `no caching` re-simulates all 34 MTUs at every move (`Caching::Off`, what an annealer
+//!   that knows nothing of the model costs). Thread CPU time; the move is then rejected (an
+//!   accepted move adds a buffer swap).
+//! * `calibration/run …`: a whole calibration with CEINMS's annealing (T0 = 20, r_T = 0.1,
+//!   N_S = 10, N_T = 2) and its evaluation count (20 581; CEINMS: 24.5 s stiff, 172.1 s
+//!   elastic), and a calibration as the paper's fifth test times it (21 h 24 min on eight
+//!   calibration trials): eight walk36 stance windows (0.3 s lead-in each), hip, knee and
+//!   ankle flexion, SPEC §9's 181 parameters, [`CalibrationSettings::recommended`] (budget
+//!   60 000 evaluations), trials in parallel, elastic tendons.
 
 use std::hint::black_box;
-use std::sync::Arc;
+use std::time::Duration;
 
-use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use impulso_anneal::Objective;
-use impulso_benches::fixtures;
+use criterion::{
+    BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main,
+};
+use impulso_anneal::{AnnealParams, Objective};
+use impulso_benches::calibration::{CEINMS_DOFS, ceinms_case, ceinms_parameters, layout, stances};
+use impulso_benches::cpu_time;
+use impulso_benches::subjects::{gait2392, gait2392_34, walk36, with_tendon};
 use impulso_calibration::{
-    Caching, CalibrationObjective, Layout, ModelTrial, ObjectiveSettings, Parallelism,
-    ParameterSet, SubjectTable, TrialScore, Window, window_trial,
+    Caching, Calibration, CalibrationObjective, CalibrationSettings, ObjectiveKind, Parallelism,
+    ParameterSet, RunControl,
 };
-use impulso_core::StanceDetector;
-use impulso_io::{TrialFiles, load_trial};
-use impulso_model::{
-    EmgDrive, EmgMapping, Model, ModelOptions, OsimSubjectOptions, Subject, Tendon,
-    subject_from_osim,
-};
+use impulso_model::{Subject, Tendon};
 
-fn subject() -> Subject {
-    let osim =
-        impulso_osim::Model::from_file(fixtures().join("models/gait2392_thelen2003muscle.osim"))
-            .expect("fixture");
-    subject_from_osim(&osim, &OsimSubjectOptions::default(), &|_, _| {})
-        .expect("gait2392 subject")
-        .0
-}
+/// CEINMS's evaluation count in PEERS.md.
+const CEINMS_EVALUATIONS: u64 = 20_581;
 
-fn trials(subject: &Subject) -> Vec<(ModelTrial, TrialScore)> {
-    let model = Arc::new(Model::new(subject, 100.0, ModelOptions::default()).expect("model"));
-    let mut out = Vec::new();
-    for task in ["walk36", "walk45", "run81"] {
-        let files = TrialFiles::ceinms_rt(fixtures().join("ceinmsrt-lowerlimb").join(task));
-        let trial = load_trial(task, &files, &StanceDetector::default()).expect("fixture");
-        let emg = trial.emg.clone().expect("EMG");
-        let mapping = EmgMapping::by_name(subject, emg.names()).expect("mapping");
-        for i in [10, 30] {
-            let s = trial.stances[i];
-            let mut drive = EmgDrive::new(subject, emg.clone(), &mapping).expect("drive");
-            out.push(
-                window_trial(
-                    format!("{task}#{i}"),
-                    subject,
-                    model.clone(),
-                    &trial,
-                    Window {
-                        start: s.start,
-                        end: s.end,
-                        lead_in: 0.3,
-                    },
-                    &mut drive,
-                    &subject.dofs,
-                    ObjectiveSettings::default(),
-                )
-                .expect("calibration trial"),
-            );
-        }
-    }
-    out
+/// The gait2392 subject with each tendon model.
+fn subjects() -> [(&'static str, Subject); 2] {
+    let elastic = gait2392_34(&gait2392(), Tendon::ElasticEquilibrium);
+    [
+        ("rigid", with_tendon(&elastic, Tendon::Rigid)),
+        ("elastic", elastic),
+    ]
 }
 
 fn evaluation(c: &mut Criterion) {
-    let elastic = subject();
-    let mut rigid = elastic.clone();
-    rigid.tendon = Tendon::Rigid;
-    let mut group = c.benchmark_group("calibration objective (34 MTUs, 6 DOFs, 6 stances)");
-    for (tendon, subject) in [("elastic", &elastic), ("rigid", &rigid)] {
-        let trials = trials(subject);
-        let layout = Layout::resolve(
-            &ParameterSet::sartori2013(),
-            &SubjectTable::from_subject(subject).expect("table"),
-            &subject.dofs,
-        )
-        .expect("layout");
+    let trial = walk36();
+    let dofs: Vec<String> = CEINMS_DOFS.iter().map(|d| d.to_string()).collect();
+    let mut group = c.benchmark_group(
+        "calibration/objective evaluation, CEINMS case (34 MTUs, 1000 frames, 3 DOFs)",
+    );
+    group.sampling_mode(SamplingMode::Flat);
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(4));
+    for (label, subject) in subjects() {
+        let case = ceinms_case(&subject, &trial);
+        let layout = layout(&subject, &ceinms_parameters(), &dofs);
+        let n = layout.len();
         let start = layout.start();
-        let find = |label: &str| {
-            layout
-                .coordinates()
-                .iter()
-                .position(|c| c.label == label)
-                .expect("coordinate")
-        };
-        let c1 = find("c1[soleus_r]");
-        let strength = find("strength[uniarticular plantar flexors]");
-        for (parallel, parallelism) in [
-            ("serial", Parallelism::Serial),
-            ("trials", Parallelism::Trials),
+        let every: Vec<usize> = (0..n).collect();
+        let per_mtu: Vec<usize> = (0..n)
+            .filter(|&i| layout.coordinates()[i].quantity.needs_simulation())
+            .collect();
+        for (name, caching, moves) in [
+            ("any coordinate", Caching::PerMtu, &every),
+            ("one MTU re-simulated", Caching::PerMtu, &per_mtu),
+            ("no caching", Caching::Off, &every),
         ] {
             let mut objective = CalibrationObjective::new(
                 layout.clone(),
-                trials.clone(),
-                Caching::PerMtu,
-                parallelism,
+                vec![case.clone()],
+                caching,
+                Parallelism::Serial,
             )
             .expect("objective");
-            objective.evaluate(&start, None);
-            objective.accepted(&start, None);
-            for (kind, coordinate, value) in [
-                ("c1 move", Some(c1), -0.3),
-                ("strength move", Some(strength), 1.3),
-            ] {
-                let mut x = start.clone();
-                x[coordinate.expect("a move")] = value;
-                group.bench_function(
-                    BenchmarkId::new(format!("{tendon}/{kind}"), parallel),
-                    |b| b.iter(|| objective.evaluate(black_box(&x), coordinate)),
-                );
-            }
-            let x: Vec<f64> = layout
-                .coordinates()
-                .iter()
-                .map(|c| c.lower + 0.4 * (c.upper - c.lower))
-                .collect();
-            group.bench_function(BenchmarkId::new(format!("{tendon}/full"), parallel), |b| {
-                b.iter(|| objective.evaluate(black_box(&x), None))
+            let mut x = start.clone();
+            objective.evaluate(&x, None);
+            objective.accepted(&x, None);
+            let coordinates = layout.coordinates();
+            let mut k = 0;
+            let mut run = || {
+                k += 1;
+                let i = moves[k % moves.len()];
+                let c = &coordinates[i];
+                let f = if k % 2 == 0 { 0.37 } else { 0.63 };
+                x[i] = c.lower + f * (c.upper - c.lower);
+                let value = objective.evaluate(black_box(&x), Some(i));
+                x[i] = start[i];
+                value
+            };
+            group.bench_function(BenchmarkId::new(format!("{label}, {name}, cpu"), n), |b| {
+                b.iter_custom(|iters| cpu_time(iters, &mut run))
             });
         }
     }
     group.finish();
 }
 
-criterion_group! {
-    name = benches;
-    config = Criterion::default().sample_size(30);
-    targets = evaluation
+fn run(c: &mut Criterion) {
+    let trial = walk36();
+    let dofs: Vec<String> = CEINMS_DOFS.iter().map(|d| d.to_string()).collect();
+    let mut group = c.benchmark_group("calibration/run, CEINMS case and annealing");
+    group.sampling_mode(SamplingMode::Flat);
+    group.sample_size(10);
+    group.throughput(Throughput::Elements(CEINMS_EVALUATIONS));
+    for (label, subject) in subjects() {
+        let case = ceinms_case(&subject, &trial);
+        let layout = layout(&subject, &ceinms_parameters(), &dofs);
+        let mut settings = CalibrationSettings::recommended();
+        settings.anneal = AnnealParams {
+            initial_temperature: 20.0,
+            temperature_reduction: 0.1,
+            cycles_per_step_adjustment: 10,
+            step_adjustments_per_temperature: 2,
+            max_evaluations: CEINMS_EVALUATIONS,
+            ..settings.anneal
+        };
+        settings.objective.kind = ObjectiveKind::Ceinms;
+        group.measurement_time(Duration::from_secs(match subject.tendon {
+            Tendon::Rigid => 15,
+            Tendon::ElasticEquilibrium => 40,
+        }));
+        group.bench_function(
+            BenchmarkId::new(format!("{label}, 20581 evaluations"), layout.len()),
+            |b| {
+                b.iter(|| {
+                    let mut calibration =
+                        Calibration::new(layout.clone(), vec![case.clone()], settings.clone())
+                            .expect("calibration");
+                    calibration
+                        .run(&mut RunControl::new())
+                        .expect("run")
+                        .best_value
+                })
+            },
+        );
+    }
+    group.finish();
 }
+
+fn paper_run(c: &mut Criterion) {
+    let trial = walk36();
+    let dofs: Vec<String> = CEINMS_DOFS.iter().map(|d| d.to_string()).collect();
+    let [_, (_, subject)] = subjects();
+    let windows = stances(&subject, &trial, 8, &dofs);
+    let layout = layout(&subject, &ParameterSet::sartori2013(), &dofs);
+    let settings = CalibrationSettings::recommended();
+    let calibrate = || {
+        let mut calibration = Calibration::new(layout.clone(), windows.clone(), settings.clone())
+            .expect("calibration");
+        calibration.run(&mut RunControl::new()).expect("run")
+    };
+    let outcome = calibrate();
+    eprintln!(
+        "8 stance windows, {} parameters: {} evaluations, objective {:.4}",
+        layout.len(),
+        outcome.evaluations,
+        outcome.best_value
+    );
+    let mut group = c.benchmark_group("calibration/run, 8 stance windows, recommended settings");
+    group.sampling_mode(SamplingMode::Flat);
+    group.sample_size(10);
+    group.measurement_time(Duration::from_secs(60));
+    group.throughput(Throughput::Elements(outcome.evaluations));
+    group.bench_function(BenchmarkId::new("elastic, rayon", layout.len()), |b| {
+        b.iter(|| calibrate().best_value)
+    });
+    group.finish();
+}
+
+criterion_group!(benches, evaluation, run, paper_run);
 criterion_main!(benches);
