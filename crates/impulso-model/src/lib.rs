@@ -174,7 +174,9 @@ pub use error::{ModelError, Result};
 pub use geometry::TrialGeometry;
 pub use groups::{GAIT2392_STRENGTH_GROUPS, StrengthGroup, gait2392_strength_groups};
 pub use model::{Model, ModelOptions};
-pub use osim::{GAIT_BOX_DEGREES, GridAxis, Notes, OsimSubjectOptions, subject_from_osim};
+pub use osim::{
+    GAIT_BOX_DEGREES, GridAxis, Notes, OsimLengthSampler, OsimSubjectOptions, subject_from_osim,
+};
 pub use output::{FrameOutput, MtuTrace, Quantity, TrialOutput};
 pub use prepared::PreparedTrial;
 pub use subject::{Activation, SUBJECT_FORMAT, SUBJECT_VERSION, Subject, SubjectMtu, Tendon};

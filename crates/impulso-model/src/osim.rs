@@ -103,8 +103,11 @@ impl Default for OsimSubjectOptions {
     }
 }
 
-/// Lengths from the model, one evaluator per thread (kept in a pool between calls).
-struct OsimSampler<'a> {
+/// An OpenSim model's exact MTU lengths as the [`LengthSampler`] the kinematics fit samples
+/// (`impulso-kinematics`): the grid DOFs are set in the model's default pose, the other
+/// coordinates keep their defaults. One evaluator per thread, kept in a pool between calls, so
+/// the fit's parallel sampling allocates only the first time a thread samples.
+pub struct OsimLengthSampler<'a> {
     template: &'a MtuEvaluator,
     pool: Mutex<Vec<MtuEvaluator>>,
     default: Vec<f64>,
@@ -112,7 +115,20 @@ struct OsimSampler<'a> {
     columns: Vec<usize>,
 }
 
-impl LengthSampler for OsimSampler<'_> {
+impl<'a> OsimLengthSampler<'a> {
+    /// A sampler of `template`'s MTUs: `default_pose` holds every model coordinate (radians or
+    /// metres), `columns[k]` is the model coordinate of the fit's `k`-th DOF.
+    pub fn new(template: &'a MtuEvaluator, default_pose: Vec<f64>, columns: Vec<usize>) -> Self {
+        Self {
+            template,
+            pool: Mutex::new(Vec::new()),
+            default: default_pose,
+            columns,
+        }
+    }
+}
+
+impl LengthSampler for OsimLengthSampler<'_> {
     fn lengths(
         &self,
         pose: &[f64],
@@ -303,12 +319,7 @@ pub fn subject_from_osim(
     let names: Vec<&str> = muscles.iter().map(|(n, _)| n.as_str()).collect();
     let none: [&str; 0] = [];
     let template = model.evaluator(&names, &none)?;
-    let sampler = OsimSampler {
-        template: &template,
-        pool: Mutex::new(Vec::new()),
-        default,
-        columns: columns.clone(),
-    };
+    let sampler = OsimLengthSampler::new(&template, default, columns.clone());
     if options.kink_scan {
         let kinks = detect_kinks(&spec, &spans, &sampler, &KinkOptions::default())?;
         breaks = merge_breaks(&breaks, &kinks, 1e-3);

@@ -10,9 +10,8 @@ use impulso_core::ids::gait2392;
 use impulso_core::normalize::{STANCE_POINTS, time_normalize};
 use impulso_core::{Stance, TimeSeries};
 use impulso_model::{
-    EmgDrive, EmgMapping, Model, ModelOptions, MtuChannels, OsimSubjectOptions, OutsideStance,
-    PreparedTrial, Quantity, Subject, TrialGeometry, WeightedChannel, XpStanceDrive,
-    subject_from_osim,
+    EmgDrive, EmgMapping, Model, ModelOptions, OsimSubjectOptions, OutsideStance, PreparedTrial,
+    Quantity, Subject, TrialGeometry, XpStanceDrive, subject_from_osim,
 };
 
 use super::curves::{Curves, Predicted, TaskCurves};
@@ -67,41 +66,13 @@ pub fn generic_subject(report: &mut Report) -> Result<Subject> {
 
 /// The CEINMS-RT subject's excitation generator: each of the nine channels drives its MTU,
 /// `bifemlh` also `bifemsh`, `vas_int` = ½ `vas_med` + ½ `vas_lat`; the other 23 MTUs get no
-/// excitation (fixtures/ceinms-reference/inputs/excitationGenerator.xml).
+/// excitation (fixtures/ceinms-reference/inputs/excitationGenerator.xml), as the mapping file
+/// users pass to `impulso run --emg-mapping`: `fixtures/ceinmsrt-lowerlimb/emg_mapping.json`.
 pub fn emg_mapping() -> EmgMapping {
-    let one = |mtu: &str, channel: &str| MtuChannels {
-        mtu: mtu.into(),
-        channels: vec![WeightedChannel {
-            channel: channel.into(),
-            weight: 1.0,
-        }],
-    };
-    let mut mtus: Vec<MtuChannels> = [
-        "soleus_r",
-        "med_gas_r",
-        "lat_gas_r",
-        "tib_ant_r",
-        "semimem_r",
-        "bifemlh_r",
-        "vas_lat_r",
-        "rect_fem_r",
-        "vas_med_r",
-    ]
-    .iter()
-    .map(|c| one(c, c))
-    .collect();
-    mtus.push(one("bifemsh_r", "bifemlh_r"));
-    mtus.push(MtuChannels {
-        mtu: "vas_int_r".into(),
-        channels: ["vas_med_r", "vas_lat_r"]
-            .iter()
-            .map(|c| WeightedChannel {
-                channel: (*c).into(),
-                weight: 0.5,
-            })
-            .collect(),
-    });
-    EmgMapping { mtus }
+    EmgMapping::from_json(include_str!(
+        "../../../fixtures/ceinmsrt-lowerlimb/emg_mapping.json"
+    ))
+    .expect("the bundled EMG mapping is valid JSON (checked by the tests)")
 }
 
 /// One task's whole trial prepared for both drives.
@@ -220,4 +191,26 @@ pub fn validate(
             })
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_bundled_emg_mapping_is_ceinms_rts_excitation_generator() {
+        let mapping = emg_mapping();
+        assert_eq!(mapping.mtus.len(), 11);
+        let vas_int = mapping
+            .mtus
+            .iter()
+            .find(|m| m.mtu == "vas_int_r")
+            .expect("vas_int_r is driven");
+        let weights: Vec<(&str, f64)> = vas_int
+            .channels
+            .iter()
+            .map(|c| (c.channel.as_str(), c.weight))
+            .collect();
+        assert_eq!(weights, [("vas_med_r", 0.5), ("vas_lat_r", 0.5)]);
+    }
 }

@@ -3,16 +3,16 @@
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
 
 use anyhow::{Context, Result, bail};
 use impulso_core::ids::{DofSet, Identity, MtuSet, gait2392};
 use impulso_kinematics::{
-    Axis, EndCondition, GridOptions, GridSpec, KinkOptions, LengthSampler, MtuKinematics,
-    NamedSpline, SamplerError, ScatteredOptions, TrialSamples, detect_kinks, evaluate_trial,
-    fit_grid, fit_scattered, merge_breaks, parse_ceinms_rt,
+    Axis, EndCondition, GridOptions, GridSpec, KinkOptions, MtuKinematics, NamedSpline,
+    ScatteredOptions, TrialSamples, detect_kinks, evaluate_trial, fit_grid, fit_scattered,
+    merge_breaks, parse_ceinms_rt,
 };
-use impulso_osim::{Model, MotionType, MtuEvaluator, PathPointKind};
+use impulso_model::OsimLengthSampler;
+use impulso_osim::{Model, MotionType, PathPointKind};
 
 /// Musculotendon lengths and moment arms as multidimensional cubic B-splines of the joint
 /// angles (Sartori et al. 2012): fit them once per subject, then evaluate any trial in
@@ -246,42 +246,6 @@ fn eval(args: &EvalArgs) -> Result<()> {
     Ok(())
 }
 
-/// Lengths from the model, one evaluator per thread (kept in a pool between calls).
-struct OsimSampler<'a> {
-    template: &'a MtuEvaluator,
-    pool: Mutex<Vec<MtuEvaluator>>,
-    default: Vec<f64>,
-    /// Model coordinate of each fitted DOF.
-    columns: Vec<usize>,
-}
-
-impl LengthSampler for OsimSampler<'_> {
-    fn lengths(
-        &self,
-        pose: &[f64],
-        mtus: &[usize],
-        lengths: &mut [f64],
-    ) -> Result<(), SamplerError> {
-        let pooled = self.pool.lock().map_err(|_| "sampler pool poisoned")?.pop();
-        let mut evaluator = pooled.unwrap_or_else(|| self.template.clone());
-        let mut q = self.default.clone();
-        for (&c, &v) in self.columns.iter().zip(pose) {
-            q[c] = v;
-        }
-        {
-            let frame = evaluator.evaluate(&q)?;
-            for (l, &m) in lengths.iter_mut().zip(mtus) {
-                *l = frame.length(m);
-            }
-        }
-        self.pool
-            .lock()
-            .map_err(|_| "sampler pool poisoned")?
-            .push(evaluator);
-        Ok(())
-    }
-}
-
 /// `NAME=VALUE` pairs of a repeatable option.
 fn pairs<'a>(values: &'a [String], flag: &str) -> Result<Vec<(&'a str, &'a str)>> {
     values
@@ -434,12 +398,7 @@ fn fit_model(model_path: &Path, args: &FitArgs) -> Result<()> {
     }
     let none: [&str; 0] = [];
     let template = model.evaluator(&muscles, &none)?;
-    let sampler = OsimSampler {
-        template: &template,
-        pool: Mutex::new(Vec::new()),
-        default,
-        columns: columns.clone(),
-    };
+    let sampler = OsimLengthSampler::new(&template, default, columns.clone());
     if args.unsplit {
         breaks.iter_mut().for_each(Vec::clear);
     } else if !args.no_kink_scan {
