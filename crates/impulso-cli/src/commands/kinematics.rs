@@ -166,7 +166,8 @@ fn save(kinematics: &MtuKinematics, path: &Path) -> Result<()> {
     Ok(())
 }
 
-fn load(path: &Path) -> Result<MtuKinematics> {
+/// A kinematics file (JSON, from `fit` or `import-ceinms-rt`) or a CEINMS-RT SplineCoeff folder.
+pub(crate) fn load(path: &Path) -> Result<MtuKinematics> {
     if path.is_dir() {
         return import_ceinms_rt(&[path.to_path_buf()]);
     }

@@ -14,6 +14,9 @@ use impulso_model::{
 /// * `new --model MODEL.osim -o SUBJECT.json`: from an OpenSim model, fitting the kinematics
 ///   from its exact paths (by default gait2392's 34 right-leg MTUs and 6 DOFs, SPEC §9's
 ///   strength groups, elastic tendons);
+/// * `from-ceinms --subject SUBJECT.xml [--kinematics K.json|SplineCoeff/] -o SUBJECT.json`:
+///   from a CEINMS 0.9 or CEINMS-RT subject file (parameters, DOFs, curves, strength groups),
+///   with the EMG mapping of its channels;
 /// * `check SUBJECT.json`: validate a file and summarise it.
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -24,6 +27,7 @@ pub struct Args {
 #[derive(Debug, clap::Subcommand)]
 enum SubjectCommand {
     New(NewArgs),
+    FromCeinms(FromCeinmsArgs),
     Check(CheckArgs),
 }
 
@@ -74,6 +78,38 @@ struct NewArgs {
     output: PathBuf,
 }
 
+/// Build a subject from a CEINMS 0.9 or CEINMS-RT subject file (XML).
+///
+/// MTU parameters, DOFs, curves and calibrated activation/strength values come from the file;
+/// SPEC §9's strength groups of the MTUs present are kept when their members agree; a shape
+/// factor above 0 (CEINMS-RT's uncalibrated +0.1) becomes 0, with a note. CEINMS subjects carry
+/// no MTU kinematics: give `--kinematics` (a file of `impulso kinematics fit` or
+/// `import-ceinms-rt`, or a CEINMS-RT SplineCoeff folder), or run with `impulso run
+/// --muscle-analysis`.
+#[derive(Debug, clap::Args)]
+struct FromCeinmsArgs {
+    /// The CEINMS subject file (XML; CEINMS 0.9 `subject` or CEINMS-RT `subject`).
+    #[arg(long)]
+    subject: PathBuf,
+    /// MTU kinematics: a kinematics JSON file or a CEINMS-RT SplineCoeff folder.
+    #[arg(long)]
+    kinematics: Option<PathBuf>,
+    /// The tendon model.
+    #[arg(long, default_value = "rigid", value_parser = ["rigid", "elastic"])]
+    tendon: String,
+    /// The electromechanical delay, s (default: the file's `emDelay`; CEINMS-RT files have
+    /// none, so 0 unless given).
+    #[arg(long)]
+    delay: Option<f64>,
+    /// Also write the EMG mapping of the file's channels (CEINMS-RT) as JSON, for `impulso
+    /// run --emg-mapping`.
+    #[arg(long)]
+    emg_mapping: Option<PathBuf>,
+    /// The subject file to write (JSON).
+    #[arg(short = 'o', long = "output")]
+    output: PathBuf,
+}
+
 /// Validate a subject file and print a summary.
 #[derive(Debug, clap::Args)]
 struct CheckArgs {
@@ -85,6 +121,7 @@ struct CheckArgs {
 pub fn run(args: Args) -> Result<()> {
     match args.command {
         SubjectCommand::New(a) => new(&a),
+        SubjectCommand::FromCeinms(a) => from_ceinms(&a),
         SubjectCommand::Check(a) => {
             let subject = super::run::read_subject(&a.subject)?;
             summarise(&subject, &mut std::io::stdout().lock())
@@ -160,6 +197,48 @@ fn new(args: &NewArgs) -> Result<()> {
     impulso_io::atomic_write(&args.output, subject.to_json()?.as_bytes())?;
     let mut out = std::io::stdout().lock();
     writeln!(out, "wrote {}", args.output.display())?;
+    summarise(&subject, &mut out)
+}
+
+fn from_ceinms(args: &FromCeinmsArgs) -> Result<()> {
+    let ceinms = impulso_ceinms::read_subject(&args.subject)?;
+    let tendon = if args.tendon == "rigid" {
+        Tendon::Rigid
+    } else {
+        Tendon::ElasticEquilibrium
+    };
+    let converted = impulso_ceinms::to_model_subject(&ceinms, tendon)
+        .with_context(|| args.subject.display().to_string())?;
+    let mut err = std::io::stderr().lock();
+    for note in &converted.notes {
+        writeln!(err, "note: {}: {note}", args.subject.display())?;
+    }
+    let mut subject = converted.subject;
+    if let Some(delay) = args.delay {
+        subject.electromechanical_delay = delay;
+    }
+    if let Some(path) = &args.kinematics {
+        subject.kinematics = Some(super::kinematics::load(path)?);
+    }
+    subject.validate().with_context(|| {
+        format!(
+            "the subject of {} with the kinematics given",
+            args.subject.display()
+        )
+    })?;
+    impulso_io::atomic_write(&args.output, subject.to_json()?.as_bytes())?;
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "wrote {}", args.output.display())?;
+    if let Some(path) = &args.emg_mapping {
+        let mapping = impulso_ceinms::channel_mapping(&ceinms);
+        impulso_io::atomic_write(path, mapping.to_json()?.as_bytes())?;
+        writeln!(
+            out,
+            "wrote {} ({} MTUs driven by EMG)",
+            path.display(),
+            mapping.mtus.len()
+        )?;
+    }
     summarise(&subject, &mut out)
 }
 
@@ -253,6 +332,79 @@ mod tests {
             Command::Subject(a) => run(a),
             Command::Run(a) => super::super::run::run(a),
         }
+    }
+
+    /// A CEINMS-RT subject with its SplineCoeff kinematics and its channel mapping, run on
+    /// walk36: the 11 EMG-driven MTUs make an ankle moment that follows inverse dynamics.
+    #[test]
+    fn from_ceinms_rt_subject_runs_on_walk36() {
+        let dir = tempfile::tempdir().unwrap();
+        let rt = fixtures().join("ceinmsrt-lowerlimb");
+        let subject = dir.path().join("rt.json");
+        let mapping = dir.path().join("map.json");
+        exec(&[
+            "subject",
+            "from-ceinms",
+            "--subject",
+            path(&rt.join("subjectCalibrated.xml")),
+            "--kinematics",
+            path(&rt.join("SplineCoeff")),
+            "--delay",
+            "0.1",
+            "--emg-mapping",
+            path(&mapping),
+            "-o",
+            path(&subject),
+        ])
+        .unwrap();
+        let s = super::super::run::read_subject(&subject).unwrap();
+        assert_eq!((s.mtus.len(), s.dofs.len()), (11, 3));
+        assert!(s.kinematics.is_some());
+        let map = impulso_model::EmgMapping::from_json(&std::fs::read_to_string(&mapping).unwrap())
+            .unwrap();
+        assert_eq!(map.mtus.len(), 11);
+
+        let walk = rt.join("walk36");
+        let out = dir.path().join("out");
+        exec(&[
+            "run",
+            "--subject",
+            path(&subject),
+            "--trial",
+            path(&walk),
+            "--emg",
+            path(&walk.join("emgFilt.sto")),
+            "--emg-mapping",
+            path(&mapping),
+            "-o",
+            path(&out),
+        ])
+        .unwrap();
+        let torques = impulso_io::read_series(out.join("Torques.sto")).unwrap();
+        let id = impulso_io::read_series(walk.join("id.sto")).unwrap();
+        let predicted = torques.column("ankle_angle_r").unwrap();
+        let measured = id.column("ankle_angle_r_moment").unwrap();
+        assert_eq!(predicted.len(), measured.len());
+        let r = impulso_core::metrics::pearson(&predicted, &measured).unwrap();
+        assert!(r > 0.6, "ankle moment correlation {r}");
+
+        // Without kinematics the subject is still written, and says what it lacks.
+        let bare = dir.path().join("bare.json");
+        exec(&[
+            "subject",
+            "from-ceinms",
+            "--subject",
+            path(&rt.join("subjectCalibrated.xml")),
+            "-o",
+            path(&bare),
+        ])
+        .unwrap();
+        assert!(
+            super::super::run::read_subject(&bare)
+                .unwrap()
+                .kinematics
+                .is_none()
+        );
     }
 
     /// The user's path: a subject from gait2392, checked, then run EMG-driven and XP-driven
