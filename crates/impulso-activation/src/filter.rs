@@ -143,7 +143,10 @@ impl ActivationFilter {
         self.u1 = u;
         self.samples += 1;
         self.neural_activation = u;
-        self.activation = shape(u, self.parameters.shape_factor);
+        // Exactly, u stays in [0, 1] (unit DC gain, no overshoot for C1, C2 in (−1, 0)); fed
+        // 1, the rounding of the recursion can leave it 1 ulp outside, which the activation
+        // must not inherit (the MTU refuses a > 1).
+        self.activation = shape(u, self.parameters.shape_factor).clamp(0.0, 1.0);
         Ok(self.activation)
     }
 
@@ -218,6 +221,25 @@ mod tests {
         f.step(0.7).unwrap();
         let mean = 0.3;
         assert!((f.neural_activation() - (alpha * 0.7 - (b1 + b2) * mean)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn full_excitation_never_takes_the_activation_past_one() {
+        // With these coefficients (found by proptest in impulso-model) the recursion, fed 1,
+        // rounds to 1 + 1 ulp from the third sample on: the activation must not.
+        let parameters = ActivationParameters::new(-0.21629717353334985, -0.139971372456678, 0.0);
+        let mut f = ActivationFilter::new("med_gas_r", parameters, Startup::Ceinms).unwrap();
+        let mut above = false;
+        for e in [1.0; 5] {
+            let a = f.step(e).unwrap();
+            above |= f.neural_activation() > 1.0;
+            assert!((0.0..=1.0).contains(&a), "activation {a}");
+        }
+        // The test means something only if the recursion itself overshoots.
+        assert!(
+            above,
+            "the recursion no longer overshoots: pick other coefficients"
+        );
     }
 
     #[test]

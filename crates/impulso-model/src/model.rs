@@ -367,7 +367,7 @@ impl Model {
         for (m, &e) in excitations.iter().enumerate() {
             finite_excitation(&self.mtu_names[m], e, self.frames)?;
             let delayed = self.delay_lines[m].push(e);
-            let a = activate(&mut self.filters[m], delayed)?;
+            let a = self.filters[m].step(delayed)?;
             let l_mt = self.out.get(crate::Quantity::MtuLength)[m];
             let o = self.mtus[m].step(&mut self.states[m], l_mt, a, self.dt)?;
             self.out.set_mtu(m, e, a, l_mt, &o);
@@ -424,7 +424,7 @@ impl Model {
             VelocityEstimate::History => {
                 let mut state = MtuState::new();
                 for (k, input) in trial.filter_input(m).enumerate() {
-                    let a = activate(filter, input)?;
+                    let a = filter.step(input)?;
                     let o = mtu.step(&mut state, lengths[k], a, self.dt)?;
                     sink(excitation[k], a, lengths[k], &o);
                 }
@@ -432,7 +432,7 @@ impl Model {
             VelocityEstimate::TrialSpline => {
                 let activation = trial
                     .filter_input(m)
-                    .map(|e| activate(filter, e))
+                    .map(|e| filter.step(e))
                     .collect::<std::result::Result<Vec<f64>, _>>()?;
                 let outputs = simulate_trial(
                     mtu,
@@ -531,13 +531,6 @@ impl Model {
         trace.clear();
         self.run_mtu(trial, m, &mtu, &mut filter, |_, a, _, o| trace.push(a, o))
     }
-}
-
-/// The filter's activation for the (delayed) excitation `e`, kept in `[0, 1]`: fed 1, the
-/// recursive filter can return 1 + 1 ulp by rounding, which the MTU would refuse.
-#[inline]
-fn activate(filter: &mut ActivationFilter, e: f64) -> Result<f64> {
-    Ok(filter.step(e)?.clamp(0.0, 1.0))
 }
 
 fn finite_excitation(mtu: &str, e: f64, frame: usize) -> Result<()> {
