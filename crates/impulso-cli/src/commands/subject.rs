@@ -385,7 +385,7 @@ mod tests {
         let predicted = torques.column("ankle_angle_r").unwrap();
         let measured = id.column("ankle_angle_r_moment").unwrap();
         assert_eq!(predicted.len(), measured.len());
-        let r = impulso_core::metrics::pearson(&predicted, &measured).unwrap();
+        let r = impulso_core::metrics::pearson(predicted, measured).unwrap();
         assert!(r > 0.6, "ankle moment correlation {r}");
 
         // Without kinematics the subject is still written, and says what it lacks.
