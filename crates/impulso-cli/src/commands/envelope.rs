@@ -7,10 +7,12 @@ use impulso_core::TimeSeries;
 use impulso_io::storage::{Storage, WriteOptions};
 use impulso_signal::{Envelope, EnvelopeSettings, PeakNormalization};
 
-/// Turn raw EMG into linear envelopes: remove each channel's offset (mean), band-pass
-/// (default 30–450 Hz), full-wave rectify, low-pass (default 6 Hz), all Butterworth filters of
-/// order 4 applied forward and backward (zero lag, exactly scipy.signal.sosfiltfilt of
-/// butter(..., output='sos')), then divide each channel by its peak.
+/// Turn raw EMG into linear envelopes (band-pass, rectify, low-pass, peak-normalise; zero lag)
+///
+/// Remove each channel's offset (mean), band-pass (default 30–450 Hz), full-wave rectify,
+/// low-pass (default 6 Hz), all Butterworth filters of order 4 applied forward and backward
+/// (zero lag, exactly scipy.signal.sosfiltfilt of butter(..., output='sos')), then divide each
+/// channel by its peak.
 ///
 /// INPUT is raw EMG: an OpenSim storage (.sto, .mot) or a CSV file with time (s) in the first
 /// column and one column per channel, or the analog channels of a C3D file. The samples must be
