@@ -13,7 +13,7 @@
 
 Run from the repository root with the reference venv (opensim 4.6 from PyPI):
 
-    /work/refvenv/bin/python scripts/kinematics_reference.py ../shared/data
+    python scripts/kinematics_reference.py ../shared/data
 """
 import math
 import shutil

@@ -7,7 +7,7 @@ fixtures/ceinmsrt-lowerlimb/walk36/ik.sto, with the generic gait2392 model, as t
 command-line tool run it (from a setup file).
 
 Run with the reference venv (opensim 4.6 from PyPI):
-    /work/refvenv/bin/python scripts/model_peer_timing.py [SECONDS]
+    python scripts/model_peer_timing.py [SECONDS]
 
 SECONDS of the trial, from t = 0 (default 10; the whole trial is 60.96 s). Prints the wall and
 CPU time of the run and per frame. No number printed here is used by any test.

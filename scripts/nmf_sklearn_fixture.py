@@ -10,7 +10,7 @@ stances concatenated in file order. The stance times are taken from the segments
 is rebuilt here from the files, and the row sums written to fixtures/nmf/ let the Rust test check
 that both sides hold the same matrix.
 
-Run from the repository root:  /work/refvenv/bin/python scripts/nmf_sklearn_fixture.py
+Run from the repository root:  python scripts/nmf_sklearn_fixture.py
 Writes fixtures/nmf/fixture_matrix.csv (row checksums) and fixtures/nmf/sklearn_fixture_vaf.csv.
 """
 

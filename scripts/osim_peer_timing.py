@@ -4,7 +4,7 @@ one frame of the 34 gait2392 right-leg MTU lengths and their 96 spanned moment a
 walk36 poses of fixtures/ceinmsrt-lowerlimb/walk36/ik.sto.
 
 Run with the reference venv (opensim 4.6 from PyPI):
-    /work/refvenv/bin/python scripts/osim_peer_timing.py [FRAMES]
+    python scripts/osim_peer_timing.py [FRAMES]
 
 Prints wall and CPU time per frame for
   (a) set the 6 DOFs + realizePosition + 34 lengths,

@@ -9,7 +9,7 @@ of their splines and outside their ranges, four muscle classes, a wrapping path 
 actuator that is not a muscle. The second model is written in the OpenSim 3 layout (joints
 inside bodies, location_in_parent, <body>/<coordinate> path point elements).
 
-    /work/refvenv/bin/python scripts/osim_reference_models.py [SHARED_DATA]
+    python scripts/osim_reference_models.py [SHARED_DATA]
 
 writes into fixtures/osim/:
   joints_and_functions.osim            the OpenSim 4 model, as OpenSim 4.6 re-serialises it

@@ -7,7 +7,7 @@ h in [0, 2 max], b in [0, 100], c in [1, 25], s in [-max, max], by scipy's globa
 (dual_annealing, seeded, default settings, its own local search), then Nelder-Mead as a polish;
 and, for scale, scipy's local least squares (curve_fit, unclamped) from the same start.
 
-    /work/refvenv/bin/python scripts/primitives_peer.py fixtures/primitives/nmf_k5_factors.csv \
+    python scripts/primitives_peer.py fixtures/primitives/nmf_k5_factors.csv \
         [fixtures/primitives/scipy_gaussian_fits.csv]
 
 With a second argument, also writes scipy's optimum (dual_annealing seed 0 + Nelder-Mead) for

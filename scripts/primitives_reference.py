@@ -5,7 +5,7 @@ The stance-normalised envelopes come from Impulso's own loader (so that the stan
 time normalisation are exactly those of impulso_io::load_trial + impulso_core::normalize):
 
     cargo run -p impulso-primitives --example export_stance_envelopes -- /tmp/stance_env.csv
-    /work/refvenv/bin/python scripts/primitives_reference.py /tmp/stance_env.csv fixtures/primitives
+    python scripts/primitives_reference.py /tmp/stance_env.csv fixtures/primitives
 
 Then, with numpy 2.4 and scikit-learn 1.9 only:
 * V (9 channels x 181 stances * 101 points), each channel divided by its peak over all stances
@@ -28,7 +28,7 @@ Nothing in the build runs this script; the Rust tests read its outputs.
 With a third argument, also writes a whole synergy directory (contracts.md: weights.csv,
 activations.sto, segments.csv, vaf.csv) there, not committed, to run the command on:
 
-    /work/refvenv/bin/python scripts/primitives_reference.py /tmp/stance_env.csv \
+    python scripts/primitives_reference.py /tmp/stance_env.csv \
         fixtures/primitives /tmp/synergies
     cargo run -p impulso-cli -- primitives /tmp/synergies -o /tmp/primitives.json
 """

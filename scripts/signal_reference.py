@@ -21,7 +21,7 @@ Writes fixtures/signal/:
 
 Run from the repository root with a Python that has numpy and scipy (and `c3d` for the C3D file):
 
-    /work/refvenv/bin/python scripts/signal_reference.py
+    python scripts/signal_reference.py
 
 Nothing in the build or the tests runs it; it is the record of how the numbers were made.
 """
