@@ -7,6 +7,8 @@
 use clap::{Parser, Subcommand};
 
 mod commands;
+#[cfg(test)]
+mod test_support;
 
 /// Predict muscle forces and joint moments of the leg from joint angles and EMG or excitation
 /// primitives (Sartori, Gizzi, Lloyd & Farina 2013), reading OpenSim and CEINMS files without
@@ -43,7 +45,21 @@ enum Command {
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
-    let result = match cli.command {
+    let result = dispatch(cli.command);
+    match result {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        // A closed pipe (`impulso stances … | head`) is not a failure.
+        Err(error) if is_broken_pipe(&error) => std::process::ExitCode::SUCCESS,
+        Err(error) => {
+            eprintln!("error: {error:#}");
+            std::process::ExitCode::FAILURE
+        }
+    }
+}
+
+/// Runs one subcommand.
+fn dispatch(command: Command) -> anyhow::Result<()> {
+    match command {
         Command::Inspect(args) => commands::inspect::run(args),
         Command::Stances(args) => commands::stances::run(args),
         Command::Envelope(args) => commands::envelope::run(args),
@@ -55,15 +71,6 @@ fn main() -> std::process::ExitCode {
         Command::Calibrate(args) => commands::calibrate::run(args),
         Command::Run(args) => commands::run::run(args),
         Command::Ceinms(args) => commands::ceinms::run(args),
-    };
-    match result {
-        Ok(()) => std::process::ExitCode::SUCCESS,
-        // A closed pipe (`impulso stances … | head`) is not a failure.
-        Err(error) if is_broken_pipe(&error) => std::process::ExitCode::SUCCESS,
-        Err(error) => {
-            eprintln!("error: {error:#}");
-            std::process::ExitCode::FAILURE
-        }
     }
 }
 

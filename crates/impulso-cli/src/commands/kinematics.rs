@@ -514,31 +514,13 @@ fn fit_muscle_analysis(lengths_path: &Path, args: &FitArgs) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use clap::Parser;
-
-    #[derive(Debug, clap::Parser)]
-    struct Cli {
-        #[command(subcommand)]
-        command: Command,
-    }
-
-    #[derive(Debug, clap::Subcommand)]
-    enum Command {
-        Kinematics(Args),
-    }
-
-    fn fixtures() -> PathBuf {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures")
-    }
+    use crate::test_support::{fixtures, path};
 
     fn parse(args: &[&str]) -> Result<Args, clap::Error> {
-        let Command::Kinematics(args) =
-            Cli::try_parse_from(std::iter::once("impulso").chain(args.iter().copied()))?.command;
-        Ok(args)
-    }
-
-    fn path(p: &Path) -> &str {
-        p.to_str().unwrap()
+        match crate::test_support::parse(args)? {
+            crate::Command::Kinematics(args) => Ok(args),
+            other => panic!("not an `impulso kinematics` command: {other:?}"),
+        }
     }
 
     #[test]

@@ -329,27 +329,13 @@ fn run_params(args: ParamsArgs) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use clap::Parser;
-
-    #[derive(Debug, Parser)]
-    struct Cli {
-        #[command(subcommand)]
-        command: Command,
-    }
-
-    #[derive(Debug, clap::Subcommand)]
-    enum Command {
-        Mtu(Args),
-    }
-
-    fn fixtures() -> PathBuf {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures")
-    }
+    use crate::test_support::fixtures;
 
     fn parse(args: &[&str]) -> Result<Args, clap::Error> {
-        let Command::Mtu(args) =
-            Cli::try_parse_from(std::iter::once("impulso").chain(args.iter().copied()))?.command;
-        Ok(args)
+        match crate::test_support::parse(args)? {
+            crate::Command::Mtu(args) => Ok(args),
+            other => panic!("not an `impulso mtu` command: {other:?}"),
+        }
     }
 
     #[test]

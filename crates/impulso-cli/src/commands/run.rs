@@ -321,23 +321,12 @@ pub fn run(args: Args) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use clap::Parser;
 
-    #[derive(Debug, clap::Parser)]
-    struct Cli {
-        #[command(subcommand)]
-        command: Command,
-    }
-
-    #[derive(Debug, clap::Subcommand)]
-    enum Command {
-        Run(Args),
-    }
-
-    pub(crate) fn parse(args: &[&str]) -> Result<Args, clap::Error> {
-        let Command::Run(args) =
-            Cli::try_parse_from(std::iter::once("impulso").chain(args.iter().copied()))?.command;
-        Ok(args)
+    fn parse(args: &[&str]) -> Result<Args, clap::Error> {
+        match crate::test_support::parse(args)? {
+            crate::Command::Run(args) => Ok(args),
+            other => panic!("not an `impulso run` command: {other:?}"),
+        }
     }
 
     #[test]

@@ -297,42 +297,7 @@ fn summarise(subject: &Subject, out: &mut impl std::io::Write) -> Result<()> {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
-    use clap::Parser;
-    use std::path::Path;
-
-    #[derive(Debug, clap::Parser)]
-    struct Cli {
-        #[command(subcommand)]
-        command: Command,
-    }
-
-    #[derive(Debug, clap::Subcommand)]
-    enum Command {
-        Subject(Args),
-        Run(super::super::run::Args),
-    }
-
-    fn fixtures() -> PathBuf {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures")
-    }
-
-    fn path(p: &Path) -> &str {
-        p.to_str().unwrap()
-    }
-
-    fn cli(args: &[&str]) -> Command {
-        Cli::try_parse_from(std::iter::once("impulso").chain(args.iter().copied()))
-            .unwrap()
-            .command
-    }
-
-    fn exec(args: &[&str]) -> Result<()> {
-        match cli(args) {
-            Command::Subject(a) => run(a),
-            Command::Run(a) => super::super::run::run(a),
-        }
-    }
+    use crate::test_support::{exec, fixtures, path};
 
     /// A CEINMS-RT subject with its SplineCoeff kinematics and its channel mapping, run on
     /// walk36: the 11 EMG-driven MTUs make an ankle moment that follows inverse dynamics.
