@@ -583,6 +583,8 @@ pub fn run(args: Args) -> Result<()> {
             STOP.store(true, Ordering::Relaxed);
         }
     };
+    // Evaluations of earlier sessions (a resumed run): the rate below is this session's.
+    let evaluations_before = calibration.evaluations();
     let started = Instant::now();
     let outcome = calibration.run(
         &mut RunControl::new()
@@ -611,7 +613,7 @@ pub fn run(args: Args) -> Result<()> {
         outcome.status,
         evaluations,
         wall,
-        (evaluations as f64 - 0.0) / wall.max(1e-9),
+        evaluations.saturating_sub(evaluations_before) as f64 / wall.max(1e-9),
         if calibration.elapsed_before() > 0.0 {
             format!(
                 "; {:.2} s in earlier sessions",
