@@ -55,8 +55,11 @@ per_eval = reports["uncached"]["wall_time_s"] / reports["uncached"]["evaluations
 full = reports["cached"]["evaluations"]
 print(f"uncached: {1e3 * per_eval:.3f} ms per evaluation -> {per_eval * full:.1f} s for {full} evaluations")
 print(f"{'run':<14} {'evaluations':>11} {'wall s':>9} {'objective':>10} {'vs uncached':>12} {'vs paper':>9}  R² after (hip fl, add, rot, knee, ankle, subtalar)")
+reduced = reports["uncached"]["evaluations"] < full
 for n in rows:
     r = reports[n]
+    if n == "uncached" and reduced:
+        print(f"(uncached: {r['evaluations']} evaluations run, wall time extrapolated to {full}; its objective and R² are at {r['evaluations']} evaluations)")
     # The uncached run at the full budget (extrapolated if it ran on fewer evaluations).
     wall = per_eval * full if n == "uncached" else r["wall_time_s"]
     r2 = " ".join(f"{d['r2']:.3f}" for d in r["after"])
