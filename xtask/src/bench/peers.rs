@@ -55,6 +55,8 @@ enum Ours {
     Id(&'static str),
     /// The benchmark with this id prefix and the largest numeric parameter.
     Largest(&'static str),
+    /// The sum of these benchmarks (steps of one job timed apart, e.g. prepare + simulate).
+    Sum(&'static [&'static str]),
 }
 
 /// How a figure is scaled before comparing.
@@ -167,8 +169,11 @@ const ROWS: &[Row] = &[
         peer_name: "OpenSim 4.6 equilibrateMuscles",
     },
     Row {
-        figure: "whole trial: walk36 61 s, 34 MTUs, elastic tendon, lengths to moments (rayon)",
-        ours: Ours::Id("trial: walk36, 61 s/simulate elastic, rayon/6097"),
+        figure: "whole trial: walk36 61 s, 34 MTUs, elastic tendon, angles and EMG to moments (prepare + simulate, rayon)",
+        ours: Ours::Sum(&[
+            "trial: walk36, 61 s/prepare (kinematics + EMG), wall/6097",
+            "trial: walk36, 61 s/simulate elastic, rayon/6097",
+        ]),
         per: Per::Element,
         peer: Peer::Measured("opensim/muscle analysis per frame"),
         peer_name: "OpenSim 4.6 AnalyzeTool + MuscleAnalysis, per frame",
@@ -269,28 +274,38 @@ const ROWS: &[Row] = &[
 /// A resolved row: our record and both times in seconds.
 struct Resolved<'a> {
     row: &'a Row,
-    record: &'a Record,
+    /// Our benchmarks (one, or the parts of a sum).
+    records: Vec<&'a Record>,
     ours: f64,
     peer: f64,
     peer_source: String,
 }
 
 fn resolve<'a>(row: &'a Row, summary: &'a Summary, peers: &[PeerFigure]) -> Option<Resolved<'a>> {
-    let record = match row.ours {
-        Ours::Id(id) => summary.get(id)?,
-        Ours::Largest(prefix) => summary
-            .records
+    let records = match row.ours {
+        Ours::Id(id) => vec![summary.get(id)?],
+        Ours::Largest(prefix) => vec![
+            summary
+                .records
+                .iter()
+                .filter(|r| r.id.starts_with(prefix))
+                .max_by(|a, b| {
+                    let v = |r: &Record| r.parameter_value().unwrap_or(0.0);
+                    v(a).total_cmp(&v(b))
+                })?,
+        ],
+        Ours::Sum(ids) => ids
             .iter()
-            .filter(|r| r.id.starts_with(prefix))
-            .max_by(|a, b| {
-                let v = |r: &Record| r.parameter_value().unwrap_or(0.0);
-                v(a).total_cmp(&v(b))
-            })?,
+            .map(|id| summary.get(id))
+            .collect::<Option<Vec<_>>>()?,
     };
-    let ours = match row.per {
-        Per::Iteration => record.median_ns,
-        Per::Element => record.per_element_ns()?,
-    } * 1e-9;
+    let mut ours = 0.0;
+    for record in &records {
+        ours += match row.per {
+            Per::Iteration => record.median_ns,
+            Per::Element => record.per_element_ns()?,
+        } * 1e-9;
+    }
     let (peer, peer_source) = match row.peer {
         Peer::Measured(key) => {
             let f = peers.iter().find(|f| f.key == key)?;
@@ -305,7 +320,7 @@ fn resolve<'a>(row: &'a Row, summary: &'a Summary, peers: &[PeerFigure]) -> Opti
     };
     Some(Resolved {
         row,
-        record,
+        records,
         ours,
         peer,
         peer_source,
@@ -326,15 +341,16 @@ pub fn table(summary: &Summary, peers: &[PeerFigure]) -> String {
     for row in ROWS {
         match resolve(row, summary, peers) {
             Some(r) => {
+                let ids: Vec<String> = r.records.iter().map(|c| format!("`{}`", c.id)).collect();
                 let _ = writeln!(
                     out,
-                    "| {} | {} | {} | {} | {} | `{}` | {} |",
+                    "| {} | {} | {} | {} | {} | {} | {} |",
                     r.row.figure,
                     format_time(r.ours * 1e9),
                     r.row.peer_name,
                     format_time(r.peer * 1e9),
                     format_ratio(r.peer / r.ours),
-                    r.record.id,
+                    ids.join(" + "),
                     r.peer_source
                 );
             }
@@ -347,7 +363,8 @@ pub fn table(summary: &Summary, peers: &[PeerFigure]) -> String {
         );
         for row in missing {
             let ours = match row.ours {
-                Ours::Id(id) | Ours::Largest(id) => id,
+                Ours::Id(id) | Ours::Largest(id) => id.to_string(),
+                Ours::Sum(ids) => ids.join("` + `"),
             };
             let peer = match row.peer {
                 Peer::Measured(key) => key,
@@ -427,6 +444,44 @@ mod tests {
         assert!(!md.contains(&format!("`{SPLINE_FRAME}2000`")));
         std::fs::write(&file, "not json\n").unwrap();
         assert!(read(&file).is_err());
+    }
+
+    #[test]
+    fn summed_benchmarks_are_compared_as_one_job() {
+        let peers = vec![PeerFigure {
+            key: "opensim/muscle analysis per frame".into(),
+            seconds: 0.012,
+            peer: "OpenSim 4.6".into(),
+            note: String::new(),
+        }];
+        let trial = |name: &str, ns: f64| {
+            record(
+                &format!("trial: walk36, 61 s/{name}/6097"),
+                ns,
+                [ns, ns],
+                Some(6097),
+            )
+        };
+        // 18.291 ms + 42.679 ms over 6097 frames: 10.0 µs per frame, against 12 ms.
+        let both = Summary::new(
+            Machine::default(),
+            vec![
+                trial("prepare (kinematics + EMG), wall", 18.291e6),
+                trial("simulate elastic, rayon", 42.679e6),
+            ],
+        );
+        let md = table(&both, &peers);
+        assert!(md.contains("| 10.0 µs | OpenSim 4.6 AnalyzeTool"), "{md}");
+        assert!(md.contains("| 1200× | `trial: walk36, 61 s/prepare"), "{md}");
+        assert!(md.contains("6097` + `trial: walk36, 61 s/simulate"), "{md}");
+        // One part missing: the row is not compared, never compared on the part alone.
+        let one = Summary::new(
+            Machine::default(),
+            vec![trial("simulate elastic, rayon", 42.679e6)],
+        );
+        let md = table(&one, &peers);
+        assert!(!md.contains("1200×") && !md.contains("| 7.00 µs |"), "{md}");
+        assert!(md.contains("* whole trial"), "{md}");
     }
 
     #[test]
