@@ -472,7 +472,10 @@ mod tests {
         );
         let md = table(&both, &peers);
         assert!(md.contains("| 10.0 µs | OpenSim 4.6 AnalyzeTool"), "{md}");
-        assert!(md.contains("| 1200× | `trial: walk36, 61 s/prepare"), "{md}");
+        assert!(
+            md.contains("| 1200× | `trial: walk36, 61 s/prepare"),
+            "{md}"
+        );
         assert!(md.contains("6097` + `trial: walk36, 61 s/simulate"), "{md}");
         // One part missing: the row is not compared, never compared on the part alone.
         let one = Summary::new(

@@ -48,7 +48,7 @@ const FIGURES: &[Figure] = &[
         log: true,
         y: |r| Some(r.median_ns / 1e6),
         peer: Some((
-            "scikit-learn 1 process",
+            "scikit-learn (faster BLAS thread count)",
             "scikit-learn/nmf 16x",
             " 50 iterations",
         )),
@@ -266,7 +266,7 @@ mod tests {
         // 4 ms / 200 frames = 20 µs per frame; 8 ms → 40 µs: 0 + 0.5882 per MTU.
         assert!(md.contains("| elastic, replicated, cpu | 34: 20.0000, 68: 40.0000 | 0.000 + 0.5882 per unit of x |"), "{md}");
         assert!(
-            md.contains("| scikit-learn 1 process | 4000: 20.0000 |"),
+            md.contains("| scikit-learn (faster BLAS thread count) | 4000: 20.0000 |"),
             "{md}"
         );
         assert!(md.contains("log-log slope 1.000"));
