@@ -120,6 +120,13 @@ const ROWS: &[Row] = &[
         peer_name: "scikit-learn NMF(cd)",
     },
     Row {
+        figure: "NMF 16 x 1 000 000, k = 5, tol 1e-4 (same iterations, same VAF), rayon",
+        ours: Ours::Id("nmf 16x1e6 k5/scikit-learn rule tol 1e-4/16x1000000"),
+        per: Per::Iteration,
+        peer: Peer::Measured("scikit-learn/nmf 16x1000000 tol 1e-4"),
+        peer_name: "scikit-learn NMF(cd)",
+    },
+    Row {
         figure: "NMF 16 x 256 000, k = 5, 50 iterations, rayon",
         ours: Ours::Id("scaling/nmf 16 x n, k 5, 50 iterations/rayon/256000"),
         per: Per::Iteration,
@@ -132,6 +139,20 @@ const ROWS: &[Row] = &[
         per: Per::Iteration,
         peer: Peer::Measured("scipy/gaussian fit factor1 dual_annealing+nelder-mead"),
         peer_name: "scipy dual_annealing + Nelder-Mead",
+    },
+    Row {
+        figure: "Gaussian fit of one factor (101 points), default: 4 annealing chains + Nelder-Mead",
+        ours: Ours::Id("Gaussian fit of one factor (101 points)/4 chain(s)/factor1"),
+        per: Per::Iteration,
+        peer: Peer::Measured("scipy/gaussian fit factor1 dual_annealing+nelder-mead"),
+        peer_name: "scipy dual_annealing + Nelder-Mead",
+    },
+    Row {
+        figure: "Gaussian fit of one factor (101 points), 1 chain, against a local fit from the peak",
+        ours: Ours::Id("Gaussian fit of one factor (101 points)/1 chain(s)/factor1"),
+        per: Per::Iteration,
+        peer: Peer::Measured("scipy/gaussian fit factor1 curve_fit"),
+        peer_name: "scipy curve_fit (local)",
     },
     Row {
         figure: "34 MTU lengths, one pose (exact paths from the .osim)",
