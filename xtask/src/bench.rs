@@ -71,8 +71,10 @@ pub fn run(args: &[String]) -> Result<()> {
         println!("baseline saved: {}", path.display());
     }
     if let Some(file) = &options.peers {
-        let peers = peers::read(&root.join(file))?;
-        let table = peers::table(&summary, &peers);
+        let peers_file = root.join(file);
+        let peers = peers::read(&peers_file)?;
+        let note = peers::machine_note(&peers_file);
+        let table = peers::table(&summary, &peers, note.as_deref());
         let path = out.join("peers.md");
         write(&path, table.as_bytes())?;
         println!("ratios to the peers: {}", path.display());

@@ -27,6 +27,19 @@ pub struct PeerFigure {
     pub note: String,
 }
 
+/// The machine note `scripts/peers/run_all.sh` writes beside its figures
+/// (`peers-machine.txt`: processor, load before and after, versions), if there is one.
+pub fn machine_note(peers_file: &Path) -> Option<String> {
+    let path = peers_file.with_file_name("peers-machine.txt");
+    std::fs::read_to_string(path).ok().map(|text| {
+        text.lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty())
+            .collect::<Vec<_>>()
+            .join("; ")
+    })
+}
+
 /// Reads the JSON lines of a peer run (later lines replace earlier ones with the same key).
 pub fn read(path: &Path) -> Result<Vec<PeerFigure>> {
     let text = std::fs::read_to_string(path).with_context(|| {
@@ -349,9 +362,12 @@ fn resolve<'a>(row: &'a Row, summary: &'a Summary, peers: &[PeerFigure]) -> Opti
 }
 
 /// The comparison table in Markdown; rows whose figures are missing are listed below it.
-pub fn table(summary: &Summary, peers: &[PeerFigure]) -> String {
+pub fn table(summary: &Summary, peers: &[PeerFigure], peer_machine: Option<&str>) -> String {
     let mut out = String::from("# Impulso next to its peers\n\n");
     let _ = writeln!(out, "Impulso: {}\n", machine_line(summary));
+    if let Some(note) = peer_machine {
+        let _ = writeln!(out, "Peers: {note}\n");
+    }
     out.push_str(
         "Ratio = peer time / Impulso time (above 1: Impulso is faster). Impulso's figure is \
          criterion's median; `cpu` benchmarks are the thread's CPU time.\n\n\
@@ -444,7 +460,8 @@ mod tests {
                 record(&format!("{SPLINE_FRAME}2000"), 3e3, [3e3, 3e3], None),
             ],
         );
-        let md = table(&summary, &peers);
+        let md = table(&summary, &peers, Some("cpus: 2; load before: 1 2 3"));
+        assert!(md.contains("Peers: cpus: 2; load before: 1 2 3"), "{md}");
         // 64 ms / 8 ms.
         assert!(
             md.contains("| 8.00 ms | scipy sosfiltfilt | 64.0 ms | 8.00× |"),
@@ -463,6 +480,16 @@ mod tests {
         assert!(md.contains("scikit-learn/nmf 16x4000 tol 1e-4"));
         // The finest spline grid is the one compared, and it needs a peer figure.
         assert!(!md.contains(&format!("`{SPLINE_FRAME}2000`")));
+        assert_eq!(machine_note(&file), None);
+        std::fs::write(
+            dir.path().join("peers-machine.txt"),
+            "cpu: Xeon\ncpus: 2\n\nload before: 5.49 3.34 4.55\n",
+        )
+        .unwrap();
+        assert_eq!(
+            machine_note(&file).as_deref(),
+            Some("cpu: Xeon; cpus: 2; load before: 5.49 3.34 4.55")
+        );
         std::fs::write(&file, "not json\n").unwrap();
         assert!(read(&file).is_err());
     }
@@ -491,7 +518,7 @@ mod tests {
                 trial("simulate elastic, rayon", 42.679e6),
             ],
         );
-        let md = table(&both, &peers);
+        let md = table(&both, &peers, None);
         assert!(md.contains("| 10.0 µs | OpenSim 4.6 AnalyzeTool"), "{md}");
         assert!(
             md.contains("| 1200× | `trial: walk36, 61 s/prepare"),
@@ -503,7 +530,7 @@ mod tests {
             Machine::default(),
             vec![trial("simulate elastic, rayon", 42.679e6)],
         );
-        let md = table(&one, &peers);
+        let md = table(&one, &peers, None);
         assert!(!md.contains("1200×") && !md.contains("| 7.00 µs |"), "{md}");
         assert!(md.contains("* whole trial"), "{md}");
     }
