@@ -94,14 +94,7 @@ pub fn run(args: &[String]) -> Result<()> {
         let path = out.join("compare.md");
         write(&path, comparison.markdown().as_bytes())?;
         print!("{}", comparison.markdown());
-        if !comparison.regressions().is_empty() {
-            bail!(
-                "{} benchmark(s) regressed by more than {} % against '{name}' ({})",
-                comparison.regressions().len(),
-                options.threshold,
-                path.display()
-            );
-        }
+        comparison.check(name, &path)?;
     }
     Ok(())
 }

@@ -141,6 +141,23 @@ impl Comparison {
             .collect()
     }
 
+    /// An error (so `cargo xtask bench` exits with status 1) when any benchmark regressed;
+    /// `name` is the baseline as given, `report` where the comparison was written.
+    pub fn check(&self, name: &str, report: &Path) -> Result<()> {
+        let regressions = self.regressions();
+        if !regressions.is_empty() {
+            let ids: Vec<&str> = regressions.iter().map(|c| c.id.as_str()).collect();
+            bail!(
+                "{} benchmark(s) regressed by more than {} % against '{name}' ({}): {}",
+                regressions.len(),
+                self.threshold,
+                report.display(),
+                ids.join(", ")
+            );
+        }
+        Ok(())
+    }
+
     /// The report in Markdown.
     pub fn markdown(&self) -> String {
         let mut out = String::from("# Benchmarks against a baseline\n\n");
@@ -253,6 +270,24 @@ mod tests {
         // A stricter threshold catches c as well; a looser one lets a pass.
         assert_eq!(compare(&base, &run, 4.0).regressions().len(), 2);
         assert!(compare(&base, &run, 20.0).regressions().is_empty());
+        // The exit status: an error naming the regressed benchmarks, or none.
+        let err = cmp.check("main", Path::new("compare.md")).unwrap_err();
+        assert!(
+            err.to_string()
+                .contains("1 benchmark(s) regressed by more than 10 % against 'main'"),
+            "{err}"
+        );
+        assert!(err.to_string().ends_with(": a"), "{err}");
+        assert!(
+            compare(&base, &run, 20.0)
+                .check("main", Path::new("compare.md"))
+                .is_ok()
+        );
+        assert!(
+            compare(&base, &base, 0.0)
+                .check("main", Path::new("x"))
+                .is_ok()
+        );
     }
 
     #[test]
