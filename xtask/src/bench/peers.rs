@@ -27,6 +27,19 @@ pub struct PeerFigure {
     pub note: String,
 }
 
+/// The machine note `scripts/peers/run_all.sh` writes beside its figures
+/// (`peers-machine.txt`: processor, load before and after, versions), if there is one.
+pub fn machine_note(peers_file: &Path) -> Option<String> {
+    let path = peers_file.with_file_name("peers-machine.txt");
+    std::fs::read_to_string(path).ok().map(|text| {
+        text.lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty())
+            .collect::<Vec<_>>()
+            .join("; ")
+    })
+}
+
 /// Reads the JSON lines of a peer run (later lines replace earlier ones with the same key).
 pub fn read(path: &Path) -> Result<Vec<PeerFigure>> {
     let text = std::fs::read_to_string(path).with_context(|| {
@@ -55,6 +68,8 @@ enum Ours {
     Id(&'static str),
     /// The benchmark with this id prefix and the largest numeric parameter.
     Largest(&'static str),
+    /// The sum of these benchmarks (steps of one job timed apart, e.g. prepare + simulate).
+    Sum(&'static [&'static str]),
 }
 
 /// How a figure is scaled before comparing.
@@ -118,6 +133,13 @@ const ROWS: &[Row] = &[
         peer_name: "scikit-learn NMF(cd)",
     },
     Row {
+        figure: "NMF 16 x 1 000 000, k = 5, tol 1e-4 (same iterations, same VAF), rayon",
+        ours: Ours::Id("nmf 16x1e6 k5/scikit-learn rule tol 1e-4/16x1000000"),
+        per: Per::Iteration,
+        peer: Peer::Measured("scikit-learn/nmf 16x1000000 tol 1e-4"),
+        peer_name: "scikit-learn NMF(cd)",
+    },
+    Row {
         figure: "NMF 16 x 256 000, k = 5, 50 iterations, rayon",
         ours: Ours::Id("scaling/nmf 16 x n, k 5, 50 iterations/rayon/256000"),
         per: Per::Iteration,
@@ -130,6 +152,20 @@ const ROWS: &[Row] = &[
         per: Per::Iteration,
         peer: Peer::Measured("scipy/gaussian fit factor1 dual_annealing+nelder-mead"),
         peer_name: "scipy dual_annealing + Nelder-Mead",
+    },
+    Row {
+        figure: "Gaussian fit of one factor (101 points), default: 4 annealing chains + Nelder-Mead",
+        ours: Ours::Id("Gaussian fit of one factor (101 points)/4 chain(s)/factor1"),
+        per: Per::Iteration,
+        peer: Peer::Measured("scipy/gaussian fit factor1 dual_annealing+nelder-mead"),
+        peer_name: "scipy dual_annealing + Nelder-Mead",
+    },
+    Row {
+        figure: "Gaussian fit of one factor (101 points), 1 chain, against a local fit from the peak",
+        ours: Ours::Id("Gaussian fit of one factor (101 points)/1 chain(s)/factor1"),
+        per: Per::Iteration,
+        peer: Peer::Measured("scipy/gaussian fit factor1 curve_fit"),
+        peer_name: "scipy curve_fit (local)",
     },
     Row {
         figure: "34 MTU lengths, one pose (exact paths from the .osim)",
@@ -167,8 +203,11 @@ const ROWS: &[Row] = &[
         peer_name: "OpenSim 4.6 equilibrateMuscles",
     },
     Row {
-        figure: "whole trial: walk36 61 s, 34 MTUs, elastic tendon, lengths to moments (rayon)",
-        ours: Ours::Id("trial: walk36, 61 s/simulate elastic, rayon/6097"),
+        figure: "whole trial: walk36 61 s, 34 MTUs, elastic tendon, angles and EMG to moments (prepare + simulate, rayon)",
+        ours: Ours::Sum(&[
+            "trial: walk36, 61 s/prepare (kinematics + EMG), wall/6097",
+            "trial: walk36, 61 s/simulate elastic, rayon/6097",
+        ]),
         per: Per::Element,
         peer: Peer::Measured("opensim/muscle analysis per frame"),
         peer_name: "OpenSim 4.6 AnalyzeTool + MuscleAnalysis, per frame",
@@ -269,28 +308,38 @@ const ROWS: &[Row] = &[
 /// A resolved row: our record and both times in seconds.
 struct Resolved<'a> {
     row: &'a Row,
-    record: &'a Record,
+    /// Our benchmarks (one, or the parts of a sum).
+    records: Vec<&'a Record>,
     ours: f64,
     peer: f64,
     peer_source: String,
 }
 
 fn resolve<'a>(row: &'a Row, summary: &'a Summary, peers: &[PeerFigure]) -> Option<Resolved<'a>> {
-    let record = match row.ours {
-        Ours::Id(id) => summary.get(id)?,
-        Ours::Largest(prefix) => summary
-            .records
+    let records = match row.ours {
+        Ours::Id(id) => vec![summary.get(id)?],
+        Ours::Largest(prefix) => vec![
+            summary
+                .records
+                .iter()
+                .filter(|r| r.id.starts_with(prefix))
+                .max_by(|a, b| {
+                    let v = |r: &Record| r.parameter_value().unwrap_or(0.0);
+                    v(a).total_cmp(&v(b))
+                })?,
+        ],
+        Ours::Sum(ids) => ids
             .iter()
-            .filter(|r| r.id.starts_with(prefix))
-            .max_by(|a, b| {
-                let v = |r: &Record| r.parameter_value().unwrap_or(0.0);
-                v(a).total_cmp(&v(b))
-            })?,
+            .map(|id| summary.get(id))
+            .collect::<Option<Vec<_>>>()?,
     };
-    let ours = match row.per {
-        Per::Iteration => record.median_ns,
-        Per::Element => record.per_element_ns()?,
-    } * 1e-9;
+    let mut ours = 0.0;
+    for record in &records {
+        ours += match row.per {
+            Per::Iteration => record.median_ns,
+            Per::Element => record.per_element_ns()?,
+        } * 1e-9;
+    }
     let (peer, peer_source) = match row.peer {
         Peer::Measured(key) => {
             let f = peers.iter().find(|f| f.key == key)?;
@@ -305,7 +354,7 @@ fn resolve<'a>(row: &'a Row, summary: &'a Summary, peers: &[PeerFigure]) -> Opti
     };
     Some(Resolved {
         row,
-        record,
+        records,
         ours,
         peer,
         peer_source,
@@ -313,9 +362,12 @@ fn resolve<'a>(row: &'a Row, summary: &'a Summary, peers: &[PeerFigure]) -> Opti
 }
 
 /// The comparison table in Markdown; rows whose figures are missing are listed below it.
-pub fn table(summary: &Summary, peers: &[PeerFigure]) -> String {
+pub fn table(summary: &Summary, peers: &[PeerFigure], peer_machine: Option<&str>) -> String {
     let mut out = String::from("# Impulso next to its peers\n\n");
     let _ = writeln!(out, "Impulso: {}\n", machine_line(summary));
+    if let Some(note) = peer_machine {
+        let _ = writeln!(out, "Peers: {note}\n");
+    }
     out.push_str(
         "Ratio = peer time / Impulso time (above 1: Impulso is faster). Impulso's figure is \
          criterion's median; `cpu` benchmarks are the thread's CPU time.\n\n\
@@ -326,15 +378,16 @@ pub fn table(summary: &Summary, peers: &[PeerFigure]) -> String {
     for row in ROWS {
         match resolve(row, summary, peers) {
             Some(r) => {
+                let ids: Vec<String> = r.records.iter().map(|c| format!("`{}`", c.id)).collect();
                 let _ = writeln!(
                     out,
-                    "| {} | {} | {} | {} | {} | `{}` | {} |",
+                    "| {} | {} | {} | {} | {} | {} | {} |",
                     r.row.figure,
                     format_time(r.ours * 1e9),
                     r.row.peer_name,
                     format_time(r.peer * 1e9),
                     format_ratio(r.peer / r.ours),
-                    r.record.id,
+                    ids.join(" + "),
                     r.peer_source
                 );
             }
@@ -347,7 +400,8 @@ pub fn table(summary: &Summary, peers: &[PeerFigure]) -> String {
         );
         for row in missing {
             let ours = match row.ours {
-                Ours::Id(id) | Ours::Largest(id) => id,
+                Ours::Id(id) | Ours::Largest(id) => id.to_string(),
+                Ours::Sum(ids) => ids.join("` + `"),
             };
             let peer = match row.peer {
                 Peer::Measured(key) => key,
@@ -406,7 +460,8 @@ mod tests {
                 record(&format!("{SPLINE_FRAME}2000"), 3e3, [3e3, 3e3], None),
             ],
         );
-        let md = table(&summary, &peers);
+        let md = table(&summary, &peers, Some("cpus: 2; load before: 1 2 3"));
+        assert!(md.contains("Peers: cpus: 2; load before: 1 2 3"), "{md}");
         // 64 ms / 8 ms.
         assert!(
             md.contains("| 8.00 ms | scipy sosfiltfilt | 64.0 ms | 8.00× |"),
@@ -425,8 +480,59 @@ mod tests {
         assert!(md.contains("scikit-learn/nmf 16x4000 tol 1e-4"));
         // The finest spline grid is the one compared, and it needs a peer figure.
         assert!(!md.contains(&format!("`{SPLINE_FRAME}2000`")));
+        assert_eq!(machine_note(&file), None);
+        std::fs::write(
+            dir.path().join("peers-machine.txt"),
+            "cpu: Xeon\ncpus: 2\n\nload before: 5.49 3.34 4.55\n",
+        )
+        .unwrap();
+        assert_eq!(
+            machine_note(&file).as_deref(),
+            Some("cpu: Xeon; cpus: 2; load before: 5.49 3.34 4.55")
+        );
         std::fs::write(&file, "not json\n").unwrap();
         assert!(read(&file).is_err());
+    }
+
+    #[test]
+    fn summed_benchmarks_are_compared_as_one_job() {
+        let peers = vec![PeerFigure {
+            key: "opensim/muscle analysis per frame".into(),
+            seconds: 0.012,
+            peer: "OpenSim 4.6".into(),
+            note: String::new(),
+        }];
+        let trial = |name: &str, ns: f64| {
+            record(
+                &format!("trial: walk36, 61 s/{name}/6097"),
+                ns,
+                [ns, ns],
+                Some(6097),
+            )
+        };
+        // 18.291 ms + 42.679 ms over 6097 frames: 10.0 µs per frame, against 12 ms.
+        let both = Summary::new(
+            Machine::default(),
+            vec![
+                trial("prepare (kinematics + EMG), wall", 18.291e6),
+                trial("simulate elastic, rayon", 42.679e6),
+            ],
+        );
+        let md = table(&both, &peers, None);
+        assert!(md.contains("| 10.0 µs | OpenSim 4.6 AnalyzeTool"), "{md}");
+        assert!(
+            md.contains("| 1200× | `trial: walk36, 61 s/prepare"),
+            "{md}"
+        );
+        assert!(md.contains("6097` + `trial: walk36, 61 s/simulate"), "{md}");
+        // One part missing: the row is not compared, never compared on the part alone.
+        let one = Summary::new(
+            Machine::default(),
+            vec![trial("simulate elastic, rayon", 42.679e6)],
+        );
+        let md = table(&one, &peers, None);
+        assert!(!md.contains("1200×") && !md.contains("| 7.00 µs |"), "{md}");
+        assert!(md.contains("* whole trial"), "{md}");
     }
 
     #[test]
