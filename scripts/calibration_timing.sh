@@ -21,7 +21,7 @@ F=fixtures/ceinmsrt-lowerlimb
 [ -f "$OUT/subject.json" ] || $B subject new --model fixtures/models/gait2392_thelen2003muscle.osim -o "$OUT/subject.json" > /dev/null
 common=(--subject "$OUT/subject.json"
         --trials "$F/walk36#10,30" "$F/walk45#10,30" "$F/run81#10,30"
-        --emg --emg-mapping fixtures/calibration/ceinmsrt_emg_mapping.json --quiet)
+        --emg --emg-mapping fixtures/ceinmsrt-lowerlimb/emg_mapping.json --quiet)
 run() {
     local name=$1; shift
     echo "== $name: $* (load: $(cut -d' ' -f1-3 /proc/loadavg))"
