@@ -1,6 +1,7 @@
 //! `impulso calibrate`: the subject's parameters adjusted by simulated annealing until the
 //! model's joint moments match inverse dynamics on a set of calibration trials (SPEC §9).
 
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -364,21 +365,43 @@ struct Report<'a> {
     parameters: Vec<impulso_calibration::CoordinateReport>,
 }
 
-fn print_metrics(before: &[DofMetrics], after: &[DofMetrics]) {
-    println!(
+fn print_metrics(before: &[DofMetrics], after: &[DofMetrics]) -> Result<()> {
+    writeln!(
+        std::io::stdout(),
         "  {:<20} {:>10} {:>10}   {:>6} {:>6}   {:>6} {:>6}",
-        "DOF", "RMSE N·m", "", "R²", "", "NRMSD", ""
-    );
-    println!(
+        "DOF",
+        "RMSE N·m",
+        "",
+        "R²",
+        "",
+        "NRMSD",
+        ""
+    )?;
+    writeln!(
+        std::io::stdout(),
         "  {:<20} {:>10} {:>10}   {:>6} {:>6}   {:>6} {:>6}",
-        "", "before", "after", "before", "after", "before", "after"
-    );
+        "",
+        "before",
+        "after",
+        "before",
+        "after",
+        "before",
+        "after"
+    )?;
     for (b, a) in before.iter().zip(after) {
-        println!(
+        writeln!(
+            std::io::stdout(),
             "  {:<20} {:>10.2} {:>10.2}   {:>6.3} {:>6.3}   {:>6.3} {:>6.3}",
-            b.dof, b.rmse, a.rmse, b.r2, a.r2, b.nrmsd, a.nrmsd
-        );
+            b.dof,
+            b.rmse,
+            a.rmse,
+            b.r2,
+            a.r2,
+            b.nrmsd,
+            a.nrmsd
+        )?;
     }
+    Ok(())
 }
 
 fn settings(args: &Args) -> Result<CalibrationSettings> {
@@ -523,15 +546,17 @@ pub fn run(args: Args) -> Result<()> {
         }
         None => Calibration::new(layout.clone(), trials, settings.clone())?,
     };
-    println!(
+    writeln!(
+        std::io::stdout(),
         "Calibrating {} ({} MTUs) on {} trials ({} scored frames), DOFs {}",
         subject.name,
         layout.calibrated_mtus().len(),
         names.len(),
         frames,
         dofs.join(", ")
-    );
-    println!(
+    )?;
+    writeln!(
+        std::io::stdout(),
         "  {} coordinates; {:?} objective; {} chain(s) x {} evaluations; seed {}{}",
         layout.len(),
         settings.objective.kind,
@@ -543,12 +568,13 @@ pub fn run(args: Args) -> Result<()> {
         } else {
             String::new()
         }
-    );
+    )?;
     for &i in layout.clamped() {
-        println!(
+        writeln!(
+            std::io::stdout(),
             "  note: {} started outside its bounds and was clamped",
             layout.coordinates()[i].label
-        );
+        )?;
     }
     let start = layout.start();
     let before_value = calibration.evaluate(&start)?;
@@ -608,7 +634,31 @@ pub fn run(args: Args) -> Result<()> {
 
     let stopped = STOP.load(Ordering::Relaxed);
     let evaluations = outcome.evaluations;
-    println!(
+    let rows = layout.describe(&outcome.best);
+    let at_bound = rows.iter().filter(|r| r.at_bound).count();
+    // Every file is written before anything is printed: a closed stdout (`| head`) loses
+    // nothing.
+    if let Some(path) = &args.report {
+        let report = Report {
+            subject: subject.name.clone(),
+            trials: names,
+            dofs: &dofs,
+            settings: &settings,
+            coordinates: layout.len(),
+            status: format!("{:?}", outcome.status),
+            evaluations,
+            wall_time_s: wall + calibration.elapsed_before(),
+            objective_before: before_value,
+            objective_after: outcome.best_value,
+            before: before.clone(),
+            after: after.clone(),
+            parameters: rows.clone(),
+        };
+        atomic_write(path, serde_json::to_string_pretty(&report)?.as_bytes())
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
+    writeln!(
+        std::io::stdout(),
         "{:?} after {} evaluations in {:.2} s ({:.0} evaluations/s{})",
         outcome.status,
         evaluations,
@@ -622,41 +672,31 @@ pub fn run(args: Args) -> Result<()> {
         } else {
             String::new()
         }
-    );
-    println!("objective {before_value:.5} -> {:.5}", outcome.best_value);
-    print_metrics(&before, &after);
-    let rows = layout.describe(&outcome.best);
-    let at_bound = rows.iter().filter(|r| r.at_bound).count();
-    println!("{at_bound} of {} coordinates ended on a bound", rows.len());
-    println!("wrote {}", args.output.display());
+    )?;
+    writeln!(
+        std::io::stdout(),
+        "objective {before_value:.5} -> {:.5}",
+        outcome.best_value
+    )?;
+    print_metrics(&before, &after)?;
+    writeln!(
+        std::io::stdout(),
+        "{at_bound} of {} coordinates ended on a bound",
+        rows.len()
+    )?;
+    writeln!(std::io::stdout(), "wrote {}", args.output.display())?;
     if stopped {
-        println!(
+        writeln!(
+            std::io::stdout(),
             "stopped: the best subject so far is written; continue with --resume {}",
             checkpoint_path.display()
-        );
+        )?;
     } else if checkpoint_path.exists() {
         // Finished: the checkpoint has served.
         let _ = std::fs::remove_file(&checkpoint_path);
     }
     if let Some(path) = &args.report {
-        let report = Report {
-            subject: subject.name.clone(),
-            trials: names,
-            dofs: &dofs,
-            settings: &settings,
-            coordinates: layout.len(),
-            status: format!("{:?}", outcome.status),
-            evaluations,
-            wall_time_s: wall + calibration.elapsed_before(),
-            objective_before: before_value,
-            objective_after: outcome.best_value,
-            before,
-            after,
-            parameters: rows,
-        };
-        atomic_write(path, serde_json::to_string_pretty(&report)?.as_bytes())
-            .with_context(|| format!("writing {}", path.display()))?;
-        println!("wrote {}", path.display());
+        writeln!(std::io::stdout(), "wrote {}", path.display())?;
     }
     if stopped {
         bail!("interrupted");

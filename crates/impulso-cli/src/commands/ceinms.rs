@@ -1,5 +1,6 @@
 //! `impulso ceinms`: run CEINMS 0.9 setups with Impulso, writing what CEINMS writes.
 
+use std::io::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -118,7 +119,8 @@ fn run_open_loop(args: RunArgs) -> Result<()> {
                 clamped.join(", ")
             );
         }
-        println!(
+        writeln!(
+            std::io::stdout(),
             "{} frames ({:.3}–{:.3} s), {} MTUs, {} DOFs, {} tendon: wrote {} files to {} in {:.0} ms",
             prepared.frames(),
             prepared.time.first().copied().unwrap_or(0.0),
@@ -134,7 +136,7 @@ fn run_open_loop(args: RunArgs) -> Result<()> {
             OUTPUT_FILES.len(),
             output.display(),
             start.elapsed().as_secs_f64() * 1e3
-        );
+        )?;
     }
     Ok(())
 }
@@ -265,7 +267,8 @@ fn run_calibrate(args: CalibrateArgs) -> Result<()> {
             &sequence,
         );
         if !args.quiet {
-            println!(
+            writeln!(
+                std::io::stdout(),
                 "step {}: {} parameters, DOFs {}: objective {:.4} → {:.4} in {} evaluations, {:.1} s ({:?})",
                 step + 1,
                 n,
@@ -275,7 +278,7 @@ fn run_calibrate(args: CalibrateArgs) -> Result<()> {
                 outcome.evaluations,
                 start.elapsed().as_secs_f64(),
                 outcome.status
-            );
+            )?;
         }
         if stop.load(Ordering::Relaxed) {
             eprintln!("stopped: writing the best subject found so far");
@@ -284,7 +287,11 @@ fn run_calibrate(args: CalibrateArgs) -> Result<()> {
     }
     write_subject(&output, &subject)?;
     if !args.quiet {
-        println!("wrote the calibrated subject to {}", output.display());
+        writeln!(
+            std::io::stdout(),
+            "wrote the calibrated subject to {}",
+            output.display()
+        )?;
     }
     Ok(())
 }
