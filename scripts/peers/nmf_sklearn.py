@@ -12,7 +12,7 @@ make scikit-learn several times slower on small matrices, which would flatter im
 With --scaling it also times a fixed 50 iterations (tol = 0) on 16 x n for the n of
 benches/benches/scaling.rs (`scaling/nmf`), up to --max-n.
 
-Run: /work/refvenv/bin/python scripts/peers/nmf_sklearn.py [--big] [--repeat 5] [--scaling]
+Run: python scripts/peers/nmf_sklearn.py [--big] [--repeat 5] [--scaling]
 (unset OPENBLAS_CORETYPE and OPENBLAS_L2_SIZE for this command only, if set, so that numpy runs
 its best kernel.)
 """

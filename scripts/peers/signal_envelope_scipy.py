@@ -3,7 +3,7 @@
 16 channels x 60 s at 2000 Hz (PEERS.md): sosfiltfilt band-pass 30-450 Hz (N = 4), full-wave
 rectification, sosfiltfilt low-pass 6 Hz (N = 4), all channels in one call along the last axis.
 
-    /work/refvenv/bin/python scripts/peers/signal_envelope_scipy.py
+    python scripts/peers/signal_envelope_scipy.py
 
 Prints the best and the median of 15 runs (one thread; numpy's BLAS is not involved).
 """
