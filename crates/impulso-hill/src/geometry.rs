@@ -92,6 +92,53 @@ impl Pennation {
     }
 }
 
+/// How far (in `sin(φ − φ_anchor)`) [`AngleAnchor::angle`] sums its series instead of
+/// calling `asin`: the first omitted term, `63 d¹¹/2816`, is then below 5e-21 rad.
+const ANCHOR_REACH: f64 = 0.02;
+
+/// A pennation angle with its sine and cosine, from which the angles near it follow without
+/// `asin`: `φ = φ_a + asin(sin φ cos φ_a − cos φ sin φ_a)`, the small `asin` by its series.
+/// Consecutive frames of one MTU change its pennation by far less than [`ANCHOR_REACH`], so a
+/// streaming MTU calls `asin` only when its angle has drifted that far from the anchor (then
+/// the anchor moves there). The result is `asin(sin φ)` to within a few ulps, and the error
+/// does not accumulate: each angle is one series away from an `asin`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct AngleAnchor {
+    angle: f64,
+    sin: f64,
+    cos: f64,
+}
+
+impl Default for AngleAnchor {
+    /// The angle 0.
+    fn default() -> Self {
+        AngleAnchor {
+            angle: 0.0,
+            sin: 0.0,
+            cos: 1.0,
+        }
+    }
+}
+
+impl AngleAnchor {
+    /// The angle in `[0, π/2]` whose sine and cosine are `sin` and `cos`.
+    #[inline]
+    pub(crate) fn angle(&mut self, sin: f64, cos: f64) -> f64 {
+        let d = sin * self.cos - cos * self.sin;
+        if d.abs() <= ANCHOR_REACH {
+            // asin d = d + d³/6 + 3d⁵/40 + 5d⁷/112 + 35d⁹/1152 + …
+            let d2 = d * d;
+            let series =
+                d2 * (1.0 / 6.0 + d2 * (3.0 / 40.0 + d2 * (5.0 / 112.0 + d2 * (35.0 / 1152.0))));
+            self.angle + (d + d * series)
+        } else {
+            let angle = sin.asin();
+            *self = AngleAnchor { angle, sin, cos };
+            angle
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -118,5 +165,28 @@ mod tests {
         let l = p.rigid_fiber_length(0.4, 0.32);
         assert!((l * p.at(l).cos - 0.08).abs() < 1e-16);
         assert!((p.shortest_fiber(std::f64::consts::FRAC_PI_2) - h).abs() < 1e-18);
+    }
+
+    #[test]
+    fn anchored_angles_are_asin() {
+        let p = Pennation::new(0.1, 0.4);
+        let mut anchor = AngleAnchor::default();
+        let mut calls = 0;
+        // A slow sweep (as frames of one MTU) and jumps, both ways, down to φ = π/2.
+        let sweep = (0..4000).map(|i| 0.06 + 0.1 * (i as f64 * 1e-3).sin().abs());
+        let jumps = [0.2, 0.04, 0.1, 0.039, 0.3, 0.0389418342308650];
+        for l in sweep.chain(jumps) {
+            let s = p.at(l);
+            let before = anchor;
+            let angle = anchor.angle(s.sin, s.cos);
+            calls += usize::from(anchor != before);
+            let exact = s.sin.asin();
+            assert!(
+                (angle - exact).abs() <= 4.0 * f64::EPSILON * exact,
+                "{l}: {angle} {exact}"
+            );
+        }
+        // About one `asin` per 0.02 rad travelled (1.3 rad here), and one per jump.
+        assert!(calls < 80, "{calls}");
     }
 }

@@ -1,7 +1,7 @@
 //! One musculotendon unit, prepared for fast per-frame evaluation, with its streaming state.
 
 use crate::curves::{Curve, CurveHints};
-use crate::geometry::Pennation;
+use crate::geometry::{AngleAnchor, Pennation};
 use crate::options::{MtuOptions, NoRootFallback, RootFinder, TendonModel};
 use crate::solver::{Bracketed, Residual, Solve, brent, solve};
 use crate::velocity::FiberHistory;
@@ -82,10 +82,10 @@ impl FiberParts {
         self.active + self.passive + self.damping
     }
 
-    fn forces(&self, sin: f64, cos: f64) -> FiberForces {
+    fn forces(&self, sin: f64, cos: f64, anchor: &mut AngleAnchor) -> FiberForces {
         FiberForces {
             norm_fiber_velocity: self.norm_velocity,
-            pennation_angle: sin.asin(),
+            pennation_angle: anchor.angle(sin, cos),
             active: self.active,
             passive: self.passive,
             damping: self.damping,
@@ -186,7 +186,15 @@ pub struct MtuState {
     tendon_length: Option<f64>,
     tendon_length_before: Option<f64>,
     linear: Option<Linearisation>,
+    cache: Caches,
+}
+
+/// What one MTU's evaluations remember from frame to frame to go faster; no effect on
+/// results beyond rounding.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct Caches {
     hints: CurveHints,
+    angle: AngleAnchor,
 }
 
 /// The last frame's solution and its sensitivities: a first-order predictor of the next.
@@ -451,10 +459,8 @@ impl Mtu {
     ) -> FiberForces {
         let fr = self.frame(0.0, activation, 0.0, fiber_velocity);
         let (parts, _) = self.fiber_side(&fr, fiber_length, &mut CurveHints::default());
-        {
-            let pen = self.pennation.at(fiber_length);
-            parts.forces(pen.sin, pen.cos)
-        }
+        let pen = self.pennation.at(fiber_length);
+        parts.forces(pen.sin, pen.cos, &mut AngleAnchor::default())
     }
 
     /// Tendon length (m), strain and force (N) when the MTU has length `mtu_length` and the
@@ -491,16 +497,10 @@ impl Mtu {
     }
 
     /// The rigid-tendon frame at fibre length `l`.
-    fn rigid_output(
-        &self,
-        fr: &Frame,
-        l: f64,
-        status: Status,
-        hints: &mut CurveHints,
-    ) -> MtuOutput {
-        let (parts, _) = self.fiber_side(fr, l, hints);
+    fn rigid_output(&self, fr: &Frame, l: f64, status: Status, cache: &mut Caches) -> MtuOutput {
+        let (parts, _) = self.fiber_side(fr, l, &mut cache.hints);
         let pen = self.pennation.at(l);
-        let fiber = parts.forces(pen.sin, pen.cos);
+        let fiber = parts.forces(pen.sin, pen.cos, &mut cache.angle);
         MtuOutput {
             fiber_length: l,
             norm_fiber_length: l * self.inv_optimal,
@@ -517,12 +517,18 @@ impl Mtu {
     }
 
     /// The elastic-tendon frame from an evaluation.
-    fn elastic_output(&self, e: &Evaluation, iterations: u32, status: Status) -> MtuOutput {
+    fn elastic_output(
+        &self,
+        e: &Evaluation,
+        iterations: u32,
+        status: Status,
+        angle: &mut AngleAnchor,
+    ) -> MtuOutput {
         MtuOutput {
             fiber_length: e.l,
             norm_fiber_length: e.l * self.inv_optimal,
             fiber_velocity: e.fiber.velocity,
-            fiber: e.fiber.forces(e.sin, e.cos),
+            fiber: e.fiber.forces(e.sin, e.cos, angle),
             tendon_length: e.tendon_length,
             tendon_strain: e.strain,
             tendon_force: e.tendon_force,
@@ -540,11 +546,11 @@ impl Mtu {
         &self,
         fr: &Frame,
         guess: f64,
-        hints: &mut CurveHints,
+        cache: &mut Caches,
     ) -> (MtuOutput, Option<Linearisation>) {
         match self.options.equilibrium.root_finder {
-            RootFinder::Newton => self.newton(fr, guess, hints),
-            RootFinder::Brent { tolerance } => (self.brent(fr, tolerance, hints), None),
+            RootFinder::Newton => self.newton(fr, guess, cache),
+            RootFinder::Brent { tolerance } => (self.brent(fr, tolerance, cache), None),
         }
     }
 
@@ -552,12 +558,12 @@ impl Mtu {
         &self,
         fr: &Frame,
         guess: f64,
-        hints: &mut CurveHints,
+        cache: &mut Caches,
     ) -> (MtuOutput, Option<Linearisation>) {
         let eq = &self.options.equilibrium;
         let along = |l: f64| self.pennation.at(l).along;
         let outcome = solve(
-            |u| self.evaluate_at(fr, u, hints),
+            |u| self.evaluate_at(fr, u, &mut cache.hints),
             along(self.lower),
             along(self.upper),
             guess,
@@ -587,9 +593,12 @@ impl Mtu {
                     dforce_da: best.fiber.da * cos,
                     slope: best.slope,
                 };
-                (self.elastic_output(&best, iterations, status), Some(linear))
+                (
+                    self.elastic_output(&best, iterations, status, &mut cache.angle),
+                    Some(linear),
+                )
             }
-            Solve::NoSignChange { lower, upper } => (self.no_root(fr, &lower, &upper, hints), None),
+            Solve::NoSignChange { lower, upper } => (self.no_root(fr, &lower, &upper, cache), None),
         }
     }
 
@@ -597,13 +606,13 @@ impl Mtu {
     /// `[lower_fiber_length, upper_fiber_length] l_opt`. Below `h` the fibre is at π/2 pennation
     /// (CEINMS's `PennationAngle::compute`): it adds nothing along the tendon, the tendon takes
     /// the whole MTU length — exactly what the evaluation at `along = 0` gives.
-    fn brent(&self, fr: &Frame, tolerance: f64, hints: &mut CurveHints) -> MtuOutput {
+    fn brent(&self, fr: &Frame, tolerance: f64, cache: &mut Caches) -> MtuOutput {
         let eq = &self.options.equilibrium;
         let lopt = self.params.optimal_fiber_length;
         let (lo, hi) = (eq.lower_fiber_length * lopt, eq.upper_fiber_length * lopt);
         let along = |l: f64| self.pennation.at(l).along;
         let outcome = brent(
-            |l| self.evaluate_at(fr, along(l), hints).residual,
+            |l| self.evaluate_at(fr, along(l), &mut cache.hints).residual,
             lo,
             hi,
             tolerance,
@@ -611,17 +620,22 @@ impl Mtu {
         );
         match outcome {
             Bracketed::Root { x, iterations } => {
-                let e = self.evaluate_at(fr, along(x), hints);
-                self.elastic_output(&e, iterations, Status::Converged)
+                let e = self.evaluate_at(fr, along(x), &mut cache.hints);
+                self.elastic_output(&e, iterations, Status::Converged, &mut cache.angle)
             }
             Bracketed::IterationLimit { x } => {
-                let e = self.evaluate_at(fr, along(x), hints);
-                self.elastic_output(&e, eq.max_iterations, Status::IterationLimit)
+                let e = self.evaluate_at(fr, along(x), &mut cache.hints);
+                self.elastic_output(
+                    &e,
+                    eq.max_iterations,
+                    Status::IterationLimit,
+                    &mut cache.angle,
+                )
             }
             Bracketed::NoSignChange => {
-                let lower = self.evaluate_at(fr, along(lo), hints);
-                let upper = self.evaluate_at(fr, along(hi), hints);
-                self.no_root(fr, &lower, &upper, hints)
+                let lower = self.evaluate_at(fr, along(lo), &mut cache.hints);
+                let upper = self.evaluate_at(fr, along(hi), &mut cache.hints);
+                self.no_root(fr, &lower, &upper, cache)
             }
         }
     }
@@ -632,18 +646,18 @@ impl Mtu {
         fr: &Frame,
         lower: &Evaluation,
         upper: &Evaluation,
-        hints: &mut CurveHints,
+        cache: &mut Caches,
     ) -> MtuOutput {
         match self.options.equilibrium.fallback {
             NoRootFallback::RigidTendon => {
                 let l = self.rigid_fiber_length(fr.mtu_length);
-                self.rigid_output(fr, l, Status::NoRoot, hints)
+                self.rigid_output(fr, l, Status::NoRoot, cache)
             }
             NoRootFallback::NearestBound => {
                 // Negative error: the fibre force wins everywhere, the fibre is pushed to its
                 // shortest; positive: the tendon wins, to its longest.
                 let end = if lower.residual < 0.0 { lower } else { upper };
-                self.elastic_output(end, 0, Status::NoRoot)
+                self.elastic_output(end, 0, Status::NoRoot, &mut cache.angle)
             }
         }
     }
@@ -681,7 +695,7 @@ impl Mtu {
         let out = match self.options.tendon {
             TendonModel::Rigid => {
                 let l = self.rigid_fiber_length(mtu_length);
-                self.rigid_output(&fr, l, Status::Rigid, &mut state.hints)
+                self.rigid_output(&fr, l, Status::Rigid, &mut state.cache)
             }
             TendonModel::ElasticEquilibrium => {
                 let guess = match state.linear {
@@ -705,7 +719,7 @@ impl Mtu {
                         mtu_length - tendon
                     }
                 };
-                let (out, linear) = self.equilibrium(&fr, guess, &mut state.hints);
+                let (out, linear) = self.equilibrium(&fr, guess, &mut state.cache);
                 state.linear = linear;
                 out
             }
@@ -723,12 +737,12 @@ impl Mtu {
         self.check_inputs(0, mtu_length, activation)?;
         let fr = self.frame(mtu_length, activation, 0.0, 0.0);
         let l = self.rigid_fiber_length(mtu_length);
-        let hints = &mut CurveHints::default();
+        let cache = &mut Caches::default();
         Ok(match self.options.tendon {
-            TendonModel::Rigid => self.rigid_output(&fr, l, Status::Rigid, hints),
+            TendonModel::Rigid => self.rigid_output(&fr, l, Status::Rigid, cache),
             TendonModel::ElasticEquilibrium => {
                 let rigid_along = mtu_length - self.params.tendon_slack_length;
-                self.equilibrium(&fr, rigid_along, hints).0
+                self.equilibrium(&fr, rigid_along, cache).0
             }
         })
     }
@@ -745,13 +759,14 @@ impl Mtu {
     ) -> Result<MtuOutput> {
         self.check_inputs(0, mtu_length, activation)?;
         let fr = self.frame(mtu_length, activation, 0.0, fiber_velocity);
-        let hints = &mut CurveHints::default();
+        let cache = &mut Caches::default();
         Ok(match self.options.tendon {
-            TendonModel::Rigid => self.rigid_output(&fr, fiber_length, Status::Prescribed, hints),
+            TendonModel::Rigid => self.rigid_output(&fr, fiber_length, Status::Prescribed, cache),
             TendonModel::ElasticEquilibrium => self.elastic_output(
-                &self.evaluate_at(&fr, self.pennation.at(fiber_length).along, hints),
+                &self.evaluate_at(&fr, self.pennation.at(fiber_length).along, &mut cache.hints),
                 0,
                 Status::Prescribed,
+                &mut cache.angle,
             ),
         })
     }
