@@ -105,7 +105,9 @@ struct Frame {
     v_offset: f64,
 }
 
-/// Everything computed at one trial fibre length.
+/// Everything computed at one trial fibre length that the solver and the output need (at
+/// most 128 bytes, which the compiler copies inline; `sin φ`, `l_t` and the strain are
+/// recomputed, identically, for the output).
 #[derive(Debug, Clone, Copy)]
 struct Evaluation {
     /// The solver's unknown: the fibre length along the tendon, `l cos φ`.
@@ -113,10 +115,7 @@ struct Evaluation {
     l: f64,
     residual: f64,
     slope: f64,
-    sin: f64,
     cos: f64,
-    tendon_length: f64,
-    strain: f64,
     tendon_force: f64,
     /// `∂F_t/∂along`.
     dtendon: f64,
@@ -258,6 +257,9 @@ pub struct Mtu {
     force_scale: f64,
     inv_optimal: f64,
     inv_slack: f64,
+    /// `1/v_max` and `1/(l_opt v_max)`: no division on the solver's path.
+    inv_max_velocity: f64,
+    velocity_scale: f64,
     lower: f64,
     upper: f64,
 }
@@ -287,6 +289,8 @@ impl Mtu {
             force_scale: params.strength * params.max_isometric_force,
             inv_optimal: 1.0 / params.optimal_fiber_length,
             inv_slack: 1.0 / params.tendon_slack_length,
+            inv_max_velocity: 1.0 / params.max_contraction_velocity,
+            velocity_scale: 1.0 / (params.optimal_fiber_length * params.max_contraction_velocity),
             params,
             curves,
             options,
@@ -367,9 +371,9 @@ impl Mtu {
         let vmax = self.params.max_contraction_velocity;
         let per_optimal = v * self.inv_optimal;
         if self.options.clip_velocity && per_optimal.abs() > vmax {
-            (per_optimal.clamp(-vmax, vmax) / vmax, 0.0)
+            (per_optimal.clamp(-vmax, vmax) * self.inv_max_velocity, 0.0)
         } else {
-            (per_optimal / vmax, self.inv_optimal / vmax)
+            (per_optimal * self.inv_max_velocity, self.velocity_scale)
         }
     }
 
@@ -406,6 +410,14 @@ impl Mtu {
         (parts, dtotal)
     }
 
+    /// Tendon length and strain when the fibre spans `along` along the tendon.
+    #[inline(always)]
+    fn tendon_strain(&self, fr: &Frame, along: f64) -> (f64, f64) {
+        let tendon_length = fr.mtu_length - along;
+        let strain = (tendon_length - self.params.tendon_slack_length) * self.inv_slack;
+        (tendon_length, strain)
+    }
+
     /// The whole MTU when the fibre spans `along = l cos φ` along the tendon: tendon, fibre,
     /// and the force balance with its slope `∂/∂along`. Solving for `along` rather than `l`
     /// takes the square root off the tendon's path: `l_t = l_mt − along` directly, and
@@ -413,8 +425,7 @@ impl Mtu {
     #[inline(always)]
     fn evaluate_at(&self, fr: &Frame, along: f64, hints: &mut CurveHints) -> Evaluation {
         let h = self.pennation.height();
-        let tendon_length = fr.mtu_length - along;
-        let strain = (tendon_length - self.params.tendon_slack_length) * self.inv_slack;
+        let (_, strain) = self.tendon_strain(fr, along);
         let (ft, dft) = self
             .curves
             .eval(Curve::Tendon, strain, fr.activation, hints);
@@ -427,10 +438,10 @@ impl Mtu {
         };
         let (fiber, dtotal) = self.fiber_side(fr, l, hints);
         let inv_l = 1.0 / l;
-        let (sin, cos, dcos) = if h > 0.0 {
-            (h * inv_l, along * inv_l, h * h * inv_l * inv_l * inv_l)
+        let (cos, dcos) = if h > 0.0 {
+            (along * inv_l, h * h * inv_l * inv_l * inv_l)
         } else {
-            (0.0, 1.0, 0.0)
+            (1.0, 0.0)
         };
         let total = fiber.total();
         let dalong = dtotal * cos * cos + total * dcos;
@@ -439,10 +450,7 @@ impl Mtu {
             l,
             residual: tendon_force - total * cos,
             slope: dtendon - dalong,
-            sin,
             cos,
-            tendon_length,
-            strain,
             tendon_force,
             dtendon,
             fiber,
@@ -519,18 +527,22 @@ impl Mtu {
     /// The elastic-tendon frame from an evaluation.
     fn elastic_output(
         &self,
+        fr: &Frame,
         e: &Evaluation,
         iterations: u32,
         status: Status,
         angle: &mut AngleAnchor,
     ) -> MtuOutput {
+        let (tendon_length, strain) = self.tendon_strain(fr, e.along);
+        let h = self.pennation.height();
+        let sin = if h > 0.0 { h * (1.0 / e.l) } else { 0.0 };
         MtuOutput {
             fiber_length: e.l,
             norm_fiber_length: e.l * self.inv_optimal,
             fiber_velocity: e.fiber.velocity,
-            fiber: e.fiber.forces(e.sin, e.cos, angle),
-            tendon_length: e.tendon_length,
-            tendon_strain: e.strain,
+            fiber: e.fiber.forces(sin, e.cos, angle),
+            tendon_length,
+            tendon_strain: strain,
             tendon_force: e.tendon_force,
             force: e.tendon_force,
             residual: e.residual,
@@ -594,7 +606,7 @@ impl Mtu {
                     slope: best.slope,
                 };
                 (
-                    self.elastic_output(&best, iterations, status, &mut cache.angle),
+                    self.elastic_output(fr, &best, iterations, status, &mut cache.angle),
                     Some(linear),
                 )
             }
@@ -621,11 +633,12 @@ impl Mtu {
         match outcome {
             Bracketed::Root { x, iterations } => {
                 let e = self.evaluate_at(fr, along(x), &mut cache.hints);
-                self.elastic_output(&e, iterations, Status::Converged, &mut cache.angle)
+                self.elastic_output(fr, &e, iterations, Status::Converged, &mut cache.angle)
             }
             Bracketed::IterationLimit { x } => {
                 let e = self.evaluate_at(fr, along(x), &mut cache.hints);
                 self.elastic_output(
+                    fr,
                     &e,
                     eq.max_iterations,
                     Status::IterationLimit,
@@ -657,7 +670,7 @@ impl Mtu {
                 // Negative error: the fibre force wins everywhere, the fibre is pushed to its
                 // shortest; positive: the tendon wins, to its longest.
                 let end = if lower.residual < 0.0 { lower } else { upper };
-                self.elastic_output(end, 0, Status::NoRoot, &mut cache.angle)
+                self.elastic_output(fr, end, 0, Status::NoRoot, &mut cache.angle)
             }
         }
     }
@@ -763,6 +776,7 @@ impl Mtu {
         Ok(match self.options.tendon {
             TendonModel::Rigid => self.rigid_output(&fr, fiber_length, Status::Prescribed, cache),
             TendonModel::ElasticEquilibrium => self.elastic_output(
+                &fr,
                 &self.evaluate_at(&fr, self.pennation.at(fiber_length).along, &mut cache.hints),
                 0,
                 Status::Prescribed,

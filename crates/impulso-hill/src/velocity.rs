@@ -115,8 +115,11 @@ impl FiberHistory {
     #[inline]
     pub fn push(&mut self, length: f64) {
         if self.len == HISTORY_CAPACITY {
-            self.lengths.copy_within(1.., 0);
-            self.ages.copy_within(1.., 0);
+            // Element by element: a fixed-size shift the compiler unrolls (no memmove call).
+            for i in 1..HISTORY_CAPACITY {
+                self.lengths[i - 1] = self.lengths[i];
+                self.ages[i - 1] = self.ages[i];
+            }
             self.len -= 1;
         }
         self.lengths[self.len] = length;
