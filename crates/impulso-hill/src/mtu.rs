@@ -525,6 +525,7 @@ impl Mtu {
     }
 
     /// The elastic-tendon frame from an evaluation.
+    #[inline(always)]
     fn elastic_output(
         &self,
         fr: &Frame,
@@ -554,6 +555,7 @@ impl Mtu {
     /// Solves the elastic equilibrium of frame `fr` with the configured root finder; `guess`
     /// (a fibre length along the tendon) is Newton's starting point. Also returns the
     /// linearisation that warm-starts the next frame (Newton only).
+    #[inline(always)]
     fn equilibrium(
         &self,
         fr: &Frame,
@@ -566,6 +568,7 @@ impl Mtu {
         }
     }
 
+    #[inline(always)]
     fn newton(
         &self,
         fr: &Frame,

@@ -36,6 +36,7 @@ pub(crate) enum Solve<E> {
 const ONE_SIDED_STEPS: u32 = 8;
 
 /// Solves `f(x) = 0` on `[lo, hi]` from `guess`.
+#[inline(always)]
 pub(crate) fn solve<E: Residual>(
     mut f: impl FnMut(f64) -> E,
     lo: f64,
