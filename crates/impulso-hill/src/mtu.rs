@@ -103,6 +103,9 @@ struct Frame {
     inv_optimal_at: f64,
     v_slope: f64,
     v_offset: f64,
+    /// The same line for `v/(l_opt v_max)`.
+    vn_slope: f64,
+    vn_offset: f64,
 }
 
 /// Everything computed at one trial fibre length that the solver and the output need (at
@@ -209,8 +212,8 @@ struct Linearisation {
     /// `∂(F_m cos φ)/∂v`, `∂(F_m cos φ)/∂a`.
     dforce_dv: f64,
     dforce_da: f64,
-    /// `∂(F_t − F_m cos φ)/∂along`.
-    slope: f64,
+    /// `1/(∂(F_t − F_m cos φ)/∂along)`, ready before the next frame needs it.
+    inv_slope: f64,
 }
 
 impl MtuState {
@@ -257,8 +260,7 @@ pub struct Mtu {
     force_scale: f64,
     inv_optimal: f64,
     inv_slack: f64,
-    /// `1/v_max` and `1/(l_opt v_max)`: no division on the solver's path.
-    inv_max_velocity: f64,
+    /// `1/(l_opt v_max)`: no division on the solver's path.
     velocity_scale: f64,
     lower: f64,
     upper: f64,
@@ -289,7 +291,6 @@ impl Mtu {
             force_scale: params.strength * params.max_isometric_force,
             inv_optimal: 1.0 / params.optimal_fiber_length,
             inv_slack: 1.0 / params.tendon_slack_length,
-            inv_max_velocity: 1.0 / params.max_contraction_velocity,
             velocity_scale: 1.0 / (params.optimal_fiber_length * params.max_contraction_velocity),
             params,
             curves,
@@ -361,19 +362,22 @@ impl Mtu {
             inv_optimal_at: 1.0 / optimal_at,
             v_slope,
             v_offset,
+            vn_slope: v_slope * self.velocity_scale,
+            vn_offset: v_offset * self.velocity_scale,
         }
     }
 
-    /// Normalised fibre velocity as CEINMS computes it: `v/l_opt` clipped to `±v_max` (when
-    /// clipping is on), divided by `v_max`; and its derivative with respect to `v`.
+    /// Normalised fibre velocity as CEINMS computes it (`v/l_opt` clipped to `±v_max` when
+    /// clipping is on, divided by `v_max`) at fibre length `l` on the frame's velocity line,
+    /// and its derivative with respect to `v`. `v/(l_opt v_max)` is one multiply-add in `l`
+    /// (`vn_slope`, `vn_offset`), off the velocity's own path.
     #[inline]
-    fn norm_velocity(&self, v: f64) -> (f64, f64) {
-        let vmax = self.params.max_contraction_velocity;
-        let per_optimal = v * self.inv_optimal;
-        if self.options.clip_velocity && per_optimal.abs() > vmax {
-            (per_optimal.clamp(-vmax, vmax) * self.inv_max_velocity, 0.0)
+    fn norm_velocity(&self, fr: &Frame, l: f64) -> (f64, f64) {
+        let vn = fr.vn_slope * l + fr.vn_offset;
+        if self.options.clip_velocity && vn.abs() > 1.0 {
+            (vn.clamp(-1.0, 1.0), 0.0)
         } else {
-            (per_optimal * self.inv_max_velocity, self.velocity_scale)
+            (vn, self.velocity_scale)
         }
     }
 
@@ -387,7 +391,7 @@ impl Mtu {
         let c = &self.curves;
         let (fa, dfa) = c.eval(Curve::Active, l * fr.inv_optimal_at, a, hints);
         let (fp, dfp) = c.eval(Curve::Passive, l * self.inv_optimal, a, hints);
-        let (vn, dvn_dv) = self.norm_velocity(v);
+        let (vn, dvn_dv) = self.norm_velocity(fr, l);
         let (fv, dfv) = c.eval(Curve::Velocity, vn, a, hints);
         let s = self.force_scale;
         let dvn = dvn_dv * fr.v_slope;
@@ -606,7 +610,7 @@ impl Mtu {
                     dtendon: best.dtendon,
                     dforce_dv: best.fiber.dv * cos,
                     dforce_da: best.fiber.da * cos,
-                    slope: best.slope,
+                    inv_slope: 1.0 / best.slope,
                 };
                 (
                     self.elastic_output(fr, &best, iterations, status, &mut cache.angle),
@@ -717,12 +721,12 @@ impl Mtu {
                 let guess = match state.linear {
                     // Warm start: one Newton step on the last frame's linearisation, for the
                     // changes of MTU length, activation and velocity history.
-                    Some(p) if p.slope != 0.0 => {
+                    Some(p) if p.inv_slope.is_finite() && p.inv_slope != 0.0 => {
                         let frozen_velocity = slope * p.fiber_length + offset;
                         let predicted = -p.dtendon * (mtu_length - p.mtu_length)
                             - p.dforce_dv * (frozen_velocity - p.velocity)
                             - p.dforce_da * (activation - p.activation);
-                        p.along - predicted / p.slope
+                        p.along - predicted * p.inv_slope
                     }
                     // Otherwise the tendon length extrapolated from the last two frames, the
                     // fibre taking the rest of the MTU length.
