@@ -3,7 +3,7 @@
 use crate::curves::{Curve, CurveHints};
 use crate::geometry::{AngleAnchor, Pennation};
 use crate::options::{MtuOptions, NoRootFallback, RootFinder, TendonModel};
-use crate::solver::{Bracketed, Residual, Solve, brent, solve};
+use crate::solver::{Bracketed, Residual, Solve, brent, solve, solve_outlined};
 use crate::velocity::FiberHistory;
 use crate::{CurveSet, HillError, MtuParameters, Result};
 
@@ -558,16 +558,18 @@ impl Mtu {
 
     /// Solves the elastic equilibrium of frame `fr` with the configured root finder; `guess`
     /// (a fibre length along the tendon) is Newton's starting point. Also returns the
-    /// linearisation that warm-starts the next frame (Newton only).
+    /// linearisation that warm-starts the next frame (Newton only). `streaming`: the solve is
+    /// inlined (a [`Mtu::step`]), otherwise called ([`solve_outlined`]).
     #[inline(always)]
     fn equilibrium(
         &self,
         fr: &Frame,
         guess: f64,
         cache: &mut Caches,
+        streaming: bool,
     ) -> (MtuOutput, Option<Linearisation>) {
         match self.options.equilibrium.root_finder {
-            RootFinder::Newton => self.newton(fr, guess, cache),
+            RootFinder::Newton => self.newton(fr, guess, cache, streaming),
             RootFinder::Brent { tolerance } => (self.brent(fr, tolerance, cache), None),
         }
     }
@@ -578,17 +580,18 @@ impl Mtu {
         fr: &Frame,
         guess: f64,
         cache: &mut Caches,
+        streaming: bool,
     ) -> (MtuOutput, Option<Linearisation>) {
         let eq = &self.options.equilibrium;
         let along = |l: f64| self.pennation.at(l).along;
-        let outcome = solve(
-            |u| self.evaluate_at(fr, u, &mut cache.hints),
-            along(self.lower),
-            along(self.upper),
-            guess,
-            eq.force_tolerance,
-            eq.max_iterations,
-        );
+        let f = |u| self.evaluate_at(fr, u, &mut cache.hints);
+        let (lo, hi) = (along(self.lower), along(self.upper));
+        let (tol, max_iter) = (eq.force_tolerance, eq.max_iterations);
+        let outcome = if streaming {
+            solve(f, lo, hi, guess, tol, max_iter)
+        } else {
+            solve_outlined(f, lo, hi, guess, tol, max_iter)
+        };
         match outcome {
             Solve::Root {
                 best,
@@ -739,7 +742,7 @@ impl Mtu {
                         mtu_length - tendon
                     }
                 };
-                let (out, linear) = self.equilibrium(&fr, guess, &mut state.cache);
+                let (out, linear) = self.equilibrium(&fr, guess, &mut state.cache, true);
                 state.linear = linear;
                 out
             }
@@ -762,7 +765,7 @@ impl Mtu {
             TendonModel::Rigid => self.rigid_output(&fr, l, Status::Rigid, cache),
             TendonModel::ElasticEquilibrium => {
                 let rigid_along = mtu_length - self.params.tendon_slack_length;
-                self.equilibrium(&fr, rigid_along, cache).0
+                self.equilibrium(&fr, rigid_along, cache, false).0
             }
         })
     }

@@ -35,6 +35,21 @@ pub(crate) enum Solve<E> {
 /// Newton steps taken from one side before the ends of the bracket are evaluated.
 const ONE_SIDED_STEPS: u32 = 8;
 
+/// [`solve`] as a function of its own. Inlined into a streaming step, the solve saves about a
+/// tenth of the step's time; inlined into a one-off solve with the Thelen2003 curves (whose
+/// evaluations call `exp`), it costs about as much, so those call this.
+#[inline(never)]
+pub(crate) fn solve_outlined<E: Residual>(
+    f: impl FnMut(f64) -> E,
+    lo: f64,
+    hi: f64,
+    guess: f64,
+    tol: f64,
+    max_iter: u32,
+) -> Solve<E> {
+    solve(f, lo, hi, guess, tol, max_iter)
+}
+
 /// Solves `f(x) = 0` on `[lo, hi]` from `guess`.
 #[inline(always)]
 pub(crate) fn solve<E: Residual>(
