@@ -1,9 +1,9 @@
 //! One musculotendon unit, prepared for fast per-frame evaluation, with its streaming state.
 
 use crate::curves::{Curve, CurveHints};
-use crate::geometry::Pennation;
+use crate::geometry::{AngleAnchor, Pennation};
 use crate::options::{MtuOptions, NoRootFallback, RootFinder, TendonModel};
-use crate::solver::{Bracketed, Residual, Solve, brent, solve};
+use crate::solver::{Bracketed, Residual, Solve, brent, solve, solve_outlined};
 use crate::velocity::FiberHistory;
 use crate::{CurveSet, HillError, MtuParameters, Result};
 
@@ -82,10 +82,10 @@ impl FiberParts {
         self.active + self.passive + self.damping
     }
 
-    fn forces(&self, sin: f64, cos: f64) -> FiberForces {
+    fn forces(&self, sin: f64, cos: f64, anchor: &mut AngleAnchor) -> FiberForces {
         FiberForces {
             norm_fiber_velocity: self.norm_velocity,
-            pennation_angle: sin.asin(),
+            pennation_angle: anchor.angle(sin, cos),
             active: self.active,
             passive: self.passive,
             damping: self.damping,
@@ -103,9 +103,14 @@ struct Frame {
     inv_optimal_at: f64,
     v_slope: f64,
     v_offset: f64,
+    /// The same line for `v/(l_opt v_max)`.
+    vn_slope: f64,
+    vn_offset: f64,
 }
 
-/// Everything computed at one trial fibre length.
+/// Everything computed at one trial fibre length that the solver and the output need (at
+/// most 128 bytes, which the compiler copies inline; `sin φ`, `l_t` and the strain are
+/// recomputed, identically, for the output).
 #[derive(Debug, Clone, Copy)]
 struct Evaluation {
     /// The solver's unknown: the fibre length along the tendon, `l cos φ`.
@@ -113,10 +118,7 @@ struct Evaluation {
     l: f64,
     residual: f64,
     slope: f64,
-    sin: f64,
     cos: f64,
-    tendon_length: f64,
-    strain: f64,
     tendon_force: f64,
     /// `∂F_t/∂along`.
     dtendon: f64,
@@ -186,7 +188,15 @@ pub struct MtuState {
     tendon_length: Option<f64>,
     tendon_length_before: Option<f64>,
     linear: Option<Linearisation>,
+    cache: Caches,
+}
+
+/// What one MTU's evaluations remember from frame to frame to go faster; no effect on
+/// results beyond rounding.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+struct Caches {
     hints: CurveHints,
+    angle: AngleAnchor,
 }
 
 /// The last frame's solution and its sensitivities: a first-order predictor of the next.
@@ -202,8 +212,8 @@ struct Linearisation {
     /// `∂(F_m cos φ)/∂v`, `∂(F_m cos φ)/∂a`.
     dforce_dv: f64,
     dforce_da: f64,
-    /// `∂(F_t − F_m cos φ)/∂along`.
-    slope: f64,
+    /// `1/(∂(F_t − F_m cos φ)/∂along)`, ready before the next frame needs it.
+    inv_slope: f64,
 }
 
 impl MtuState {
@@ -250,6 +260,8 @@ pub struct Mtu {
     force_scale: f64,
     inv_optimal: f64,
     inv_slack: f64,
+    /// `1/(l_opt v_max)`: no division on the solver's path.
+    velocity_scale: f64,
     lower: f64,
     upper: f64,
 }
@@ -279,6 +291,7 @@ impl Mtu {
             force_scale: params.strength * params.max_isometric_force,
             inv_optimal: 1.0 / params.optimal_fiber_length,
             inv_slack: 1.0 / params.tendon_slack_length,
+            velocity_scale: 1.0 / (params.optimal_fiber_length * params.max_contraction_velocity),
             params,
             curves,
             options,
@@ -349,19 +362,22 @@ impl Mtu {
             inv_optimal_at: 1.0 / optimal_at,
             v_slope,
             v_offset,
+            vn_slope: v_slope * self.velocity_scale,
+            vn_offset: v_offset * self.velocity_scale,
         }
     }
 
-    /// Normalised fibre velocity as CEINMS computes it: `v/l_opt` clipped to `±v_max` (when
-    /// clipping is on), divided by `v_max`; and its derivative with respect to `v`.
+    /// Normalised fibre velocity as CEINMS computes it (`v/l_opt` clipped to `±v_max` when
+    /// clipping is on, divided by `v_max`) at fibre length `l` on the frame's velocity line,
+    /// and its derivative with respect to `v`. `v/(l_opt v_max)` is one multiply-add in `l`
+    /// (`vn_slope`, `vn_offset`), off the velocity's own path.
     #[inline]
-    fn norm_velocity(&self, v: f64) -> (f64, f64) {
-        let vmax = self.params.max_contraction_velocity;
-        let per_optimal = v * self.inv_optimal;
-        if self.options.clip_velocity && per_optimal.abs() > vmax {
-            (per_optimal.clamp(-vmax, vmax) / vmax, 0.0)
+    fn norm_velocity(&self, fr: &Frame, l: f64) -> (f64, f64) {
+        let vn = fr.vn_slope * l + fr.vn_offset;
+        if self.options.clip_velocity && vn.abs() > 1.0 {
+            (vn.clamp(-1.0, 1.0), 0.0)
         } else {
-            (per_optimal / vmax, self.inv_optimal / vmax)
+            (vn, self.velocity_scale)
         }
     }
 
@@ -375,7 +391,7 @@ impl Mtu {
         let c = &self.curves;
         let (fa, dfa) = c.eval(Curve::Active, l * fr.inv_optimal_at, a, hints);
         let (fp, dfp) = c.eval(Curve::Passive, l * self.inv_optimal, a, hints);
-        let (vn, dvn_dv) = self.norm_velocity(v);
+        let (vn, dvn_dv) = self.norm_velocity(fr, l);
         let (fv, dfv) = c.eval(Curve::Velocity, vn, a, hints);
         let s = self.force_scale;
         let dvn = dvn_dv * fr.v_slope;
@@ -398,6 +414,14 @@ impl Mtu {
         (parts, dtotal)
     }
 
+    /// Tendon length and strain when the fibre spans `along` along the tendon.
+    #[inline(always)]
+    fn tendon_strain(&self, fr: &Frame, along: f64) -> (f64, f64) {
+        let tendon_length = fr.mtu_length - along;
+        let strain = (tendon_length - self.params.tendon_slack_length) * self.inv_slack;
+        (tendon_length, strain)
+    }
+
     /// The whole MTU when the fibre spans `along = l cos φ` along the tendon: tendon, fibre,
     /// and the force balance with its slope `∂/∂along`. Solving for `along` rather than `l`
     /// takes the square root off the tendon's path: `l_t = l_mt − along` directly, and
@@ -405,8 +429,7 @@ impl Mtu {
     #[inline(always)]
     fn evaluate_at(&self, fr: &Frame, along: f64, hints: &mut CurveHints) -> Evaluation {
         let h = self.pennation.height();
-        let tendon_length = fr.mtu_length - along;
-        let strain = (tendon_length - self.params.tendon_slack_length) * self.inv_slack;
+        let (_, strain) = self.tendon_strain(fr, along);
         let (ft, dft) = self
             .curves
             .eval(Curve::Tendon, strain, fr.activation, hints);
@@ -419,10 +442,10 @@ impl Mtu {
         };
         let (fiber, dtotal) = self.fiber_side(fr, l, hints);
         let inv_l = 1.0 / l;
-        let (sin, cos, dcos) = if h > 0.0 {
-            (h * inv_l, along * inv_l, h * h * inv_l * inv_l * inv_l)
+        let (cos, dcos) = if h > 0.0 {
+            (along * inv_l, h * h * inv_l * inv_l * inv_l)
         } else {
-            (0.0, 1.0, 0.0)
+            (1.0, 0.0)
         };
         let total = fiber.total();
         let dalong = dtotal * cos * cos + total * dcos;
@@ -431,10 +454,7 @@ impl Mtu {
             l,
             residual: tendon_force - total * cos,
             slope: dtendon - dalong,
-            sin,
             cos,
-            tendon_length,
-            strain,
             tendon_force,
             dtendon,
             fiber,
@@ -451,10 +471,8 @@ impl Mtu {
     ) -> FiberForces {
         let fr = self.frame(0.0, activation, 0.0, fiber_velocity);
         let (parts, _) = self.fiber_side(&fr, fiber_length, &mut CurveHints::default());
-        {
-            let pen = self.pennation.at(fiber_length);
-            parts.forces(pen.sin, pen.cos)
-        }
+        let pen = self.pennation.at(fiber_length);
+        parts.forces(pen.sin, pen.cos, &mut AngleAnchor::default())
     }
 
     /// Tendon length (m), strain and force (N) when the MTU has length `mtu_length` and the
@@ -491,16 +509,10 @@ impl Mtu {
     }
 
     /// The rigid-tendon frame at fibre length `l`.
-    fn rigid_output(
-        &self,
-        fr: &Frame,
-        l: f64,
-        status: Status,
-        hints: &mut CurveHints,
-    ) -> MtuOutput {
-        let (parts, _) = self.fiber_side(fr, l, hints);
+    fn rigid_output(&self, fr: &Frame, l: f64, status: Status, cache: &mut Caches) -> MtuOutput {
+        let (parts, _) = self.fiber_side(fr, l, &mut cache.hints);
         let pen = self.pennation.at(l);
-        let fiber = parts.forces(pen.sin, pen.cos);
+        let fiber = parts.forces(pen.sin, pen.cos, &mut cache.angle);
         MtuOutput {
             fiber_length: l,
             norm_fiber_length: l * self.inv_optimal,
@@ -517,14 +529,25 @@ impl Mtu {
     }
 
     /// The elastic-tendon frame from an evaluation.
-    fn elastic_output(&self, e: &Evaluation, iterations: u32, status: Status) -> MtuOutput {
+    #[inline(always)]
+    fn elastic_output(
+        &self,
+        fr: &Frame,
+        e: &Evaluation,
+        iterations: u32,
+        status: Status,
+        angle: &mut AngleAnchor,
+    ) -> MtuOutput {
+        let (tendon_length, strain) = self.tendon_strain(fr, e.along);
+        let h = self.pennation.height();
+        let sin = if h > 0.0 { h * (1.0 / e.l) } else { 0.0 };
         MtuOutput {
             fiber_length: e.l,
             norm_fiber_length: e.l * self.inv_optimal,
             fiber_velocity: e.fiber.velocity,
-            fiber: e.fiber.forces(e.sin, e.cos),
-            tendon_length: e.tendon_length,
-            tendon_strain: e.strain,
+            fiber: e.fiber.forces(sin, e.cos, angle),
+            tendon_length,
+            tendon_strain: strain,
             tendon_force: e.tendon_force,
             force: e.tendon_force,
             residual: e.residual,
@@ -535,35 +558,40 @@ impl Mtu {
 
     /// Solves the elastic equilibrium of frame `fr` with the configured root finder; `guess`
     /// (a fibre length along the tendon) is Newton's starting point. Also returns the
-    /// linearisation that warm-starts the next frame (Newton only).
+    /// linearisation that warm-starts the next frame (Newton only). `streaming`: the solve is
+    /// inlined (a [`Mtu::step`]), otherwise called ([`solve_outlined`]).
+    #[inline(always)]
     fn equilibrium(
         &self,
         fr: &Frame,
         guess: f64,
-        hints: &mut CurveHints,
+        cache: &mut Caches,
+        streaming: bool,
     ) -> (MtuOutput, Option<Linearisation>) {
         match self.options.equilibrium.root_finder {
-            RootFinder::Newton => self.newton(fr, guess, hints),
-            RootFinder::Brent { tolerance } => (self.brent(fr, tolerance, hints), None),
+            RootFinder::Newton => self.newton(fr, guess, cache, streaming),
+            RootFinder::Brent { tolerance } => (self.brent(fr, tolerance, cache), None),
         }
     }
 
+    #[inline(always)]
     fn newton(
         &self,
         fr: &Frame,
         guess: f64,
-        hints: &mut CurveHints,
+        cache: &mut Caches,
+        streaming: bool,
     ) -> (MtuOutput, Option<Linearisation>) {
         let eq = &self.options.equilibrium;
         let along = |l: f64| self.pennation.at(l).along;
-        let outcome = solve(
-            |u| self.evaluate_at(fr, u, hints),
-            along(self.lower),
-            along(self.upper),
-            guess,
-            eq.force_tolerance,
-            eq.max_iterations,
-        );
+        let f = |u| self.evaluate_at(fr, u, &mut cache.hints);
+        let (lo, hi) = (along(self.lower), along(self.upper));
+        let (tol, max_iter) = (eq.force_tolerance, eq.max_iterations);
+        let outcome = if streaming {
+            solve(f, lo, hi, guess, tol, max_iter)
+        } else {
+            solve_outlined(f, lo, hi, guess, tol, max_iter)
+        };
         match outcome {
             Solve::Root {
                 best,
@@ -585,11 +613,14 @@ impl Mtu {
                     dtendon: best.dtendon,
                     dforce_dv: best.fiber.dv * cos,
                     dforce_da: best.fiber.da * cos,
-                    slope: best.slope,
+                    inv_slope: 1.0 / best.slope,
                 };
-                (self.elastic_output(&best, iterations, status), Some(linear))
+                (
+                    self.elastic_output(fr, &best, iterations, status, &mut cache.angle),
+                    Some(linear),
+                )
             }
-            Solve::NoSignChange { lower, upper } => (self.no_root(fr, &lower, &upper, hints), None),
+            Solve::NoSignChange { lower, upper } => (self.no_root(fr, &lower, &upper, cache), None),
         }
     }
 
@@ -597,13 +628,13 @@ impl Mtu {
     /// `[lower_fiber_length, upper_fiber_length] l_opt`. Below `h` the fibre is at π/2 pennation
     /// (CEINMS's `PennationAngle::compute`): it adds nothing along the tendon, the tendon takes
     /// the whole MTU length — exactly what the evaluation at `along = 0` gives.
-    fn brent(&self, fr: &Frame, tolerance: f64, hints: &mut CurveHints) -> MtuOutput {
+    fn brent(&self, fr: &Frame, tolerance: f64, cache: &mut Caches) -> MtuOutput {
         let eq = &self.options.equilibrium;
         let lopt = self.params.optimal_fiber_length;
         let (lo, hi) = (eq.lower_fiber_length * lopt, eq.upper_fiber_length * lopt);
         let along = |l: f64| self.pennation.at(l).along;
         let outcome = brent(
-            |l| self.evaluate_at(fr, along(l), hints).residual,
+            |l| self.evaluate_at(fr, along(l), &mut cache.hints).residual,
             lo,
             hi,
             tolerance,
@@ -611,17 +642,23 @@ impl Mtu {
         );
         match outcome {
             Bracketed::Root { x, iterations } => {
-                let e = self.evaluate_at(fr, along(x), hints);
-                self.elastic_output(&e, iterations, Status::Converged)
+                let e = self.evaluate_at(fr, along(x), &mut cache.hints);
+                self.elastic_output(fr, &e, iterations, Status::Converged, &mut cache.angle)
             }
             Bracketed::IterationLimit { x } => {
-                let e = self.evaluate_at(fr, along(x), hints);
-                self.elastic_output(&e, eq.max_iterations, Status::IterationLimit)
+                let e = self.evaluate_at(fr, along(x), &mut cache.hints);
+                self.elastic_output(
+                    fr,
+                    &e,
+                    eq.max_iterations,
+                    Status::IterationLimit,
+                    &mut cache.angle,
+                )
             }
             Bracketed::NoSignChange => {
-                let lower = self.evaluate_at(fr, along(lo), hints);
-                let upper = self.evaluate_at(fr, along(hi), hints);
-                self.no_root(fr, &lower, &upper, hints)
+                let lower = self.evaluate_at(fr, along(lo), &mut cache.hints);
+                let upper = self.evaluate_at(fr, along(hi), &mut cache.hints);
+                self.no_root(fr, &lower, &upper, cache)
             }
         }
     }
@@ -632,18 +669,18 @@ impl Mtu {
         fr: &Frame,
         lower: &Evaluation,
         upper: &Evaluation,
-        hints: &mut CurveHints,
+        cache: &mut Caches,
     ) -> MtuOutput {
         match self.options.equilibrium.fallback {
             NoRootFallback::RigidTendon => {
                 let l = self.rigid_fiber_length(fr.mtu_length);
-                self.rigid_output(fr, l, Status::NoRoot, hints)
+                self.rigid_output(fr, l, Status::NoRoot, cache)
             }
             NoRootFallback::NearestBound => {
                 // Negative error: the fibre force wins everywhere, the fibre is pushed to its
                 // shortest; positive: the tendon wins, to its longest.
                 let end = if lower.residual < 0.0 { lower } else { upper };
-                self.elastic_output(end, 0, Status::NoRoot)
+                self.elastic_output(fr, end, 0, Status::NoRoot, &mut cache.angle)
             }
         }
     }
@@ -681,18 +718,18 @@ impl Mtu {
         let out = match self.options.tendon {
             TendonModel::Rigid => {
                 let l = self.rigid_fiber_length(mtu_length);
-                self.rigid_output(&fr, l, Status::Rigid, &mut state.hints)
+                self.rigid_output(&fr, l, Status::Rigid, &mut state.cache)
             }
             TendonModel::ElasticEquilibrium => {
                 let guess = match state.linear {
                     // Warm start: one Newton step on the last frame's linearisation, for the
                     // changes of MTU length, activation and velocity history.
-                    Some(p) if p.slope != 0.0 => {
+                    Some(p) if p.inv_slope.is_finite() && p.inv_slope != 0.0 => {
                         let frozen_velocity = slope * p.fiber_length + offset;
                         let predicted = -p.dtendon * (mtu_length - p.mtu_length)
                             - p.dforce_dv * (frozen_velocity - p.velocity)
                             - p.dforce_da * (activation - p.activation);
-                        p.along - predicted / p.slope
+                        p.along - predicted * p.inv_slope
                     }
                     // Otherwise the tendon length extrapolated from the last two frames, the
                     // fibre taking the rest of the MTU length.
@@ -705,7 +742,7 @@ impl Mtu {
                         mtu_length - tendon
                     }
                 };
-                let (out, linear) = self.equilibrium(&fr, guess, &mut state.hints);
+                let (out, linear) = self.equilibrium(&fr, guess, &mut state.cache, true);
                 state.linear = linear;
                 out
             }
@@ -723,12 +760,12 @@ impl Mtu {
         self.check_inputs(0, mtu_length, activation)?;
         let fr = self.frame(mtu_length, activation, 0.0, 0.0);
         let l = self.rigid_fiber_length(mtu_length);
-        let hints = &mut CurveHints::default();
+        let cache = &mut Caches::default();
         Ok(match self.options.tendon {
-            TendonModel::Rigid => self.rigid_output(&fr, l, Status::Rigid, hints),
+            TendonModel::Rigid => self.rigid_output(&fr, l, Status::Rigid, cache),
             TendonModel::ElasticEquilibrium => {
                 let rigid_along = mtu_length - self.params.tendon_slack_length;
-                self.equilibrium(&fr, rigid_along, hints).0
+                self.equilibrium(&fr, rigid_along, cache, false).0
             }
         })
     }
@@ -745,13 +782,15 @@ impl Mtu {
     ) -> Result<MtuOutput> {
         self.check_inputs(0, mtu_length, activation)?;
         let fr = self.frame(mtu_length, activation, 0.0, fiber_velocity);
-        let hints = &mut CurveHints::default();
+        let cache = &mut Caches::default();
         Ok(match self.options.tendon {
-            TendonModel::Rigid => self.rigid_output(&fr, fiber_length, Status::Prescribed, hints),
+            TendonModel::Rigid => self.rigid_output(&fr, fiber_length, Status::Prescribed, cache),
             TendonModel::ElasticEquilibrium => self.elastic_output(
-                &self.evaluate_at(&fr, self.pennation.at(fiber_length).along, hints),
+                &fr,
+                &self.evaluate_at(&fr, self.pennation.at(fiber_length).along, &mut cache.hints),
                 0,
                 Status::Prescribed,
+                &mut cache.angle,
             ),
         })
     }
