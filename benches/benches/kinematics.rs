@@ -8,12 +8,12 @@
 //! conditional path points; the kink scan is left out here, it adds a few breaks only).
 
 use std::hint::black_box;
-use std::sync::Mutex;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use impulso_benches::fixtures;
 use impulso_core::ids::gait2392;
-use impulso_kinematics::{Axis, GridOptions, GridSpec, MtuKinematics, SamplerError, fit_grid};
+use impulso_kinematics::{Axis, GridOptions, GridSpec, MtuKinematics, fit_grid};
+use impulso_model::OsimLengthSampler;
 use impulso_osim::{Model, PathPointKind, motion::Motion};
 
 /// Box (degrees) and intervals per DOF of the recommended gait2392 fit.
@@ -71,20 +71,8 @@ fn fit_with(model: &Model, coarsen: usize, options: &GridOptions) -> MtuKinemati
         .collect();
     let spec = GridSpec::new(dofs, axes, vec![0.0; 6]).expect("grid");
     let none: [&str; 0] = [];
-    let evaluator = Mutex::new(model.evaluator(&mtus.names(), &none).expect("evaluator"));
-    let default = model.default_coordinates();
-    let sampler = |pose: &[f64], wanted: &[usize], out: &mut [f64]| -> Result<(), SamplerError> {
-        let mut q = default.clone();
-        for (&c, &v) in columns.iter().zip(pose) {
-            q[c] = v;
-        }
-        let mut guard = evaluator.lock().map_err(|_| "poisoned")?;
-        let frame = guard.evaluate(&q)?;
-        for (o, &m) in out.iter_mut().zip(wanted) {
-            *o = frame.length(m);
-        }
-        Ok(())
-    };
+    let evaluator = model.evaluator(&mtus.names(), &none).expect("evaluator");
+    let sampler = OsimLengthSampler::new(&evaluator, model.default_coordinates(), columns);
     fit_grid(&spec, mtus, &spans, &breaks, &sampler, options, &|_, _| {}).expect("fit")
 }
 

@@ -20,24 +20,7 @@ use impulso_core::{TimeSeries, events::Stance, normalize::time_normalize};
 use crate::error::{NmfError, Result};
 use crate::matrix::EnvelopeMatrix;
 
-/// One piece of V: a time-normalised stance or a whole recording.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Segment {
-    /// Where it came from (a file name, as the user gave it).
-    pub source: String,
-    /// The trial (the file stem).
-    pub trial: String,
-    /// First instant, s.
-    pub start_s: f64,
-    /// Last instant, s.
-    pub end_s: f64,
-    /// Its first column in V (and in H).
-    pub first_sample: usize,
-    /// How many columns.
-    pub n_samples: usize,
-    /// True for a time-normalised stance, false for a whole recording.
-    pub normalised: bool,
-}
+pub use impulso_core::Segment;
 
 /// V and the segments it is made of.
 #[derive(Debug, Clone, PartialEq)]

@@ -15,24 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{PrimitivesError, Result};
 
-/// One block of columns of `H` (one row of `segments.csv`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Segment {
-    /// The source file (path as given to the factorisation).
-    pub source: String,
-    /// The file stem.
-    pub trial: String,
-    /// Start of the block in the source, s.
-    pub start_s: f64,
-    /// End of the block in the source, s.
-    pub end_s: f64,
-    /// First column of `H`.
-    pub first_sample: usize,
-    /// Number of columns.
-    pub n_samples: usize,
-    /// True for a time-normalised stance, false for a whole file at its own sample times.
-    pub normalised: bool,
-}
+pub use impulso_core::Segment;
 
 /// The factor time courses `H` with their segment table, checked against each other.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -12,7 +12,7 @@ use impulso_nmf::vaf::{DEFAULT_THRESHOLD, smallest_rank};
 use impulso_nmf::{NmfSettings, RankChoice, VafPoint, select_rank};
 use impulso_primitives::{
     Anatomy, Averaging, FactorCurves, FitParams, Labelling, MODULE_CUTOFF, MtuMapping, Origin,
-    Primitive, PrimitiveSet, Segment, Weights, fit_factor, label_factors,
+    Primitive, PrimitiveSet, Weights, fit_factor, label_factors,
 };
 
 use super::data::TaskData;
@@ -92,19 +92,7 @@ pub fn run(tasks: &[TaskData], mode: Mode, report: &mut Report) -> Result<Synerg
     // the paper used): the basis of the "not accounting for the XP peak" weights and of the
     // modules.
     let weights = Weights::new(f.groups().to_vec(), names.clone(), f.weights())?;
-    let segments = built
-        .segments
-        .iter()
-        .map(|s| Segment {
-            source: s.source.clone(),
-            trial: s.trial.clone(),
-            start_s: s.start_s,
-            end_s: s.end_s,
-            first_sample: s.first_sample,
-            n_samples: s.n_samples,
-            normalised: s.normalised,
-        })
-        .collect();
+    let segments = built.segments.clone();
     let h: Vec<Vec<f64>> = (0..PAPER_RANK).map(|j| f.activation(j)).collect();
     let mut factors = impulso_primitives::Factorisation::new(names.clone(), h, segments)?;
     // Each factor in the units of the envelopes: the excitation of its most weighted channel

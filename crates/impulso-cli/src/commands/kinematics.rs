@@ -514,7 +514,7 @@ fn fit_muscle_analysis(lengths_path: &Path, args: &FitArgs) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::test_support::{fixtures, path};
+    use crate::test_support::{exec, fixtures, path};
 
     fn parse(args: &[&str]) -> Result<Args, clap::Error> {
         match crate::test_support::parse(args)? {
@@ -599,7 +599,7 @@ mod tests {
         let json = dir.path().join("k.json");
         let out = dir.path().join("out");
         let muscles = "soleus_r,med_gas_r,rect_fem_r,vas_lat_r";
-        run(parse(&[
+        exec(&[
             "kinematics",
             "fit",
             "--model",
@@ -621,9 +621,8 @@ mod tests {
             "--dof-intervals",
             "knee_angle_r=18",
         ])
-        .unwrap())
         .unwrap();
-        run(parse(&[
+        exec(&[
             "kinematics",
             "eval",
             path(&json),
@@ -632,7 +631,6 @@ mod tests {
             "-o",
             path(&out),
         ])
-        .unwrap())
         .unwrap();
         let reference = impulso_io::csv::read_table(
             fixtures().join("opensim-reference/mtu_walk36_first10s_gait2392generic.csv"),
@@ -677,21 +675,20 @@ mod tests {
         let coefficients = fixtures().join("ceinmsrt-lowerlimb/SplineCoeff");
         let ik = fixtures().join("ceinmsrt-lowerlimb/run81/ik.sto");
         let json = dir.path().join("k.json");
-        run(parse(&[
+        exec(&[
             "kinematics",
             "import-ceinms-rt",
             path(&coefficients),
             "-o",
             path(&json),
         ])
-        .unwrap())
         .unwrap();
         let from_json = load(&json).unwrap();
         let from_folder = load(&coefficients).unwrap();
         assert_eq!(from_json.mtus().len(), 11);
         assert_eq!(from_json.spline(0), from_folder.spline(0));
         let out = dir.path().join("out");
-        run(parse(&[
+        exec(&[
             "kinematics",
             "eval",
             path(&coefficients),
@@ -700,7 +697,6 @@ mod tests {
             "-o",
             path(&out),
         ])
-        .unwrap())
         .unwrap();
         for f in [
             "Length",
@@ -713,14 +709,13 @@ mod tests {
                 "{f}"
             );
         }
-        let err = run(parse(&[
+        let err = exec(&[
             "kinematics",
             "import-ceinms-rt",
             path(dir.path()),
             "-o",
             path(&json),
         ])
-        .unwrap())
         .unwrap_err();
         assert!(err.to_string().contains("no *.bin"), "{err}");
     }
@@ -731,7 +726,7 @@ mod tests {
         let lengths = fixtures().join("kinematics/walk36_MuscleAnalysis_Length.sto");
         let ik = fixtures().join("ceinmsrt-lowerlimb/walk36/ik.sto");
         let json = dir.path().join("k.json");
-        run(parse(&[
+        exec(&[
             "kinematics",
             "fit",
             "--muscle-analysis",
@@ -743,7 +738,6 @@ mod tests {
             "--muscles",
             "soleus_r,tib_ant_r",
         ])
-        .unwrap())
         .unwrap();
         let k = load(&json).unwrap();
         assert_eq!(k.mtus().names(), vec!["soleus_r", "tib_ant_r"]);

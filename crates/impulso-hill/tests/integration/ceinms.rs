@@ -12,7 +12,7 @@ use impulso_hill::{
     VelocityEstimate, simulate_trial,
 };
 
-use crate::common::{activations, ceinms, read, subject};
+use crate::common::{activations, ceinms, read, simulate_subject, subject};
 
 /// The largest relative difference over the values not near zero, asserting every value
 /// within `rel·|ref| + abs`.
@@ -33,29 +33,12 @@ fn compare(what: &str, name: &str, ours: &[f64], reference: &[f64], rel: f64, ab
 }
 
 fn run(curves: SplineCurves, activation: &TimeSeries) -> Vec<(String, Vec<MtuOutput>)> {
-    let s = subject();
-    let lmt = read(ceinms("inputs/lmt.sto"));
-    let curves = CurveSet::Spline(Arc::new(curves));
-    s.mtus
-        .iter()
-        .map(|(p, _)| {
-            let mtu = Mtu::new(
-                p.clone(),
-                curves.clone(),
-                MtuOptions::ceinms(TendonModel::Rigid),
-            )
-            .unwrap();
-            let out = simulate_trial(
-                &mtu,
-                lmt.time(),
-                lmt.column(&p.name).unwrap(),
-                activation.column(&p.name).unwrap(),
-                VelocityEstimate::TrialSpline,
-            )
-            .unwrap();
-            (p.name.clone(), out)
-        })
-        .collect()
+    simulate_subject(
+        &CurveSet::Spline(Arc::new(curves)),
+        TendonModel::Rigid,
+        activation,
+        VelocityEstimate::TrialSpline,
+    )
 }
 
 #[test]

@@ -5,7 +5,10 @@ use std::path::PathBuf;
 
 use impulso_activation::ActivationParameters;
 use impulso_core::TimeSeries;
-use impulso_hill::{MtuParameters, PointSet, SplineCurves};
+use impulso_hill::{
+    CurveSet, Mtu, MtuOptions, MtuOutput, MtuParameters, PointSet, SplineCurves, TendonModel,
+    VelocityEstimate, simulate_trial,
+};
 
 pub fn fixtures() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures")
@@ -152,4 +155,31 @@ pub fn activations(subject: &Subject, frames: &[f64]) -> TimeSeries {
         .map(|n| rows.iter().map(|&k| all.column(n).unwrap()[k]).collect())
         .collect();
     TimeSeries::new(frames.to_vec(), names, cols).unwrap()
+}
+
+/// Every MTU of the CEINMS subject with `curves`, CEINMS's options for `tendon`, over the
+/// lengths of CEINMS's `lmt.sto` driven by `activation` (a column per MTU).
+pub fn simulate_subject(
+    curves: &CurveSet,
+    tendon: TendonModel,
+    activation: &TimeSeries,
+    velocity: VelocityEstimate,
+) -> Vec<(String, Vec<MtuOutput>)> {
+    let s = subject();
+    let lmt = read(ceinms("inputs/lmt.sto"));
+    s.mtus
+        .iter()
+        .map(|(p, _)| {
+            let mtu = Mtu::new(p.clone(), curves.clone(), MtuOptions::ceinms(tendon)).unwrap();
+            let out = simulate_trial(
+                &mtu,
+                lmt.time(),
+                lmt.column(&p.name).unwrap(),
+                activation.column(&p.name).unwrap(),
+                velocity,
+            )
+            .unwrap();
+            (p.name.clone(), out)
+        })
+        .collect()
 }

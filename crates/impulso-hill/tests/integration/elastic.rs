@@ -10,27 +10,12 @@ use impulso_hill::{
     PointSet, SplineCurves, Status, TendonModel, VelocityEstimate, simulate_trial,
 };
 
-use crate::common::{activations, ceinms, read, subject};
+use crate::common::{activations, ceinms, read, simulate_subject, subject};
 
 fn run_all(curves: &CurveSet, tendon: TendonModel) -> Vec<(String, Vec<MtuOutput>)> {
-    let s = subject();
     let lmt = read(ceinms("inputs/lmt.sto"));
-    let a = activations(&s, lmt.time());
-    s.mtus
-        .iter()
-        .map(|(p, _)| {
-            let mtu = Mtu::new(p.clone(), curves.clone(), MtuOptions::ceinms(tendon)).unwrap();
-            let out = simulate_trial(
-                &mtu,
-                lmt.time(),
-                lmt.column(&p.name).unwrap(),
-                a.column(&p.name).unwrap(),
-                VelocityEstimate::History,
-            )
-            .unwrap();
-            (p.name.clone(), out)
-        })
-        .collect()
+    let a = activations(&subject(), lmt.time());
+    simulate_subject(curves, tendon, &a, VelocityEstimate::History)
 }
 
 #[test]

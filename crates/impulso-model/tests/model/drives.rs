@@ -27,6 +27,24 @@ fn envelope(t: f64) -> f64 {
     0.3 + 0.25 * (4.0 * t).sin()
 }
 
+/// The soleus [`envelope`], `n` samples at `rate` Hz from t = 0.
+fn soleus_envelope(n: usize, rate: f64) -> TimeSeries {
+    let time: Vec<f64> = (0..n).map(|i| i as f64 / rate).collect();
+    let e = time.iter().map(|&t| envelope(t)).collect();
+    TimeSeries::new(time, vec!["soleus_r".into()], vec![e]).unwrap()
+}
+
+/// `emg` driving the MTUs its channels are named after, prepared over `geometry`.
+fn prepared_by_name(
+    subject: &impulso_model::Subject,
+    geometry: TrialGeometry,
+    emg: TimeSeries,
+) -> PreparedTrial {
+    let mapping = EmgMapping::by_name(subject, emg.names()).unwrap();
+    let mut drive = EmgDrive::new(subject, emg, &mapping).unwrap();
+    PreparedTrial::new(subject, geometry, &mut drive).unwrap()
+}
+
 #[test]
 fn emg_on_another_grid_is_resampled_and_said_so() {
     let subject = synthetic_subject(Tendon::Rigid);
@@ -75,21 +93,9 @@ fn emg_on_another_grid_is_resampled_and_said_so() {
             .all(|&a| a > 0.01)
     );
     // On the frames' grid, the samples themselves are taken.
-    let time: Vec<f64> = (0..3000).map(|i| i as f64 / 1000.0).collect();
-    let emg = TimeSeries::new(
-        time.clone(),
-        vec!["soleus_r".into()],
-        vec![time.iter().map(|&t| envelope(t)).collect()],
-    )
-    .unwrap();
     let geometry = TrialGeometry::from_angles(&subject, &angles(2.0, 100.0)).unwrap();
-    let mut drive = EmgDrive::new(
-        &subject,
-        emg.clone(),
-        &EmgMapping::by_name(&subject, emg.names()).unwrap(),
-    )
-    .unwrap();
-    let trial = PreparedTrial::new(&subject, geometry, &mut drive).unwrap();
+    let emg = soleus_envelope(3000, 1000.0);
+    let trial = prepared_by_name(&subject, geometry, emg.clone());
     assert!(
         trial.notes()[0].contains("their samples"),
         "{:?}",
@@ -313,21 +319,8 @@ fn xp_drive_needs_stances_and_every_mtu_in_a_module() {
 fn a_slice_keeps_the_delayed_inputs_of_its_frames() {
     let mut subject = synthetic_subject(Tendon::Rigid);
     subject.electromechanical_delay = 0.03;
-    let time: Vec<f64> = (0..400).map(|i| i as f64 / 100.0).collect();
-    let emg = TimeSeries::new(
-        time.clone(),
-        vec!["soleus_r".into()],
-        vec![time.iter().map(|&t| envelope(t)).collect()],
-    )
-    .unwrap();
     let geometry = TrialGeometry::from_angles(&subject, &angles(2.0, 100.0)).unwrap();
-    let mut drive = EmgDrive::new(
-        &subject,
-        emg.clone(),
-        &EmgMapping::by_name(&subject, emg.names()).unwrap(),
-    )
-    .unwrap();
-    let trial = PreparedTrial::new(&subject, geometry, &mut drive).unwrap();
+    let trial = prepared_by_name(&subject, geometry, soleus_envelope(400, 100.0));
     let whole: Vec<f64> = trial.filter_input(0).collect();
     for start in [0, 1, 2, 50] {
         let part = trial.slice(start, 120).unwrap();
@@ -340,8 +333,8 @@ fn a_slice_keeps_the_delayed_inputs_of_its_frames() {
 
 #[test]
 fn full_excitation_never_takes_the_activation_past_one() {
-    // Fed 1, the recursive filter can return 1 + 1 ulp (found by proptest): the model keeps the
-    // activation in [0, 1] instead of stopping at the MTU's range check.
+    // Fed 1, the recursion of the activation filter rounds to 1 + 1 ulp (found by proptest):
+    // the activation it returns stays in [0, 1], so the MTU's range check never trips.
     let mut subject = synthetic_subject(Tendon::ElasticEquilibrium);
     let gas = subject.mtu_index("med_gas_r").unwrap();
     subject.mtus[gas].activation = impulso_model::Activation {
@@ -359,13 +352,7 @@ fn full_excitation_never_takes_the_activation_past_one() {
     )
     .unwrap();
     let geometry = TrialGeometry::from_angles(&subject, &angles).unwrap();
-    let mut drive = EmgDrive::new(
-        &subject,
-        emg.clone(),
-        &EmgMapping::by_name(&subject, emg.names()).unwrap(),
-    )
-    .unwrap();
-    let trial = PreparedTrial::new(&subject, geometry, &mut drive).unwrap();
+    let trial = prepared_by_name(&subject, geometry, emg);
     let model = Model::for_trial(&subject, &trial, ModelOptions::default()).unwrap();
     let out = model.simulate(&trial).unwrap();
     assert!(
