@@ -96,7 +96,7 @@ pub enum CalibrationError {
     },
 
     /// A checkpoint made for another calibration problem.
-    #[error("the checkpoint does not belong to this calibration: {reason}")]
+    #[error("checkpoint refused: {reason}")]
     CheckpointMismatch {
         /// What differs.
         reason: String,

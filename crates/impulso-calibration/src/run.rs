@@ -278,7 +278,7 @@ impl<T: TrialModel + Clone> Calibration<T> {
         if checkpoint.version != CHECKPOINT_VERSION {
             return Err(CalibrationError::CheckpointMismatch {
                 reason: format!(
-                    "format version {} (this program reads {CHECKPOINT_VERSION})",
+                    "it is in format version {}, this program reads version {CHECKPOINT_VERSION}",
                     checkpoint.version
                 ),
             });
@@ -288,15 +288,15 @@ impl<T: TrialModel + Clone> Calibration<T> {
         let expected = fingerprint(&layout, &trials, &settings);
         if checkpoint.fingerprint != expected {
             return Err(CalibrationError::CheckpointMismatch {
-                reason: "the subject, the trials, the parameter set or the settings differ from \
-                         the run that wrote it"
+                reason: "it belongs to another calibration (the subject, the trials, the \
+                         parameter set or the settings differ from the run that wrote it)"
                     .into(),
             });
         }
         if checkpoint.chains.len() != settings.chains {
             return Err(CalibrationError::CheckpointMismatch {
                 reason: format!(
-                    "{} chains saved, the settings say {}",
+                    "it holds {} chains, but the settings saved with it say {}",
                     checkpoint.chains.len(),
                     settings.chains
                 ),
@@ -308,7 +308,9 @@ impl<T: TrialModel + Clone> Calibration<T> {
             .map(|annealer| {
                 if annealer.bounds().len() != layout.len() {
                     return Err(CalibrationError::CheckpointMismatch {
-                        reason: "the saved search has another number of coordinates".into(),
+                        reason: "a saved chain searches another number of coordinates than this \
+                                 calibration has"
+                            .into(),
                     });
                 }
                 Ok(Chain {

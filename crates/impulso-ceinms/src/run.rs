@@ -50,6 +50,14 @@ pub fn subject_curves(subject: &CeinmsSubject) -> Result<CurveSet> {
     let p = points("passiveForceLength", CEINMS_PASSIVE_FORCE_LENGTH);
     let v = points("forceVelocity", CEINMS_FORCE_VELOCITY);
     let t = points("tendonForceStrain", CEINMS_TENDON_FORCE_STRAIN);
+    for (name, (_, y)) in [
+        ("activeForceLength", &a),
+        ("passiveForceLength", &p),
+        ("forceVelocity", &v),
+        ("tendonForceStrain", &t),
+    ] {
+        impulso_hill::limits::check_curve_values(name, y)?;
+    }
     let curves = SplineCurves::from_points(
         point_set(&a),
         point_set(&p),
@@ -208,11 +216,9 @@ impl CeinmsModel {
         let mut mtus = Vec::with_capacity(subject.mtus.len());
         let mut activation = Vec::with_capacity(subject.mtus.len());
         for m in &subject.mtus {
-            mtus.push(Mtu::new(
-                mtu_parameters(subject, m),
-                curves.clone(),
-                options,
-            )?);
+            let parameters = mtu_parameters(subject, m);
+            parameters.check_plausible()?;
+            mtus.push(Mtu::new(parameters, curves.clone(), options)?);
             let a = ActivationParameters::new(m.c1, m.c2, m.shape_factor);
             a.validate(&m.name)?;
             activation.push(a);

@@ -292,13 +292,13 @@ fn read_ceinms(root: Element<'_, '_>) -> Result<CeinmsSubject> {
             strength_coefficient: positive(mtu.required("strengthCoefficient")?)?,
         });
     }
+    check_unique_mtus(root.required("mtuSet")?, "mtu", &mtus)?;
     let dof_set = root.required("dofSet")?;
     let dofs = read_dofs(dof_set, "dof", "mtuNameSet", &mtus)?;
     let calibration_info = root
         .child("calibrationInfo")
         .map(read_calibration_info)
         .transpose()?;
-    check_unique_mtus(root.required("mtuSet")?, &mtus)?;
     Ok(CeinmsSubject {
         dialect: Dialect::Ceinms,
         defaults,
@@ -334,7 +334,7 @@ fn read_rt(root: Element<'_, '_>) -> Result<CeinmsSubject> {
             strength_coefficient: positive(muscle.required("strengthCoefficient")?)?,
         });
     }
-    check_unique_mtus(muscles, &mtus)?;
+    check_unique_mtus(muscles, "muscle", &mtus)?;
     let dofs = read_dofs(root.required("DoFs")?, "DoF", "muscleSequence", &mtus)?;
     let channels = match root.child("Channels") {
         Some(channels) => read_dofs(channels, "Channel", "muscleSequence", &mtus)?
@@ -412,11 +412,15 @@ fn read_curves(default: Element<'_, '_>, tag: &'static str) -> Result<Vec<Curve>
     Ok(curves)
 }
 
-fn check_unique_mtus(set: Element<'_, '_>, mtus: &[SubjectMtu]) -> Result<()> {
+/// MTU names are unique: the second definition of a name is the error, at its line.
+fn check_unique_mtus(set: Element<'_, '_>, tag: &'static str, mtus: &[SubjectMtu]) -> Result<()> {
     let mut seen = HashSet::new();
-    for m in mtus {
+    for (m, element) in mtus.iter().zip(set.all(tag)) {
         if !seen.insert(m.name.as_str()) {
-            return Err(set.error(format!("MTU '{}' is defined twice", m.name)));
+            return Err(element.error(format!(
+                "MTU '{}' is defined twice (MTU names must be unique)",
+                m.name
+            )));
         }
     }
     Ok(())

@@ -12,7 +12,7 @@ pub(crate) fn read_xml_file<T>(
     path: &Path,
     read: impl FnOnce(Element<'_, '_>) -> Result<T>,
 ) -> Result<T> {
-    let text = std::fs::read_to_string(path).map_err(|e| impulso_io::IoError::os(path, e))?;
+    let text = impulso_io::read_text(path)?;
     parse_xml(&text, path, read)
 }
 

@@ -7,6 +7,7 @@
 use clap::{Parser, Subcommand};
 
 mod commands;
+mod files;
 #[cfg(test)]
 mod test_support;
 
@@ -26,6 +27,10 @@ mod test_support;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// The largest input file read, MiB (default 2048; also IMPULSO_MAX_INPUT_MB): larger
+    /// files are refused before they are read.
+    #[arg(long, global = true, value_name = "MB")]
+    max_input_mb: Option<u64>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -45,17 +50,50 @@ enum Command {
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
+    let limit = match cli.max_input_mb {
+        Some(mb) => Some(mb),
+        None => match std::env::var("IMPULSO_MAX_INPUT_MB") {
+            Ok(text) => match text.trim().parse::<u64>() {
+                Ok(mb) => Some(mb),
+                Err(_) => {
+                    eprintln!("error: IMPULSO_MAX_INPUT_MB={text}: not a whole number of MiB");
+                    return std::process::ExitCode::from(2);
+                }
+            },
+            Err(_) => None,
+        },
+    };
+    if let Some(mb) = limit {
+        impulso_io::input::set_max_input_bytes(mb.saturating_mul(1 << 20));
+    }
     let result = dispatch(cli.command);
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
         // A closed pipe (`impulso stances … | head`) is not a failure.
         Err(error) if is_broken_pipe(&error) => std::process::ExitCode::SUCCESS,
+        // Stopped by Ctrl-C: the shell's convention for SIGINT, 128 + 2.
+        Err(error) if error.downcast_ref::<Interrupted>().is_some() => {
+            eprintln!("error: {error:#}");
+            std::process::ExitCode::from(130)
+        }
         Err(error) => {
             eprintln!("error: {error:#}");
             std::process::ExitCode::FAILURE
         }
     }
 }
+
+/// The error of a run stopped by Ctrl-C (after writing what it had): exit status 130.
+#[derive(Debug)]
+pub struct Interrupted;
+
+impl std::fmt::Display for Interrupted {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("interrupted (Ctrl-C)")
+    }
+}
+
+impl std::error::Error for Interrupted {}
 
 /// Runs one subcommand.
 fn dispatch(command: Command) -> anyhow::Result<()> {

@@ -22,6 +22,24 @@ pub enum HillError {
         range: &'static str,
     },
 
+    /// A parameter outside the plausibility limits of [`crate::limits`] (physiological
+    /// ranges): computable, but not a human muscle.
+    #[error(
+        "MTU '{mtu}': {field} = {} is outside the plausible range {range} (the limits are \
+         listed in docs/reliability.md)",
+        crate::limits::short(*value)
+    )]
+    Implausible {
+        /// The MTU.
+        mtu: String,
+        /// The parameter's name.
+        field: &'static str,
+        /// The rejected value.
+        value: f64,
+        /// The plausible range, with its unit.
+        range: String,
+    },
+
     /// A curve that cannot be built from the points or constants given.
     #[error("curve '{curve}': {reason}")]
     InvalidCurve {

@@ -66,6 +66,7 @@
 mod curves;
 mod error;
 mod geometry;
+pub mod limits;
 mod mtu;
 mod options;
 mod params;

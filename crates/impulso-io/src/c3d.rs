@@ -29,7 +29,7 @@ pub struct C3dAnalog {
 /// Reads every analog channel of the C3D file at `path`.
 pub fn read_c3d_analog(path: impl AsRef<Path>) -> Result<C3dAnalog> {
     let path = path.as_ref();
-    let bytes = std::fs::read(path).map_err(|e| IoError::os(path, e))?;
+    let bytes = crate::input::read_bytes(path)?;
     parse_c3d_analog(&bytes, path)
 }
 
@@ -77,6 +77,19 @@ pub fn parse_c3d_analog(bytes: &[u8], path: &Path) -> Result<C3dAnalog> {
     if n_channels == 0 || n_samples == 0 {
         return Err(format("the file has no analog channels".into()));
     }
+    // c3dio reads as many frames as the data holds: a file cut short must not pass as a
+    // shorter recording.
+    let header_frames = usize::from(parsed.points.last_frame)
+        .checked_sub(usize::from(parsed.points.first_frame))
+        .map_or(0, |n| n + 1);
+    let per_frame = usize::from(analog.samples_per_channel_per_frame).max(1);
+    let declared = header_frames * per_frame;
+    if n_samples < declared {
+        return Err(format(format!(
+            "truncated: the header declares {header_frames} frames ({declared} analog samples \
+             per channel) but the file holds {n_samples} samples per channel"
+        )));
+    }
     let rate_hz = f64::from(analog.rate);
     if !(rate_hz.is_finite() && rate_hz > 0.0) {
         return Err(format(format!(
@@ -121,6 +134,7 @@ pub fn parse_c3d_analog(bytes: &[u8], path: &Path) -> Result<C3dAnalog> {
     })
 }
 
+/// A sentence for each of `c3dio`'s errors (its own `Display` is a debug dump).
 fn describe(error: &c3dio::C3dParseError) -> String {
     use c3dio::C3dParseError as E;
     match error {
@@ -132,7 +146,36 @@ fn describe(error: &c3dio::C3dParseError) -> String {
         }
         E::ParameterNotFound(g, p) => format!("parameter {g}:{p} is missing"),
         E::NumFramesMismatch(a, b) => format!("frame count mismatch ({a} vs {b})"),
-        other => format!("{other:?}"),
+        E::InvalidHeaderStartBlock => "invalid header start block".into(),
+        E::InvalidParameterStartBlock => "invalid parameter start block".into(),
+        E::InvalidParameterData | E::InvalidNextParameter | E::InvalidParametersOffset => {
+            "the parameter section is malformed".into()
+        }
+        E::InvalidDataStartBlock => "invalid data start block".into(),
+        E::InvalidProcessorType => "unknown processor type (byte 4 of the parameters)".into(),
+        E::InvalidDataType => "invalid data type".into(),
+        E::InvalidDescription => "invalid parameter description".into(),
+        E::InvalidGroupId => "invalid parameter group id".into(),
+        E::MissingPointScale => "POINT:SCALE is missing".into(),
+        E::FileNotOpen => "the file is not open".into(),
+        E::NotEnoughData => "the data section is shorter than the header declares".into(),
+        E::TooManyEvents(n) => format!("too many events ({n})"),
+        E::InvalidData(_, what) => format!("invalid parameter data ({what})"),
+        E::InvalidParameterFormat(what) => format!("invalid parameter format ({what})"),
+        E::AnalogOffsetScaleMismatch => {
+            "ANALOG:OFFSET and ANALOG:SCALE have different lengths".into()
+        }
+        E::InsufficientAnalogOffsets => "ANALOG:OFFSET has too few values".into(),
+        E::InvalidParameterDimensions(p) => format!("parameter {p} has invalid dimensions"),
+        E::InvalidParameterType(p) => format!("parameter {p} has an invalid type"),
+        E::InvalidEventLabel(a, b) => format!("invalid event label ({a}, {b})"),
+        E::MissingEventTime(i) => format!("event {i} has no time"),
+        E::MissingEventLabel(i) => format!("event {i} has no label"),
+        E::NoParameterTimeEvents => "no event times in the parameters".into(),
+        E::HeaderNotParsed => "the header could not be read".into(),
+        E::AnalogBytesPerFrameMismatch => "the analog samples per frame do not fit".into(),
+        E::FrameRateMismatch(a, b) => format!("frame rates disagree ({a} vs {b} Hz)"),
+        E::ScaleFactorMismatch(a, b) => format!("scale factors disagree ({a} vs {b})"),
     }
 }
 

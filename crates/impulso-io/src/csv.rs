@@ -94,7 +94,7 @@ impl Table {
 /// Reads a CSV table.
 pub fn read_table(path: impl AsRef<Path>) -> Result<Table> {
     let path = path.as_ref();
-    let text = std::fs::read_to_string(path).map_err(|e| IoError::os(path, e))?;
+    let text = crate::input::read_text(path)?;
     parse_table(&text, path)
 }
 

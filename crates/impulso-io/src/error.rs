@@ -42,6 +42,17 @@ pub enum IoError {
         message: String,
     },
 
+    /// A path refused before anything is read or written (a device given as an input, an
+    /// output that is also an input, a folder where a file is meant, a file over the size
+    /// limit, an output another process holds).
+    #[error("{}: {reason}", path.display())]
+    Refused {
+        /// The path.
+        path: PathBuf,
+        /// Why, and what to do instead.
+        reason: String,
+    },
+
     /// The file parsed, but its contents are not valid data (e.g. time not increasing).
     #[error("{}: {cause}", path.display())]
     Data {

@@ -7,7 +7,10 @@
 //! * [`csv`]: plain CSV tables and time series;
 //! * [`trial`]: a trial folder (angles, moments, EMG, ground reactions) loaded into an
 //!   [`impulso_core::Trial`] with its stances;
-//! * [`atomic_write`]: files are written whole or not at all;
+//! * [`input`]: input files read defensively (regular files only, a size limit, no BOM);
+//! * [`output`]: outputs checked before the work, [`atomic_write`] (files written whole or
+//!   not at all), multi-file outputs written as a whole ([`output::StagedFolder`]) and
+//!   per-output locks ([`output::OutputLock`]);
 //! * `c3d` (cargo feature `c3d`): the analog channels of a C3D file (raw EMG) as a
 //!   [`impulso_core::TimeSeries`].
 //!
@@ -26,14 +29,19 @@
 pub mod c3d;
 pub mod csv;
 pub mod error;
+pub mod input;
+#[cfg(feature = "mutation")]
+pub mod mutation;
+pub mod output;
 pub mod storage;
 mod text;
 pub mod trial;
 
-use std::io::Write as _;
 use std::path::Path;
 
 pub use error::{IoError, Result};
+pub use input::{read_bytes, read_text};
+pub use output::atomic_write;
 pub use storage::{Storage, read_storage, write_storage};
 pub use text::{format_number, format_significant};
 pub use trial::{TrialFiles, load_trial};
@@ -48,31 +56,4 @@ pub fn read_series(path: impl AsRef<Path>) -> Result<TimeSeries> {
         Some(ext) if ext.eq_ignore_ascii_case("csv") => csv::read_csv_series(path),
         _ => Ok(read_storage(path)?.series),
     }
-}
-
-/// Writes `bytes` to `path` atomically: into a temporary file beside it, flushed to disk, then
-/// renamed over `path`. A reader never sees a half-written file, and a crash leaves the old
-/// file intact.
-pub fn atomic_write(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let file_name = path
-        .file_name()
-        .ok_or_else(|| IoError::os(path, std::io::Error::other("not a file path")))?;
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(file_name);
-    tmp_name.push(format!(".{}.tmp", std::process::id()));
-    let tmp = dir.join(tmp_name);
-    let result = (|| {
-        let mut file = std::fs::File::create(&tmp)?;
-        file.write_all(bytes)?;
-        file.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    result.map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        IoError::os(path, e)
-    })
 }

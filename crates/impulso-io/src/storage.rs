@@ -103,7 +103,7 @@ impl Storage {
 /// Reads a `.sto` or `.mot` file.
 pub fn read_storage(path: impl AsRef<Path>) -> Result<Storage> {
     let path = path.as_ref();
-    let text = std::fs::read_to_string(path).map_err(|e| IoError::os(path, e))?;
+    let text = crate::input::read_text(path)?;
     parse_storage(&text, path)
 }
 

@@ -120,28 +120,46 @@ fn select(path: &Path, series: &TimeSeries, names: Option<&[String]>) -> Result<
 /// Converts degree columns to radians and marks rotations as radians; refuses a file whose
 /// header says radians while a rotational column holds values beyond ±2π.
 pub fn angles_in_radians(path: &Path, series: TimeSeries) -> Result<TimeSeries> {
+    check_not_degrees(path, &series, |name| !is_translation(name))?;
     let mut out = series.to_radians();
     for i in 0..out.n_columns() {
-        let name = out.names()[i].clone();
-        if is_translation(&name) {
-            out.set_unit(i, Unit::Metre);
-            continue;
-        }
-        if series.unit(i) != Unit::Degree {
-            let peak = out.column_at(i).iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            if peak > MAX_PLAUSIBLE_RADIANS {
-                return Err(IoError::data(
-                    path,
-                    impulso_core::Error::invalid(
-                        format!("angle '{name}'"),
-                        peak,
-                        "exceeds 2π rad: the values look like degrees but the header does \
-                         not say inDegrees=yes",
-                    ),
-                ));
-            }
-        }
-        out.set_unit(i, Unit::Radian);
+        let unit = if is_translation(&out.names()[i]) {
+            Unit::Metre
+        } else {
+            Unit::Radian
+        };
+        out.set_unit(i, unit);
     }
     Ok(out)
+}
+
+/// Refuses `series` when a column `is_rotational` says is an angle, not marked as degrees,
+/// holds a value beyond ±2π rad: degrees the header does not declare (`inDegrees=yes`
+/// missing), which would otherwise be read as tens of radians.
+pub fn check_not_degrees(
+    path: &Path,
+    series: &TimeSeries,
+    is_rotational: impl Fn(&str) -> bool,
+) -> Result<()> {
+    for (i, name) in series.names().iter().enumerate() {
+        if series.unit(i) == Unit::Degree || !is_rotational(name) {
+            continue;
+        }
+        let peak = series
+            .column_at(i)
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        if peak > MAX_PLAUSIBLE_RADIANS {
+            return Err(IoError::data(
+                path,
+                impulso_core::Error::invalid(
+                    format!("angle '{name}'"),
+                    peak,
+                    "exceeds 2π rad: the values look like degrees but the header does \
+                     not say inDegrees=yes",
+                ),
+            ));
+        }
+    }
+    Ok(())
 }

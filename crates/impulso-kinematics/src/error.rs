@@ -74,13 +74,20 @@ pub enum KinematicsError {
         reason: String,
     },
 
-    /// A JSON kinematics file that does not deserialise.
+    /// A JSON kinematics file that does not deserialise (the JSON error, with its line and
+    /// column, is in the message and not chained as a source, which would repeat it).
     #[error("kinematics JSON: {0}")]
-    Json(#[from] serde_json::Error),
+    Json(serde_json::Error),
 
     /// An error from a core type (unknown DOF or MTU, a missing column, …).
     #[error(transparent)]
     Core(#[from] impulso_core::Error),
+}
+
+impl From<serde_json::Error> for KinematicsError {
+    fn from(e: serde_json::Error) -> Self {
+        KinematicsError::Json(e)
+    }
 }
 
 impl KinematicsError {

@@ -67,6 +67,17 @@ impl Default for Curves {
 }
 
 impl Curves {
+    /// Checks every curve's ordinates against [`impulso_hill::limits::check_curve_values`]:
+    /// non-negative, not all zero.
+    pub fn check_plausible(&self) -> Result<()> {
+        use impulso_hill::limits::check_curve_values;
+        check_curve_values("activeForceLength", &self.active_force_length.y)?;
+        check_curve_values("passiveForceLength", &self.passive_force_length.y)?;
+        check_curve_values("forceVelocity", &self.force_velocity.y)?;
+        check_curve_values("tendonForceStrain", &self.tendon_force_strain.y)?;
+        Ok(())
+    }
+
     /// The curve set the MTUs share (one copy behind an `Arc`). Fails naming the curve when
     /// its points are not usable (lengths differ, abscissae not increasing, non-finite).
     pub fn curve_set(&self) -> Result<CurveSet> {

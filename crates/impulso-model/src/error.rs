@@ -19,12 +19,13 @@ pub enum ModelError {
     },
 
     /// A subject file that is not valid JSON or misses a field; `context` says where.
-    #[error("{context}: {source}")]
+    #[error("{context}: {cause}")]
     Json {
         /// `subject file`, `MTU 'soleus_r'`, `EMG mapping`, …
         context: String,
-        /// The JSON error (with its line and column).
-        source: serde_json::Error,
+        /// The JSON error (with its line and column; shown in the message, so not also
+        /// chained as a source, which would print the location twice).
+        cause: serde_json::Error,
     },
 
     /// Inputs that do not fit the model or the trial (lengths, columns, rates).
@@ -93,7 +94,7 @@ impl ModelError {
     pub fn json(context: impl Into<String>, source: serde_json::Error) -> Self {
         ModelError::Json {
             context: context.into(),
-            source,
+            cause: source,
         }
     }
 }

@@ -5,6 +5,7 @@
 //! [`TrialGeometry::prescribed`]).
 
 use impulso_core::TimeSeries;
+use impulso_hill::limits;
 use impulso_kinematics::{ClampCount, evaluate_trial};
 
 use crate::subject::Subject;
@@ -35,8 +36,15 @@ impl TrialGeometry {
                 "has no kinematics: give the MTU lengths and moment arms (prescribed geometry)",
             )
         })?;
-        let trial = evaluate_trial(kinematics, angles)?;
-        let mut geometry = Self::prescribed(subject, &trial.lengths, &trial.moment_arms)?;
+        let from_splines = |e: ModelError| {
+            ModelError::input(
+                format!("subject '{}', kinematics", subject.name),
+                format!("evaluating the B-splines at the trial's angles: {e}"),
+            )
+        };
+        let trial = evaluate_trial(kinematics, angles).map_err(|e| from_splines(e.into()))?;
+        let mut geometry =
+            Self::prescribed(subject, &trial.lengths, &trial.moment_arms).map_err(from_splines)?;
         geometry.clamp_counts = trial.clamp_counts;
         geometry.source = format!("B-splines ({})", kinematics.source());
         Ok(geometry)
@@ -98,6 +106,32 @@ impl TrialGeometry {
         }
         if time.is_empty() {
             return Err(ModelError::input("MTU geometry", "has no frame"));
+        }
+        let implausible = |m: usize, limit: &limits::Limit, values: &[f64]| -> Result<()> {
+            match values.iter().position(|v| !limit.contains(*v)) {
+                None => Ok(()),
+                Some(i) => Err(ModelError::input(
+                    format!("MTU '{}'", mtus[m].name),
+                    format!(
+                        "{} = {} {} at frame {} (t = {} s) is outside the plausible range \
+                         [{}, {}] {}",
+                        limit.field,
+                        limits::short(values[i]),
+                        limit.unit,
+                        i,
+                        time[i],
+                        limit.min,
+                        limit.max,
+                        limit.unit
+                    ),
+                )),
+            }
+        };
+        for (m, l) in lengths_by_mtu.iter().enumerate() {
+            implausible(m, &limits::MTU_LENGTH, l)?;
+        }
+        for (&(m, _), r) in pairs.iter().zip(&arms) {
+            implausible(m, &limits::MOMENT_ARM, r)?;
         }
         Ok(TrialGeometry {
             time,

@@ -470,6 +470,7 @@ impl Subject {
                 format!("{d} s: must be in [0, 1] s (the paper and CEINMS use 0.01)"),
             ));
         }
+        self.curves.check_plausible()?;
         self.curves.curve_set()?;
         if let Some(k) = &self.kinematics {
             self.validate_kinematics(k)?;
@@ -505,8 +506,9 @@ impl Subject {
                 format!("DOF '{d}' is listed twice"),
             ));
         }
-        m.hill_parameters(self.optimal_fiber_length_change)
-            .validate()?;
+        let parameters = m.hill_parameters(self.optimal_fiber_length_change);
+        parameters.validate()?;
+        parameters.check_plausible()?;
         m.activation_parameters().validate(&m.name)?;
         Ok(())
     }

@@ -735,6 +735,11 @@ impl<'a, 'input> Builder<'a, 'input> {
                 continue;
             }
             let (muscle, path) = self.read_muscle(force, geometry)?;
+            if muscles.iter().any(|m: &Muscle| m.name == muscle.name) {
+                return Err(self
+                    .src
+                    .error(force, format!("muscle '{}' is defined twice", muscle.name)));
+            }
             muscles.push(muscle);
             paths.push(path);
         }

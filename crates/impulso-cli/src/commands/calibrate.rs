@@ -7,7 +7,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use anyhow::{Context, Result, bail, ensure};
+use anyhow::{Context, Result, ensure};
 use impulso_calibration::{
     Caching, Calibration, CalibrationSettings, Checkpoint, Layout, ModelTrial, ObjectiveKind,
     Parallelism, ParameterSet, RunControl, RunProgress, SubjectTable, TrialScore, Window,
@@ -15,6 +15,7 @@ use impulso_calibration::{
 };
 use impulso_core::metrics::{nrmsd, r_squared, rmse};
 use impulso_core::{StanceDetector, Trial};
+use impulso_io::output::{OutputFormat, OutputLock};
 use impulso_io::{TrialFiles, atomic_write, load_trial};
 use impulso_model::{
     EmgDrive, EmgMapping, ExcitationDrive, Model, ModelOptions, OutsideStance, Subject,
@@ -201,12 +202,6 @@ impl std::str::FromStr for TrialSpec {
 
 static STOP: AtomicBool = AtomicBool::new(false);
 
-fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    serde_json::from_str(&text).with_context(|| format!("{}", path.display()))
-}
-
 /// How each calibration trial gets its excitations.
 enum Drives {
     Emg(Option<EmgMapping>),
@@ -217,7 +212,10 @@ impl Drives {
     fn from_args(args: &Args) -> Result<Self> {
         if args.emg {
             return Ok(Drives::Emg(
-                args.emg_mapping.as_deref().map(read_json).transpose()?,
+                args.emg_mapping
+                    .as_deref()
+                    .map(crate::files::read_json)
+                    .transpose()?,
             ));
         }
         let path = args
@@ -230,11 +228,11 @@ impl Drives {
             .unwrap_or("primitives");
         let beside = path.with_file_name(format!("{stem}_mapping.json"));
         let mapping = match &args.mapping {
-            Some(m) => read_json(m)?,
-            None if beside.exists() => read_json(&beside)?,
+            Some(m) => crate::files::read_json(m)?,
+            None if beside.exists() => crate::files::read_json(&beside)?,
             None => MtuMapping::sartori2013(),
         };
-        Ok(Drives::Xp(read_json(path)?, mapping))
+        Ok(Drives::Xp(crate::files::read_json(path)?, mapping))
     }
 
     fn for_trial(&self, subject: &Subject, trial: &Trial) -> Result<Box<dyn ExcitationDrive>> {
@@ -406,7 +404,7 @@ fn print_metrics(before: &[DofMetrics], after: &[DofMetrics]) -> Result<()> {
 
 fn settings(args: &Args) -> Result<CalibrationSettings> {
     let mut s = match &args.settings {
-        Some(p) => read_json(p)?,
+        Some(p) => crate::files::read_json(p)?,
         None => CalibrationSettings::recommended(),
     };
     if let Some(b) = args.budget {
@@ -444,6 +442,14 @@ pub fn run(args: Args) -> Result<()> {
         args.checkpoint_every.is_finite() && args.checkpoint_every > 0.0,
         "--checkpoint-every must be > 0 s"
     );
+    let checkpoint_path = args.checkpoint.clone().unwrap_or_else(|| {
+        let mut p = args.output.clone().into_os_string();
+        p.push(".checkpoint.json");
+        PathBuf::from(p)
+    });
+    // Outputs checked and claimed before any work: a second run on the same output (or
+    // checkpoint) stops here instead of overwriting the first one's checkpoint.
+    let _locks = claim_outputs(&args, &checkpoint_path)?;
     let subject = read_subject(&args.subject)?;
     let drives = Drives::from_args(&args)?;
     let detector = StanceDetector::default();
@@ -489,10 +495,11 @@ pub fn run(args: Args) -> Result<()> {
         "no DOF of the subject has moments in every trial"
     );
     let set = match &args.parameters {
-        Some(p) => read_json::<ParameterSet>(p)?,
+        Some(p) => crate::files::read_json::<ParameterSet>(p)?,
         None => ParameterSet::sartori2013(),
     };
     let layout = Layout::resolve(&set, &SubjectTable::from_subject(&subject)?, &dofs)?;
+    check_bounds_plausible(&layout, &subject)?;
     let mut settings = settings(&args)?;
 
     let mut models: Vec<(f64, Arc<Model>)> = Vec::new();
@@ -531,14 +538,9 @@ pub fn run(args: Args) -> Result<()> {
     let scores: Vec<TrialScore> = trials.iter().map(|(_, s)| s.clone()).collect();
     let frames: usize = scores.iter().map(TrialScore::frames).sum();
 
-    let checkpoint_path = args.checkpoint.clone().unwrap_or_else(|| {
-        let mut p = args.output.clone().into_os_string();
-        p.push(".checkpoint.json");
-        PathBuf::from(p)
-    });
     let mut calibration = match &args.resume {
         Some(path) => {
-            let checkpoint: Checkpoint = read_json(path)?;
+            let checkpoint: Checkpoint = crate::files::read_json(path)?;
             let c = Calibration::resume(layout.clone(), trials, checkpoint)
                 .with_context(|| format!("resuming from {}", path.display()))?;
             settings = c.settings().clone();
@@ -629,8 +631,18 @@ pub fn run(args: Args) -> Result<()> {
 
     let after = metrics(&dofs, &scores, &calibration.moments(&outcome.best)?)?;
     let calibrated = layout.calibrated_subject(&outcome.best, &subject)?;
-    atomic_write(&args.output, calibrated.to_json()?.as_bytes())
-        .with_context(|| format!("writing {}", args.output.display()))?;
+    atomic_write(&args.output, calibrated.to_json()?.as_bytes()).with_context(|| {
+        if checkpoint_path.exists() {
+            format!(
+                "writing {} (the run is saved in the checkpoint {}: fix the output and \
+                 continue with --resume {0})",
+                args.output.display(),
+                checkpoint_path.display()
+            )
+        } else {
+            format!("writing {}", args.output.display())
+        }
+    })?;
 
     let stopped = STOP.load(Ordering::Relaxed);
     let evaluations = outcome.evaluations;
@@ -699,9 +711,76 @@ pub fn run(args: Args) -> Result<()> {
         writeln!(std::io::stdout(), "wrote {}", path.display())?;
     }
     if stopped {
-        bail!("interrupted");
+        return Err(crate::Interrupted.into());
     }
     Ok(())
+}
+
+/// The parameters at the lower and at the upper corner of the search box (each parameter
+/// grows with its coordinate, so these are its extremes) must be plausible: a run never
+/// searches among subjects no human could be.
+fn check_bounds_plausible(layout: &Layout, subject: &Subject) -> Result<()> {
+    let corners = [
+        (
+            "lower",
+            layout
+                .coordinates()
+                .iter()
+                .map(|c| c.lower)
+                .collect::<Vec<_>>(),
+        ),
+        (
+            "upper",
+            layout.coordinates().iter().map(|c| c.upper).collect(),
+        ),
+    ];
+    for (corner, x) in corners {
+        let bounded = layout.calibrated_subject(&x, subject)?;
+        for m in 0..bounded.mtus.len() {
+            bounded
+                .hill_parameters(m)
+                .check_plausible()
+                .with_context(|| {
+                    format!(
+                        "the {corner} bounds of the parameter set reach implausible values: narrow \
+                     them (docs/calibration.md)"
+                    )
+                })?;
+        }
+    }
+    Ok(())
+}
+
+/// Checks the outputs (the subject, the checkpoint, the report) before any work and locks
+/// the subject and the checkpoint for this run.
+fn claim_outputs(args: &Args, checkpoint: &Path) -> Result<Vec<OutputLock>> {
+    let trial_dirs: Vec<&Path> = args.trials.iter().map(|t| t.dir.as_path()).collect();
+    let mut inputs: Vec<&Path> = vec![args.subject.as_path()];
+    inputs.extend(trial_dirs);
+    inputs.extend(
+        [
+            &args.emg_mapping,
+            &args.primitives,
+            &args.mapping,
+            &args.parameters,
+            &args.settings,
+        ]
+        .into_iter()
+        .filter_map(|p| p.as_deref()),
+    );
+    if let Some(report) = &args.report {
+        crate::files::output_file(report, OutputFormat::Json, &inputs)?;
+    }
+    // The checkpoint may be the one resumed from: that is not an input it must differ from.
+    crate::files::output_file(checkpoint, OutputFormat::Json, &inputs)?;
+    if let Some(resume) = &args.resume {
+        inputs.push(resume);
+    }
+    crate::files::output_file(&args.output, OutputFormat::Json, &inputs)?;
+    Ok(vec![
+        OutputLock::acquire(&args.output)?,
+        OutputLock::acquire(checkpoint)?,
+    ])
 }
 
 #[cfg(test)]

@@ -92,6 +92,10 @@ fn run_open_loop(args: RunArgs) -> Result<()> {
     let Some(output) = args.output.or(setup_output) else {
         bail!("give the output folder with -o (the setup file has no <outputDirectory>)");
     };
+    let staged = crate::files::output_folder(
+        &output,
+        &[&subject_file, &trial_file, &generator_file, &execution_file],
+    )?;
     let subject = read_subject(&subject_file)?;
     let generator = read_excitation_generator(&generator_file)?;
     let execution = read_execution(&execution_file)?;
@@ -100,9 +104,8 @@ fn run_open_loop(args: RunArgs) -> Result<()> {
     let model = CeinmsModel::new(&subject, &execution)?;
     let prepared = model.prepare(&trial)?;
     let run = model.run(&prepared)?;
-    std::fs::create_dir_all(&output)
-        .with_context(|| format!("creating the output folder {}", output.display()))?;
-    run.write(&output)?;
+    run.write(staged.path())?;
+    staged.commit()?;
     if !args.quiet {
         let clamped = prepared
             .excitations
@@ -209,6 +212,12 @@ fn run_calibrate(args: CalibrateArgs) -> Result<()> {
     let Some(output) = args.output.or(setup_output) else {
         bail!("give the calibrated subject's path with -o");
     };
+    crate::files::output_file(
+        &output,
+        impulso_io::output::OutputFormat::Xml,
+        &[&subject_file, &generator_file, &calibration_file],
+    )?;
+    let _lock = impulso_io::output::OutputLock::acquire(&output)?;
     let mut subject = read_subject(&subject_file)?;
     let generator = read_excitation_generator(&generator_file)?;
     let calibration = read_calibration(&calibration_file)?;
@@ -292,6 +301,9 @@ fn run_calibrate(args: CalibrateArgs) -> Result<()> {
             "wrote the calibrated subject to {}",
             output.display()
         )?;
+    }
+    if stop.load(Ordering::Relaxed) {
+        return Err(crate::Interrupted.into());
     }
     Ok(())
 }

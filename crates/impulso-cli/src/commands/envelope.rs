@@ -4,6 +4,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use impulso_core::TimeSeries;
+use impulso_io::output::OutputFormat;
 use impulso_io::storage::{Storage, WriteOptions};
 use impulso_signal::{Envelope, EnvelopeSettings, PeakNormalization};
 
@@ -126,6 +127,12 @@ fn write_peaks(path: &Path, peaks: &PeakNormalization) -> Result<()> {
 
 /// Runs the pipeline and writes the envelopes.
 pub fn run(args: Args) -> Result<()> {
+    let mut inputs = vec![args.input.as_path()];
+    inputs.extend(args.peaks.as_deref());
+    crate::files::output_file(&args.output, OutputFormat::Series, &inputs)?;
+    if let Some(path) = &args.save_peaks {
+        crate::files::output_file(path, OutputFormat::Csv, &inputs)?;
+    }
     let raw = read_raw(&args.input, &args.channels)?;
     let rate =
         impulso_signal::sample_rate(&raw).with_context(|| format!("{}", args.input.display()))?;

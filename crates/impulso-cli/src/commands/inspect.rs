@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use std::io::Write as _;
 
 use anyhow::Result;
+use impulso_io::format_significant;
 use impulso_io::storage::HeaderStyle;
 
 /// Show what an OpenSim storage (.sto, .mot) or CSV file holds: its columns, units, sample
@@ -48,7 +49,7 @@ pub fn run(args: Args) -> Result<()> {
         writeln!(out, "  samples:     {}", series.len())?;
         writeln!(out, "  time:        {start} s to {end} s")?;
         match series.sample_rate() {
-            Some(rate) => writeln!(out, "  sample rate: {rate:.6} Hz (uniform)")?,
+            Some(rate) => writeln!(out, "  sample rate: {} Hz (uniform)", decimals(rate, 6))?,
             None => writeln!(out, "  sample rate: not uniform")?,
         }
         writeln!(out, "  columns:     {}", series.n_columns())?;
@@ -61,10 +62,22 @@ pub fn run(args: Args) -> Result<()> {
                 });
             writeln!(
                 out,
-                "    {name:<28} {lo:>14.6} .. {hi:<14.6} {:?}",
+                "    {name:<28} {:>14} .. {:<14} {:?}",
+                decimals(lo, 6),
+                decimals(hi, 6),
                 series.unit(i)
             )?;
         }
     }
     Ok(())
+}
+
+/// `value` with `places` decimals when it is of an ordinary magnitude, else with 7
+/// significant digits in exponent notation (1e300 is one short field, not 300 digits).
+fn decimals(value: f64, places: usize) -> String {
+    if value == 0.0 || (1e-4..1e7).contains(&value.abs()) {
+        format!("{value:.places$}")
+    } else {
+        format_significant(value, 7)
+    }
 }

@@ -4,6 +4,8 @@
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
+use impulso_io::output::OutputFormat;
+
 use anyhow::{Context, Result, bail};
 use impulso_core::ids::{DofSet, Identity, MtuSet, gait2392};
 use impulso_kinematics::{
@@ -12,7 +14,7 @@ use impulso_kinematics::{
     merge_breaks, parse_ceinms_rt,
 };
 use impulso_model::OsimLengthSampler;
-use impulso_osim::{Model, MotionType, PathPointKind};
+use impulso_osim::{MotionType, PathPointKind};
 
 /// Musculotendon lengths and moment arms as multidimensional cubic B-splines of the joint
 /// angles (Sartori et al. 2012): fit them once per subject, then evaluate any trial in
@@ -136,13 +138,22 @@ struct ImportArgs {
 /// Runs `impulso kinematics`.
 pub fn run(args: Args) -> Result<()> {
     match args.command {
-        KinematicsCommand::Fit(a) => match (&a.model, &a.muscle_analysis) {
-            (Some(model), _) => fit_model(model, &a),
-            (None, Some(lengths)) => fit_muscle_analysis(lengths, &a),
-            (None, None) => bail!("give --model or --muscle-analysis"),
-        },
+        KinematicsCommand::Fit(a) => {
+            let inputs: Vec<&Path> = [&a.model, &a.muscle_analysis, &a.coordinates]
+                .into_iter()
+                .filter_map(|p| p.as_deref())
+                .collect();
+            crate::files::output_file(&a.output, OutputFormat::Json, &inputs)?;
+            match (&a.model, &a.muscle_analysis) {
+                (Some(model), _) => fit_model(model, &a),
+                (None, Some(lengths)) => fit_muscle_analysis(lengths, &a),
+                (None, None) => bail!("give --model or --muscle-analysis"),
+            }
+        }
         KinematicsCommand::Eval(a) => eval(&a),
         KinematicsCommand::ImportCeinmsRt(a) => {
+            let inputs: Vec<&Path> = a.inputs.iter().map(PathBuf::as_path).collect();
+            crate::files::output_file(&a.output, OutputFormat::Json, &inputs)?;
             let kinematics = import_ceinms_rt(&a.inputs)?;
             save(&kinematics, &a.output)
         }
@@ -171,8 +182,7 @@ pub(crate) fn load(path: &Path) -> Result<MtuKinematics> {
     if path.is_dir() {
         return import_ceinms_rt(&[path.to_path_buf()]);
     }
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let text = crate::files::read_text(path)?;
     MtuKinematics::from_json(&text).with_context(|| format!("{}", path.display()))
 }
 
@@ -196,8 +206,7 @@ fn import_ceinms_rt(inputs: &[PathBuf]) -> Result<MtuKinematics> {
     }
     let mut splines: Vec<NamedSpline> = Vec::new();
     for file in &files {
-        let text =
-            std::fs::read_to_string(file).with_context(|| format!("reading {}", file.display()))?;
+        let text = crate::files::read_text(file)?;
         splines.extend(parse_ceinms_rt(&text, &file.display().to_string())?.splines);
     }
     let source = format!("CEINMS-RT coefficients ({} files)", files.len());
@@ -205,6 +214,7 @@ fn import_ceinms_rt(inputs: &[PathBuf]) -> Result<MtuKinematics> {
 }
 
 fn eval(args: &EvalArgs) -> Result<()> {
+    let staged = crate::files::output_folder(&args.output, &[&args.kinematics, &args.coordinates])?;
     let kinematics = load(&args.kinematics)?;
     let storage = impulso_io::read_storage(&args.coordinates)?;
     let angles = impulso_io::trial::angles_in_radians(&args.coordinates, storage.series)?;
@@ -231,7 +241,8 @@ fn eval(args: &EvalArgs) -> Result<()> {
         .unwrap_or("motion");
     let n_frames = trial.lengths.len();
     let written =
-        super::muscle_analysis::write(&args.output, stem, trial.lengths, trial.moment_arms)?;
+        super::muscle_analysis::write(staged.path(), stem, trial.lengths, trial.moment_arms)?;
+    staged.commit()?;
     let mut out = std::io::stdout().lock();
     writeln!(
         out,
@@ -260,7 +271,7 @@ fn pairs<'a>(values: &'a [String], flag: &str) -> Result<Vec<(&'a str, &'a str)>
 
 fn fit_model(model_path: &Path, args: &FitArgs) -> Result<()> {
     let mut err = std::io::stderr().lock();
-    let model = Model::from_file(model_path)?;
+    let model = crate::files::read_osim(model_path)?;
     for note in model.notes() {
         writeln!(err, "note: {}: {note}", model_path.display())?;
     }

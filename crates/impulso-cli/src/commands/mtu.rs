@@ -5,7 +5,7 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use impulso_osim::{Model, motion::Motion};
+use impulso_osim::{Model, MotionType, motion::Motion};
 
 /// Compute musculotendon lengths and moment arms from an OpenSim model (.osim) and a motion
 /// (an inverse-kinematics .mot/.sto), without OpenSim.
@@ -100,8 +100,9 @@ fn run_lengths(args: LengthArgs) -> Result<()> {
     let model_path = required(&args.model, "--model")?;
     let motion_path = required(&args.coordinates, "--coordinates")?;
     let output = required(&args.output, "--output")?;
+    let staged = crate::files::output_folder(output, &[model_path, motion_path])?;
     let mut err = std::io::stderr().lock();
-    let model = Model::from_file(model_path)?;
+    let model = crate::files::read_osim(model_path)?;
     for note in model.notes() {
         writeln!(err, "note: {}: {note}", model_path.display())?;
     }
@@ -146,6 +147,14 @@ fn run_lengths(args: LengthArgs) -> Result<()> {
     let mut evaluator = model.evaluator(&muscles, &about)?;
 
     let storage = impulso_io::read_storage(motion_path)?;
+    if !storage.in_degrees() {
+        // Rotational coordinates beyond 2π rad are degrees the header does not declare.
+        impulso_io::trial::check_not_degrees(motion_path, &storage.series, |name| {
+            model
+                .coordinate_index(name)
+                .is_some_and(|i| model.coordinates()[i].motion_type == MotionType::Rotational)
+        })?;
+    }
     let motion = Motion::from_series(&model, &storage.series, storage.in_degrees())
         .with_context(|| format!("{}", motion_path.display()))?;
     if motion.from_series.is_empty() {
@@ -184,7 +193,8 @@ fn run_lengths(args: LengthArgs) -> Result<()> {
         .map(|(c, coordinate)| Ok((coordinate.clone(), series.moment_arm_series(c)?)))
         .collect::<Result<Vec<_>>>()?;
     let written =
-        super::muscle_analysis::write(output, stem, series.length_series()?, moment_arms)?;
+        super::muscle_analysis::write(staged.path(), stem, series.length_series()?, moment_arms)?;
+    staged.commit()?;
     let mut out = std::io::stdout().lock();
     writeln!(
         out,
@@ -269,7 +279,7 @@ struct ParamsRow<'a> {
 }
 
 fn run_params(args: ParamsArgs) -> Result<()> {
-    let model = Model::from_file(&args.model)?;
+    let model = crate::files::read_osim(&args.model)?;
     let names = chosen_muscles(&model, &args.muscles)?;
     let muscles = names
         .iter()

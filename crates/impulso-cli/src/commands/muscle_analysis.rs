@@ -12,15 +12,14 @@ use impulso_io::storage::{Storage, WriteOptions, write_storage};
 const LENGTH_SUFFIX: &str = "_MuscleAnalysis_Length.sto";
 const MOMENT_ARM_INFIX: &str = "_MuscleAnalysis_MomentArm_";
 
-/// Writes the lengths and the moment arms (`(coordinate, series)`) into `dir` (created if
-/// needed), each file atomically. Returns the file names written, in order.
+/// Writes the lengths and the moment arms (`(coordinate, series)`) into `dir` (the staging
+/// folder of the output), each file atomically. Returns the file names written, in order.
 pub fn write(
     dir: &Path,
     stem: &str,
     lengths: TimeSeries,
     moment_arms: Vec<(String, TimeSeries)>,
 ) -> Result<Vec<String>> {
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let mut written = Vec::with_capacity(1 + moment_arms.len());
     let files = std::iter::once((format!("{stem}_MuscleAnalysis_Length"), lengths)).chain(
         moment_arms

@@ -1,6 +1,7 @@
 //! `impulso primitives`: Gaussian excitation primitives fitted to the factors of a synergy
 //! directory, the XP→MTU mapping derived from its weights, and `show` for a saved set.
 
+use impulso_io::output::OutputFormat;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -217,7 +218,33 @@ fn whole_file_stances(
     Ok(out)
 }
 
+/// Where the mapping goes: --mapping, or `<stem>_mapping.json` beside the output.
+fn mapping_path(args: &Args) -> PathBuf {
+    args.mapping.clone().unwrap_or_else(|| {
+        let stem = args
+            .output
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or("primitives");
+        args.output.with_file_name(format!("{stem}_mapping.json"))
+    })
+}
+
 fn run_fit(args: &Args, dir: &Path) -> Result<()> {
+    // The outputs are checked (and their folders created) before the work.
+    let mapping_path = mapping_path(args);
+    let inputs = [
+        dir.join("weights.csv"),
+        dir.join("activations.sto"),
+        dir.join("segments.csv"),
+    ];
+    let inputs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
+    for path in [&args.output, &mapping_path] {
+        if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+            std::fs::create_dir_all(parent).with_context(|| parent.display().to_string())?;
+        }
+        crate::files::output_file(path, OutputFormat::Json, &inputs)?;
+    }
     let mut err = std::io::stderr().lock();
     let SynergyDir {
         mut weights,
@@ -275,19 +302,6 @@ fn run_fit(args: &Args, dir: &Path) -> Result<()> {
     };
     // The mapping must drive the 34 MTUs with this set.
     mapping.resolve(&mtus, &set)?;
-    let mapping_path = args.mapping.clone().unwrap_or_else(|| {
-        let stem = args
-            .output
-            .file_stem()
-            .and_then(|s| s.to_str())
-            .unwrap_or("primitives");
-        args.output.with_file_name(format!("{stem}_mapping.json"))
-    });
-    for path in [&args.output, &mapping_path] {
-        if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-            std::fs::create_dir_all(parent).with_context(|| parent.display().to_string())?;
-        }
-    }
     impulso_io::atomic_write(&args.output, serde_json::to_string_pretty(&set)?.as_bytes())?;
     impulso_io::atomic_write(
         &mapping_path,
@@ -506,10 +520,10 @@ fn modules(mapping: &MtuMapping, from: &str, cutoff: f64) -> String {
 }
 
 fn run_show(args: &ShowArgs) -> Result<()> {
-    let text =
-        std::fs::read_to_string(&args.file).with_context(|| args.file.display().to_string())?;
-    let set: PrimitiveSet =
-        serde_json::from_str(&text).with_context(|| args.file.display().to_string())?;
+    if let Some(svg) = &args.svg {
+        crate::files::output_file(svg, OutputFormat::Svg, &[&args.file])?;
+    }
+    let set: PrimitiveSet = crate::files::read_json(&args.file)?;
     let mut out = std::io::stdout().lock();
     writeln!(out, "# {} ({} primitives)", args.file.display(), set.len())?;
     out.write_all(table(&set).as_bytes())?;

@@ -97,15 +97,8 @@ const OUTPUTS: [(Quantity, &str); 10] = [
 
 /// Reads and validates a subject file.
 pub fn read_subject(path: &Path) -> Result<Subject> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let text = crate::files::read_text(path)?;
     Subject::from_json(&text).with_context(|| format!("{}", path.display()))
-}
-
-fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    serde_json::from_str(&text).with_context(|| format!("{}", path.display()))
 }
 
 fn load(args: &Args) -> Result<Trial> {
@@ -147,7 +140,7 @@ fn drive(args: &Args, subject: &Subject, trial: &Trial) -> Result<Box<dyn Excita
     if let Some(path) = &args.emg {
         let envelopes = impulso_io::read_series(path)?;
         let mapping = match &args.emg_mapping {
-            Some(m) => read_json::<EmgMapping>(m)?,
+            Some(m) => crate::files::read_json::<EmgMapping>(m)?,
             None => EmgMapping::by_name(subject, envelopes.names())?,
         };
         return Ok(Box::new(
@@ -159,7 +152,7 @@ fn drive(args: &Args, subject: &Subject, trial: &Trial) -> Result<Box<dyn Excita
         .primitives
         .as_ref()
         .context("give --emg or --primitives")?;
-    let set: PrimitiveSet = read_json(path)?;
+    let set: PrimitiveSet = crate::files::read_json(path)?;
     let beside = path.with_file_name(format!(
         "{}_mapping.json",
         path.file_stem()
@@ -167,8 +160,8 @@ fn drive(args: &Args, subject: &Subject, trial: &Trial) -> Result<Box<dyn Excita
             .unwrap_or("primitives")
     ));
     let mapping = match &args.mapping {
-        Some(m) => read_json::<MtuMapping>(m)?,
-        None if beside.exists() => read_json::<MtuMapping>(&beside)?,
+        Some(m) => crate::files::read_json::<MtuMapping>(m)?,
+        None if beside.exists() => crate::files::read_json::<MtuMapping>(&beside)?,
         None => MtuMapping::sartori2013(),
     };
     let outside = if args.outside_stance == "zero" {
@@ -199,6 +192,18 @@ fn write(dir: &Path, name: &str, series: TimeSeries) -> Result<String> {
 
 /// Runs `impulso run`.
 pub fn run(args: Args) -> Result<()> {
+    let inputs: Vec<&Path> = [&args.subject, &args.trial]
+        .into_iter()
+        .chain(args.grf.iter())
+        .chain(args.id.iter())
+        .chain(args.emg.iter())
+        .chain(args.emg_mapping.iter())
+        .chain(args.primitives.iter())
+        .chain(args.mapping.iter())
+        .chain(args.muscle_analysis.iter())
+        .map(PathBuf::as_path)
+        .collect();
+    let staged = crate::files::output_folder(&args.output, &inputs)?;
     let mut subject = read_subject(&args.subject)?;
     if let Some(t) = &args.tendon {
         subject.tendon = if t == "rigid" {
@@ -259,13 +264,18 @@ pub fn run(args: Args) -> Result<()> {
             )?;
         }
     }
-    std::fs::create_dir_all(&args.output)
-        .with_context(|| format!("creating {}", args.output.display()))?;
     let mut written = Vec::new();
     for (quantity, name) in OUTPUTS {
-        written.push(write(&args.output, name, out.series(quantity)?)?);
+        let series = out
+            .series(quantity)
+            .with_context(|| format!("the simulation's output for {name}.sto"))?;
+        written.push(write(staged.path(), name, series)?);
     }
-    written.push(write(&args.output, "Torques", out.moments_series()?)?);
+    let torques = out
+        .moments_series()
+        .context("the simulation's output for Torques.sto")?;
+    written.push(write(staged.path(), "Torques", torques)?);
+    staged.commit()?;
 
     let mut stdout = std::io::stdout().lock();
     writeln!(

@@ -3,6 +3,8 @@
 use std::io::Write as _;
 use std::path::PathBuf;
 
+use impulso_io::output::OutputFormat;
+
 use anyhow::{Context, Result};
 use impulso_model::{
     Activation, GAIT_BOX_DEGREES, GridAxis, OsimSubjectOptions, Subject, Tendon, subject_from_osim,
@@ -130,7 +132,8 @@ pub fn run(args: Args) -> Result<()> {
 }
 
 fn new(args: &NewArgs) -> Result<()> {
-    let model = impulso_osim::Model::from_file(&args.model)?;
+    crate::files::output_file(&args.output, OutputFormat::Json, &[&args.model])?;
+    let model = crate::files::read_osim(&args.model)?;
     let mut err = std::io::stderr().lock();
     for note in model.notes() {
         writeln!(err, "note: {}: {note}", args.model.display())?;
@@ -201,6 +204,12 @@ fn new(args: &NewArgs) -> Result<()> {
 }
 
 fn from_ceinms(args: &FromCeinmsArgs) -> Result<()> {
+    let mut inputs = vec![args.subject.as_path()];
+    inputs.extend(args.kinematics.as_deref());
+    crate::files::output_file(&args.output, OutputFormat::Json, &inputs)?;
+    if let Some(path) = &args.emg_mapping {
+        crate::files::output_file(path, OutputFormat::Json, &inputs)?;
+    }
     let ceinms = impulso_ceinms::read_subject(&args.subject)?;
     let tendon = if args.tendon == "rigid" {
         Tendon::Rigid

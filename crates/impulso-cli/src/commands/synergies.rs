@@ -82,6 +82,13 @@ enum SolverArg {
 
 /// Builds V, factorises it for k = 1..m and writes the output directory.
 pub fn run(args: Args) -> Result<()> {
+    let inputs: Vec<&Path> = args
+        .envelopes
+        .iter()
+        .chain(&args.grf)
+        .map(PathBuf::as_path)
+        .collect();
+    let staged = crate::files::output_folder(&args.output, &inputs)?;
     if !args.grf.is_empty() && args.grf.len() != args.envelopes.len() {
         bail!(
             "--grf was given {} times for {} envelope files: give it once per envelope file, \
@@ -144,8 +151,7 @@ pub fn run(args: Args) -> Result<()> {
         selection.chosen.groups(),
         args.cut_off,
     )?;
-    let dir = &args.output;
-    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let dir = staged.path();
     let f = &selection.chosen;
     write(dir, "weights.csv", &weights_csv(f))?;
     write(dir, "activations.sto", &activations_sto(f, &built)?)?;
@@ -153,6 +159,7 @@ pub fn run(args: Args) -> Result<()> {
     write(dir, "vaf.csv", &vaf_csv(&selection))?;
     let summary = summary(&args, &built, &selection, &modules, template.stopping);
     write(dir, "summary.txt", &summary)?;
+    staged.commit()?;
     print!("{summary}");
     Ok(())
 }

@@ -1,0 +1,36 @@
+//! How the subcommands read their inputs and claim their outputs: every input through
+//! `impulso_io::input` (regular files only, a size limit, no BOM), every output checked
+//! before the work starts (`impulso_io::output`), multi-file outputs written as a whole.
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use impulso_io::output::{OutputFormat, StagedFolder, check_output_file};
+
+/// The text of an input file.
+pub fn read_text(path: &Path) -> Result<String> {
+    Ok(impulso_io::read_text(path)?)
+}
+
+/// An input file parsed as JSON into `T`; errors name the file, line and column.
+pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
+    let text = read_text(path)?;
+    serde_json::from_str(&text).with_context(|| format!("{}", path.display()))
+}
+
+/// An OpenSim model read from an input file.
+pub fn read_osim(path: &Path) -> Result<impulso_osim::Model> {
+    let text = read_text(path)?;
+    Ok(impulso_osim::Model::parse(&text, path)?)
+}
+
+/// Checks an output file before the work (see `impulso_io::output::check_output_file`).
+pub fn output_file(path: &Path, format: OutputFormat, inputs: &[&Path]) -> Result<()> {
+    Ok(check_output_file(path, format, inputs)?)
+}
+
+/// Claims an output folder before the work: the files go into a staging folder that
+/// replaces `path` when [`StagedFolder::commit`] is called.
+pub fn output_folder(path: &Path, inputs: &[&Path]) -> Result<StagedFolder> {
+    Ok(StagedFolder::create(path, inputs)?)
+}
