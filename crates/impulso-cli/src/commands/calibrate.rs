@@ -735,17 +735,20 @@ fn check_bounds_plausible(layout: &Layout, subject: &Subject) -> Result<()> {
         ),
     ];
     for (corner, x) in corners {
-        let bounded = layout.calibrated_subject(&x, subject)?;
+        let context = || {
+            format!(
+                "the {corner} bounds of the parameter set reach implausible values: narrow them \
+                 (docs/calibration.md)"
+            )
+        };
+        let bounded = layout
+            .calibrated_subject(&x, subject)
+            .with_context(context)?;
         for m in 0..bounded.mtus.len() {
             bounded
                 .hill_parameters(m)
                 .check_plausible()
-                .with_context(|| {
-                    format!(
-                        "the {corner} bounds of the parameter set reach implausible values: narrow \
-                     them (docs/calibration.md)"
-                    )
-                })?;
+                .with_context(context)?;
         }
     }
     Ok(())

@@ -3,7 +3,9 @@
 #![allow(clippy::unwrap_used)]
 
 mod foundation;
+mod mutation;
 mod primitives;
+mod robustness;
 
 use std::path::PathBuf;
 use std::process::{Command, Output};
