@@ -5,4 +5,5 @@
 
 mod ceinms;
 mod common;
+mod mutation;
 mod synthetic;

@@ -1,0 +1,183 @@
+//! Checkpoints damaged by the mutations of `impulso_io::mutation` (bits flipped, bytes
+//! overwritten, cut short, ranges deleted or spliced, hostile tokens): reading one either
+//! fails, or resumes a run that answers in bounded time with a finite objective (or an
+//! error). docs/reliability.md lists this guard with the others.
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::Duration;
+
+use impulso_calibration::{
+    Calibration, CalibrationSettings, Checkpoint, Layout, ModelTrial, ParameterSet, RunControl,
+    RunProgress, SubjectTable, TrialScore,
+};
+use impulso_io::mutation::{apply, mutations, within};
+use impulso_model::Tendon;
+use proptest::prelude::*;
+use proptest::sample::Index;
+use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
+
+use crate::common::{calibration_trials, dofs, subject, trial, true_subject};
+
+#[test]
+fn damaged_checkpoints_are_refused_or_resume_to_a_finite_objective() {
+    let start = subject(Tendon::Rigid);
+    let recorded = trial(&true_subject(&start));
+    let trials = calibration_trials(&start, &recorded, Default::default());
+    let layout = Layout::resolve(
+        &ParameterSet::sartori2013(),
+        &SubjectTable::from_subject(&start).unwrap(),
+        &dofs(),
+    )
+    .unwrap();
+    let mut settings = CalibrationSettings::recommended();
+    settings.anneal.max_evaluations = 200;
+    let mut saved = None;
+    let stop = AtomicBool::new(false);
+    let mut on_progress = |_: &RunProgress| stop.store(true, Ordering::Relaxed);
+    let mut on_checkpoint = |c: &Checkpoint| saved = Some(serde_json::to_string(c).unwrap());
+    Calibration::new(layout.clone(), trials.clone(), settings)
+        .unwrap()
+        .run(
+            &mut RunControl::new()
+                .with_stop(&stop)
+                .with_progress(&mut on_progress)
+                .with_checkpoint(&mut on_checkpoint, Duration::from_secs(3600)),
+        )
+        .unwrap();
+    let original = Arc::new(saved.unwrap().into_bytes());
+    let problem = Arc::new((layout, trials));
+    // How many damaged checkpoints still resumed (the guard must reach the resumed run).
+    let resumed_runs = Arc::new(AtomicUsize::new(0));
+
+    // Byte mutations mostly break the JSON or the fingerprint; number replacements keep it
+    // readable and reach the resumed run.
+    let bytes = TestRunner::new_with_rng(config(48), rng()).run(&mutations(), |m| {
+        check(apply(&original, &m), &problem, &resumed_runs)
+    });
+    let numbers = TestRunner::new_with_rng(config(96), rng()).run(
+        &(
+            any::<Index>(),
+            prop::sample::select(HOSTILE_NUMBERS.to_vec()),
+        ),
+        |(at, number)| {
+            let mut value: serde_json::Value = serde_json::from_slice(&original).unwrap();
+            let k = at.index(count_numbers(&value));
+            replace_number(&mut value, k, number);
+            check(serde_json::to_vec(&value).unwrap(), &problem, &resumed_runs)
+        },
+    );
+    if let Err(e) = bytes {
+        panic!("{e}");
+    }
+    if let Err(e) = numbers {
+        panic!("{e}");
+    }
+    let resumed = resumed_runs.load(Ordering::Relaxed);
+    assert!(resumed >= 16, "only {resumed} damaged checkpoints resumed");
+}
+
+type Problem = Arc<(Layout, Vec<(ModelTrial, TrialScore)>)>;
+
+/// Numbers put in place of one number of a checkpoint.
+const HOSTILE_NUMBERS: [f64; 8] = [
+    0.0,
+    -1.0,
+    1e308,
+    -1e308,
+    1e-320,
+    1e20,
+    18446744073709551615.0,
+    0.5,
+];
+
+fn config(cases: u32) -> Config {
+    Config {
+        cases,
+        failure_persistence: None,
+        ..Config::default()
+    }
+}
+
+fn rng() -> TestRng {
+    TestRng::deterministic_rng(RngAlgorithm::ChaCha)
+}
+
+fn count_numbers(v: &serde_json::Value) -> usize {
+    match v {
+        serde_json::Value::Number(_) => 1,
+        serde_json::Value::Array(a) => a.iter().map(count_numbers).sum(),
+        serde_json::Value::Object(o) => o.values().map(count_numbers).sum(),
+        _ => 0,
+    }
+}
+
+/// Replaces the `k`-th number (depth first) by `number`; returns how many remain to skip.
+fn replace_number(v: &mut serde_json::Value, k: usize, number: f64) -> usize {
+    match v {
+        serde_json::Value::Number(_) => {
+            if k == 0 {
+                *v = serde_json::json!(number);
+                usize::MAX
+            } else {
+                k - 1
+            }
+        }
+        serde_json::Value::Array(a) => a.iter_mut().fold(k, |k, x| {
+            if k == usize::MAX {
+                k
+            } else {
+                replace_number(x, k, number)
+            }
+        }),
+        serde_json::Value::Object(o) => o.values_mut().fold(k, |k, x| {
+            if k == usize::MAX {
+                k
+            } else {
+                replace_number(x, k, number)
+            }
+        }),
+        _ => k,
+    }
+}
+
+/// One damaged checkpoint: refused, or resumed to an answer in bounded time with a finite
+/// objective or an error.
+fn check(
+    damaged: Vec<u8>,
+    problem: &Problem,
+    resumed_runs: &Arc<AtomicUsize>,
+) -> Result<(), TestCaseError> {
+    let problem = problem.clone();
+    let resumed_runs = resumed_runs.clone();
+    let verdict = within("checkpoint", Duration::from_secs(60), move || {
+        let Ok(text) = std::str::from_utf8(&damaged) else {
+            return Ok(());
+        };
+        let Ok(checkpoint) = serde_json::from_str::<Checkpoint>(text) else {
+            return Ok(());
+        };
+        let (layout, trials) = &*problem;
+        let Ok(mut resumed) = Calibration::resume(layout.clone(), trials.clone(), checkpoint)
+        else {
+            return Ok(());
+        };
+        resumed_runs.fetch_add(1, Ordering::Relaxed);
+        // However large the saved budget, one slice of evaluations answers.
+        let stop = AtomicBool::new(false);
+        let mut on_progress = |_: &RunProgress| stop.store(true, Ordering::Relaxed);
+        match resumed.run(
+            &mut RunControl::new()
+                .with_stop(&stop)
+                .with_progress(&mut on_progress),
+        ) {
+            Ok(outcome) if !outcome.best_value.is_finite() => Err(format!(
+                "a resumed run gave the objective {} without an error",
+                outcome.best_value
+            )),
+            _ => Ok(()),
+        }
+    })
+    .map_err(TestCaseError::fail)?;
+    verdict.map_err(TestCaseError::fail)
+}
