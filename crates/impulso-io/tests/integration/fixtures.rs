@@ -141,3 +141,24 @@ fn c3d_analog_channels() {
         "{err}"
     );
 }
+
+/// A C3D file cut anywhere in its data is refused as truncated, never read as a shorter
+/// recording (c3dio alone reads 1920 of the 4000 samples of the fixture cut in half).
+#[cfg(feature = "c3d")]
+#[test]
+fn a_c3d_file_cut_short_is_refused_not_read_as_shorter() {
+    let bytes = std::fs::read(fixtures().join("signal/raw_emg.c3d")).expect("c3d");
+    for keep in [bytes.len() / 2, bytes.len() * 3 / 4, bytes.len() * 9 / 10] {
+        let message = match impulso_io::c3d::parse_c3d_analog(&bytes[..keep], Path::new("cut.c3d"))
+        {
+            Ok(read) => panic!("{keep} bytes read as {} samples", read.series.len()),
+            Err(e) => e.to_string(),
+        };
+        assert!(
+            message.starts_with("cut.c3d: ")
+                && (message.contains("truncated") || message.contains("too short")),
+            "{message}"
+        );
+        assert!(!message.contains("C3dParseError"), "{message}");
+    }
+}
