@@ -51,7 +51,8 @@ struct RunArgs {
     /// The execution file (tendon and activation models, offline).
     #[arg(long, required_unless_present = "setup")]
     execution: Option<PathBuf>,
-    /// The folder to write to (created if needed; default: the setup's outputDirectory).
+    /// The folder to write to (default: the setup's outputDirectory): new, empty or an
+    /// earlier output, replaced whole once every file is written (docs/reliability.md).
     #[arg(short = 'o', long = "output")]
     output: Option<PathBuf>,
     /// Print nothing but errors.

@@ -118,7 +118,8 @@ struct EvalArgs {
     /// The motion (.mot/.sto), e.g. an inverse-kinematics result.
     #[arg(long)]
     coordinates: PathBuf,
-    /// The folder to write to (created if needed).
+    /// The folder to write to: new, empty or an earlier output, replaced whole once every
+    /// file is written (docs/reliability.md).
     #[arg(short = 'o', long = "output")]
     output: PathBuf,
 }

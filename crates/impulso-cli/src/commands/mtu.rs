@@ -44,7 +44,8 @@ struct LengthArgs {
     /// The motion: coordinates over time (.mot or .sto, e.g. an inverse-kinematics result).
     #[arg(long, required = true)]
     coordinates: Option<PathBuf>,
-    /// The folder to write to (created if needed).
+    /// The folder to write to: new, empty or an earlier output, replaced whole once every
+    /// file is written (docs/reliability.md).
     #[arg(short = 'o', long = "output", required = true)]
     output: Option<PathBuf>,
     /// Muscles, comma separated (default: every muscle of the model whose path has no wrapping).

@@ -76,7 +76,8 @@ pub struct Args {
     /// Override the subject's tendon model.
     #[arg(long, value_parser = ["rigid", "elastic"])]
     tendon: Option<String>,
-    /// The folder to write to (created if needed).
+    /// The folder to write to: new, empty or an earlier output, replaced whole once every
+    /// file is written (docs/reliability.md).
     #[arg(short = 'o', long = "output")]
     output: PathBuf,
 }

@@ -38,7 +38,8 @@ pub struct Args {
     /// Choose k as the smallest whose (uncentred) VAF reaches this value, e.g. 0.8.
     #[arg(long)]
     vaf: Option<f64>,
-    /// Output directory (created if needed).
+    /// Output directory: new, empty or an earlier output, replaced whole once every file is
+    /// written (docs/reliability.md).
     #[arg(short = 'o', long = "output")]
     output: PathBuf,
     /// Ground reactions of each envelope file (same order), to cut it into stances.
