@@ -344,7 +344,9 @@ pub fn atomic_write(path: &Path, bytes: &[u8]) -> Result<()> {
     let tmp = sibling(path, &format!("{}.tmp", std::process::id()))?;
     let result = (|| {
         let mut file = File::create(&tmp)?;
-        file.lock()?;
+        // Best effort: where the file system has no locks, a temporary file is never taken
+        // for a stale one either (its lock cannot be taken), so nothing is lost.
+        let _ = file.lock();
         file.write_all(bytes)?;
         file.sync_all()?;
         std::fs::rename(&tmp, path)
@@ -381,7 +383,11 @@ impl StagedFolder {
             let _ = std::fs::remove_dir_all(&staging);
         }
         std::fs::create_dir(&staging).map_err(|e| IoError::os(&staging, e))?;
-        let marker = File::create(staging.join(MANIFEST)).and_then(|f| f.lock().map(|()| f));
+        // The lock is best effort, as in `atomic_write`.
+        let marker = File::create(staging.join(MANIFEST)).map(|f| {
+            let _ = f.lock();
+            f
+        });
         match marker {
             Ok(marker) => Ok(StagedFolder {
                 target: target.to_path_buf(),
@@ -497,6 +503,10 @@ impl OutputLock {
                         ),
                     ));
                 }
+                // A file system without locks (some network mounts): the pid file still
+                // says who writes, but a second writer cannot be kept out.
+                Err(std::fs::TryLockError::Error(e))
+                    if e.kind() == std::io::ErrorKind::Unsupported => {}
                 Err(std::fs::TryLockError::Error(e)) => return Err(IoError::os(&path, e)),
             }
             if !same_open_file(&file, &path) {

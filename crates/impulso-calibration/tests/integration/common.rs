@@ -281,3 +281,13 @@ fn windows(
 pub fn dofs() -> Vec<String> {
     DOFS.map(String::from).to_vec()
 }
+
+/// SPEC §9's default parameter set resolved against `start` for every DOF of [`dofs`].
+pub fn sartori2013_layout(start: &Subject) -> impulso_calibration::Layout {
+    impulso_calibration::Layout::resolve(
+        &impulso_calibration::ParameterSet::sartori2013(),
+        &impulso_calibration::SubjectTable::from_subject(start).unwrap(),
+        &dofs(),
+    )
+    .unwrap()
+}

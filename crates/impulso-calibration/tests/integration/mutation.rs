@@ -8,8 +8,8 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Duration;
 
 use impulso_calibration::{
-    Calibration, CalibrationSettings, Checkpoint, Layout, ModelTrial, ParameterSet, RunControl,
-    RunProgress, SubjectTable, TrialScore,
+    Calibration, CalibrationSettings, Checkpoint, Layout, ModelTrial, RunControl, RunProgress,
+    TrialScore,
 };
 use impulso_io::mutation::{apply, mutations, within};
 use impulso_model::Tendon;
@@ -17,19 +17,14 @@ use proptest::prelude::*;
 use proptest::sample::Index;
 use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
 
-use crate::common::{calibration_trials, dofs, subject, trial, true_subject};
+use crate::common::{calibration_trials, sartori2013_layout, subject, trial, true_subject};
 
 #[test]
 fn damaged_checkpoints_are_refused_or_resume_to_a_finite_objective() {
     let start = subject(Tendon::Rigid);
     let recorded = trial(&true_subject(&start));
     let trials = calibration_trials(&start, &recorded, Default::default());
-    let layout = Layout::resolve(
-        &ParameterSet::sartori2013(),
-        &SubjectTable::from_subject(&start).unwrap(),
-        &dofs(),
-    )
-    .unwrap();
+    let layout = sartori2013_layout(&start);
     let mut settings = CalibrationSettings::recommended();
     settings.anneal.max_evaluations = 200;
     let mut saved = None;

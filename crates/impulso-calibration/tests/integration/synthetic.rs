@@ -13,7 +13,9 @@ use impulso_core::metrics::r_squared;
 use impulso_model::{Model, ModelOptions, MtuTrace, Tendon};
 use proptest::prelude::*;
 
-use crate::common::{TRUTH, calibration_trials, dofs, subject, trial, true_subject};
+use crate::common::{
+    TRUTH, calibration_trials, dofs, sartori2013_layout, subject, trial, true_subject,
+};
 
 fn settings(budget: u64) -> CalibrationSettings {
     let mut s = CalibrationSettings::recommended();
@@ -31,12 +33,7 @@ fn calibration_recovers_moments_and_parameters() {
     let recorded = trial(&truth);
     let trials = calibration_trials(&start, &recorded, ObjectiveSettings::default());
     let scores: Vec<TrialScore> = trials.iter().map(|(_, s)| s.clone()).collect();
-    let layout = Layout::resolve(
-        &ParameterSet::sartori2013(),
-        &SubjectTable::from_subject(&start).unwrap(),
-        &dofs(),
-    )
-    .unwrap();
+    let layout = sartori2013_layout(&start);
     assert_eq!(layout.len(), 5 * 5 + 5);
     // A slow schedule (Corana's r_T = 0.85, N_S = 20; N_T = 5): the strength–shape-factor
     // valley is long and narrow, and the truth scores 0, so small differences matter here.
@@ -147,12 +144,7 @@ fn caching_parallelism_and_resume_do_not_change_the_result() {
     let start = subject(Tendon::ElasticEquilibrium);
     let recorded = trial(&true_subject(&start));
     let trials = calibration_trials(&start, &recorded, ObjectiveSettings::default());
-    let layout = Layout::resolve(
-        &ParameterSet::sartori2013(),
-        &SubjectTable::from_subject(&start).unwrap(),
-        &dofs(),
-    )
-    .unwrap();
+    let layout = sartori2013_layout(&start);
     let run = |s: CalibrationSettings| {
         Calibration::new(layout.clone(), trials.clone(), s)
             .unwrap()

@@ -199,59 +199,82 @@ fn mtu_refuses_degrees_the_header_does_not_declare() {
     assert!(!output.exists());
 }
 
+/// `impulso calibrate` of `subject` on stance 10 of walk36, EMG-driven, then `extra`.
+fn calibrate_args(subject: &Path, mapping: &Path, output: &Path, extra: &[&str]) -> Vec<String> {
+    let mut args: Vec<String> = [
+        "calibrate",
+        "--subject",
+        p(subject),
+        "--trials",
+        &format!("{F}/walk36#10"),
+        "--emg",
+        "--emg-mapping",
+        p(mapping),
+        "--quiet",
+        "-o",
+        p(output),
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    args.extend(extra.iter().map(|s| s.to_string()));
+    args
+}
+
+/// Starts a calibration that runs until it is stopped (an endless budget, uncached).
+fn endless_calibration(subject: &Path, mapping: &Path, output: &Path) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_impulso"))
+        .args(calibrate_args(
+            subject,
+            mapping,
+            output,
+            &[
+                "--budget",
+                "1000000000",
+                "--no-cache",
+                "--serial",
+                "--checkpoint-every",
+                "0.05",
+            ],
+        ))
+        .current_dir(root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// Waits until `path` exists (at most a minute).
+fn wait_for(path: &Path, what: &str) {
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while !path.exists() {
+        assert!(Instant::now() < deadline, "{what}");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+fn impulso_with(args: &[String]) -> Output {
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    impulso(&args)
+}
+
 #[test]
 fn a_second_calibration_on_the_same_output_is_refused_at_once() {
     let dir = tempfile::tempdir().unwrap();
     let (subject, mapping) = subject(dir.path());
     let output = dir.path().join("calibrated.json");
     // Another process holds the output (as a running `impulso calibrate` does).
-    let mut holder = Command::new(env!("CARGO_BIN_EXE_impulso"))
-        .args([
-            "calibrate",
-            "--subject",
-            p(&subject),
-            "--trials",
-            &format!("{F}/walk36#10"),
-            &format!("{F}/walk36#11"),
-            "--emg",
-            "--emg-mapping",
-            p(&mapping),
-            "--budget",
-            "1000000000",
-            "--no-cache",
-            "--serial",
-            "--quiet",
-            "-o",
-            p(&output),
-        ])
-        .current_dir(root())
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let lock = dir.path().join(".calibrated.json.lock");
-    let deadline = Instant::now() + Duration::from_secs(60);
-    while !lock.exists() {
-        assert!(
-            Instant::now() < deadline,
-            "the first run never took its lock"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    let second = impulso(&[
-        "calibrate",
-        "--subject",
-        p(&subject),
-        "--trials",
-        &format!("{F}/walk36#10"),
-        "--emg",
-        "--emg-mapping",
-        p(&mapping),
-        "--budget",
-        "100",
-        "-o",
-        p(&output),
-    ]);
+    let mut holder = endless_calibration(&subject, &mapping, &output);
+    wait_for(
+        &dir.path().join(".calibrated.json.lock"),
+        "the first run never took its lock",
+    );
+    let second = impulso_with(&calibrate_args(
+        &subject,
+        &mapping,
+        &output,
+        &["--budget", "100"],
+    ));
     let _ = holder.kill();
     let _ = holder.wait();
     assert!(!second.status.success());
@@ -268,32 +291,10 @@ fn ctrl_c_stops_a_calibration_with_exit_status_130_and_a_checkpoint() {
     let dir = tempfile::tempdir().unwrap();
     let (subject, mapping) = subject(dir.path());
     let output = dir.path().join("calibrated.json");
-    let run = Command::new(env!("CARGO_BIN_EXE_impulso"))
-        .args([
-            "calibrate",
-            "--subject",
-            p(&subject),
-            "--trials",
-            &format!("{F}/walk36#10"),
-            "--emg",
-            "--emg-mapping",
-            p(&mapping),
-            "--budget",
-            "1000000000",
-            "--no-cache",
-            "--serial",
-            "--quiet",
-            "-o",
-            p(&output),
-        ])
-        .current_dir(root())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    // The handler is installed once the first objective value is known (printed after the
-    // header); give it that long, then interrupt.
-    std::thread::sleep(Duration::from_secs(3));
+    let run = endless_calibration(&subject, &mapping, &output);
+    // The first checkpoint is written once the annealing runs, the Ctrl-C handler installed.
+    let checkpoint = dir.path().join("calibrated.json.checkpoint.json");
+    wait_for(&checkpoint, "the run never wrote a checkpoint");
     let sent = Command::new("kill")
         .args(["-INT", &run.id().to_string()])
         .status()
@@ -303,7 +304,7 @@ fn ctrl_c_stops_a_calibration_with_exit_status_130_and_a_checkpoint() {
     assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
     assert!(stdout(&out).contains("--resume"), "{}", stdout(&out));
     assert!(output.exists());
-    assert!(dir.path().join("calibrated.json.checkpoint.json").exists());
+    assert!(checkpoint.exists());
 }
 
 #[test]
@@ -410,25 +411,11 @@ fn absurd_parameters_are_refused_naming_the_mtu_and_the_field() {
         "{err}"
     );
     // calibrate refuses them too, and so does a parameter set whose bounds reach them.
+    let output = dir.path().join("calibrated.json");
     let calibrate = |subject: &Path, extra: &[&str]| {
-        let mut args = vec![
-            "calibrate",
-            "--subject",
-            p(subject),
-            "--trials",
-            "fixtures/ceinmsrt-lowerlimb/walk36#10",
-            "--emg",
-            "--emg-mapping",
-            p(&mapping),
-            "--budget",
-            "100",
-            "--quiet",
-            "-o",
-        ];
-        let output = dir.path().join("calibrated.json");
-        args.push(p(&output));
+        let mut args = vec!["--budget", "100"];
         args.extend_from_slice(extra);
-        impulso(&args)
+        impulso_with(&calibrate_args(subject, &mapping, &output, &args))
     };
     let err = stderr(&calibrate(&huge, &[]));
     assert!(err.contains("max_isometric_force = 1e307"), "{err}");
@@ -473,18 +460,7 @@ fn bad_output_paths_are_refused_before_the_work() {
     let (subject, mapping) = subject(dir.path());
     let folder = dir.path().join("calibrated");
     std::fs::create_dir(&folder).unwrap();
-    let out = impulso(&[
-        "calibrate",
-        "--subject",
-        p(&subject),
-        "--trials",
-        "fixtures/ceinmsrt-lowerlimb/walk36#10",
-        "--emg",
-        "--emg-mapping",
-        p(&mapping),
-        "-o",
-        p(&folder),
-    ]);
+    let out = impulso_with(&calibrate_args(&subject, &mapping, &folder, &[]));
     assert!(!out.status.success());
     assert!(
         stderr(&out).contains("must end in .json"),
@@ -494,16 +470,7 @@ fn bad_output_paths_are_refused_before_the_work() {
     assert!(!stdout(&out).contains("Calibrating"));
     let folder_json = dir.path().join("calibrated.json");
     std::fs::create_dir(&folder_json).unwrap();
-    let out = impulso(&[
-        "calibrate",
-        "--subject",
-        p(&subject),
-        "--trials",
-        "fixtures/ceinmsrt-lowerlimb/walk36#10",
-        "--emg",
-        "-o",
-        p(&folder_json),
-    ]);
+    let out = impulso_with(&calibrate_args(&subject, &mapping, &folder_json, &[]));
     assert!(stderr(&out).contains("is a folder"), "{}", stderr(&out));
     assert!(!stdout(&out).contains("Calibrating"));
     let afile = dir.path().join("afile");
