@@ -9,6 +9,7 @@
 //!   one excitation per subject MTU by the generator's weights;
 //! * external torques (optional): column `<dof>_moment` for each DOF.
 
+use impulso_hill::limits;
 use std::path::Path;
 
 use impulso_core::TimeSeries;
@@ -92,6 +93,11 @@ impl CeinmsTrial {
             }
             _ => None,
         };
+        check_plausible(&mtu_lengths, &limits::MTU_LENGTH, lmt_path)?;
+        for (dof, arms) in subject.dofs.iter().zip(&moment_arms) {
+            let path = input.moment_arms_file(&dof.name).unwrap_or(lmt_path);
+            check_plausible(arms, &limits::MOMENT_ARM, path)?;
+        }
         Ok(CeinmsTrial {
             mtu_lengths,
             moment_arms,
@@ -110,6 +116,15 @@ impl CeinmsTrial {
         let input = crate::input_data::read_input_data(input_data)?;
         Self::load(&input, subject, generator)
     }
+}
+
+/// Every column of `series` (one per MTU) within `limit` (`impulso_hill::limits`).
+fn check_plausible(series: &TimeSeries, limit: &limits::Limit, path: &Path) -> Result<()> {
+    for (name, column) in series.names().iter().zip(series.columns()) {
+        limits::check_trace(limit, series.time(), column)
+            .map_err(|reason| CeinmsError::data(path, format!("MTU '{name}': {reason}")))?;
+    }
+    Ok(())
 }
 
 /// The columns `names` of `series`, in that order; a missing one is an error naming it.

@@ -132,6 +132,23 @@ pub fn short(value: f64) -> String {
     }
 }
 
+/// Checks every value of a trace (one value per frame at `time`) against `limit`; the error
+/// gives the first value outside, its frame and time, and the range.
+pub fn check_trace(limit: &Limit, time: &[f64], values: &[f64]) -> Result<(), String> {
+    match values.iter().position(|v| !limit.contains(*v)) {
+        None => Ok(()),
+        Some(i) => Err(format!(
+            "{} = {} {} at frame {i}{} is outside the plausible range {}",
+            limit.field,
+            short(values[i]),
+            limit.unit,
+            time.get(i)
+                .map_or_else(String::new, |t| format!(" (t = {t} s)")),
+            limit.describe()
+        )),
+    }
+}
+
 /// Checks one value of MTU `mtu` against `limit`.
 pub fn check(mtu: &str, limit: &Limit, value: f64) -> Result<()> {
     if limit.contains(value) {

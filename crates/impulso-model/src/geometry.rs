@@ -108,24 +108,8 @@ impl TrialGeometry {
             return Err(ModelError::input("MTU geometry", "has no frame"));
         }
         let implausible = |m: usize, limit: &limits::Limit, values: &[f64]| -> Result<()> {
-            match values.iter().position(|v| !limit.contains(*v)) {
-                None => Ok(()),
-                Some(i) => Err(ModelError::input(
-                    format!("MTU '{}'", mtus[m].name),
-                    format!(
-                        "{} = {} {} at frame {} (t = {} s) is outside the plausible range \
-                         [{}, {}] {}",
-                        limit.field,
-                        limits::short(values[i]),
-                        limit.unit,
-                        i,
-                        time[i],
-                        limit.min,
-                        limit.max,
-                        limit.unit
-                    ),
-                )),
-            }
+            limits::check_trace(limit, &time, values)
+                .map_err(|reason| ModelError::input(format!("MTU '{}'", mtus[m].name), reason))
         };
         for (m, l) in lengths_by_mtu.iter().enumerate() {
             implausible(m, &limits::MTU_LENGTH, l)?;

@@ -345,12 +345,7 @@ fn devices_and_fifos_are_refused_as_inputs_without_reading() {
     // A CEINMS trial naming a device: refused, not read for ever.
     let inputs = root().join("fixtures/ceinms-reference/inputs");
     let trial = dir.path().join("trial.xml");
-    let text = std::fs::read_to_string(inputs.join("trial_3dof.xml"))
-        .unwrap()
-        .replace("emg.sto", "/dev/zero")
-        .replace(">lmt.sto", &format!(">{}", p(&inputs.join("lmt.sto"))))
-        .replace(">ma_", &format!(">{}/ma_", p(&inputs)))
-        .replace(">id.sto", &format!(">{}", p(&inputs.join("id.sto"))));
+    let text = trial_with_absolute_paths().replace(p(&inputs.join("emg.sto")), "/dev/zero");
     std::fs::write(&trial, text).unwrap();
     let out = ceinms_run(
         &inputs.join("subject_3dof.xml"),
@@ -446,12 +441,47 @@ fn absurd_parameters_are_refused_naming_the_mtu_and_the_field() {
             ),
     )
     .unwrap();
-    let out = ceinms_run(&ceinms, &inputs.join("trial_3dof.xml"), &out);
+    let run = ceinms_run(&ceinms, &inputs.join("trial_3dof.xml"), &out);
     assert!(
-        stderr(&out).contains("add_brev_r") && stderr(&out).contains("max_isometric_force"),
+        stderr(&run).contains("add_brev_r") && stderr(&run).contains("max_isometric_force"),
         "{}",
-        stderr(&out)
+        stderr(&run)
     );
+    // A CEINMS trial whose lengths file holds a 128 km muscle.
+    let lmt = dir.path().join("lmt.sto");
+    std::fs::write(
+        &lmt,
+        std::fs::read_to_string(inputs.join("lmt.sto"))
+            .unwrap()
+            .replacen("\t0.12849656\t", "\t128496.56\t", 1),
+    )
+    .unwrap();
+    let trial = dir.path().join("trial.xml");
+    std::fs::write(
+        &trial,
+        trial_with_absolute_paths().replace(p(&inputs.join("lmt.sto")), p(&lmt)),
+    )
+    .unwrap();
+    let run = ceinms_run(&inputs.join("subject_3dof.xml"), &trial, &out);
+    let err = stderr(&run);
+    assert!(
+        err.contains("lmt.sto")
+            && err.contains("add_brev_r")
+            && err.contains("mtu_length = 128496.56"),
+        "{err}"
+    );
+    assert!(!out.exists());
+}
+
+/// The fixture's CEINMS trial (inputData) with the paths of its files made absolute.
+fn trial_with_absolute_paths() -> String {
+    let inputs = root().join("fixtures/ceinms-reference/inputs");
+    std::fs::read_to_string(inputs.join("trial_3dof.xml"))
+        .unwrap()
+        .replace(">emg.sto", &format!(">{}", p(&inputs.join("emg.sto"))))
+        .replace(">lmt.sto", &format!(">{}", p(&inputs.join("lmt.sto"))))
+        .replace(">ma_", &format!(">{}/ma_", p(&inputs)))
+        .replace(">id.sto", &format!(">{}", p(&inputs.join("id.sto"))))
 }
 
 #[test]
