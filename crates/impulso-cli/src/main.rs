@@ -49,6 +49,14 @@ enum Command {
 }
 
 fn main() -> std::process::ExitCode {
+    // A panic inside the C3D parser is caught and reported as an error naming the file: its
+    // message would only confuse.
+    let report = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if !impulso_io::c3d::in_guarded_parse() {
+            report(info);
+        }
+    }));
     let cli = Cli::parse();
     let limit = match cli.max_input_mb {
         Some(mb) => Some(mb),

@@ -26,6 +26,17 @@ pub struct C3dAnalog {
     pub series: TimeSeries,
 }
 
+thread_local! {
+    static GUARDED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// True while this thread runs `c3dio` inside the guard that turns its panics into errors: a
+/// panic hook can then stay quiet (the CLI's does), since the panic is reported as an error
+/// naming the file.
+pub fn in_guarded_parse() -> bool {
+    GUARDED.with(std::cell::Cell::get)
+}
+
 /// Reads every analog channel of the C3D file at `path`.
 pub fn read_c3d_analog(path: impl AsRef<Path>) -> Result<C3dAnalog> {
     let path = path.as_ref();
@@ -65,12 +76,15 @@ pub fn parse_c3d_analog(bytes: &[u8], path: &Path) -> Result<C3dAnalog> {
     };
     // c3dio indexes into the data without checking every length: a truncated file can make
     // it panic, which must not bring the program down.
-    let parsed =
-        std::panic::catch_unwind(|| c3dio::C3d::from_bytes(bytes).map_err(|e| describe(&e)))
-            .map_err(|_| {
-                format("malformed C3D file (the parser gave up; is the file truncated?)".into())
-            })?
-            .map_err(|e| format(format!("not a valid C3D file: {e}")))?;
+    GUARDED.with(|g| g.set(true));
+    let caught =
+        std::panic::catch_unwind(|| c3dio::C3d::from_bytes(bytes).map_err(|e| describe(&e)));
+    GUARDED.with(|g| g.set(false));
+    let parsed = caught
+        .map_err(|_| {
+            format("malformed C3D file (the parser gave up; is the file truncated?)".into())
+        })?
+        .map_err(|e| format(format!("not a valid C3D file: {e}")))?;
     let analog = &parsed.analog;
     let n_channels = analog.cols();
     let n_samples = analog.rows();
