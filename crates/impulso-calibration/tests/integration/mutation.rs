@@ -19,8 +19,9 @@ use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRu
 
 use crate::common::{calibration_trials, sartori2013_layout, subject, trial, true_subject};
 
-#[test]
-fn damaged_checkpoints_are_refused_or_resume_to_a_finite_objective() {
+/// A synthetic calibration stopped after its first slice: its problem and its checkpoint
+/// (JSON).
+fn stopped_calibration() -> (Layout, Vec<(ModelTrial, TrialScore)>, Vec<u8>) {
     let start = subject(Tendon::Rigid);
     let recorded = trial(&true_subject(&start));
     let trials = calibration_trials(&start, &recorded, Default::default());
@@ -40,7 +41,42 @@ fn damaged_checkpoints_are_refused_or_resume_to_a_finite_objective() {
                 .with_checkpoint(&mut on_checkpoint, Duration::from_secs(3600)),
         )
         .unwrap();
-    let original = Arc::new(saved.unwrap().into_bytes());
+    (layout, trials, saved.unwrap().into_bytes())
+}
+
+#[test]
+fn a_foreign_checkpoint_is_refused_in_plain_words() {
+    let (layout, trials, saved) = stopped_calibration();
+    let refusal = |edit: &dyn Fn(&mut serde_json::Value)| {
+        let mut value: serde_json::Value = serde_json::from_slice(&saved).unwrap();
+        edit(&mut value);
+        let checkpoint: Checkpoint = serde_json::from_value(value).unwrap();
+        match Calibration::resume(layout.clone(), trials.clone(), checkpoint) {
+            Ok(_) => panic!("resumed"),
+            Err(e) => e.to_string(),
+        }
+    };
+    let err = refusal(&|v| v["version"] = serde_json::json!(7));
+    assert_eq!(
+        err,
+        "checkpoint refused: it is in format version 7, this program reads version 1"
+    );
+    let err = refusal(&|v| {
+        let chain = v["chains"][0].clone();
+        v["chains"].as_array_mut().unwrap().push(chain);
+    });
+    assert_eq!(
+        err,
+        "checkpoint refused: it holds 2 chains, but the settings saved with it say 1"
+    );
+    let err = refusal(&|v| v["settings"]["seed"] = serde_json::json!(12345));
+    assert!(err.contains("it belongs to another calibration"), "{err}");
+}
+
+#[test]
+fn damaged_checkpoints_are_refused_or_resume_to_a_finite_objective() {
+    let (layout, trials, saved) = stopped_calibration();
+    let original = Arc::new(saved);
     let problem = Arc::new((layout, trials));
     // How many damaged checkpoints still resumed (the guard must reach the resumed run).
     let resumed_runs = Arc::new(AtomicUsize::new(0));

@@ -601,3 +601,53 @@ fn inspect_prints_huge_values_in_short_form() {
     let text = stdout(&out);
     assert!(text.contains("1e300") && text.len() < 600, "{text}");
 }
+
+#[test]
+fn inputs_over_the_size_limit_are_refused_unless_it_is_raised() {
+    let ik = "fixtures/ceinmsrt-lowerlimb/walk36/ik.sto";
+    let out = impulso(&["--max-input-mb", "0", "inspect", ik]);
+    assert!(!out.status.success());
+    assert!(
+        stderr(&out).contains("over the input size limit")
+            && stderr(&out).contains("--max-input-mb"),
+        "{}",
+        stderr(&out)
+    );
+    let out = Command::new(env!("CARGO_BIN_EXE_impulso"))
+        .args(["inspect", ik])
+        .env("IMPULSO_MAX_INPUT_MB", "0")
+        .current_dir(root())
+        .output()
+        .unwrap();
+    assert!(
+        stderr(&out).contains("over the input size limit"),
+        "{}",
+        stderr(&out)
+    );
+    let out = impulso(&["--max-input-mb", "1", "inspect", ik]);
+    assert!(out.status.success(), "{}", stderr(&out));
+}
+
+#[test]
+fn a_fifo_or_a_folder_is_refused_as_an_output_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("envelopes.sto");
+    assert!(
+        Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    let raw = root().join("fixtures/signal/raw_emg.c3d");
+    let out = impulso(&["envelope", p(&raw), "-o", p(&fifo)]);
+    assert!(
+        stderr(&out).contains("not a regular file"),
+        "{}",
+        stderr(&out)
+    );
+    let folder = dir.path().join("envelopes.csv");
+    std::fs::create_dir(&folder).unwrap();
+    let out = impulso(&["envelope", p(&raw), "-o", p(&folder)]);
+    assert!(stderr(&out).contains("is a folder"), "{}", stderr(&out));
+}
