@@ -90,9 +90,8 @@ impl StagedFolder {
         }
         std::fs::create_dir(&staging).map_err(|e| IoError::os(&staging, e))?;
         // The lock is best effort, as in `atomic_write`.
-        let marker = File::create(staging.join(MANIFEST)).map(|f| {
+        let marker = File::create(staging.join(MANIFEST)).inspect(|f| {
             let _ = f.lock();
-            f
         });
         match marker {
             Ok(marker) => Ok(StagedFolder {
