@@ -221,9 +221,32 @@ fn calibrate_args(subject: &Path, mapping: &Path, output: &Path, extra: &[&str])
     args
 }
 
+/// A child process killed when dropped (a failed assertion must not leave it running).
+struct Running(Option<std::process::Child>);
+
+impl Running {
+    fn id(&self) -> u32 {
+        self.0.as_ref().map_or(0, std::process::Child::id)
+    }
+
+    /// Waits for it to end by itself.
+    fn wait_with_output(mut self) -> Output {
+        self.0.take().unwrap().wait_with_output().unwrap()
+    }
+}
+
+impl Drop for Running {
+    fn drop(&mut self) {
+        if let Some(child) = &mut self.0 {
+            let _ = child.kill();
+            let _ = child.wait();
+        }
+    }
+}
+
 /// Starts a calibration that runs until it is stopped (an endless budget, uncached).
-fn endless_calibration(subject: &Path, mapping: &Path, output: &Path) -> std::process::Child {
-    Command::new(env!("CARGO_BIN_EXE_impulso"))
+fn endless_calibration(subject: &Path, mapping: &Path, output: &Path) -> Running {
+    let child = Command::new(env!("CARGO_BIN_EXE_impulso"))
         .args(calibrate_args(
             subject,
             mapping,
@@ -241,7 +264,8 @@ fn endless_calibration(subject: &Path, mapping: &Path, output: &Path) -> std::pr
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
-        .unwrap()
+        .unwrap();
+    Running(Some(child))
 }
 
 /// Waits until `path` exists (at most a minute).
@@ -264,7 +288,7 @@ fn a_second_calibration_on_the_same_output_is_refused_at_once() {
     let (subject, mapping) = subject(dir.path());
     let output = dir.path().join("calibrated.json");
     // Another process holds the output (as a running `impulso calibrate` does).
-    let mut holder = endless_calibration(&subject, &mapping, &output);
+    let holder = endless_calibration(&subject, &mapping, &output);
     wait_for(
         &dir.path().join(".calibrated.json.lock"),
         "the first run never took its lock",
@@ -275,12 +299,12 @@ fn a_second_calibration_on_the_same_output_is_refused_at_once() {
         &output,
         &["--budget", "100"],
     ));
-    let _ = holder.kill();
-    let _ = holder.wait();
+    let holder_pid = holder.id();
+    drop(holder);
     assert!(!second.status.success());
     let err = stderr(&second);
     assert!(
-        err.contains("another impulso process") && err.contains(&holder.id().to_string()),
+        err.contains("another impulso process") && err.contains(&holder_pid.to_string()),
         "{err}"
     );
     assert!(!stdout(&second).contains("Calibrating"), "no work was done");
@@ -300,7 +324,7 @@ fn ctrl_c_stops_a_calibration_with_exit_status_130_and_a_checkpoint() {
         .status()
         .unwrap();
     assert!(sent.success());
-    let out = run.wait_with_output().unwrap();
+    let out = run.wait_with_output();
     assert_eq!(out.status.code(), Some(130), "{}", stderr(&out));
     assert!(stdout(&out).contains("--resume"), "{}", stdout(&out));
     assert!(output.exists());
