@@ -83,10 +83,10 @@ fn damaged_checkpoints_are_refused_or_resume_to_a_finite_objective() {
 
     // Byte mutations mostly break the JSON or the fingerprint; number replacements keep it
     // readable and reach the resumed run.
-    let bytes = TestRunner::new_with_rng(config(48), rng()).run(&mutations(), |m| {
+    let bytes = TestRunner::new_with_rng(config(128), rng()).run(&mutations(), |m| {
         check(apply(&original, &m), &problem, &resumed_runs)
     });
-    let numbers = TestRunner::new_with_rng(config(96), rng()).run(
+    let numbers = TestRunner::new_with_rng(config(256), rng()).run(
         &(
             any::<Index>(),
             prop::sample::select(HOSTILE_NUMBERS.to_vec()),
@@ -105,7 +105,7 @@ fn damaged_checkpoints_are_refused_or_resume_to_a_finite_objective() {
         panic!("{e}");
     }
     let resumed = resumed_runs.load(Ordering::Relaxed);
-    assert!(resumed >= 16, "only {resumed} damaged checkpoints resumed");
+    assert!(resumed >= 40, "only {resumed} damaged checkpoints resumed");
 }
 
 type Problem = Arc<(Layout, Vec<(ModelTrial, TrialScore)>)>;

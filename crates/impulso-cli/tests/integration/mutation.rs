@@ -136,7 +136,7 @@ fn damaged_storage_files_give_located_errors_or_finite_data() {
             fixture,
             bytes,
             name,
-            96,
+            256,
             |path| match impulso_io::read_storage(path) {
                 Ok(s) => series_finite(&s.series),
                 Err(e) => named(path, e),
@@ -150,7 +150,7 @@ fn damaged_csv_files_give_located_errors_or_finite_data() {
     guard(
         "fixtures/osim/legacy_opensim3_opensim46.csv",
         "reference.csv",
-        96,
+        256,
         |path| match impulso_io::csv::read_table(path) {
             Ok(table) => {
                 for h in table.headers() {
@@ -167,7 +167,7 @@ fn damaged_csv_files_give_located_errors_or_finite_data() {
     guard(
         "fixtures/nmf/fixture_matrix.csv",
         "matrix.csv",
-        48,
+        128,
         |path| match impulso_io::csv::read_csv_series(path) {
             Ok(s) => series_finite(&s),
             Err(e) => named(path, e),
@@ -177,7 +177,7 @@ fn damaged_csv_files_give_located_errors_or_finite_data() {
 
 #[test]
 fn damaged_c3d_files_give_errors_or_finite_samples() {
-    guard("fixtures/signal/raw_emg.c3d", "raw.c3d", 96, |path| {
+    guard("fixtures/signal/raw_emg.c3d", "raw.c3d", 256, |path| {
         match impulso_io::c3d::read_c3d_analog(path) {
             Ok(a) => {
                 finite("rate", [a.rate_hz])?;
@@ -196,8 +196,8 @@ fn read_osim(path: &Path) -> Result<impulso_osim::Model, String> {
 #[test]
 fn damaged_osim_models_give_located_errors_or_finite_geometry() {
     for (fixture, cases) in [
-        ("fixtures/osim/legacy_opensim3.osim", 96),
-        ("fixtures/osim/joints_and_functions.osim", 48),
+        ("fixtures/osim/legacy_opensim3.osim", 256),
+        ("fixtures/osim/joints_and_functions.osim", 128),
     ] {
         guard(fixture, "model.osim", cases, |path| match read_osim(path) {
             Ok(model) => {
@@ -238,7 +238,7 @@ fn damaged_ceinms_xml_gives_located_errors_or_a_usable_model() {
     guard(
         &format!("{inputs}/subject_3dof.xml"),
         "subject.xml",
-        96,
+        256,
         |path| match impulso_ceinms::read_subject(path) {
             Ok(s) => {
                 if let Err(e) =
@@ -257,13 +257,13 @@ fn damaged_ceinms_xml_gives_located_errors_or_a_usable_model() {
     guard(
         &format!("{inputs}/excitationGenerator.xml"),
         "excitation.xml",
-        48,
+        128,
         |path| match impulso_ceinms::read_excitation_generator(path) {
             Ok(_) => Ok(()),
             Err(e) => named(path, e),
         },
     );
-    guard(&format!("{inputs}/exec_eq.xml"), "exec.xml", 32, |path| {
+    guard(&format!("{inputs}/exec_eq.xml"), "exec.xml", 96, |path| {
         match impulso_ceinms::read_execution(path) {
             Ok(_) => Ok(()),
             Err(e) => named(path, e),
@@ -272,7 +272,7 @@ fn damaged_ceinms_xml_gives_located_errors_or_a_usable_model() {
     guard(
         &format!("{inputs}/trial_3dof.xml"),
         "trial.xml",
-        32,
+        96,
         |path| match impulso_ceinms::read_input_data(path) {
             Ok(_) => Ok(()),
             Err(e) => named(path, e),
@@ -281,7 +281,7 @@ fn damaged_ceinms_xml_gives_located_errors_or_a_usable_model() {
     guard(
         "fixtures/ceinms/calibration_eq.xml",
         "calibration.xml",
-        32,
+        96,
         |path| match impulso_ceinms::read_calibration(path) {
             Ok(_) => Ok(()),
             Err(e) => named(path, e),
@@ -377,7 +377,7 @@ fn damaged_subject_files_are_refused_or_simulate_to_finite_outputs() {
         "subject JSON",
         original,
         "subject.json",
-        128,
+        384,
         simulate_subject,
     );
 }
