@@ -29,6 +29,14 @@ pub fn output_file(path: &Path, format: OutputFormat, inputs: &[&Path]) -> Resul
     Ok(check_output_file(path, format, inputs)?)
 }
 
+/// The context of an error while writing into a staging folder: the files go nowhere.
+pub fn unkept(staged: &StagedFolder) -> String {
+    let target = staged.target().display();
+    format!(
+        "writing the outputs into {target} (nothing of this run is kept; {target} is as it was)"
+    )
+}
+
 /// Claims an output folder before the work: the files go into a staging folder that
 /// replaces `path` when [`StagedFolder::commit`] is called.
 pub fn output_folder(path: &Path, inputs: &[&Path]) -> Result<StagedFolder> {

@@ -105,7 +105,8 @@ fn run_open_loop(args: RunArgs) -> Result<()> {
     let model = CeinmsModel::new(&subject, &execution)?;
     let prepared = model.prepare(&trial)?;
     let run = model.run(&prepared)?;
-    run.write(staged.path())?;
+    run.write(staged.path())
+        .with_context(|| crate::files::unkept(&staged))?;
     staged.commit()?;
     if !args.quiet {
         let clamped = prepared

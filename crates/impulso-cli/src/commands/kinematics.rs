@@ -242,7 +242,8 @@ fn eval(args: &EvalArgs) -> Result<()> {
         .unwrap_or("motion");
     let n_frames = trial.lengths.len();
     let written =
-        super::muscle_analysis::write(staged.path(), stem, trial.lengths, trial.moment_arms)?;
+        super::muscle_analysis::write(staged.path(), stem, trial.lengths, trial.moment_arms)
+            .with_context(|| crate::files::unkept(&staged))?;
     staged.commit()?;
     let mut out = std::io::stdout().lock();
     writeln!(

@@ -194,7 +194,8 @@ fn run_lengths(args: LengthArgs) -> Result<()> {
         .map(|(c, coordinate)| Ok((coordinate.clone(), series.moment_arm_series(c)?)))
         .collect::<Result<Vec<_>>>()?;
     let written =
-        super::muscle_analysis::write(staged.path(), stem, series.length_series()?, moment_arms)?;
+        super::muscle_analysis::write(staged.path(), stem, series.length_series()?, moment_arms)
+            .with_context(|| crate::files::unkept(&staged))?;
     staged.commit()?;
     let mut out = std::io::stdout().lock();
     writeln!(

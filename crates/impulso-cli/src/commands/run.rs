@@ -270,12 +270,16 @@ pub fn run(args: Args) -> Result<()> {
         let series = out
             .series(quantity)
             .with_context(|| format!("the simulation's output for {name}.sto"))?;
-        written.push(write(staged.path(), name, series)?);
+        written.push(
+            write(staged.path(), name, series).with_context(|| crate::files::unkept(&staged))?,
+        );
     }
     let torques = out
         .moments_series()
         .context("the simulation's output for Torques.sto")?;
-    written.push(write(staged.path(), "Torques", torques)?);
+    written.push(
+        write(staged.path(), "Torques", torques).with_context(|| crate::files::unkept(&staged))?,
+    );
     staged.commit()?;
 
     let mut stdout = std::io::stdout().lock();

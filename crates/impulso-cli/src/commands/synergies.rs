@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use impulso_core::{StanceDetector, TimeSeries, Unit};
+use impulso_io::output::StagedFolder;
 use impulso_io::storage::{Storage, WriteOptions, format_storage};
 use impulso_io::{atomic_write, format_number};
 use impulso_nmf::segments::{MatrixBuilder, SegmentedMatrix};
@@ -152,22 +153,21 @@ pub fn run(args: Args) -> Result<()> {
         selection.chosen.groups(),
         args.cut_off,
     )?;
-    let dir = staged.path();
     let f = &selection.chosen;
-    write(dir, "weights.csv", &weights_csv(f))?;
-    write(dir, "activations.sto", &activations_sto(f, &built)?)?;
-    write(dir, "segments.csv", &segments_csv(&built)?)?;
-    write(dir, "vaf.csv", &vaf_csv(&selection))?;
+    write(&staged, "weights.csv", &weights_csv(f))?;
+    write(&staged, "activations.sto", &activations_sto(f, &built)?)?;
+    write(&staged, "segments.csv", &segments_csv(&built)?)?;
+    write(&staged, "vaf.csv", &vaf_csv(&selection))?;
     let summary = summary(&args, &built, &selection, &modules, template.stopping);
-    write(dir, "summary.txt", &summary)?;
+    write(&staged, "summary.txt", &summary)?;
     staged.commit()?;
     print!("{summary}");
     Ok(())
 }
 
-fn write(dir: &Path, name: &str, text: &str) -> Result<()> {
-    atomic_write(&dir.join(name), text.as_bytes())?;
-    Ok(())
+fn write(staged: &StagedFolder, name: &str, text: &str) -> Result<()> {
+    atomic_write(&staged.path().join(name), text.as_bytes())
+        .with_context(|| crate::files::unkept(staged))
 }
 
 /// The trial name of each file: its stem, or its folder's name when stems repeat (the
