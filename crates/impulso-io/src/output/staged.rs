@@ -29,6 +29,13 @@ pub(crate) fn check_replaceable(path: &Path) -> Result<()> {
         Ok(m) => m,
         Err(_) => return Ok(()),
     };
+    if meta.is_symlink() {
+        // Replacing the link would leave the folder it points to as it was.
+        return Err(refused(
+            path,
+            "is a symbolic link: give the folder it points to",
+        ));
+    }
     if !meta.is_dir() {
         return Err(refused(
             path,
@@ -218,5 +225,17 @@ mod tests {
         assert!(err.contains("is not a folder"), "{err}");
         // Nothing was created on the way.
         assert_eq!(names(dir.path()), ["walk36"]);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_symbolic_link_as_output_folder_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let real = dir.path().join("real");
+        std::fs::create_dir(&real).unwrap();
+        let link = dir.path().join("link");
+        std::os::unix::fs::symlink(&real, &link).unwrap();
+        let err = StagedFolder::create(&link, &[]).unwrap_err().to_string();
+        assert!(err.contains("symbolic link"), "{err}");
     }
 }
