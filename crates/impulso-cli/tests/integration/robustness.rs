@@ -342,13 +342,7 @@ fn devices_and_fifos_are_refused_as_inputs_without_reading() {
     );
     let dir = tempfile::tempdir().unwrap();
     let fifo = dir.path().join("emg.sto");
-    assert!(
-        Command::new("mkfifo")
-            .arg(&fifo)
-            .status()
-            .unwrap()
-            .success()
-    );
+    make_fifo(&fifo);
     let mut child = Command::new(env!("CARGO_BIN_EXE_impulso"))
         .args(["inspect", p(&fifo)])
         .stderr(Stdio::piped())
@@ -381,6 +375,12 @@ fn devices_and_fifos_are_refused_as_inputs_without_reading() {
         "{}",
         stderr(&out)
     );
+}
+
+/// A FIFO at `path` (`mkfifo`).
+fn make_fifo(path: &Path) {
+    let made = Command::new("mkfifo").arg(path).status().unwrap();
+    assert!(made.success());
 }
 
 fn ceinms_run(subject: &Path, trial: &Path, output: &Path) -> Output {
@@ -656,13 +656,7 @@ fn inputs_over_the_size_limit_are_refused_unless_it_is_raised() {
 fn a_fifo_or_a_folder_is_refused_as_an_output_file() {
     let dir = tempfile::tempdir().unwrap();
     let fifo = dir.path().join("envelopes.sto");
-    assert!(
-        Command::new("mkfifo")
-            .arg(&fifo)
-            .status()
-            .unwrap()
-            .success()
-    );
+    make_fifo(&fifo);
     let raw = root().join("fixtures/signal/raw_emg.c3d");
     let out = impulso(&["envelope", p(&raw), "-o", p(&fifo)]);
     assert!(
