@@ -9,10 +9,10 @@
 //!   one excitation per subject MTU by the generator's weights;
 //! * external torques (optional): column `<dof>_moment` for each DOF.
 
-use impulso_hill::limits;
 use std::path::Path;
 
 use impulso_core::TimeSeries;
+use impulso_hill::limits;
 
 use crate::error::{CeinmsError, Result};
 use crate::excitation::ExcitationGenerator;

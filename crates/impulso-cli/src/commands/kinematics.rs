@@ -4,10 +4,9 @@
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-use impulso_io::output::OutputFormat;
-
 use anyhow::{Context, Result, bail};
 use impulso_core::ids::{DofSet, Identity, MtuSet, gait2392};
+use impulso_io::output::OutputFormat;
 use impulso_kinematics::{
     Axis, EndCondition, GridOptions, GridSpec, KinkOptions, MtuKinematics, NamedSpline,
     ScatteredOptions, TrialSamples, detect_kinks, evaluate_trial, fit_grid, fit_scattered,

@@ -1,7 +1,6 @@
 //! `impulso primitives`: Gaussian excitation primitives fitted to the factors of a synergy
 //! directory, the XP→MTU mapping derived from its weights, and `show` for a saved set.
 
-use impulso_io::output::OutputFormat;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -11,6 +10,7 @@ use anyhow::{Context, Result, bail};
 use impulso_core::ids::gait2392;
 use impulso_core::{Stance, StanceDetector};
 use impulso_io::csv::read_table;
+use impulso_io::output::OutputFormat;
 use impulso_primitives::{
     Anatomy, Averaging, Factorisation, FitParams, Labelling, MtuMapping, Origin, Primitive,
     PrimitiveSet, Segment, Weights, fit_factor, label_factors,

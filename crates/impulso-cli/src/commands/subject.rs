@@ -3,9 +3,8 @@
 use std::io::Write as _;
 use std::path::PathBuf;
 
-use impulso_io::output::OutputFormat;
-
 use anyhow::{Context, Result};
+use impulso_io::output::OutputFormat;
 use impulso_model::{
     Activation, GAIT_BOX_DEGREES, GridAxis, OsimSubjectOptions, Subject, Tendon, subject_from_osim,
 };
