@@ -73,10 +73,11 @@ pub enum OsimError {
         available: String,
     },
 
-    /// Paths that wrap over wrap objects: Impulso does not compute wrapping yet, so it refuses
-    /// rather than return lengths that ignore the wrap surfaces.
+    /// Paths that wrap over surfaces Impulso does not compute yet (`WrapEllipsoid`,
+    /// `WrapSphere`, `WrapTorus`; cylinders are computed): refused rather than return lengths
+    /// that ignore the surfaces.
     #[error(
-        "{}: wrapping surfaces are not supported yet; these muscle paths use them: {listing}",
+        "{}: wrapping over ellipsoids, spheres and tori is not supported yet (cylinders are); these muscle paths use them: {listing}",
         path.display()
     )]
     WrappingNotSupported {

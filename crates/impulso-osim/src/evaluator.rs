@@ -1,15 +1,20 @@
 //! The prepared, allocation-free evaluation of musculotendon lengths and moment arms.
 //!
-//! Length: `l = Σ |p_{k+1} − p_k|` over consecutive active path points, in ground.
+//! Length: the path's active points, wrapped over its wrap objects as OpenSim does
+//! ([`crate::wrap`]), give the current path; `l` is the sum of its straight segments plus the
+//! arc lengths over the wrap surfaces.
 //!
-//! Moment arm about coordinate `q`: `r = −∂l/∂q`, exactly. With `e_k` the unit vector of
-//! segment `k`, `∂l/∂q = Σ_j g_j · ∂p_j/∂q` where `g_j` is the sum of the unit vectors leaving
-//! point `j` backwards and forwards (`g_j = e_{j−1} − e_j`: the pull of a unit tension). A point
-//! rigidly attached beyond the joint of `q` moves by `w × p + u` (the coordinate's twist, see
+//! Moment arm about coordinate `q`: the generalised force of a unit tension, as OpenSim's
+//! `computeMomentArm`, computed without any finite difference. With `e_k` the unit vector of
+//! straight segment `k` of the current path, every point `j` of it (path point or tangent
+//! point) is pulled by `g_j = e_j − e_{j−1}`; the tangent points are held fixed on their wrap
+//! object's body (the segment over the surface transmits no force to it). A point rigidly
+//! attached beyond the joint of `q` moves by `w × p + u` (the coordinate's twist, see
 //! [`crate::kinematics`]), so the joint's share is `w · Σ p_j × g_j + u · Σ g_j` over the
-//! points beyond it, summed body by body. A moving point adds `g_j · R_GB · ∂p_B/∂q`. This is
-//! the generalised force of a unit tension, which is how OpenSim's `computeMomentArm` works,
-//! without any finite difference.
+//! points beyond it, summed body by body. A moving point adds `g_j · R_GB · ∂p_B/∂q`. For a
+//! path without wrapping this is `r = −∂l/∂q` exactly. Coordinates coupled by a
+//! `CoordinateCouplerConstraint` add their share weighted by OpenSim's coupling vector
+//! ([`crate::constraint`]).
 //!
 //! Outside a coordinate's range OpenSim holds moving path points where they are at the range's
 //! end (their length stops changing) but keeps the slope of their functions in the moment arm;
@@ -20,19 +25,57 @@ use crate::error::{OsimError, Result};
 use crate::kinematics::{Edge, JointKinematics};
 use crate::model::{CompiledPath, CompiledPoint, Model, MovingPoint, PointGeometry};
 use crate::spatial::{Transform, Vec3};
+use crate::wrap::CompiledWrapObject;
+use crate::wrap::path::{Element, PathGeometry, PreparedWrap, WrapScratch};
 
 /// OpenSim's tolerance on a `ConditionalPathPoint` range.
 const CONDITIONAL_TOLERANCE: f64 = 1e-5;
 
-/// What a moment arm column needs from one muscle path.
+/// What a moment arm term needs from one muscle path.
 #[derive(Debug, Clone)]
 struct ColumnTerms {
-    /// False when the path does not depend on the coordinate: the moment arm is exactly 0.
+    /// False when the path does not depend on the coordinate.
     spanned: bool,
     /// Local indices of the path's bodies that lie beyond the coordinate's joint.
     bodies: Vec<usize>,
     /// `(point, axis)` of moving-point functions of the coordinate.
     moving: Vec<(usize, usize)>,
+}
+
+/// One model coordinate's share of a moment arm column: `factor · ∂(work)/∂q_coordinate`,
+/// with `factor = k_num / k_den` (`k` of a coupler, 1 when `None`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Share {
+    column: usize,
+    coordinate: usize,
+    num: Option<usize>,
+    den: Option<usize>,
+}
+
+/// The shares of every column (see [`crate::constraint`]).
+fn shares(model: &Model, columns: &[usize]) -> Vec<Share> {
+    let mut out = Vec::new();
+    for (column, &c) in columns.iter().enumerate() {
+        let own = model.couplers.iter().position(|k| k.dependent == c);
+        let base = own.map_or(c, |k| model.couplers[k].independent);
+        out.push(Share {
+            column,
+            coordinate: base,
+            num: None,
+            den: own,
+        });
+        for (k, coupler) in model.couplers.iter().enumerate() {
+            if coupler.independent == base {
+                out.push(Share {
+                    column,
+                    coordinate: coupler.dependent,
+                    num: Some(k),
+                    den: own,
+                });
+            }
+        }
+    }
+    out
 }
 
 /// One muscle's path, with its bodies numbered locally and its moment-arm terms flattened.
@@ -41,13 +84,17 @@ struct PreparedPath {
     points: Vec<CompiledPoint>,
     /// Local body index of each point.
     point_body: Vec<usize>,
+    /// The PathWraps; `object` indexes the evaluator's objects.
+    wraps: Vec<PreparedWrap>,
+    /// Local body index of each PathWrap's object.
+    wrap_body: Vec<usize>,
     /// Number of distinct bodies.
     n_bodies: usize,
     /// Per column: does the length depend on the coordinate.
     spanned: Vec<bool>,
-    /// `(column, local body)`: the body lies beyond the column's joint.
+    /// `(share, local body)`: the body lies beyond the share's joint.
     body_terms: Vec<(usize, usize)>,
-    /// `(column, point, axis)`: a moving-point function of the column's coordinate.
+    /// `(share, point, axis)`: a moving-point function of the share's coordinate.
     moving_terms: Vec<(usize, usize, usize)>,
 }
 
@@ -55,12 +102,17 @@ struct PreparedPath {
 #[derive(Debug, Clone)]
 struct Scratch {
     bodies: Vec<Transform>,
+    placed: Vec<Transform>,
     twists: Vec<(Vec3, Vec3)>,
+    factors: Vec<f64>,
+    slopes: Vec<f64>,
     positions: Vec<Vec3>,
+    is_active: Vec<bool>,
     pulls: Vec<Vec3>,
+    tangent_pulls: Vec<[Vec3; 2]>,
     moving_rates: Vec<[Vec3; 3]>,
-    active: Vec<usize>,
     body_sums: Vec<(Vec3, Vec3)>,
+    wrap: WrapScratch,
 }
 
 /// Lengths and moment arms of chosen muscles about chosen coordinates, prepared once from a
@@ -74,8 +126,11 @@ pub struct MtuEvaluator {
     joints: Vec<JointKinematics>,
     /// Edges in tree order; `joint` indexes `joints`.
     edges: Vec<Edge>,
-    /// For each edge, the `(column, model coordinate)` twists it provides.
-    edge_columns: Vec<Vec<(usize, usize)>>,
+    /// For each edge, the `(share, model coordinate)` twists it provides.
+    edge_shares: Vec<Vec<(usize, usize)>>,
+    shares: Vec<Share>,
+    couplers: Vec<crate::constraint::Coupler>,
+    objects: Vec<CompiledWrapObject>,
     paths: Vec<PreparedPath>,
     scratch: Scratch,
     lengths: Vec<f64>,
@@ -88,27 +143,33 @@ fn joint_of(model: &Model, c: usize) -> Option<usize> {
     model.joints.iter().position(|j| &j.name == name)
 }
 
-/// True when a path's length depends smoothly on model coordinate `c` (see
-/// [`Model::spanned_coordinates`]).
+/// True when a path's length depends smoothly on model coordinate `c`, directly or through
+/// the coordinates a coupler makes follow it (see [`Model::spanned_coordinates`]).
 pub(crate) fn spans(model: &Model, path: &CompiledPath, c: usize) -> bool {
-    column_terms(model, path, c, &local_bodies(path).1).spanned
+    let (_, bodies) = local_bodies(model, path);
+    shares(model, &[c])
+        .iter()
+        .any(|s| column_terms(model, path, s.coordinate, &bodies).spanned)
 }
 
-/// Local body numbering of a path: per point, and the model bodies in local order.
-fn local_bodies(path: &CompiledPath) -> (Vec<usize>, Vec<usize>) {
+/// Local body numbering of a path: per point, per PathWrap, and the model bodies in local
+/// order.
+fn local_bodies(model: &Model, path: &CompiledPath) -> ((Vec<usize>, Vec<usize>), Vec<usize>) {
     let mut bodies: Vec<usize> = Vec::new();
-    let point_body = path
-        .points
+    let mut number = |b: usize| match bodies.iter().position(|&x| x == b) {
+        Some(k) => k,
+        None => {
+            bodies.push(b);
+            bodies.len() - 1
+        }
+    };
+    let points = path.points.iter().map(|p| number(p.body)).collect();
+    let wraps = path
+        .wraps
         .iter()
-        .map(|p| match bodies.iter().position(|&b| b == p.body) {
-            Some(k) => k,
-            None => {
-                bodies.push(p.body);
-                bodies.len() - 1
-            }
-        })
+        .map(|w| number(model.wraps[w.object].body))
         .collect();
-    (point_body, bodies)
+    ((points, wraps), bodies)
 }
 
 fn column_terms(model: &Model, path: &CompiledPath, c: usize, bodies: &[usize]) -> ColumnTerms {
@@ -117,12 +178,11 @@ fn column_terms(model: &Model, path: &CompiledPath, c: usize, bodies: &[usize]) 
         .iter()
         .map(|&b| joint.is_some_and(|j| model.tree.ancestor_joints(b).contains(&j)))
         .collect();
-    let point_beyond: Vec<bool> = path
-        .points
-        .iter()
-        .map(|p| beyond[bodies.iter().position(|&b| b == p.body).unwrap_or(0)])
-        .collect();
-    let rigid = point_beyond.iter().any(|&x| x) && point_beyond.iter().any(|&x| !x);
+    let rigid = beyond.iter().any(|&x| x) && beyond.iter().any(|&x| !x);
+    // With several PathWraps OpenSim's unit tension is not balanced (its tangent points'
+    // cached positions, see crate::wrap::path): every joint before any of the path's bodies
+    // gets a share, although the length does not depend on it.
+    let unbalanced = path.wraps.len() > 1 && beyond.iter().any(|&x| x);
     let mut moving = Vec::new();
     for (j, point) in path.points.iter().enumerate() {
         if let PointGeometry::Moving(point) = &point.geometry {
@@ -136,7 +196,7 @@ fn column_terms(model: &Model, path: &CompiledPath, c: usize, bodies: &[usize]) 
     let spanned = rigid || !moving.is_empty();
     ColumnTerms {
         spanned,
-        bodies: if rigid {
+        bodies: if rigid || unbalanced {
             (0..bodies.len()).filter(|&k| beyond[k]).collect()
         } else {
             Vec::new()
@@ -159,29 +219,7 @@ impl MtuEvaluator {
             .iter()
             .map(|c| model.require_coordinate(c.as_ref()))
             .collect::<Result<Vec<_>>>()?;
-        let wrapped: Vec<usize> = muscle_indices
-            .iter()
-            .copied()
-            .filter(|&m| !model.muscles[m].wrap_objects.is_empty())
-            .collect();
-        if !wrapped.is_empty() {
-            let listing = wrapped
-                .iter()
-                .map(|&m| {
-                    let muscle = &model.muscles[m];
-                    format!("{} ({})", muscle.name, muscle.wrap_objects.join(", "))
-                })
-                .collect::<Vec<_>>()
-                .join("; ");
-            return Err(OsimError::WrappingNotSupported {
-                path: model.path.clone(),
-                listing,
-                muscles: wrapped
-                    .iter()
-                    .map(|&m| model.muscles[m].name.clone())
-                    .collect(),
-            });
-        }
+        refuse_unsupported_surfaces(model, &muscle_indices)?;
         let unsupported = |m: usize, reason: String| OsimError::UnsupportedPath {
             path: model.path.clone(),
             muscle: model.muscles[m].name.clone(),
@@ -194,17 +232,22 @@ impl MtuEvaluator {
             if let Some(reason) = &path.unsupported {
                 return Err(unsupported(m, reason.clone()));
             }
-            for point in &path.points {
-                if !model.tree.reachable(point.body) {
+            let bodies = path
+                .points
+                .iter()
+                .map(|p| p.body)
+                .chain(path.wraps.iter().map(|w| model.wraps[w.object].body));
+            for body in bodies {
+                if !model.tree.reachable(body) {
                     return Err(unsupported(
                         m,
                         format!(
                             "body '{}' is not connected to ground by joints",
-                            model.bodies[point.body]
+                            model.bodies[body]
                         ),
                     ));
                 }
-                for e in model.tree.chain(point.body) {
+                for e in model.tree.chain(body) {
                     let j = model.tree.edges[e].joint;
                     if let Some(class) = &model.tree.joints[j].unsupported {
                         return Err(unsupported(
@@ -219,52 +262,70 @@ impl MtuEvaluator {
                 }
             }
         }
+        let shares = shares(model, &columns);
         let mut joints = Vec::new();
         let mut edges = Vec::new();
-        let mut edge_columns = Vec::new();
+        let mut edge_shares = Vec::new();
         for (e, edge) in model.tree.edges.iter().enumerate() {
             if !needed[e] {
                 continue;
             }
-            let provided = columns
+            let provided = shares
                 .iter()
                 .enumerate()
-                .filter(|&(_, &c)| joint_of(model, c) == Some(edge.joint))
-                .map(|(col, &c)| (col, c))
+                .filter(|(_, s)| joint_of(model, s.coordinate) == Some(edge.joint))
+                .map(|(k, s)| (k, s.coordinate))
                 .collect();
             joints.push(model.tree.joints[edge.joint].clone());
             edges.push(Edge {
                 joint: joints.len() - 1,
                 ..*edge
             });
-            edge_columns.push(provided);
+            edge_shares.push(provided);
         }
+        let mut objects: Vec<usize> = Vec::new();
         let mut paths = Vec::new();
-        let mut max_points = 0;
-        let mut max_bodies = 0;
+        let (mut max_points, mut max_bodies, mut max_wraps) = (0, 0, 0);
         for &m in &muscle_indices {
             let path = &model.paths[m];
-            let (point_body, bodies) = local_bodies(path);
+            let ((point_body, wrap_body), bodies) = local_bodies(model, path);
+            let wraps = path
+                .wraps
+                .iter()
+                .map(|w| PreparedWrap {
+                    object: match objects.iter().position(|&o| o == w.object) {
+                        Some(k) => k,
+                        None => {
+                            objects.push(w.object);
+                            objects.len() - 1
+                        }
+                    },
+                    range: w.range,
+                })
+                .collect();
             let mut prepared = PreparedPath {
                 points: path.points.clone(),
                 point_body,
+                wraps,
+                wrap_body,
                 n_bodies: bodies.len(),
-                spanned: Vec::new(),
+                spanned: vec![false; columns.len()],
                 body_terms: Vec::new(),
                 moving_terms: Vec::new(),
             };
-            for (column, &c) in columns.iter().enumerate() {
-                let terms = column_terms(model, path, c, &bodies);
-                prepared.spanned.push(terms.spanned);
+            for (k, share) in shares.iter().enumerate() {
+                let terms = column_terms(model, path, share.coordinate, &bodies);
+                prepared.spanned[share.column] |= terms.spanned;
                 prepared
                     .body_terms
-                    .extend(terms.bodies.iter().map(|&b| (column, b)));
+                    .extend(terms.bodies.iter().map(|&b| (k, b)));
                 prepared
                     .moving_terms
-                    .extend(terms.moving.iter().map(|&(j, k)| (column, j, k)));
+                    .extend(terms.moving.iter().map(|&(j, a)| (k, j, a)));
             }
             max_points = max_points.max(path.points.len());
             max_bodies = max_bodies.max(bodies.len());
+            max_wraps = max_wraps.max(path.wraps.len());
             paths.push(prepared);
         }
         let zero = Vec3::zeros();
@@ -280,16 +341,24 @@ impl MtuEvaluator {
             model_coordinates: model.coordinates.iter().map(|c| c.name.clone()).collect(),
             joints,
             edges,
-            edge_columns,
+            edge_shares,
             scratch: Scratch {
                 bodies: vec![Transform::IDENTITY; model.bodies.len()],
-                twists: vec![(zero, zero); columns.len()],
+                placed: vec![Transform::IDENTITY; objects.len()],
+                twists: vec![(zero, zero); shares.len()],
+                factors: vec![1.0; shares.len()],
+                slopes: vec![0.0; model.couplers.len()],
                 positions: vec![zero; max_points],
+                is_active: vec![false; max_points],
                 pulls: vec![zero; max_points],
+                tangent_pulls: vec![[zero; 2]; max_wraps],
                 moving_rates: vec![[zero; 3]; max_points],
-                active: Vec::with_capacity(max_points),
                 body_sums: vec![(zero, zero); max_bodies],
+                wrap: WrapScratch::with_capacity(max_points, max_wraps),
             },
+            shares,
+            couplers: model.couplers.clone(),
+            objects: objects.iter().map(|&o| model.wraps[o].clone()).collect(),
             lengths: vec![0.0; paths.len()],
             moment_arms: vec![0.0; paths.len() * columns.len()],
             paths,
@@ -312,13 +381,16 @@ impl MtuEvaluator {
     }
 
     /// True when the length of muscle `muscle` (output index) depends on coordinate `column`:
-    /// otherwise its moment arm is exactly zero.
+    /// otherwise its moment arm is exactly zero, except on paths with several PathWraps,
+    /// where it is OpenSim's (small, spurious) value (see [`crate::wrap::path`]).
     pub fn spans(&self, muscle: usize, column: usize) -> bool {
         self.paths[muscle].spanned[column]
     }
 
     /// Evaluates every length and moment arm at the model coordinates `q` (radians and
     /// metres, in [`Model::coordinates`] order, e.g. from [`Model::default_coordinates`]).
+    /// The coordinates a `CoordinateCouplerConstraint` drives are taken as given (see
+    /// [`Model::apply_couplers`]).
     pub fn evaluate(&mut self, q: &[f64]) -> Result<MtuFrame<'_>> {
         if q.len() != self.model_coordinates.len() {
             return Err(OsimError::LengthMismatch {
@@ -372,19 +444,30 @@ impl MtuEvaluator {
             let joint = &self.joints[edge.joint];
             let motion = joint.motion(q);
             let pose = edge.place(joint, &motion, &mut s.bodies);
-            for &(column, coordinate) in &self.edge_columns[e] {
-                s.twists[column] = edge.twist(joint, &motion, &pose, coordinate);
+            for &(share, coordinate) in &self.edge_shares[e] {
+                s.twists[share] = edge.twist(joint, &motion, &pose, coordinate);
             }
+        }
+        for (placed, object) in s.placed.iter_mut().zip(&self.objects) {
+            *placed = s.bodies[object.body].compose(&object.frame);
+        }
+        for (slope, coupler) in s.slopes.iter_mut().zip(&self.couplers) {
+            *slope = coupler.eval(q).1;
+        }
+        for (factor, share) in s.factors.iter_mut().zip(&self.shares) {
+            let k = |c: Option<usize>| c.map_or(1.0, |c| s.slopes[c]);
+            *factor = k(share.num) / k(share.den);
         }
     }
 
-    fn evaluate_path(&mut self, m: usize, q: &[f64]) -> Result<()> {
+    /// Positions (ground) and activity of the path's points at `q`, with the moving points'
+    /// rates.
+    fn place_points(&mut self, m: usize, q: &[f64]) {
         let path = &self.paths[m];
         let s = &mut self.scratch;
-        s.active.clear();
         for (j, point) in path.points.iter().enumerate() {
             let body = &s.bodies[point.body];
-            s.pulls[j] = Vec3::zeros();
+            s.is_active[j] = true;
             match &point.geometry {
                 PointGeometry::Fixed(location) => {
                     s.positions[j] = body.apply(location);
@@ -395,11 +478,8 @@ impl MtuEvaluator {
                     range,
                 } => {
                     let value = q[*coordinate];
-                    if value < range[0] - CONDITIONAL_TOLERANCE
-                        || value > range[1] + CONDITIONAL_TOLERANCE
-                    {
-                        continue;
-                    }
+                    s.is_active[j] = value >= range[0] - CONDITIONAL_TOLERANCE
+                        && value <= range[1] + CONDITIONAL_TOLERANCE;
                     s.positions[j] = body.apply(location);
                 }
                 PointGeometry::Moving(moving) => {
@@ -429,26 +509,35 @@ impl MtuEvaluator {
                     }
                 }
             }
-            s.active.push(j);
         }
-        if s.active.len() < 2 {
+    }
+
+    fn evaluate_path(&mut self, m: usize, q: &[f64]) -> Result<()> {
+        self.place_points(m, q);
+        let path = &self.paths[m];
+        let s = &mut self.scratch;
+        let n_points = path.points.len();
+        s.wrap.current.clear();
+        s.wrap.current.extend(
+            (0..n_points)
+                .filter(|&j| s.is_active[j])
+                .map(Element::Point),
+        );
+        if s.wrap.current.len() < 2 {
             return Err(OsimError::TooFewActivePoints {
                 muscle: self.muscles[m].clone(),
-                active: s.active.len(),
+                active: s.wrap.current.len(),
             });
         }
-        let mut length = 0.0;
-        for k in 1..s.active.len() {
-            let (a, b) = (s.active[k - 1], s.active[k]);
-            let d = s.positions[b] - s.positions[a];
-            let segment = d.norm();
-            length += segment;
-            if segment > 0.0 {
-                let unit = d * segment.recip();
-                s.pulls[a] -= unit;
-                s.pulls[b] += unit;
-            }
-        }
+        let geometry = PathGeometry {
+            positions: &s.positions[..n_points],
+            active: &s.is_active[..n_points],
+            wraps: &path.wraps,
+            objects: &self.objects,
+            placed: &s.placed,
+        };
+        geometry.apply(&mut s.wrap);
+        let length = geometry.length(&mut s.wrap);
         if !length.is_finite() {
             return Err(OsimError::NonFinite {
                 what: format!("the length of muscle '{}'", self.muscles[m]),
@@ -460,27 +549,62 @@ impl MtuEvaluator {
         if n_columns == 0 {
             return Ok(());
         }
-        for sums in &mut s.body_sums[..path.n_bodies] {
-            *sums = (Vec3::zeros(), Vec3::zeros());
+        // The pull of a unit tension on every point of the current path.
+        let zero = Vec3::zeros();
+        s.pulls[..n_points].fill(zero);
+        s.tangent_pulls[..path.wraps.len()].fill([zero; 2]);
+        let body_of = |e: Element| match e {
+            Element::Point(j) => path.point_body[j],
+            Element::Tangent(w, _) => path.wrap_body[w],
+        };
+        // As OpenSim's GeometryPath::produceForces: a segment between two points of one body
+        // exerts no force; the direction is between the points as OpenSim reads them in
+        // ground (see crate::wrap::path), the force acts where the point is.
+        for k in 1..s.wrap.current.len() {
+            let (a, b) = (s.wrap.current[k - 1], s.wrap.current[k]);
+            if body_of(a) == body_of(b) {
+                continue;
+            }
+            let d = geometry.ground(&mut s.wrap, b) - geometry.ground(&mut s.wrap, a);
+            let segment = d.norm();
+            if segment > 0.0 {
+                let unit = d * segment.recip();
+                for (e, by) in [(a, unit), (b, -unit)] {
+                    match e {
+                        Element::Point(j) => s.pulls[j] += by,
+                        Element::Tangent(w, second) => {
+                            s.tangent_pulls[w][usize::from(second)] += by;
+                        }
+                    }
+                }
+            }
         }
-        for &j in &s.active {
-            let sums = &mut s.body_sums[path.point_body[j]];
-            sums.0 += s.pulls[j];
-            sums.1 += s.positions[j].cross(&s.pulls[j]);
+        s.body_sums[..path.n_bodies].fill((zero, zero));
+        for &e in &s.wrap.current {
+            let g = match e {
+                Element::Point(j) => s.pulls[j],
+                Element::Tangent(w, second) => s.tangent_pulls[w][usize::from(second)],
+            };
+            let sums = &mut s.body_sums[body_of(e)];
+            sums.0 += g;
+            sums.1 += geometry.fresh(&s.wrap, e).cross(&g);
         }
-        // ∂l/∂q per column, then r = −∂l/∂q (written 0 − x so that zeros stay +0).
+        // The generalised force of the unit tension, per column.
         let out = &mut self.moment_arms[m * n_columns..(m + 1) * n_columns];
         out.fill(0.0);
-        for &(column, b) in &path.body_terms {
-            let (w, u) = &s.twists[column];
+        for &(k, b) in &path.body_terms {
+            let (w, u) = &s.twists[k];
             let (force, moment) = &s.body_sums[b];
-            out[column] += w.dot(moment) + u.dot(force);
+            out[self.shares[k].column] += s.factors[k] * (w.dot(moment) + u.dot(force));
         }
-        for &(column, j, k) in &path.moving_terms {
-            out[column] += s.pulls[j].dot(&s.moving_rates[j][k]);
+        for &(k, j, a) in &path.moving_terms {
+            if s.is_active[j] {
+                out[self.shares[k].column] += s.factors[k] * s.pulls[j].dot(&s.moving_rates[j][a]);
+            }
         }
+        // Zeros stay +0.
         for value in out.iter_mut() {
-            *value = 0.0 - *value;
+            *value += 0.0;
         }
         if let Some(c) = out.iter().position(|v| !v.is_finite()) {
             return Err(OsimError::NonFinite {
@@ -493,6 +617,40 @@ impl MtuEvaluator {
         }
         Ok(())
     }
+}
+
+/// Refuses paths over wrap objects whose surface Impulso does not compute, naming every
+/// muscle and those objects.
+fn refuse_unsupported_surfaces(model: &Model, muscles: &[usize]) -> Result<()> {
+    let mut listing = Vec::new();
+    let mut refused = Vec::new();
+    for &m in muscles {
+        let objects: Vec<String> = model.paths[m]
+            .wraps
+            .iter()
+            .filter(|w| model.wraps[w.object].surface.is_none())
+            .map(|w| {
+                let o = &model.wrap_objects[w.object];
+                format!("{} '{}'", o.class, o.name)
+            })
+            .collect();
+        if !objects.is_empty() {
+            listing.push(format!(
+                "{} ({})",
+                model.muscles[m].name,
+                objects.join(", ")
+            ));
+            refused.push(model.muscles[m].name.clone());
+        }
+    }
+    if refused.is_empty() {
+        return Ok(());
+    }
+    Err(OsimError::WrappingNotSupported {
+        path: model.path.clone(),
+        listing: listing.join("; "),
+        muscles: refused,
+    })
 }
 
 /// The results of one [`MtuEvaluator::evaluate`]: borrowed from the evaluator until the next
@@ -537,8 +695,10 @@ mod tests {
     use crate::{Model, OsimError};
 
     /// A pin joint about z through the origin; `m` runs from ground to the rod through a point
-    /// that is active only for angle in [0, 1], and `moving` ends on a point whose x follows the
-    /// angle.
+    /// that is active only for angle in [0, 1], and `moving` runs from the rod's origin (on the
+    /// axis) to a point of ground whose x follows the angle. (OpenSim 4.6 gives `moving` the
+    /// lengths and moment arms asserted below; with both points on ground, its moment arm would
+    /// be 0: a segment within one body exerts no force in `GeometryPath::produceForces`.)
     const MODEL: &str = r#"<OpenSimDocument Version="40000"><Model name="m"><Ground name="ground"/>
       <BodySet name="bodyset"><objects><Body name="rod"/></objects></BodySet>
       <JointSet name="jointset"><objects><PinJoint name="pin">
@@ -560,7 +720,7 @@ mod tests {
           <PathPoint name="c"><socket_parent_frame>/bodyset/rod</socket_parent_frame><location>0 1 0</location></PathPoint>
         </objects></PathPointSet></GeometryPath></Thelen2003Muscle>
         <Thelen2003Muscle name="moving"><GeometryPath name="path"><PathPointSet><objects>
-          <PathPoint name="a"><socket_parent_frame>/ground</socket_parent_frame><location>0 0 0</location></PathPoint>
+          <PathPoint name="a"><socket_parent_frame>/bodyset/rod</socket_parent_frame><location>0 0 0</location></PathPoint>
           <MovingPathPoint name="d"><socket_parent_frame>/ground</socket_parent_frame>
             <socket_x_coordinate>/jointset/pin/angle</socket_x_coordinate>
             <x_location><LinearFunction><coefficients>2 3</coefficients></LinearFunction></x_location>

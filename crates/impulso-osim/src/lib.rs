@@ -144,6 +144,7 @@
 
 #![deny(missing_docs)]
 
+mod constraint;
 pub mod error;
 mod evaluator;
 mod function;
@@ -153,6 +154,7 @@ pub mod motion;
 pub mod params;
 mod parse;
 mod spatial;
+mod wrap;
 mod xml;
 
 pub use error::{OsimError, Result};

@@ -5,12 +5,15 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
+use crate::constraint::Coupler;
 use crate::error::{OsimError, Result};
 use crate::evaluator::MtuEvaluator;
 use crate::function::Function;
 use crate::kinematics::Tree;
 use crate::params::MuscleParameters;
 use crate::spatial::{Transform, Vec3};
+use crate::wrap::CompiledWrapObject;
+use crate::wrap::path::PreparedWrap;
 
 /// How a coordinate moves its joint (OpenSim's `Coordinate::MotionType`). It decides whether
 /// a motion file's `inDegrees=yes` converts the coordinate: only rotational ones are.
@@ -105,7 +108,8 @@ pub struct Muscle {
     pub wrap_objects: Vec<String>,
 }
 
-/// A wrap object (cylinder, sphere, ellipsoid, torus, …), read but not used in computations.
+/// A wrap object: `WrapCylinder` (computed), `WrapEllipsoid`, `WrapSphere`, `WrapTorus` (read;
+/// a path over them is refused, [`OsimError::WrappingNotSupported`]).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct WrapObject {
     /// Name.
@@ -168,6 +172,8 @@ pub(crate) struct CompiledPoint {
 pub(crate) struct CompiledPath {
     /// The points.
     pub points: Vec<CompiledPoint>,
+    /// Its PathWraps, in order.
+    pub wraps: Vec<PreparedWrap>,
     /// `Some(reason)` when the path is not made of points (e.g. a `FunctionBasedPath`).
     pub unsupported: Option<String>,
 }
@@ -186,6 +192,9 @@ pub struct Model {
     pub(crate) muscles: Vec<Muscle>,
     pub(crate) paths: Vec<CompiledPath>,
     pub(crate) wrap_objects: Vec<WrapObject>,
+    /// The wrap objects ready for evaluation, in [`Model::wrap_objects`] order.
+    pub(crate) wraps: Vec<CompiledWrapObject>,
+    pub(crate) couplers: Vec<Coupler>,
     pub(crate) notes: Vec<String>,
     pub(crate) tree: Tree,
 }
@@ -297,13 +306,32 @@ impl Model {
         &self.wrap_objects
     }
 
-    /// The muscles whose paths use wrap objects (not supported yet), with those objects.
+    /// The muscles whose paths use wrap objects, with those objects.
     pub fn muscles_with_wrapping(&self) -> Vec<(&str, &[String])> {
         self.muscles
             .iter()
             .filter(|m| !m.wrap_objects.is_empty())
             .map(|m| (m.name.as_str(), m.wrap_objects.as_slice()))
             .collect()
+    }
+
+    /// The coordinates a `CoordinateCouplerConstraint` drives, each with the coordinate it
+    /// follows: `(dependent, independent)` model indices.
+    pub fn coupled_coordinates(&self) -> Vec<(usize, usize)> {
+        self.couplers
+            .iter()
+            .map(|c| (c.dependent, c.independent))
+            .collect()
+    }
+
+    /// Sets every coordinate a `CoordinateCouplerConstraint` drives from the one it follows
+    /// (`q_d = s · f(q_i)`), as OpenSim's assembly does.
+    pub fn apply_couplers(&self, q: &mut [f64]) {
+        for coupler in &self.couplers {
+            if coupler.independent < q.len() && coupler.dependent < q.len() {
+                q[coupler.dependent] = coupler.eval(q).0;
+            }
+        }
     }
 
     /// What was read but is ignored in computations (constraints, non-muscle path
@@ -313,8 +341,9 @@ impl Model {
     }
 
     /// The coordinates (model indices, in model order) a muscle's length can depend on
-    /// smoothly: those of the joints between its path's bodies, and those its moving points
-    /// follow. Every other moment arm of the muscle is exactly zero.
+    /// smoothly: those of the joints between its path's bodies (path points and wrap
+    /// objects), those its moving points follow, and those a `CoordinateCouplerConstraint`
+    /// couples to any of these. Every other moment arm of the muscle is exactly zero.
     pub fn spanned_coordinates(&self, muscle: &str) -> Result<Vec<usize>> {
         let m = self.require_muscle(muscle)?;
         Ok((0..self.coordinates.len())
@@ -324,8 +353,9 @@ impl Model {
 
     /// Prepares the evaluation of the lengths of `muscles` and of their moment arms about
     /// `coordinates` (names or OpenSim paths; either list may be empty). Fails when a name is
-    /// unknown, or when a muscle's path uses wrap objects or cannot be placed (unsupported
-    /// joint or path type, body not connected to ground).
+    /// unknown, or when a muscle's path wraps over a surface Impulso does not compute yet
+    /// (ellipsoid, sphere, torus) or cannot be placed (unsupported joint or path type, body
+    /// not connected to ground).
     pub fn evaluator<M: AsRef<str>, C: AsRef<str>>(
         &self,
         muscles: &[M],

@@ -8,7 +8,9 @@
 //!   converted to radians, and only those (OpenSim's `SimbodyEngine::convertDegreesToRadians`
 //!   rule: translational and coupled coordinates are left as they are);
 //! * coordinates that have no column keep their default value (listed in
-//!   [`Motion::defaulted`]);
+//!   [`Motion::defaulted`]), except those a `CoordinateCouplerConstraint` drives: they are
+//!   computed from the coordinate they follow, as OpenSim's assembly sets them
+//!   ([`Motion::coupled`]);
 //! * a `locked` coordinate keeps its default value whatever the file says, as OpenSim's
 //!   `Coordinate::setValue` refuses to move it ([`Motion::held_locked`]);
 //! * a `clamped` coordinate is clamped to its range ([`Motion::clamped`]);
@@ -30,6 +32,8 @@ pub struct Motion {
     pub from_series: Vec<String>,
     /// Coordinates with no column, held at their default value.
     pub defaulted: Vec<String>,
+    /// Coordinates with no column that a coupler computes from the coordinate it follows.
+    pub coupled: Vec<String>,
     /// Locked coordinates the series gave values for, held at their default value.
     pub held_locked: Vec<String>,
     /// Clamped coordinates with values outside their range: (name, number of frames clamped).
@@ -85,6 +89,7 @@ impl Motion {
             values,
             from_series: Vec::new(),
             defaulted: Vec::new(),
+            coupled: Vec::new(),
             held_locked: Vec::new(),
             clamped: Vec::new(),
             converted: Vec::new(),
@@ -92,7 +97,10 @@ impl Motion {
         };
         for (c, coordinate) in coordinates.iter().enumerate() {
             let Some(k) = source[c] else {
-                motion.defaulted.push(coordinate.name.clone());
+                match model.couplers.iter().find(|k| k.dependent == c) {
+                    Some(_) => motion.coupled.push(coordinate.name.clone()),
+                    None => motion.defaulted.push(coordinate.name.clone()),
+                }
                 continue;
             };
             if coordinate.locked {
@@ -118,6 +126,15 @@ impl Motion {
             }
             if clamped > 0 {
                 motion.clamped.push((coordinate.name.clone(), clamped));
+            }
+        }
+        for coupler in model
+            .couplers
+            .iter()
+            .filter(|k| source[k.dependent].is_none())
+        {
+            for pose in motion.values.chunks_exact_mut(n) {
+                pose[coupler.dependent] = coupler.eval(pose).0;
             }
         }
         Ok(motion)

@@ -23,6 +23,8 @@ use crate::model::{
 };
 use crate::params::{DEFAULT_PARAMETERS, MuscleParameters};
 use crate::spatial::{Transform, Vec3};
+mod wraps;
+
 use crate::xml::{
     Source, child, child_text, component_path, elements, last_segment, name_of, resolve_path,
     set_members, tag,
@@ -100,9 +102,9 @@ pub(crate) fn parse_model(text: &str, path: &Path) -> Result<Model> {
     b.read_joints()?;
     b.note_angular_velocity_joints();
     let tree = b.build_tree()?;
-    let wrap_objects = b.read_wrap_objects();
-    let (muscles, paths) = b.read_muscles()?;
-    b.note_constraints();
+    let (wrap_objects, wraps) = b.read_wrap_objects()?;
+    let (muscles, paths) = b.read_muscles(&wrap_objects)?;
+    let couplers = b.read_constraints()?;
     Ok(Model {
         name: name_of(model).to_string(),
         path: path.to_path_buf(),
@@ -113,6 +115,8 @@ pub(crate) fn parse_model(text: &str, path: &Path) -> Result<Model> {
         muscles,
         paths,
         wrap_objects,
+        wraps,
+        couplers,
         notes: b.notes,
         tree,
     })
@@ -658,28 +662,6 @@ impl<'a, 'input> Builder<'a, 'input> {
         })
     }
 
-    fn read_wrap_objects(&self) -> Vec<WrapObject> {
-        let mut out = Vec::new();
-        for set in self
-            .model
-            .descendants()
-            .filter(|n| n.is_element() && tag(*n) == "WrapObjectSet")
-        {
-            let body = set.parent_element().map(name_of).unwrap_or("").to_string();
-            for object in set_members(set) {
-                if tag(object) == "groups" {
-                    continue;
-                }
-                out.push(WrapObject {
-                    name: name_of(object).to_string(),
-                    class: tag(object).to_string(),
-                    body: body.clone(),
-                });
-            }
-        }
-        out
-    }
-
     fn note_angular_velocity_joints(&mut self) {
         let joints: Vec<String> = self
             .joints
@@ -696,25 +678,7 @@ impl<'a, 'input> Builder<'a, 'input> {
         }
     }
 
-    fn note_constraints(&mut self) {
-        let Some(set) = child(self.model, "ConstraintSet") else {
-            return;
-        };
-        let members: Vec<String> = set_members(set)
-            .into_iter()
-            .filter(|n| tag(*n) != "groups")
-            .map(|n| format!("{} '{}'", tag(n), name_of(n)))
-            .collect();
-        if !members.is_empty() {
-            self.notes.push(format!(
-                "{} constraint(s) are ignored ({}): coordinates they couple must be given in the motion",
-                members.len(),
-                members.join(", ")
-            ));
-        }
-    }
-
-    fn read_muscles(&mut self) -> Result<(Vec<Muscle>, Vec<CompiledPath>)> {
+    fn read_muscles(&mut self, objects: &[WrapObject]) -> Result<(Vec<Muscle>, Vec<CompiledPath>)> {
         let mut muscles = Vec::new();
         let mut paths = Vec::new();
         let mut other_paths = Vec::new();
@@ -734,7 +698,7 @@ impl<'a, 'input> Builder<'a, 'input> {
                 other_paths.push(format!("{class} '{}'", name_of(force)));
                 continue;
             }
-            let (muscle, path) = self.read_muscle(force, geometry)?;
+            let (muscle, path) = self.read_muscle(force, geometry, objects)?;
             muscles.push(muscle);
             paths.push(path);
         }
@@ -752,6 +716,7 @@ impl<'a, 'input> Builder<'a, 'input> {
         &self,
         node: Node<'_, '_>,
         geometry: Option<Node<'_, '_>>,
+        objects: &[WrapObject],
     ) -> Result<(Muscle, CompiledPath)> {
         let name = name_of(node).to_string();
         let what = format!("muscle '{name}'");
@@ -776,6 +741,7 @@ impl<'a, 'input> Builder<'a, 'input> {
         let Some(geometry) = geometry else {
             let path = CompiledPath {
                 points: Vec::new(),
+                wraps: Vec::new(),
                 unsupported: Some("its path is a FunctionBasedPath, not a path of points".into()),
             };
             return Ok((muscle, path));
@@ -791,21 +757,13 @@ impl<'a, 'input> Builder<'a, 'input> {
                 points.push(compiled);
             }
         }
-        if let Some(set) = child(geometry, "PathWrapSet") {
-            for wrap in set_members(set) {
-                if tag(wrap) != "PathWrap" {
-                    continue;
-                }
-                let object = child_text(wrap, "socket_wrap_object")
-                    .or_else(|| child_text(wrap, "wrap_object"))
-                    .unwrap_or(name_of(wrap));
-                muscle.wrap_objects.push(last_segment(object).to_string());
-            }
-        }
+        let (names, wraps) = self.read_path_wraps(geometry, &what, points.len(), objects)?;
+        muscle.wrap_objects = names;
         Ok((
             muscle,
             CompiledPath {
                 points,
+                wraps,
                 unsupported: None,
             },
         ))

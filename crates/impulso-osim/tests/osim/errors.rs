@@ -109,35 +109,48 @@ fn unknown_names_list_what_exists() {
     assert!(eval.evaluate(&q[1..]).is_err());
 }
 
-#[test]
-fn wrapping_paths_are_refused_by_name() {
-    // Give soleus_r a wrap over a cylinder on the tibia.
+/// gait2392 with `object` (the XML of a wrap object) on the tibia and soleus_r wrapping over
+/// it through `path_wrap` (the XML of a PathWrap).
+fn with_wrap(object: &str, path_wrap: &str) -> String {
     let text = gait2392_text().replacen(
         "<Body name=\"tibia_r\">",
-        "<Body name=\"tibia_r\"><WrapObjectSet><objects><WrapCylinder name=\"calf_cyl\">\
-         <radius>0.05</radius><length>0.3</length></WrapCylinder></objects></WrapObjectSet>",
+        &format!(
+            "<Body name=\"tibia_r\"><WrapObjectSet><objects>{object}</objects></WrapObjectSet>"
+        ),
         1,
     );
     let muscle = text.find("<Thelen2003Muscle name=\"soleus_r\">").unwrap();
     let wraps = muscle + text[muscle..].find("<PathWrapSet>").unwrap();
     let empty = wraps + text[wraps..].find("<objects />").unwrap();
-    let text = format!(
-        "{}<objects><PathWrap name=\"w\"><socket_wrap_object>calf_cyl</socket_wrap_object>\
-         </PathWrap></objects>{}",
+    format!(
+        "{}<objects>{path_wrap}</objects>{}",
         &text[..empty],
         &text[empty + "<objects />".len()..]
+    )
+}
+
+const CYLINDER: &str =
+    "<WrapCylinder name=\"calf_cyl\"><radius>0.05</radius><length>0.3</length></WrapCylinder>";
+const PATH_WRAP: &str =
+    "<PathWrap name=\"w\"><socket_wrap_object>calf_cyl</socket_wrap_object></PathWrap>";
+
+#[test]
+fn wrapping_over_surfaces_not_computed_yet_is_refused_by_name() {
+    let text = with_wrap(
+        "<WrapEllipsoid name=\"calf_ell\"><dimensions>0.05 0.04 0.2</dimensions></WrapEllipsoid>",
+        "<PathWrap name=\"w\"><wrap_object>calf_ell</wrap_object></PathWrap>",
     );
     let model = Model::parse(&text, "wrap.osim").unwrap();
-    let cylinders: Vec<_> = model
+    let ellipsoids: Vec<_> = model
         .wrap_objects()
         .iter()
-        .filter(|w| w.class == "WrapCylinder")
+        .filter(|w| w.class == "WrapEllipsoid")
         .collect();
-    assert_eq!(cylinders.len(), 1);
-    assert_eq!(cylinders[0].body, "tibia_r");
+    assert_eq!(ellipsoids.len(), 1);
+    assert_eq!(ellipsoids[0].body, "tibia_r");
     assert_eq!(
         model.muscles_with_wrapping(),
-        vec![("soleus_r", &["calf_cyl".to_string()][..])]
+        vec![("soleus_r", &["calf_ell".to_string()][..])]
     );
     let err = model
         .evaluator(&["tib_ant_r", "soleus_r"], &["ankle_angle_r"])
@@ -146,6 +159,106 @@ fn wrapping_paths_are_refused_by_name() {
     assert!(
         matches!(&err, OsimError::WrappingNotSupported { muscles, .. } if muscles == &["soleus_r"])
     );
-    assert!(message.contains("soleus_r (calf_cyl)"), "{message}");
+    assert!(
+        message.contains("soleus_r (WrapEllipsoid 'calf_ell')"),
+        "{message}"
+    );
     assert!(model.evaluator(&["tib_ant_r"], &["ankle_angle_r"]).is_ok());
+    // A cylinder is computed.
+    let model = Model::parse(&with_wrap(CYLINDER, PATH_WRAP), "wrap.osim").unwrap();
+    assert!(model.evaluator(&["soleus_r"], &["ankle_angle_r"]).is_ok());
+}
+
+#[test]
+fn bad_wrap_objects_and_path_wraps_are_clear_errors() {
+    let cases = [
+        (
+            with_wrap(&CYLINDER.replace("0.05<", "0<"), PATH_WRAP),
+            "wrap object 'calf_cyl': <radius> must be positive, found 0",
+        ),
+        (
+            with_wrap(&CYLINDER.replace("0.3<", "-0.3<"), PATH_WRAP),
+            "wrap object 'calf_cyl': <length> must be positive, found -0.3",
+        ),
+        (
+            with_wrap(
+                "<WrapEllipsoid name=\"e\"><dimensions>0.05 0 0.2</dimensions></WrapEllipsoid>",
+                "",
+            ),
+            "wrap object 'e': <dimensions> must be positive, found 0",
+        ),
+        (
+            with_wrap(CYLINDER, &PATH_WRAP.replace("calf_cyl", "nowhere")),
+            "muscle 'soleus_r', PathWrap 'w': wrap object 'nowhere' is not in the model",
+        ),
+        (
+            with_wrap(
+                CYLINDER,
+                &PATH_WRAP.replace("</PathWrap>", "<range>1 3</range></PathWrap>"),
+            ),
+            "muscle 'soleus_r', PathWrap 'w': range 1 3 is outside the path's 2 points",
+        ),
+        (
+            with_wrap(
+                CYLINDER,
+                &PATH_WRAP.replace("</PathWrap>", "<range>2 1</range></PathWrap>"),
+            ),
+            "range 2 1 is outside the path's 2 points",
+        ),
+        (
+            with_wrap(
+                CYLINDER,
+                &PATH_WRAP.replace("</PathWrap>", "<method>geodesic</method></PathWrap>"),
+            ),
+            "method 'geodesic' is none of hybrid, midpoint, axial",
+        ),
+        (
+            with_wrap(
+                &CYLINDER.replace("</WrapCylinder>", "<quadrant>+w</quadrant></WrapCylinder>"),
+                PATH_WRAP,
+            ),
+            "wrap object 'calf_cyl': quadrant '+w' is none of",
+        ),
+        (
+            with_wrap(
+                "<WrapCylinderObst name=\"o\"><radius>0.05</radius></WrapCylinderObst>",
+                "",
+            ),
+            "wrap object 'o': WrapCylinderObst was removed in OpenSim 4.6",
+        ),
+        (
+            with_wrap("<WrapCone name=\"o\"/>", ""),
+            "wrap object 'o': unknown wrap object class 'WrapCone'",
+        ),
+    ];
+    for (text, expected) in cases {
+        let err = Model::parse(&text, "wrap.osim").unwrap_err();
+        let message = err.to_string();
+        assert!(matches!(err, OsimError::Model { .. }), "{message}");
+        assert!(message.starts_with("wrap.osim:"), "{message}");
+        assert!(message.contains(expected), "{message}");
+    }
+}
+
+#[test]
+fn a_path_point_inside_a_cylinder_is_not_wrapped_as_opensim_does() {
+    // OpenSim's WrapCylinder returns `insideRadius` (no wrap) when an end of the segment is
+    // within the radius of the infinite axis: the length is the straight path's.
+    let straight = Model::parse(&gait2392_text(), "g.osim").unwrap();
+    let huge = CYLINDER.replace("0.05<", "2<");
+    let model = Model::parse(&with_wrap(&huge, PATH_WRAP), "wrap.osim").unwrap();
+    let q = model.default_coordinates();
+    let wrapped = model
+        .evaluator(&["soleus_r"], &["ankle_angle_r"])
+        .unwrap()
+        .evaluate(&q)
+        .unwrap()
+        .length(0);
+    let plain = straight
+        .evaluator(&["soleus_r"], &["ankle_angle_r"])
+        .unwrap()
+        .evaluate(&q)
+        .unwrap()
+        .length(0);
+    assert_eq!(wrapped, plain);
 }

@@ -12,6 +12,7 @@ mod errors;
 mod invariants;
 mod models;
 mod reference;
+mod wrapping;
 
 /// The repository's `fixtures/`.
 pub fn fixtures() -> PathBuf {

@@ -4,7 +4,7 @@
 //! 4.6 (`scripts/osim_reference_models.py`, `fixtures/osim/`).
 
 use impulso_io::csv::read_table;
-use impulso_osim::{Model, OsimError};
+use impulso_osim::Model;
 
 use crate::fixtures;
 
@@ -123,12 +123,12 @@ fn every_joint_and_function_class_matches_opensim() {
         "{:?}",
         model.notes()
     );
-    let err = model.evaluator(&["wrapped"], &["knee"]).unwrap_err();
-    assert!(
-        matches!(err, OsimError::WrappingNotSupported { .. }),
-        "{err}"
+    // Its wrapped path is computed (OpenSim's numbers for wrapping: tests/osim/wrapping.rs).
+    assert_eq!(
+        model.muscles_with_wrapping(),
+        vec![("wrapped", &["calf".to_string()][..])]
     );
-    assert!(err.to_string().contains("wrapped (calf)"));
+    assert!(model.evaluator(&["wrapped"], &["knee"]).is_ok());
     let classes: Vec<&str> = model.muscles().iter().map(|m| m.class.as_str()).collect();
     assert_eq!(
         classes,

@@ -1,0 +1,121 @@
+//! Wrap objects and the wrapping of muscle paths over them, as OpenSim 4.6 computes them.
+//!
+//! * [`cylinder`]: `WrapCylinder::wrapLine` (the only surface computed so far);
+//! * [`path`]: `GeometryPath::applyWrapObjects` — every PathWrap of a path in turn, each
+//!   trying every segment of its range and keeping the mandatory wrap or the one that
+//!   lengthens the path least, with up to 8 passes over the PathWraps while the path length
+//!   changes by 0.5 mm or more.
+
+pub(crate) mod cylinder;
+pub(crate) mod path;
+
+use crate::spatial::{Transform, Vec3};
+use cylinder::Cylinder;
+
+/// `WrapObject::WrapAction`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Action {
+    /// The segment does not touch the object.
+    NoWrap,
+    /// An end point lies inside the object: no wrap.
+    InsideRadius,
+    /// The segment wraps; the wrap that lengthens the path least is kept.
+    Wrapped,
+    /// The segment passes through the object: this wrap is kept.
+    Mandatory,
+}
+
+/// The tangent points (in the frame given to the surface) and the length on the surface.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Wrapped {
+    /// Where the path meets the surface.
+    pub r1: Vec3,
+    /// Where it leaves it.
+    pub r2: Vec3,
+    /// The length along the surface between them, m.
+    pub length: f64,
+}
+
+/// The shape of a wrap object that Impulso computes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Surface {
+    /// `WrapCylinder`.
+    Cylinder(Cylinder),
+}
+
+/// A wrap object ready for evaluation.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct CompiledWrapObject {
+    /// Model index of its body.
+    pub body: usize,
+    /// `X_BW`: the object's frame in its body (`xyz_body_rotation`, `translation`).
+    pub frame: Transform,
+    /// Its shape, `None` for the classes Impulso does not compute (the class is in
+    /// [`crate::model::WrapObject`]).
+    pub surface: Option<Surface>,
+    /// `quadrant`: `(axis, sign)` of a constrained object, `None` for `all`.
+    pub quadrant: Option<(usize, i8)>,
+    /// `active`: an inactive object never wraps.
+    pub active: bool,
+}
+
+impl CompiledWrapObject {
+    /// `WrapObject::wrapPathSegment`: wraps the segment `p1 → p2` (ground) with the object's
+    /// frame at `x_gw` in ground; the tangent points are returned in ground.
+    pub(crate) fn wrap_segment(
+        &self,
+        x_gw: &Transform,
+        p1: &Vec3,
+        p2: &Vec3,
+        single: bool,
+    ) -> (Action, Option<Wrapped>) {
+        let Some(surface) = &self.surface else {
+            return (Action::NoWrap, None);
+        };
+        let rt = x_gw.r.transpose();
+        let local = |p: &Vec3| rt * (p - x_gw.p);
+        let (q1, q2) = (local(p1), local(p2));
+        let (action, wrapped) = match surface {
+            Surface::Cylinder(c) => c.wrap_line(&q1, &q2, self.quadrant, single),
+        };
+        let wrapped = wrapped.map(|w| Wrapped {
+            r1: x_gw.apply(&w.r1),
+            r2: x_gw.apply(&w.r2),
+            length: w.length,
+        });
+        (action, wrapped)
+    }
+}
+
+/// Parses OpenSim's `quadrant` (`all`, `x`, `+x`, `-x`, … in either case).
+pub(crate) fn parse_quadrant(text: &str) -> Option<Option<(usize, i8)>> {
+    let t = text.trim();
+    if t.eq_ignore_ascii_case("all") || t == "Unassigned" {
+        return Some(None);
+    }
+    let (sign, axis) = match t.strip_prefix('-') {
+        Some(rest) => (-1, rest),
+        None => (1, t.strip_prefix('+').unwrap_or(t)),
+    };
+    let axis = match axis {
+        "x" | "X" => 0,
+        "y" | "Y" => 1,
+        "z" | "Z" => 2,
+        _ => return None,
+    };
+    Some(Some((axis, sign)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quadrants_read_as_opensim_reads_them() {
+        assert_eq!(parse_quadrant("all"), Some(None));
+        assert_eq!(parse_quadrant("-x"), Some(Some((0, -1))));
+        assert_eq!(parse_quadrant("+Y"), Some(Some((1, 1))));
+        assert_eq!(parse_quadrant("z"), Some(Some((2, 1))));
+        assert_eq!(parse_quadrant("w"), None);
+    }
+}

@@ -1,0 +1,212 @@
+//! Wrapped paths against OpenSim 4.6 (`scripts/osim_wrap_reference.py`,
+//! `fixtures/osim/wrap/`): the 40 right-leg muscles of Rajagopal2016, of the scaled walking
+//! subject and of RajagopalLaiUhlrich2023 (wrap cylinders, the patella coupled to the knee) at
+//! 1000 random poses each and along the walking trial. The tolerances of issue 16: lengths
+//! within 1e-6 m for 99 % of muscle-poses and 1e-4 m everywhere, moment arms within 1e-5 m
+//! for 99 % and 1e-3 m everywhere. The tail (worst muscles and poses) is printed; run with
+//! `--nocapture` to see it.
+
+use impulso_io::csv::read_table;
+use impulso_osim::Model;
+
+use crate::fixtures;
+
+/// One disagreement: |Impulso − OpenSim|, what and where.
+struct Miss {
+    error: f64,
+    what: String,
+}
+
+/// The disagreements of a model over a reference file.
+struct Comparison {
+    lengths: Vec<Miss>,
+    moment_arms: Vec<Miss>,
+}
+
+fn model(name: &str) -> Model {
+    Model::from_file(fixtures().join("osim/wrap").join(format!("{name}.osim"))).unwrap()
+}
+
+/// The reference's values are nanometres, rounded.
+const NM: f64 = 1e-9;
+
+fn compare(model: &Model, csv: &str) -> Comparison {
+    let table = read_table(fixtures().join("osim/wrap").join(csv)).unwrap();
+    let headers = table.headers();
+    let muscles: Vec<String> = headers
+        .iter()
+        .filter_map(|h| h.strip_prefix("L_").map(str::to_string))
+        .collect();
+    let given: Vec<String> = headers
+        .iter()
+        .filter_map(|h| h.strip_prefix("q_").map(str::to_string))
+        .collect();
+    let columns = [
+        "hip_flexion_r",
+        "hip_adduction_r",
+        "hip_rotation_r",
+        "knee_angle_r",
+        "ankle_angle_r",
+    ];
+    let mut evaluator = model.evaluator(&muscles, &columns).unwrap();
+    let q_columns: Vec<(usize, Vec<f64>)> = given
+        .iter()
+        .map(|c| {
+            let index = model.require_coordinate(c).unwrap();
+            (index, table.column(&format!("q_{c}")).unwrap())
+        })
+        .collect();
+    let coupled: Vec<usize> = model.coupled_coordinates().iter().map(|c| c.0).collect();
+    let lengths: Vec<Vec<f64>> = muscles
+        .iter()
+        .map(|m| table.column(&format!("L_{m}")).unwrap())
+        .collect();
+    let arms: Vec<Vec<Option<Vec<f64>>>> = muscles
+        .iter()
+        .map(|m| {
+            columns
+                .iter()
+                .map(|c| table.column(&format!("MA_{m}__{c}")).ok())
+                .collect()
+        })
+        .collect();
+    let walk = csv.contains("walk_walk");
+    let mut out = Comparison {
+        lengths: Vec::new(),
+        moment_arms: Vec::new(),
+    };
+    for row in 0..table.len() {
+        let mut q = model.default_coordinates();
+        for (index, values) in &q_columns {
+            // The random poses give the patella's angle as OpenSim's constraint computes
+            // it: Impulso computes it from the knee (and checks it); the walk gives it as IK
+            // wrote it.
+            if walk || !coupled.contains(index) {
+                q[*index] = values[row];
+            }
+        }
+        if !walk {
+            model.apply_couplers(&mut q);
+            for (index, values) in q_columns.iter().filter(|(i, _)| coupled.contains(i)) {
+                assert!(
+                    (q[*index] - values[row]).abs() < 1e-12,
+                    "row {row}: coupler"
+                );
+            }
+        }
+        let frame = evaluator.evaluate(&q).unwrap();
+        let line = table.line_of(row);
+        for (m, muscle) in muscles.iter().enumerate() {
+            out.lengths.push(Miss {
+                error: (frame.length(m) - lengths[m][row] * NM).abs(),
+                what: format!("{csv} line {line}: {muscle}"),
+            });
+            for (c, coordinate) in columns.iter().enumerate() {
+                let ours = frame.moment_arm(m, c);
+                match &arms[m][c] {
+                    Some(reference) => out.moment_arms.push(Miss {
+                        error: (ours - reference[row] * NM).abs(),
+                        what: format!("{csv} line {line}: {muscle} about {coordinate}"),
+                    }),
+                    // OpenSim's moment arm stays below 1e-9 m at every pose.
+                    None => assert!(
+                        ours.abs() < 2e-9,
+                        "{csv} line {line}: {muscle} about {coordinate}: {ours} where OpenSim has none"
+                    ),
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Asserts the issue's tolerances on one kind of quantity and prints its tail.
+fn check(what: &str, misses: &mut [Miss], most: f64, all: f64) {
+    misses.sort_by(|a, b| b.error.total_cmp(&a.error));
+    let n = misses.len();
+    let beyond = misses.iter().filter(|m| m.error > most).count();
+    println!(
+        "{what}: {n} values, {beyond} beyond {most:e} m ({:.3} %), worst {:.3e} m, median {:.1e} m",
+        100.0 * beyond as f64 / n as f64,
+        misses[0].error,
+        misses[n / 2].error
+    );
+    for m in misses.iter().take(6) {
+        println!("    {:.3e} m  {}", m.error, m.what);
+    }
+    // Which muscles the values beyond the first tolerance belong to.
+    let mut by_muscle: Vec<(String, usize)> = Vec::new();
+    for m in misses.iter().take(beyond) {
+        let muscle = m.what.split(": ").nth(1).unwrap_or("").to_string();
+        match by_muscle.iter_mut().find(|(name, _)| *name == muscle) {
+            Some(entry) => entry.1 += 1,
+            None => by_muscle.push((muscle, 1)),
+        }
+    }
+    if !by_muscle.is_empty() {
+        let listing: Vec<String> = by_muscle.iter().map(|(m, k)| format!("{m} ×{k}")).collect();
+        println!("    beyond {most:e} m: {}", listing.join(", "));
+    }
+    assert!(
+        beyond * 100 <= n,
+        "{what}: {beyond} of {n} beyond {most:e} m"
+    );
+    assert!(
+        misses[0].error <= all,
+        "{what}: {} > {all:e} m at {}",
+        misses[0].error,
+        misses[0].what
+    );
+}
+
+/// The reference is rounded to the nanometre: agreement to its precision.
+const PRINTED: f64 = 0.5e-9 + 1e-12;
+
+fn run(name: &str, csv: &str) {
+    let model = model(name);
+    let mut comparison = compare(&model, csv);
+    check(
+        &format!("{csv} lengths"),
+        &mut comparison.lengths,
+        1e-6,
+        1e-4,
+    );
+    check(
+        &format!("{csv} moment arms"),
+        &mut comparison.moment_arms,
+        1e-5,
+        1e-3,
+    );
+    // Beyond the issue's tolerances: every value agrees to the reference's precision.
+    for misses in [&comparison.lengths, &comparison.moment_arms] {
+        assert!(
+            misses[0].error <= PRINTED,
+            "{}: {:e} m",
+            misses[0].what,
+            misses[0].error
+        );
+    }
+}
+
+#[test]
+fn rajagopal2016_random_poses_match_opensim() {
+    run("Rajagopal2016", "Rajagopal2016_random.csv");
+}
+
+#[test]
+fn scaled_subject_random_poses_match_opensim() {
+    run("subject_scaled_walk", "subject_scaled_walk_random.csv");
+}
+
+#[test]
+fn scaled_subject_walk_matches_opensim() {
+    run("subject_scaled_walk", "subject_scaled_walk_walk.csv");
+}
+
+#[test]
+fn rajagopal_lai_uhlrich2023_random_poses_match_opensim() {
+    run(
+        "RajagopalLaiUhlrich2023",
+        "RajagopalLaiUhlrich2023_random.csv",
+    );
+}
