@@ -92,8 +92,8 @@ pub use collocation::EndCondition;
 pub use error::{KinematicsError, Result, SamplerError};
 pub use piecewise::PiecewiseSpline;
 pub use sampling::{
-    GridOptions, GridSpec, KinkOptions, LengthSampler, detect_kinks, detect_spans, fit_grid,
-    merge_breaks,
+    GridOptions, GridSpec, KinkOptions, LengthSampler, MAX_KINKS, detect_kinks, detect_spans,
+    fit_grid, merge_breaks,
 };
 pub use scattered::{
     FitResidual, ScatteredFit, ScatteredOptions, TrialSamples, detect_breaks, fit_scattered,

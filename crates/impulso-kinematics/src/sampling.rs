@@ -452,6 +452,9 @@ impl Default for KinkOptions {
     }
 }
 
+/// The most breaks [`detect_kinks`] puts on one MTU along one DOF.
+pub const MAX_KINKS: usize = 6;
+
 /// Where each MTU's length is not smooth along one of its DOFs: a jump (a conditional path
 /// point joining or leaving the path), a kink (a moment arm that jumps) or a corner of the
 /// moment arm (a moving point whose function turns sharply, e.g. gait2392's vasti and rectus
@@ -462,8 +465,11 @@ impl Default for KinkOptions {
 /// Each DOF is scanned alone, the others at the reference pose, in steps of `options.step`:
 /// with `s_i` the slope between samples `i` and `i + 1` and `c_i = (s_i − s_{i−1})/step`,
 /// sample `i` is flagged when `|s_i − s_{i−1}|` or `|c_i − c_{i−1}|` exceeds its tolerance.
-/// Runs of flagged samples become one break at their middle. Returns, per MTU, `(DOF index,
-/// angle)` breaks for [`fit_grid`]. Costs about `range / step` poses per DOF.
+/// Runs of flagged samples become one break at their middle. More than [`MAX_KINKS`] breaks
+/// of one MTU along one DOF is not a kink but a length that is rough everywhere (OpenSim's
+/// wrapping over several surfaces stops its passes at 0.5 mm and refines tangent points to
+/// 0.1°, so those lengths step by tiny amounts): then that DOF gets none. Returns, per MTU,
+/// `(DOF index, angle)` breaks for [`fit_grid`]. Costs about `range / step` poses per DOF.
 pub fn detect_kinks(
     spec: &GridSpec,
     spans: &[Vec<usize>],
@@ -518,13 +524,17 @@ pub fn detect_kinks(
                 })
                 .collect();
             let mut run: Vec<usize> = Vec::new();
+            let mut found = Vec::new();
             for (k, &i) in flagged.iter().enumerate() {
                 run.push(i);
                 if flagged.get(k + 1).is_none_or(|&next| next > i + 2) {
                     let middle = run.iter().map(|&r| at(r)).sum::<f64>() / run.len() as f64;
-                    breaks[m].push((d, middle));
+                    found.push((d, middle));
                     run.clear();
                 }
+            }
+            if found.len() <= MAX_KINKS {
+                breaks[m].extend(found);
             }
         }
     }

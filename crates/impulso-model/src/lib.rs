@@ -172,10 +172,14 @@ pub use drive::{
 };
 pub use error::{ModelError, Result};
 pub use geometry::TrialGeometry;
-pub use groups::{GAIT2392_STRENGTH_GROUPS, StrengthGroup, gait2392_strength_groups};
+pub use groups::{
+    GAIT2392_STRENGTH_GROUPS, RAJAGOPAL_STRENGTH_GROUPS, StrengthGroup, default_strength_groups,
+    gait2392_strength_groups, rajagopal_strength_groups,
+};
 pub use model::{Model, ModelOptions};
 pub use osim::{
-    GAIT_BOX_DEGREES, GridAxis, Notes, OsimLengthSampler, OsimSubjectOptions, subject_from_osim,
+    GAIT_BOX_DEGREES, GridAxis, Notes, OsimLengthSampler, OsimSubjectOptions, gait_box,
+    subject_from_osim,
 };
 pub use output::{FrameOutput, MtuTrace, Quantity, TrialOutput};
 pub use prepared::PreparedTrial;

@@ -12,7 +12,7 @@ use impulso_kinematics::{
 use impulso_osim::{Model as OsimModel, MtuEvaluator, PathPointKind};
 
 use crate::curves::Curves;
-use crate::groups::{StrengthGroup, gait2392_strength_groups};
+use crate::groups::{StrengthGroup, default_strength_groups};
 use crate::subject::{Activation, Subject, SubjectMtu, Tendon};
 use crate::{ModelError, Result};
 
@@ -28,6 +28,17 @@ pub const GAIT_BOX_DEGREES: [(&str, f64, f64, usize); 6] = [
     ("ankle_angle_r", -60.0, 50.0, 12),
     ("subtalar_angle_r", -35.0, 35.0, 12),
 ];
+
+/// The gait box of a model coordinate (radians, intervals): [`GAIT_BOX_DEGREES`]'s entry of
+/// its name when the coordinate's range covers at least half of it, else `None` (the
+/// model's range is used). Rajagopal's knee flexes positive (0…120°), gait2392's negative:
+/// the same name, another convention.
+pub fn gait_box(coordinate: &impulso_osim::Coordinate) -> Option<(f64, f64, usize)> {
+    let &(_, lo, hi, n) = GAIT_BOX_DEGREES.iter().find(|g| g.0 == coordinate.name)?;
+    let (lo, hi) = (lo.to_radians(), hi.to_radians());
+    let overlap = hi.min(coordinate.range[1]) - lo.max(coordinate.range[0]);
+    (overlap >= 0.5 * (hi - lo)).then_some((lo, hi, n))
+}
 
 /// One DOF of the kinematics grid: its range (radians) and number of intervals.
 #[derive(Debug, Clone, PartialEq)]
@@ -51,10 +62,12 @@ pub struct OsimSubjectOptions {
     /// model has them all, else every coordinate the chosen muscles span.
     pub dofs: Vec<String>,
     /// The muscles. Empty: gait2392's 34 right-leg MTUs when the model has them all, else
-    /// every muscle without wrapping that spans 1 to 4 coordinates, one of them a DOF.
+    /// every muscle (but those over wrap surfaces not computed yet) that spans 1 to 4
+    /// independent coordinates, one of them a DOF.
     pub muscles: Vec<String>,
     /// Grid ranges and intervals per coordinate; coordinates not listed use
-    /// [`GAIT_BOX_DEGREES`] when they are gait2392's, else the model's range and 12 intervals.
+    /// [`gait_box`] when they are gait2392's (and the model's range agrees), else the model's
+    /// range and 12 intervals.
     pub grid: Vec<GridAxis>,
     /// Interval factors for splines of 1, 2, 3, 4 DOFs ([`GridOptions::refine`]).
     pub refine: [usize; 4],
@@ -75,7 +88,8 @@ pub struct OsimSubjectOptions {
     pub electromechanical_delay: f64,
     /// `γ` of the activation-dependent optimal fibre length.
     pub optimal_fiber_length_change: f64,
-    /// The strength groups; `None`: SPEC §9's (the members present).
+    /// The strength groups; `None`: SPEC §9's, or Rajagopal's for its muscle names (the
+    /// members present; [`default_strength_groups`]).
     pub strength_groups: Option<Vec<StrengthGroup>>,
 }
 
@@ -141,12 +155,9 @@ impl LengthSampler for OsimLengthSampler<'_> {
         for (&c, &v) in self.columns.iter().zip(pose) {
             q[c] = v;
         }
-        {
-            let frame = evaluator.evaluate(&q)?;
-            for (l, &m) in lengths.iter_mut().zip(mtus) {
-                *l = frame.length(m);
-            }
-        }
+        // The coordinates a coupler drives (Rajagopal's patellae) follow the sampled ones.
+        evaluator.apply_couplers(&mut q);
+        evaluator.lengths_of(&q, mtus, lengths)?;
         self.pool
             .lock()
             .map_err(|_| "sampler pool poisoned")?
@@ -212,12 +223,16 @@ pub fn subject_from_osim(
     // Muscles kept, with their spanned model coordinates.
     let mut muscles: Vec<(String, Vec<usize>)> = Vec::new();
     for name in candidates {
-        let muscle = model.muscle(&name)?;
+        model.muscle(&name)?;
         let spans = model.spanned_coordinates(&name)?;
-        let reason = if !muscle.wrap_objects.is_empty() {
+        let unsupported = model
+            .muscles_with_unsupported_wrapping()
+            .into_iter()
+            .find(|(m, _)| *m == name)
+            .map(|(_, objects)| objects.join(", "));
+        let reason = if let Some(objects) = unsupported {
             Some(format!(
-                "wraps over {} (not supported yet)",
-                muscle.wrap_objects.join(", ")
+                "wraps over {objects} (ellipsoids, spheres and tori are not supported yet)"
             ))
         } else if !(1..=4).contains(&spans.len()) {
             Some(format!(
@@ -285,10 +300,9 @@ pub fn subject_from_osim(
     for &c in &columns {
         let coordinate = &coordinates[c];
         let given = options.grid.iter().find(|g| g.dof == coordinate.name);
-        let gait = GAIT_BOX_DEGREES.iter().find(|g| g.0 == coordinate.name);
-        let (lower, upper, n) = match (given, gait) {
+        let (lower, upper, n) = match (given, gait_box(coordinate)) {
             (Some(g), _) => (g.lower, g.upper, g.intervals),
-            (None, Some(&(_, lo, hi, n))) => (lo.to_radians(), hi.to_radians(), n),
+            (None, Some(gait)) => gait,
             (None, None) => (coordinate.range[0], coordinate.range[1], 12),
         };
         axes.push(Axis::new(lower, upper, n).map_err(|e| {
@@ -366,7 +380,7 @@ pub fn subject_from_osim(
         .collect::<Result<Vec<_>>>()?;
     let strength_groups = match &options.strength_groups {
         Some(g) => g.clone(),
-        None => gait2392_strength_groups(|n| subject_mtus.iter().any(|m| m.name == n)),
+        None => default_strength_groups(|n| subject_mtus.iter().any(|m| m.name == n)),
     };
     let k = &kinematics;
     for m in 0..k.mtus().len() {

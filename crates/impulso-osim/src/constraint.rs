@@ -33,3 +33,13 @@ impl Coupler {
         (self.scale * value, self.scale * slope)
     }
 }
+
+/// Sets every dependent coordinate of `couplers` in `q` from its independent one (indices
+/// beyond `q` are left alone).
+pub(crate) fn apply(couplers: &[Coupler], q: &mut [f64]) {
+    for coupler in couplers {
+        if coupler.independent < q.len() && coupler.dependent < q.len() {
+            q[coupler.dependent] = coupler.eval(q).0;
+        }
+    }
+}

@@ -365,6 +365,12 @@ impl MtuEvaluator {
         })
     }
 
+    /// Sets every coordinate a `CoordinateCouplerConstraint` drives from the one it follows,
+    /// as [`Model::apply_couplers`] (for samplers that set independent coordinates only).
+    pub fn apply_couplers(&self, q: &mut [f64]) {
+        crate::constraint::apply(&self.couplers, q);
+    }
+
     /// The muscles, in output order.
     pub fn muscles(&self) -> &[String] {
         &self.muscles
@@ -392,6 +398,46 @@ impl MtuEvaluator {
     /// The coordinates a `CoordinateCouplerConstraint` drives are taken as given (see
     /// [`Model::apply_couplers`]).
     pub fn evaluate(&mut self, q: &[f64]) -> Result<MtuFrame<'_>> {
+        self.check(q)?;
+        self.place_bodies(q);
+        for m in 0..self.paths.len() {
+            self.evaluate_path(m, q)?;
+        }
+        Ok(MtuFrame {
+            lengths: &self.lengths,
+            moment_arms: &self.moment_arms,
+            n_columns: self.coordinates.len(),
+        })
+    }
+
+    /// The lengths of some of the muscles only (output indices `muscles`, into `lengths`, one
+    /// each), at the model coordinates `q`: the other paths are not computed.
+    pub fn lengths_of(&mut self, q: &[f64], muscles: &[usize], lengths: &mut [f64]) -> Result<()> {
+        self.check(q)?;
+        if lengths.len() != muscles.len() {
+            return Err(OsimError::LengthMismatch {
+                what: "output lengths".into(),
+                expected: muscles.len(),
+                found: lengths.len(),
+            });
+        }
+        if let Some(&m) = muscles.iter().find(|&&m| m >= self.paths.len()) {
+            return Err(OsimError::LengthMismatch {
+                what: format!("muscle index {m}"),
+                expected: self.paths.len(),
+                found: m + 1,
+            });
+        }
+        self.place_bodies(q);
+        for (out, &m) in lengths.iter_mut().zip(muscles) {
+            self.evaluate_path(m, q)?;
+            *out = self.lengths[m];
+        }
+        Ok(())
+    }
+
+    /// Checks the size and finiteness of a coordinate vector.
+    fn check(&self, q: &[f64]) -> Result<()> {
         if q.len() != self.model_coordinates.len() {
             return Err(OsimError::LengthMismatch {
                 what: "model coordinates".into(),
@@ -405,15 +451,7 @@ impl MtuEvaluator {
                 value: q[i],
             });
         }
-        self.place_bodies(q);
-        for m in 0..self.paths.len() {
-            self.evaluate_path(m, q)?;
-        }
-        Ok(MtuFrame {
-            lengths: &self.lengths,
-            moment_arms: &self.moment_arms,
-            n_columns: self.coordinates.len(),
-        })
+        Ok(())
     }
 
     /// Like [`MtuEvaluator::evaluate`], copying the results into `lengths` (one per muscle)

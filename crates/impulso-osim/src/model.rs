@@ -327,11 +327,25 @@ impl Model {
     /// Sets every coordinate a `CoordinateCouplerConstraint` drives from the one it follows
     /// (`q_d = s · f(q_i)`), as OpenSim's assembly does.
     pub fn apply_couplers(&self, q: &mut [f64]) {
-        for coupler in &self.couplers {
-            if coupler.independent < q.len() && coupler.dependent < q.len() {
-                q[coupler.dependent] = coupler.eval(q).0;
-            }
-        }
+        crate::constraint::apply(&self.couplers, q);
+    }
+
+    /// The muscles whose paths wrap over objects Impulso does not compute yet (ellipsoids,
+    /// spheres, tori), with those objects: [`Model::evaluator`] refuses them.
+    pub fn muscles_with_unsupported_wrapping(&self) -> Vec<(&str, Vec<&str>)> {
+        self.muscles
+            .iter()
+            .zip(&self.paths)
+            .filter_map(|(m, p)| {
+                let objects: Vec<&str> = p
+                    .wraps
+                    .iter()
+                    .filter(|w| self.wraps[w.object].surface.is_none())
+                    .map(|w| self.wrap_objects[w.object].name.as_str())
+                    .collect();
+                (!objects.is_empty()).then_some((m.name.as_str(), objects))
+            })
+            .collect()
     }
 
     /// What was read but is ignored in computations (constraints, non-muscle path
@@ -340,13 +354,17 @@ impl Model {
         &self.notes
     }
 
-    /// The coordinates (model indices, in model order) a muscle's length can depend on
-    /// smoothly: those of the joints between its path's bodies (path points and wrap
-    /// objects), those its moving points follow, and those a `CoordinateCouplerConstraint`
-    /// couples to any of these. Every other moment arm of the muscle is exactly zero.
+    /// The independent coordinates (model indices, in model order) a muscle's length can
+    /// depend on smoothly: those of the joints between its path's bodies (path points and
+    /// wrap objects) and those its moving points follow. A coordinate a
+    /// `CoordinateCouplerConstraint` drives is folded into the one it follows (the moment arm
+    /// about that one includes its share, as OpenSim's `computeMomentArm`), and not listed.
+    /// Every other moment arm of the muscle is exactly zero (but see
+    /// [`MtuEvaluator::spans`] for paths with several PathWraps).
     pub fn spanned_coordinates(&self, muscle: &str) -> Result<Vec<usize>> {
         let m = self.require_muscle(muscle)?;
         Ok((0..self.coordinates.len())
+            .filter(|&c| !self.couplers.iter().any(|k| k.dependent == c))
             .filter(|&c| crate::evaluator::spans(self, &self.paths[m], c))
             .collect())
     }

@@ -21,7 +21,8 @@ use impulso_osim::{Model, MotionType, PathPointKind};
 /// * `fit --model MODEL.osim -o kinematics.json`: from the exact path computation of the model,
 ///   on a grid over the DOFs each muscle spans;
 /// * `fit --muscle-analysis X_MuscleAnalysis_Length.sto --coordinates IK.mot -o kinematics.json`:
-///   from OpenSim MuscleAnalysis results of a trial (for models with wrapping surfaces);
+///   from OpenSim MuscleAnalysis results of a trial (for models with wrap surfaces Impulso
+///   does not compute: ellipsoids, spheres, tori);
 /// * `eval kinematics.json --coordinates IK.mot -o DIR`: MuscleAnalysis-style files, as
 ///   `impulso mtu` writes them;
 /// * `import-ceinms-rt SplineCoeff/ -o kinematics.json`: CEINMS-RT coefficient files.
@@ -72,8 +73,8 @@ struct FitArgs {
     /// The kinematics file to write (JSON).
     #[arg(short = 'o', long = "output")]
     output: PathBuf,
-    /// Muscles, comma separated (default: every muscle of the model whose path has no
-    /// wrapping and spans 1 to 4 coordinates).
+    /// Muscles, comma separated (default: every muscle of the model that spans 1 to 4
+    /// independent coordinates, but those over ellipsoids, spheres or tori).
     #[arg(long, value_delimiter = ',')]
     muscles: Vec<String>,
     /// Intervals per coordinate (model fits).
@@ -266,14 +267,15 @@ fn fit_model(model_path: &Path, args: &FitArgs) -> Result<()> {
     }
     let muscles: Vec<String> = if args.muscles.is_empty() {
         let mut chosen = Vec::new();
+        let unsupported = model.muscles_with_unsupported_wrapping();
         for m in model.muscles() {
             let spans = model.spanned_coordinates(&m.name)?.len();
-            if !m.wrap_objects.is_empty() {
+            if let Some((_, objects)) = unsupported.iter().find(|(u, _)| *u == m.name) {
                 writeln!(
                     err,
-                    "warning: {} wraps over {}: not supported yet, skipped",
+                    "warning: {} wraps over {} (ellipsoids, spheres and tori are not supported yet), skipped",
                     m.name,
-                    m.wrap_objects.join(", ")
+                    objects.join(", ")
                 )?;
             } else if !(1..=4).contains(&spans) {
                 writeln!(

@@ -17,9 +17,11 @@ use impulso_osim::{Model, motion::Motion};
 ///
 /// Angles of rotational coordinates are converted from degrees when the motion's header says
 /// inDegrees=yes; coordinates missing from the motion keep the model's default value, and
-/// locked ones are held at it (as OpenSim does); both are reported. Paths that wrap over wrap
-/// objects are not supported yet: they are named and skipped (an error if asked for with
-/// --muscles).
+/// locked ones are held at it (as OpenSim does); both are reported; coordinates a
+/// CoordinateCouplerConstraint drives (Rajagopal's patellae) are computed from the one they
+/// follow when missing. Paths over wrap cylinders are computed as OpenSim does; those over
+/// ellipsoids, spheres or tori are not supported yet: they are named and skipped (an error if
+/// asked for with --muscles).
 ///
 /// `impulso mtu params --model MODEL.osim [--json]` lists the muscle parameters instead.
 #[derive(Debug, clap::Args)]
@@ -47,7 +49,8 @@ struct LengthArgs {
     /// The folder to write to (created if needed).
     #[arg(short = 'o', long = "output", required = true)]
     output: Option<PathBuf>,
-    /// Muscles, comma separated (default: every muscle of the model whose path has no wrapping).
+    /// Muscles, comma separated (default: every muscle of the model, but those over ellipsoids,
+    /// spheres or tori).
     #[arg(long, value_delimiter = ',')]
     muscles: Vec<String>,
     /// Coordinates to write moment arms about, comma separated (default: every coordinate the
@@ -108,7 +111,7 @@ fn run_lengths(args: LengthArgs) -> Result<()> {
 
     let mut muscles = chosen_muscles(&model, &args.muscles)?;
     if args.muscles.is_empty() {
-        let wrapping = model.muscles_with_wrapping();
+        let wrapping = model.muscles_with_unsupported_wrapping();
         if !wrapping.is_empty() {
             let listing: Vec<String> = wrapping
                 .iter()
@@ -116,7 +119,7 @@ fn run_lengths(args: LengthArgs) -> Result<()> {
                 .collect();
             writeln!(
                 err,
-                "warning: {} muscle(s) wrap over wrap objects, which is not supported yet; they are skipped: {}",
+                "warning: {} muscle(s) wrap over ellipsoids, spheres or tori, which are not supported yet; they are skipped: {}",
                 wrapping.len(),
                 listing.join("; ")
             )?;
@@ -232,6 +235,13 @@ fn report_motion(
             "note: {file}: {} coordinate(s) are not in the file and keep the model's default value: {}",
             listing.len(),
             listing.join(", ")
+        )?;
+    }
+    if !motion.coupled.is_empty() {
+        writeln!(
+            err,
+            "note: {file}: coordinate(s) not in the file, computed from the coordinate their CoordinateCouplerConstraint follows: {}",
+            motion.coupled.join(", ")
         )?;
     }
     if !motion.held_locked.is_empty() {
@@ -425,13 +435,27 @@ mod tests {
     }
 
     #[test]
-    fn wrapping_paths_are_skipped_by_default_and_refused_by_name() {
+    fn wrapped_paths_are_computed_and_ellipsoids_skipped_by_default_and_refused_by_name() {
         let dir = tempfile::tempdir().unwrap();
-        let model = fixtures().join("osim/joints_and_functions.osim");
+        let cylinder = fixtures().join("osim/joints_and_functions.osim");
+        // The same model with its wrap cylinder made an ellipsoid.
+        let text = std::fs::read_to_string(&cylinder).unwrap();
+        let start = text.find("<WrapCylinder name=\"calf\">").unwrap();
+        let end = text.find("</WrapCylinder>").unwrap() + "</WrapCylinder>".len();
+        let ellipsoid = dir.path().join("ellipsoid.osim");
+        std::fs::write(
+            &ellipsoid,
+            format!(
+                "{}<WrapEllipsoid name=\"calf\"><dimensions>0.04 0.04 0.2</dimensions></WrapEllipsoid>{}",
+                &text[..start],
+                &text[end..]
+            ),
+        )
+        .unwrap();
         let motion = dir.path().join("trial.mot");
         std::fs::write(&motion, "trial\nversion=1\ninDegrees=yes\nendheader\ntime\tknee\tslide\n0\t-30\t0.01\n0.01\t-35\t0.02\n").unwrap();
         let out = dir.path().join("out");
-        let run_with = |muscles: Option<&str>| {
+        let run_with = |model: &Path, muscles: Option<&str>| {
             let mut argv = vec![
                 "mtu".to_string(),
                 "--model".into(),
@@ -447,20 +471,37 @@ mod tests {
             let argv: Vec<&str> = argv.iter().map(String::as_str).collect();
             run(parse(&argv).unwrap())
         };
-        run_with(None).unwrap();
-        let lengths =
-            impulso_io::read_storage(out.join("trial_MuscleAnalysis_Length.sto")).unwrap();
+        let names = || {
+            impulso_io::read_storage(out.join("trial_MuscleAnalysis_Length.sto"))
+                .unwrap()
+                .series
+                .names()
+                .to_vec()
+        };
+        run_with(&cylinder, None).unwrap();
         assert_eq!(
-            lengths.series.names(),
-            &["hip_knee", "ankle_toe", "arm_chain", "planar", "to_block"]
+            names(),
+            [
+                "hip_knee",
+                "ankle_toe",
+                "arm_chain",
+                "planar",
+                "to_block",
+                "wrapped"
+            ]
         );
         // 'slide' is translational: kept in metres although the file says inDegrees=yes.
         let slide =
             impulso_io::read_storage(out.join("trial_MuscleAnalysis_MomentArm_slide.sto")).unwrap();
         assert!(slide.series.column("ankle_toe").unwrap()[0] != 0.0);
-        let err = format!("{:#}", run_with(Some("wrapped")).unwrap_err());
+        run_with(&ellipsoid, None).unwrap();
+        assert_eq!(
+            names(),
+            ["hip_knee", "ankle_toe", "arm_chain", "planar", "to_block"]
+        );
+        let err = format!("{:#}", run_with(&ellipsoid, Some("wrapped")).unwrap_err());
         assert!(
-            err.contains("not supported yet") && err.contains("wrapped (calf)"),
+            err.contains("not supported yet") && err.contains("wrapped (WrapEllipsoid 'calf')"),
             "{err}"
         );
     }

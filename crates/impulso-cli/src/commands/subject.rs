@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use impulso_model::{
-    Activation, GAIT_BOX_DEGREES, GridAxis, OsimSubjectOptions, Subject, Tendon, subject_from_osim,
+    Activation, GridAxis, OsimSubjectOptions, Subject, Tendon, gait_box, subject_from_osim,
 };
 
 /// Subject files: the MTUs with their parameters, DOFs, strength groups, the model's settings
@@ -48,7 +48,7 @@ struct NewArgs {
     #[arg(long, value_delimiter = ',')]
     dofs: Vec<String>,
     /// The muscles, comma separated (default: gait2392's 34 right-leg MTUs, or every muscle
-    /// without wrapping that spans one of the DOFs).
+    /// that spans one of the DOFs, but those over ellipsoids, spheres or tori).
     #[arg(long, value_delimiter = ',')]
     muscles: Vec<String>,
     /// The tendon model.
@@ -147,12 +147,8 @@ fn new(args: &NewArgs) -> Result<()> {
             .coordinates()
             .iter()
             .map(|c| {
-                let (lower, upper) = GAIT_BOX_DEGREES
-                    .iter()
-                    .find(|g| g.0 == c.name)
-                    .map_or((c.range[0], c.range[1]), |g| {
-                        (g.1.to_radians(), g.2.to_radians())
-                    });
+                let (lower, upper) =
+                    gait_box(c).map_or((c.range[0], c.range[1]), |(lo, hi, _)| (lo, hi));
                 GridAxis {
                     dof: c.name.clone(),
                     lower,

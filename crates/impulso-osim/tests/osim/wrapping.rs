@@ -210,3 +210,90 @@ fn rajagopal_lai_uhlrich2023_random_poses_match_opensim() {
         "RajagopalLaiUhlrich2023_random.csv",
     );
 }
+
+/// The walk as a motion file without the patellae (IK angles in degrees, as OpenSim writes
+/// them): `Motion` computes `knee_angle_r_beta` from the CoordinateCouplerConstraint, and the
+/// lengths and moment arms are OpenSim's (which read IK's own `knee_angle_r_beta`, equal to
+/// the knee's angle within IK's 5e-9 rad).
+#[test]
+fn a_motion_without_the_patella_angle_takes_it_from_the_coupler() {
+    use impulso_core::TimeSeries;
+    use impulso_osim::motion::Motion;
+
+    let model = model("subject_scaled_walk");
+    let table = read_table(fixtures().join("osim/wrap/subject_scaled_walk_walk.csv")).unwrap();
+    let names: Vec<String> = table
+        .headers()
+        .iter()
+        .filter_map(|h| h.strip_prefix("q_"))
+        .filter(|c| !c.ends_with("_beta"))
+        .map(str::to_string)
+        .collect();
+    let degrees: Vec<Vec<f64>> = names
+        .iter()
+        .map(|c| {
+            let values = table.column(&format!("q_{c}")).unwrap();
+            values.iter().map(|v| v.to_degrees()).collect()
+        })
+        .collect();
+    let time: Vec<f64> = (0..table.len()).map(|i| i as f64 * 0.02).collect();
+    let series = TimeSeries::new(time, names, degrees).unwrap();
+    let motion = Motion::from_series(&model, &series, true).unwrap();
+    assert_eq!(motion.coupled, ["knee_angle_r_beta", "knee_angle_l_beta"]);
+    assert!(!motion.defaulted.contains(&"knee_angle_r_beta".to_string()));
+    let knee = model.require_coordinate("knee_angle_r").unwrap();
+    let beta = model.require_coordinate("knee_angle_r_beta").unwrap();
+    let ik_beta = table.column("q_knee_angle_r_beta").unwrap();
+    for (i, ik) in ik_beta.iter().enumerate() {
+        // Rajagopal's coupler is the identity: `LinearFunction` 1, 0.
+        assert_eq!(motion.pose(i)[beta], motion.pose(i)[knee]);
+        assert!((motion.pose(i)[beta] - ik).abs() < 1e-8);
+    }
+    let muscles: Vec<String> = table
+        .headers()
+        .iter()
+        .filter_map(|h| h.strip_prefix("L_").map(str::to_string))
+        .collect();
+    let mut evaluator = model.evaluator(&muscles, &["knee_angle_r"]).unwrap();
+    let series = evaluator.evaluate_motion(&motion, |_| {}).unwrap();
+    let mut worst = (0.0f64, 0.0f64);
+    for (m, muscle) in muscles.iter().enumerate() {
+        let lengths = table.column(&format!("L_{muscle}")).unwrap();
+        let arms = table.column(&format!("MA_{muscle}__knee_angle_r")).ok();
+        for i in 0..motion.len() {
+            worst.0 = worst.0.max((series.lengths[m][i] - lengths[i] * NM).abs());
+            if let Some(arms) = &arms {
+                worst.1 = worst
+                    .1
+                    .max((series.moment_arms[0][m][i] - arms[i] * NM).abs());
+            }
+        }
+    }
+    println!(
+        "walk with the coupler's patella: worst length {:e} m, knee moment arm {:e} m",
+        worst.0, worst.1
+    );
+    assert!(worst.0 < 1e-8 && worst.1 < 1e-8, "{worst:?}");
+}
+
+/// OpenSim writes coupled coordinates in radians even in an `inDegrees=yes` file: the
+/// patella's column is not converted.
+#[test]
+fn a_coupled_column_of_a_file_in_degrees_stays_in_radians() {
+    use impulso_core::TimeSeries;
+    use impulso_osim::{MotionType, motion::Motion};
+
+    let model = model("subject_scaled_walk");
+    let beta = model.require_coordinate("knee_angle_r_beta").unwrap();
+    assert_eq!(model.coordinates()[beta].motion_type, MotionType::Coupled);
+    let series = TimeSeries::new(
+        vec![0.0],
+        vec!["knee_angle_r".into(), "knee_angle_r_beta".into()],
+        vec![vec![60.0], vec![60f64.to_radians()]],
+    )
+    .unwrap();
+    let motion = Motion::from_series(&model, &series, true).unwrap();
+    assert_eq!(motion.converted, ["knee_angle_r"]);
+    assert_eq!(motion.pose(0)[beta], 60f64.to_radians());
+    assert_eq!(motion.coupled, ["knee_angle_l_beta"]);
+}

@@ -1,0 +1,74 @@
+//! Wrapped paths: one pose of the 40 right-leg muscles of the scaled Rajagopal walking subject
+//! (wrap cylinders, the patella coupled to the knee), their lengths and the moment arms about
+//! the hip's three coordinates, the knee and the ankle (105 of them spanned), exact paths, on
+//! the 1000 random poses of `fixtures/osim/wrap/subject_scaled_walk_random.csv`. OpenSim 4.6 on
+//! the same poses: `scripts/osim_wrap_peer_timing.py` (lengths + `computeMomentArm` for the
+//! spanned pairs).
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use impulso_benches::fixtures;
+use impulso_io::csv::read_table;
+use impulso_osim::Model;
+
+const COLUMNS: [&str; 5] = [
+    "hip_flexion_r",
+    "hip_adduction_r",
+    "hip_rotation_r",
+    "knee_angle_r",
+    "ankle_angle_r",
+];
+
+fn osim_wrap(c: &mut Criterion) {
+    let dir = fixtures().join("osim/wrap");
+    let model = Model::from_file(dir.join("subject_scaled_walk.osim")).expect("fixture");
+    let table = read_table(dir.join("subject_scaled_walk_random.csv")).expect("fixture");
+    let muscles: Vec<String> = table
+        .headers()
+        .iter()
+        .filter_map(|h| h.strip_prefix("L_").map(str::to_string))
+        .collect();
+    let given: Vec<(usize, Vec<f64>)> = COLUMNS
+        .iter()
+        .map(|&name| {
+            let values = table.column(&format!("q_{name}")).expect("pose column");
+            (model.require_coordinate(name).expect("coordinate"), values)
+        })
+        .collect();
+    let poses: Vec<Vec<f64>> = (0..table.len())
+        .map(|row| {
+            let mut q = model.default_coordinates();
+            for (c, values) in &given {
+                q[*c] = values[row];
+            }
+            model.apply_couplers(&mut q);
+            q
+        })
+        .collect();
+    let mut group = c.benchmark_group("scaled Rajagopal subject, 40 right-leg muscles, one pose");
+    for (label, columns) in [
+        ("lengths", &COLUMNS[..0]),
+        (
+            "lengths + moment arms (5 coordinates, 105 spanned)",
+            &COLUMNS[..],
+        ),
+    ] {
+        let mut evaluator = model.evaluator(&muscles, columns).expect("evaluator");
+        let mut i = 0;
+        group.bench_function(label, |b| {
+            b.iter(|| {
+                i = (i + 1) % poses.len();
+                let frame = evaluator
+                    .evaluate(black_box(&poses[i]))
+                    .expect("finite pose");
+                black_box(frame.moment_arms().first().copied());
+                black_box(frame.length(0))
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, osim_wrap);
+criterion_main!(benches);
