@@ -17,7 +17,9 @@ SHARED_DATA defaults to ../shared/data. Writes into fixtures/osim/wrap/:
                       its right-leg coordinates, degrees converted to radians except the
                       coupled knee_angle_r_beta, which OpenSim writes in radians
 for <model> = Rajagopal2016, subject_scaled_walk, RajagopalLaiUhlrich2023; and arm26.osim with
-arm26_random.csv (1000 random shoulder/elbow poses, every muscle).
+arm26_random.csv (1000 random shoulder/elbow poses, every muscle). Also
+fixtures/rajagopal-walk/grf_walk_vy.mot: the time and the two vertical forces of
+rajagopal-walk/grf_walk.mot, every 10th row, unchanged text (for `impulso stances --foot`).
 
 Columns: q_<coordinate> (rad, the exact values set), L_<muscle> (Muscle.getLength, m) and
 MA_<muscle>__<coordinate> (Muscle.computeMomentArm) for the coordinates of hip, knee and ankle
@@ -176,6 +178,24 @@ def walk_poses(shared):
     return poses
 
 
+def trim_grf(shared):
+    source = os.path.join(shared, "rajagopal-walk", "grf_walk.mot")
+    with open(source) as f:
+        lines = f.read().splitlines()
+    end = lines.index("endheader")
+    labels = lines[end + 1].split("\t")
+    keep = [labels.index(c) for c in ["time", "ground_force_r_vy", "ground_force_l_vy"]]
+    rows = [lines[end + 1]] + lines[end + 2 :: 10]
+    body = ["\t".join(line.split("\t")[k] for k in keep) for line in rows]
+    header = [l for l in lines[:end] if not l.startswith(("nRows", "nColumns"))]
+    header += [f"nRows={len(body) - 1}", f"nColumns={len(keep)}", "endheader"]
+    target = os.path.join(ROOT, "fixtures", "rajagopal-walk", "grf_walk_vy.mot")
+    os.makedirs(os.path.dirname(target), exist_ok=True)
+    with open(target, "w") as f:
+        f.write("\n".join(header + body) + "\n")
+    print(f"{target}: {len(body) - 1} rows")
+
+
 def leg(name):
     return name.endswith("_r")
 
@@ -184,6 +204,7 @@ def main():
     osim.Logger.setLevelString("error")
     shared = sys.argv[1] if len(sys.argv) > 1 else os.path.join(ROOT, "..", "shared", "data")
     os.makedirs(OUT, exist_ok=True)
+    trim_grf(shared)
     models = [
         ("Rajagopal2016", os.path.join(shared, "opensim-models/Models/Rajagopal/Rajagopal2016.osim")),
         ("subject_scaled_walk", os.path.join(shared, "rajagopal-walk/subject_scaled_walk.osim")),

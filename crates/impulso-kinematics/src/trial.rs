@@ -16,6 +16,8 @@ pub struct TrialKinematics {
     pub moment_arms: Vec<(String, TimeSeries)>,
     /// For each DOF used by some spline: its name and how many frames were clamped.
     pub clamp_counts: Vec<(String, ClampCount)>,
+    /// The DOFs the splines use that the trial has no column for: held at 0 rad.
+    pub held_at_zero: Vec<String>,
 }
 
 /// The column of `series` that holds DOF `dof`, found by any of its names.
@@ -27,28 +29,49 @@ pub(crate) fn dof_column(series: &TimeSeries, dof: &Identity) -> Option<usize> {
 /// for the DOFs `needed`; other DOFs are 0. Degree columns are converted. Fails naming the
 /// first needed DOF that has no column.
 pub(crate) fn poses(series: &TimeSeries, dofs: &DofSet, needed: &[usize]) -> Result<Vec<f64>> {
+    let (out, missing) = poses_holding_missing(series, dofs, needed);
+    match missing.first() {
+        Some(&d) => Err(impulso_core::Error::MissingColumn {
+            name: dofs[d].name.clone(),
+            available: series.names().join(", "),
+        }
+        .into()),
+        None => Ok(out),
+    }
+}
+
+/// The poses of `series` (radians) for the DOFs `needed`, frame-major; a DOF without a column
+/// is held at 0 and returned in the second list.
+fn poses_holding_missing(
+    series: &TimeSeries,
+    dofs: &DofSet,
+    needed: &[usize],
+) -> (Vec<f64>, Vec<usize>) {
     let radians = series.to_radians();
     let n = dofs.len();
     let mut out = vec![0.0; radians.len() * n];
+    let mut missing = Vec::new();
     for &d in needed {
-        let column =
-            dof_column(&radians, &dofs[d]).ok_or_else(|| impulso_core::Error::MissingColumn {
-                name: dofs[d].name.clone(),
-                available: radians.names().join(", "),
-            })?;
+        let Some(column) = dof_column(&radians, &dofs[d]) else {
+            missing.push(d);
+            continue;
+        };
         for (f, &q) in radians.column_at(column).iter().enumerate() {
             out[f * n + d] = q;
         }
     }
-    Ok(out)
+    (out, missing)
 }
 
 /// Evaluates `kinematics` at every frame of `angles` (columns named by any name of the DOFs;
-/// `inDegrees` columns converted; DOFs no spline uses may be absent).
+/// `inDegrees` columns converted). A DOF the splines use but `angles` lacks is held at 0 rad
+/// (the default of the joint angles of gait2392 and Rajagopal's models; the kinematics file
+/// does not keep the model's defaults) and listed in [`TrialKinematics::held_at_zero`].
 pub fn evaluate_trial(kinematics: &MtuKinematics, angles: &TimeSeries) -> Result<TrialKinematics> {
     let dofs = kinematics.dofs();
     let used = kinematics.used_dofs();
-    let frames = kinematics.evaluate_frames(&poses(angles, dofs, &used)?)?;
+    let (poses, missing) = poses_holding_missing(angles, dofs, &used);
+    let frames = kinematics.evaluate_frames(&poses)?;
     let names: Vec<String> = kinematics
         .mtus()
         .names()
@@ -97,5 +120,6 @@ pub fn evaluate_trial(kinematics: &MtuKinematics, angles: &TimeSeries) -> Result
         lengths,
         moment_arms,
         clamp_counts,
+        held_at_zero: missing.iter().map(|&d| dofs[d].name.clone()).collect(),
     })
 }

@@ -212,6 +212,15 @@ fn eval(args: &EvalArgs) -> Result<()> {
     let trial = evaluate_trial(&kinematics, &angles)
         .with_context(|| format!("{}", args.coordinates.display()))?;
     let mut err = std::io::stderr().lock();
+    if !trial.held_at_zero.is_empty() {
+        writeln!(
+            err,
+            "note: {}: {} DOF(s) of the splines are not in the file and are held at 0 rad (the model's default joint angle, as impulso mtu holds missing coordinates at their default): {}",
+            args.coordinates.display(),
+            trial.held_at_zero.len(),
+            trial.held_at_zero.join(", ")
+        )?;
+    }
     for (dof, count) in &trial.clamp_counts {
         if count.total() > 0 {
             writeln!(

@@ -17,9 +17,16 @@ use impulso_core::StanceDetector;
 pub struct Args {
     /// Ground reactions (.mot, .sto or .csv), e.g. the CEINMS-RT `XLD.mot`.
     file: PathBuf,
-    /// The vertical force column.
-    #[arg(long, default_value = "ground_force_vy")]
-    column: String,
+    /// The vertical force column (default: found for --foot among the usual layouts).
+    #[arg(long)]
+    column: Option<String>,
+    /// The foot whose vertical force column is looked for: `ground_force_r_vy`,
+    /// `R_ground_force_vy`, `r_ground_force_vy`, then `ground_force_vy` for r;
+    /// `ground_force_l_vy`, `L_ground_force_vy`, `l_ground_force_vy`, then
+    /// `1_ground_force_vy` for l (OpenSim's example files put the second plate's force,
+    /// the left foot's, under `1_`).
+    #[arg(long, default_value = "r", value_parser = ["r", "l"])]
+    foot: String,
     /// Force that starts a stance, N.
     #[arg(long, default_value_t = 20.0)]
     threshold: f64,
@@ -44,8 +51,22 @@ pub fn run(args: Args) -> Result<()> {
         args.min_stride_fraction,
     )?;
     let series = impulso_io::read_series(&args.file)?;
+    let column = match &args.column {
+        Some(c) => c.clone(),
+        None => {
+            let found = vertical_force_column(series.names(), &args.foot)
+                .with_context(|| format!("{}", args.file.display()))?;
+            writeln!(
+                std::io::stderr().lock(),
+                "note: {}: vertical force of foot {}: column '{found}'",
+                args.file.display(),
+                args.foot
+            )?;
+            found
+        }
+    };
     let force = series
-        .column(&args.column)
+        .column(&column)
         .with_context(|| format!("{}", args.file.display()))?;
     let stances = detector.detect(series.time(), force)?;
     writeln!(
@@ -65,4 +86,76 @@ pub fn run(args: Args) -> Result<()> {
         )?;
     }
     Ok(())
+}
+
+/// The vertical force column of `foot` (`r` or `l`) among `names`, in the order of the
+/// `--foot` help.
+fn vertical_force_column(names: &[String], foot: &str) -> Result<String> {
+    let (upper, plate) = if foot == "l" { ("L", "1_") } else { ("R", "") };
+    let candidates = [
+        format!("ground_force_{foot}_vy"),
+        format!("{upper}_ground_force_vy"),
+        format!("{foot}_ground_force_vy"),
+        format!("{plate}ground_force_vy"),
+    ];
+    candidates
+        .iter()
+        .find(|c| names.iter().any(|n| n == *c))
+        .cloned()
+        .with_context(|| {
+            let vertical: Vec<&str> = names
+                .iter()
+                .map(String::as_str)
+                .filter(|n| n.ends_with("vy"))
+                .collect();
+            format!(
+                "no vertical force column of foot {foot} (looked for {}; columns ending in 'vy': {}); name it with --column",
+                candidates.join(", "),
+                if vertical.is_empty() { "none".to_string() } else { vertical.join(", ") }
+            )
+        })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::vertical_force_column;
+
+    fn names(list: &[&str]) -> Vec<String> {
+        list.iter().map(|s| s.to_string()).collect()
+    }
+
+    #[test]
+    fn the_usual_layouts_are_found_for_either_foot() {
+        let rajagopal = names(&["time", "ground_force_r_vy", "ground_force_l_vy"]);
+        assert_eq!(
+            vertical_force_column(&rajagopal, "r").unwrap(),
+            "ground_force_r_vy"
+        );
+        assert_eq!(
+            vertical_force_column(&rajagopal, "l").unwrap(),
+            "ground_force_l_vy"
+        );
+        let sides = names(&["R_ground_force_vy", "L_ground_force_vy"]);
+        assert_eq!(
+            vertical_force_column(&sides, "l").unwrap(),
+            "L_ground_force_vy"
+        );
+        let plates = names(&["ground_force_vy", "1_ground_force_vy"]);
+        assert_eq!(
+            vertical_force_column(&plates, "r").unwrap(),
+            "ground_force_vy"
+        );
+        assert_eq!(
+            vertical_force_column(&plates, "l").unwrap(),
+            "1_ground_force_vy"
+        );
+        let err = format!(
+            "{:#}",
+            vertical_force_column(&names(&["time", "Fz"]), "r").unwrap_err()
+        );
+        assert!(
+            err.contains("looked for ground_force_r_vy") && err.contains("--column"),
+            "{err}"
+        );
+    }
 }

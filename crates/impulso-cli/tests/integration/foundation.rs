@@ -53,3 +53,26 @@ fn errors_name_the_file_and_exit_non_zero() {
     ]);
     assert!(stderr(&out).contains("hysteresis"), "{}", stderr(&out));
 }
+
+#[test]
+fn stances_find_the_vertical_force_of_either_foot_and_say_which() {
+    let grf = "fixtures/rajagopal-walk/grf_walk_vy.mot";
+    // The right foot strikes at 0.27 s and 1.41 s (rajagopal-walk's README), the left once
+    // between.
+    for (foot, column, count) in [("r", "ground_force_r_vy", 2), ("l", "ground_force_l_vy", 1)] {
+        let out = impulso(&["stances", grf, "--foot", foot]);
+        assert!(out.status.success(), "{}", stderr(&out));
+        assert!(
+            stderr(&out).contains(&format!("column '{column}'")),
+            "{}",
+            stderr(&out)
+        );
+        assert!(
+            stdout(&out).starts_with(&format!("# {count} stances")),
+            "{}",
+            stdout(&out)
+        );
+    }
+    let out = impulso(&["stances", grf]);
+    assert!(stdout(&out).contains("0\t0.2673\t"), "{}", stdout(&out));
+}

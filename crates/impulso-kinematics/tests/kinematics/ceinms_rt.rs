@@ -190,3 +190,35 @@ fn ceinms_rt_fit_reproduces_the_shipped_coefficients() {
         }
     }
 }
+
+/// A DOF the splines use but the trial lacks is held at 0 rad and named, not an error (as
+/// `impulso mtu` holds a missing coordinate at its default).
+#[test]
+fn a_dof_missing_from_the_trial_is_held_at_zero_and_named() {
+    let set = ceinms_rt_set();
+    let angles =
+        impulso_io::read_series(fixtures().join("ceinmsrt-lowerlimb/walk36/ik.sto")).unwrap();
+    let angles = angles.slice(0, 50);
+    let kept: Vec<&str> = angles
+        .names()
+        .iter()
+        .map(String::as_str)
+        .filter(|n| *n != "ankle_angle_r")
+        .collect();
+    assert!(kept.len() < angles.names().len());
+    let without = evaluate_trial(&set, &angles.select(&kept).unwrap()).unwrap();
+    assert_eq!(without.held_at_zero, ["ankle_angle_r"]);
+    let zero = angles
+        .map_columns(|name, values| {
+            if name == "ankle_angle_r" {
+                vec![0.0; values.len()]
+            } else {
+                values.to_vec()
+            }
+        })
+        .unwrap();
+    let with_zero = evaluate_trial(&set, &zero).unwrap();
+    assert!(with_zero.held_at_zero.is_empty());
+    assert_eq!(without.lengths, with_zero.lengths);
+    assert_eq!(without.moment_arms, with_zero.moment_arms);
+}
