@@ -10,4 +10,5 @@ mod common;
 mod drives;
 mod gait2392;
 mod properties;
+mod rajagopal;
 mod subject;
