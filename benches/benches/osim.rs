@@ -32,17 +32,12 @@ fn osim(c: &mut Criterion) {
         ("lengths + 96 moment arms (6 DOFs)", &dofs[..]),
     ] {
         let mut evaluator = model.evaluator(&muscles, columns).expect("evaluator");
-        let mut i = 0;
-        group.bench_function(BenchmarkId::new(label, muscles.len()), |b| {
-            b.iter(|| {
-                i = (i + 1) % poses.len();
-                let frame = evaluator
-                    .evaluate(black_box(&poses[i]))
-                    .expect("finite pose");
-                black_box(frame.moment_arms().first().copied());
-                black_box(frame.length(0))
-            })
-        });
+        impulso_benches::bench_mtu_frames(
+            &mut group,
+            BenchmarkId::new(label, muscles.len()),
+            &mut evaluator,
+            &poses,
+        );
     }
     group.finish();
 

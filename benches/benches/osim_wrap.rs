@@ -5,9 +5,7 @@
 //! the same poses: `scripts/osim_wrap_peer_timing.py` (lengths + `computeMomentArm` for the
 //! spanned pairs).
 
-use std::hint::black_box;
-
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use impulso_benches::fixtures;
 use impulso_io::csv::read_table;
 use impulso_osim::Model;
@@ -55,17 +53,12 @@ fn osim_wrap(c: &mut Criterion) {
         ),
     ] {
         let mut evaluator = model.evaluator(&muscles, columns).expect("evaluator");
-        let mut i = 0;
-        group.bench_function(label, |b| {
-            b.iter(|| {
-                i = (i + 1) % poses.len();
-                let frame = evaluator
-                    .evaluate(black_box(&poses[i]))
-                    .expect("finite pose");
-                black_box(frame.moment_arms().first().copied());
-                black_box(frame.length(0))
-            })
-        });
+        impulso_benches::bench_mtu_frames(
+            &mut group,
+            BenchmarkId::from_parameter(label),
+            &mut evaluator,
+            &poses,
+        );
     }
     group.finish();
 }

@@ -17,6 +17,27 @@ use criterion::measurement::{Measurement, ValueFormatter};
 pub mod calibration;
 pub mod subjects;
 
+/// Benchmarks one `MtuEvaluator` frame as `id` in `group`, cycling through `poses` (so that no
+/// branch predictor learns one pose).
+pub fn bench_mtu_frames<M: Measurement>(
+    group: &mut criterion::BenchmarkGroup<'_, M>,
+    id: criterion::BenchmarkId,
+    evaluator: &mut impulso_osim::MtuEvaluator,
+    poses: &[Vec<f64>],
+) {
+    let mut i = 0;
+    group.bench_function(id, |b| {
+        b.iter(|| {
+            i = (i + 1) % poses.len();
+            let frame = evaluator
+                .evaluate(black_box(&poses[i]))
+                .expect("finite pose");
+            black_box(frame.moment_arms().first().copied());
+            black_box(frame.length(0))
+        })
+    });
+}
+
 /// The repository's `fixtures/` folder.
 pub fn fixtures() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../fixtures")
