@@ -22,7 +22,7 @@
 //!    its first and last 2 mm samples.
 
 use super::{Action, Wrapped};
-use crate::spatial::{Vec3, rotation_about};
+use crate::spatial::Vec3;
 
 /// `TANGENCY_THRESHOLD`: 0.1° in radians.
 const TANGENCY_THRESHOLD: f64 = 0.1 * std::f64::consts::PI / 180.0;
@@ -312,8 +312,11 @@ impl Cylinder {
                 return length;
             }
             let t = 1.0 / n as f64;
-            let helix =
-                |r1: &Vec3, t: f64| rotation_about(&DN, sense * t * theta) * r1 + DN * (t * axial);
+            // `Rotation(sense·t·θ, z)·r1 + z·t·Δz`, the rotation about z written out.
+            let helix = |r1: &Vec3, t: f64| {
+                let (s, c) = (sense * t * theta).sin_cos();
+                Vec3::new(r1.x * c - r1.y * s, r1.x * s + r1.y * c, r1.z + t * axial)
+            };
             let w1 = helix(r1, t);
             let adjusted1 = adjust_tangent_point(p1, r1, &w1);
             // OpenSim's helix reads the already adjusted r1 here.
