@@ -17,7 +17,11 @@ SHARED_DATA defaults to ../shared/data. Writes into fixtures/osim/wrap/:
                       its right-leg coordinates, degrees converted to radians except the
                       coupled knee_angle_r_beta, which OpenSim writes in radians
 for <model> = Rajagopal2016, subject_scaled_walk, RajagopalLaiUhlrich2023; and arm26.osim with
-arm26_random.csv (1000 random shoulder/elbow poses, every muscle). Also
+arm26_random.csv (1000 random shoulder/elbow poses, every muscle). And
+sphere_all.osim, sphere_minus_x.osim with sphere_all_random.csv, sphere_minus_x_random.csv:
+fixtures/osim/joints_and_functions.osim with its wrap cylinder made a WrapSphere (quadrant all,
+and -x); 500 random knee/ankle/hip poses each, the wrapped muscle's length and moment arms, and
+`wraps` (1 when OpenSim's path holds the tangent points). Also
 fixtures/rajagopal-walk/grf_walk_vy.mot: the time and the two vertical forces of
 rajagopal-walk/grf_walk.mot, every 10th row, unchanged text (for `impulso stances --foot`).
 
@@ -196,6 +200,45 @@ def trim_grf(shared):
     print(f"{target}: {len(body) - 1} rows")
 
 
+def sphere_references():
+    with open(os.path.join(ROOT, "fixtures", "osim", "joints_and_functions.osim")) as f:
+        text = f.read()
+    start = text.index('<WrapCylinder name="calf">')
+    end = text.index("</WrapCylinder>") + len("</WrapCylinder>")
+    coords = ["hip_x", "knee", "ankle"]
+    for name, quadrant in [("sphere_all", "all"), ("sphere_minus_x", "-x")]:
+        sphere = (
+            '<WrapSphere name="calf"><xyz_body_rotation>0 0 0</xyz_body_rotation>'
+            f"<translation>0.01 -0.2 0</translation><quadrant>{quadrant}</quadrant>"
+            "<radius>0.05</radius></WrapSphere>"
+        )
+        path = os.path.join(OUT, f"{name}.osim")
+        with open(path, "w") as f:
+            f.write(text[:start] + sphere + text[end:])
+        model = osim.Model(path)
+        state = model.initSystem()
+        muscle = model.getMuscles().get("wrapped")
+        cs = model.getCoordinateSet()
+        rng = random.Random(SEED + 20 + len(quadrant))
+        rows = []
+        for _ in range(500):
+            pose = {c: round(rng.uniform(cs.get(c).getRangeMin(), cs.get(c).getRangeMax()), 6) for c in coords}
+            for c, v in pose.items():
+                cs.get(c).setValue(state, v, False)
+            model.realizePosition(state)
+            length = muscle.getLength(state)
+            arms = [muscle.computeMomentArm(state, cs.get(c)) for c in coords]
+            wraps = int(muscle.getGeometryPath().getCurrentPath(state).getSize() > 2)
+            rows.append([repr(pose[c]) for c in coords] + [g(length)] + [g(a) for a in arms] + [str(wraps)])
+        csv_path = os.path.join(OUT, f"{name}_random.csv")
+        with open(csv_path, "w") as f:
+            header = [f"q_{c}" for c in coords] + ["L_wrapped"] + [f"MA_wrapped__{c}" for c in coords] + ["wraps"]
+            f.write(",".join(header) + "\n")
+            for row in rows:
+                f.write(",".join(row) + "\n")
+        print(f"{csv_path}: {len(rows)} poses, {sum(int(r[-1]) for r in rows)} wrapped")
+
+
 def leg(name):
     return name.endswith("_r")
 
@@ -205,6 +248,7 @@ def main():
     shared = sys.argv[1] if len(sys.argv) > 1 else os.path.join(ROOT, "..", "shared", "data")
     os.makedirs(OUT, exist_ok=True)
     trim_grf(shared)
+    sphere_references()
     models = [
         ("Rajagopal2016", os.path.join(shared, "opensim-models/Models/Rajagopal/Rajagopal2016.osim")),
         ("subject_scaled_walk", os.path.join(shared, "rajagopal-walk/subject_scaled_walk.osim")),

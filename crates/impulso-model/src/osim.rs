@@ -232,7 +232,7 @@ pub fn subject_from_osim(
             .map(|(_, objects)| objects.join(", "));
         let reason = if let Some(objects) = unsupported {
             Some(format!(
-                "wraps over {objects} (ellipsoids, spheres and tori are not supported yet)"
+                "wraps over {objects} (ellipsoids and tori are not supported yet)"
             ))
         } else if !(1..=4).contains(&spans.len()) {
             Some(format!(

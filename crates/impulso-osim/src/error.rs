@@ -74,10 +74,10 @@ pub enum OsimError {
     },
 
     /// Paths that wrap over surfaces Impulso does not compute yet (`WrapEllipsoid`,
-    /// `WrapSphere`, `WrapTorus`; cylinders are computed): refused rather than return lengths
+    /// `WrapTorus`; cylinders and spheres are computed): refused rather than return lengths
     /// that ignore the surfaces.
     #[error(
-        "{}: wrapping over ellipsoids, spheres and tori is not supported yet (cylinders are); these muscle paths use them: {listing}",
+        "{}: wrapping over ellipsoids and tori is not supported yet (cylinders and spheres are); these muscle paths use them: {listing}",
         path.display()
     )]
     WrappingNotSupported {

@@ -388,7 +388,7 @@ impl MtuEvaluator {
 
     /// True when the length of muscle `muscle` (output index) depends on coordinate `column`:
     /// otherwise its moment arm is exactly zero, except on paths with several PathWraps,
-    /// where it is OpenSim's (small, spurious) value (see [`crate::wrap::path`]).
+    /// where it is OpenSim's (small, spurious) value (docs/osim.md, "Conventions").
     pub fn spans(&self, muscle: usize, column: usize) -> bool {
         self.paths[muscle].spanned[column]
     }

@@ -21,9 +21,16 @@
 //! * muscles of any class (`Thelen2003Muscle`, `Millard2012EquilibriumMuscle`, …): the five
 //!   parameters [`MuscleParameters`] (validated) and the `GeometryPath` of `PathPoint`,
 //!   `ConditionalPathPoint` and `MovingPathPoint`s;
-//! * wrap objects and the paths that use them. Wrapping is not computed yet: asking for such a
-//!   path is an error ([`OsimError::WrappingNotSupported`]) naming every muscle concerned and
-//!   its wrap objects, never a length that ignores the surfaces.
+//! * wrap objects (`WrapCylinder`, `WrapSphere`, `WrapEllipsoid`, `WrapTorus`) and the
+//!   PathWraps of each path; cylinders and spheres are wrapped over exactly as OpenSim 4.6 does
+//!   (`crate::wrap`: on Rajagopal2016, its scaled walking subject and RajagopalLaiUhlrich2023
+//!   every right-leg muscle matches `getLength` and `computeMomentArm` to the 0.5 nm of the
+//!   references at 3000 random poses and along the walk). A path over an ellipsoid or a torus
+//!   is an error ([`OsimError::WrappingNotSupported`]) naming every muscle concerned and its
+//!   wrap objects, never a length that ignores the surfaces;
+//! * `CoordinateCouplerConstraint`s: the coordinate a coupler drives follows the one it
+//!   follows ([`Model::apply_couplers`], [`motion::Motion`]) and moment arms about that one
+//!   include its share, as OpenSim's `computeMomentArm`.
 //!
 //! Every problem in a file is an error naming the file, line and column and the muscle, joint
 //! or coordinate concerned.
@@ -35,10 +42,13 @@
 //! `l = Σ |p_{k+1} − p_k|` over its consecutive *active* points in ground (a conditional point
 //! is active while its coordinate is within its range ± 1e-5, a moving point is at
 //! `(fx(q), fy(q), fz(q))` in its frame, its coordinate clamped to the coordinate's range as
-//! OpenSim does). The moment arm is `r = −∂l/∂q`, computed analytically as the generalised force
-//! of a unit tension (the joint twists of the coordinate dotted with the pull of the path on
-//! each body, plus the moving points' function slopes): no finite differences, exactly zero for
-//! the coordinates a path does not span ([`Model::spanned_coordinates`]).
+//! OpenSim does), with the arcs over wrap surfaces where the path wraps. The moment arm is
+//! computed analytically as the generalised force of a unit tension, as OpenSim's
+//! `computeMomentArm` (the joint twists of the coordinate dotted with the pull of the path on
+//! each body, tangent points fixed on their wrap body, plus the moving points' function
+//! slopes): no finite differences; without wrapping it is `r = −∂l/∂q`, exactly zero for the
+//! coordinates a path does not span ([`Model::spanned_coordinates`]; docs/osim.md has the
+//! two places where OpenSim's wrapping departs from `−∂l/∂q`).
 //!
 //! ## API
 //! * [`Model::from_file`] / [`Model::parse`]: read a model. Its [`Model::coordinates`],

@@ -108,7 +108,7 @@ pub struct Muscle {
     pub wrap_objects: Vec<String>,
 }
 
-/// A wrap object: `WrapCylinder` (computed), `WrapEllipsoid`, `WrapSphere`, `WrapTorus` (read;
+/// A wrap object: `WrapCylinder`, `WrapSphere` (computed), `WrapEllipsoid`, `WrapTorus` (read;
 /// a path over them is refused, [`OsimError::WrappingNotSupported`]).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct WrapObject {
@@ -331,7 +331,7 @@ impl Model {
     }
 
     /// The muscles whose paths wrap over objects Impulso does not compute yet (ellipsoids,
-    /// spheres, tori), with those objects: [`Model::evaluator`] refuses them.
+    /// tori), with those objects: [`Model::evaluator`] refuses them.
     pub fn muscles_with_unsupported_wrapping(&self) -> Vec<(&str, Vec<&str>)> {
         self.muscles
             .iter()

@@ -20,7 +20,7 @@ use impulso_osim::{Model, motion::Motion};
 /// locked ones are held at it (as OpenSim does); both are reported; coordinates a
 /// CoordinateCouplerConstraint drives (Rajagopal's patellae) are computed from the one they
 /// follow when missing. Paths over wrap cylinders are computed as OpenSim does; those over
-/// ellipsoids, spheres or tori are not supported yet: they are named and skipped (an error if
+/// ellipsoids or tori are not supported yet: they are named and skipped (an error if
 /// asked for with --muscles).
 ///
 /// `impulso mtu params --model MODEL.osim [--json]` lists the muscle parameters instead.
@@ -50,7 +50,7 @@ struct LengthArgs {
     #[arg(short = 'o', long = "output", required = true)]
     output: Option<PathBuf>,
     /// Muscles, comma separated (default: every muscle of the model, but those over ellipsoids,
-    /// spheres or tori).
+    /// or tori).
     #[arg(long, value_delimiter = ',')]
     muscles: Vec<String>,
     /// Coordinates to write moment arms about, comma separated (default: every coordinate the
@@ -119,7 +119,7 @@ fn run_lengths(args: LengthArgs) -> Result<()> {
                 .collect();
             writeln!(
                 err,
-                "warning: {} muscle(s) wrap over ellipsoids, spheres or tori, which are not supported yet; they are skipped: {}",
+                "warning: {} muscle(s) wrap over ellipsoids or tori, which are not supported yet; they are skipped: {}",
                 wrapping.len(),
                 listing.join("; ")
             )?;

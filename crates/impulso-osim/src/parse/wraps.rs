@@ -10,6 +10,7 @@ use crate::model::WrapObject;
 use crate::spatial::Transform;
 use crate::wrap::cylinder::Cylinder;
 use crate::wrap::path::PreparedWrap;
+use crate::wrap::sphere::Sphere;
 use crate::wrap::{CompiledWrapObject, Surface, parse_quadrant};
 use crate::xml::{child, child_text, component_path, last_segment, name_of, set_members, tag};
 
@@ -140,6 +141,9 @@ impl Builder<'_, '_> {
             "WrapCylinder" => Some(Surface::Cylinder(Cylinder {
                 radius: self.src.number_child(node, "radius", &what, 1.0)?,
                 length: self.src.number_child(node, "length", &what, 1.0)?,
+            })),
+            "WrapSphere" => Some(Surface::Sphere(Sphere {
+                radius: self.src.number_child(node, "radius", &what, 0.05)?,
             })),
             _ => None,
         };

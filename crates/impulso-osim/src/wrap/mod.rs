@@ -1,6 +1,7 @@
 //! Wrap objects and the wrapping of muscle paths over them, as OpenSim 4.6 computes them.
 //!
-//! * [`cylinder`]: `WrapCylinder::wrapLine` (the only surface computed so far);
+//! * [`cylinder`]: `WrapCylinder::wrapLine`; [`sphere`]: `WrapSphere::wrapLine` (ellipsoids and
+//!   tori are not computed yet);
 //! * [`path`]: `GeometryPath::applyWrapObjects` — every PathWrap of a path in turn, each
 //!   trying every segment of its range and keeping the mandatory wrap or the one that
 //!   lengthens the path least, with up to 8 passes over the PathWraps while the path length
@@ -8,9 +9,11 @@
 
 pub(crate) mod cylinder;
 pub(crate) mod path;
+pub(crate) mod sphere;
 
 use crate::spatial::{Transform, Vec3};
 use cylinder::Cylinder;
+use sphere::Sphere;
 
 /// `WrapObject::WrapAction`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -41,6 +44,8 @@ pub(crate) struct Wrapped {
 pub(crate) enum Surface {
     /// `WrapCylinder`.
     Cylinder(Cylinder),
+    /// `WrapSphere`.
+    Sphere(Sphere),
 }
 
 /// A wrap object ready for evaluation.
@@ -77,6 +82,7 @@ impl CompiledWrapObject {
         let (q1, q2) = (local(p1), local(p2));
         let (action, wrapped) = match surface {
             Surface::Cylinder(c) => c.wrap_line(&q1, &q2, self.quadrant, single),
+            Surface::Sphere(s) => s.wrap_line(&q1, &q2, self.quadrant),
         };
         let wrapped = wrapped.map(|w| Wrapped {
             r1: x_gw.apply(&w.r1),

@@ -297,3 +297,50 @@ fn a_coupled_column_of_a_file_in_degrees_stays_in_radians() {
     assert_eq!(motion.pose(0)[beta], 60f64.to_radians());
     assert_eq!(motion.coupled, ["knee_angle_l_beta"]);
 }
+
+/// A path over a `WrapSphere` (quadrant all, and −x): `fixtures/osim/joints_and_functions.osim`
+/// with its cylinder made a sphere, 500 random hip/knee/ankle poses each, against OpenSim 4.6.
+#[test]
+fn sphere_paths_match_opensim() {
+    for name in ["sphere_all", "sphere_minus_x"] {
+        let model = model(name);
+        let table = read_table(fixtures().join(format!("osim/wrap/{name}_random.csv"))).unwrap();
+        let coordinates = ["hip_x", "knee", "ankle"];
+        let mut evaluator = model.evaluator(&["wrapped"], &coordinates).unwrap();
+        let q: Vec<(usize, Vec<f64>)> = coordinates
+            .iter()
+            .map(|c| {
+                let values = table.column(&format!("q_{c}")).unwrap();
+                (model.require_coordinate(c).unwrap(), values)
+            })
+            .collect();
+        let lengths = table.column("L_wrapped").unwrap();
+        let wraps = table.column("wraps").unwrap();
+        let arms: Vec<Vec<f64>> = coordinates
+            .iter()
+            .map(|c| table.column(&format!("MA_wrapped__{c}")).unwrap())
+            .collect();
+        let (mut worst_length, mut worst_arm) = (0.0f64, 0.0f64);
+        for row in 0..table.len() {
+            let mut pose = model.default_coordinates();
+            for (c, values) in &q {
+                pose[*c] = values[row];
+            }
+            let frame = evaluator.evaluate(&pose).unwrap();
+            worst_length = worst_length.max((frame.length(0) - lengths[row] * NM).abs());
+            for (c, arm) in arms.iter().enumerate() {
+                worst_arm = worst_arm.max((frame.moment_arm(0, c) - arm[row] * NM).abs());
+            }
+        }
+        let wrapped = wraps.iter().filter(|&&w| w == 1.0).count();
+        println!(
+            "{name}: {} poses ({wrapped} wrapped): worst length {worst_length:.1e} m, moment arm {worst_arm:.1e} m",
+            table.len()
+        );
+        assert!(wrapped > 50 && wrapped < table.len() - 50, "{wrapped}");
+        assert!(
+            worst_length <= PRINTED && worst_arm <= PRINTED,
+            "{name}: {worst_length:e}, {worst_arm:e}"
+        );
+    }
+}
