@@ -21,7 +21,7 @@
 //!    the lines to the end points are tangent to the helix within 0.1°, probing the helix at
 //!    its first and last 2 mm samples.
 
-use super::{Action, Wrapped};
+use super::{Action, Wrapped, closest_pair, dsign};
 use crate::spatial::Vec3;
 
 /// `TANGENCY_THRESHOLD`: 0.1° in radians.
@@ -38,11 +38,6 @@ const SEGMENT: f64 = 0.002;
 /// The axis point and direction OpenSim's WrapCylinder uses.
 const P0: Vec3 = Vec3::new(0.0, 0.0, -1.0);
 const DN: Vec3 = Vec3::new(0.0, 0.0, 1.0);
-
-/// `DSIGN`: 1 for `a ≥ 0`, else −1.
-fn dsign(a: f64) -> i8 {
-    if a >= 0.0 { 1 } else { -1 }
-}
 
 /// `WrapMath::NormalizeOrZero`: the unit vector and the norm (zero below machine epsilon).
 pub(super) fn normalize_or_zero(v: &Vec3) -> (Vec3, f64) {
@@ -222,19 +217,7 @@ impl Cylinder {
             let unit = |v: Vec3| normalize_or_zero(&v).0;
             let (u1a, u1b) = (unit(r1a - p11), unit(r1b - p11));
             let (u2a, u2b) = (unit(r2a - p22), unit(r2b - p22));
-            let dot1 = u1a.dot(&u2a);
-            let dot2 = u1a.dot(&u2b);
-            let dot3 = u1b.dot(&u2a);
-            let dot4 = u1b.dot(&u2b);
-            (r1, r2) = if dot1 > dot2 && dot1 > dot3 && dot1 > dot4 {
-                (r1a, r2a)
-            } else if dot2 > dot3 && dot2 > dot4 {
-                (r1a, r2b)
-            } else if dot3 > dot4 {
-                (r1b, r2a)
-            } else {
-                (r1b, r2b)
-            };
+            (r1, r2) = closest_pair([r1a, r1b], [r2a, r2b], [u1a, u1b], [u2a, u2b]);
         }
         // The apex: on the surface under the point of the segment at the ratio of the end
         // points' distances to the axis, on the near (or far) side.

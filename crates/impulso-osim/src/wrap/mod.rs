@@ -93,6 +93,35 @@ impl CompiledWrapObject {
     }
 }
 
+/// `SimmMacros`' `DSIGN`: 1 for `a ≥ 0`, else −1.
+pub(crate) fn dsign(a: f64) -> i8 {
+    if a >= 0.0 { 1 } else { -1 }
+}
+
+/// The tangent-point pair OpenSim's cylinder and sphere take without a quadrant: of
+/// `(r1[i], r2[j])` the one whose directions `u1[i]`, `u2[j]` (unit, from the axis or centre)
+/// have the largest dot product, in OpenSim's order of comparisons.
+pub(crate) fn closest_pair(
+    r1: [Vec3; 2],
+    r2: [Vec3; 2],
+    u1: [Vec3; 2],
+    u2: [Vec3; 2],
+) -> (Vec3, Vec3) {
+    let dot1 = u1[0].dot(&u2[0]);
+    let dot2 = u1[0].dot(&u2[1]);
+    let dot3 = u1[1].dot(&u2[0]);
+    let dot4 = u1[1].dot(&u2[1]);
+    if dot1 > dot2 && dot1 > dot3 && dot1 > dot4 {
+        (r1[0], r2[0])
+    } else if dot2 > dot3 && dot2 > dot4 {
+        (r1[0], r2[1])
+    } else if dot3 > dot4 {
+        (r1[1], r2[0])
+    } else {
+        (r1[1], r2[1])
+    }
+}
+
 /// Parses OpenSim's `quadrant` (`all`, `x`, `+x`, `-x`, … in either case).
 pub(crate) fn parse_quadrant(text: &str) -> Option<Option<(usize, i8)>> {
     let t = text.trim();

@@ -11,7 +11,7 @@
 //! OpenSim has it).
 
 use super::cylinder::{closest_on_line, normalize_or_zero};
-use super::{Action, Wrapped};
+use super::{Action, Wrapped, closest_pair, dsign};
 use crate::spatial::Vec3;
 
 /// A sphere of OpenSim's `WrapSphere`.
@@ -19,10 +19,6 @@ use crate::spatial::Vec3;
 pub(crate) struct Sphere {
     /// Radius, m (> 0).
     pub radius: f64,
-}
-
-fn dsign(a: f64) -> i8 {
-    if a >= 0.0 { 1 } else { -1 }
 }
 
 /// The two tangent points from `p` in the plane of normal `n` (unit) through the centre.
@@ -79,16 +75,7 @@ impl Sphere {
         let [r2a, r2b] = tangents(p2, &n, radius);
         let unit = |v: &Vec3| normalize_or_zero(v).0;
         let (u1a, u1b, u2a, u2b) = (unit(&r1a), unit(&r1b), unit(&r2a), unit(&r2b));
-        let (j1, j2, j3, j4) = (u1a.dot(&u2a), u1a.dot(&u2b), u1b.dot(&u2a), u1b.dot(&u2b));
-        let (mut r1, mut r2) = if j1 > j2 && j1 > j3 && j1 > j4 {
-            (r1a, r2a)
-        } else if j2 > j3 && j2 > j4 {
-            (r1a, r2b)
-        } else if j3 > j4 {
-            (r1b, r2a)
-        } else {
-            (r1b, r2b)
-        };
+        let (mut r1, mut r2) = closest_pair([r1a, r1b], [r2a, r2b], [u1a, u1b], [u2a, u2b]);
         let mut action = Action::Wrapped;
         let mut far_side = false;
         if let Some((axis, sign)) = quadrant {
