@@ -5,12 +5,15 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
+use crate::constraint::Coupler;
 use crate::error::{OsimError, Result};
 use crate::evaluator::MtuEvaluator;
 use crate::function::Function;
 use crate::kinematics::Tree;
 use crate::params::MuscleParameters;
 use crate::spatial::{Transform, Vec3};
+use crate::wrap::CompiledWrapObject;
+use crate::wrap::path::PreparedWrap;
 
 /// How a coordinate moves its joint (OpenSim's `Coordinate::MotionType`). It decides whether
 /// a motion file's `inDegrees=yes` converts the coordinate: only rotational ones are.
@@ -105,7 +108,8 @@ pub struct Muscle {
     pub wrap_objects: Vec<String>,
 }
 
-/// A wrap object (cylinder, sphere, ellipsoid, torus, …), read but not used in computations.
+/// A wrap object: `WrapCylinder`, `WrapSphere` (computed), `WrapEllipsoid`, `WrapTorus` (read;
+/// a path over them is refused, [`OsimError::WrappingNotSupported`]).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct WrapObject {
     /// Name.
@@ -168,6 +172,8 @@ pub(crate) struct CompiledPoint {
 pub(crate) struct CompiledPath {
     /// The points.
     pub points: Vec<CompiledPoint>,
+    /// Its PathWraps, in order.
+    pub wraps: Vec<PreparedWrap>,
     /// `Some(reason)` when the path is not made of points (e.g. a `FunctionBasedPath`).
     pub unsupported: Option<String>,
 }
@@ -186,6 +192,9 @@ pub struct Model {
     pub(crate) muscles: Vec<Muscle>,
     pub(crate) paths: Vec<CompiledPath>,
     pub(crate) wrap_objects: Vec<WrapObject>,
+    /// The wrap objects ready for evaluation, in [`Model::wrap_objects`] order.
+    pub(crate) wraps: Vec<CompiledWrapObject>,
+    pub(crate) couplers: Vec<Coupler>,
     pub(crate) notes: Vec<String>,
     pub(crate) tree: Tree,
 }
@@ -297,12 +306,45 @@ impl Model {
         &self.wrap_objects
     }
 
-    /// The muscles whose paths use wrap objects (not supported yet), with those objects.
+    /// The muscles whose paths use wrap objects, with those objects.
     pub fn muscles_with_wrapping(&self) -> Vec<(&str, &[String])> {
         self.muscles
             .iter()
             .filter(|m| !m.wrap_objects.is_empty())
             .map(|m| (m.name.as_str(), m.wrap_objects.as_slice()))
+            .collect()
+    }
+
+    /// The coordinates a `CoordinateCouplerConstraint` drives, each with the coordinate it
+    /// follows: `(dependent, independent)` model indices.
+    pub fn coupled_coordinates(&self) -> Vec<(usize, usize)> {
+        self.couplers
+            .iter()
+            .map(|c| (c.dependent, c.independent))
+            .collect()
+    }
+
+    /// Sets every coordinate a `CoordinateCouplerConstraint` drives from the one it follows
+    /// (`q_d = s · f(q_i)`), as OpenSim's assembly does.
+    pub fn apply_couplers(&self, q: &mut [f64]) {
+        crate::constraint::apply(&self.couplers, q);
+    }
+
+    /// The muscles whose paths wrap over objects Impulso does not compute yet (ellipsoids,
+    /// tori), with those objects: [`Model::evaluator`] refuses them.
+    pub fn muscles_with_unsupported_wrapping(&self) -> Vec<(&str, Vec<&str>)> {
+        self.muscles
+            .iter()
+            .zip(&self.paths)
+            .filter_map(|(m, p)| {
+                let objects: Vec<&str> = p
+                    .wraps
+                    .iter()
+                    .filter(|w| self.wraps[w.object].surface.is_none())
+                    .map(|w| self.wrap_objects[w.object].name.as_str())
+                    .collect();
+                (!objects.is_empty()).then_some((m.name.as_str(), objects))
+            })
             .collect()
     }
 
@@ -312,20 +354,26 @@ impl Model {
         &self.notes
     }
 
-    /// The coordinates (model indices, in model order) a muscle's length can depend on
-    /// smoothly: those of the joints between its path's bodies, and those its moving points
-    /// follow. Every other moment arm of the muscle is exactly zero.
+    /// The independent coordinates (model indices, in model order) a muscle's length can
+    /// depend on smoothly: those of the joints between its path's bodies (path points and
+    /// wrap objects) and those its moving points follow. A coordinate a
+    /// `CoordinateCouplerConstraint` drives is folded into the one it follows (the moment arm
+    /// about that one includes its share, as OpenSim's `computeMomentArm`), and not listed.
+    /// Every other moment arm of the muscle is exactly zero (but see
+    /// [`MtuEvaluator::spans`] for paths with several PathWraps).
     pub fn spanned_coordinates(&self, muscle: &str) -> Result<Vec<usize>> {
         let m = self.require_muscle(muscle)?;
         Ok((0..self.coordinates.len())
+            .filter(|&c| !self.couplers.iter().any(|k| k.dependent == c))
             .filter(|&c| crate::evaluator::spans(self, &self.paths[m], c))
             .collect())
     }
 
     /// Prepares the evaluation of the lengths of `muscles` and of their moment arms about
     /// `coordinates` (names or OpenSim paths; either list may be empty). Fails when a name is
-    /// unknown, or when a muscle's path uses wrap objects or cannot be placed (unsupported
-    /// joint or path type, body not connected to ground).
+    /// unknown, or when a muscle's path wraps over a surface Impulso does not compute yet
+    /// (ellipsoid, sphere, torus) or cannot be placed (unsupported joint or path type, body
+    /// not connected to ground).
     pub fn evaluator<M: AsRef<str>, C: AsRef<str>>(
         &self,
         muscles: &[M],

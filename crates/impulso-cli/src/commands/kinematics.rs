@@ -22,7 +22,8 @@ use impulso_osim::{MotionType, PathPointKind};
 /// * `fit --model MODEL.osim -o kinematics.json`: from the exact path computation of the model,
 ///   on a grid over the DOFs each muscle spans;
 /// * `fit --muscle-analysis X_MuscleAnalysis_Length.sto --coordinates IK.mot -o kinematics.json`:
-///   from OpenSim MuscleAnalysis results of a trial (for models with wrapping surfaces);
+///   from OpenSim MuscleAnalysis results of a trial (for models with wrap surfaces Impulso
+///   does not compute: ellipsoids, tori);
 /// * `eval kinematics.json --coordinates IK.mot -o DIR`: MuscleAnalysis-style files, as
 ///   `impulso mtu` writes them;
 /// * `import-ceinms-rt SplineCoeff/ -o kinematics.json`: CEINMS-RT coefficient files.
@@ -73,8 +74,8 @@ struct FitArgs {
     /// The kinematics file to write (JSON).
     #[arg(short = 'o', long = "output")]
     output: PathBuf,
-    /// Muscles, comma separated (default: every muscle of the model whose path has no
-    /// wrapping and spans 1 to 4 coordinates).
+    /// Muscles, comma separated (default: every muscle of the model that spans 1 to 4
+    /// independent coordinates, but those over ellipsoids or tori).
     #[arg(long, value_delimiter = ',')]
     muscles: Vec<String>,
     /// Intervals per coordinate (model fits).
@@ -221,6 +222,15 @@ fn eval(args: &EvalArgs) -> Result<()> {
     let trial = evaluate_trial(&kinematics, &angles)
         .with_context(|| format!("{}", args.coordinates.display()))?;
     let mut err = std::io::stderr().lock();
+    if !trial.held_at_zero.is_empty() {
+        writeln!(
+            err,
+            "note: {}: {} DOF(s) of the splines are not in the file and are held at 0 rad (the model's default joint angle, as impulso mtu holds missing coordinates at their default): {}",
+            args.coordinates.display(),
+            trial.held_at_zero.len(),
+            trial.held_at_zero.join(", ")
+        )?;
+    }
     for (dof, count) in &trial.clamp_counts {
         if count.total() > 0 {
             writeln!(
@@ -278,14 +288,15 @@ fn fit_model(model_path: &Path, args: &FitArgs) -> Result<()> {
     }
     let muscles: Vec<String> = if args.muscles.is_empty() {
         let mut chosen = Vec::new();
+        let unsupported = model.muscles_with_unsupported_wrapping();
         for m in model.muscles() {
             let spans = model.spanned_coordinates(&m.name)?.len();
-            if !m.wrap_objects.is_empty() {
+            if let Some((_, objects)) = unsupported.iter().find(|(u, _)| *u == m.name) {
                 writeln!(
                     err,
-                    "warning: {} wraps over {}: not supported yet, skipped",
+                    "warning: {} wraps over {} (ellipsoids and tori are not supported yet), skipped",
                     m.name,
-                    m.wrap_objects.join(", ")
+                    objects.join(", ")
                 )?;
             } else if !(1..=4).contains(&spans) {
                 writeln!(
