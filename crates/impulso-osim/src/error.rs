@@ -73,11 +73,11 @@ pub enum OsimError {
         available: String,
     },
 
-    /// Paths that wrap over surfaces Impulso does not compute yet (`WrapEllipsoid`,
-    /// `WrapTorus`; cylinders and spheres are computed): refused rather than return lengths
-    /// that ignore the surfaces.
+    /// Paths that wrap over surfaces Impulso does not compute yet (`WrapTorus`; cylinders,
+    /// spheres and ellipsoids are computed): refused rather than return lengths that ignore
+    /// the surfaces.
     #[error(
-        "{}: wrapping over ellipsoids and tori is not supported yet (cylinders and spheres are); these muscle paths use them: {listing}",
+        "{}: wrapping over tori is not supported yet (cylinders, spheres and ellipsoids are); these muscle paths use them: {listing}",
         path.display()
     )]
     WrappingNotSupported {

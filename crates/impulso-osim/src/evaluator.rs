@@ -301,6 +301,7 @@ impl MtuEvaluator {
                         }
                     },
                     range: w.range,
+                    method: w.method,
                 })
                 .collect();
             let mut prepared = PreparedPath {

@@ -108,8 +108,8 @@ pub struct Muscle {
     pub wrap_objects: Vec<String>,
 }
 
-/// A wrap object: `WrapCylinder`, `WrapSphere` (computed), `WrapEllipsoid`, `WrapTorus` (read;
-/// a path over them is refused, [`OsimError::WrappingNotSupported`]).
+/// A wrap object: `WrapCylinder`, `WrapSphere`, `WrapEllipsoid` (computed), `WrapTorus` (read;
+/// a path over it is refused, [`OsimError::WrappingNotSupported`]).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct WrapObject {
     /// Name.
@@ -330,8 +330,7 @@ impl Model {
         crate::constraint::apply(&self.couplers, q);
     }
 
-    /// The muscles whose paths wrap over objects Impulso does not compute yet (ellipsoids,
-    /// tori), with those objects: [`Model::evaluator`] refuses them.
+    /// The muscles whose paths wrap over objects Impulso does not compute yet (tori), with those objects: [`Model::evaluator`] refuses them.
     pub fn muscles_with_unsupported_wrapping(&self) -> Vec<(&str, Vec<&str>)> {
         self.muscles
             .iter()
@@ -372,7 +371,7 @@ impl Model {
     /// Prepares the evaluation of the lengths of `muscles` and of their moment arms about
     /// `coordinates` (names or OpenSim paths; either list may be empty). Fails when a name is
     /// unknown, or when a muscle's path wraps over a surface Impulso does not compute yet
-    /// (ellipsoid, sphere, torus) or cannot be placed (unsupported joint or path type, body
+    /// (a torus) or cannot be placed (unsupported joint or path type, body
     /// not connected to ground).
     pub fn evaluator<M: AsRef<str>, C: AsRef<str>>(
         &self,

@@ -23,7 +23,7 @@ use impulso_osim::{MotionType, PathPointKind};
 ///   on a grid over the DOFs each muscle spans;
 /// * `fit --muscle-analysis X_MuscleAnalysis_Length.sto --coordinates IK.mot -o kinematics.json`:
 ///   from OpenSim MuscleAnalysis results of a trial (for models with wrap surfaces Impulso
-///   does not compute: ellipsoids, tori);
+///   does not compute: tori);
 /// * `eval kinematics.json --coordinates IK.mot -o DIR`: MuscleAnalysis-style files, as
 ///   `impulso mtu` writes them;
 /// * `import-ceinms-rt SplineCoeff/ -o kinematics.json`: CEINMS-RT coefficient files.
@@ -75,7 +75,7 @@ struct FitArgs {
     #[arg(short = 'o', long = "output")]
     output: PathBuf,
     /// Muscles, comma separated (default: every muscle of the model that spans 1 to 4
-    /// independent coordinates, but those over ellipsoids or tori).
+    /// independent coordinates, but those over tori).
     #[arg(long, value_delimiter = ',')]
     muscles: Vec<String>,
     /// Intervals per coordinate (model fits).
@@ -294,7 +294,7 @@ fn fit_model(model_path: &Path, args: &FitArgs) -> Result<()> {
             if let Some((_, objects)) = unsupported.iter().find(|(u, _)| *u == m.name) {
                 writeln!(
                     err,
-                    "warning: {} wraps over {} (ellipsoids and tori are not supported yet), skipped",
+                    "warning: {} wraps over {} (tori are not supported yet), skipped",
                     m.name,
                     objects.join(", ")
                 )?;

@@ -19,9 +19,9 @@ use impulso_osim::{Model, MotionType, motion::Motion};
 /// inDegrees=yes; coordinates missing from the motion keep the model's default value, and
 /// locked ones are held at it (as OpenSim does); both are reported; coordinates a
 /// CoordinateCouplerConstraint drives (Rajagopal's patellae) are computed from the one they
-/// follow when missing. Paths over wrap cylinders are computed as OpenSim does; those over
-/// ellipsoids or tori are not supported yet: they are named and skipped (an error if
-/// asked for with --muscles).
+/// follow when missing. Paths over wrap cylinders, spheres and ellipsoids are computed as
+/// OpenSim does; those over tori are not supported yet: they are named and skipped (an error
+/// if asked for with --muscles).
 ///
 /// `impulso mtu params --model MODEL.osim [--json]` lists the muscle parameters instead.
 #[derive(Debug, clap::Args)]
@@ -50,8 +50,7 @@ struct LengthArgs {
     /// file is written (docs/reliability.md).
     #[arg(short = 'o', long = "output", required = true)]
     output: Option<PathBuf>,
-    /// Muscles, comma separated (default: every muscle of the model, but those over ellipsoids,
-    /// or tori).
+    /// Muscles, comma separated (default: every muscle of the model, but those over tori).
     #[arg(long, value_delimiter = ',')]
     muscles: Vec<String>,
     /// Coordinates to write moment arms about, comma separated (default: every coordinate the
@@ -121,7 +120,7 @@ fn run_lengths(args: LengthArgs) -> Result<()> {
                 .collect();
             writeln!(
                 err,
-                "warning: {} muscle(s) wrap over ellipsoids or tori, which are not supported yet; they are skipped: {}",
+                "warning: {} muscle(s) wrap over tori, which are not supported yet; they are skipped: {}",
                 wrapping.len(),
                 listing.join("; ")
             )?;
@@ -447,18 +446,18 @@ mod tests {
     }
 
     #[test]
-    fn wrapped_paths_are_computed_and_ellipsoids_skipped_by_default_and_refused_by_name() {
+    fn wrapped_paths_are_computed_and_tori_skipped_by_default_and_refused_by_name() {
         let dir = tempfile::tempdir().unwrap();
         let cylinder = fixtures().join("osim/joints_and_functions.osim");
-        // The same model with its wrap cylinder made an ellipsoid.
+        // The same model with its wrap cylinder made a torus.
         let text = std::fs::read_to_string(&cylinder).unwrap();
         let start = text.find("<WrapCylinder name=\"calf\">").unwrap();
         let end = text.find("</WrapCylinder>").unwrap() + "</WrapCylinder>".len();
-        let ellipsoid = dir.path().join("ellipsoid.osim");
+        let torus = dir.path().join("torus.osim");
         std::fs::write(
-            &ellipsoid,
+            &torus,
             format!(
-                "{}<WrapEllipsoid name=\"calf\"><dimensions>0.04 0.04 0.2</dimensions></WrapEllipsoid>{}",
+                "{}<WrapTorus name=\"calf\"><inner_radius>0.01</inner_radius><outer_radius>0.05</outer_radius></WrapTorus>{}",
                 &text[..start],
                 &text[end..]
             ),
@@ -506,14 +505,14 @@ mod tests {
         let slide =
             impulso_io::read_storage(out.join("trial_MuscleAnalysis_MomentArm_slide.sto")).unwrap();
         assert!(slide.series.column("ankle_toe").unwrap()[0] != 0.0);
-        run_with(&ellipsoid, None).unwrap();
+        run_with(&torus, None).unwrap();
         assert_eq!(
             names(),
             ["hip_knee", "ankle_toe", "arm_chain", "planar", "to_block"]
         );
-        let err = format!("{:#}", run_with(&ellipsoid, Some("wrapped")).unwrap_err());
+        let err = format!("{:#}", run_with(&torus, Some("wrapped")).unwrap_err());
         assert!(
-            err.contains("not supported yet") && err.contains("wrapped (WrapEllipsoid 'calf')"),
+            err.contains("not supported yet") && err.contains("wrapped (WrapTorus 'calf')"),
             "{err}"
         );
     }

@@ -49,7 +49,7 @@ struct NewArgs {
     #[arg(long, value_delimiter = ',')]
     dofs: Vec<String>,
     /// The muscles, comma separated (default: gait2392's 34 right-leg MTUs, or every muscle
-    /// that spans one of the DOFs, but those over ellipsoids or tori).
+    /// that spans one of the DOFs, but those over tori).
     #[arg(long, value_delimiter = ',')]
     muscles: Vec<String>,
     /// The tendon model.

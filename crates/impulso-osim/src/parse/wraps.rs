@@ -9,9 +9,10 @@ use crate::function::function_property;
 use crate::model::WrapObject;
 use crate::spatial::Transform;
 use crate::wrap::cylinder::Cylinder;
+use crate::wrap::ellipsoid::Ellipsoid;
 use crate::wrap::path::PreparedWrap;
 use crate::wrap::sphere::Sphere;
-use crate::wrap::{CompiledWrapObject, Surface, parse_quadrant};
+use crate::wrap::{CompiledWrapObject, Method, Surface, parse_quadrant};
 use crate::xml::{child, child_text, component_path, last_segment, name_of, set_members, tag};
 
 /// The wrap object classes of OpenSim 4.6, with the dimensions each must have positive.
@@ -27,20 +28,6 @@ const REMOVED_CLASSES: [&str; 3] = [
     "WrapCylinderObst",
     "WrapSphereObst",
     "WrapDoubleCylinderObst",
-];
-
-/// OpenSim's PathWrap `method` names.
-const METHODS: [&str; 10] = [
-    "hybrid",
-    "Hybrid",
-    "HYBRID",
-    "midpoint",
-    "Midpoint",
-    "MIDPOINT",
-    "axial",
-    "Axial",
-    "AXIAL",
-    "Unassigned",
 ];
 
 impl Builder<'_, '_> {
@@ -145,6 +132,12 @@ impl Builder<'_, '_> {
             "WrapSphere" => Some(Surface::Sphere(Sphere {
                 radius: self.src.number_child(node, "radius", &what, 0.05)?,
             })),
+            "WrapEllipsoid" => Some(Surface::Ellipsoid(Ellipsoid {
+                radii: self
+                    .src
+                    .fixed_child(node, "dimensions", &what, [0.05; 3])?
+                    .into(),
+            })),
             _ => None,
         };
         Ok((
@@ -195,14 +188,15 @@ impl Builder<'_, '_> {
                         format!("{what}: wrap object '{object}' is not in the model"),
                     )
                 })?;
-            if let Some(method) = child_text(wrap, "method")
-                && !METHODS.contains(&method.trim())
-            {
-                return Err(self.src.error(
-                    wrap,
-                    format!("{what}: method '{method}' is none of hybrid, midpoint, axial"),
-                ));
-            }
+            let method = match child_text(wrap, "method") {
+                None => Method::Hybrid,
+                Some(text) => Method::parse(text).ok_or_else(|| {
+                    self.src.error(
+                        wrap,
+                        format!("{what}: method '{text}' is none of hybrid, midpoint, axial"),
+                    )
+                })?,
+            };
             let range = self.src.fixed_child(wrap, "range", &what, [-1.0, -1.0])?;
             let n = n_points as f64;
             let bad = range.iter().any(|r| r.fract() != 0.0 || *r > n)
@@ -232,6 +226,7 @@ impl Builder<'_, '_> {
             wraps.push(PreparedWrap {
                 object: index,
                 range: [start, end],
+                method,
             });
         }
         Ok((names, wraps))

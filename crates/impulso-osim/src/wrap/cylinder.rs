@@ -21,7 +21,7 @@
 //!    the lines to the end points are tangent to the helix within 0.1°, probing the helix at
 //!    its first and last 2 mm samples.
 
-use super::{Action, Wrapped, closest_pair, dsign};
+use super::{Action, ROUNDOFF_ERROR, Wrapped, closest_pair, dsign};
 use crate::spatial::Vec3;
 
 /// `TANGENCY_THRESHOLD`: 0.1° in radians.
@@ -30,8 +30,6 @@ const TANGENCY_THRESHOLD: f64 = 0.1 * std::f64::consts::PI / 180.0;
 const MAX_ITERATIONS: usize = 100;
 /// `WrapMath`'s `LINE_EPSILON`.
 const LINE_EPSILON: f64 = 1e-5;
-/// `SimmMacros`' `ROUNDOFF_ERROR`.
-const ROUNDOFF_ERROR: f64 = 2e-13;
 /// The helix sampling step OpenSim uses for display and refinement, m.
 const SEGMENT: f64 = 0.002;
 

@@ -1,19 +1,50 @@
 //! Wrap objects and the wrapping of muscle paths over them, as OpenSim 4.6 computes them.
 //!
-//! * [`cylinder`]: `WrapCylinder::wrapLine`; [`sphere`]: `WrapSphere::wrapLine` (ellipsoids and
-//!   tori are not computed yet);
+//! * [`cylinder`]: `WrapCylinder::wrapLine`; [`sphere`]: `WrapSphere::wrapLine`;
+//!   [`ellipsoid`]: `WrapEllipsoid::wrapLine` with the PathWrap's method (tori are not computed
+//!   yet);
 //! * [`path`]: `GeometryPath::applyWrapObjects` — every PathWrap of a path in turn, each
 //!   trying every segment of its range and keeping the mandatory wrap or the one that
 //!   lengthens the path least, with up to 8 passes over the PathWraps while the path length
 //!   changes by 0.5 mm or more.
 
 pub(crate) mod cylinder;
+pub(crate) mod ellipsoid;
 pub(crate) mod path;
 pub(crate) mod sphere;
 
 use crate::spatial::{Transform, Vec3};
 use cylinder::Cylinder;
+use ellipsoid::Ellipsoid;
 use sphere::Sphere;
+
+/// `SimmMacros`' `ROUNDOFF_ERROR` (of `EQUAL_WITHIN_ERROR`).
+pub(crate) const ROUNDOFF_ERROR: f64 = 2e-13;
+
+/// `PathWrap::WrapMethod`: how an ellipsoid finds the side the path passes (the other
+/// surfaces ignore it).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub(crate) enum Method {
+    /// `hybrid` (OpenSim's default, and what `Unassigned` means).
+    #[default]
+    Hybrid,
+    /// `midpoint`.
+    Midpoint,
+    /// `axial`.
+    Axial,
+}
+
+impl Method {
+    /// Parses OpenSim's method names (`hybrid`, `Hybrid`, `HYBRID`, … and `Unassigned`).
+    pub(crate) fn parse(text: &str) -> Option<Method> {
+        match text.trim() {
+            "hybrid" | "Hybrid" | "HYBRID" | "Unassigned" => Some(Method::Hybrid),
+            "midpoint" | "Midpoint" | "MIDPOINT" => Some(Method::Midpoint),
+            "axial" | "Axial" | "AXIAL" => Some(Method::Axial),
+            _ => None,
+        }
+    }
+}
 
 /// `WrapObject::WrapAction`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -46,6 +77,8 @@ pub(crate) enum Surface {
     Cylinder(Cylinder),
     /// `WrapSphere`.
     Sphere(Sphere),
+    /// `WrapEllipsoid`.
+    Ellipsoid(Ellipsoid),
 }
 
 /// A wrap object ready for evaluation.
@@ -66,13 +99,15 @@ pub(crate) struct CompiledWrapObject {
 
 impl CompiledWrapObject {
     /// `WrapObject::wrapPathSegment`: wraps the segment `p1 → p2` (ground) with the object's
-    /// frame at `x_gw` in ground; the tangent points are returned in ground.
+    /// frame at `x_gw` in ground by the PathWrap's `method`; the tangent points are returned
+    /// in ground.
     pub(crate) fn wrap_segment(
         &self,
         x_gw: &Transform,
         p1: &Vec3,
         p2: &Vec3,
         single: bool,
+        method: Method,
     ) -> (Action, Option<Wrapped>) {
         let Some(surface) = &self.surface else {
             return (Action::NoWrap, None);
@@ -83,6 +118,7 @@ impl CompiledWrapObject {
         let (action, wrapped) = match surface {
             Surface::Cylinder(c) => c.wrap_line(&q1, &q2, self.quadrant, single),
             Surface::Sphere(s) => s.wrap_line(&q1, &q2, self.quadrant),
+            Surface::Ellipsoid(e) => e.wrap_line(&q1, &q2, self.quadrant, method),
         };
         let wrapped = wrapped.map(|w| Wrapped {
             r1: x_gw.apply(&w.r1),
@@ -120,6 +156,26 @@ pub(crate) fn closest_pair(
     } else {
         (r1[1], r2[1])
     }
+}
+
+/// Where the segment `p2 + l·(p1 − p2)`, `l ∈ (0, 1)`, crosses the surface of the ellipsoid of
+/// semi-axes `a` centred at the origin (a sphere: all three equal), as the sphere and the
+/// ellipsoid of OpenSim solve it: `(l₁, l₂)` with `l₁ ≥ l₂`, `None` when the line misses or
+/// either crossing lies outside the segment.
+pub(crate) fn segment_crossings(p1: &Vec3, p2: &Vec3, a: &Vec3) -> Option<(f64, f64)> {
+    let f1 = (p1 - p2).component_div(a);
+    let f2 = p2.component_div(a);
+    let aa = f1.dot(&f1);
+    let bb = 2.0 * f1.dot(&f2);
+    let cc = f2.dot(&f2) - 1.0;
+    let disc = bb * bb - 4.0 * aa * cc;
+    if disc < 0.0 {
+        return None;
+    }
+    let l1 = (-bb + disc.sqrt()) / (2.0 * aa);
+    let l2 = (-bb - disc.sqrt()) / (2.0 * aa);
+    let inside = |l: f64| 0.0 < l && l < 1.0;
+    (inside(l1) && inside(l2)).then_some((l1, l2))
 }
 
 /// Parses OpenSim's `quadrant` (`all`, `x`, `+x`, `-x`, … in either case).

@@ -26,7 +26,7 @@
 //! computations and the points where the tension is applied use where it is now. With one
 //! PathWrap both are the same.
 
-use super::{Action, CompiledWrapObject, Wrapped};
+use super::{Action, CompiledWrapObject, Method, Wrapped};
 use crate::spatial::{Transform, Vec3};
 
 /// Passes over the PathWraps of a path with more than one.
@@ -50,6 +50,8 @@ pub(crate) struct PreparedWrap {
     pub object: usize,
     /// First and last path point (0-based, inclusive) of its range.
     pub range: [usize; 2],
+    /// Its `method` (read by ellipsoids).
+    pub method: Method,
 }
 
 /// Per-frame storage of a path's wrapping, sized once.
@@ -237,7 +239,7 @@ impl PathGeometry<'_> {
                 continue;
             }
             let (p1, p2) = (self.fresh(s, a), self.fresh(s, b));
-            let (action, wrapped) = object.wrap_segment(x_gw, &p1, &p2, single);
+            let (action, wrapped) = object.wrap_segment(x_gw, &p1, &p2, single, wrap.method);
             s.result[i] = action;
             match (action, wrapped) {
                 (Action::Mandatory, Some(wrapped)) => {

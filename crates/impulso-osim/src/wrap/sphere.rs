@@ -11,7 +11,7 @@
 //! OpenSim has it).
 
 use super::cylinder::{closest_on_line, normalize_or_zero};
-use super::{Action, Wrapped, closest_pair, dsign};
+use super::{Action, Wrapped, closest_pair, dsign, segment_crossings};
 use crate::spatial::Vec3;
 
 /// A sphere of OpenSim's `WrapSphere`.
@@ -48,20 +48,10 @@ impl Sphere {
         if p1.norm() < radius || p2.norm() < radius {
             return (Action::InsideRadius, None);
         }
+        if segment_crossings(p1, p2, &Vec3::repeat(radius)).is_none() {
+            return (Action::NoWrap, None);
+        }
         let ri = p1 - p2;
-        let mp = -p2;
-        let a = ri.dot(&ri);
-        let b = -2.0 * mp.dot(&ri);
-        let c = mp.dot(&mp) - radius * radius;
-        let disc = b * b - 4.0 * a * c;
-        if disc < 0.0 {
-            return (Action::NoWrap, None);
-        }
-        let l1 = (-b + disc.sqrt()) / (2.0 * a);
-        let l2 = (-b - disc.sqrt()) / (2.0 * a);
-        if !(0.0 < l1 && l1 < 1.0 && 0.0 < l2 && l2 < 1.0) || l1 < l2 {
-            return (Action::NoWrap, None);
-        }
         let p1p2 = normalize_or_zero(&ri).0;
         let np2 = normalize_or_zero(p2).0;
         let hp2 = p1p2.cross(&np2);

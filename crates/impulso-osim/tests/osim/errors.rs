@@ -135,22 +135,22 @@ const PATH_WRAP: &str =
     "<PathWrap name=\"w\"><socket_wrap_object>calf_cyl</socket_wrap_object></PathWrap>";
 
 #[test]
-fn wrapping_over_surfaces_not_computed_yet_is_refused_by_name() {
+fn wrapping_over_tori_is_refused_by_name() {
     let text = with_wrap(
-        "<WrapEllipsoid name=\"calf_ell\"><dimensions>0.05 0.04 0.2</dimensions></WrapEllipsoid>",
-        "<PathWrap name=\"w\"><wrap_object>calf_ell</wrap_object></PathWrap>",
+        "<WrapTorus name=\"calf_tor\"><inner_radius>0.01</inner_radius><outer_radius>0.05</outer_radius></WrapTorus>",
+        "<PathWrap name=\"w\"><wrap_object>calf_tor</wrap_object></PathWrap>",
     );
     let model = Model::parse(&text, "wrap.osim").unwrap();
-    let ellipsoids: Vec<_> = model
+    let tori: Vec<_> = model
         .wrap_objects()
         .iter()
-        .filter(|w| w.class == "WrapEllipsoid")
+        .filter(|w| w.class == "WrapTorus")
         .collect();
-    assert_eq!(ellipsoids.len(), 1);
-    assert_eq!(ellipsoids[0].body, "tibia_r");
+    assert_eq!(tori.len(), 1);
+    assert_eq!(tori[0].body, "tibia_r");
     assert_eq!(
         model.muscles_with_wrapping(),
-        vec![("soleus_r", &["calf_ell".to_string()][..])]
+        vec![("soleus_r", &["calf_tor".to_string()][..])]
     );
     let err = model
         .evaluator(&["tib_ant_r", "soleus_r"], &["ankle_angle_r"])
@@ -160,13 +160,28 @@ fn wrapping_over_surfaces_not_computed_yet_is_refused_by_name() {
         matches!(&err, OsimError::WrappingNotSupported { muscles, .. } if muscles == &["soleus_r"])
     );
     assert!(
-        message.contains("soleus_r (WrapEllipsoid 'calf_ell')"),
+        message.contains("soleus_r (WrapTorus 'calf_tor')"),
         "{message}"
     );
     assert!(model.evaluator(&["tib_ant_r"], &["ankle_angle_r"]).is_ok());
-    // A cylinder is computed.
+    // A cylinder and an ellipsoid (by each method) are computed.
     let model = Model::parse(&with_wrap(CYLINDER, PATH_WRAP), "wrap.osim").unwrap();
     assert!(model.evaluator(&["soleus_r"], &["ankle_angle_r"]).is_ok());
+    for method in ["hybrid", "midpoint", "axial"] {
+        let text = with_wrap(
+            "<WrapEllipsoid name=\"calf_ell\"><dimensions>0.05 0.04 0.2</dimensions></WrapEllipsoid>",
+            &format!(
+                "<PathWrap name=\"w\"><wrap_object>calf_ell</wrap_object><method>{method}</method></PathWrap>"
+            ),
+        );
+        let model = Model::parse(&text, "wrap.osim").unwrap();
+        let mut evaluator = model.evaluator(&["soleus_r"], &["ankle_angle_r"]).unwrap();
+        let frame = evaluator.evaluate(&model.default_coordinates()).unwrap();
+        assert!(
+            frame.length(0).is_finite() && frame.length(0) > 0.0,
+            "{method}"
+        );
+    }
 }
 
 #[test]
@@ -186,6 +201,13 @@ fn bad_wrap_objects_and_path_wraps_are_clear_errors() {
                 "",
             ),
             "wrap object 'e': <dimensions> must be positive, found 0",
+        ),
+        (
+            with_wrap(
+                "<WrapEllipsoid name=\"e\"><dimensions>0.05 0.2</dimensions></WrapEllipsoid>",
+                "",
+            ),
+            "wrap object 'e': <dimensions> must hold 3 numbers, found 2",
         ),
         (
             with_wrap(CYLINDER, &PATH_WRAP.replace("calf_cyl", "nowhere")),

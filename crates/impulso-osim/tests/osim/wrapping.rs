@@ -41,13 +41,15 @@ fn compare(model: &Model, csv: &str) -> Comparison {
         .iter()
         .filter_map(|h| h.strip_prefix("q_").map(str::to_string))
         .collect();
-    let columns = [
-        "hip_flexion_r",
-        "hip_adduction_r",
-        "hip_rotation_r",
-        "knee_angle_r",
-        "ankle_angle_r",
-    ];
+    // The coordinates of the moment arms, in the order they first appear.
+    let mut columns: Vec<&str> = Vec::new();
+    for h in headers {
+        if let Some((_, c)) = h.strip_prefix("MA_").and_then(|h| h.split_once("__"))
+            && !columns.contains(&c)
+        {
+            columns.push(c);
+        }
+    }
     let mut evaluator = model.evaluator(&muscles, &columns).unwrap();
     let q_columns: Vec<(usize, Vec<f64>)> = given
         .iter()
@@ -186,6 +188,13 @@ fn run(name: &str, csv: &str) {
             misses[0].error
         );
     }
+}
+
+/// arm26: the triceps' long head and the biceps' long head over WrapEllipsoids (hybrid, with
+/// quadrants z and −y; the long triceps also over two cylinders), at 1000 random poses.
+#[test]
+fn arm26_random_poses_match_opensim() {
+    run("arm26", "arm26_random.csv");
 }
 
 #[test]
