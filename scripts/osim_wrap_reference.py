@@ -21,7 +21,10 @@ arm26_random.csv (1000 random shoulder/elbow poses, every muscle). And
 sphere_all.osim, sphere_minus_x.osim with sphere_all_random.csv, sphere_minus_x_random.csv:
 fixtures/osim/joints_and_functions.osim with its wrap cylinder made a WrapSphere (quadrant all,
 and -x); 500 random knee/ankle/hip poses each, the wrapped muscle's length and moment arms, and
-`wraps` (1 when OpenSim's path holds the tangent points). Also
+`wraps` (1 when OpenSim's path holds the tangent points). Likewise ellipsoid_hybrid_all,
+ellipsoid_midpoint_minus_x, ellipsoid_axial_minus_x (.osim and _random.csv): a rotated
+WrapEllipsoid (0.04 0.06 0.03) by each PathWrap method, quadrant all or -x
+(`python scripts/osim_wrap_reference.py --surfaces` writes only these and the spheres). Also
 fixtures/rajagopal-walk/grf_walk_vy.mot: the time and the two vertical forces of
 rajagopal-walk/grf_walk.mot, every 10th row, unchanged text (for `impulso stances --foot`).
 
@@ -200,26 +203,25 @@ def trim_grf(shared):
     print(f"{target}: {len(body) - 1} rows")
 
 
-def sphere_references():
+def surface_references(variants):
+    """Each (name, wrap object XML, PathWrap method, seed offset): the wrapped muscle of
+    fixtures/osim/joints_and_functions.osim over that object, at 500 random poses."""
     with open(os.path.join(ROOT, "fixtures", "osim", "joints_and_functions.osim")) as f:
         text = f.read()
     start = text.index('<WrapCylinder name="calf">')
     end = text.index("</WrapCylinder>") + len("</WrapCylinder>")
     coords = ["hip_x", "knee", "ankle"]
-    for name, quadrant in [("sphere_all", "all"), ("sphere_minus_x", "-x")]:
-        sphere = (
-            '<WrapSphere name="calf"><xyz_body_rotation>0 0 0</xyz_body_rotation>'
-            f"<translation>0.01 -0.2 0</translation><quadrant>{quadrant}</quadrant>"
-            "<radius>0.05</radius></WrapSphere>"
-        )
+    for name, surface, method, offset in variants:
         path = os.path.join(OUT, f"{name}.osim")
         with open(path, "w") as f:
-            f.write(text[:start] + sphere + text[end:])
+            model_text = text[:start] + surface + text[end:]
+            model_text = model_text.replace("<method>hybrid</method>", f"<method>{method}</method>")
+            f.write(model_text)
         model = osim.Model(path)
         state = model.initSystem()
         muscle = model.getMuscles().get("wrapped")
         cs = model.getCoordinateSet()
-        rng = random.Random(SEED + 20 + len(quadrant))
+        rng = random.Random(SEED + offset)
         rows = []
         for _ in range(500):
             pose = {c: round(rng.uniform(cs.get(c).getRangeMin(), cs.get(c).getRangeMax()), 6) for c in coords}
@@ -239,16 +241,44 @@ def sphere_references():
         print(f"{csv_path}: {len(rows)} poses, {sum(int(r[-1]) for r in rows)} wrapped")
 
 
+def sphere(quadrant):
+    return (
+        '<WrapSphere name="calf"><xyz_body_rotation>0 0 0</xyz_body_rotation>'
+        f"<translation>0.01 -0.2 0</translation><quadrant>{quadrant}</quadrant>"
+        "<radius>0.05</radius></WrapSphere>"
+    )
+
+
+def ellipsoid(quadrant):
+    return (
+        '<WrapEllipsoid name="calf"><xyz_body_rotation>0.3 -0.2 0.5</xyz_body_rotation>'
+        f"<translation>0.01 -0.2 0</translation><quadrant>{quadrant}</quadrant>"
+        "<dimensions>0.04 0.06 0.03</dimensions></WrapEllipsoid>"
+    )
+
+
+SURFACES = [
+    ("sphere_all", sphere("all"), "hybrid", 20 + 3),
+    ("sphere_minus_x", sphere("-x"), "hybrid", 20 + 2),
+    ("ellipsoid_hybrid_all", ellipsoid("all"), "hybrid", 30),
+    ("ellipsoid_midpoint_minus_x", ellipsoid("-x"), "midpoint", 31),
+    ("ellipsoid_axial_minus_x", ellipsoid("-x"), "axial", 32),
+]
+
+
 def leg(name):
     return name.endswith("_r")
 
 
 def main():
     osim.Logger.setLevelString("error")
+    if sys.argv[1:] == ["--surfaces"]:
+        surface_references(SURFACES)
+        return
     shared = sys.argv[1] if len(sys.argv) > 1 else os.path.join(ROOT, "..", "shared", "data")
     os.makedirs(OUT, exist_ok=True)
     trim_grf(shared)
-    sphere_references()
+    surface_references(SURFACES)
     models = [
         ("Rajagopal2016", os.path.join(shared, "opensim-models/Models/Rajagopal/Rajagopal2016.osim")),
         ("subject_scaled_walk", os.path.join(shared, "rajagopal-walk/subject_scaled_walk.osim")),

@@ -307,11 +307,10 @@ fn a_coupled_column_of_a_file_in_degrees_stays_in_radians() {
     assert_eq!(motion.coupled, ["knee_angle_l_beta"]);
 }
 
-/// A path over a `WrapSphere` (quadrant all, and −x): `fixtures/osim/joints_and_functions.osim`
-/// with its cylinder made a sphere, 500 random hip/knee/ankle poses each, against OpenSim 4.6.
-#[test]
-fn sphere_paths_match_opensim() {
-    for name in ["sphere_all", "sphere_minus_x"] {
+/// The wrapped muscle of `fixtures/osim/joints_and_functions.osim` over another surface, 500
+/// random hip/knee/ankle poses each, against OpenSim 4.6 to the reference's rounding.
+fn single_surface_matches_opensim(names: &[&str]) {
+    for &name in names {
         let model = model(name);
         let table = read_table(fixtures().join(format!("osim/wrap/{name}_random.csv"))).unwrap();
         let coordinates = ["hip_x", "knee", "ankle"];
@@ -352,4 +351,22 @@ fn sphere_paths_match_opensim() {
             "{name}: {worst_length:e}, {worst_arm:e}"
         );
     }
+}
+
+/// A path over a `WrapSphere` (quadrant all, and −x): `fixtures/osim/joints_and_functions.osim`
+/// with its cylinder made a sphere.
+#[test]
+fn sphere_paths_match_opensim() {
+    single_surface_matches_opensim(&["sphere_all", "sphere_minus_x"]);
+}
+
+/// A path over a rotated `WrapEllipsoid` (0.04 0.06 0.03) by each PathWrap method: hybrid
+/// (quadrant all), midpoint and axial (−x).
+#[test]
+fn ellipsoid_paths_match_opensim_by_each_method() {
+    single_surface_matches_opensim(&[
+        "ellipsoid_hybrid_all",
+        "ellipsoid_midpoint_minus_x",
+        "ellipsoid_axial_minus_x",
+    ]);
 }
