@@ -330,7 +330,8 @@ impl Model {
         crate::constraint::apply(&self.couplers, q);
     }
 
-    /// The muscles whose paths wrap over objects Impulso does not compute yet (tori), with those objects: [`Model::evaluator`] refuses them.
+    /// The muscles whose paths wrap over objects Impulso does not compute yet (tori), with
+    /// those objects: [`Model::evaluator`] refuses them.
     pub fn muscles_with_unsupported_wrapping(&self) -> Vec<(&str, Vec<&str>)> {
         self.muscles
             .iter()
@@ -371,8 +372,8 @@ impl Model {
     /// Prepares the evaluation of the lengths of `muscles` and of their moment arms about
     /// `coordinates` (names or OpenSim paths; either list may be empty). Fails when a name is
     /// unknown, or when a muscle's path wraps over a surface Impulso does not compute yet
-    /// (a torus) or cannot be placed (unsupported joint or path type, body
-    /// not connected to ground).
+    /// (a torus) or cannot be placed (unsupported joint or path type, body not connected to
+    /// ground).
     pub fn evaluator<M: AsRef<str>, C: AsRef<str>>(
         &self,
         muscles: &[M],
