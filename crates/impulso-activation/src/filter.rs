@@ -1,6 +1,6 @@
 //! The critically damped second-order recursive filter and one MTU's streaming state.
 
-use crate::{ActivationError, ActivationParameters, Result, shape};
+use crate::{ActivationError, ActivationParameters, PiecewiseShape, Result, shape};
 
 /// How the filter's two past outputs `u(t − 1)`, `u(t − 2)` are chosen when it starts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -17,10 +17,56 @@ pub enum Startup {
     Steady,
 }
 
+/// The non-linearity from neural activation `u` to activation `a` (CEINMS's
+/// `<exponential/>` and `<piecewise/>`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ActivationShape {
+    /// `a = (e^{A·u} − 1)/(e^{A} − 1)`, `A ∈ (−3, 0]` ([`shape`]).
+    #[default]
+    Exponential,
+    /// Manal & Buchanan's logarithmic-then-linear curve, `A ∈ (0, 0.12]` ([`PiecewiseShape`]).
+    Piecewise,
+}
+
+/// The non-linearity with its coefficients, computed once.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Nonlinearity {
+    Exponential(f64),
+    Piecewise(PiecewiseShape),
+}
+
+impl Nonlinearity {
+    fn new(mtu: &str, parameters: ActivationParameters, kind: ActivationShape) -> Result<Self> {
+        parameters.validate_with(mtu, kind)?;
+        Ok(match kind {
+            ActivationShape::Exponential => Nonlinearity::Exponential(parameters.shape_factor),
+            ActivationShape::Piecewise => {
+                Nonlinearity::Piecewise(PiecewiseShape::new(mtu, parameters.shape_factor)?)
+            }
+        })
+    }
+
+    #[inline]
+    fn eval(&self, u: f64) -> f64 {
+        match self {
+            Nonlinearity::Exponential(a) => shape(u, *a),
+            Nonlinearity::Piecewise(p) => p.eval(u),
+        }
+    }
+
+    fn kind(&self) -> ActivationShape {
+        match self {
+            Nonlinearity::Exponential(_) => ActivationShape::Exponential,
+            Nonlinearity::Piecewise(_) => ActivationShape::Piecewise,
+        }
+    }
+}
+
 /// One MTU's excitation → activation model, run one sample at a time.
 ///
 /// `u(t) = α·e(t) − β1·u(t − 1) − β2·u(t − 2)` with `β1 = C1 + C2`, `β2 = C1·C2`,
-/// `α = 1 + β1 + β2`, then `a(t) = shape(u(t), A)`. The electromechanical delay is not applied
+/// `α = 1 + β1 + β2`, then `a(t) = shape(u(t), A)` (or the piecewise curve, see
+/// [`ActivationFilter::with_shape`]). The electromechanical delay is not applied
 /// here (see [`crate::ElectromechanicalDelay`]): feed `e(t − d)`. Excitations outside `[0, 1]`
 /// are clamped, as CEINMS does ([`ActivationFilter::clamped_samples`] counts them); a NaN or
 /// infinite excitation is an error. [`ActivationFilter::step`] allocates nothing.
@@ -29,6 +75,7 @@ pub struct ActivationFilter {
     mtu: String,
     parameters: ActivationParameters,
     startup: Startup,
+    nonlinearity: Nonlinearity,
     alpha: f64,
     beta1: f64,
     beta2: f64,
@@ -49,14 +96,26 @@ impl ActivationFilter {
         parameters: ActivationParameters,
         startup: Startup,
     ) -> Result<Self> {
+        Self::with_shape(mtu, parameters, startup, ActivationShape::Exponential)
+    }
+
+    /// [`ActivationFilter::new`] with the non-linearity `kind`; the shape factor is validated
+    /// for it (`(−3, 0]` exponential, `(0, 0.12]` piecewise).
+    pub fn with_shape(
+        mtu: impl Into<String>,
+        parameters: ActivationParameters,
+        startup: Startup,
+        kind: ActivationShape,
+    ) -> Result<Self> {
         let mtu = mtu.into();
-        parameters.validate(&mtu)?;
+        let nonlinearity = Nonlinearity::new(&mtu, parameters, kind)?;
         let beta1 = parameters.c1 + parameters.c2;
         let beta2 = parameters.c1 * parameters.c2;
         Ok(ActivationFilter {
             mtu,
             parameters,
             startup,
+            nonlinearity,
             alpha: 1.0 + beta1 + beta2,
             beta1,
             beta2,
@@ -85,6 +144,11 @@ impl ActivationFilter {
         self.startup
     }
 
+    /// The non-linearity.
+    pub fn shape(&self) -> ActivationShape {
+        self.nonlinearity.kind()
+    }
+
     /// The filter coefficients `(α, β1, β2)`.
     pub fn coefficients(&self) -> (f64, f64, f64) {
         (self.alpha, self.beta1, self.beta2)
@@ -93,8 +157,14 @@ impl ActivationFilter {
     /// Replaces the parameters (validated) and resets the state, as CEINMS does when a
     /// calibration changes them.
     pub fn set_parameters(&mut self, parameters: ActivationParameters) -> Result<()> {
-        parameters.validate(&self.mtu)?;
-        *self = ActivationFilter::new(std::mem::take(&mut self.mtu), parameters, self.startup)?;
+        let kind = self.nonlinearity.kind();
+        parameters.validate_with(&self.mtu, kind)?;
+        *self = ActivationFilter::with_shape(
+            std::mem::take(&mut self.mtu),
+            parameters,
+            self.startup,
+            kind,
+        )?;
         Ok(())
     }
 
@@ -146,7 +216,7 @@ impl ActivationFilter {
         // Exactly, u stays in [0, 1] (unit DC gain, no overshoot for C1, C2 in (−1, 0)); fed
         // 1, the rounding of the recursion can leave it 1 ulp outside, which the activation
         // must not inherit (the MTU refuses a > 1).
-        self.activation = shape(u, self.parameters.shape_factor).clamp(0.0, 1.0);
+        self.activation = self.nonlinearity.eval(u).clamp(0.0, 1.0);
         Ok(self.activation)
     }
 

@@ -18,7 +18,10 @@
 //!    critically damped case). How `u(−1)`, `u(−2)` are chosen is a [`Startup`] rule; the
 //!    default reproduces CEINMS 0.9.
 //! 3. **Shape non-linearity** (Eq. 2): `a = (e^{A·u} − 1)/(e^{A} − 1)`, `A ∈ (−3, 0]`;
-//!    `A → 0` is linear and handled without division by zero ([`shape`]).
+//!    `A → 0` is linear and handled without division by zero ([`shape`]). Or Manal &
+//!    Buchanan's (2003) piecewise curve, logarithmic below a node and linear above it,
+//!    `A ∈ (0, 0.12]`, as CEINMS 0.9 builds it ([`PiecewiseShape`],
+//!    [`ActivationShape::Piecewise`], [`ActivationFilter::with_shape`]).
 //!
 //! Parameters are per MTU ([`ActivationParameters`]) and validated when a filter is built,
 //! with errors naming the MTU and the field. The filter runs at the model's sample rate (the
@@ -61,12 +64,14 @@ mod delay;
 mod error;
 mod filter;
 mod params;
+mod piecewise;
 mod set;
 mod shape;
 
 pub use delay::{DelayLine, ElectromechanicalDelay};
 pub use error::{ActivationError, Result};
-pub use filter::{ActivationFilter, Startup};
+pub use filter::{ActivationFilter, ActivationShape, Startup};
 pub use params::{ActivationParameters, FILTER_COEFFICIENT_RANGE, SHAPE_FACTOR_RANGE};
+pub use piecewise::{PIECEWISE_SHAPE_FACTOR_RANGE, PiecewiseShape};
 pub use set::ActivationSet;
 pub use shape::{TAYLOR_THRESHOLD, shape};

@@ -40,8 +40,15 @@ impl ActivationParameters {
         }
     }
 
-    /// Checks the ranges; the error names `mtu` and the offending field.
+    /// Checks the ranges for the exponential non-linearity; the error names `mtu` and the
+    /// offending field.
     pub fn validate(&self, mtu: &str) -> crate::Result<()> {
+        self.validate_with(mtu, crate::ActivationShape::Exponential)
+    }
+
+    /// Checks the ranges for the non-linearity `kind` (the shape factor's range depends on it:
+    /// [`SHAPE_FACTOR_RANGE`] or [`crate::PIECEWISE_SHAPE_FACTOR_RANGE`]).
+    pub fn validate_with(&self, mtu: &str, kind: crate::ActivationShape) -> crate::Result<()> {
         let (lo, hi) = FILTER_COEFFICIENT_RANGE;
         for (field, value) in [("c1", self.c1), ("c2", self.c2)] {
             if !(value > lo && value < hi) {
@@ -52,6 +59,10 @@ impl ActivationParameters {
                     range: "(-1, 0)",
                 });
             }
+        }
+        if kind == crate::ActivationShape::Piecewise {
+            // The piecewise range (and the node solve) is checked by `PiecewiseShape::new`.
+            return crate::PiecewiseShape::new(mtu, self.shape_factor).map(|_| ());
         }
         let (lo, hi) = SHAPE_FACTOR_RANGE;
         if !(self.shape_factor > lo && self.shape_factor <= hi) {

@@ -34,7 +34,7 @@ use crate::convert::to_model_subject;
 use crate::error::{CeinmsError, Result};
 use crate::excitation::ExcitationGenerator;
 use crate::execution::Tendon;
-use crate::run::{CeinmsModel, MtuTrace, PreparedTrial, simulate_mtu_into};
+use crate::run::{CeinmsModel, Dynamics, MtuTrace, PreparedTrial, simulate_mtu_into};
 use crate::subject::{CalibrationInfo, CeinmsSubject, Dialect};
 use crate::trial::CeinmsTrial;
 
@@ -144,7 +144,15 @@ impl TrialModel for CeinmsTrialModel {
         };
         let hill = Mtu::new(params, base.curves().clone(), *base.options())
             .map_err(|e| invalid(e.into()))?;
-        simulate_mtu_into(&hill, activation, mtu, &self.trial, scratch).map_err(invalid)?;
+        simulate_mtu_into(
+            &hill,
+            activation,
+            Dynamics::OFFLINE_EXPONENTIAL,
+            mtu,
+            &self.trial,
+            scratch,
+        )
+        .map_err(invalid)?;
         force.copy_from_slice(&scratch.force);
         Ok(scratch.total_penalty())
     }

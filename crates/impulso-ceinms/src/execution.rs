@@ -1,6 +1,7 @@
 //! Execution files (`execution.xsd`): how CEINMS runs the model. Impulso runs what CEINMS
-//! runs open loop and offline, with exponential activation and a stiff or equilibrium-elastic
-//! tendon; the other choices are read and refused with [`CeinmsError::Unsupported`] when run.
+//! runs open loop, offline or online, with exponential or piecewise activation and a stiff or
+//! equilibrium-elastic tendon; the other choices are read and refused with
+//! [`CeinmsError::Unsupported`] when run.
 
 use std::path::{Path, PathBuf};
 
@@ -42,7 +43,7 @@ pub enum Tendon {
 pub enum ActivationModel {
     /// `<exponential/>`: the recursive filter and the exponential shape non-linearity.
     Exponential,
-    /// `<piecewise/>`: the piecewise (linear above a threshold) shape (read, not run).
+    /// `<piecewise/>`: Manal & Buchanan's piecewise shape, logarithmic then linear.
     Piecewise,
 }
 
@@ -51,7 +52,7 @@ pub enum ActivationModel {
 pub enum Mode {
     /// The whole trial is known in advance (fibre velocity from a spline over the trial).
     Offline,
-    /// Frames arrive one at a time (read, not run).
+    /// Frames arrive one at a time (fibre velocity from a spline over the last 15 frames).
     Online,
 }
 
@@ -85,8 +86,8 @@ impl Execution {
         }
     }
 
-    /// Fails unless Impulso runs this execution as CEINMS does: open loop, offline,
-    /// exponential activation, stiff or equilibrium-elastic tendon.
+    /// Fails unless Impulso runs this execution as CEINMS does: open loop, offline or online,
+    /// exponential or piecewise activation, stiff or equilibrium-elastic tendon.
     pub fn check_supported(&self) -> Result<()> {
         let refuse = |what: &str, why: &str| {
             Err(CeinmsError::Unsupported {
@@ -105,15 +106,6 @@ impl Execution {
             return refuse(
                 "<integrationElastic>",
                 "use <equilibriumElastic/> (or <stiff/>) for the elastic tendon",
-            );
-        }
-        if self.activation == ActivationModel::Piecewise {
-            return refuse("<piecewise/>", "only <exponential/> activation is run");
-        }
-        if self.mode == Mode::Online {
-            return refuse(
-                "<online/>",
-                "CEINMS's online fibre velocity (a 15-point spline) is not reproduced; use <offline/>",
             );
         }
         Ok(())
@@ -278,11 +270,14 @@ mod tests {
     fn unsupported_settings_are_named() {
         let mut e = Execution::open_loop(Tendon::Stiff);
         e.mode = Mode::Online;
+        e.activation = ActivationModel::Piecewise;
+        e.check_supported().unwrap();
+        e.model_type = ModelType::Hybrid;
         assert!(
             e.check_supported()
                 .unwrap_err()
                 .to_string()
-                .contains("<online/>")
+                .contains("<hybrid>")
         );
         let text = "<execution><NMSmodel><type><closedLoop/></type></NMSmodel></execution>";
         let err = parse_execution(text, "x.xml").unwrap_err().to_string();

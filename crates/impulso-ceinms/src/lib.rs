@@ -33,10 +33,11 @@
 //!
 //! ## Running and calibrating
 //!
-//! * [`CeinmsModel`]: CEINMS 0.9's open-loop offline run on `impulso-activation` and
-//!   `impulso-hill` — CEINMS's pairing of EMG samples and frames ([`Schedule`]), the
-//!   whole-trial spline fibre velocity, the elastic force at that velocity; [`CeinmsRun`]
-//!   writes CEINMS's eight output files. It reproduces CEINMS's stiff outputs on walk36 to
+//! * [`CeinmsModel`]: CEINMS 0.9's open-loop run, offline or online ([`online`]), exponential
+//!   or piecewise activation, on `impulso-activation` and `impulso-hill` — CEINMS's pairing
+//!   of EMG samples and frames ([`Schedule`]), the whole-trial (offline) or 15-frame (online)
+//!   spline fibre velocity, the elastic force at that velocity; [`CeinmsRun`] writes CEINMS's
+//!   eight output files. It reproduces CEINMS's stiff outputs on walk36, offline and online, to
 //!   their print precision.
 //! * [`TorqueErrorObjective`]: CEINMS's `minimizeTorqueError`; [`prepare_calibration`] runs a
 //!   CEINMS calibration file's step on `impulso-calibration` ([`CeinmsTrialModel`]), and
@@ -77,6 +78,7 @@ pub mod excitation;
 pub mod execution;
 pub mod input_data;
 pub mod objective;
+pub mod online;
 pub mod output;
 pub mod run;
 pub mod schedule;
@@ -107,8 +109,8 @@ pub use input_data::{InputData, format_input_data, parse_input_data, read_input_
 pub use objective::{TorqueErrorObjective, ceinms_variance};
 pub use output::{OUTPUT_FILES, format_ceinms_output, format_cpp_double, write_ceinms_output};
 pub use run::{
-    CeinmsModel, CeinmsRun, DofMtus, MtuTrace, PreparedTrial, mtu_options, mtu_parameters,
-    simulate_mtu, simulate_mtu_into, subject_curves,
+    CeinmsModel, CeinmsRun, DofMtus, Dynamics, MtuTrace, PreparedTrial, mtu_options,
+    mtu_parameters, simulate_mtu, simulate_mtu_into, subject_curves,
 };
 pub use schedule::{Schedule, ScheduledFrame};
 pub use subject::{

@@ -16,11 +16,16 @@
 //! 4. torque of each DOF = Σ r F over its MTUs, in the subject's order.
 //!
 //! Everything is logged at the frame's EMG time plus the delay, as CEINMS logs it.
+//!
+//! Online (`<online/>`, `ModelEvaluationOnline`) differs in two places: the velocity of step
+//! 2–3 is the slope of the spline through the last 15 fibre lengths ([`crate::online`]), and
+//! frames are logged at their MTU-length time. `<piecewise/>` replaces the exponential shape
+//! of step 1 by Manal & Buchanan's curve ([`Dynamics`]).
 
 use std::path::Path;
 use std::sync::Arc;
 
-use impulso_activation::{ActivationFilter, ActivationParameters, Startup};
+use impulso_activation::{ActivationFilter, ActivationParameters, ActivationShape, Startup};
 use impulso_core::TimeSeries;
 use impulso_core::spline::{CubicSpline, EndCondition};
 use impulso_hill::{
@@ -31,7 +36,8 @@ use impulso_hill::{
 };
 
 use crate::error::{CeinmsError, Result};
-use crate::execution::{Execution, Tendon};
+use crate::execution::{ActivationModel, Execution, Mode, Tendon};
+use crate::online::online_derivatives;
 use crate::output::{OUTPUT_FILES, write_ceinms_output};
 use crate::schedule::Schedule;
 use crate::subject::{CeinmsSubject, SubjectMtu};
@@ -190,6 +196,36 @@ pub struct DofMtus {
     pub mtus: Vec<usize>,
 }
 
+/// How CEINMS runs each MTU: the activation non-linearity (`<exponential/>`, `<piecewise/>`)
+/// and where the fibre velocity comes from (`<offline/>`: the whole trial's spline;
+/// `<online/>`: the spline through the last 15 frames, [`crate::online`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Dynamics {
+    /// The shape non-linearity.
+    pub activation: ActivationShape,
+    /// Offline or online.
+    pub mode: Mode,
+}
+
+impl Dynamics {
+    /// Exponential activation, offline: what calibrations run.
+    pub const OFFLINE_EXPONENTIAL: Dynamics = Dynamics {
+        activation: ActivationShape::Exponential,
+        mode: Mode::Offline,
+    };
+
+    /// The dynamics `execution` asks for.
+    pub fn of(execution: &Execution) -> Self {
+        Dynamics {
+            activation: match execution.activation {
+                ActivationModel::Exponential => ActivationShape::Exponential,
+                ActivationModel::Piecewise => ActivationShape::Piecewise,
+            },
+            mode: execution.mode,
+        }
+    }
+}
+
 /// A subject ready to run as CEINMS runs it.
 #[derive(Debug, Clone)]
 pub struct CeinmsModel {
@@ -197,6 +233,7 @@ pub struct CeinmsModel {
     activation: Vec<ActivationParameters>,
     dofs: Vec<DofMtus>,
     tendon: Tendon,
+    dynamics: Dynamics,
     em_delay: f64,
 }
 
@@ -206,11 +243,20 @@ impl CeinmsModel {
     /// the field.
     pub fn new(subject: &CeinmsSubject, execution: &Execution) -> Result<Self> {
         execution.check_supported()?;
-        Self::with_tendon(subject, execution.tendon)
+        Self::with_dynamics(subject, execution.tendon, Dynamics::of(execution))
     }
 
     /// The model of `subject` with `tendon`, open loop, offline, exponential activation.
     pub fn with_tendon(subject: &CeinmsSubject, tendon: Tendon) -> Result<Self> {
+        Self::with_dynamics(subject, tendon, Dynamics::OFFLINE_EXPONENTIAL)
+    }
+
+    /// The model of `subject` with `tendon` and `dynamics`, open loop.
+    pub fn with_dynamics(
+        subject: &CeinmsSubject,
+        tendon: Tendon,
+        dynamics: Dynamics,
+    ) -> Result<Self> {
         let curves = subject_curves(subject)?;
         let options = mtu_options(tendon);
         let mut mtus = Vec::with_capacity(subject.mtus.len());
@@ -220,7 +266,7 @@ impl CeinmsModel {
             parameters.check_plausible()?;
             mtus.push(Mtu::new(parameters, curves.clone(), options)?);
             let a = ActivationParameters::new(m.c1, m.c2, m.shape_factor);
-            a.validate(&m.name)?;
+            a.validate_with(&m.name, dynamics.activation)?;
             activation.push(a);
         }
         let dofs = subject
@@ -241,6 +287,7 @@ impl CeinmsModel {
             activation,
             dofs,
             tendon,
+            dynamics,
             em_delay: subject.em_delay(),
         })
     }
@@ -265,6 +312,11 @@ impl CeinmsModel {
         self.tendon
     }
 
+    /// The activation non-linearity and the velocity mode.
+    pub fn dynamics(&self) -> Dynamics {
+        self.dynamics
+    }
+
     /// Replaces MTU `index`'s Hill-type and activation parameters (validated).
     pub fn set_mtu(
         &mut self,
@@ -272,7 +324,7 @@ impl CeinmsModel {
         params: MtuParameters,
         activation: ActivationParameters,
     ) -> Result<()> {
-        activation.validate(&params.name)?;
+        activation.validate_with(&params.name, self.dynamics.activation)?;
         self.mtus[index].set_parameters(params)?;
         self.activation[index] = activation;
         Ok(())
@@ -297,7 +349,12 @@ impl CeinmsModel {
                 "no frame to run: the excitations end before the first MTU-length frame",
             ));
         }
-        let times = schedule.times();
+        // Offline, CEINMS logs a frame at its EMG time; online, at its MTU-length time
+        // (`ModelEvaluationOnline` logs `lmtMaTime`), which is also the spline's abscissa.
+        let times = match self.dynamics.mode {
+            Mode::Offline => schedule.times(),
+            Mode::Online => schedule.frames.iter().map(|f| lmt.time()[f.lmt]).collect(),
+        };
         if let Some(k) = (1..times.len()).find(|&k| times[k] <= times[k - 1]) {
             return Err(CeinmsError::mismatch(format!(
                 "frames {} and {} would both be logged at t = {} s: the excitations are sampled \
@@ -364,7 +421,13 @@ impl CeinmsModel {
 
     /// Simulates MTU `index` over `trial` with its current parameters.
     pub fn simulate_mtu(&self, index: usize, trial: &PreparedTrial) -> Result<MtuTrace> {
-        simulate_mtu(&self.mtus[index], self.activation[index], index, trial)
+        simulate_mtu(
+            &self.mtus[index],
+            self.activation[index],
+            self.dynamics,
+            index,
+            trial,
+        )
     }
 
     /// Runs every MTU over `trial` and sums the torques.
@@ -405,11 +468,12 @@ impl CeinmsModel {
 pub fn simulate_mtu(
     mtu: &Mtu,
     activation: ActivationParameters,
+    dynamics: Dynamics,
     index: usize,
     trial: &PreparedTrial,
 ) -> Result<MtuTrace> {
     let mut trace = MtuTrace::default();
-    simulate_mtu_into(mtu, activation, index, trial, &mut trace)?;
+    simulate_mtu_into(mtu, activation, dynamics, index, trial, &mut trace)?;
     Ok(trace)
 }
 
@@ -418,13 +482,15 @@ pub fn simulate_mtu(
 pub fn simulate_mtu_into(
     mtu: &Mtu,
     activation: ActivationParameters,
+    dynamics: Dynamics,
     index: usize,
     trial: &PreparedTrial,
     trace: &mut MtuTrace,
 ) -> Result<()> {
     let n = trial.frames();
     trace.clear(n);
-    let mut filter = ActivationFilter::new(mtu.name(), activation, Startup::Ceinms)?;
+    let mut filter =
+        ActivationFilter::with_shape(mtu.name(), activation, Startup::Ceinms, dynamics.activation)?;
     let excitations = &trial.excitations[index];
     let pre = trial.pre_roll();
     for &e in &excitations[..pre] {
@@ -453,7 +519,10 @@ pub fn simulate_mtu_into(
                 .push(out.penalty() - fiber_length_penalty(out.norm_fiber_length));
         }
     }
-    knot_derivatives(time, &trace.fiber_length, &mut trace.fiber_velocity)?;
+    match dynamics.mode {
+        Mode::Offline => knot_derivatives(time, &trace.fiber_length, &mut trace.fiber_velocity)?,
+        Mode::Online => online_derivatives(time, &trace.fiber_length, &mut trace.fiber_velocity),
+    }
     let l_opt = mtu.parameters().optimal_fiber_length;
     for k in 0..n {
         let (l, v) = (trace.fiber_length[k], trace.fiber_velocity[k]);

@@ -4,7 +4,8 @@
 use rayon::prelude::*;
 
 use impulso_activation::{
-    ActivationFilter, ActivationParameters, DelayLine, ElectromechanicalDelay, Startup,
+    ActivationFilter, ActivationParameters, ActivationShape, DelayLine, ElectromechanicalDelay,
+    Startup,
 };
 use impulso_hill::{
     EquilibriumSettings, Mtu, MtuOptions, MtuOutput, MtuParameters, MtuState, TendonModel,
@@ -27,6 +28,9 @@ const PARALLEL_WORK: usize = 20_000;
 pub struct ModelOptions {
     /// How the activation filter starts (default CEINMS 0.9's rule).
     pub startup: Startup,
+    /// The shape non-linearity (default exponential; piecewise needs shape factors in
+    /// `(0, 0.12]`, refused naming the MTU otherwise).
+    pub activation_shape: ActivationShape,
     /// The elastic-equilibrium solver (default Newton to 1e-10 N on CEINMS's bracket;
     /// `EquilibriumSettings::CEINMS_BRENT` takes CEINMS's own steps).
     pub equilibrium: EquilibriumSettings,
@@ -42,6 +46,7 @@ impl Default for ModelOptions {
     fn default() -> Self {
         ModelOptions {
             startup: Startup::Ceinms,
+            activation_shape: ActivationShape::Exponential,
             equilibrium: EquilibriumSettings::CEINMS,
             velocity_history: 3,
             velocity: VelocityEstimate::History,
@@ -147,7 +152,7 @@ impl Model {
     /// Prepares `subject` (validated again) to run at `rate` Hz, the rate of the trial's
     /// kinematics; the electromechanical delay must be a whole number of samples at it.
     pub fn new(subject: &Subject, rate: f64, options: ModelOptions) -> Result<Self> {
-        subject.validate()?;
+        subject.validate_for(options.activation_shape)?;
         if !(rate.is_finite() && rate > 0.0) {
             return Err(ModelError::input(
                 "model rate",
@@ -176,7 +181,12 @@ impl Model {
             .mtus
             .iter()
             .map(|m| {
-                ActivationFilter::new(m.name.clone(), m.activation_parameters(), options.startup)
+                ActivationFilter::with_shape(
+                    m.name.clone(),
+                    m.activation_parameters(),
+                    options.startup,
+                    options.activation_shape,
+                )
             })
             .collect::<std::result::Result<Vec<_>, _>>()?;
         let pairs = subject.moment_arm_pairs();
@@ -526,8 +536,12 @@ impl Model {
             self.mtus[m].curves().clone(),
             *self.mtus[m].options(),
         )?;
-        let mut filter =
-            ActivationFilter::new(self.mtu_names[m].clone(), activation, self.options.startup)?;
+        let mut filter = ActivationFilter::with_shape(
+            self.mtu_names[m].clone(),
+            activation,
+            self.options.startup,
+            self.options.activation_shape,
+        )?;
         trace.clear();
         self.run_mtu(trial, m, &mtu, &mut filter, |_, a, _, o| trace.push(a, o))
     }

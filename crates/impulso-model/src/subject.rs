@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use impulso_activation::ActivationParameters;
+use impulso_activation::{ActivationParameters, ActivationShape};
 use impulso_core::ids::{DofSet, Identity, MtuSet, gait2392};
 use impulso_hill::{MtuParameters, TendonModel};
 use impulso_kinematics::MtuKinematics;
@@ -427,8 +427,15 @@ impl Subject {
     /// activation parameter in its range); strength groups (known MTUs, at most one group
     /// per MTU, equal strengths inside a group); the delay; the curves; the kinematics (a
     /// spline for every MTU, over exactly the subject DOFs it spans). The first problem is
-    /// returned, naming the field, the MTU and the DOF.
+    /// returned, naming the field, the MTU and the DOF. The shape factors are checked for the
+    /// exponential non-linearity, `(−3, 0]`.
     pub fn validate(&self) -> Result<()> {
+        self.validate_for(ActivationShape::Exponential)
+    }
+
+    /// [`Subject::validate`] with the shape factors checked for the non-linearity `shape`
+    /// (the piecewise one takes `(0, 0.12]`).
+    pub fn validate_for(&self, shape: ActivationShape) -> Result<()> {
         if self.dofs.is_empty() {
             return Err(ModelError::invalid(
                 "subject field 'dofs'",
@@ -460,7 +467,7 @@ impl Subject {
             ));
         }
         for m in &self.mtus {
-            self.validate_mtu(m)?;
+            self.validate_mtu(m, shape)?;
         }
         self.validate_groups()?;
         let d = self.electromechanical_delay;
@@ -478,7 +485,7 @@ impl Subject {
         Ok(())
     }
 
-    fn validate_mtu(&self, m: &SubjectMtu) -> Result<()> {
+    fn validate_mtu(&self, m: &SubjectMtu, shape: ActivationShape) -> Result<()> {
         let context = || format!("MTU '{}', field 'dofs'", m.name);
         if m.name.is_empty() {
             return Err(ModelError::invalid("an MTU", "its 'name' is empty"));
@@ -509,7 +516,7 @@ impl Subject {
         let parameters = m.hill_parameters(self.optimal_fiber_length_change);
         parameters.validate()?;
         parameters.check_plausible()?;
-        m.activation_parameters().validate(&m.name)?;
+        m.activation_parameters().validate_with(&m.name, shape)?;
         Ok(())
     }
 

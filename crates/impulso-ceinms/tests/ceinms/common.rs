@@ -14,6 +14,10 @@ pub fn outputs_stiff() -> PathBuf {
     fixtures().join("ceinms-reference/outputs-stiff")
 }
 
+pub fn outputs_mode(mode: &str) -> PathBuf {
+    fixtures().join("ceinms-reference/outputs-modes").join(mode)
+}
+
 pub fn ceinms_rt() -> PathBuf {
     fixtures().join("ceinmsrt-lowerlimb")
 }

@@ -236,8 +236,8 @@ fn moment_arms_on_other_rows_and_unsupported_runs_are_refused() {
         "{err}"
     );
 
-    let mut online = read_execution(inputs().join("exec_stiff.xml")).unwrap();
-    online.mode = Mode::Online;
-    let err = CeinmsModel::new(&subject, &online).unwrap_err().to_string();
-    assert!(err.contains("<online/> is not supported"), "{err}");
+    let mut hybrid = read_execution(inputs().join("exec_stiff.xml")).unwrap();
+    hybrid.model_type = ModelType::Hybrid;
+    let err = CeinmsModel::new(&subject, &hybrid).unwrap_err().to_string();
+    assert!(err.contains("<hybrid> is not supported"), "{err}");
 }

@@ -4,7 +4,7 @@
 use impulso_ceinms::*;
 use impulso_core::TimeSeries;
 
-use crate::common::{inputs, outputs_stiff};
+use crate::common::{inputs, outputs_mode, outputs_stiff};
 
 /// Runs `subject` on `trial` with `execution`, all from the fixture's inputs.
 pub fn run(subject: &str, trial: &str, execution: &str) -> CeinmsRun {
@@ -55,7 +55,11 @@ fn compare(
 }
 
 fn reference(file: &str) -> TimeSeries {
-    impulso_io::read_storage(outputs_stiff().join(format!("{file}.sto")))
+    read_output(&outputs_stiff(), file)
+}
+
+fn read_output(dir: &std::path::Path, file: &str) -> TimeSeries {
+    impulso_io::read_storage(dir.join(format!("{file}.sto")))
         .unwrap()
         .series
 }
@@ -80,6 +84,119 @@ fn stiff_tendon_reproduces_every_ceinms_output() {
             "{file:<18} worst relative {rel:.2e} (|ref| > 1e-3), worst absolute {abs:.2e} elsewhere"
         );
     }
+}
+
+/// CEINMS online (`exec_exp_stiff_on.xml`): the fibre velocity from the spline through the
+/// last 15 frames, so the first frames differ from the offline run (velocity 0 at the first).
+#[test]
+fn online_mode_reproduces_every_ceinms_output() {
+    let run = run(
+        "subject_3dof.xml",
+        "trial_3dof.xml",
+        "exec_exp_stiff_on.xml",
+    );
+    let dir = outputs_mode("exp_stiff_on");
+    for file in PRINTED {
+        let ours = run.output(file).unwrap();
+        let (rel, abs) = compare(file, &ours, &read_output(&dir, file), 1e-4, 1e-5);
+        println!(
+            "online {file:<18} worst relative {rel:.2e} (|ref| > 1e-3), worst absolute {abs:.2e}"
+        );
+    }
+    // The test tells online from offline: their torques differ by more than the tolerance.
+    let offline = reference("Torques");
+    let online = run.output("Torques").unwrap();
+    let gap = (online.column_at(0)[0] - offline.column_at(0)[0]).abs();
+    assert!(
+        gap > 1.0,
+        "online and offline hip torque at t = 0.01 differ by {gap}"
+    );
+}
+
+/// CEINMS with `<piecewise/>` and this subject's shape factor −0.5: outside Manal & Buchanan's
+/// (0, 0.12], CEINMS's Newton solve for the curve diverges and its curve is 0 below the node
+/// (x0 = 0.662, never reached by these envelopes), so every activation it wrote is 0 and its
+/// forces are the passive ones. Impulso refuses the subject, naming the MTU and the field, and
+/// the passive model (zero excitation) gives CEINMS's seven files.
+#[test]
+fn piecewise_with_a_negative_shape_factor_is_refused_and_ceinms_output_is_passive() {
+    let subject = read_subject(inputs().join("subject_3dof.xml")).unwrap();
+    let piecewise = read_execution(inputs().join("exec_pw_stiff_off.xml")).unwrap();
+    assert_eq!(piecewise.activation, ActivationModel::Piecewise);
+    let err = CeinmsModel::new(&subject, &piecewise)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("add_brev_r") && err.contains("shape_factor") && err.contains("(0, 0.12]"),
+        "{err}"
+    );
+    let dir = outputs_mode("pw_stiff_off");
+    let activations = read_output(&dir, "Activations");
+    assert!(
+        (0..activations.n_columns()).all(|c| activations.column_at(c).iter().all(|&a| a == 0.0))
+    );
+
+    let generator = read_excitation_generator(inputs().join("excitationGenerator.xml")).unwrap();
+    let trial =
+        CeinmsTrial::load_file(inputs().join("trial_3dof.xml"), &subject, &generator).unwrap();
+    let model = CeinmsModel::new(
+        &subject,
+        &read_execution(inputs().join("exec_stiff.xml")).unwrap(),
+    )
+    .unwrap();
+    let mut passive = model.prepare(&trial).unwrap();
+    passive
+        .excitations
+        .iter_mut()
+        .flatten()
+        .for_each(|e| *e = 0.0);
+    let run = model.run(&passive).unwrap();
+    for file in PRINTED {
+        compare(
+            file,
+            &run.output(file).unwrap(),
+            &read_output(&dir, file),
+            1e-4,
+            1e-5,
+        );
+    }
+}
+
+/// Within its range (A = 0.1) the run's activations are CEINMS's filter followed by the
+/// piecewise curve (the curve itself is tested in `impulso-activation`); CEINMS has no output
+/// for a valid piecewise shape factor on this case.
+#[test]
+fn piecewise_activation_runs_within_its_range() {
+    let mut subject = read_subject(inputs().join("subject_3dof.xml")).unwrap();
+    for m in &mut subject.mtus {
+        m.shape_factor = 0.1;
+    }
+    let piecewise = read_execution(inputs().join("exec_pw_stiff_off.xml")).unwrap();
+    let generator = read_excitation_generator(inputs().join("excitationGenerator.xml")).unwrap();
+    let trial =
+        CeinmsTrial::load_file(inputs().join("trial_3dof.xml"), &subject, &generator).unwrap();
+    let model = CeinmsModel::new(&subject, &piecewise).unwrap();
+    let prepared = model.prepare(&trial).unwrap();
+    let run = model.run(&prepared).unwrap();
+    let curve = impulso_activation::PiecewiseShape::new("soleus_r", 0.1).unwrap();
+    let soleus = subject.mtu_index("soleus_r").unwrap();
+    let params = model.activation_parameters()[soleus];
+    let mut filter = impulso_activation::ActivationFilter::new(
+        "soleus_r",
+        impulso_activation::ActivationParameters::new(params.c1, params.c2, -0.5),
+        impulso_activation::Startup::Ceinms,
+    )
+    .unwrap();
+    assert_eq!(prepared.pre_roll(), 0);
+    for (k, &e) in prepared.excitations[soleus].iter().enumerate() {
+        filter.step(e).unwrap();
+        let expected = curve.eval(filter.neural_activation()).clamp(0.0, 1.0);
+        assert!(
+            (run.traces[soleus].activation[k] - expected).abs() < 1e-15,
+            "frame {k}"
+        );
+    }
+    assert!(run.traces[soleus].activation.iter().any(|&a| a > 0.05));
 }
 
 #[test]

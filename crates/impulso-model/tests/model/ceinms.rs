@@ -169,3 +169,56 @@ fn stepping_prescribed_frames_gives_the_batch_numbers_elastic() {
         .sum::<f64>();
     assert!((hip - out.moment(0)[k]).abs() <= 1e-9 * hip.abs().max(1.0));
 }
+
+/// `ModelOptions::activation_shape`: the piecewise curve refuses CEINMS's −0.5 (outside
+/// (0, 0.12]) naming the MTU, and within its range the model's activations are the neural
+/// activations of the exponential run (recovered by inverting its shape) through
+/// `PiecewiseShape`.
+#[test]
+fn piecewise_activation_option() {
+    use impulso_activation::{ActivationShape, PiecewiseShape};
+    let (subject, trial) = prepared(Tendon::Rigid);
+    let offline = ModelOptions::ceinms_offline(TendonModel::Rigid);
+    let piecewise = ModelOptions {
+        activation_shape: ActivationShape::Piecewise,
+        ..offline
+    };
+    let err = Model::for_trial(&subject, &trial, piecewise)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("add_brev_r") && err.contains("shape_factor"),
+        "{err}"
+    );
+    let with_shape = |a: f64| {
+        let mut s = subject.clone();
+        s.mtus
+            .iter_mut()
+            .for_each(|m| m.activation.shape_factor = a);
+        s
+    };
+    let (a_exp, a_pw) = (-1.0_f64, 0.08);
+    let run = |s: &impulso_model::Subject, o: ModelOptions| {
+        Model::for_trial(s, &trial, o)
+            .unwrap()
+            .simulate(&trial)
+            .unwrap()
+    };
+    let exp_out = run(&with_shape(a_exp), offline);
+    let pw_out = run(&with_shape(a_pw), piecewise);
+    let curve = PiecewiseShape::new("m", a_pw).unwrap();
+    let mut active = 0;
+    for m in 0..pw_out.mtu_names().len() {
+        let exp_a = exp_out.mtu(Quantity::Activation, m);
+        for (k, &a) in pw_out.mtu(Quantity::Activation, m).iter().enumerate() {
+            let u = (exp_a[k] * a_exp.exp_m1()).ln_1p() / a_exp;
+            let expected = curve.eval(u).clamp(0.0, 1.0);
+            assert!(
+                (a - expected).abs() < 1e-12,
+                "MTU {m} frame {k}: {a} vs {expected}"
+            );
+            active += usize::from(a > 0.05);
+        }
+    }
+    assert!(active > 100, "{active}");
+}
