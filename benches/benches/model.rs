@@ -7,6 +7,8 @@
 //!   angles in, B-spline kinematics (34 lengths, 96 moment arms), delay, activation, Hill-type
 //!   MTUs and 6 moments out. Throughput in frames, so the time per element is the time per
 //!   frame (peers: the paper's 20.32 ms; CEINMS 0.9 6.1 µs stiff, 176 µs elastic, PEERS.md).
+//!   `rigid, CEINMS online` is the same with CEINMS's online 15-point spline velocity
+//!   (`ModelOptions::ceinms_online`).
 //! * `trial/…`: the whole 61-s walk36 trial (6097 frames): preparing it (kinematics of every
 //!   frame, excitations) and [`Model::simulate`] (MTUs on the rayon pool, or on one thread).
 //!   Peer: OpenSim 4.6's AnalyzeTool + MuscleAnalysis on the same trial
@@ -76,9 +78,16 @@ fn model(c: &mut Criterion) {
     let mut group = c.benchmark_group("frame: step, 34 MTUs x 6 DOFs, kinematics included");
     group.sampling_mode(SamplingMode::Flat);
     group.throughput(Throughput::Elements(FRAMES as u64));
-    for (label, subject) in [("elastic", &elastic), ("rigid", &rigid)] {
-        let mut model =
-            Model::new(subject, prepared.rate(), ModelOptions::default()).expect("model");
+    for (label, subject, options) in [
+        ("elastic", &elastic, ModelOptions::default()),
+        ("rigid", &rigid, ModelOptions::default()),
+        (
+            "rigid, CEINMS online",
+            &rigid,
+            ModelOptions::ceinms_online(),
+        ),
+    ] {
+        let mut model = Model::new(subject, prepared.rate(), options).expect("model");
         let mut run = move || {
             model.reset();
             let mut total = 0.0;
@@ -97,8 +106,7 @@ fn model(c: &mut Criterion) {
             b.iter_custom(|iters| cpu_time(iters, &mut run))
         });
         // The same frames with the geometry given: the difference is the kinematics.
-        let mut model =
-            Model::new(subject, prepared.rate(), ModelOptions::default()).expect("model");
+        let mut model = Model::new(subject, prepared.rate(), options).expect("model");
         let mut run = move || {
             model.reset();
             let mut total = 0.0;

@@ -33,7 +33,7 @@
 //!
 //! ## Running and calibrating
 //!
-//! * [`CeinmsModel`]: CEINMS 0.9's open-loop run, offline or online ([`online`]), exponential
+//! * [`CeinmsModel`]: CEINMS 0.9's open-loop run, offline or online, exponential
 //!   or piecewise activation, on `impulso-activation` and `impulso-hill` — CEINMS's pairing
 //!   of EMG samples and frames ([`Schedule`]), the whole-trial (offline) or 15-frame (online)
 //!   spline fibre velocity, the elastic force at that velocity; [`CeinmsRun`] writes CEINMS's
@@ -78,7 +78,6 @@ pub mod excitation;
 pub mod execution;
 pub mod input_data;
 pub mod objective;
-pub mod online;
 pub mod output;
 pub mod run;
 pub mod schedule;

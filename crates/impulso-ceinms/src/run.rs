@@ -18,7 +18,7 @@
 //! Everything is logged at the frame's EMG time plus the delay, as CEINMS logs it.
 //!
 //! Online (`<online/>`, `ModelEvaluationOnline`) differs in two places: the velocity of step
-//! 2–3 is the slope of the spline through the last 15 fibre lengths ([`crate::online`]), and
+//! 2–3 is the slope of the spline through the last 15 fibre lengths (`impulso_hill::online_spline_velocity`), and
 //! frames are logged at their MTU-length time. `<piecewise/>` replaces the exponential shape
 //! of step 1 by Manal & Buchanan's curve ([`Dynamics`]).
 
@@ -32,12 +32,11 @@ use impulso_hill::{
     CEINMS_ACTIVE_FORCE_LENGTH, CEINMS_END_CONDITION, CEINMS_FORCE_VELOCITY,
     CEINMS_PASSIVE_FORCE_LENGTH, CEINMS_TENDON_FORCE_STRAIN, CurveSet, EquilibriumSettings, Mtu,
     MtuOptions, MtuParameters, PointSet, RootFinder, SplineCurves, TendonModel,
-    fiber_length_penalty,
+    fiber_length_penalty, online_spline_velocity,
 };
 
 use crate::error::{CeinmsError, Result};
 use crate::execution::{ActivationModel, Execution, Mode, Tendon};
-use crate::online::online_derivatives;
 use crate::output::{OUTPUT_FILES, write_ceinms_output};
 use crate::schedule::Schedule;
 use crate::subject::{CeinmsSubject, SubjectMtu};
@@ -198,7 +197,7 @@ pub struct DofMtus {
 
 /// How CEINMS runs each MTU: the activation non-linearity (`<exponential/>`, `<piecewise/>`)
 /// and where the fibre velocity comes from (`<offline/>`: the whole trial's spline;
-/// `<online/>`: the spline through the last 15 frames, [`crate::online`]).
+/// `<online/>`: the spline through the last 15 frames, `impulso_hill::OnlineWindow`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Dynamics {
     /// The shape non-linearity.
@@ -521,7 +520,9 @@ pub fn simulate_mtu_into(
     }
     match dynamics.mode {
         Mode::Offline => knot_derivatives(time, &trace.fiber_length, &mut trace.fiber_velocity)?,
-        Mode::Online => online_derivatives(time, &trace.fiber_length, &mut trace.fiber_velocity),
+        Mode::Online => {
+            online_spline_velocity(time, &trace.fiber_length, &mut trace.fiber_velocity)
+        }
     }
     let l_opt = mtu.parameters().optimal_fiber_length;
     for k in 0..n {

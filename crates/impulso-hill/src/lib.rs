@@ -68,6 +68,7 @@ mod error;
 mod geometry;
 pub mod limits;
 mod mtu;
+mod online;
 mod options;
 mod params;
 mod solver;
@@ -84,7 +85,8 @@ pub use geometry::{Pennation, PennationState};
 pub use mtu::{
     FiberForces, Mtu, MtuOutput, MtuState, NO_ROOT_PENALTY, Status, fiber_length_penalty,
 };
+pub use online::{ONLINE_WINDOW, OnlineWindow, last_knot_slope, online_spline_velocity};
 pub use options::{EquilibriumSettings, MtuOptions, NoRootFallback, RootFinder, TendonModel};
 pub use params::MtuParameters;
-pub use trial::{VelocityEstimate, simulate_trial};
+pub use trial::{VelocityEstimate, rigid_frame, simulate_trial};
 pub use velocity::{FiberHistory, HISTORY_CAPACITY, trial_spline_velocity};

@@ -1,5 +1,6 @@
 //! A whole trial of one MTU at once.
 
+use crate::online::online_spline_velocity;
 use crate::velocity::trial_spline_velocity;
 use crate::{HillError, Mtu, MtuOutput, Result, TendonModel};
 
@@ -12,6 +13,10 @@ pub enum VelocityEstimate {
     /// From the Forsythe–Malcolm–Moler spline through the whole trial's fibre lengths
     /// (CEINMS 0.9 offline with a stiff tendon). Rigid tendon only.
     TrialSpline,
+    /// From the Forsythe–Malcolm–Moler spline through the last 15 fibre lengths, its slope at
+    /// the newest (CEINMS 0.9 online with a stiff tendon, [`crate::OnlineWindow`]). Causal;
+    /// rigid tendon only.
+    OnlineSpline,
 }
 
 /// Runs `mtu` over a trial: `time` (s, strictly increasing), MTU lengths (m) and activations,
@@ -56,49 +61,66 @@ pub fn simulate_trial(
             }
             Ok(out)
         }
-        VelocityEstimate::TrialSpline => {
+        VelocityEstimate::TrialSpline | VelocityEstimate::OnlineSpline => {
             if mtu.options().tendon != TendonModel::Rigid {
                 return Err(HillError::InvalidOption {
                     option: "velocity",
-                    value: "TrialSpline".into(),
-                    reason: "a whole-trial spline velocity needs a rigid tendon: an elastic \
-                             tendon's velocity is part of each frame's equilibrium",
+                    value: format!("{velocity:?}"),
+                    reason: "a spline velocity needs a rigid tendon: an elastic tendon's \
+                             velocity is part of each frame's equilibrium",
                 });
             }
             let lengths: Vec<f64> = mtu_length
                 .iter()
                 .map(|&l| mtu.rigid_fiber_length(l))
                 .collect();
-            let velocities = trial_spline_velocity(time, &lengths)?;
+            let velocities = if velocity == VelocityEstimate::TrialSpline {
+                trial_spline_velocity(time, &lengths)?
+            } else {
+                let mut v = Vec::with_capacity(lengths.len());
+                online_spline_velocity(time, &lengths, &mut v);
+                v
+            };
             lengths
                 .iter()
                 .zip(&velocities)
                 .zip(mtu_length.iter().zip(activation))
                 .enumerate()
-                .map(|(frame, ((&l, &v), (&lmt, &a)))| {
-                    mtu.evaluate(lmt, l, v, a)
-                        .map(|mut o| {
-                            o.status = crate::Status::Rigid;
-                            o
-                        })
-                        .map_err(|e| match e {
-                            HillError::InvalidInput {
-                                mtu,
-                                input,
-                                value,
-                                reason,
-                                ..
-                            } => HillError::InvalidInput {
-                                mtu,
-                                input,
-                                value,
-                                frame,
-                                reason,
-                            },
-                            other => other,
-                        })
-                })
+                .map(|(frame, ((&l, &v), (&lmt, &a)))| rigid_frame(mtu, frame, lmt, l, v, a))
                 .collect()
         }
     }
+}
+
+/// Frame `frame` of a rigid-tendon MTU at a known fibre length and velocity (a spline's):
+/// [`Mtu::evaluate`] with the status [`crate::Status::Rigid`] and errors naming the frame.
+pub fn rigid_frame(
+    mtu: &Mtu,
+    frame: usize,
+    mtu_length: f64,
+    fiber_length: f64,
+    fiber_velocity: f64,
+    activation: f64,
+) -> Result<MtuOutput> {
+    mtu.evaluate(mtu_length, fiber_length, fiber_velocity, activation)
+        .map(|mut o| {
+            o.status = crate::Status::Rigid;
+            o
+        })
+        .map_err(|e| match e {
+            HillError::InvalidInput {
+                mtu,
+                input,
+                value,
+                reason,
+                ..
+            } => HillError::InvalidInput {
+                mtu,
+                input,
+                value,
+                frame,
+                reason,
+            },
+            other => other,
+        })
 }

@@ -8,8 +8,8 @@ use impulso_activation::{
     Startup,
 };
 use impulso_hill::{
-    EquilibriumSettings, Mtu, MtuOptions, MtuOutput, MtuParameters, MtuState, TendonModel,
-    VelocityEstimate, simulate_trial,
+    EquilibriumSettings, Mtu, MtuOptions, MtuOutput, MtuParameters, MtuState, OnlineWindow,
+    TendonModel, VelocityEstimate, rigid_frame, simulate_trial,
 };
 use impulso_kinematics::{FrameBuffer, MtuKinematics};
 
@@ -36,9 +36,10 @@ pub struct ModelOptions {
     pub equilibrium: EquilibriumSettings,
     /// Past fibre lengths in the streaming velocity estimate (1–3; 3 as CEINMS).
     pub velocity_history: usize,
-    /// Fibre velocity: from the fibre-length history (causal: the only choice for
-    /// [`Model::step`] and for elastic tendons), or, with rigid tendons in
-    /// [`Model::simulate`] only, from a spline through the whole trial (CEINMS 0.9 offline).
+    /// Fibre velocity: from the fibre-length history (causal: the only choice for elastic
+    /// tendons); with rigid tendons, from the spline through the last 15 fibre lengths
+    /// (causal, CEINMS 0.9 online) or, in [`Model::simulate`] only, through the whole trial
+    /// (CEINMS 0.9 offline).
     pub velocity: VelocityEstimate,
 }
 
@@ -65,6 +66,15 @@ impl ModelOptions {
                 TendonModel::Rigid => VelocityEstimate::TrialSpline,
                 TendonModel::ElasticEquilibrium => VelocityEstimate::History,
             },
+            ..ModelOptions::default()
+        }
+    }
+
+    /// CEINMS 0.9 online with a stiff tendon, step for step: the 15-point spline velocity
+    /// (`VelocityEstimate::OnlineSpline`); rigid tendons only, and it can [`Model::step`].
+    pub fn ceinms_online() -> Self {
+        ModelOptions {
+            velocity: VelocityEstimate::OnlineSpline,
             ..ModelOptions::default()
         }
     }
@@ -137,6 +147,7 @@ pub struct Model {
     mtus: Vec<Mtu>,
     filters: Vec<ActivationFilter>,
     states: Vec<MtuState>,
+    windows: Vec<OnlineWindow>,
     delay_lines: Vec<DelayLine>,
     pairs: Vec<(usize, usize)>,
     kinematics: Option<Bound>,
@@ -160,10 +171,10 @@ impl Model {
             ));
         }
         let tendon = subject.tendon.model();
-        if options.velocity == VelocityEstimate::TrialSpline && tendon != TendonModel::Rigid {
+        if options.velocity != VelocityEstimate::History && tendon != TendonModel::Rigid {
             return Err(ModelError::input(
                 "model options, velocity",
-                "a whole-trial spline velocity needs rigid tendons",
+                "a spline velocity (whole-trial or online) needs rigid tendons",
             ));
         }
         let delay = delay_at(subject, rate)?;
@@ -200,6 +211,7 @@ impl Model {
             mtu_names: subject.mtus.iter().map(|m| m.name.clone()).collect(),
             dof_names: subject.dofs.clone(),
             states: vec![MtuState::new(); n],
+            windows: vec![OnlineWindow::new(); n],
             delay_lines: vec![DelayLine::new(delay, 0.0); n],
             out: FrameOutput::new(n, pairs.len(), subject.dofs.len()),
             mtus,
@@ -301,6 +313,7 @@ impl Model {
         self.delay_lines.iter_mut().for_each(DelayLine::reset);
         self.filters.iter_mut().for_each(ActivationFilter::reset);
         self.states.iter_mut().for_each(MtuState::reset);
+        self.windows.iter_mut().for_each(OnlineWindow::reset);
         self.frames = 0;
     }
 
@@ -379,7 +392,19 @@ impl Model {
             let delayed = self.delay_lines[m].push(e);
             let a = self.filters[m].step(delayed)?;
             let l_mt = self.out.get(crate::Quantity::MtuLength)[m];
-            let o = self.mtus[m].step(&mut self.states[m], l_mt, a, self.dt)?;
+            let o = if self.options.velocity == VelocityEstimate::OnlineSpline {
+                let time = self.frames as f64 * self.dt;
+                online_frame(
+                    &self.mtus[m],
+                    &mut self.windows[m],
+                    self.frames,
+                    time,
+                    l_mt,
+                    a,
+                )?
+            } else {
+                self.mtus[m].step(&mut self.states[m], l_mt, a, self.dt)?
+            };
             self.out.set_mtu(m, e, a, l_mt, &o);
         }
         let FrameOutput {
@@ -436,6 +461,15 @@ impl Model {
                 for (k, input) in trial.filter_input(m).enumerate() {
                     let a = filter.step(input)?;
                     let o = mtu.step(&mut state, lengths[k], a, self.dt)?;
+                    sink(excitation[k], a, lengths[k], &o);
+                }
+            }
+            VelocityEstimate::OnlineSpline => {
+                let mut window = OnlineWindow::new();
+                for (k, input) in trial.filter_input(m).enumerate() {
+                    let a = filter.step(input)?;
+                    let time = k as f64 * self.dt;
+                    let o = online_frame(mtu, &mut window, k, time, lengths[k], a)?;
                     sink(excitation[k], a, lengths[k], &o);
                 }
             }
@@ -545,6 +579,21 @@ impl Model {
         trace.clear();
         self.run_mtu(trial, m, &mtu, &mut filter, |_, a, _, o| trace.push(a, o))
     }
+}
+
+/// Frame `frame` (at `time`) of a rigid-tendon MTU with the online spline velocity.
+#[inline]
+fn online_frame(
+    mtu: &Mtu,
+    window: &mut OnlineWindow,
+    frame: usize,
+    time: f64,
+    mtu_length: f64,
+    activation: f64,
+) -> Result<MtuOutput> {
+    let l = mtu.rigid_fiber_length(mtu_length);
+    let v = window.push(time, l);
+    Ok(rigid_frame(mtu, frame, mtu_length, l, v, activation)?)
 }
 
 fn finite_excitation(mtu: &str, e: f64, frame: usize) -> Result<()> {

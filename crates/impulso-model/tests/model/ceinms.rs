@@ -222,3 +222,80 @@ fn piecewise_activation_option() {
     }
     assert!(active > 100, "{active}");
 }
+
+/// CEINMS 0.9 online (`exec_exp_stiff_on.xml`, stiff) through the streaming API: each frame
+/// one excitation sample per MTU and one frame of geometry in, moments out
+/// ([`Model::step_prescribed`] with [`ModelOptions::ceinms_online`]); the frames reproduce
+/// CEINMS's activations, forces and torques to their print precision, and equal
+/// [`Model::simulate`] exactly.
+#[test]
+fn streaming_online_mode_reproduces_ceinms_online() {
+    let (subject, trial) = prepared(Tendon::Rigid);
+    let options = ModelOptions::ceinms_online();
+    let mut model = Model::for_trial(&subject, &trial, options).unwrap();
+    let batch = model.simulate(&trial).unwrap();
+    let n = subject.mtus.len();
+    let n_pairs = trial.geometry().pairs().len();
+    let (mut l, mut r, mut e) = (vec![0.0; n], vec![0.0; n_pairs], vec![0.0; n]);
+    for j in 0..trial.delay().samples() {
+        model.preload(&trial.pre_roll_frame(j)).unwrap();
+    }
+    let mut activation = vec![Vec::new(); n];
+    let mut force = vec![Vec::new(); n];
+    let mut torque = vec![Vec::new(); 3];
+    for k in 0..trial.len() {
+        for m in 0..n {
+            l[m] = trial.geometry().mtu_length(m)[k];
+            e[m] = trial.excitation(m)[k];
+        }
+        for (p, x) in r.iter_mut().enumerate() {
+            *x = trial.geometry().moment_arm(p)[k];
+        }
+        let frame = model.step_prescribed(&l, &r, &e).unwrap();
+        for m in 0..n {
+            for q in Quantity::ALL {
+                assert_eq!(
+                    frame.get(q)[m],
+                    batch.mtu(q, m)[k],
+                    "{q:?} MTU {m} frame {k}"
+                );
+            }
+            activation[m].push(frame.get(Quantity::Activation)[m]);
+            force[m].push(frame.get(Quantity::Force)[m]);
+        }
+        for (d, t) in torque.iter_mut().enumerate() {
+            t.push(frame.moments()[d]);
+        }
+    }
+    let reference = |f: &str| read(ceinms(&format!("outputs-modes/exp_stiff_on/{f}.sto")));
+    let (activations, forces, torques) = (
+        reference("Activations"),
+        reference("MuscleForces"),
+        reference("Torques"),
+    );
+    let (mut worst_a, mut worst_f, mut worst_t) = (0.0_f64, 0.0_f64, 0.0_f64);
+    for (m, name) in batch.mtu_names().iter().enumerate() {
+        let col = |s: &impulso_core::TimeSeries| s.column(name).unwrap().to_vec();
+        worst_a = worst_a.max(compare(
+            name,
+            &activation[m],
+            &col(&activations),
+            1e-5,
+            1e-8,
+            1e-3,
+        ));
+        worst_f = worst_f.max(compare(name, &force[m], &col(&forces), 1e-4, 1e-5, 1e-3));
+    }
+    for (d, dof) in batch.dof_names().iter().enumerate() {
+        let reference = torques.column(dof).unwrap();
+        worst_t = worst_t.max(compare(dof, &torque[d], reference, 1e-4, 1e-4, 1e-2));
+    }
+    println!(
+        "CEINMS 0.9 online, stiff, streamed frame by frame: worst relative difference \
+         activations {worst_a:.1e}, forces {worst_f:.1e}, torques {worst_t:.1e}"
+    );
+    assert!(worst_a < 1e-5 && worst_f < 1e-5 && worst_t < 1e-5);
+    // The offline (whole-trial spline) torques are not these: the test tells the modes apart.
+    let offline = read(ceinms("outputs-stiff/Torques.sto"));
+    assert!((offline.column_at(0)[0] - torque[0][0]).abs() > 1.0);
+}

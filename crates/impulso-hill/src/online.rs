@@ -1,8 +1,8 @@
-//! CEINMS's online fibre velocity (`CurveMode::Online`): each frame adds `(t, l_m)` to a window
-//! of the last [`ONLINE_WINDOW`] fibre lengths (`CircularVector<double, 15>`), and the velocity
-//! is the slope at the newest point of the Forsythe–Malcolm–Moler spline through that window
-//! (`Curve::computeCoefficients`, `getFirstDerivative` at the last knot). With one point the
-//! slope is 0, with two the chord's, with three the spline has no end correction (CEINMS
+//! CEINMS 0.9's online fibre velocity (`CurveMode::Online`): each frame adds `(t, l_m)` to a
+//! window of the last [`ONLINE_WINDOW`] fibre lengths (`CircularVector<double, 15>`), and the
+//! velocity is the slope at the newest point of the Forsythe–Malcolm–Moler spline through that
+//! window (`Curve::computeCoefficients`, `getFirstDerivative` at the last knot). With one point
+//! the slope is 0, with two the chord's, with three the spline has no end correction (CEINMS
 //! applies the divided-difference end conditions only from four points on).
 
 /// How many past fibre lengths the online spline goes through.
@@ -61,12 +61,60 @@ pub fn last_knot_slope(x: &[f64], y: &[f64]) -> f64 {
 
 /// The online velocity at every frame: [`last_knot_slope`] through the frame's fibre length
 /// and the ones before it in the window.
-pub fn online_derivatives(time: &[f64], y: &[f64], out: &mut Vec<f64>) {
+pub fn online_spline_velocity(time: &[f64], y: &[f64], out: &mut Vec<f64>) {
     out.clear();
-    out.extend((0..y.len()).map(|k| {
+    out.extend((0..y.len().min(time.len())).map(|k| {
         let from = (k + 1).saturating_sub(ONLINE_WINDOW);
         last_knot_slope(&time[from..=k], &y[from..=k])
     }));
+}
+
+/// The streaming form: the last [`ONLINE_WINDOW`] `(t, l_m)` of one MTU, oldest first.
+/// [`OnlineWindow::push`] allocates nothing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OnlineWindow {
+    time: [f64; ONLINE_WINDOW],
+    length: [f64; ONLINE_WINDOW],
+    len: usize,
+}
+
+impl Default for OnlineWindow {
+    fn default() -> Self {
+        OnlineWindow {
+            time: [0.0; ONLINE_WINDOW],
+            length: [0.0; ONLINE_WINDOW],
+            len: 0,
+        }
+    }
+}
+
+impl OnlineWindow {
+    /// An empty window.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Empties the window.
+    pub fn reset(&mut self) {
+        self.len = 0;
+    }
+
+    /// Adds the fibre length `length` at `time` and returns the velocity there. A time not
+    /// after the newest one replaces nothing (CEINMS's `addPointNoUpdate` refuses it) and
+    /// the slope is that of the window as it is.
+    pub fn push(&mut self, time: f64, length: f64) -> f64 {
+        if self.len == 0 || time > self.time[self.len - 1] {
+            if self.len == ONLINE_WINDOW {
+                self.time.copy_within(1.., 0);
+                self.length.copy_within(1.., 0);
+                self.len -= 1;
+            }
+            self.time[self.len] = time;
+            self.length[self.len] = length;
+            self.len += 1;
+        }
+        last_knot_slope(&self.time[..self.len], &self.length[..self.len])
+    }
 }
 
 #[cfg(test)]
@@ -91,6 +139,20 @@ mod tests {
                 b[n - 1]
             );
         }
+    }
+
+    #[test]
+    fn the_window_slides_as_the_batch_form() {
+        let t: Vec<f64> = (0..40).map(|i| 0.01 * (i + 1) as f64).collect();
+        let y: Vec<f64> = t.iter().map(|t| (5.0 * t).cos()).collect();
+        let mut batch = Vec::new();
+        online_spline_velocity(&t, &y, &mut batch);
+        let mut w = OnlineWindow::new();
+        for k in 0..t.len() {
+            assert_eq!(w.push(t[k], y[k]), batch[k], "frame {k}");
+        }
+        // Past the first frames the 15-point spline's slope is the derivative to ~1e-5.
+        assert!((batch[39] + 5.0 * (5.0 * t[39]).sin()).abs() < 1e-3);
     }
 
     #[test]
