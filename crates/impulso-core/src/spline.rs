@@ -294,11 +294,27 @@ fn fmm_coefficients(x: &[f64], y: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let mut b = vec![0.0; n];
     let mut c = vec![0.0; n];
     let mut d = vec![0.0; n];
+    fmm_coefficients_into(x, y, &mut b, &mut c, &mut d);
+    (b, c, d)
+}
+
+/// The Forsythe–Malcolm–Moler coefficients of the spline through `(x, y)` written into `b`,
+/// `c`, `d` (the linear, quadratic and cubic coefficient of each knot's piece; all of
+/// `x.len()`), allocating nothing: the routine of [`EndCondition::ForsytheMalcolmMoler`],
+/// for callers with their own buffers (e.g. a sliding window). Two points give the chord;
+/// three, a spline without the end correction (as the routine and CEINMS do). `x` must be
+/// strictly increasing with at least two points, and the slices of one length (unchecked:
+/// [`CubicSpline::new`] is the checked form).
+pub fn fmm_coefficients_into(x: &[f64], y: &[f64], b: &mut [f64], c: &mut [f64], d: &mut [f64]) {
+    let n = x.len();
+    b.fill(0.0);
+    c.fill(0.0);
+    d.fill(0.0);
     if n < 3 {
         let slope = (y[1] - y[0]) / (x[1] - x[0]);
         b[0] = slope;
         b[1] = slope;
-        return (b, c, d);
+        return;
     }
     let last = n - 1;
     // Tridiagonal system: b = diagonal, d = off-diagonal, c = right-hand side.
@@ -341,7 +357,6 @@ fn fmm_coefficients(x: &[f64], y: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     }
     c[last] *= 3.0;
     d[last] = d[n - 2];
-    (b, c, d)
 }
 
 #[cfg(test)]

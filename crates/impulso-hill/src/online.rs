@@ -5,58 +5,28 @@
 //! the slope is 0, with two the chord's, with three the spline has no end correction (CEINMS
 //! applies the divided-difference end conditions only from four points on).
 
+use impulso_core::spline::fmm_coefficients_into;
+
 /// How many past fibre lengths the online spline goes through.
 pub const ONLINE_WINDOW: usize = 15;
 
-/// The slope at the last knot of CEINMS's spline through `(x, y)` (at most [`ONLINE_WINDOW`]
-/// points, `x` strictly increasing). Allocates nothing.
+/// The slope at the last knot of CEINMS's spline through `(x, y)` (the last
+/// [`ONLINE_WINDOW`] points at most, `x` strictly increasing): the Forsythe–Malcolm–Moler
+/// routine of `impulso_core::spline::fmm_coefficients_into` on stack buffers, 0 for one
+/// point. Allocates nothing.
 pub fn last_knot_slope(x: &[f64], y: &[f64]) -> f64 {
     let n = x.len().min(y.len()).min(ONLINE_WINDOW);
     if n < 2 {
         return 0.0;
     }
     let (x, y) = (&x[x.len() - n..], &y[y.len() - n..]);
-    let last = n - 1;
-    if n == 2 {
-        return (y[1] - y[0]) / (x[1] - x[0]);
-    }
-    // Symmetric tridiagonal system in σ (a third of the quadratic coefficients):
-    // diagonal `diag`, off-diagonal `h`, right-hand side `rhs`.
-    let mut h = [0.0; ONLINE_WINDOW];
-    let mut diag = [0.0; ONLINE_WINDOW];
-    let mut rhs = [0.0; ONLINE_WINDOW];
-    h[0] = x[1] - x[0];
-    rhs[1] = (y[1] - y[0]) / h[0];
-    for i in 1..last {
-        h[i] = x[i + 1] - x[i];
-        diag[i] = 2.0 * (h[i - 1] + h[i]);
-        rhs[i + 1] = (y[i + 1] - y[i]) / h[i];
-        rhs[i] = rhs[i + 1] - rhs[i];
-    }
-    // The last chord's slope, before `rhs[last]` becomes the end condition.
-    let last_chord = rhs[last];
-    diag[0] = -h[0];
-    diag[last] = -h[last - 1];
-    rhs[0] = 0.0;
-    rhs[last] = 0.0;
-    if n > 3 {
-        // Third derivatives at the ends from divided differences.
-        let start = rhs[2] / (x[3] - x[1]) - rhs[1] / (x[2] - x[0]);
-        let end = rhs[last - 1] / (x[last] - x[n - 3]) - rhs[n - 3] / (x[last - 1] - x[n - 4]);
-        rhs[0] = start * h[0] * h[0] / (x[3] - x[0]);
-        rhs[last] = -end * h[last - 1] * h[last - 1] / (x[last] - x[n - 4]);
-    }
-    for i in 1..n {
-        let t = h[i - 1] / diag[i - 1];
-        diag[i] -= t * h[i - 1];
-        rhs[i] -= t * rhs[i - 1];
-    }
-    let mut sigma = [0.0; ONLINE_WINDOW];
-    sigma[last] = rhs[last] / diag[last];
-    for i in (0..last).rev() {
-        sigma[i] = (rhs[i] - h[i] * sigma[i + 1]) / diag[i];
-    }
-    last_chord + h[last - 1] * (sigma[last - 1] + 2.0 * sigma[last])
+    let (mut b, mut c, mut d) = (
+        [0.0; ONLINE_WINDOW],
+        [0.0; ONLINE_WINDOW],
+        [0.0; ONLINE_WINDOW],
+    );
+    fmm_coefficients_into(x, y, &mut b[..n], &mut c[..n], &mut d[..n]);
+    b[n - 1]
 }
 
 /// The online velocity at every frame: [`last_knot_slope`] through the frame's fibre length
@@ -70,12 +40,19 @@ pub fn online_spline_velocity(time: &[f64], y: &[f64], out: &mut Vec<f64>) {
 }
 
 /// The streaming form: the last [`ONLINE_WINDOW`] `(t, l_m)` of one MTU, oldest first.
-/// [`OnlineWindow::push`] allocates nothing.
+/// [`OnlineWindow::push`] allocates nothing. The slope is linear in the lengths for given
+/// times, so the window keeps its weights and recomputes them only when the spacing of the
+/// times changes (never, once full, for times on a fixed grid of exactly representable steps,
+/// e.g. frame numbers); a push is then a 15-term dot product.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OnlineWindow {
     time: [f64; ONLINE_WINDOW],
     length: [f64; ONLINE_WINDOW],
     len: usize,
+    /// The steps between the times the weights were computed for, and how many points.
+    weight_steps: [f64; ONLINE_WINDOW],
+    weight_len: usize,
+    weights: [f64; ONLINE_WINDOW],
 }
 
 impl Default for OnlineWindow {
@@ -84,6 +61,9 @@ impl Default for OnlineWindow {
             time: [0.0; ONLINE_WINDOW],
             length: [0.0; ONLINE_WINDOW],
             len: 0,
+            weight_steps: [0.0; ONLINE_WINDOW],
+            weight_len: 0,
+            weights: [0.0; ONLINE_WINDOW],
         }
     }
 }
@@ -113,33 +93,37 @@ impl OnlineWindow {
             self.length[self.len] = length;
             self.len += 1;
         }
-        last_knot_slope(&self.time[..self.len], &self.length[..self.len])
+        let n = self.len;
+        let same_steps = n == self.weight_len
+            && (1..n).all(|i| self.time[i] - self.time[i - 1] == self.weight_steps[i - 1]);
+        if !same_steps {
+            self.update_weights();
+        }
+        self.weights[..n]
+            .iter()
+            .zip(&self.length[..n])
+            .fold(0.0, |slope, (w, l)| slope + w * l)
+    }
+
+    /// The slope's weight of each point: [`last_knot_slope`] of the unit vectors.
+    fn update_weights(&mut self) {
+        let n = self.len;
+        let mut unit = [0.0; ONLINE_WINDOW];
+        for i in 0..n {
+            unit[i] = 1.0;
+            self.weights[i] = last_knot_slope(&self.time[..n], &unit[..n]);
+            unit[i] = 0.0;
+        }
+        for i in 1..n {
+            self.weight_steps[i - 1] = self.time[i] - self.time[i - 1];
+        }
+        self.weight_len = n;
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use impulso_core::spline::{CubicSpline, EndCondition};
-
-    #[test]
-    fn matches_the_whole_spline_at_its_last_knot() {
-        // From four points on, the window's spline is the Forsythe–Malcolm–Moler spline.
-        let x: Vec<f64> = (0..15)
-            .map(|i| 0.01 * i as f64 + 0.003 * (i % 3) as f64)
-            .collect();
-        let y: Vec<f64> = x.iter().map(|t| (7.0 * t).sin() + t * t).collect();
-        for n in 4..=15 {
-            let s = CubicSpline::new(&x[..n], &y[..n], EndCondition::ForsytheMalcolmMoler).unwrap();
-            let (b, _, _) = s.coefficients();
-            let ours = last_knot_slope(&x[..n], &y[..n]);
-            assert!(
-                (ours - b[n - 1]).abs() < 1e-10,
-                "n = {n}: {ours} vs {}",
-                b[n - 1]
-            );
-        }
-    }
 
     #[test]
     fn the_window_slides_as_the_batch_form() {
@@ -149,8 +133,20 @@ mod tests {
         online_spline_velocity(&t, &y, &mut batch);
         let mut w = OnlineWindow::new();
         for k in 0..t.len() {
-            assert_eq!(w.push(t[k], y[k]), batch[k], "frame {k}");
+            // The weights' sum and the direct solve round differently.
+            let v = w.push(t[k], y[k]);
+            assert!(
+                (v - batch[k]).abs() <= 1e-10 * (1.0 + batch[k].abs()),
+                "frame {k}"
+            );
         }
+        // On frame numbers the steps are exactly 1 and the weights are computed once full.
+        let mut w = OnlineWindow::new();
+        for (k, &l) in y.iter().enumerate() {
+            w.push(k as f64, l);
+        }
+        assert_eq!(w.weight_len, ONLINE_WINDOW);
+        assert!((w.weights.iter().sum::<f64>()).abs() < 1e-12); // a constant has slope 0
         // Past the first frames the 15-point spline's slope is the derivative to ~1e-5.
         assert!((batch[39] + 5.0 * (5.0 * t[39]).sin()).abs() < 1e-3);
     }

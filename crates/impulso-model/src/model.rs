@@ -393,12 +393,11 @@ impl Model {
             let a = self.filters[m].step(delayed)?;
             let l_mt = self.out.get(crate::Quantity::MtuLength)[m];
             let o = if self.options.velocity == VelocityEstimate::OnlineSpline {
-                let time = self.frames as f64 * self.dt;
                 online_frame(
                     &self.mtus[m],
                     &mut self.windows[m],
                     self.frames,
-                    time,
+                    self.rate,
                     l_mt,
                     a,
                 )?
@@ -468,8 +467,7 @@ impl Model {
                 let mut window = OnlineWindow::new();
                 for (k, input) in trial.filter_input(m).enumerate() {
                     let a = filter.step(input)?;
-                    let time = k as f64 * self.dt;
-                    let o = online_frame(mtu, &mut window, k, time, lengths[k], a)?;
+                    let o = online_frame(mtu, &mut window, k, self.rate, lengths[k], a)?;
                     sink(excitation[k], a, lengths[k], &o);
                 }
             }
@@ -581,18 +579,20 @@ impl Model {
     }
 }
 
-/// Frame `frame` (at `time`) of a rigid-tendon MTU with the online spline velocity.
+/// Frame `frame` of a rigid-tendon MTU at `rate` Hz with the online spline velocity. The
+/// window's abscissa is the frame number (exact steps of 1, so its weights are computed once)
+/// and its slope per frame is scaled by the rate.
 #[inline]
 fn online_frame(
     mtu: &Mtu,
     window: &mut OnlineWindow,
     frame: usize,
-    time: f64,
+    rate: f64,
     mtu_length: f64,
     activation: f64,
 ) -> Result<MtuOutput> {
     let l = mtu.rigid_fiber_length(mtu_length);
-    let v = window.push(time, l);
+    let v = window.push(frame as f64, l) * rate;
     Ok(rigid_frame(mtu, frame, mtu_length, l, v, activation)?)
 }
 

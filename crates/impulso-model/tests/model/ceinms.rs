@@ -29,12 +29,7 @@ fn stiff_tendon_reproduces_ceinms_activations_forces_and_torques() {
     )
     .unwrap();
     let out = model.simulate(&trial).unwrap();
-    let reference = |f: &str| read(ceinms(&format!("outputs-stiff/{f}.sto")));
-    let (activations, forces, torques) = (
-        reference("Activations"),
-        reference("MuscleForces"),
-        reference("Torques"),
-    );
+    let (activations, forces, torques) = ceinms_outputs("outputs-stiff");
     let (mut worst_a, mut worst_f, mut worst_t) = (0.0_f64, 0.0_f64, 0.0_f64);
     for (m, name) in out.mtu_names().iter().enumerate() {
         worst_a = worst_a.max(compare(
@@ -134,13 +129,7 @@ fn stepping_prescribed_frames_gives_the_batch_numbers_elastic() {
     }
     let mut converged = 0;
     for k in 0..trial.len() {
-        for m in 0..n {
-            l[m] = trial.geometry().mtu_length(m)[k];
-            e[m] = trial.excitation(m)[k];
-        }
-        for (p, x) in r.iter_mut().enumerate() {
-            *x = trial.geometry().moment_arm(p)[k];
-        }
+        frame_inputs(&trial, k, &mut l, &mut r, &mut e);
         let frame = model.step_prescribed(&l, &r, &e).unwrap();
         for m in 0..n {
             for q in Quantity::ALL {
@@ -244,13 +233,7 @@ fn streaming_online_mode_reproduces_ceinms_online() {
     let mut force = vec![Vec::new(); n];
     let mut torque = vec![Vec::new(); 3];
     for k in 0..trial.len() {
-        for m in 0..n {
-            l[m] = trial.geometry().mtu_length(m)[k];
-            e[m] = trial.excitation(m)[k];
-        }
-        for (p, x) in r.iter_mut().enumerate() {
-            *x = trial.geometry().moment_arm(p)[k];
-        }
+        frame_inputs(&trial, k, &mut l, &mut r, &mut e);
         let frame = model.step_prescribed(&l, &r, &e).unwrap();
         for m in 0..n {
             for q in Quantity::ALL {
@@ -267,12 +250,7 @@ fn streaming_online_mode_reproduces_ceinms_online() {
             t.push(frame.moments()[d]);
         }
     }
-    let reference = |f: &str| read(ceinms(&format!("outputs-modes/exp_stiff_on/{f}.sto")));
-    let (activations, forces, torques) = (
-        reference("Activations"),
-        reference("MuscleForces"),
-        reference("Torques"),
-    );
+    let (activations, forces, torques) = ceinms_outputs("outputs-modes/exp_stiff_on");
     let (mut worst_a, mut worst_f, mut worst_t) = (0.0_f64, 0.0_f64, 0.0_f64);
     for (m, name) in batch.mtu_names().iter().enumerate() {
         let col = |s: &impulso_core::TimeSeries| s.column(name).unwrap().to_vec();
@@ -298,4 +276,31 @@ fn streaming_online_mode_reproduces_ceinms_online() {
     // The offline (whole-trial spline) torques are not these: the test tells the modes apart.
     let offline = read(ceinms("outputs-stiff/Torques.sto"));
     assert!((offline.column_at(0)[0] - torque[0][0]).abs() > 1.0);
+}
+
+/// Frame `k` of `trial` as a controller receives it: MTU lengths, moment arms, excitations.
+fn frame_inputs(trial: &PreparedTrial, k: usize, l: &mut [f64], r: &mut [f64], e: &mut [f64]) {
+    for (m, (l, e)) in l.iter_mut().zip(e.iter_mut()).enumerate() {
+        *l = trial.geometry().mtu_length(m)[k];
+        *e = trial.excitation(m)[k];
+    }
+    for (p, x) in r.iter_mut().enumerate() {
+        *x = trial.geometry().moment_arm(p)[k];
+    }
+}
+
+/// CEINMS's `Activations.sto`, `MuscleForces.sto` and `Torques.sto` in `dir` of the reference.
+fn ceinms_outputs(
+    dir: &str,
+) -> (
+    impulso_core::TimeSeries,
+    impulso_core::TimeSeries,
+    impulso_core::TimeSeries,
+) {
+    let reference = |f: &str| read(ceinms(&format!("{dir}/{f}.sto")));
+    (
+        reference("Activations"),
+        reference("MuscleForces"),
+        reference("Torques"),
+    )
 }
