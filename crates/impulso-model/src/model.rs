@@ -4,11 +4,12 @@
 use rayon::prelude::*;
 
 use impulso_activation::{
-    ActivationFilter, ActivationParameters, DelayLine, ElectromechanicalDelay, Startup,
+    ActivationFilter, ActivationParameters, ActivationShape, DelayLine, ElectromechanicalDelay,
+    Startup,
 };
 use impulso_hill::{
-    EquilibriumSettings, Mtu, MtuOptions, MtuOutput, MtuParameters, MtuState, TendonModel,
-    VelocityEstimate, simulate_trial,
+    EquilibriumSettings, Mtu, MtuOptions, MtuOutput, MtuParameters, MtuState, OnlineWindow,
+    TendonModel, VelocityEstimate, rigid_frame, simulate_trial,
 };
 use impulso_kinematics::{FrameBuffer, MtuKinematics};
 
@@ -27,14 +28,18 @@ const PARALLEL_WORK: usize = 20_000;
 pub struct ModelOptions {
     /// How the activation filter starts (default CEINMS 0.9's rule).
     pub startup: Startup,
+    /// The shape non-linearity (default exponential; piecewise needs shape factors in
+    /// `(0, 0.12]`, refused naming the MTU otherwise).
+    pub activation_shape: ActivationShape,
     /// The elastic-equilibrium solver (default Newton to 1e-10 N on CEINMS's bracket;
     /// `EquilibriumSettings::CEINMS_BRENT` takes CEINMS's own steps).
     pub equilibrium: EquilibriumSettings,
     /// Past fibre lengths in the streaming velocity estimate (1–3; 3 as CEINMS).
     pub velocity_history: usize,
-    /// Fibre velocity: from the fibre-length history (causal: the only choice for
-    /// [`Model::step`] and for elastic tendons), or, with rigid tendons in
-    /// [`Model::simulate`] only, from a spline through the whole trial (CEINMS 0.9 offline).
+    /// Fibre velocity: from the fibre-length history (causal: the only choice for elastic
+    /// tendons); with rigid tendons, from the spline through the last 15 fibre lengths
+    /// (causal, CEINMS 0.9 online) or, in [`Model::simulate`] only, through the whole trial
+    /// (CEINMS 0.9 offline).
     pub velocity: VelocityEstimate,
 }
 
@@ -42,6 +47,7 @@ impl Default for ModelOptions {
     fn default() -> Self {
         ModelOptions {
             startup: Startup::Ceinms,
+            activation_shape: ActivationShape::Exponential,
             equilibrium: EquilibriumSettings::CEINMS,
             velocity_history: 3,
             velocity: VelocityEstimate::History,
@@ -60,6 +66,15 @@ impl ModelOptions {
                 TendonModel::Rigid => VelocityEstimate::TrialSpline,
                 TendonModel::ElasticEquilibrium => VelocityEstimate::History,
             },
+            ..ModelOptions::default()
+        }
+    }
+
+    /// CEINMS 0.9 online with a stiff tendon, step for step: the 15-point spline velocity
+    /// (`VelocityEstimate::OnlineSpline`); rigid tendons only, and it can [`Model::step`].
+    pub fn ceinms_online() -> Self {
+        ModelOptions {
+            velocity: VelocityEstimate::OnlineSpline,
             ..ModelOptions::default()
         }
     }
@@ -132,6 +147,7 @@ pub struct Model {
     mtus: Vec<Mtu>,
     filters: Vec<ActivationFilter>,
     states: Vec<MtuState>,
+    windows: Vec<OnlineWindow>,
     delay_lines: Vec<DelayLine>,
     pairs: Vec<(usize, usize)>,
     kinematics: Option<Bound>,
@@ -147,7 +163,7 @@ impl Model {
     /// Prepares `subject` (validated again) to run at `rate` Hz, the rate of the trial's
     /// kinematics; the electromechanical delay must be a whole number of samples at it.
     pub fn new(subject: &Subject, rate: f64, options: ModelOptions) -> Result<Self> {
-        subject.validate()?;
+        subject.validate_for(options.activation_shape)?;
         if !(rate.is_finite() && rate > 0.0) {
             return Err(ModelError::input(
                 "model rate",
@@ -155,10 +171,10 @@ impl Model {
             ));
         }
         let tendon = subject.tendon.model();
-        if options.velocity == VelocityEstimate::TrialSpline && tendon != TendonModel::Rigid {
+        if options.velocity != VelocityEstimate::History && tendon != TendonModel::Rigid {
             return Err(ModelError::input(
                 "model options, velocity",
-                "a whole-trial spline velocity needs rigid tendons",
+                "a spline velocity (whole-trial or online) needs rigid tendons",
             ));
         }
         let delay = delay_at(subject, rate)?;
@@ -176,7 +192,12 @@ impl Model {
             .mtus
             .iter()
             .map(|m| {
-                ActivationFilter::new(m.name.clone(), m.activation_parameters(), options.startup)
+                ActivationFilter::with_shape(
+                    m.name.clone(),
+                    m.activation_parameters(),
+                    options.startup,
+                    options.activation_shape,
+                )
             })
             .collect::<std::result::Result<Vec<_>, _>>()?;
         let pairs = subject.moment_arm_pairs();
@@ -190,6 +211,7 @@ impl Model {
             mtu_names: subject.mtus.iter().map(|m| m.name.clone()).collect(),
             dof_names: subject.dofs.clone(),
             states: vec![MtuState::new(); n],
+            windows: vec![OnlineWindow::new(); n],
             delay_lines: vec![DelayLine::new(delay, 0.0); n],
             out: FrameOutput::new(n, pairs.len(), subject.dofs.len()),
             mtus,
@@ -291,6 +313,7 @@ impl Model {
         self.delay_lines.iter_mut().for_each(DelayLine::reset);
         self.filters.iter_mut().for_each(ActivationFilter::reset);
         self.states.iter_mut().for_each(MtuState::reset);
+        self.windows.iter_mut().for_each(OnlineWindow::reset);
         self.frames = 0;
     }
 
@@ -369,7 +392,18 @@ impl Model {
             let delayed = self.delay_lines[m].push(e);
             let a = self.filters[m].step(delayed)?;
             let l_mt = self.out.get(crate::Quantity::MtuLength)[m];
-            let o = self.mtus[m].step(&mut self.states[m], l_mt, a, self.dt)?;
+            let o = if self.options.velocity == VelocityEstimate::OnlineSpline {
+                online_frame(
+                    &self.mtus[m],
+                    &mut self.windows[m],
+                    self.frames,
+                    self.rate,
+                    l_mt,
+                    a,
+                )?
+            } else {
+                self.mtus[m].step(&mut self.states[m], l_mt, a, self.dt)?
+            };
             self.out.set_mtu(m, e, a, l_mt, &o);
         }
         let FrameOutput {
@@ -426,6 +460,14 @@ impl Model {
                 for (k, input) in trial.filter_input(m).enumerate() {
                     let a = filter.step(input)?;
                     let o = mtu.step(&mut state, lengths[k], a, self.dt)?;
+                    sink(excitation[k], a, lengths[k], &o);
+                }
+            }
+            VelocityEstimate::OnlineSpline => {
+                let mut window = OnlineWindow::new();
+                for (k, input) in trial.filter_input(m).enumerate() {
+                    let a = filter.step(input)?;
+                    let o = online_frame(mtu, &mut window, k, self.rate, lengths[k], a)?;
                     sink(excitation[k], a, lengths[k], &o);
                 }
             }
@@ -526,11 +568,32 @@ impl Model {
             self.mtus[m].curves().clone(),
             *self.mtus[m].options(),
         )?;
-        let mut filter =
-            ActivationFilter::new(self.mtu_names[m].clone(), activation, self.options.startup)?;
+        let mut filter = ActivationFilter::with_shape(
+            self.mtu_names[m].clone(),
+            activation,
+            self.options.startup,
+            self.options.activation_shape,
+        )?;
         trace.clear();
         self.run_mtu(trial, m, &mtu, &mut filter, |_, a, _, o| trace.push(a, o))
     }
+}
+
+/// Frame `frame` of a rigid-tendon MTU at `rate` Hz with the online spline velocity. The
+/// window's abscissa is the frame number (exact steps of 1, so its weights are computed once)
+/// and its slope per frame is scaled by the rate.
+#[inline]
+fn online_frame(
+    mtu: &Mtu,
+    window: &mut OnlineWindow,
+    frame: usize,
+    rate: f64,
+    mtu_length: f64,
+    activation: f64,
+) -> Result<MtuOutput> {
+    let l = mtu.rigid_fiber_length(mtu_length);
+    let v = window.push(frame as f64, l) * rate;
+    Ok(rigid_frame(mtu, frame, mtu_length, l, v, activation)?)
 }
 
 fn finite_excitation(mtu: &str, e: f64, frame: usize) -> Result<()> {

@@ -29,12 +29,7 @@ fn stiff_tendon_reproduces_ceinms_activations_forces_and_torques() {
     )
     .unwrap();
     let out = model.simulate(&trial).unwrap();
-    let reference = |f: &str| read(ceinms(&format!("outputs-stiff/{f}.sto")));
-    let (activations, forces, torques) = (
-        reference("Activations"),
-        reference("MuscleForces"),
-        reference("Torques"),
-    );
+    let (activations, forces, torques) = ceinms_outputs("outputs-stiff");
     let (mut worst_a, mut worst_f, mut worst_t) = (0.0_f64, 0.0_f64, 0.0_f64);
     for (m, name) in out.mtu_names().iter().enumerate() {
         worst_a = worst_a.max(compare(
@@ -134,13 +129,7 @@ fn stepping_prescribed_frames_gives_the_batch_numbers_elastic() {
     }
     let mut converged = 0;
     for k in 0..trial.len() {
-        for m in 0..n {
-            l[m] = trial.geometry().mtu_length(m)[k];
-            e[m] = trial.excitation(m)[k];
-        }
-        for (p, x) in r.iter_mut().enumerate() {
-            *x = trial.geometry().moment_arm(p)[k];
-        }
+        frame_inputs(&trial, k, &mut l, &mut r, &mut e);
         let frame = model.step_prescribed(&l, &r, &e).unwrap();
         for m in 0..n {
             for q in Quantity::ALL {
@@ -168,4 +157,150 @@ fn stepping_prescribed_frames_gives_the_batch_numbers_elastic() {
         .map(|(p, &(m, _))| trial.geometry().moment_arm(p)[k] * out.mtu(Quantity::Force, m)[k])
         .sum::<f64>();
     assert!((hip - out.moment(0)[k]).abs() <= 1e-9 * hip.abs().max(1.0));
+}
+
+/// `ModelOptions::activation_shape`: the piecewise curve refuses CEINMS's −0.5 (outside
+/// (0, 0.12]) naming the MTU, and within its range the model's activations are the neural
+/// activations of the exponential run (recovered by inverting its shape) through
+/// `PiecewiseShape`.
+#[test]
+fn piecewise_activation_option() {
+    use impulso_activation::{ActivationShape, PiecewiseShape};
+    let (subject, trial) = prepared(Tendon::Rigid);
+    let offline = ModelOptions::ceinms_offline(TendonModel::Rigid);
+    let piecewise = ModelOptions {
+        activation_shape: ActivationShape::Piecewise,
+        ..offline
+    };
+    let err = Model::for_trial(&subject, &trial, piecewise)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("add_brev_r") && err.contains("shape_factor"),
+        "{err}"
+    );
+    let with_shape = |a: f64| {
+        let mut s = subject.clone();
+        s.mtus
+            .iter_mut()
+            .for_each(|m| m.activation.shape_factor = a);
+        s
+    };
+    let (a_exp, a_pw) = (-1.0_f64, 0.08);
+    let run = |s: &impulso_model::Subject, o: ModelOptions| {
+        Model::for_trial(s, &trial, o)
+            .unwrap()
+            .simulate(&trial)
+            .unwrap()
+    };
+    let exp_out = run(&with_shape(a_exp), offline);
+    let pw_out = run(&with_shape(a_pw), piecewise);
+    let curve = PiecewiseShape::new("m", a_pw).unwrap();
+    let mut active = 0;
+    for m in 0..pw_out.mtu_names().len() {
+        let exp_a = exp_out.mtu(Quantity::Activation, m);
+        for (k, &a) in pw_out.mtu(Quantity::Activation, m).iter().enumerate() {
+            let u = (exp_a[k] * a_exp.exp_m1()).ln_1p() / a_exp;
+            let expected = curve.eval(u).clamp(0.0, 1.0);
+            assert!(
+                (a - expected).abs() < 1e-12,
+                "MTU {m} frame {k}: {a} vs {expected}"
+            );
+            active += usize::from(a > 0.05);
+        }
+    }
+    assert!(active > 100, "{active}");
+}
+
+/// CEINMS 0.9 online (`exec_exp_stiff_on.xml`, stiff) through the streaming API: each frame
+/// one excitation sample per MTU and one frame of geometry in, moments out
+/// ([`Model::step_prescribed`] with [`ModelOptions::ceinms_online`]); the frames reproduce
+/// CEINMS's activations, forces and torques to their print precision, and equal
+/// [`Model::simulate`] exactly.
+#[test]
+fn streaming_online_mode_reproduces_ceinms_online() {
+    let (subject, trial) = prepared(Tendon::Rigid);
+    let options = ModelOptions::ceinms_online();
+    let mut model = Model::for_trial(&subject, &trial, options).unwrap();
+    let batch = model.simulate(&trial).unwrap();
+    let n = subject.mtus.len();
+    let n_pairs = trial.geometry().pairs().len();
+    let (mut l, mut r, mut e) = (vec![0.0; n], vec![0.0; n_pairs], vec![0.0; n]);
+    for j in 0..trial.delay().samples() {
+        model.preload(&trial.pre_roll_frame(j)).unwrap();
+    }
+    let mut activation = vec![Vec::new(); n];
+    let mut force = vec![Vec::new(); n];
+    let mut torque = vec![Vec::new(); 3];
+    for k in 0..trial.len() {
+        frame_inputs(&trial, k, &mut l, &mut r, &mut e);
+        let frame = model.step_prescribed(&l, &r, &e).unwrap();
+        for m in 0..n {
+            for q in Quantity::ALL {
+                assert_eq!(
+                    frame.get(q)[m],
+                    batch.mtu(q, m)[k],
+                    "{q:?} MTU {m} frame {k}"
+                );
+            }
+            activation[m].push(frame.get(Quantity::Activation)[m]);
+            force[m].push(frame.get(Quantity::Force)[m]);
+        }
+        for (d, t) in torque.iter_mut().enumerate() {
+            t.push(frame.moments()[d]);
+        }
+    }
+    let (activations, forces, torques) = ceinms_outputs("outputs-modes/exp_stiff_on");
+    let (mut worst_a, mut worst_f, mut worst_t) = (0.0_f64, 0.0_f64, 0.0_f64);
+    for (m, name) in batch.mtu_names().iter().enumerate() {
+        let col = |s: &impulso_core::TimeSeries| s.column(name).unwrap().to_vec();
+        worst_a = worst_a.max(compare(
+            name,
+            &activation[m],
+            &col(&activations),
+            1e-5,
+            1e-8,
+            1e-3,
+        ));
+        worst_f = worst_f.max(compare(name, &force[m], &col(&forces), 1e-4, 1e-5, 1e-3));
+    }
+    for (d, dof) in batch.dof_names().iter().enumerate() {
+        let reference = torques.column(dof).unwrap();
+        worst_t = worst_t.max(compare(dof, &torque[d], reference, 1e-4, 1e-4, 1e-2));
+    }
+    println!(
+        "CEINMS 0.9 online, stiff, streamed frame by frame: worst relative difference \
+         activations {worst_a:.1e}, forces {worst_f:.1e}, torques {worst_t:.1e}"
+    );
+    assert!(worst_a < 1e-5 && worst_f < 1e-5 && worst_t < 1e-5);
+    // The offline (whole-trial spline) torques are not these: the test tells the modes apart.
+    let offline = read(ceinms("outputs-stiff/Torques.sto"));
+    assert!((offline.column_at(0)[0] - torque[0][0]).abs() > 1.0);
+}
+
+/// Frame `k` of `trial` as a controller receives it: MTU lengths, moment arms, excitations.
+fn frame_inputs(trial: &PreparedTrial, k: usize, l: &mut [f64], r: &mut [f64], e: &mut [f64]) {
+    for (m, (l, e)) in l.iter_mut().zip(e.iter_mut()).enumerate() {
+        *l = trial.geometry().mtu_length(m)[k];
+        *e = trial.excitation(m)[k];
+    }
+    for (p, x) in r.iter_mut().enumerate() {
+        *x = trial.geometry().moment_arm(p)[k];
+    }
+}
+
+/// CEINMS's `Activations.sto`, `MuscleForces.sto` and `Torques.sto` in `dir` of the reference.
+fn ceinms_outputs(
+    dir: &str,
+) -> (
+    impulso_core::TimeSeries,
+    impulso_core::TimeSeries,
+    impulso_core::TimeSeries,
+) {
+    let reference = |f: &str| read(ceinms(&format!("{dir}/{f}.sto")));
+    (
+        reference("Activations"),
+        reference("MuscleForces"),
+        reference("Torques"),
+    )
 }
