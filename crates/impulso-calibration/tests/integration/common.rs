@@ -1,8 +1,13 @@
 //! A small synthetic subject (knee and ankle, five MTUs) and trials made by the model itself.
 
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
 
-use impulso_calibration::{ModelTrial, ObjectiveSettings, TrialScore, Window, window_trial};
+use impulso_calibration::{
+    Calibration, CalibrationOutcome, Checkpoint, ModelTrial, ObjectiveSettings, RunControl,
+    RunProgress, TrialModel, TrialScore, Window, window_trial,
+};
 use impulso_core::{TimeSeries, Trial};
 use impulso_kinematics::{Axis, EndCondition, MtuKinematics, NamedSpline, TensorSpline};
 use impulso_model::{
@@ -290,4 +295,24 @@ pub fn sartori2013_layout(start: &Subject) -> impulso_calibration::Layout {
         &dofs(),
     )
     .unwrap()
+}
+
+/// Runs `calibration` until its first progress report, then stops it: the partial outcome and
+/// the checkpoint it saved, as JSON.
+pub fn stopped_at_first_report<T: TrialModel>(
+    calibration: &mut Calibration<T>,
+) -> (CalibrationOutcome, String) {
+    let stop = AtomicBool::new(false);
+    let mut saved = None;
+    let mut on_progress = |_: &RunProgress| stop.store(true, Ordering::Relaxed);
+    let mut on_checkpoint = |c: &Checkpoint| saved = Some(serde_json::to_string(c).unwrap());
+    let part = calibration
+        .run(
+            &mut RunControl::new()
+                .with_stop(&stop)
+                .with_progress(&mut on_progress)
+                .with_checkpoint(&mut on_checkpoint, Duration::from_secs(3600)),
+        )
+        .unwrap();
+    (part, saved.expect("a stopped run saves a checkpoint"))
 }

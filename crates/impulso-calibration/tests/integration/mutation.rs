@@ -17,7 +17,9 @@ use proptest::prelude::*;
 use proptest::sample::Index;
 use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
 
-use crate::common::{calibration_trials, sartori2013_layout, subject, trial, true_subject};
+use crate::common::{
+    calibration_trials, sartori2013_layout, stopped_at_first_report, subject, trial, true_subject,
+};
 
 /// A synthetic calibration stopped after its first slice: its problem and its checkpoint
 /// (JSON).
@@ -28,20 +30,9 @@ fn stopped_calibration() -> (Layout, Vec<(ModelTrial, TrialScore)>, Vec<u8>) {
     let layout = sartori2013_layout(&start);
     let mut settings = CalibrationSettings::recommended();
     settings.anneal.max_evaluations = 200;
-    let mut saved = None;
-    let stop = AtomicBool::new(false);
-    let mut on_progress = |_: &RunProgress| stop.store(true, Ordering::Relaxed);
-    let mut on_checkpoint = |c: &Checkpoint| saved = Some(serde_json::to_string(c).unwrap());
-    Calibration::new(layout.clone(), trials.clone(), settings)
-        .unwrap()
-        .run(
-            &mut RunControl::new()
-                .with_stop(&stop)
-                .with_progress(&mut on_progress)
-                .with_checkpoint(&mut on_checkpoint, Duration::from_secs(3600)),
-        )
-        .unwrap();
-    (layout, trials, saved.unwrap().into_bytes())
+    let mut calibration = Calibration::new(layout.clone(), trials.clone(), settings).unwrap();
+    let (_, saved) = stopped_at_first_report(&mut calibration);
+    (layout, trials, saved.into_bytes())
 }
 
 #[test]

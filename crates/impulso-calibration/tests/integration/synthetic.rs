@@ -1,20 +1,18 @@
 //! Calibration on synthetic data made by the model from known parameters.
 
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::Duration;
-
 use impulso_anneal::{InitialSteps, Status};
 use impulso_calibration::{
     Caching, Calibration, CalibrationSettings, Checkpoint, Layout, ModelTrial, ObjectiveSettings,
-    Parallelism, ParameterSet, Quantity, QuantityValues, Result, RunControl, RunProgress,
-    SubjectTable, TrialModel, TrialScore,
+    Parallelism, ParameterSet, Quantity, QuantityValues, Result, RunControl, SubjectTable,
+    TrialModel, TrialScore,
 };
 use impulso_core::metrics::r_squared;
 use impulso_model::{Model, ModelOptions, MtuTrace, Tendon};
 use proptest::prelude::*;
 
 use crate::common::{
-    TRUTH, calibration_trials, dofs, sartori2013_layout, subject, trial, true_subject,
+    TRUTH, calibration_trials, dofs, sartori2013_layout, stopped_at_first_report, subject, trial,
+    true_subject,
 };
 
 fn settings(budget: u64) -> CalibrationSettings {
@@ -160,22 +158,11 @@ fn caching_parallelism_and_resume_do_not_change_the_result() {
     uncached.parallelism = Parallelism::Serial;
     assert_eq!(run(uncached), reference);
 
-    let stop = AtomicBool::new(false);
-    let mut saved = None;
     let mut c = Calibration::new(layout.clone(), trials.clone(), s).unwrap();
-    let mut on_progress = |_: &RunProgress| stop.store(true, Ordering::Relaxed);
-    let mut on_checkpoint = |cp: &Checkpoint| saved = Some(serde_json::to_string(cp).unwrap());
-    let part = c
-        .run(
-            &mut RunControl::new()
-                .with_stop(&stop)
-                .with_progress(&mut on_progress)
-                .with_checkpoint(&mut on_checkpoint, Duration::from_secs(3600)),
-        )
-        .unwrap();
+    let (part, saved) = stopped_at_first_report(&mut c);
     assert_eq!(part.status, Status::Stopped);
     assert!(part.evaluations < reference.evaluations);
-    let checkpoint: Checkpoint = serde_json::from_str(&saved.unwrap()).unwrap();
+    let checkpoint: Checkpoint = serde_json::from_str(&saved).unwrap();
     let mut resumed = Calibration::resume(layout, trials, checkpoint).unwrap();
     assert_eq!(resumed.run(&mut RunControl::new()).unwrap(), reference);
 }
