@@ -25,8 +25,8 @@ pub struct Args {
     /// `ground_force_l_vy`, `L_ground_force_vy`, `l_ground_force_vy`, then
     /// `1_ground_force_vy` for l (OpenSim's example files put the second plate's force,
     /// the left foot's, under `1_`).
-    #[arg(long, default_value = "r", value_parser = ["r", "l"])]
-    foot: String,
+    #[arg(long, value_enum, default_value_t = Foot::R)]
+    foot: Foot,
     /// Force that starts a stance, N.
     #[arg(long, default_value_t = 20.0)]
     threshold: f64,
@@ -54,13 +54,13 @@ pub fn run(args: Args) -> Result<()> {
     let column = match &args.column {
         Some(c) => c.clone(),
         None => {
-            let found = vertical_force_column(series.names(), &args.foot)
+            let found = vertical_force_column(series.names(), args.foot)
                 .with_context(|| format!("{}", args.file.display()))?;
             writeln!(
                 std::io::stderr().lock(),
                 "note: {}: vertical force of foot {}: column '{found}'",
                 args.file.display(),
-                args.foot
+                args.foot.labels().0
             )?;
             found
         }
@@ -88,10 +88,29 @@ pub fn run(args: Args) -> Result<()> {
     Ok(())
 }
 
-/// The vertical force column of `foot` (`r` or `l`) among `names`, in the order of the
-/// `--foot` help.
-fn vertical_force_column(names: &[String], foot: &str) -> Result<String> {
-    let (upper, plate) = if foot == "l" { ("L", "1_") } else { ("R", "") };
+/// Which foot's vertical force is looked for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Foot {
+    /// The right foot.
+    R,
+    /// The left foot.
+    L,
+}
+
+impl Foot {
+    /// The letter of the foot in OpenSim's column names, lower and upper case, and the prefix
+    /// of its force plate in OpenSim's example files.
+    fn labels(self) -> (&'static str, &'static str, &'static str) {
+        match self {
+            Foot::R => ("r", "R", ""),
+            Foot::L => ("l", "L", "1_"),
+        }
+    }
+}
+
+/// The vertical force column of `foot` among `names`, in the order of the `--foot` help.
+fn vertical_force_column(names: &[String], foot: Foot) -> Result<String> {
+    let (foot, upper, plate) = foot.labels();
     let candidates = [
         format!("ground_force_{foot}_vy"),
         format!("{upper}_ground_force_vy"),
@@ -118,7 +137,7 @@ fn vertical_force_column(names: &[String], foot: &str) -> Result<String> {
 
 #[cfg(test)]
 mod tests {
-    use super::vertical_force_column;
+    use super::{Foot, vertical_force_column};
 
     fn names(list: &[&str]) -> Vec<String> {
         list.iter().map(|s| s.to_string()).collect()
@@ -128,30 +147,30 @@ mod tests {
     fn the_usual_layouts_are_found_for_either_foot() {
         let rajagopal = names(&["time", "ground_force_r_vy", "ground_force_l_vy"]);
         assert_eq!(
-            vertical_force_column(&rajagopal, "r").unwrap(),
+            vertical_force_column(&rajagopal, Foot::R).unwrap(),
             "ground_force_r_vy"
         );
         assert_eq!(
-            vertical_force_column(&rajagopal, "l").unwrap(),
+            vertical_force_column(&rajagopal, Foot::L).unwrap(),
             "ground_force_l_vy"
         );
         let sides = names(&["R_ground_force_vy", "L_ground_force_vy"]);
         assert_eq!(
-            vertical_force_column(&sides, "l").unwrap(),
+            vertical_force_column(&sides, Foot::L).unwrap(),
             "L_ground_force_vy"
         );
         let plates = names(&["ground_force_vy", "1_ground_force_vy"]);
         assert_eq!(
-            vertical_force_column(&plates, "r").unwrap(),
+            vertical_force_column(&plates, Foot::R).unwrap(),
             "ground_force_vy"
         );
         assert_eq!(
-            vertical_force_column(&plates, "l").unwrap(),
+            vertical_force_column(&plates, Foot::L).unwrap(),
             "1_ground_force_vy"
         );
         let err = format!(
             "{:#}",
-            vertical_force_column(&names(&["time", "Fz"]), "r").unwrap_err()
+            vertical_force_column(&names(&["time", "Fz"]), Foot::R).unwrap_err()
         );
         assert!(
             err.contains("looked for ground_force_r_vy") && err.contains("--column"),
