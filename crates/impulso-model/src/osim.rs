@@ -231,9 +231,7 @@ pub fn subject_from_osim(
             .find(|(m, _)| *m == name)
             .map(|(_, objects)| objects.join(", "));
         let reason = if let Some(objects) = unsupported {
-            Some(format!(
-                "wraps over {objects} (ellipsoids and tori are not supported yet)"
-            ))
+            Some(format!("wraps over {objects} (tori are not supported yet)"))
         } else if !(1..=4).contains(&spans.len()) {
             Some(format!(
                 "spans {} coordinates (1 to 4 are supported)",

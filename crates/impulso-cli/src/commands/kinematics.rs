@@ -225,7 +225,7 @@ fn eval(args: &EvalArgs) -> Result<()> {
     if !trial.held_at_zero.is_empty() {
         writeln!(
             err,
-            "note: {}: {} DOF(s) of the splines are not in the file and are held at 0 rad (the model's default joint angle, as impulso mtu holds missing coordinates at their default): {}",
+            "note: {}: {} DOF(s) of the splines are not in the file and are held at 0 (a kinematics file does not store the model's default values, which impulso mtu uses): {}",
             args.coordinates.display(),
             trial.held_at_zero.len(),
             trial.held_at_zero.join(", ")
