@@ -7,5 +7,6 @@ mod calibrate;
 mod common;
 mod files;
 mod model;
+mod modes;
 mod output;
 mod reproduce;

@@ -18,7 +18,7 @@ pub fn run(subject: &str, trial: &str, execution: &str) -> CeinmsRun {
 
 /// Asserts `ours` within `rel·|ref| + abs` of CEINMS's `reference` at every value; returns
 /// the worst relative difference where |ref| > 1e-3 and the worst absolute one elsewhere.
-fn compare(
+pub fn compare(
     file: &str,
     ours: &TimeSeries,
     reference: &TimeSeries,
@@ -58,13 +58,13 @@ fn reference(file: &str) -> TimeSeries {
     read_output(&outputs_stiff(), file)
 }
 
-fn read_output(dir: &std::path::Path, file: &str) -> TimeSeries {
+pub fn read_output(dir: &std::path::Path, file: &str) -> TimeSeries {
     impulso_io::read_storage(dir.join(format!("{file}.sto")))
         .unwrap()
         .series
 }
 
-const PRINTED: [&str; 7] = [
+pub const PRINTED: [&str; 7] = [
     "Torques",
     "Activations",
     "FiberLenghts",
