@@ -45,14 +45,22 @@ fn osim_wrap(c: &mut Criterion) {
         })
         .collect();
     let mut group = c.benchmark_group("scaled Rajagopal subject, 40 right-leg muscles, one pose");
-    for (label, columns) in [
-        ("lengths", &COLUMNS[..0]),
+    let all = &muscles[..];
+    let gastrocnemii = &["gasmed_r".to_string(), "gaslat_r".to_string()][..];
+    for (label, chosen, columns) in [
+        ("lengths", all, &COLUMNS[..0]),
         (
             "lengths + moment arms (5 coordinates, 105 spanned)",
+            all,
+            &COLUMNS[..],
+        ),
+        (
+            "of which gasmed_r + gaslat_r (two PathWraps each), lengths + moment arms",
+            gastrocnemii,
             &COLUMNS[..],
         ),
     ] {
-        let mut evaluator = model.evaluator(&muscles, columns).expect("evaluator");
+        let mut evaluator = model.evaluator(chosen, columns).expect("evaluator");
         impulso_benches::bench_mtu_frames(
             &mut group,
             BenchmarkId::from_parameter(label),

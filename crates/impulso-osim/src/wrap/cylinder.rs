@@ -24,8 +24,8 @@
 use super::{Action, ROUNDOFF_ERROR, Wrapped, closest_pair, dsign};
 use crate::spatial::Vec3;
 
-/// `TANGENCY_THRESHOLD`: 0.1° in radians.
-const TANGENCY_THRESHOLD: f64 = 0.1 * std::f64::consts::PI / 180.0;
+/// The cosine of OpenSim's `TANGENCY_THRESHOLD`, 0.1° (a unit test checks it).
+const COS_TANGENCY_THRESHOLD: f64 = 0.999_998_476_913_287_7;
 /// `MAX_ITERATIONS` of the tangent refinement.
 const MAX_ITERATIONS: usize = 100;
 /// `WrapMath`'s `LINE_EPSILON`.
@@ -265,6 +265,11 @@ impl Cylinder {
 
     /// `_make_spiral_path`: the helix length between `r1` and `r2`, after refining them when
     /// the path has several PathWraps.
+    ///
+    /// The refinement moves the tangent points only along the axis (see
+    /// [`adjust_tangent_point`]), so the angle between them about the axis, and with it the
+    /// helix's rotations for a given number of 2 mm samples, are computed once, not at every
+    /// step as OpenSim does; only the axial lengths change between steps.
     fn spiral(
         &self,
         p1: &Vec3,
@@ -274,34 +279,42 @@ impl Cylinder {
         r1: &mut Vec3,
         r2: &mut Vec3,
     ) -> f64 {
+        // The tangent points from their feet on the axis, (x, y, 0).
+        let mut theta = (r1.x * r2.y - r1.y * r2.x).atan2(r1.x * r2.x + r1.y * r2.y);
+        if long_wrap {
+            theta = 2.0 * std::f64::consts::PI - theta;
+        }
+        let x = self.radius * theta;
         let sense = if long_wrap { -1.0 } else { 1.0 };
+        // The helix's first and last samples about the axis (`Rotation(sense·t·θ, z)·r1`,
+        // x and y) for the current number of samples.
+        let mut samples = None;
         let mut iterations = 0;
         loop {
-            let r1a = closest_on_line(r1, &P0, &DN);
-            let r2a = closest_on_line(r2, &P0, &DN);
-            let axial = (r2a - r1a).dot(&DN);
-            let uu = *r1 - r1a;
-            let vv = *r2 - r2a;
-            let mut theta = uu.cross(&vv).dot(&DN).atan2(uu.dot(&vv));
-            if long_wrap {
-                theta = 2.0 * std::f64::consts::PI - theta;
-            }
-            let x = self.radius * theta;
+            let axial = r2.z - r1.z;
             let length = (x * x + axial * axial).sqrt();
             let n = ((length / SEGMENT) as i64).max(1);
             if single || n < 2 || iterations >= MAX_ITERATIONS {
                 return length;
             }
-            let t = 1.0 / n as f64;
-            // `Rotation(sense·t·θ, z)·r1 + z·t·Δz`, the rotation about z written out.
-            let helix = |r1: &Vec3, t: f64| {
-                let (s, c) = (sense * t * theta).sin_cos();
-                Vec3::new(r1.x * c - r1.y * s, r1.x * s + r1.y * c, r1.z + t * axial)
+            let (t, first, last) = match samples {
+                Some((k, t, first, last)) if k == n => (t, first, last),
+                _ => {
+                    let t = 1.0 / n as f64;
+                    let rotate = |angle: f64| {
+                        let (s, c) = angle.sin_cos();
+                        [r1.x * c - r1.y * s, r1.x * s + r1.y * c]
+                    };
+                    let (first, last) =
+                        (rotate(sense * t * theta), rotate(sense * (1.0 - t) * theta));
+                    samples = Some((n, t, first, last));
+                    (t, first, last)
+                }
             };
-            let w1 = helix(r1, t);
+            let w1 = Vec3::new(first[0], first[1], r1.z + t * axial);
             let adjusted1 = adjust_tangent_point(p1, r1, &w1);
             // OpenSim's helix reads the already adjusted r1 here.
-            let w2 = helix(r1, 1.0 - t);
+            let w2 = Vec3::new(last[0], last[1], r1.z + (1.0 - t) * axial);
             let adjusted2 = adjust_tangent_point(p2, r2, &w2);
             if !(adjusted1 || adjusted2) {
                 return length;
@@ -314,21 +327,45 @@ impl Cylinder {
 /// `_adjust_tangent_point`: when the line `p → r` and the helix leaving `r` towards `w` make
 /// angles with the axis that differ by more than 0.1°, moves `r` 1.5 times towards where the
 /// line `p → w` meets the axis-parallel line through `r`.
+///
+/// Written for that line: the closest point of `p → w` to it (OpenSim's `IntersectLines`
+/// with the line's two points `GetClosestPointOnLineToPoint` gives) lies on it, so `r` moves
+/// only along the axis; and the angles are compared by their cosines (`|α − ω| ≤ 0.1°` ⇔
+/// `cos(α − ω) ≥ cos 0.1°`), without their arc cosines.
 fn adjust_tangent_point(p: &Vec3, r: &mut Vec3, w: &Vec3) -> bool {
-    let pr = normalize_or_zero(&(*r - p)).0;
-    let rw = normalize_or_zero(&(w - *r)).0;
-    let alpha = pr.dot(&DN).acos();
-    let omega = rw.dot(&DN).acos();
-    if (alpha - omega).abs() <= TANGENCY_THRESHOLD || (alpha - omega).is_nan() {
+    let cos_alpha = normalize_or_zero(&(*r - p)).0.z;
+    let cos_omega = normalize_or_zero(&(w - *r)).0.z;
+    // Beyond ±1 by rounding, OpenSim's arc cosine is NaN and its comparison stops.
+    if !(cos_alpha.abs() <= 1.0 && cos_omega.abs() <= 1.0) {
         return false;
     }
-    let pa = closest_on_line(p, r, &DN);
-    let wa = closest_on_line(w, r, &DN);
-    if let Some((_, _, int, _)) = intersect_lines(p, w, &pa, &wa) {
-        *r += (int - *r) * 1.5;
-    } else {
-        // Parallel lines: OpenSim reads an unset point; Impulso leaves r where it is.
+    let sines = ((1.0 - cos_alpha * cos_alpha) * (1.0 - cos_omega * cos_omega)).sqrt();
+    if cos_alpha * cos_omega + sines >= COS_TANGENCY_THRESHOLD {
         return false;
     }
+    let d = w - p;
+    let horizontal = d.x * d.x + d.y * d.y;
+    // Parallel lines (`IntersectLines`' |v₁ × v₂|² ≤ ROUNDOFF_ERROR with unit directions), or
+    // `p` and `w` at one height (a line of no length through r): OpenSim reads an unset point;
+    // Impulso leaves r where it is.
+    if horizontal <= ROUNDOFF_ERROR * d.norm_squared() || d.z.abs() < f64::EPSILON {
+        return false;
+    }
+    let s = ((r.x - p.x) * d.x + (r.y - p.y) * d.y) / horizontal;
+    let z = p.z + s * d.z;
+    r.z += (z - r.z) * 1.5;
     true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `TANGENCY_THRESHOLD`: 0.1° in radians.
+    const TANGENCY_THRESHOLD: f64 = 0.1 * std::f64::consts::PI / 180.0;
+
+    #[test]
+    fn the_cosine_of_the_tangency_threshold_is_its_cosine() {
+        assert_eq!(COS_TANGENCY_THRESHOLD, TANGENCY_THRESHOLD.cos());
+    }
 }

@@ -66,6 +66,52 @@ pub(crate) struct WrapScratch {
     pub cached: Vec<[Option<Vec3>; 2]>,
     result: Vec<Action>,
     order: Vec<usize>,
+    /// The segments wrapped so far at this pose: a later pass meets most of them again, with
+    /// the same end points (only those next to another object's tangent points change).
+    wrapped: Vec<SegmentWrap>,
+}
+
+/// One wrap of a segment by a PathWrap, kept for the later passes of a pose.
+#[derive(Debug, Clone, Copy)]
+struct SegmentWrap {
+    wrap: usize,
+    ends: [Vec3; 2],
+    action: Action,
+    wrapped: Option<Wrapped>,
+}
+
+/// Bitwise equality of two points: the memo returns a wrap only for the very same input.
+fn same(a: &Vec3, b: &Vec3) -> bool {
+    a.iter()
+        .zip(b.iter())
+        .all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
+impl WrapScratch {
+    /// The wrap of `p1 → p2` by PathWrap `w` at this pose, computed once.
+    fn wrap_segment(
+        &mut self,
+        w: usize,
+        p1: Vec3,
+        p2: Vec3,
+        compute: impl FnOnce() -> (Action, Option<Wrapped>),
+    ) -> (Action, Option<Wrapped>) {
+        if let Some(known) = self
+            .wrapped
+            .iter()
+            .find(|k| k.wrap == w && same(&k.ends[0], &p1) && same(&k.ends[1], &p2))
+        {
+            return (known.action, known.wrapped);
+        }
+        let (action, wrapped) = compute();
+        self.wrapped.push(SegmentWrap {
+            wrap: w,
+            ends: [p1, p2],
+            action,
+            wrapped,
+        });
+        (action, wrapped)
+    }
 }
 
 impl WrapScratch {
@@ -85,6 +131,7 @@ impl WrapScratch {
             cached: vec![[None; 2]; wraps],
             result: vec![Action::NoWrap; wraps],
             order: Vec::with_capacity(wraps),
+            wrapped: Vec::with_capacity(MAX_PASSES * wraps * (points + 2 * wraps)),
         }
     }
 }
@@ -183,6 +230,7 @@ impl PathGeometry<'_> {
         s.order.clear();
         s.order.extend(0..n);
         s.cached.fill([None; 2]);
+        s.wrapped.clear();
         let passes = if n < 2 { 1 } else { MAX_PASSES };
         let mut last_length = f64::INFINITY;
         for pass in 0..passes {
@@ -239,7 +287,13 @@ impl PathGeometry<'_> {
                 continue;
             }
             let (p1, p2) = (self.fresh(s, a), self.fresh(s, b));
-            let (action, wrapped) = object.wrap_segment(x_gw, &p1, &p2, single, wrap.method);
+            let compute = || object.wrap_segment(x_gw, &p1, &p2, single, wrap.method);
+            // One PathWrap: one pass, no segment wrapped twice.
+            let (action, wrapped) = if single {
+                compute()
+            } else {
+                s.wrap_segment(w, p1, p2, compute)
+            };
             s.result[i] = action;
             match (action, wrapped) {
                 (Action::Mandatory, Some(wrapped)) => {
