@@ -286,9 +286,9 @@ impl Cylinder {
         }
         let x = self.radius * theta;
         let sense = if long_wrap { -1.0 } else { 1.0 };
-        // The helix's first and last samples about the axis (`Rotation(sense·t·θ, z)·r1`,
-        // x and y) for the current number of samples.
-        let mut samples = None;
+        // For the current number of samples: the helix's first and last samples about the
+        // axis (`Rotation(sense·t·θ, z)·r1`, x and y) and the two ends' refinement steps.
+        let mut samples: Option<(i64, f64, EndStep, EndStep)> = None;
         let mut iterations = 0;
         loop {
             let axial = r2.z - r1.z;
@@ -305,22 +305,82 @@ impl Cylinder {
                         let (s, c) = angle.sin_cos();
                         [r1.x * c - r1.y * s, r1.x * s + r1.y * c]
                     };
-                    let (first, last) =
-                        (rotate(sense * t * theta), rotate(sense * (1.0 - t) * theta));
+                    let first = EndStep::new(p1, r1, rotate(sense * t * theta));
+                    let last = EndStep::new(p2, r2, rotate(sense * (1.0 - t) * theta));
                     samples = Some((n, t, first, last));
                     (t, first, last)
                 }
             };
-            let w1 = Vec3::new(first[0], first[1], r1.z + t * axial);
-            let adjusted1 = adjust_tangent_point(p1, r1, &w1);
+            let adjusted1 = first.adjust(p1, r1, r1.z + t * axial);
             // OpenSim's helix reads the already adjusted r1 here.
-            let w2 = Vec3::new(last[0], last[1], r1.z + (1.0 - t) * axial);
-            let adjusted2 = adjust_tangent_point(p2, r2, &w2);
+            let adjusted2 = last.adjust(p2, r2, r1.z + (1.0 - t) * axial);
             if !(adjusted1 || adjusted2) {
                 return length;
             }
             iterations += 1;
         }
+    }
+}
+
+/// One end's step of the refinement (path point `p`, tangent point `r`, helix sample `w`)
+/// with what does not change while only the heights `r.z`, `w.z` do: the horizontal parts of
+/// `r − p`, `w − r` and `w − p`.
+#[derive(Debug, Clone, Copy)]
+struct EndStep {
+    /// x and y of the helix sample.
+    w: [f64; 2],
+    /// `|(r − p)ₓᵧ|²`, `|(w − r)ₓᵧ|²` and the root of their product.
+    pr: f64,
+    rw: f64,
+    sines: f64,
+    /// `|(w − p)ₓᵧ|²` and where along `p → w` the line comes closest to the axis-parallel
+    /// line through `r` (as a fraction of `w − p`).
+    horizontal: f64,
+    along: f64,
+}
+
+impl EndStep {
+    fn new(p: &Vec3, r: &Vec3, w: [f64; 2]) -> Self {
+        let (prx, pry) = (r.x - p.x, r.y - p.y);
+        let (rwx, rwy) = (w[0] - r.x, w[1] - r.y);
+        let (dx, dy) = (w[0] - p.x, w[1] - p.y);
+        let pr = prx * prx + pry * pry;
+        let rw = rwx * rwx + rwy * rwy;
+        let horizontal = dx * dx + dy * dy;
+        EndStep {
+            w,
+            pr,
+            rw,
+            sines: (pr * rw).sqrt(),
+            horizontal,
+            along: (prx * dx + pry * dy) / horizontal,
+        }
+    }
+
+    /// [`adjust_tangent_point`] with the sample at height `wz`, from the heights alone: with
+    /// `a = cos α`, `b = cos ω`, `a·b + √((1 − a²)(1 − b²)) ≥ cos 0.1°` multiplied through by
+    /// `|r − p|·|w − r|`. Degenerate steps (a point within machine epsilon of the next) take
+    /// the general function.
+    fn adjust(&self, p: &Vec3, r: &mut Vec3, wz: f64) -> bool {
+        let (prz, rwz) = (r.z - p.z, wz - r.z);
+        let pr = self.pr + prz * prz;
+        let rw = self.rw + rwz * rwz;
+        let tiny = f64::EPSILON * f64::EPSILON;
+        if pr < tiny || rw < tiny {
+            return adjust_tangent_point(p, r, &Vec3::new(self.w[0], self.w[1], wz));
+        }
+        if prz * rwz + self.sines >= COS_TANGENCY_THRESHOLD * (pr * rw).sqrt() {
+            return false;
+        }
+        let dz = wz - p.z;
+        if self.horizontal <= ROUNDOFF_ERROR * (self.horizontal + dz * dz)
+            || dz.abs() < f64::EPSILON
+        {
+            return false;
+        }
+        let z = p.z + self.along * dz;
+        r.z += (z - r.z) * 1.5;
+        true
     }
 }
 
