@@ -33,8 +33,7 @@ const LINE_EPSILON: f64 = 1e-5;
 /// The helix sampling step OpenSim uses for display and refinement, m.
 const SEGMENT: f64 = 0.002;
 
-/// The axis point and direction OpenSim's WrapCylinder uses.
-const P0: Vec3 = Vec3::new(0.0, 0.0, -1.0);
+/// The axis direction OpenSim's WrapCylinder uses (its axis point is (0, 0, −1)).
 const DN: Vec3 = Vec3::new(0.0, 0.0, 1.0);
 
 /// `WrapMath::NormalizeOrZero`: the unit vector and the norm (zero below machine epsilon).
@@ -55,11 +54,15 @@ pub(super) fn closest_on_line(point: &Vec3, line_point: &Vec3, line: &Vec3) -> V
     line_point + v2 * t
 }
 
-/// `WrapMath::CalcDistanceSquaredPointToLine`.
-fn distance_squared_to_line(point: &Vec3, line_point: &Vec3, line: &Vec3) -> f64 {
-    let to = line_point - point;
-    let n = line.normalize();
-    (to - n * to.dot(&n)).norm_squared()
+/// `GetClosestPointOnLineToPoint(point, P0, DN)`: the point's foot on the axis, written for
+/// the axis (OpenSim's normalisations round it to within an ulp or two of this).
+fn axis_foot(point: &Vec3) -> Vec3 {
+    Vec3::new(0.0, 0.0, point.z)
+}
+
+/// `CalcDistanceSquaredPointToLine(point, P0, DN)`, written for the axis.
+fn distance_squared_to_axis(point: &Vec3) -> f64 {
+    point.x * point.x + point.y * point.y
 }
 
 /// `WrapMath::IntersectLines`: the closest points of lines p1→p2 and p3→p4 with their
@@ -106,7 +109,7 @@ fn intersect_segment_plane(p1: &Vec3, p2: &Vec3, normal: &Vec3, d: f64) -> Optio
 /// The two tangent-point candidates from `point` (in the plane normal to the axis through
 /// `point`), the point's foot on the axis and its distance to the axis.
 fn tangent_candidates(point: &Vec3, radius: f64) -> ([Vec3; 2], Vec3, f64) {
-    let foot = closest_on_line(point, &P0, &DN);
+    let foot = axis_foot(point);
     let (vv, dist_axis) = normalize_or_zero(&(point - foot));
     let sin_theta = radius / dist_axis;
     let along = radius * sin_theta;
@@ -141,9 +144,7 @@ impl Cylinder {
     ) -> (Action, Option<Wrapped>) {
         let radius = self.radius;
         let r_squared = radius * radius;
-        if distance_squared_to_line(p1, &P0, &DN) < r_squared
-            || distance_squared_to_line(p2, &P0, &DN) < r_squared
-        {
+        if distance_squared_to_axis(p1) < r_squared || distance_squared_to_axis(p2) < r_squared {
             return (Action::InsideRadius, None);
         }
         let half = 0.5 * self.length;
@@ -221,7 +222,7 @@ impl Cylinder {
         // points' distances to the axis, on the near (or far) side.
         let t = p11_dist / (p11_dist + p22_dist);
         let mpt = p1 + (p2 - p1) * t;
-        let axispt = closest_on_line(&mpt, &P0, &DN);
+        let axispt = axis_foot(&mpt);
         let l1 = normalize_or_zero(&(p1 - axispt)).0;
         let l2 = normalize_or_zero(&(p2 - axispt)).0;
         let plane_normal = l1.cross(&l2).normalize();

@@ -239,6 +239,9 @@ impl PathGeometry<'_> {
                     return;
                 }
             }
+            if passes == 1 {
+                break;
+            }
             let length = self.length(s);
             if (length - last_length).abs() < PASS_TOLERANCE {
                 break;
