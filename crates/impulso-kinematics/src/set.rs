@@ -78,6 +78,7 @@ pub struct MtuKinematics {
     mtus: MtuSet,
     splines: Vec<MtuSpline>,
     source: String,
+    defaults: Option<Vec<f64>>,
     slots: Vec<Slot>,
     records: Vec<Record>,
     pieces: Vec<PieceRecord>,
@@ -249,6 +250,7 @@ impl MtuKinematics {
             mtus,
             splines,
             source: source.into(),
+            defaults: None,
             slots,
             records,
             pieces,
@@ -328,6 +330,35 @@ impl MtuKinematics {
     /// Where the splines come from.
     pub fn source(&self) -> &str {
         &self.source
+    }
+
+    /// Keeps the model's default value of every DOF (radians, or metres for a translation; in
+    /// [`MtuKinematics::dofs`] order): [`crate::evaluate_trial`] holds a DOF missing from a
+    /// trial there, as `impulso mtu` does. Fails on a wrong count or a value that is not
+    /// finite, naming the DOF.
+    pub fn with_defaults(mut self, defaults: Vec<f64>) -> Result<Self> {
+        if defaults.len() != self.dofs.len() {
+            return Err(KinematicsError::LengthMismatch {
+                what: "DOF defaults".into(),
+                expected: self.dofs.len(),
+                found: defaults.len(),
+            });
+        }
+        if let Some(d) = defaults.iter().position(|v| !v.is_finite()) {
+            return Err(KinematicsError::NonFinite {
+                what: format!("the default of DOF '{}'", self.dofs[d].name),
+                value: defaults[d],
+            });
+        }
+        self.defaults = Some(defaults);
+        Ok(self)
+    }
+
+    /// The model's default value of every DOF, when the set keeps them (a fit from a model;
+    /// not a fit from MuscleAnalysis results, CEINMS-RT coefficients, or a file written before
+    /// defaults were stored).
+    pub fn defaults(&self) -> Option<&[f64]> {
+        self.defaults.as_deref()
     }
 
     /// The (MTU index, DOF index) of each moment arm, MTU after MTU, DOFs in axis order.
@@ -517,6 +548,7 @@ impl MtuKinematics {
             version: VERSION,
             source: self.source.clone(),
             dofs: self.dofs.clone(),
+            defaults: self.defaults.clone(),
             mtus: self
                 .splines
                 .iter()
@@ -555,7 +587,11 @@ impl MtuKinematics {
                 spline: entry.spline,
             });
         }
-        MtuKinematics::new(file.dofs, MtuSet::new(identities)?, splines, file.source)
+        let set = MtuKinematics::new(file.dofs, MtuSet::new(identities)?, splines, file.source)?;
+        match file.defaults {
+            Some(defaults) => set.with_defaults(defaults),
+            None => Ok(set),
+        }
     }
 }
 
@@ -578,6 +614,10 @@ struct KinematicsFile {
     version: u32,
     source: String,
     dofs: DofSet,
+    /// The DOFs' model defaults (absent in files written before they were stored, and in
+    /// sets not fitted from a model: such files read as before).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    defaults: Option<Vec<f64>>,
     mtus: Vec<MtuEntry>,
 }
 

@@ -16,8 +16,13 @@ pub struct TrialKinematics {
     pub moment_arms: Vec<(String, TimeSeries)>,
     /// For each DOF used by some spline: its name and how many frames were clamped.
     pub clamp_counts: Vec<(String, ClampCount)>,
-    /// The DOFs the splines use that the trial has no column for: held at 0 rad.
-    pub held_at_zero: Vec<String>,
+    /// The DOFs the splines use that the trial has no column for, each with the value it was
+    /// held at: the model's default when the set keeps defaults
+    /// ([`MtuKinematics::defaults`]), else 0.
+    pub held: Vec<(String, f64)>,
+    /// True when DOFs were held but the set keeps no defaults (so at 0, which may not be the
+    /// model's default).
+    pub held_without_defaults: bool,
 }
 
 /// The column of `series` that holds DOF `dof`, found by any of its names.
@@ -29,7 +34,7 @@ pub(crate) fn dof_column(series: &TimeSeries, dof: &Identity) -> Option<usize> {
 /// for the DOFs `needed`; other DOFs are 0. Degree columns are converted. Fails naming the
 /// first needed DOF that has no column.
 pub(crate) fn poses(series: &TimeSeries, dofs: &DofSet, needed: &[usize]) -> Result<Vec<f64>> {
-    let (out, missing) = poses_holding_missing(series, dofs, needed);
+    let (out, missing) = poses_holding_missing(series, dofs, needed, None);
     match missing.first() {
         Some(&d) => Err(impulso_core::Error::MissingColumn {
             name: dofs[d].name.clone(),
@@ -41,11 +46,12 @@ pub(crate) fn poses(series: &TimeSeries, dofs: &DofSet, needed: &[usize]) -> Res
 }
 
 /// The poses of `series` (radians) for the DOFs `needed`, frame-major; a DOF without a column
-/// is held at 0 and returned in the second list.
+/// is held at its default (`defaults`, per DOF) or 0 and returned in the second list.
 fn poses_holding_missing(
     series: &TimeSeries,
     dofs: &DofSet,
     needed: &[usize],
+    defaults: Option<&[f64]>,
 ) -> (Vec<f64>, Vec<usize>) {
     let radians = series.to_radians();
     let n = dofs.len();
@@ -53,6 +59,11 @@ fn poses_holding_missing(
     let mut missing = Vec::new();
     for &d in needed {
         let Some(column) = dof_column(&radians, &dofs[d]) else {
+            if let Some(defaults) = defaults {
+                for f in 0..radians.len() {
+                    out[f * n + d] = defaults[d];
+                }
+            }
             missing.push(d);
             continue;
         };
@@ -64,13 +75,14 @@ fn poses_holding_missing(
 }
 
 /// Evaluates `kinematics` at every frame of `angles` (columns named by any name of the DOFs;
-/// `inDegrees` columns converted). A DOF the splines use but `angles` lacks is held at 0 rad
-/// (the default of the joint angles of gait2392 and Rajagopal's models; the kinematics file
-/// does not keep the model's defaults) and listed in [`TrialKinematics::held_at_zero`].
+/// `inDegrees` columns converted). A DOF the splines use but `angles` lacks is held at the
+/// model's default when the set keeps defaults (a fit from a model), else at 0, and listed in
+/// [`TrialKinematics::held`].
 pub fn evaluate_trial(kinematics: &MtuKinematics, angles: &TimeSeries) -> Result<TrialKinematics> {
     let dofs = kinematics.dofs();
     let used = kinematics.used_dofs();
-    let (poses, missing) = poses_holding_missing(angles, dofs, &used);
+    let defaults = kinematics.defaults();
+    let (poses, missing) = poses_holding_missing(angles, dofs, &used, defaults);
     let frames = kinematics.evaluate_frames(&poses)?;
     let names: Vec<String> = kinematics
         .mtus()
@@ -120,6 +132,10 @@ pub fn evaluate_trial(kinematics: &MtuKinematics, angles: &TimeSeries) -> Result
         lengths,
         moment_arms,
         clamp_counts,
-        held_at_zero: missing.iter().map(|&d| dofs[d].name.clone()).collect(),
+        held: missing
+            .iter()
+            .map(|&d| (dofs[d].name.clone(), defaults.map_or(0.0, |v| v[d])))
+            .collect(),
+        held_without_defaults: !missing.is_empty() && defaults.is_none(),
     })
 }

@@ -111,6 +111,8 @@ struct FitArgs {
 /// Writes DIR/<stem>_MuscleAnalysis_Length.sto and DIR/<stem>_MuscleAnalysis_MomentArm_<coordinate>.sto
 /// (the layout of `impulso mtu` and OpenSim's MuscleAnalysis), <stem> being the motion file's.
 /// Angles beyond a spline's range are clamped to it, and every clamped coordinate is reported.
+/// A coordinate the motion lacks is held at the model's default (kept by `fit --model`; 0 for
+/// files that keep none), with a note.
 #[derive(Debug, clap::Args)]
 struct EvalArgs {
     /// The kinematics file (JSON from `fit` or `import-ceinms-rt`), or a SplineCoeff folder.
@@ -222,13 +224,28 @@ fn eval(args: &EvalArgs) -> Result<()> {
     let trial = evaluate_trial(&kinematics, &angles)
         .with_context(|| format!("{}", args.coordinates.display()))?;
     let mut err = std::io::stderr().lock();
-    if !trial.held_at_zero.is_empty() {
+    if trial.held_without_defaults {
+        let names: Vec<&str> = trial.held.iter().map(|(n, _)| n.as_str()).collect();
         writeln!(
             err,
-            "note: {}: {} DOF(s) of the splines are not in the file and are held at 0 (a kinematics file does not store the model's default values, which impulso mtu uses): {}",
+            "note: {}: {} DOF(s) of the splines are not in the file and are held at 0: {} ({} keeps no model defaults: it was written before they were stored, or not fitted from a model; refit it with --model to hold them at the defaults, as impulso mtu does)",
             args.coordinates.display(),
-            trial.held_at_zero.len(),
-            trial.held_at_zero.join(", ")
+            names.len(),
+            names.join(", "),
+            args.kinematics.display()
+        )?;
+    } else if !trial.held.is_empty() {
+        let listing: Vec<String> = trial
+            .held
+            .iter()
+            .map(|(name, value)| format!("{name} = {value}"))
+            .collect();
+        writeln!(
+            err,
+            "note: {}: {} DOF(s) of the splines are not in the file and are held at the model's default (radians or metres): {}",
+            args.coordinates.display(),
+            listing.len(),
+            listing.join(", ")
         )?;
     }
     for (dof, count) in &trial.clamp_counts {
@@ -404,7 +421,7 @@ fn fit_model(model_path: &Path, args: &FitArgs) -> Result<()> {
     }
     let default = model.default_coordinates();
     let reference: Vec<f64> = columns.iter().map(|&c| default[c]).collect();
-    let spec = GridSpec::new(dofs, axes, reference)?;
+    let spec = GridSpec::new(dofs, axes, reference.clone())?;
 
     // OpenSim keeps a conditional point while its coordinate is within its range ± 1e-5.
     let mut breaks: Vec<Vec<(usize, f64)>> = Vec::with_capacity(muscles.len());
@@ -465,6 +482,7 @@ fn fit_model(model_path: &Path, args: &FitArgs) -> Result<()> {
     )?;
     bar.finish_and_clear();
     let source = format!("{} (from {})", kinematics.source(), model_path.display());
+    // The defaults of the DOFs: eval holds a DOF missing from a motion there.
     kinematics = MtuKinematics::new(
         kinematics.dofs().clone(),
         kinematics.mtus().clone(),
@@ -472,7 +490,8 @@ fn fit_model(model_path: &Path, args: &FitArgs) -> Result<()> {
             .map(|m| kinematics.spline(m).clone())
             .collect(),
         source,
-    )?;
+    )?
+    .with_defaults(reference)?;
     for m in 0..kinematics.mtus().len() {
         let s = kinematics.spline(m);
         let mut listing = Vec::new();
@@ -645,6 +664,15 @@ mod tests {
             "knee_angle_r=18",
         ])
         .unwrap();
+        // The file keeps the model's defaults of its DOFs (eval holds missing ones there).
+        let fitted = load(&json).unwrap();
+        let osim = impulso_osim::Model::from_file(&model).unwrap();
+        let defaults: Vec<f64> = fitted
+            .dofs()
+            .iter()
+            .map(|d| osim.coordinates()[osim.require_coordinate(&d.name).unwrap()].default_value)
+            .collect();
+        assert_eq!(fitted.defaults(), Some(&defaults[..]));
         exec(&[
             "kinematics",
             "eval",

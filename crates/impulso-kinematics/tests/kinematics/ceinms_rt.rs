@@ -1,7 +1,10 @@
 //! CEINMS-RT coefficient files: read as CEINMS-RT reads them, checked against OpenSim 4.6.
 
+use impulso_core::TimeSeries;
 use impulso_io::csv::read_table;
-use impulso_kinematics::{EndCondition, TensorSpline, evaluate_trial, parse_ceinms_rt};
+use impulso_kinematics::{
+    EndCondition, MtuKinematics, TensorSpline, evaluate_trial, parse_ceinms_rt,
+};
 
 use crate::common::{ceinms_rt_set, fixtures, reference, reference_poses, rms_max, team_name};
 
@@ -191,14 +194,26 @@ fn ceinms_rt_fit_reproduces_the_shipped_coefficients() {
     }
 }
 
-/// A DOF the splines use but the trial lacks is held at 0 rad and named, not an error (as
-/// `impulso mtu` holds a missing coordinate at its default).
+/// A DOF the splines use but the trial lacks is held at 0 rad and named, not an error, when the
+/// set keeps no defaults (CEINMS-RT coefficients do not).
 #[test]
 fn a_dof_missing_from_the_trial_is_held_at_zero_and_named() {
     let set = ceinms_rt_set();
+    assert!(set.defaults().is_none());
     let angles =
         impulso_io::read_series(fixtures().join("ceinmsrt-lowerlimb/walk36/ik.sto")).unwrap();
     let angles = angles.slice(0, 50);
+    let without = evaluate_trial(&set, &without_ankle(&angles)).unwrap();
+    assert_eq!(without.held, [("ankle_angle_r".to_string(), 0.0)]);
+    assert!(without.held_without_defaults);
+    let with_zero = evaluate_trial(&set, &ankle_at(&angles, 0.0)).unwrap();
+    assert!(with_zero.held.is_empty() && !with_zero.held_without_defaults);
+    assert_eq!(without.lengths, with_zero.lengths);
+    assert_eq!(without.moment_arms, with_zero.moment_arms);
+}
+
+/// The trial without its ankle column.
+fn without_ankle(angles: &TimeSeries) -> TimeSeries {
     let kept: Vec<&str> = angles
         .names()
         .iter()
@@ -206,19 +221,58 @@ fn a_dof_missing_from_the_trial_is_held_at_zero_and_named() {
         .filter(|n| *n != "ankle_angle_r")
         .collect();
     assert!(kept.len() < angles.names().len());
-    let without = evaluate_trial(&set, &angles.select(&kept).unwrap()).unwrap();
-    assert_eq!(without.held_at_zero, ["ankle_angle_r"]);
-    let zero = angles
+    angles.select(&kept).unwrap()
+}
+
+/// The trial with the ankle held at `value` (degrees, as the file).
+fn ankle_at(angles: &TimeSeries, value: f64) -> TimeSeries {
+    angles
         .map_columns(|name, values| {
             if name == "ankle_angle_r" {
-                vec![0.0; values.len()]
+                vec![value; values.len()]
             } else {
                 values.to_vec()
             }
         })
-        .unwrap();
-    let with_zero = evaluate_trial(&set, &zero).unwrap();
-    assert!(with_zero.held_at_zero.is_empty());
-    assert_eq!(without.lengths, with_zero.lengths);
-    assert_eq!(without.moment_arms, with_zero.moment_arms);
+        .unwrap()
+}
+
+/// With the model's defaults kept (as `impulso kinematics fit --model` keeps them), a missing
+/// DOF is held at its default, as `impulso mtu` holds it; the defaults survive the JSON file,
+/// and a file without them (written before they were stored) reads as before: held at 0.
+#[test]
+fn a_dof_missing_from_the_trial_is_held_at_the_kept_default() {
+    let set = ceinms_rt_set();
+    let ankle = set.dofs().require("ankle_angle_r").unwrap();
+    let mut defaults = vec![0.0; set.dofs().len()];
+    defaults[ankle] = 10f64.to_radians();
+    let kept = set.clone().with_defaults(defaults.clone()).unwrap();
+    let json = kept.to_json().unwrap();
+    let read = MtuKinematics::from_json(&json).unwrap();
+    assert_eq!(read.defaults(), Some(&defaults[..]));
+    let angles =
+        impulso_io::read_series(fixtures().join("ceinmsrt-lowerlimb/walk36/ik.sto")).unwrap();
+    let angles = angles.slice(0, 50);
+    let held = evaluate_trial(&read, &without_ankle(&angles)).unwrap();
+    assert_eq!(held.held, [("ankle_angle_r".to_string(), defaults[ankle])]);
+    assert!(!held.held_without_defaults);
+    // The file is in degrees: 10° is the default.
+    let given = evaluate_trial(&read, &ankle_at(&angles, 10.0)).unwrap();
+    assert_eq!(held.lengths, given.lengths);
+    assert_eq!(held.moment_arms, given.moment_arms);
+    let at_zero = evaluate_trial(&read, &ankle_at(&angles, 0.0)).unwrap();
+    assert_ne!(held.lengths, at_zero.lengths);
+    // A file of the former layout: no "defaults" field.
+    let mut value: serde_json::Value = serde_json::from_str(&json).unwrap();
+    value.as_object_mut().unwrap().remove("defaults").unwrap();
+    let old = MtuKinematics::from_json(&value.to_string()).unwrap();
+    assert!(old.defaults().is_none());
+    let old_held = evaluate_trial(&old, &without_ankle(&angles)).unwrap();
+    assert!(old_held.held_without_defaults);
+    assert_eq!(old_held.lengths, at_zero.lengths);
+    // Wrong counts and values are refused.
+    assert!(set.clone().with_defaults(vec![0.0]).is_err());
+    let mut bad = defaults;
+    bad[ankle] = f64::NAN;
+    assert!(set.with_defaults(bad).is_err());
 }
