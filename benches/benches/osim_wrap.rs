@@ -4,10 +4,18 @@
 //! the 1000 random poses of `fixtures/osim/wrap/subject_scaled_walk_random.csv`. OpenSim 4.6 on
 //! the same poses: `scripts/osim_wrap_peer_timing.py` (lengths + `computeMomentArm` for the
 //! spanned pairs).
+//!
+//! And the same 40 muscles by B-splines: the kinematics `impulso subject new` fits from the
+//! model's exact paths (`impulso_model::subject_from_osim`, fitted once before timing), their
+//! lengths and every spanned moment arm (hip, knee, ankle, subtalar and toes), at the same
+//! poses.
+
+use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use impulso_benches::fixtures;
 use impulso_io::csv::read_table;
+use impulso_model::{OsimSubjectOptions, subject_from_osim};
 use impulso_osim::Model;
 
 const COLUMNS: [&str; 5] = [
@@ -68,6 +76,39 @@ fn osim_wrap(c: &mut Criterion) {
             &poses,
         );
     }
+    // B-splines: the subject's kinematics over the 40 muscles, fitted before timing.
+    let options = OsimSubjectOptions {
+        muscles: muscles.clone(),
+        ..OsimSubjectOptions::default()
+    };
+    let (subject, _) = subject_from_osim(&model, &options, &|_, _| {}).expect("fit");
+    let kinematics = subject.kinematics.as_ref().expect("fitted kinematics");
+    let columns: Vec<usize> = kinematics
+        .dofs()
+        .iter()
+        .map(|d| model.require_coordinate(&d.name).expect("coordinate"))
+        .collect();
+    let spline_poses: Vec<Vec<f64>> = poses
+        .iter()
+        .map(|q| columns.iter().map(|&c| q[c]).collect())
+        .collect();
+    let mut buffer = kinematics.buffer();
+    let label = format!(
+        "B-splines: lengths + moment arms ({} coordinates, {} spanned)",
+        kinematics.used_dofs().len(),
+        kinematics.moment_arm_pairs().len()
+    );
+    let mut i = 0;
+    group.bench_function(BenchmarkId::from_parameter(label), |b| {
+        b.iter(|| {
+            i = (i + 1) % spline_poses.len();
+            kinematics
+                .evaluate(black_box(&spline_poses[i]), &mut buffer)
+                .expect("finite pose");
+            black_box(buffer.moment_arms().first().copied());
+            black_box(buffer.lengths()[0])
+        })
+    });
     group.finish();
 }
 
