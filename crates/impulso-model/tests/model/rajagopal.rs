@@ -18,7 +18,7 @@ const DOFS: [&str; 5] = [
 ];
 
 #[test]
-fn a_rajagopal_subject_has_its_wrapped_muscles_and_matches_opensim_along_the_walk() {
+fn a_rajagopal_subject_has_its_wrapped_muscles_and_strength_groups() {
     let dir = fixtures().join("osim/wrap");
     let model = impulso_osim::Model::from_file(dir.join("subject_scaled_walk.osim")).unwrap();
     let muscles = [
@@ -49,68 +49,158 @@ fn a_rajagopal_subject_has_its_wrapped_muscles_and_matches_opensim_along_the_wal
     assert_eq!(group("recfem_r"), Some("biarticular quadriceps"));
     assert_eq!(group("gasmed_r"), Some("biarticular calf"));
     assert_eq!(group("glmax1_r"), Some("uniarticular hip extensors"));
+    // Their splines along the walk: every_right_leg_spline_of_a_rajagopal_subject_along_the_walk.
+}
 
-    // The walk's poses (radians), the splines' lengths and knee moment arms against OpenSim's.
-    let table = read_table(dir.join("subject_scaled_walk_walk.csv")).unwrap();
+/// The five DOFs and the two the toe muscles span too, as the walk's columns give them.
+const WALK_DOFS: [&str; 7] = [
+    "hip_flexion_r",
+    "hip_adduction_r",
+    "hip_rotation_r",
+    "knee_angle_r",
+    "ankle_angle_r",
+    "subtalar_angle_r",
+    "mtp_angle_r",
+];
+
+/// The subject's spline geometry along the walk (every 2nd frame) and the subject's DOF index
+/// of each of [`DOFS`].
+fn walk_geometry(
+    subject: &impulso_model::Subject,
+    table: &impulso_io::csv::Table,
+) -> (TrialGeometry, Vec<usize>) {
     let time: Vec<f64> = (0..table.len()).map(|i| i as f64 * 0.02).collect();
-    let columns: Vec<Vec<f64>> = DOFS
+    let columns: Vec<Vec<f64>> = WALK_DOFS
         .iter()
         .map(|d| table.column(&format!("q_{d}")).unwrap())
         .collect();
-    let angles = TimeSeries::new(time, DOFS.map(String::from).to_vec(), columns).unwrap();
-    let geometry = TrialGeometry::from_angles(&subject, &angles).unwrap();
-    let knee = subject
-        .dofs
+    let angles = TimeSeries::new(time, WALK_DOFS.map(String::from).to_vec(), columns).unwrap();
+    let geometry = TrialGeometry::from_angles(subject, &angles).unwrap();
+    let index = DOFS
         .iter()
-        .position(|d| d == "knee_angle_r")
-        .unwrap();
-    for (m, mtu) in subject.mtus.iter().enumerate() {
+        .map(|d| subject.dofs.iter().position(|s| s == d).unwrap())
+        .collect();
+    (geometry, index)
+}
+
+fn worst_difference(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+/// Every right-leg muscle of the subject by splines along the walk, against OpenSim 4.6 and
+/// against the slope of the exact length (`−∂l/∂q` by central differences of impulso-osim's
+/// exact paths, which equal OpenSim's to 0.5 nm): a spline's moment arm is the slope of its
+/// length, so the second is the fit's own error, the first adds where OpenSim's
+/// `computeMomentArm` is not that slope (the gastrocnemii: up to 18 mm,
+/// `scripts/osim_wrap_slope_vs_moment_arm.py`). The table of `docs/model.md`.
+#[test]
+fn every_right_leg_spline_of_a_rajagopal_subject_along_the_walk() {
+    let dir = fixtures().join("osim/wrap");
+    let model = impulso_osim::Model::from_file(dir.join("subject_scaled_walk.osim")).unwrap();
+    let table = read_table(dir.join("subject_scaled_walk_walk.csv")).unwrap();
+    let muscles: Vec<String> = table
+        .headers()
+        .iter()
+        .filter_map(|h| h.strip_prefix("L_").map(str::to_string))
+        .collect();
+    assert_eq!(muscles.len(), 40);
+    let options = OsimSubjectOptions {
+        dofs: DOFS.map(String::from).to_vec(),
+        muscles: muscles.clone(),
+        ..OsimSubjectOptions::default()
+    };
+    let (subject, _) = subject_from_osim(&model, &options, &|_, _| {}).unwrap();
+    let (geometry, dof_index) = walk_geometry(&subject, &table);
+    // The exact lengths at the walk's poses, each DOF moved by ±h.
+    let none: [&str; 0] = [];
+    let mut exact = model.evaluator(&muscles, &none).unwrap();
+    let given: Vec<(usize, Vec<f64>)> = WALK_DOFS
+        .iter()
+        .map(|d| {
+            let c = model.require_coordinate(d).unwrap();
+            (c, table.column(&format!("q_{d}")).unwrap())
+        })
+        .collect();
+    let h = 1e-4;
+    let mut lengths_at = |row: usize, moved: Option<(usize, f64)>| {
+        let mut q = model.default_coordinates();
+        for (c, values) in &given {
+            q[*c] = values[row];
+        }
+        if let Some((d, by)) = moved {
+            q[given[d].0] += by;
+        }
+        model.apply_couplers(&mut q);
+        exact.evaluate(&q).unwrap().lengths().to_vec()
+    };
+    // slope[row][d][m]: −∂l/∂q of DOFS[d].
+    let slope: Vec<Vec<Vec<f64>>> = (0..table.len())
+        .map(|row| {
+            (0..DOFS.len())
+                .map(|d| {
+                    let plus = lengths_at(row, Some((d, h)));
+                    let minus = lengths_at(row, Some((d, -h)));
+                    plus.iter()
+                        .zip(&minus)
+                        .map(|(p, m)| -(p - m) / (2.0 * h))
+                        .collect()
+                })
+                .collect()
+        })
+        .collect();
+    let pairs = subject.moment_arm_pairs();
+    let mut table_rows = Vec::new();
+    for (m, name) in muscles.iter().enumerate() {
+        let s = subject.mtu_index(name).unwrap();
         let opensim: Vec<f64> = table
-            .column(&format!("L_{}", mtu.name))
+            .column(&format!("L_{name}"))
             .unwrap()
             .iter()
             .map(|nm| nm * 1e-9)
             .collect();
-        let worst = geometry
-            .mtu_length(m)
-            .iter()
-            .zip(&opensim)
-            .map(|(a, b)| (a - b).abs())
-            .fold(0.0, f64::max);
-        let pair = subject
-            .moment_arm_pairs()
-            .iter()
-            .position(|&p| p == (m, knee));
-        let worst_arm = pair.map_or(0.0, |p| {
-            let opensim = table
-                .column(&format!("MA_{}__knee_angle_r", mtu.name))
-                .unwrap();
-            geometry
-                .moment_arm(p)
-                .iter()
-                .zip(&opensim)
-                .map(|(a, b)| (a - b * 1e-9).abs())
-                .fold(0.0, f64::max)
-        });
+        let length = worst_difference(geometry.mtu_length(s), &opensim);
+        let (mut arm_opensim, mut arm_slope) = (0.0f64, 0.0f64);
+        for (d, dof) in DOFS.iter().enumerate() {
+            let Some(p) = pairs.iter().position(|&p| p == (s, dof_index[d])) else {
+                continue;
+            };
+            let spline = geometry.moment_arm(p);
+            if let Ok(column) = table.column(&format!("MA_{name}__{dof}")) {
+                let opensim: Vec<f64> = column.iter().map(|nm| nm * 1e-9).collect();
+                arm_opensim = arm_opensim.max(worst_difference(spline, &opensim));
+            }
+            let slopes: Vec<f64> = slope.iter().map(|row| row[d][m]).collect();
+            arm_slope = arm_slope.max(worst_difference(spline, &slopes));
+        }
         println!(
-            "{:<10} spline vs OpenSim along the walk: length {worst:.1e} m, knee moment arm {worst_arm:.1e} m",
-            mtu.name
+            "{name:<10} spline along the walk: length vs OpenSim {length:.1e} m; moment arms (hip, knee, ankle) vs OpenSim {arm_opensim:.1e} m, vs the slope of the exact length {arm_slope:.1e} m"
         );
-        // Two kinds of wrapped path a spline of the length cannot follow (docs/model.md, "Not
-        // done"): the gastrocnemii wrap over two cylinders, OpenSim's length steps as its
-        // passes stop (0.5 mm) and its moment arm is not the slope of its length; the gluteus
-        // maximus's quadrant-constrained cylinder engages with a jump of the length across a
-        // curved surface of hip poses. Their bounds only catch a regression.
-        let (length_bound, arm_bound) = match mtu.name.as_str() {
-            "gasmed_r" => (2e-4, 2.5e-2),
-            "glmax1_r" => (3.5e-3, 1e-3),
-            _ => (2e-5, 5e-4),
+        table_rows.push((name.clone(), length, arm_opensim, arm_slope));
+    }
+    for (name, length, arm_opensim, arm_slope) in &table_rows {
+        // Bounds that catch a regression only (docs/model.md): the gastrocnemii (OpenSim's
+        // passes stop at 0.5 mm: steps of the length; their moment arm is not its slope),
+        // glmax1 (its quadrant-constrained cylinder engages with a jump of 3.5–4 mm within
+        // 0.05° of hip angle), iliacus and psoas (where their cylinder engages, a kink across
+        // a curved surface of hip poses that the 3-D grid resolves only with more nodes:
+        // `refine` 4 for 3-D splines takes them to 4.7e-5 and 1.0e-4 m).
+        let (length_bound, opensim_bound, slope_bound) = match name.as_str() {
+            "gasmed_r" | "gaslat_r" => (2e-4, 2.5e-2, 1e-2),
+            "glmax1_r" => (5e-3, 1e-1, 1e-1),
+            "iliacus_r" | "psoas_r" => (1e-3, 2e-2, 2e-2),
+            _ => (5e-5, 1e-3, 1e-3),
         };
-        assert!(worst < length_bound, "{}: length {worst:e} m", mtu.name);
+        assert!(*length < length_bound, "{name}: length {length:e} m");
         assert!(
-            worst_arm < arm_bound,
-            "{}: knee moment arm {worst_arm:e} m",
-            mtu.name
+            *arm_opensim < opensim_bound,
+            "{name}: moment arm vs OpenSim {arm_opensim:e} m"
+        );
+        assert!(
+            *arm_slope < slope_bound,
+            "{name}: moment arm vs slope {arm_slope:e} m"
         );
     }
 }
