@@ -19,7 +19,10 @@
 //! 6. the helix between the tangent points: `√((r·θ)² + Δz²)`. With more than one PathWrap on
 //!    the path (not `singleWrap`), the tangent points are first refined (up to 100 times) until
 //!    the lines to the end points are tangent to the helix within 0.1°, probing the helix at
-//!    its first and last 2 mm samples.
+//!    its first and last 2 mm samples. A refinement step moves the tangent points only along
+//!    the axis, so what does not depend on their heights is computed once per wrap (per
+//!    number of samples), not at every step as OpenSim does: the same numbers, within
+//!    rounding.
 
 use super::{Action, ROUNDOFF_ERROR, Wrapped, closest_pair, dsign};
 use crate::spatial::Vec3;

@@ -14,8 +14,10 @@
 //! 4. the kept wrap's tangent points are inserted in the path after the segment's start.
 //!
 //! With one PathWrap this runs once; with more, up to 8 passes, stopping when the path length
-//! changes by less than 0.5 mm between passes. The length is the sum of the straight segments
-//! plus, between the two tangent points of one object, its arc length.
+//! changes by less than 0.5 mm between passes (a segment whose end points are bitwise those of
+//! an earlier pass's segment is not wrapped again: its wrap is reused). The length is the sum
+//! of the straight segments plus, between the two tangent points of one object, its arc
+//! length.
 //!
 //! One behaviour of OpenSim's is kept on purpose: a tangent point's position *in ground* is
 //! cached (`Point::getLocationInGround`, a Position-stage cache variable) the first time it is
@@ -88,6 +90,26 @@ fn same(a: &Vec3, b: &Vec3) -> bool {
 }
 
 impl WrapScratch {
+    /// Storage for paths of up to `points` points and `wraps` PathWraps.
+    pub fn with_capacity(points: usize, wraps: usize) -> Self {
+        let zero = Vec3::zeros();
+        WrapScratch {
+            current: Vec::with_capacity(points + 2 * wraps),
+            tangents: vec![
+                Wrapped {
+                    r1: zero,
+                    r2: zero,
+                    length: 0.0
+                };
+                wraps
+            ],
+            cached: vec![[None; 2]; wraps],
+            result: vec![Action::NoWrap; wraps],
+            order: Vec::with_capacity(wraps),
+            wrapped: Vec::with_capacity(MAX_PASSES * wraps * (points + 2 * wraps)),
+        }
+    }
+
     /// The wrap of `p1 → p2` by PathWrap `w` at this pose, computed once.
     fn wrap_segment(
         &mut self,
@@ -111,28 +133,6 @@ impl WrapScratch {
             wrapped,
         });
         (action, wrapped)
-    }
-}
-
-impl WrapScratch {
-    /// Storage for paths of up to `points` points and `wraps` PathWraps.
-    pub fn with_capacity(points: usize, wraps: usize) -> Self {
-        let zero = Vec3::zeros();
-        WrapScratch {
-            current: Vec::with_capacity(points + 2 * wraps),
-            tangents: vec![
-                Wrapped {
-                    r1: zero,
-                    r2: zero,
-                    length: 0.0
-                };
-                wraps
-            ],
-            cached: vec![[None; 2]; wraps],
-            result: vec![Action::NoWrap; wraps],
-            order: Vec::with_capacity(wraps),
-            wrapped: Vec::with_capacity(MAX_PASSES * wraps * (points + 2 * wraps)),
-        }
     }
 }
 
