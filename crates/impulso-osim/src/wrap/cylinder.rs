@@ -19,13 +19,16 @@
 //! 6. the helix between the tangent points: `√((r·θ)² + Δz²)`. With more than one PathWrap on
 //!    the path (not `singleWrap`), the tangent points are first refined (up to 100 times) until
 //!    the lines to the end points are tangent to the helix within 0.1°, probing the helix at
-//!    its first and last 2 mm samples.
+//!    its first and last 2 mm samples. A refinement step moves the tangent points only along
+//!    the axis, so what does not depend on their heights is computed once per wrap (per
+//!    number of samples), not at every step as OpenSim does: the same numbers, within
+//!    rounding.
 
 use super::{Action, ROUNDOFF_ERROR, Wrapped, closest_pair, dsign};
 use crate::spatial::Vec3;
 
-/// `TANGENCY_THRESHOLD`: 0.1° in radians.
-const TANGENCY_THRESHOLD: f64 = 0.1 * std::f64::consts::PI / 180.0;
+/// The cosine of OpenSim's `TANGENCY_THRESHOLD`, 0.1° (a unit test checks it).
+const COS_TANGENCY_THRESHOLD: f64 = 0.999_998_476_913_287_7;
 /// `MAX_ITERATIONS` of the tangent refinement.
 const MAX_ITERATIONS: usize = 100;
 /// `WrapMath`'s `LINE_EPSILON`.
@@ -33,8 +36,7 @@ const LINE_EPSILON: f64 = 1e-5;
 /// The helix sampling step OpenSim uses for display and refinement, m.
 const SEGMENT: f64 = 0.002;
 
-/// The axis point and direction OpenSim's WrapCylinder uses.
-const P0: Vec3 = Vec3::new(0.0, 0.0, -1.0);
+/// The axis direction OpenSim's WrapCylinder uses (its axis point is (0, 0, −1)).
 const DN: Vec3 = Vec3::new(0.0, 0.0, 1.0);
 
 /// `WrapMath::NormalizeOrZero`: the unit vector and the norm (zero below machine epsilon).
@@ -55,11 +57,15 @@ pub(super) fn closest_on_line(point: &Vec3, line_point: &Vec3, line: &Vec3) -> V
     line_point + v2 * t
 }
 
-/// `WrapMath::CalcDistanceSquaredPointToLine`.
-fn distance_squared_to_line(point: &Vec3, line_point: &Vec3, line: &Vec3) -> f64 {
-    let to = line_point - point;
-    let n = line.normalize();
-    (to - n * to.dot(&n)).norm_squared()
+/// `GetClosestPointOnLineToPoint(point, P0, DN)`: the point's foot on the axis, written for
+/// the axis (OpenSim's normalisations round it to within an ulp or two of this).
+fn axis_foot(point: &Vec3) -> Vec3 {
+    Vec3::new(0.0, 0.0, point.z)
+}
+
+/// `CalcDistanceSquaredPointToLine(point, P0, DN)`, written for the axis.
+fn distance_squared_to_axis(point: &Vec3) -> f64 {
+    point.x * point.x + point.y * point.y
 }
 
 /// `WrapMath::IntersectLines`: the closest points of lines p1→p2 and p3→p4 with their
@@ -106,7 +112,7 @@ fn intersect_segment_plane(p1: &Vec3, p2: &Vec3, normal: &Vec3, d: f64) -> Optio
 /// The two tangent-point candidates from `point` (in the plane normal to the axis through
 /// `point`), the point's foot on the axis and its distance to the axis.
 fn tangent_candidates(point: &Vec3, radius: f64) -> ([Vec3; 2], Vec3, f64) {
-    let foot = closest_on_line(point, &P0, &DN);
+    let foot = axis_foot(point);
     let (vv, dist_axis) = normalize_or_zero(&(point - foot));
     let sin_theta = radius / dist_axis;
     let along = radius * sin_theta;
@@ -141,9 +147,7 @@ impl Cylinder {
     ) -> (Action, Option<Wrapped>) {
         let radius = self.radius;
         let r_squared = radius * radius;
-        if distance_squared_to_line(p1, &P0, &DN) < r_squared
-            || distance_squared_to_line(p2, &P0, &DN) < r_squared
-        {
+        if distance_squared_to_axis(p1) < r_squared || distance_squared_to_axis(p2) < r_squared {
             return (Action::InsideRadius, None);
         }
         let half = 0.5 * self.length;
@@ -221,7 +225,7 @@ impl Cylinder {
         // points' distances to the axis, on the near (or far) side.
         let t = p11_dist / (p11_dist + p22_dist);
         let mpt = p1 + (p2 - p1) * t;
-        let axispt = closest_on_line(&mpt, &P0, &DN);
+        let axispt = axis_foot(&mpt);
         let l1 = normalize_or_zero(&(p1 - axispt)).0;
         let l2 = normalize_or_zero(&(p2 - axispt)).0;
         let plane_normal = l1.cross(&l2).normalize();
@@ -265,6 +269,11 @@ impl Cylinder {
 
     /// `_make_spiral_path`: the helix length between `r1` and `r2`, after refining them when
     /// the path has several PathWraps.
+    ///
+    /// The refinement moves the tangent points only along the axis (see
+    /// [`adjust_tangent_point`]), so the angle between them about the axis, and with it the
+    /// helix's rotations for a given number of 2 mm samples, are computed once, not at every
+    /// step as OpenSim does; only the axial lengths change between steps.
     fn spiral(
         &self,
         p1: &Vec3,
@@ -274,35 +283,41 @@ impl Cylinder {
         r1: &mut Vec3,
         r2: &mut Vec3,
     ) -> f64 {
+        // The tangent points from their feet on the axis, (x, y, 0).
+        let mut theta = (r1.x * r2.y - r1.y * r2.x).atan2(r1.x * r2.x + r1.y * r2.y);
+        if long_wrap {
+            theta = 2.0 * std::f64::consts::PI - theta;
+        }
+        let x = self.radius * theta;
         let sense = if long_wrap { -1.0 } else { 1.0 };
+        // For the current number of samples: the helix's first and last samples about the
+        // axis (`Rotation(sense·t·θ, z)·r1`, x and y) and the two ends' refinement steps.
+        let mut samples: Option<(i64, f64, EndStep, EndStep)> = None;
         let mut iterations = 0;
         loop {
-            let r1a = closest_on_line(r1, &P0, &DN);
-            let r2a = closest_on_line(r2, &P0, &DN);
-            let axial = (r2a - r1a).dot(&DN);
-            let uu = *r1 - r1a;
-            let vv = *r2 - r2a;
-            let mut theta = uu.cross(&vv).dot(&DN).atan2(uu.dot(&vv));
-            if long_wrap {
-                theta = 2.0 * std::f64::consts::PI - theta;
-            }
-            let x = self.radius * theta;
+            let axial = r2.z - r1.z;
             let length = (x * x + axial * axial).sqrt();
             let n = ((length / SEGMENT) as i64).max(1);
             if single || n < 2 || iterations >= MAX_ITERATIONS {
                 return length;
             }
-            let t = 1.0 / n as f64;
-            // `Rotation(sense·t·θ, z)·r1 + z·t·Δz`, the rotation about z written out.
-            let helix = |r1: &Vec3, t: f64| {
-                let (s, c) = (sense * t * theta).sin_cos();
-                Vec3::new(r1.x * c - r1.y * s, r1.x * s + r1.y * c, r1.z + t * axial)
+            let (t, first, last) = match samples {
+                Some((k, t, first, last)) if k == n => (t, first, last),
+                _ => {
+                    let t = 1.0 / n as f64;
+                    let rotate = |angle: f64| {
+                        let (s, c) = angle.sin_cos();
+                        [r1.x * c - r1.y * s, r1.x * s + r1.y * c]
+                    };
+                    let first = EndStep::new(p1, r1, rotate(sense * t * theta));
+                    let last = EndStep::new(p2, r2, rotate(sense * (1.0 - t) * theta));
+                    samples = Some((n, t, first, last));
+                    (t, first, last)
+                }
             };
-            let w1 = helix(r1, t);
-            let adjusted1 = adjust_tangent_point(p1, r1, &w1);
+            let adjusted1 = first.adjust(p1, r1, r1.z + t * axial);
             // OpenSim's helix reads the already adjusted r1 here.
-            let w2 = helix(r1, 1.0 - t);
-            let adjusted2 = adjust_tangent_point(p2, r2, &w2);
+            let adjusted2 = last.adjust(p2, r2, r1.z + (1.0 - t) * axial);
             if !(adjusted1 || adjusted2) {
                 return length;
             }
@@ -311,24 +326,110 @@ impl Cylinder {
     }
 }
 
+/// One end's step of the refinement (path point `p`, tangent point `r`, helix sample `w`)
+/// with what does not change while only the heights `r.z`, `w.z` do: the horizontal parts of
+/// `r − p`, `w − r` and `w − p`.
+#[derive(Debug, Clone, Copy)]
+struct EndStep {
+    /// x and y of the helix sample.
+    w: [f64; 2],
+    /// `|(r − p)ₓᵧ|²`, `|(w − r)ₓᵧ|²` and the root of their product.
+    pr: f64,
+    rw: f64,
+    sines: f64,
+    /// `|(w − p)ₓᵧ|²` and where along `p → w` the line comes closest to the axis-parallel
+    /// line through `r` (as a fraction of `w − p`).
+    horizontal: f64,
+    along: f64,
+}
+
+impl EndStep {
+    fn new(p: &Vec3, r: &Vec3, w: [f64; 2]) -> Self {
+        let (prx, pry) = (r.x - p.x, r.y - p.y);
+        let (rwx, rwy) = (w[0] - r.x, w[1] - r.y);
+        let (dx, dy) = (w[0] - p.x, w[1] - p.y);
+        let pr = prx * prx + pry * pry;
+        let rw = rwx * rwx + rwy * rwy;
+        let horizontal = dx * dx + dy * dy;
+        EndStep {
+            w,
+            pr,
+            rw,
+            sines: (pr * rw).sqrt(),
+            horizontal,
+            along: (prx * dx + pry * dy) / horizontal,
+        }
+    }
+
+    /// [`adjust_tangent_point`] with the sample at height `wz`, from the heights alone: with
+    /// `a = cos α`, `b = cos ω`, `a·b + √((1 − a²)(1 − b²)) ≥ cos 0.1°` multiplied through by
+    /// `|r − p|·|w − r|`. Degenerate steps (a point within machine epsilon of the next) take
+    /// the general function.
+    fn adjust(&self, p: &Vec3, r: &mut Vec3, wz: f64) -> bool {
+        let (prz, rwz) = (r.z - p.z, wz - r.z);
+        let pr = self.pr + prz * prz;
+        let rw = self.rw + rwz * rwz;
+        let tiny = f64::EPSILON * f64::EPSILON;
+        if pr < tiny || rw < tiny {
+            return adjust_tangent_point(p, r, &Vec3::new(self.w[0], self.w[1], wz));
+        }
+        if prz * rwz + self.sines >= COS_TANGENCY_THRESHOLD * (pr * rw).sqrt() {
+            return false;
+        }
+        let dz = wz - p.z;
+        if self.horizontal <= ROUNDOFF_ERROR * (self.horizontal + dz * dz)
+            || dz.abs() < f64::EPSILON
+        {
+            return false;
+        }
+        let z = p.z + self.along * dz;
+        r.z += (z - r.z) * 1.5;
+        true
+    }
+}
+
 /// `_adjust_tangent_point`: when the line `p → r` and the helix leaving `r` towards `w` make
 /// angles with the axis that differ by more than 0.1°, moves `r` 1.5 times towards where the
 /// line `p → w` meets the axis-parallel line through `r`.
+///
+/// Written for that line: the closest point of `p → w` to it (OpenSim's `IntersectLines`
+/// with the line's two points `GetClosestPointOnLineToPoint` gives) lies on it, so `r` moves
+/// only along the axis; and the angles are compared by their cosines (`|α − ω| ≤ 0.1°` ⇔
+/// `cos(α − ω) ≥ cos 0.1°`), without their arc cosines.
 fn adjust_tangent_point(p: &Vec3, r: &mut Vec3, w: &Vec3) -> bool {
-    let pr = normalize_or_zero(&(*r - p)).0;
-    let rw = normalize_or_zero(&(w - *r)).0;
-    let alpha = pr.dot(&DN).acos();
-    let omega = rw.dot(&DN).acos();
-    if (alpha - omega).abs() <= TANGENCY_THRESHOLD || (alpha - omega).is_nan() {
+    let cos_alpha = normalize_or_zero(&(*r - p)).0.z;
+    let cos_omega = normalize_or_zero(&(w - *r)).0.z;
+    // Beyond ±1 by rounding, OpenSim's arc cosine is NaN and its comparison stops.
+    if !(cos_alpha.abs() <= 1.0 && cos_omega.abs() <= 1.0) {
         return false;
     }
-    let pa = closest_on_line(p, r, &DN);
-    let wa = closest_on_line(w, r, &DN);
-    if let Some((_, _, int, _)) = intersect_lines(p, w, &pa, &wa) {
-        *r += (int - *r) * 1.5;
-    } else {
-        // Parallel lines: OpenSim reads an unset point; Impulso leaves r where it is.
+    let sines = ((1.0 - cos_alpha * cos_alpha) * (1.0 - cos_omega * cos_omega)).sqrt();
+    if cos_alpha * cos_omega + sines >= COS_TANGENCY_THRESHOLD {
         return false;
     }
+    let d = w - p;
+    let horizontal = d.x * d.x + d.y * d.y;
+    // Parallel lines (`IntersectLines`' |v₁ × v₂|² ≤ ROUNDOFF_ERROR with unit directions), or
+    // `p` and `w` at one height (a line of no length through r): OpenSim reads an unset point;
+    // Impulso leaves r where it is.
+    if horizontal <= ROUNDOFF_ERROR * d.norm_squared() || d.z.abs() < f64::EPSILON {
+        return false;
+    }
+    let s = ((r.x - p.x) * d.x + (r.y - p.y) * d.y) / horizontal;
+    let z = p.z + s * d.z;
+    r.z += (z - r.z) * 1.5;
     true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `TANGENCY_THRESHOLD`: 0.1° in radians.
+    const TANGENCY_THRESHOLD: f64 = 0.1 * std::f64::consts::PI / 180.0;
+
+    #[test]
+    fn the_cosine_of_the_tangency_threshold_is_its_cosine() {
+        assert_eq!(COS_TANGENCY_THRESHOLD, TANGENCY_THRESHOLD.cos());
+    }
 }
