@@ -195,21 +195,10 @@ impl ActivationFilter {
             self.clamped += 1;
             excitation.clamp(0.0, 1.0)
         };
-        match (self.startup, self.samples) {
-            (Startup::Ceinms, 0) => self.first = e,
-            (Startup::Ceinms, 1) => self.first = 0.5 * (self.first + e),
-            (Startup::Ceinms, 2) => {
-                self.u1 = self.first;
-                self.u2 = self.first;
-            }
-            (Startup::Steady, 0) => {
-                self.u1 = e;
-                self.u2 = e;
-            }
-            _ => {}
-        }
-        let u = self.alpha * e - self.beta1 * self.u1 - self.beta2 * self.u2;
-        self.u2 = self.u1;
+        let (first, u1, u2) = self.past(e);
+        let u = self.alpha * e - self.beta1 * u1 - self.beta2 * u2;
+        self.first = first;
+        self.u2 = u1;
         self.u1 = u;
         self.samples += 1;
         self.neural_activation = u;
@@ -218,6 +207,30 @@ impl ActivationFilter {
         // must not inherit (the MTU refuses a > 1).
         self.activation = self.nonlinearity.eval(u).clamp(0.0, 1.0);
         Ok(self.activation)
+    }
+
+    /// The start-up value and the past outputs `u(t − 1)`, `u(t − 2)` the next sample `e`
+    /// (already clamped) runs with, by the start-up rule.
+    #[inline]
+    fn past(&self, e: f64) -> (f64, f64, f64) {
+        match (self.startup, self.samples) {
+            (Startup::Ceinms, 0) => (e, self.u1, self.u2),
+            (Startup::Ceinms, 1) => (0.5 * (self.first + e), self.u1, self.u2),
+            (Startup::Ceinms, 2) => (self.first, self.first, self.first),
+            (Startup::Steady, 0) => (self.first, e, e),
+            _ => (self.first, self.u1, self.u2),
+        }
+    }
+
+    /// The activation [`ActivationFilter::step`]`(excitation)` would return, without changing
+    /// the state (what an optimisation of this sample's excitation evaluates). The excitation
+    /// is clamped to `[0, 1]`; a NaN gives NaN. Allocates nothing.
+    #[inline]
+    pub fn preview(&self, excitation: f64) -> f64 {
+        let e = excitation.clamp(0.0, 1.0);
+        let (_, u1, u2) = self.past(e);
+        let u = self.alpha * e - self.beta1 * u1 - self.beta2 * u2;
+        self.nonlinearity.eval(u).clamp(0.0, 1.0)
     }
 
     /// Runs the filter over `excitation` (already delayed), writing `activation`; continues
@@ -263,6 +276,19 @@ mod tests {
 
     fn filter(startup: Startup) -> ActivationFilter {
         ActivationFilter::new("m", ActivationParameters::new(-0.6, -0.4, -1.0), startup).unwrap()
+    }
+
+    #[test]
+    fn preview_is_the_next_step_without_changing_the_state() {
+        for startup in [Startup::Ceinms, Startup::Rest, Startup::Steady] {
+            let mut f = filter(startup);
+            for (k, &e) in [0.3, 0.9, 0.1, 1.4, -0.2, 0.6, 0.6].iter().enumerate() {
+                let before = f.clone();
+                let peek = f.preview(e);
+                assert_eq!(f, before, "{startup:?} sample {k}");
+                assert_eq!(peek, f.step(e).unwrap(), "{startup:?} sample {k}");
+            }
+        }
     }
 
     #[test]

@@ -157,6 +157,7 @@ mod drive;
 mod error;
 mod geometry;
 mod groups;
+mod hybrid;
 mod json;
 mod model;
 mod osim;
@@ -175,6 +176,10 @@ pub use geometry::TrialGeometry;
 pub use groups::{
     GAIT2392_STRENGTH_GROUPS, RAJAGOPAL_STRENGTH_GROUPS, StrengthGroup, default_strength_groups,
     gait2392_strength_groups, rajagopal_strength_groups,
+};
+pub use hybrid::{
+    FrameForces, FrameProblem, FrameSolution, FrameSolver, HybridRole, HybridRoles, HybridWeights,
+    hybrid_objective,
 };
 pub use model::{Model, ModelOptions};
 pub use osim::{

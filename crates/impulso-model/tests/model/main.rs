@@ -9,6 +9,7 @@ mod ceinms;
 mod common;
 mod drives;
 mod gait2392;
+mod hybrid;
 mod properties;
 mod rajagopal;
 mod subject;

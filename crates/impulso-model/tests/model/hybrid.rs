@@ -1,0 +1,170 @@
+//! The EMG-assisted frame solver: bounds, never worse than its start, deterministic, and at
+//! least as good as an exhaustive grid on small problems; weights and roles checked.
+
+use impulso_activation::shape;
+use impulso_model::{
+    FrameProblem, FrameSolver, HybridRole, HybridRoles, HybridWeights, hybrid_objective,
+};
+use proptest::prelude::*;
+
+/// A random frame: `n` MTUs over 3 DOFs whose forces are nonlinear in the excitation
+/// (`F = F_max (a(e) f + p)`, `a` CEINMS's exponential shape).
+#[derive(Debug, Clone)]
+struct Frame {
+    f_max: Vec<f64>,
+    active: Vec<f64>,
+    passive: Vec<f64>,
+    shape: Vec<f64>,
+    arms: Vec<f64>,
+    tracked: Vec<Option<f64>>,
+    fixed: Vec<f64>,
+    target: Vec<f64>,
+    weights: HybridWeights,
+    warm: Vec<f64>,
+}
+
+impl Frame {
+    fn force(&self, i: usize, e: f64) -> f64 {
+        self.f_max[i] * (shape(e, self.shape[i]) * self.active[i] + self.passive[i])
+    }
+
+    fn problem(&self) -> FrameProblem<'_> {
+        FrameProblem {
+            fixed_moments: &self.fixed,
+            target_moments: &self.target,
+            fixed_excitation_squares: 0.3,
+            arms: &self.arms,
+            tracked: &self.tracked,
+            weights: self.weights,
+        }
+    }
+
+    fn objective(&self, x: &[f64]) -> f64 {
+        let errors = (0..3).map(|j| {
+            self.fixed[j] - self.target[j]
+                + (0..x.len())
+                    .map(|i| self.arms[i * 3 + j] * self.force(i, x[i]))
+                    .sum::<f64>()
+        });
+        let squares = x.iter().copied().chain([0.3f64.sqrt()]);
+        let adjusted = x
+            .iter()
+            .zip(&self.tracked)
+            .filter_map(|(e, t)| t.map(|t| (*e, t)));
+        hybrid_objective(self.weights, errors, squares, adjusted)
+    }
+
+    fn solve(&self) -> (Vec<f64>, f64, f64) {
+        let mut solver = FrameSolver::new(self.f_max.len(), 3);
+        let mut x = self.warm.clone();
+        let s = solver.solve(&self.problem(), &|i, e| self.force(i, e), &mut x);
+        (x, s.objective, s.start_objective)
+    }
+}
+
+fn frame(n: std::ops::Range<usize>) -> impl Strategy<Value = Frame> {
+    n.prop_flat_map(|n| {
+        (
+            prop::collection::vec(
+                (200.0..3000.0f64, 0.3..1.0f64, 0.0..0.2f64, -2.9..0.0f64),
+                n,
+            ),
+            prop::collection::vec(-0.06..0.06f64, 3 * n),
+            prop::collection::vec(prop::option::of(0.0..1.0f64), n),
+            prop::collection::vec(-100.0..100.0f64, 6),
+            (0.01..10.0f64, 0.0..10.0f64, 0.0..20.0f64),
+            prop::collection::vec(-0.2..1.2f64, n),
+        )
+    })
+    .prop_map(|(mtus, arms, tracked, moments, (a, b, g), warm)| Frame {
+        f_max: mtus.iter().map(|m| m.0).collect(),
+        active: mtus.iter().map(|m| m.1).collect(),
+        passive: mtus.iter().map(|m| m.2).collect(),
+        shape: mtus.iter().map(|m| m.3).collect(),
+        arms,
+        tracked,
+        fixed: moments[..3].to_vec(),
+        target: moments[3..].to_vec(),
+        weights: HybridWeights::new(a, b, g).unwrap(),
+        warm,
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    #[test]
+    fn bounds_start_and_determinism(f in frame(1..35)) {
+        let (x, objective, start) = f.solve();
+        prop_assert!(x.iter().all(|e| (0.0..=1.0).contains(e)), "{x:?}");
+        // The reported objective is the true one at x.
+        prop_assert!((objective - f.objective(&x)).abs() <= 1e-9 * objective.max(1.0));
+        // Never above the warm start (clamped into the box) nor the EMG start.
+        let warm: Vec<f64> = f.warm.iter().map(|e| e.clamp(0.0, 1.0)).collect();
+        prop_assert!(objective <= f.objective(&warm) * (1.0 + 1e-12));
+        prop_assert!(objective <= start);
+        let emg: Vec<f64> = warm.iter().zip(&f.tracked).map(|(w, t)| t.unwrap_or(*w)).collect();
+        prop_assert!(objective <= f.objective(&emg) * (1.0 + 1e-12));
+        let again = f.solve();
+        prop_assert_eq!(x, again.0);
+        prop_assert_eq!(objective.to_bits(), again.1.to_bits());
+    }
+
+    #[test]
+    fn at_least_as_good_as_a_grid(f in frame(1..3)) {
+        let (_, objective, _) = f.solve();
+        let n = f.f_max.len();
+        let steps = 200;
+        let mut best = f64::INFINITY;
+        let mut x = vec![0.0; n];
+        for k in 0..(steps + 1usize).pow(n as u32) {
+            let mut rest = k;
+            for e in x.iter_mut() {
+                *e = (rest % (steps + 1)) as f64 / steps as f64;
+                rest /= steps + 1;
+            }
+            best = best.min(f.objective(&x));
+        }
+        // The grid's best, less what a grid step can miss of a smooth optimum.
+        prop_assert!(objective <= best * (1.0 + 1e-9) + 1e-9, "{objective} > grid {best}");
+    }
+}
+
+#[test]
+fn weights_are_checked_by_name() {
+    let err = HybridWeights::new(1.0, -2.0, 0.0).unwrap_err().to_string();
+    assert!(err.contains("beta") && err.contains("-2"), "{err}");
+    let err = HybridWeights::new(f64::NAN, 1.0, 0.0)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("alpha"), "{err}");
+    let err = HybridWeights::new(0.0, 0.0, 0.0).unwrap_err().to_string();
+    assert!(err.contains("all zero"), "{err}");
+}
+
+#[test]
+fn roles_name_unknown_repeated_and_double_mtus() {
+    let names = ["a", "b", "c"];
+    let roles = HybridRoles::new(&names, &["a"], &["c"]).unwrap();
+    assert_eq!(
+        roles.roles(),
+        [
+            HybridRole::Synthesised,
+            HybridRole::Fixed,
+            HybridRole::Adjusted
+        ]
+    );
+    assert_eq!(roles.free().collect::<Vec<_>>(), [0, 2]);
+    let err = HybridRoles::new(&names, &["x"], &[] as &[&str])
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("synthesised MTU 'x'"), "{err}");
+    let err = HybridRoles::new(&names, &["a"], &["a"])
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("'a'") && err.contains("both"), "{err}");
+    let err = HybridRoles::new(&names, &[] as &[&str], &["b", "b"])
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("'b'") && err.contains("twice"), "{err}");
+}
