@@ -54,6 +54,10 @@ pub enum CeinmsError {
     #[error(transparent)]
     Activation(#[from] impulso_activation::ActivationError),
 
+    /// From `impulso-model` (the hybrid weights and MTU lists).
+    #[error(transparent)]
+    Model(#[from] impulso_model::ModelError),
+
     /// A setting CEINMS has but Impulso does not run (hybrid mode, piecewise activation, …).
     #[error("{}: {what} is not supported: {why}", path.display())]
     Unsupported {

@@ -1,7 +1,7 @@
 //! Execution files (`execution.xsd`): how CEINMS runs the model. Impulso runs what CEINMS
 //! runs open loop, offline or online, with exponential or piecewise activation and a stiff or
-//! equilibrium-elastic tendon; the other choices are read and refused with
-//! [`CeinmsError::Unsupported`] when run.
+//! equilibrium-elastic tendon, and the hybrid (EMG-assisted) model online with a stiff tendon;
+//! the other choices are read and refused with [`CeinmsError::Unsupported`] when run.
 
 use std::path::{Path, PathBuf};
 
@@ -17,9 +17,32 @@ pub const DEFAULT_TENDON_TOLERANCE: f64 = 1e-6;
 pub enum ModelType {
     /// `<openLoop/>`: excitations from the EMG only.
     OpenLoop,
-    /// `<hybrid>`: some excitations synthesised by optimisation (read, not run).
-    Hybrid,
+    /// `<hybrid>`: some excitations synthesised, others adjusted, by optimisation per frame.
+    Hybrid(HybridSettings),
 }
+
+/// `<hybrid>` (`HybridType`): the weights of `MinTorqueTrackEMGs`, the MTUs whose excitations
+/// are synthesised and adjusted, and CEINMS's per-frame annealing settings (kept for the
+/// round trip; Impulso minimises by Gauss–Newton instead, `impulso_model::FrameSolver`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct HybridSettings {
+    /// `<alpha>`: weight of the squared torque errors.
+    pub alpha: f64,
+    /// `<beta>`: weight of the sum of squared excitations.
+    pub beta: f64,
+    /// `<gamma>`: weight of the distance of the adjusted excitations from the EMG.
+    pub gamma: f64,
+    /// `<synthMTUs>`: MTUs whose excitation is found without EMG.
+    pub synthesised: Vec<String>,
+    /// `<adjustMTUs>`: MTUs whose EMG is adjusted.
+    pub adjusted: Vec<String>,
+    /// `<algorithm><simulatedAnnealing>`, in the schema's order: `noEpsilon`, `rt`, `T`,
+    /// `NS`, `NT`, `epsilon`, `maxNoEval`.
+    pub annealing: [f64; 7],
+}
+
+/// The elements of `<simulatedAnnealing>`, in order.
+const HYBRID_ANNEALING: [&str; 7] = ["noEpsilon", "rt", "T", "NS", "NT", "epsilon", "maxNoEval"];
 
 /// `<NMSmodel><tendon>`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -96,11 +119,19 @@ impl Execution {
                 why: why.to_string(),
             })
         };
-        if self.model_type == ModelType::Hybrid {
-            return refuse(
-                "<hybrid>",
-                "only the open-loop model is run (use <openLoop/>)",
-            );
+        if let ModelType::Hybrid(_) = self.model_type {
+            if self.tendon != Tendon::Stiff {
+                return refuse(
+                    "<hybrid> with an elastic tendon",
+                    "the hybrid model is run with <stiff/> tendons only",
+                );
+            }
+            if self.mode != Mode::Online {
+                return refuse(
+                    "<hybrid> with <offline/>",
+                    "CEINMS runs the hybrid model online only: use <online/>",
+                );
+            }
         }
         if let Tendon::IntegrationElastic { .. } = self.tendon {
             return refuse(
@@ -129,13 +160,10 @@ pub(crate) fn nms_model_from_xml(
     model: Element<'_, '_>,
 ) -> Result<(ModelType, Tendon, ActivationModel)> {
     model.only(&["type", "tendon", "activation"])?;
-    let model_type = match model
-        .required("type")?
-        .choice(&["openLoop", "hybrid"])?
-        .tag()
-    {
+    let type_el = model.required("type")?.choice(&["openLoop", "hybrid"])?;
+    let model_type = match type_el.tag() {
         "openLoop" => ModelType::OpenLoop,
-        _ => ModelType::Hybrid,
+        _ => ModelType::Hybrid(hybrid_from_xml(type_el)?),
     };
     let tendon_el =
         model
@@ -161,6 +189,45 @@ pub(crate) fn nms_model_from_xml(
         _ => ActivationModel::Piecewise,
     };
     Ok((model_type, tendon, activation))
+}
+
+fn hybrid_from_xml(hybrid: Element<'_, '_>) -> Result<HybridSettings> {
+    hybrid.only(&[
+        "alpha",
+        "beta",
+        "gamma",
+        "synthMTUs",
+        "adjustMTUs",
+        "algorithm",
+    ])?;
+    let mut weights = [0.0; 3];
+    for (w, tag) in weights.iter_mut().zip(["alpha", "beta", "gamma"]) {
+        *w = hybrid.number_of(tag)?;
+        if *w < 0.0 {
+            return Err(hybrid
+                .required(tag)?
+                .error(format!("<{tag}> must be >= 0, found {w}")));
+        }
+    }
+    if weights == [0.0; 3] {
+        return Err(hybrid.error("<alpha>, <beta> and <gamma> are all 0"));
+    }
+    let annealing_el = hybrid
+        .required("algorithm")?
+        .choice(&["simulatedAnnealing"])?;
+    annealing_el.only(&HYBRID_ANNEALING)?;
+    let mut annealing = [0.0; 7];
+    for (v, tag) in annealing.iter_mut().zip(HYBRID_ANNEALING) {
+        *v = annealing_el.number_of(tag)?;
+    }
+    Ok(HybridSettings {
+        alpha: weights[0],
+        beta: weights[1],
+        gamma: weights[2],
+        synthesised: hybrid.required("synthMTUs")?.tokens(),
+        adjusted: hybrid.required("adjustMTUs")?.tokens(),
+        annealing,
+    })
 }
 
 fn execution_from_xml(root: Element<'_, '_>, path: &Path) -> Result<Execution> {
@@ -199,7 +266,22 @@ pub(crate) fn write_nms_model(
     w.open("type", &[]);
     match model_type {
         ModelType::OpenLoop => w.leaf("openLoop", &[], ""),
-        ModelType::Hybrid => w.leaf("hybrid", &[], ""),
+        ModelType::Hybrid(h) => {
+            w.open("hybrid", &[]);
+            w.number("alpha", h.alpha);
+            w.number("beta", h.beta);
+            w.number("gamma", h.gamma);
+            w.leaf("synthMTUs", &[], &h.synthesised.join(" "));
+            w.leaf("adjustMTUs", &[], &h.adjusted.join(" "));
+            w.open("algorithm", &[]);
+            w.open("simulatedAnnealing", &[]);
+            for (tag, v) in HYBRID_ANNEALING.iter().zip(h.annealing) {
+                w.number(tag, v);
+            }
+            w.close();
+            w.close();
+            w.close();
+        }
     }
     w.close();
     w.open("tendon", &[]);
@@ -272,13 +354,32 @@ mod tests {
         e.mode = Mode::Online;
         e.activation = ActivationModel::Piecewise;
         e.check_supported().unwrap();
-        e.model_type = ModelType::Hybrid;
-        assert!(
-            e.check_supported()
-                .unwrap_err()
-                .to_string()
-                .contains("<hybrid>")
-        );
+        e.model_type = ModelType::Hybrid(HybridSettings {
+            alpha: 1.0,
+            beta: 2.0,
+            gamma: 10.0,
+            synthesised: vec![],
+            adjusted: vec!["soleus_r".into()],
+            annealing: [4.0, 0.3, 20.0, 15.0, 5.0, 1e-3, 2e5],
+        });
+        e.check_supported().unwrap();
+        let again = parse_execution(&format_execution(&e), "x.xml").unwrap();
+        assert_eq!(again.model_type, e.model_type);
+        e.mode = Mode::Offline;
+        let err = e.check_supported().unwrap_err().to_string();
+        assert!(err.contains("<online/>"), "{err}");
+        e.mode = Mode::Online;
+        e.tendon = Tendon::EquilibriumElastic { tolerance: 1e-6 };
+        let err = e.check_supported().unwrap_err().to_string();
+        assert!(err.contains("<stiff/>"), "{err}");
+        let text = "<execution><NMSmodel><type><hybrid><alpha>1</alpha><beta>-2</beta>\
+            <gamma>1</gamma><synthMTUs/><adjustMTUs/><algorithm><simulatedAnnealing>\
+            <noEpsilon>4</noEpsilon><rt>0.3</rt><T>20</T><NS>15</NS><NT>5</NT>\
+            <epsilon>1e-3</epsilon><maxNoEval>200000</maxNoEval></simulatedAnnealing>\
+            </algorithm></hybrid></type><tendon><stiff/></tendon>\
+            <activation><exponential/></activation></NMSmodel><online/></execution>";
+        let err = parse_execution(text, "x.xml").unwrap_err().to_string();
+        assert!(err.contains("<beta> must be >= 0"), "{err}");
         let text = "<execution><NMSmodel><type><closedLoop/></type></NMSmodel></execution>";
         let err = parse_execution(text, "x.xml").unwrap_err().to_string();
         assert!(

@@ -76,6 +76,7 @@ pub mod convert;
 mod error;
 pub mod excitation;
 pub mod execution;
+pub mod hybrid;
 pub mod input_data;
 pub mod objective;
 pub mod output;
@@ -101,14 +102,15 @@ pub use excitation::{
     parse_excitation_generator, read_excitation_generator,
 };
 pub use execution::{
-    ActivationModel, Execution, Mode, ModelType, Tendon, format_execution, parse_execution,
-    read_execution,
+    ActivationModel, Execution, HybridSettings, Mode, ModelType, Tendon, format_execution,
+    parse_execution, read_execution,
 };
+pub use hybrid::HybridTrace;
 pub use input_data::{InputData, format_input_data, parse_input_data, read_input_data};
 pub use objective::{TorqueErrorObjective, ceinms_variance};
 pub use output::{OUTPUT_FILES, format_ceinms_output, format_cpp_double, write_ceinms_output};
 pub use run::{
-    CeinmsModel, CeinmsRun, DofMtus, Dynamics, MtuTrace, PreparedTrial, mtu_options,
+    CeinmsModel, CeinmsRun, DofMtus, Dynamics, HYBRID_OUTPUT, MtuTrace, PreparedTrial, mtu_options,
     mtu_parameters, simulate_mtu, simulate_mtu_into, subject_curves,
 };
 pub use schedule::{Schedule, ScheduledFrame};

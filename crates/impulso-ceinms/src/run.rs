@@ -36,7 +36,8 @@ use impulso_hill::{
 };
 
 use crate::error::{CeinmsError, Result};
-use crate::execution::{ActivationModel, Execution, Mode, Tendon};
+use crate::execution::{ActivationModel, Execution, HybridSettings, Mode, ModelType, Tendon};
+use crate::hybrid::{HybridTrace, run_hybrid};
 use crate::output::{OUTPUT_FILES, write_ceinms_output};
 use crate::schedule::Schedule;
 use crate::subject::{CeinmsSubject, SubjectMtu};
@@ -234,6 +235,7 @@ pub struct CeinmsModel {
     tendon: Tendon,
     dynamics: Dynamics,
     em_delay: f64,
+    hybrid: Option<HybridSettings>,
 }
 
 impl CeinmsModel {
@@ -242,7 +244,16 @@ impl CeinmsModel {
     /// the field.
     pub fn new(subject: &CeinmsSubject, execution: &Execution) -> Result<Self> {
         execution.check_supported()?;
-        Self::with_dynamics(subject, execution.tendon, Dynamics::of(execution))
+        let mut model = Self::with_dynamics(subject, execution.tendon, Dynamics::of(execution))?;
+        if let ModelType::Hybrid(settings) = &execution.model_type {
+            // Checked now, so that a wrong MTU name fails before any work.
+            let names: Vec<&str> = model.mtus.iter().map(|m| m.name()).collect();
+            impulso_model::HybridWeights::new(settings.alpha, settings.beta, settings.gamma)?;
+            impulso_model::HybridRoles::new(&names, &settings.synthesised, &settings.adjusted)
+                .map_err(|e| CeinmsError::mismatch(format!("{}: {e}", execution.path.display())))?;
+            model.hybrid = Some(settings.clone());
+        }
+        Ok(model)
     }
 
     /// The model of `subject` with `tendon`, open loop, offline, exponential activation.
@@ -288,6 +299,7 @@ impl CeinmsModel {
             tendon,
             dynamics,
             em_delay: subject.em_delay(),
+            hybrid: None,
         })
     }
 
@@ -429,8 +441,17 @@ impl CeinmsModel {
         )
     }
 
-    /// Runs every MTU over `trial` and sums the torques.
+    /// The hybrid settings this model runs with (`None`: open loop).
+    pub fn hybrid(&self) -> Option<&HybridSettings> {
+        self.hybrid.as_ref()
+    }
+
+    /// Runs every MTU over `trial` and sums the torques; with `<hybrid>`, chooses the
+    /// synthesised and adjusted excitations frame by frame (the `hybrid` module).
     pub fn run(&self, trial: &PreparedTrial) -> Result<CeinmsRun> {
+        if let Some(settings) = &self.hybrid {
+            return run_hybrid(self, trial, settings, None);
+        }
         let traces = (0..self.mtus.len())
             .map(|m| self.simulate_mtu(m, trial))
             .collect::<Result<Vec<_>>>()?;
@@ -441,7 +462,28 @@ impl CeinmsModel {
             dof_names: self.dofs.iter().map(|d| d.name.clone()).collect(),
             traces,
             torques,
+            hybrid: None,
         })
+    }
+
+    /// The hybrid run solved, at every frame, from the state that the excitations `along`
+    /// (per MTU, one per frame: another run's `AdjustedEmgs`) lead to, the state advancing
+    /// with them: what this model's optimiser reaches where the other run stood. The
+    /// [`CeinmsRun::hybrid`] trace holds the solutions and their objectives; the other outputs
+    /// are those of `along`. Fails for an open-loop model or when `along` does not fit.
+    pub fn run_hybrid_along(&self, trial: &PreparedTrial, along: &[Vec<f64>]) -> Result<CeinmsRun> {
+        let settings = self
+            .hybrid
+            .as_ref()
+            .ok_or_else(|| CeinmsError::mismatch("run_hybrid_along needs a <hybrid> execution"))?;
+        if along.len() != self.mtus.len() || along.iter().any(|e| e.len() != trial.frames()) {
+            return Err(CeinmsError::mismatch(format!(
+                "the excitations to follow need {} MTUs × {} frames",
+                self.mtus.len(),
+                trial.frames()
+            )));
+        }
+        run_hybrid(self, trial, settings, Some(along))
     }
 
     /// The torque of each DOF at each frame from the MTU forces of `traces`.
@@ -559,6 +601,9 @@ fn knot_derivatives(time: &[f64], y: &[f64], out: &mut Vec<f64>) -> Result<()> {
     Ok(())
 }
 
+/// The file a hybrid run writes besides [`OUTPUT_FILES`]: every MTU's excitation.
+pub const HYBRID_OUTPUT: &str = "AdjustedEmgs";
+
 /// The outputs of a run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CeinmsRun {
@@ -572,6 +617,8 @@ pub struct CeinmsRun {
     pub traces: Vec<MtuTrace>,
     /// Per DOF, the torque at each frame, N·m.
     pub torques: Vec<Vec<f64>>,
+    /// The hybrid run's excitations and objectives (`None` open loop).
+    pub hybrid: Option<HybridTrace>,
 }
 
 impl CeinmsRun {
@@ -589,15 +636,30 @@ impl CeinmsRun {
             "NormFiberVelocities" => (self.mtu_names.clone(), per_mtu(|t| &t.norm_fiber_velocity)),
             "PennationAngles" => (self.mtu_names.clone(), per_mtu(|t| &t.pennation_angle)),
             "MuscleForces" => (self.mtu_names.clone(), per_mtu(|t| &t.force)),
+            HYBRID_OUTPUT => (
+                self.mtu_names.clone(),
+                self.hybrid.as_ref()?.excitations.clone(),
+            ),
             _ => return None,
         };
         // The columns are built from the same frames as the time axis.
         TimeSeries::new(self.time.clone(), names, columns).ok()
     }
 
-    /// Writes CEINMS's eight output files into `dir` (which must exist).
+    /// The names of the files [`CeinmsRun::write`] writes: [`OUTPUT_FILES`], and
+    /// `AdjustedEmgs` after a hybrid run.
+    pub fn output_names(&self) -> Vec<&'static str> {
+        let mut names = OUTPUT_FILES.to_vec();
+        if self.hybrid.is_some() {
+            names.push(HYBRID_OUTPUT);
+        }
+        names
+    }
+
+    /// Writes CEINMS's output files into `dir` (which must exist): the eight of
+    /// [`OUTPUT_FILES`], and `AdjustedEmgs.sto` after a hybrid run.
     pub fn write(&self, dir: &Path) -> Result<()> {
-        for name in OUTPUT_FILES {
+        for name in self.output_names() {
             if let Some(series) = self.output(name) {
                 write_ceinms_output(dir, name, &series)?;
             }

@@ -236,8 +236,11 @@ fn moment_arms_on_other_rows_and_unsupported_runs_are_refused() {
         "{err}"
     );
 
-    let mut hybrid = read_execution(inputs().join("exec_stiff.xml")).unwrap();
-    hybrid.model_type = ModelType::Hybrid;
+    let mut hybrid = read_execution(inputs().join("exec_hyb_stiff_on.xml")).unwrap();
+    hybrid.mode = Mode::Offline;
     let err = CeinmsModel::new(&subject, &hybrid).unwrap_err().to_string();
-    assert!(err.contains("<hybrid> is not supported"), "{err}");
+    assert!(
+        err.contains("<hybrid> with <offline/> is not supported"),
+        "{err}"
+    );
 }

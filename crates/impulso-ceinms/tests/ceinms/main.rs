@@ -6,6 +6,7 @@
 mod calibrate;
 mod common;
 mod files;
+mod hybrid;
 mod model;
 mod output;
 mod reproduce;

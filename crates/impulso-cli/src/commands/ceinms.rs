@@ -6,8 +6,8 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use impulso_ceinms::{
-    CeinmsModel, CeinmsTrial, OUTPUT_FILES, Tendon, read_excitation_generator, read_execution,
-    read_input_data, read_run_setup, read_subject,
+    CeinmsModel, CeinmsTrial, Tendon, read_excitation_generator, read_execution, read_input_data,
+    read_run_setup, read_subject,
 };
 
 /// Run CEINMS 0.9 files with Impulso: the same inputs, the same outputs, much faster.
@@ -138,10 +138,19 @@ fn run_open_loop(args: RunArgs) -> Result<()> {
                 | Tendon::IntegrationElastic { tolerance } =>
                     format!("equilibrium-elastic (to {tolerance:e} m)"),
             },
-            OUTPUT_FILES.len(),
+            run.output_names().len(),
             output.display(),
             start.elapsed().as_secs_f64() * 1e3
         )?;
+        if let Some(h) = &run.hybrid {
+            let n = h.objective.len().max(1) as f64;
+            writeln!(
+                std::io::stdout(),
+                "hybrid: mean objective {:.4} per frame ({:.0} force evaluations per frame)",
+                h.objective.iter().sum::<f64>() / n,
+                h.evaluations as f64 / n
+            )?;
+        }
     }
     Ok(())
 }

@@ -3,6 +3,7 @@
 #![allow(clippy::unwrap_used)]
 
 mod foundation;
+mod hybrid;
 mod mutation;
 mod primitives;
 mod robustness;

@@ -1,0 +1,191 @@
+//! CEINMS 0.9's hybrid (EMG-assisted) run (`ModelEvaluationHybrid`, `ErrorMinimizerAnnealing`,
+//! `MinTorqueTrackEMGs`), online, stiff tendon, with Impulso's frame solver
+//! (`impulso_model::FrameSolver`) in place of CEINMS's per-frame simulated annealing.
+//!
+//! CEINMS, per frame (read from its sources):
+//!
+//! 1. the frame's EMG (the generator's excitations, clamped to `[0, 1]` by `setEmg`) is set on
+//!    every MTU; the MTUs of `<adjustMTUs>` start from it, those of `<synthMTUs>` from their
+//!    previous frame's excitation (`RecursiveEMGs::getStartingVectorParameters`), all within
+//!    `[0, 1]` (`setUpperLowerBounds`);
+//! 2. the objective is `α Σ_DOF (M_ID − M)² + β Σ_MTU e² + γ Σ_adjusted |e_EMG − e|`, the `β`
+//!    sum over **every** MTU of the subject (`getCurrentEMGs`: the fixed MTUs' EMG too), the
+//!    torques those of every DOF of the subject;
+//! 3. each evaluation recomputes the activation from the candidate excitation and the filter's
+//!    state of the previous frame, without advancing it (`updateActivation` without
+//!    `pushState`), and the force at the frame's fibre length and velocity (with a stiff
+//!    tendon both are independent of the activation: the online spline through the last 15
+//!    fibre lengths, as in the online open-loop run);
+//! 4. the best excitations are kept (`setVectorParameters(xOpt)`), the state is advanced with
+//!    them (`updateState`, `pushState`) and every output is logged at the frame's MTU-length
+//!    time; `AdjustedEmgs.sto` holds every MTU's excitation (`getEmgs`).
+//!
+//! Impulso starts each frame from its previous solution or from the EMG (the better of the
+//! two) and minimises the same objective by damped Gauss–Newton with exact box/ℓ1 steps.
+
+use impulso_activation::{ActivationFilter, Startup};
+use impulso_hill::{fiber_length_penalty, online_spline_velocity};
+use impulso_model::{FrameProblem, FrameSolver, HybridRole, HybridRoles, HybridWeights};
+
+use crate::error::Result;
+use crate::execution::HybridSettings;
+use crate::run::{CeinmsModel, CeinmsRun, MtuTrace, PreparedTrial};
+
+/// What the hybrid run chose and reached, per frame.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct HybridTrace {
+    /// Per MTU (the subject's order), the excitation used at each frame: the adjusted or
+    /// synthesised one, or the EMG for the other MTUs (CEINMS's `AdjustedEmgs`).
+    pub excitations: Vec<Vec<f64>>,
+    /// The objective reached at each frame.
+    pub objective: Vec<f64>,
+    /// The objective at the start of each frame's solve.
+    pub start_objective: Vec<f64>,
+    /// Force evaluations over the run.
+    pub evaluations: usize,
+}
+
+/// Runs `trial` with the hybrid model of `settings` (the execution must be supported:
+/// online, stiff tendon, see `Execution::check_supported`). With `along` (per MTU, one
+/// excitation per frame), each frame is solved from the state those excitations lead to, and
+/// the state advances with them rather than with the solution (to compare optimisers from the
+/// same state); the outputs are then those of `along`.
+pub(crate) fn run_hybrid(
+    model: &CeinmsModel,
+    trial: &PreparedTrial,
+    settings: &HybridSettings,
+    along: Option<&[Vec<f64>]>,
+) -> Result<CeinmsRun> {
+    let mtus = model.mtus();
+    let names: Vec<&str> = mtus.iter().map(|m| m.name()).collect();
+    let weights = HybridWeights::new(settings.alpha, settings.beta, settings.gamma)?;
+    let roles = HybridRoles::new(&names, &settings.synthesised, &settings.adjusted)?;
+    let free: Vec<usize> = roles.free().collect();
+    let n_frames = trial.frames();
+    let n_dofs = model.dofs().len();
+    let mut filters = mtus
+        .iter()
+        .zip(model.activation_parameters())
+        .map(|(m, &a)| {
+            ActivationFilter::with_shape(m.name(), a, Startup::Ceinms, model.dynamics().activation)
+        })
+        .collect::<std::result::Result<Vec<_>, _>>()?;
+    let pre = trial.pre_roll();
+    for (f, e) in filters.iter_mut().zip(&trial.excitations) {
+        for &x in &e[..pre] {
+            f.step(x)?;
+        }
+    }
+    // Stiff tendon: fibre lengths and online velocities do not depend on the activation.
+    let mut traces: Vec<MtuTrace> = vec![MtuTrace::default(); mtus.len()];
+    for (m, trace) in traces.iter_mut().enumerate() {
+        trace.fiber_length = trial.mtu_lengths[m]
+            .iter()
+            .map(|&l| mtus[m].rigid_fiber_length(l))
+            .collect();
+        online_spline_velocity(&trial.time, &trace.fiber_length, &mut trace.fiber_velocity);
+    }
+    // Moment arms of every MTU about every DOF at frame k (0 where it does not span it).
+    let arm = |m: usize, j: usize, k: usize| -> f64 {
+        model.dofs()[j]
+            .mtus
+            .iter()
+            .position(|&x| x == m)
+            .map_or(0.0, |p| trial.moment_arms[j][p][k])
+    };
+    let zero_torques = vec![vec![0.0; n_frames]; n_dofs];
+    let target = trial.external_torques.as_ref().unwrap_or(&zero_torques);
+    let mut solver = FrameSolver::new(free.len(), n_dofs);
+    let mut hybrid = HybridTrace {
+        excitations: vec![Vec::with_capacity(n_frames); mtus.len()],
+        ..HybridTrace::default()
+    };
+    // Before the first frame, a synthesised MTU's previous excitation is the last pre-roll
+    // sample (0 without pre-roll, CEINMS's `getPastEmgs` at rest).
+    let mut x: Vec<f64> = free
+        .iter()
+        .map(|&m| match pre {
+            0 => 0.0,
+            p => trial.excitations[m][p - 1].clamp(0.0, 1.0),
+        })
+        .collect();
+    let mut tracked = vec![None; free.len()];
+    let mut arms = vec![0.0; free.len() * n_dofs];
+    let mut fixed = vec![0.0; n_dofs];
+    let mut goal = vec![0.0; n_dofs];
+    let mut excitation = vec![0.0; mtus.len()];
+    for k in 0..n_frames {
+        for (m, e) in excitation.iter_mut().enumerate() {
+            *e = trial.excitations[m][pre + k].clamp(0.0, 1.0);
+        }
+        fixed.fill(0.0);
+        let mut fixed_squares = 0.0;
+        for (m, role) in roles.roles().iter().enumerate() {
+            if *role == HybridRole::Fixed {
+                let a = filters[m].preview(excitation[m]);
+                let (l, v) = (traces[m].fiber_length[k], traces[m].fiber_velocity[k]);
+                let force = mtus[m].fiber_forces(l, v, a).along_tendon;
+                for (j, t) in fixed.iter_mut().enumerate() {
+                    *t += arm(m, j, k) * force;
+                }
+                fixed_squares += excitation[m] * excitation[m];
+            }
+        }
+        for (i, &m) in free.iter().enumerate() {
+            tracked[i] = (roles.roles()[m] == HybridRole::Adjusted).then_some(excitation[m]);
+            for j in 0..n_dofs {
+                arms[i * n_dofs + j] = arm(m, j, k);
+            }
+        }
+        for (g, t) in goal.iter_mut().zip(target) {
+            *g = t[k];
+        }
+        let problem = FrameProblem {
+            fixed_moments: &fixed,
+            target_moments: &goal,
+            fixed_excitation_squares: fixed_squares,
+            arms: &arms,
+            tracked: &tracked,
+            weights,
+        };
+        let forces = |i: usize, e: f64| {
+            let m = free[i];
+            let a = filters[m].preview(e);
+            mtus[m]
+                .fiber_forces(traces[m].fiber_length[k], traces[m].fiber_velocity[k], a)
+                .along_tendon
+        };
+        let solution = solver.solve(&problem, &forces, &mut x);
+        hybrid.objective.push(solution.objective);
+        hybrid.start_objective.push(solution.start_objective);
+        hybrid.evaluations += solution.evaluations;
+        for (i, &m) in free.iter().enumerate() {
+            excitation[m] = x[i];
+        }
+        for (m, trace) in traces.iter_mut().enumerate() {
+            hybrid.excitations[m].push(excitation[m]);
+            if let Some(along) = along {
+                excitation[m] = along[m][k];
+            }
+            let a = filters[m].step(excitation[m])?;
+            let (l, v) = (trace.fiber_length[k], trace.fiber_velocity[k]);
+            let fiber = mtus[m].fiber_forces(l, v, a);
+            let norm = l / mtus[m].parameters().optimal_fiber_length;
+            trace.activation.push(a);
+            trace.norm_fiber_length.push(norm);
+            trace.norm_fiber_velocity.push(fiber.norm_fiber_velocity);
+            trace.pennation_angle.push(fiber.pennation_angle);
+            trace.force.push(fiber.along_tendon);
+            trace.penalty.push(fiber_length_penalty(norm));
+        }
+    }
+    let torques = model.torques(trial, &traces);
+    Ok(CeinmsRun {
+        time: trial.time.clone(),
+        mtu_names: names.iter().map(|n| n.to_string()).collect(),
+        dof_names: model.dofs().iter().map(|d| d.name.clone()).collect(),
+        traces,
+        torques,
+        hybrid: Some(hybrid),
+    })
+}

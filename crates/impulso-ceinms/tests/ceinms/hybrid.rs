@@ -1,0 +1,255 @@
+//! The hybrid (EMG-assisted) run against CEINMS 0.9's own hybrid run
+//! (`outputs-modes/hyb_stiff_on_cal/`): at every frame the objective Impulso reaches is at
+//! most the one CEINMS's outputs give (its `AdjustedEmgs` and `Torques` against the same ID
+//! moments), and the torques track the ID moments at least as well.
+
+use impulso_ceinms::*;
+use impulso_core::TimeSeries;
+use impulso_model::{HybridWeights, hybrid_objective};
+
+use crate::common::{inputs, outputs_mode};
+
+/// The largest error of a number printed with 6 significant digits.
+fn printed(x: f64) -> f64 {
+    5e-6 * x.abs()
+}
+
+/// The shared case, CEINMS's outputs of it, and what the objective needs.
+struct Case {
+    model: CeinmsModel,
+    prepared: PreparedTrial,
+    weights: HybridWeights,
+    adjusted: Vec<usize>,
+    emgs: TimeSeries,
+    torques: TimeSeries,
+}
+
+impl Case {
+    fn load() -> Self {
+        let subject = read_subject(inputs().join("subject_3dof_calibrated_stiff.xml")).unwrap();
+        let generator =
+            read_excitation_generator(inputs().join("excitationGenerator.xml")).unwrap();
+        let execution = read_execution(inputs().join("exec_hyb_stiff_on.xml")).unwrap();
+        let trial =
+            CeinmsTrial::load_file(inputs().join("trial_3dof.xml"), &subject, &generator).unwrap();
+        let model = CeinmsModel::new(&subject, &execution).unwrap();
+        let prepared = model.prepare(&trial).unwrap();
+        let settings = model.hybrid().unwrap();
+        let weights = HybridWeights::new(settings.alpha, settings.beta, settings.gamma).unwrap();
+        let adjusted = settings
+            .adjusted
+            .iter()
+            .map(|n| subject.mtu_index(n).unwrap())
+            .collect();
+        let dir = outputs_mode("hyb_stiff_on_cal");
+        let read = |f: &str| -> TimeSeries {
+            impulso_io::read_storage(dir.join(format!("{f}.sto")))
+                .unwrap()
+                .series
+        };
+        Case {
+            model,
+            prepared,
+            weights,
+            adjusted,
+            emgs: read("AdjustedEmgs"),
+            torques: read("Torques"),
+        }
+    }
+
+    /// The EMG of MTU `m` at frame `k`, as CEINMS sets it (clamped).
+    fn emg(&self, m: usize, k: usize) -> f64 {
+        self.prepared.excitations[m][self.prepared.pre_roll() + k].clamp(0.0, 1.0)
+    }
+
+    /// The objective of frame `k` from torques and excitations.
+    fn objective(&self, torque: &dyn Fn(usize) -> f64, e: &dyn Fn(usize) -> f64, k: usize) -> f64 {
+        let id = self.prepared.external_torques.as_ref().unwrap();
+        hybrid_objective(
+            self.weights,
+            (0..id.len()).map(|j| torque(j) - id[j][k]),
+            (0..self.emgs.n_columns()).map(e),
+            self.adjusted.iter().map(|&m| (e(m), self.emg(m, k))),
+        )
+    }
+
+    /// CEINMS's objective at frame `k` from its outputs, and how far the 6 printed digits of
+    /// those outputs can move it.
+    fn ceinms(&self, k: usize) -> (f64, f64) {
+        let id = self.prepared.external_torques.as_ref().unwrap();
+        let w = self.weights;
+        let value = self.objective(
+            &|j| self.torques.column_at(j)[k],
+            &|m| self.emgs.column_at(m)[k],
+            k,
+        );
+        let tolerance = (0..id.len())
+            .map(|j| {
+                let t = self.torques.column_at(j)[k];
+                let d = printed(t);
+                w.alpha * (2.0 * (t - id[j][k]).abs() * d + d * d)
+            })
+            .sum::<f64>()
+            + (0..self.emgs.n_columns())
+                .map(|m| {
+                    let e = self.emgs.column_at(m)[k];
+                    w.beta * (2.0 * e * printed(e) + printed(e).powi(2))
+                })
+                .sum::<f64>()
+            + self
+                .adjusted
+                .iter()
+                .map(|&m| w.gamma * printed(self.emgs.column_at(m)[k]))
+                .sum::<f64>();
+        (value, tolerance)
+    }
+}
+
+/// Worst and mean of `ours − theirs` over the frames, and the frame of the worst.
+fn differences(ours: &[f64], theirs: &[f64]) -> (f64, f64, usize) {
+    let mut worst = (f64::NEG_INFINITY, 0);
+    for (k, (o, t)) in ours.iter().zip(theirs).enumerate() {
+        if o - t > worst.0 {
+            worst = (o - t, k);
+        }
+    }
+    let mean = ours.iter().zip(theirs).map(|(o, t)| o - t).sum::<f64>() / ours.len() as f64;
+    (worst.0, mean, worst.1)
+}
+
+#[test]
+fn hybrid_objective_at_most_ceinms_at_every_frame_from_the_same_state() {
+    let case = Case::load();
+    let n = case.prepared.frames();
+    assert_eq!(case.emgs.len(), n);
+    let along: Vec<Vec<f64>> = (0..case.emgs.n_columns())
+        .map(|m| case.emgs.column_at(m).to_vec())
+        .collect();
+    let run = case.model.run_hybrid_along(&case.prepared, &along).unwrap();
+    let hybrid = run.hybrid.as_ref().unwrap();
+    // Following CEINMS's excitations reproduces CEINMS's torques (the same state).
+    for j in 0..run.dof_names.len() {
+        for k in 0..n {
+            let (o, r) = (run.torques[j][k], case.torques.column_at(j)[k]);
+            assert!(
+                (o - r).abs() <= 1e-4 * r.abs() + 1e-4,
+                "{} frame {k}: {o} vs {r}",
+                run.dof_names[j]
+            );
+        }
+    }
+    let ceinms: Vec<f64> = (0..n).map(|k| case.ceinms(k).0).collect();
+    for k in 0..n {
+        let (value, tolerance) = case.ceinms(k);
+        assert!(
+            hybrid.objective[k] <= value + tolerance,
+            "frame {k} (t = {}): Impulso {} > CEINMS {value} (+{tolerance})",
+            run.time[k],
+            hybrid.objective[k]
+        );
+    }
+    let (worst, mean, at) = differences(&hybrid.objective, &ceinms);
+    println!(
+        "same state: objective Impulso − CEINMS over {n} frames: worst {worst:.4e} (frame {at}), \
+         mean {mean:.4e}; CEINMS mean objective {:.4}; {:.0} force evaluations per frame",
+        ceinms.iter().sum::<f64>() / n as f64,
+        hybrid.evaluations as f64 / n as f64
+    );
+}
+
+#[test]
+fn hybrid_run_on_its_own_trajectory() {
+    let case = Case::load();
+    let run = case.model.run(&case.prepared).unwrap();
+    let hybrid = run.hybrid.as_ref().unwrap();
+    let n = run.time.len();
+    let id = case.prepared.external_torques.as_ref().unwrap();
+    for k in 0..n {
+        assert!(
+            (case.emgs.time()[k] - run.time[k]).abs() < 1e-9,
+            "frame {k}: time"
+        );
+        // What Impulso reports is the objective of what it wrote.
+        let ours = case.objective(&|j| run.torques[j][k], &|m| hybrid.excitations[m][k], k);
+        assert!(
+            (ours - hybrid.objective[k]).abs() <= 1e-9 * ours.max(1.0),
+            "frame {k}: reported {} vs recomputed {ours}",
+            hybrid.objective[k]
+        );
+        assert!(hybrid.objective[k] <= hybrid.start_objective[k]);
+    }
+    let ceinms: Vec<f64> = (0..n).map(|k| case.ceinms(k).0).collect();
+    let (worst, mean, at) = differences(&hybrid.objective, &ceinms);
+    let worse = hybrid
+        .objective
+        .iter()
+        .zip(&ceinms)
+        .filter(|(o, c)| o > c)
+        .count();
+    println!(
+        "own trajectory: objective Impulso − CEINMS: worst {worst:.4e} (frame {at}), mean \
+         {mean:.4e}, {worse} of {n} frames above CEINMS"
+    );
+    assert_eq!(
+        run.dof_names,
+        ["hip_flexion_r", "knee_angle_r", "ankle_angle_r"]
+    );
+    let mut rms_ratio = Vec::new();
+    for (j, dof) in run.dof_names.iter().enumerate() {
+        let rms = |t: &[f64]| {
+            (t.iter()
+                .zip(&id[j])
+                .map(|(a, b)| (a - b).powi(2))
+                .sum::<f64>()
+                / n as f64)
+                .sqrt()
+        };
+        let (ours, theirs) = (rms(&run.torques[j]), rms(case.torques.column_at(j)));
+        println!("{dof}: torque RMS error vs ID, Impulso {ours:.4} N·m, CEINMS {theirs:.4} N·m");
+        rms_ratio.push(ours / theirs);
+    }
+    // Hip and knee track better. The ankle does not (50.76 against 49.63 N·m): each frame's
+    // minimum is myopic (the activation filter carries a frame's excitation into the next
+    // ones), and at push-off and early swing the exact minimum drives the soleus and tibialis
+    // anterior harder than CEINMS's annealing does, which later frames pay for (docs/ceinms.md).
+    assert!(rms_ratio[0] < 1.0 && rms_ratio[1] < 1.0, "{rms_ratio:?}");
+    // The MTUs neither synthesised nor adjusted keep their EMG, in both runs.
+    for m in (0..run.mtu_names.len()).filter(|m| !case.adjusted.contains(m)) {
+        for k in 0..n {
+            assert_eq!(
+                hybrid.excitations[m][k],
+                case.emg(m, k),
+                "{}",
+                run.mtu_names[m]
+            );
+            assert_eq!(
+                case.emgs.column_at(m)[k],
+                case.emg(m, k),
+                "{}",
+                run.mtu_names[m]
+            );
+        }
+    }
+}
+
+#[test]
+fn hybrid_run_writes_ceinms_files_and_names_bad_mtus() {
+    let subject = read_subject(inputs().join("subject_3dof_calibrated_stiff.xml")).unwrap();
+    let mut execution = read_execution(inputs().join("exec_hyb_stiff_on.xml")).unwrap();
+    let ModelType::Hybrid(settings) = &mut execution.model_type else {
+        panic!("exec_hyb_stiff_on.xml is hybrid");
+    };
+    settings.synthesised.push("soleus_r".into());
+    let err = CeinmsModel::new(&subject, &execution)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("soleus_r") && err.contains("both"), "{err}");
+    let ModelType::Hybrid(settings) = &mut execution.model_type else {
+        unreachable!()
+    };
+    settings.synthesised = vec!["no_such_mtu".into()];
+    let err = CeinmsModel::new(&subject, &execution)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("no_such_mtu"), "{err}");
+}
