@@ -178,8 +178,8 @@ pub use groups::{
     gait2392_strength_groups, rajagopal_strength_groups,
 };
 pub use hybrid::{
-    FrameForces, FrameProblem, FrameSolution, FrameSolver, HybridRole, HybridRoles, HybridWeights,
-    hybrid_objective,
+    FrameForces, FrameProblem, FrameSolution, FrameSolver, HybridOutput, HybridRole, HybridRoles,
+    HybridRun, HybridWeights, hybrid_objective,
 };
 pub use model::{Model, ModelOptions};
 pub use osim::{

@@ -142,21 +142,21 @@ impl Bound {
 ///   calibration).
 #[derive(Debug, Clone)]
 pub struct Model {
-    mtu_names: Vec<String>,
-    dof_names: Vec<String>,
-    mtus: Vec<Mtu>,
-    filters: Vec<ActivationFilter>,
-    states: Vec<MtuState>,
-    windows: Vec<OnlineWindow>,
-    delay_lines: Vec<DelayLine>,
-    pairs: Vec<(usize, usize)>,
+    pub(crate) mtu_names: Vec<String>,
+    pub(crate) dof_names: Vec<String>,
+    pub(crate) mtus: Vec<Mtu>,
+    pub(crate) filters: Vec<ActivationFilter>,
+    pub(crate) states: Vec<MtuState>,
+    pub(crate) windows: Vec<OnlineWindow>,
+    pub(crate) delay_lines: Vec<DelayLine>,
+    pub(crate) pairs: Vec<(usize, usize)>,
     kinematics: Option<Bound>,
-    rate: f64,
-    dt: f64,
-    delay: ElectromechanicalDelay,
-    options: ModelOptions,
-    out: FrameOutput,
-    frames: usize,
+    pub(crate) rate: f64,
+    pub(crate) dt: f64,
+    pub(crate) delay: ElectromechanicalDelay,
+    pub(crate) options: ModelOptions,
+    pub(crate) out: FrameOutput,
+    pub(crate) frames: usize,
 }
 
 impl Model {
@@ -421,7 +421,7 @@ impl Model {
         Ok(&self.out)
     }
 
-    fn check_trial(&self, trial: &PreparedTrial) -> Result<()> {
+    pub(crate) fn check_trial(&self, trial: &PreparedTrial) -> Result<()> {
         if ((trial.rate() - self.rate) / self.rate).abs() > 1e-9 || trial.delay() != self.delay {
             return Err(ModelError::input(
                 "prepared trial",
@@ -514,6 +514,12 @@ impl Model {
         } else {
             (0..self.mtus.len()).map(one).collect::<Result<_>>()?
         };
+        Ok(self.assemble(trial, per_mtu))
+    }
+
+    /// The trial's output from each MTU's columns: the moments summed over the pairs.
+    pub(crate) fn assemble(&self, trial: &PreparedTrial, per_mtu: Vec<MtuColumns>) -> TrialOutput {
+        let n_frames = trial.len();
         let mut values: [Vec<Vec<f64>>; 10] = Default::default();
         let (mut penalty, mut no_root_frames, mut clamped_excitations) =
             (Vec::new(), Vec::new(), Vec::new());
@@ -533,7 +539,7 @@ impl Model {
                 *total += r * f;
             }
         }
-        Ok(TrialOutput {
+        TrialOutput {
             time: trial.time().to_vec(),
             mtu_names: self.mtu_names.clone(),
             dof_names: self.dof_names.clone(),
@@ -542,7 +548,7 @@ impl Model {
             penalty,
             no_root_frames,
             clamped_excitations,
-        })
+        }
     }
 
     /// Runs MTU `m` of `trial` alone with the given parameters (validated; the model is not
@@ -583,7 +589,7 @@ impl Model {
 /// window's abscissa is the frame number (exact steps of 1, so its weights are computed once)
 /// and its slope per frame is scaled by the rate.
 #[inline]
-fn online_frame(
+pub(crate) fn online_frame(
     mtu: &Mtu,
     window: &mut OnlineWindow,
     frame: usize,
@@ -596,7 +602,7 @@ fn online_frame(
     Ok(rigid_frame(mtu, frame, mtu_length, l, v, activation)?)
 }
 
-fn finite_excitation(mtu: &str, e: f64, frame: usize) -> Result<()> {
+pub(crate) fn finite_excitation(mtu: &str, e: f64, frame: usize) -> Result<()> {
     if e.is_finite() {
         Ok(())
     } else {

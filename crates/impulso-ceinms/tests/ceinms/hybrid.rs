@@ -5,7 +5,10 @@
 
 use impulso_ceinms::*;
 use impulso_core::TimeSeries;
-use impulso_model::{HybridWeights, hybrid_objective};
+use impulso_model::{
+    EmgDrive, HybridRoles, HybridWeights, Model, ModelOptions, PreparedTrial as ModelTrial,
+    Quantity, hybrid_objective,
+};
 
 use crate::common::{inputs, outputs_mode};
 
@@ -252,4 +255,57 @@ fn hybrid_run_writes_ceinms_files_and_names_bad_mtus() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("no_such_mtu"), "{err}");
+}
+
+#[test]
+fn impulso_model_hybrid_on_converted_files_matches_the_ceinms_hybrid_run() {
+    let case = Case::load();
+    let ceinms = case.model.run(&case.prepared).unwrap();
+    let subject = read_subject(inputs().join("subject_3dof_calibrated_stiff.xml")).unwrap();
+    let generator = read_excitation_generator(inputs().join("excitationGenerator.xml")).unwrap();
+    let trial =
+        CeinmsTrial::load_file(inputs().join("trial_3dof.xml"), &subject, &generator).unwrap();
+    let converted = to_model_subject(&subject, impulso_model::Tendon::Rigid).unwrap();
+    let s = &converted.subject;
+    let geometry = trial.geometry(s).unwrap();
+    let mut drive =
+        EmgDrive::new(s, trial.input_signals.clone(), &generator.emg_mapping()).unwrap();
+    let prepared = ModelTrial::new(s, geometry, &mut drive).unwrap();
+    let model = Model::for_trial(s, &prepared, ModelOptions::ceinms_online()).unwrap();
+    let id = TimeSeries::new(
+        case.prepared.time.clone(),
+        s.dofs.clone(),
+        case.prepared.external_torques.clone().unwrap(),
+    )
+    .unwrap();
+    let settings = case.model.hybrid().unwrap();
+    let roles =
+        HybridRoles::new(model.mtu_names(), &settings.synthesised, &settings.adjusted).unwrap();
+    let out = model
+        .simulate_hybrid(&prepared, &id, roles, case.weights)
+        .unwrap();
+    let hybrid = ceinms.hybrid.as_ref().unwrap();
+    let (mut objective, mut torque, mut excitation) = (0.0f64, 0.0f64, 0.0f64);
+    for k in 0..prepared.len() {
+        objective = objective
+            .max((out.objective[k] - hybrid.objective[k]).abs() / hybrid.objective[k].max(1.0));
+        for d in 0..3 {
+            let (a, b) = (out.output.moment(d)[k], ceinms.torques[d][k]);
+            torque = torque.max((a - b).abs() / b.abs().max(1.0));
+        }
+        for m in 0..s.mtus.len() {
+            let (a, b) = (
+                out.output.mtu(Quantity::Excitation, m)[k],
+                hybrid.excitations[m][k],
+            );
+            excitation = excitation.max((a - b).abs());
+        }
+    }
+    println!(
+        "impulso-model hybrid vs CeinmsModel hybrid, worst: objective {objective:.1e} (relative), \
+         torque {torque:.1e} (relative), excitation {excitation:.1e}"
+    );
+    // Both solve the same frames; the sums run in other orders, and the solver stops where a
+    // finite-difference step no longer decreases the objective.
+    assert!(objective < 1e-5 && torque < 1e-4 && excitation < 1e-3);
 }

@@ -3,6 +3,7 @@
 pub mod calibrate;
 pub mod ceinms;
 pub mod envelope;
+pub mod hybrid;
 pub mod inspect;
 pub mod kinematics;
 pub mod mtu;

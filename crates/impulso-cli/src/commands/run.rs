@@ -80,6 +80,10 @@ pub struct Args {
     /// file is written (docs/reliability.md).
     #[arg(short = 'o', long = "output")]
     output: PathBuf,
+    /// The EMG-assisted (hybrid) mode: with it, Excitations.sto holds the excitations used
+    /// after the delay (the synthesised and adjusted ones chosen frame by frame).
+    #[command(flatten)]
+    hybrid: super::hybrid::HybridArgs,
 }
 
 /// File name and header name of each per-MTU output.
@@ -213,6 +217,7 @@ pub fn run(args: Args) -> Result<()> {
             impulso_model::Tendon::ElasticEquilibrium
         };
     }
+    let hybrid = args.hybrid.setup(&subject)?;
     let trial = load(&args)?;
     let geometry = match &args.muscle_analysis {
         Some(path) => {
@@ -244,7 +249,14 @@ pub fn run(args: Args) -> Result<()> {
     }
     let model = Model::for_trial(&subject, &prepared, ModelOptions::default())?;
     let started = std::time::Instant::now();
-    let out = model.simulate(&prepared)?;
+    let (out, hybrid_line) = match hybrid {
+        None => (model.simulate(&prepared)?, None),
+        Some(h) => {
+            let (out, line) =
+                super::hybrid::simulate(&model, &prepared, trial.moments.as_ref(), h)?;
+            (out, Some(line))
+        }
+    };
     let elapsed = started.elapsed();
     for m in 0..out.mtu_names().len() {
         if out.no_root_frames(m) > 0 {
@@ -305,6 +317,9 @@ pub fn run(args: Args) -> Result<()> {
         written.len(),
         args.output.display()
     )?;
+    if let Some(line) = hybrid_line {
+        writeln!(stdout, "{line}")?;
+    }
     if let Some(moments) = &trial.moments {
         match moment_agreement(
             &out.moments_series()?,

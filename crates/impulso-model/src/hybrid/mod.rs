@@ -4,8 +4,10 @@
 //! excitations stay small and close to the EMG. [`FrameSolver`] minimises one frame's
 //! objective; [`HybridRoles`] and [`HybridWeights`] say what is optimised and how.
 
+mod model;
 mod solver;
 mod weights;
 
+pub use model::{HybridOutput, HybridRun};
 pub use solver::{FrameForces, FrameProblem, FrameSolution, FrameSolver, hybrid_objective};
 pub use weights::{HybridRole, HybridRoles, HybridWeights};

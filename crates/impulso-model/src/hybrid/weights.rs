@@ -1,6 +1,6 @@
 //! The weights of the EMG-assisted objective and the roles of the MTUs in it.
 
-use crate::{ModelError, Result};
+use crate::{ModelError, PreparedTrial, Result};
 
 /// `α`, `β`, `γ` of CEINMS's `MinTorqueTrackEMGs`:
 /// `α·Σ_DOF (M − M_ID)² + β·Σ_MTU e² + γ·Σ_adjusted |e − e_EMG|`.
@@ -111,6 +111,25 @@ impl HybridRoles {
             ));
         }
         Ok(HybridRoles { roles })
+    }
+
+    /// Fails, naming the MTU, when an adjusted MTU gets no excitation from the drive of
+    /// `trial` (no EMG channel or primitive: 0 throughout): there is no EMG to stay close to,
+    /// so it should be synthesised instead. `mtu_names` are the subject's MTUs.
+    pub fn check_drive(&self, trial: &PreparedTrial, mtu_names: &[impl AsRef<str>]) -> Result<()> {
+        for (m, role) in self.roles.iter().enumerate() {
+            if *role == HybridRole::Adjusted && trial.excitation(m).iter().all(|e| *e == 0.0) {
+                return Err(ModelError::invalid(
+                    format!("adjusted MTU '{}'", mtu_names[m].as_ref()),
+                    format!(
+                        "the excitation generator gives it nothing to adjust ({}: 0 throughout); \
+                         synthesise it instead",
+                        trial.drive()
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// The role of each MTU, in the model's order.

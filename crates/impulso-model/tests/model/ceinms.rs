@@ -7,7 +7,7 @@ use impulso_model::{EmgDrive, Model, ModelOptions, MtuTrace, PreparedTrial, Quan
 
 use crate::common::{ceinms, ceinms_geometry, ceinms_mapping, ceinms_subject, compare, read};
 
-fn prepared(tendon: Tendon) -> (impulso_model::Subject, PreparedTrial) {
+pub fn prepared(tendon: Tendon) -> (impulso_model::Subject, PreparedTrial) {
     let subject = ceinms_subject(tendon);
     subject.validate().unwrap();
     let geometry = ceinms_geometry(&subject);

@@ -168,3 +168,103 @@ fn roles_name_unknown_repeated_and_double_mtus() {
         .to_string();
     assert!(err.contains("'b'") && err.contains("twice"), "{err}");
 }
+
+/// The CEINMS case's inverse-dynamics moments, one column per DOF of `subject` by its name.
+fn id_moments(subject: &impulso_model::Subject) -> impulso_core::TimeSeries {
+    let id = crate::common::read(crate::common::ceinms("inputs/id.sto"));
+    let columns = subject
+        .dofs
+        .iter()
+        .map(|d| id.column(&format!("{d}_moment")).unwrap().to_vec())
+        .collect();
+    impulso_core::TimeSeries::new(id.time().to_vec(), subject.dofs.clone(), columns).unwrap()
+}
+
+#[test]
+fn hybrid_trial_equals_stepping_and_tracks_id_better_than_open_loop() {
+    use impulso_model::{Model, ModelOptions, Quantity, Tendon};
+    for (tendon, options) in [
+        (Tendon::Rigid, ModelOptions::ceinms_online()),
+        (Tendon::ElasticEquilibrium, ModelOptions::default()),
+    ] {
+        let (subject, trial) = crate::ceinms::prepared(tendon);
+        // A shorter trial for the elastic tendon (an equilibrium per evaluation).
+        let n = if tendon == Tendon::Rigid {
+            trial.len()
+        } else {
+            150
+        };
+        let id = id_moments(&subject);
+        let mut model = Model::for_trial(&subject, &trial, options).unwrap();
+        let names = model.mtu_names().to_vec();
+        let synthesised: Vec<&str> = ["glut_max1_r", "iliacus_r", "psoas_r"].to_vec();
+        let adjusted: Vec<&str> = ["soleus_r", "tib_ant_r", "vas_lat_r", "rect_fem_r"].to_vec();
+        let roles = HybridRoles::new(&names, &synthesised, &adjusted).unwrap();
+        let weights = HybridWeights::new(1.0, 2.0, 10.0).unwrap();
+        let batch = model
+            .simulate_hybrid(&trial, &id, roles.clone(), weights)
+            .unwrap();
+        let open = model.simulate(&trial).unwrap();
+        // Frame by frame: the same numbers, bit for bit.
+        let mut run = impulso_model::HybridRun::new(&model, roles, weights).unwrap();
+        for j in 0..trial.delay().samples() {
+            model.preload(&trial.pre_roll_frame(j)).unwrap();
+        }
+        let targets = id.resample_at(trial.time()).unwrap();
+        let (n_mtus, n_pairs) = (names.len(), trial.geometry().pairs().len());
+        let (mut l, mut r, mut e) = (vec![0.0; n_mtus], vec![0.0; n_pairs], vec![0.0; n_mtus]);
+        for k in 0..n {
+            for m in 0..n_mtus {
+                l[m] = trial.geometry().mtu_length(m)[k];
+                e[m] = trial.excitation(m)[k];
+            }
+            for (p, x) in r.iter_mut().enumerate() {
+                *x = trial.geometry().moment_arm(p)[k];
+            }
+            let goal: Vec<f64> = (0..3).map(|d| targets.column_at(d)[k]).collect();
+            let frame = model
+                .step_hybrid_prescribed(&l, &r, &e, &goal, &mut run)
+                .unwrap();
+            for d in 0..3 {
+                assert_eq!(
+                    frame.moments()[d],
+                    batch.output.moment(d)[k],
+                    "{tendon:?} frame {k}"
+                );
+            }
+            for m in 0..n_mtus {
+                let x = frame.get(Quantity::Excitation)[m];
+                assert!((0.0..=1.0).contains(&x));
+                assert_eq!(x, batch.output.mtu(Quantity::Excitation, m)[k]);
+            }
+            assert_eq!(run.last().objective, batch.objective[k]);
+        }
+        if tendon == Tendon::Rigid {
+            for d in 0..3 {
+                let rms = |t: &[f64]| {
+                    (t.iter()
+                        .zip(targets.column_at(d))
+                        .map(|(a, b)| (a - b).powi(2))
+                        .sum::<f64>()
+                        / t.len() as f64)
+                        .sqrt()
+                };
+                let (h, o) = (rms(batch.output.moment(d)), rms(open.moment(d)));
+                println!(
+                    "{}: RMS vs ID, hybrid {h:.2} N·m, open loop {o:.2} N·m",
+                    subject.dofs[d]
+                );
+                assert!(h < o, "{}: {h} >= {o}", subject.dofs[d]);
+            }
+            // The MTUs neither synthesised nor adjusted keep the drive's excitation (after the
+            // delay) and so their activation.
+            let m = names.iter().position(|n| n == "med_gas_r").unwrap();
+            let delayed: Vec<f64> = trial.filter_input(m).collect();
+            assert_eq!(batch.output.mtu(Quantity::Excitation, m), &delayed[..]);
+            assert_eq!(
+                batch.output.mtu(Quantity::Activation, m),
+                open.mtu(Quantity::Activation, m)
+            );
+        }
+    }
+}

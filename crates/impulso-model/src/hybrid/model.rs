@@ -1,0 +1,309 @@
+//! The EMG-assisted mode on a [`Model`]: frame by frame ([`Model::step_hybrid_prescribed`],
+//! no allocation) or over a prepared trial ([`Model::simulate_hybrid`]).
+//!
+//! At each frame the excitations of the free MTUs (synthesised and adjusted) are chosen by
+//! [`FrameSolver`] from the state the previous frames left (activation filters, fibre
+//! history), the others are the drive's; the adjusted MTUs track the drive's excitation, which
+//! enters the filter after the electromechanical delay, so the delayed excitation is what is
+//! tracked and replaced. The state then advances with the chosen excitations.
+
+use impulso_core::TimeSeries;
+use impulso_hill::{MtuOutput, VelocityEstimate, rigid_frame};
+
+use super::{FrameProblem, FrameSolution, FrameSolver, HybridRole, HybridRoles, HybridWeights};
+use crate::error::check_len;
+use crate::model::{Model, finite_excitation};
+use crate::output::{FrameOutput, MtuColumns, TrialOutput};
+use crate::{ModelError, PreparedTrial, Result};
+
+/// The optimisation state of a hybrid run on one model: the roles, the weights, the solver
+/// and its buffers, the previous frame's solution (the warm start).
+#[derive(Debug, Clone)]
+pub struct HybridRun {
+    roles: HybridRoles,
+    weights: HybridWeights,
+    free: Vec<usize>,
+    solver: FrameSolver,
+    x: Vec<f64>,
+    tracked: Vec<Option<f64>>,
+    arms: Vec<f64>,
+    fixed: Vec<f64>,
+    delayed: Vec<f64>,
+    fibre: Vec<(f64, f64)>,
+    last: FrameSolution,
+}
+
+impl HybridRun {
+    /// The roles and weights for `model` (its MTUs must be those `roles` was built for).
+    pub fn new(model: &Model, roles: HybridRoles, weights: HybridWeights) -> Result<Self> {
+        check_len("hybrid roles", model.mtus.len(), roles.roles().len())?;
+        let free: Vec<usize> = roles.free().collect();
+        let (n, d) = (free.len(), model.dof_names.len());
+        Ok(HybridRun {
+            solver: FrameSolver::new(n, d),
+            x: vec![0.0; n],
+            tracked: vec![None; n],
+            arms: vec![0.0; n * d],
+            fixed: vec![0.0; d],
+            delayed: vec![0.0; model.mtus.len()],
+            fibre: vec![(0.0, 0.0); model.mtus.len()],
+            last: FrameSolution::default(),
+            roles,
+            weights,
+            free,
+        })
+    }
+
+    /// The roles.
+    pub fn roles(&self) -> &HybridRoles {
+        &self.roles
+    }
+
+    /// The weights.
+    pub fn weights(&self) -> HybridWeights {
+        self.weights
+    }
+
+    /// What the last frame's solve reached.
+    pub fn last(&self) -> FrameSolution {
+        self.last
+    }
+}
+
+/// A hybrid trial: the model's outputs (the `Excitation` columns hold the excitations used,
+/// after the delay: the chosen ones for the free MTUs) and each frame's objective.
+#[derive(Debug, Clone)]
+pub struct HybridOutput {
+    /// The outputs, as [`Model::simulate`] gives them.
+    pub output: TrialOutput,
+    /// The objective reached at each frame.
+    pub objective: Vec<f64>,
+    /// Force evaluations over the trial.
+    pub evaluations: usize,
+}
+
+impl Model {
+    /// One hybrid frame from given MTU lengths and moment arms (as
+    /// [`Model::step_prescribed`]), the drive's current excitations and the moments to track
+    /// (N·m, one per DOF of the subject). Allocates nothing. The frame output's excitations
+    /// are those used after the delay. After an error, [`Model::reset`] before stepping on.
+    pub fn step_hybrid_prescribed(
+        &mut self,
+        mtu_lengths: &[f64],
+        moment_arms: &[f64],
+        excitations: &[f64],
+        target_moments: &[f64],
+        run: &mut HybridRun,
+    ) -> Result<&FrameOutput> {
+        self.hybrid_frame(
+            mtu_lengths,
+            moment_arms,
+            excitations,
+            target_moments,
+            run,
+            &mut |_, _, _, _, _| {},
+        )?;
+        Ok(&self.out)
+    }
+
+    /// Runs `trial` from rest in the hybrid mode (the model's own state is left alone),
+    /// tracking `moments` (a column per DOF of the subject, by name, interpolated at the
+    /// trial's times; it must span them).
+    pub fn simulate_hybrid(
+        &self,
+        trial: &PreparedTrial,
+        moments: &TimeSeries,
+        roles: HybridRoles,
+        weights: HybridWeights,
+    ) -> Result<HybridOutput> {
+        self.check_trial(trial)?;
+        if self.options.velocity == VelocityEstimate::TrialSpline {
+            return Err(ModelError::input(
+                "hybrid mode",
+                "whole-trial spline velocities are not causal: use the online or history velocity",
+            ));
+        }
+        let targets = moments
+            .select(&self.dof_names)
+            .and_then(|m| m.resample_at(trial.time()))
+            .map_err(|e| ModelError::input("inverse-dynamics moments to track", e.to_string()))?;
+        let mut model = self.clone();
+        model.reset();
+        for j in 0..trial.delay().samples() {
+            model.preload(&trial.pre_roll_frame(j))?;
+        }
+        let mut run = HybridRun::new(&model, roles, weights)?;
+        let n = trial.len();
+        let (n_mtus, n_pairs, n_dofs) =
+            (model.mtus.len(), model.pairs.len(), model.dof_names.len());
+        let mut columns: Vec<MtuColumns> =
+            (0..n_mtus).map(|_| MtuColumns::with_frames(n)).collect();
+        let (mut lengths, mut arms, mut e, mut goal) = (
+            vec![0.0; n_mtus],
+            vec![0.0; n_pairs],
+            vec![0.0; n_mtus],
+            vec![0.0; n_dofs],
+        );
+        let mut objective = Vec::with_capacity(n);
+        let mut evaluations = 0;
+        for k in 0..n {
+            for m in 0..n_mtus {
+                lengths[m] = trial.geometry().mtu_length(m)[k];
+                e[m] = trial.excitation(m)[k];
+            }
+            for (p, r) in arms.iter_mut().enumerate() {
+                *r = trial.geometry().moment_arm(p)[k];
+            }
+            for (d, g) in goal.iter_mut().enumerate() {
+                *g = targets.column_at(d)[k];
+            }
+            model.hybrid_frame(
+                &lengths,
+                &arms,
+                &e,
+                &goal,
+                &mut run,
+                &mut |m, e, a, l, o| columns[m].push(e, a, l, o),
+            )?;
+            objective.push(run.last.objective);
+            evaluations += run.last.evaluations;
+        }
+        for (c, f) in columns.iter_mut().zip(&model.filters) {
+            c.clamped_excitations = f.clamped_samples();
+        }
+        Ok(HybridOutput {
+            output: model.assemble(trial, columns),
+            objective,
+            evaluations,
+        })
+    }
+
+    fn hybrid_frame(
+        &mut self,
+        mtu_lengths: &[f64],
+        moment_arms: &[f64],
+        excitations: &[f64],
+        target_moments: &[f64],
+        run: &mut HybridRun,
+        sink: &mut dyn FnMut(usize, f64, f64, f64, &MtuOutput),
+    ) -> Result<()> {
+        let n_mtus = self.mtus.len();
+        check_len("MTU lengths", n_mtus, mtu_lengths.len())?;
+        check_len("moment arms", self.pairs.len(), moment_arms.len())?;
+        check_len("excitations", n_mtus, excitations.len())?;
+        check_len("target moments", self.dof_names.len(), target_moments.len())?;
+        check_len("hybrid roles", n_mtus, run.roles.roles().len())?;
+        if let Some(d) = target_moments.iter().position(|t| !t.is_finite()) {
+            return Err(ModelError::input(
+                format!("moment to track about '{}'", self.dof_names[d]),
+                format!("non-finite at frame {}", self.frames),
+            ));
+        }
+        if self.options.velocity == VelocityEstimate::TrialSpline {
+            return Err(ModelError::input(
+                "hybrid mode",
+                "whole-trial spline velocities need the whole trial",
+            ));
+        }
+        let online = self.options.velocity == VelocityEstimate::OnlineSpline;
+        for (m, &e) in excitations.iter().enumerate() {
+            finite_excitation(&self.mtu_names[m], e, self.frames)?;
+            run.delayed[m] = self.delay_lines[m].push(e).clamp(0.0, 1.0);
+            if online {
+                // Rigid tendon: the fibre length and its online velocity do not depend on
+                // the activation, so the window advances now.
+                let l = self.mtus[m].rigid_fiber_length(mtu_lengths[m]);
+                let v = self.windows[m].push(self.frames as f64, l) * self.rate;
+                run.fibre[m] = (l, v);
+            }
+        }
+        let d = self.dof_names.len();
+        // The force of MTU m at excitation e, from the state of the previous frame.
+        let force = |model: &Model, fibre: &[(f64, f64)], m: usize, e: f64| -> f64 {
+            let a = model.filters[m].preview(e);
+            let out = if online {
+                let (l, v) = fibre[m];
+                rigid_frame(&model.mtus[m], model.frames, mtu_lengths[m], l, v, a)
+            } else {
+                let mut state = model.states[m];
+                model.mtus[m].step(&mut state, mtu_lengths[m], a, model.dt)
+            };
+            // An input the MTU refuses fails again, with its message, when the frame is
+            // committed below.
+            out.map_or(f64::NAN, |o| o.force)
+        };
+        run.fixed.fill(0.0);
+        run.arms.fill(0.0);
+        let mut fixed_squares = 0.0;
+        for (p, &(m, j)) in self.pairs.iter().enumerate() {
+            if run.roles.roles()[m] == HybridRole::Fixed {
+                run.fixed[j] += moment_arms[p] * force(self, &run.fibre, m, run.delayed[m]);
+            }
+        }
+        for (i, &m) in run.free.iter().enumerate() {
+            run.tracked[i] =
+                (run.roles.roles()[m] == HybridRole::Adjusted).then_some(run.delayed[m]);
+            if self.frames == 0 {
+                run.x[i] = run.delayed[m];
+            }
+        }
+        for (p, &(m, j)) in self.pairs.iter().enumerate() {
+            if let Ok(i) = run.free.binary_search(&m) {
+                run.arms[i * d + j] = moment_arms[p];
+            }
+        }
+        for (m, role) in run.roles.roles().iter().enumerate() {
+            if *role == HybridRole::Fixed {
+                fixed_squares += run.delayed[m] * run.delayed[m];
+            }
+        }
+        let problem = FrameProblem {
+            fixed_moments: &run.fixed,
+            target_moments,
+            fixed_excitation_squares: fixed_squares,
+            arms: &run.arms,
+            tracked: &run.tracked,
+            weights: run.weights,
+        };
+        let model: &Model = self;
+        let fibre = &run.fibre;
+        let free = &run.free;
+        let solution = run.solver.solve(
+            &problem,
+            &|i: usize, e: f64| force(model, fibre, free[i], e),
+            &mut run.x,
+        );
+        run.last = solution;
+        for (i, &m) in run.free.iter().enumerate() {
+            run.delayed[m] = run.x[i];
+        }
+        self.out.mtu_length_mut().copy_from_slice(mtu_lengths);
+        self.out.moment_arms.copy_from_slice(moment_arms);
+        self.out.clamped = false;
+        for (m, &l_mt) in mtu_lengths.iter().enumerate() {
+            let e = run.delayed[m];
+            let a = self.filters[m].step(e)?;
+            let o = if online {
+                let (l, v) = run.fibre[m];
+                rigid_frame(&self.mtus[m], self.frames, l_mt, l, v, a)?
+            } else {
+                self.mtus[m].step(&mut self.states[m], l_mt, a, self.dt)?
+            };
+            self.out.set_mtu(m, e, a, l_mt, &o);
+            sink(m, e, a, l_mt, &o);
+        }
+        let FrameOutput {
+            values,
+            moment_arms,
+            moments,
+            ..
+        } = &mut self.out;
+        let forces = &values[crate::Quantity::Force.index()];
+        moments.fill(0.0);
+        for (&(m, d), r) in self.pairs.iter().zip(moment_arms.iter()) {
+            moments[d] += r * forces[m];
+        }
+        self.frames += 1;
+        Ok(())
+    }
+}
