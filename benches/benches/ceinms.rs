@@ -71,6 +71,31 @@ fn open_loop(c: &mut Criterion) {
     group.finish();
 }
 
+/// The hybrid run of `fixtures/ceinms-reference` (`exec_hyb_stiff_on.xml`, the calibrated
+/// subject, 11 MTUs adjusted, online, stiff): every frame's objective minimised; per frame, to
+/// compare with CEINMS's ≈ 21 ms per frame of simulated annealing (CPU time, `README.md` of
+/// the reference).
+fn hybrid(c: &mut Criterion) {
+    let mut group = c.benchmark_group("ceinms/hybrid run (34 MTUs, 11 adjusted, 1000 frames)");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(3));
+    let dir = fixtures().join("ceinms-reference/inputs");
+    let subject = read_subject(dir.join("subject_3dof_calibrated_stiff.xml")).expect("fixture");
+    let generator =
+        read_excitation_generator(dir.join("excitationGenerator.xml")).expect("fixture");
+    let execution = read_execution(dir.join("exec_hyb_stiff_on.xml")).expect("fixture");
+    let trial =
+        CeinmsTrial::load_file(dir.join("trial_3dof.xml"), &subject, &generator).expect("fixture");
+    let model = CeinmsModel::new(&subject, &execution).expect("valid subject");
+    let prepared = model.prepare(&trial).expect("valid trial");
+    group.throughput(Throughput::Elements(prepared.frames() as u64));
+    both(&mut group, "stiff", "3 DOF", &prepared, |p| {
+        black_box(model.run(p).expect("run"));
+    });
+    group.finish();
+}
+
 /// Laying a trial out on CEINMS's frames, and one MTU re-simulated over the trial (the unit of
 /// work of a calibration move).
 fn parts(c: &mut Criterion) {
@@ -104,5 +129,5 @@ fn parts(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, open_loop, parts);
+criterion_group!(benches, open_loop, hybrid, parts);
 criterion_main!(benches);
