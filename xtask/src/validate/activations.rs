@@ -78,12 +78,47 @@ pub fn run(tasks: &[TaskCurves], pooled: &TaskCurves, report: &mut Report) -> Re
         uncompared.join(", ")
     ));
     report.table(table)?;
+    report.table(hybrid_table(tasks, pooled)?)?;
     report.figure(
         "fig3_activations",
-        "Figure 3-like: MTU activations over stance, XP-driven (red) and EMG-driven (blue), mean ± SD over all validation stances of all tasks",
+        "Figure 3-like: MTU activations over stance, XP-driven (red), EMG-driven (blue) and EMG-assisted (green), mean ± SD over all validation stances of all tasks",
         figure(pooled)?,
     )?;
     Ok(out)
+}
+
+/// What the EMG-assisted model did to the activations: against the EMG-driven ones, for the
+/// MTUs with EMG (adjusted), and the peak of the synthesised ones.
+fn hybrid_table(tasks: &[TaskCurves], pooled: &TaskCurves) -> Result<Table> {
+    let all: Vec<&TaskCurves> = tasks.iter().chain(std::iter::once(pooled)).collect();
+    let mut header = vec!["MTU".to_string()];
+    header.extend(tasks.iter().map(|t| format!("{} (R²/NRMSD)", t.task)));
+    header.push("all tasks".into());
+    header.push("peak of the mean, all tasks (EMG-driven → EMG-assisted)".into());
+    let refs: Vec<&str> = header.iter().map(String::as_str).collect();
+    let mut table = Table::new(
+        "test2_hybrid",
+        "Test 2: EMG-assisted against EMG-driven MTU activations",
+        &refs,
+    );
+    for (m, name) in pooled.hybrid.activations.names.iter().enumerate() {
+        let e = pooled.emg.activations.index(name)?;
+        let mut row = vec![short_mtu(name)];
+        for t in &all {
+            let h = t.hybrid.activations.ensemble(m)?;
+            let emg = t.emg.activations.ensemble(e)?;
+            row.push(cell(agreement_of_means(&h, &emg)));
+        }
+        let peak = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+        row.push(format!(
+            "{:.2} → {:.2}",
+            peak(&pooled.emg.activations.ensemble(e)?.mean),
+            peak(&pooled.hybrid.activations.ensemble(m)?.mean)
+        ));
+        table.row(row);
+    }
+    table.note("Adjusted MTUs (with EMG) compare with their EMG-driven activations; synthesised ones (no EMG) have a constant EMG-driven activation (–) and their peak shows what the optimisation gave them.");
+    Ok(table)
 }
 
 fn figure(pooled: &TaskCurves) -> Result<String> {
@@ -97,6 +132,15 @@ fn figure(pooled: &TaskCurves) -> Result<String> {
             if emg.mean.iter().any(|v| *v != 0.0) {
                 curves.push(Curve::with_sd("EMG-driven", plot::EMG, emg.mean, emg.sd));
             }
+        }
+        if let Ok(h) = pooled.hybrid.activations.index(name) {
+            let hybrid = pooled.hybrid.activations.ensemble(h)?;
+            curves.push(Curve::with_sd(
+                "EMG-assisted",
+                plot::HYBRID,
+                hybrid.mean,
+                hybrid.sd,
+            ));
         }
         panels.push(Panel {
             title: short_mtu(name),

@@ -62,7 +62,7 @@ pub struct Baseline {
 
 /// The tables and figures every run writes (`<stem>.md` and `<stem>.csv`, or `<stem>.svg`),
 /// besides the per-task Test 4 tables.
-pub const OUTPUTS: [&str; 24] = [
+pub const OUTPUTS: [&str; 27] = [
     "stances.md",
     "test1_vaf.md",
     "test1_primitives.md",
@@ -78,6 +78,9 @@ pub const OUTPUTS: [&str; 24] = [
     "test3_bars.md",
     "table_2.md",
     "test4_emg.md",
+    "test3_hybrid.md",
+    "test2_hybrid.md",
+    "test4_hybrid.md",
     "test5_timing.md",
     "ceinms.md",
     "vaf_curve.svg",
@@ -124,6 +127,8 @@ pub fn floors(
             ("XP-driven activations", &t.xp.activations),
             ("EMG-driven moments", &t.emg.moments),
             ("EMG-driven activations", &t.emg.activations),
+            ("EMG-assisted moments", &t.hybrid.moments),
+            ("EMG-assisted activations", &t.hybrid.activations),
         ] {
             if c.n_stances() == 0 {
                 failures.push(format!("{}: no {what}", t.task));
@@ -180,7 +185,7 @@ pub fn floors(
     if summary.activations.is_empty() {
         failures.push("no activation comparisons".into());
     }
-    for model in ["xp", "emg"] {
+    for model in ["xp", "emg", "hybrid"] {
         for task in tasks {
             for dof in calibrated_dofs {
                 match summary
@@ -378,7 +383,7 @@ pub fn report_checks(
 ) -> Vec<String> {
     report.section("Checks");
     if floor_failures.is_empty() {
-        report.text("Floors met: VAF ≥ 0.8 at the chosen k; every output present and finite; moment R² > 0 on every calibrated DOF of every task, both models.");
+        report.text("Floors met: VAF ≥ 0.8 at the chosen k; every output present and finite; moment R² > 0 on every calibrated DOF of every task, all three models.");
     } else {
         report.text(format!(
             "FLOORS MISSED ({}):\n{}",
@@ -442,6 +447,7 @@ mod tests {
             moments: [
                 ("xp".to_string(), by_task.clone()),
                 ("emg".to_string(), by_task.clone()),
+                ("hybrid".to_string(), by_task.clone()),
             ]
             .into_iter()
             .collect(),
@@ -496,7 +502,7 @@ mod tests {
         // Within the per-comparison margin but beyond the margin of the mean.
         let r = regressions(&summary(0.55, 0.2), &baseline);
         assert!(
-            r.iter().all(|m| m.contains("mean over DOFs and tasks")) && r.len() == 2,
+            r.iter().all(|m| m.contains("mean over DOFs and tasks")) && r.len() == 3,
             "{r:?}"
         );
         // Beyond both.

@@ -100,6 +100,8 @@ pub struct TaskCurves {
     pub xp: Predicted,
     /// EMG-driven model.
     pub emg: Predicted,
+    /// EMG-assisted (hybrid) model: tracks the inverse-dynamics moments frame by frame.
+    pub hybrid: Predicted,
 }
 
 impl TaskCurves {
@@ -116,6 +118,8 @@ impl TaskCurves {
             all.xp.activations.extend(&t.xp.activations)?;
             all.emg.moments.extend(&t.emg.moments)?;
             all.emg.activations.extend(&t.emg.activations)?;
+            all.hybrid.moments.extend(&t.hybrid.moments)?;
+            all.hybrid.activations.extend(&t.hybrid.activations)?;
         }
         Ok(all)
     }
@@ -156,6 +160,10 @@ mod tests {
                 activations: c.clone(),
             },
             emg: Predicted {
+                moments: c.clone(),
+                activations: c.clone(),
+            },
+            hybrid: Predicted {
                 moments: c.clone(),
                 activations: c,
             },

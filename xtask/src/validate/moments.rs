@@ -1,5 +1,6 @@
 //! Test 3: predicted against inverse-dynamics moments, R² and NRMSD per DOF and task, for both
-//! models (Tables A3 and A4: the ensemble means over the validation stances of each task),
+//! models (Tables A3 and A4: the ensemble means over the validation stances of each task) and
+//! the EMG-assisted one (which tracks those moments, so is no prediction of them),
 //! the mean ± SD over all DOFs and tasks next to the paper's, the acceptance bars for every
 //! DOF and task, and Figure 5.
 
@@ -17,7 +18,7 @@ use super::report::Report;
 use super::summary::ByTask;
 use super::table::Table;
 
-/// The two models' agreements: model (`xp`, `emg`) → task → DOF.
+/// The models' agreements: model (`xp`, `emg`, `hybrid`) → task → DOF.
 pub type MomentAgreements = BTreeMap<String, ByTask>;
 
 fn agreements(tasks: &[TaskCurves], pick: impl Fn(&TaskCurves) -> &Curves) -> Result<ByTask> {
@@ -102,6 +103,7 @@ pub fn run(tasks: &[TaskCurves], report: &mut Report) -> Result<MomentAgreements
     );
     let xp = agreements(tasks, |t| &t.xp.moments)?;
     let emg = agreements(tasks, |t| &t.emg.moments)?;
+    let hybrid = agreements(tasks, |t| &t.hybrid.moments)?;
     report.table(table(
         "table_a3",
         "Table A3: XP-driven moments against inverse dynamics",
@@ -116,6 +118,15 @@ pub fn run(tasks: &[TaskCurves], report: &mut Report) -> Result<MomentAgreements
         &emg,
         &paper::TABLE_A4,
     ))?;
+    let mut h = table(
+        "test3_hybrid",
+        "Test 3: EMG-assisted moments against inverse dynamics (not a prediction: it tracks them)",
+        tasks,
+        &hybrid,
+        &paper::TABLE_A4,
+    );
+    h.note("EMG-assisted: the calibrated EMG-driven subject, its 11 MTUs with EMG adjusted and the 23 without synthesised at every frame to minimise α·Σ(M − M_ID)² + β·Σe² + γ·Σ|e − e_EMG| (α, β, γ = 1, 2, 10), from 0.5 s before each stance. It is fitted to the moments it is compared with: its agreement measures how far the MTUs can reach them, not a prediction (docs/validation.md). The paper columns are Table A4's (EMG-driven).");
+    report.table(h)?;
     let mut t = Table::new(
         "test3_overall",
         "Test 3: mean ± SD over all DOFs and tasks",
@@ -131,6 +142,7 @@ pub fn run(tasks: &[TaskCurves], report: &mut Report) -> Result<MomentAgreements
     for (name, by_task, paper) in [
         ("XP-driven", &xp, paper::MEANS_XP),
         ("EMG-driven", &emg, paper::MEANS_EMG),
+        ("EMG-assisted (tracks ID)", &hybrid, paper::MEANS_EMG),
     ] {
         let o = overall(by_task)?;
         t.row(vec![
@@ -150,12 +162,13 @@ pub fn run(tasks: &[TaskCurves], report: &mut Report) -> Result<MomentAgreements
     report.table(bars_table(tasks, &xp, &emg))?;
     report.figure(
         "fig5_moments",
-        "Figure 5-like: joint moments over stance, experimental (black), XP-driven (red), EMG-driven (blue), mean ± SD over the validation stances of each task",
+        "Figure 5-like: joint moments over stance, experimental (black), XP-driven (red), EMG-driven (blue), EMG-assisted (green, tracks the experimental moments), mean ± SD over the validation stances of each task",
         figure(tasks)?,
     )?;
     let mut out = MomentAgreements::new();
     out.insert("xp".into(), xp);
     out.insert("emg".into(), emg);
+    out.insert("hybrid".into(), hybrid);
     Ok(out)
 }
 
@@ -209,6 +222,7 @@ fn figure(tasks: &[TaskCurves]) -> Result<String> {
             let e = t.experimental.ensemble(d)?;
             let xp = t.xp.moments.ensemble(t.xp.moments.index(dof)?)?;
             let emg = t.emg.moments.ensemble(t.emg.moments.index(dof)?)?;
+            let hybrid = t.hybrid.moments.ensemble(t.hybrid.moments.index(dof)?)?;
             panels.push(Panel {
                 title: format!("{dof}, {} (N·m)", t.task),
                 x: x.clone(),
@@ -216,6 +230,7 @@ fn figure(tasks: &[TaskCurves]) -> Result<String> {
                     Curve::with_sd("inverse dynamics", plot::EXPERIMENTAL, e.mean, e.sd),
                     Curve::with_sd("XP-driven", plot::XP, xp.mean, xp.sd),
                     Curve::with_sd("EMG-driven", plot::EMG, emg.mean, emg.sd),
+                    Curve::with_sd("EMG-assisted", plot::HYBRID, hybrid.mean, hybrid.sd),
                 ],
                 reference: None,
             });

@@ -10,8 +10,9 @@ use impulso_core::ids::gait2392;
 use impulso_core::normalize::{STANCE_POINTS, time_normalize};
 use impulso_core::{Stance, TimeSeries};
 use impulso_model::{
-    EmgDrive, EmgMapping, Model, ModelOptions, OsimSubjectOptions, OutsideStance, PreparedTrial,
-    Quantity, Subject, TrialGeometry, XpStanceDrive, subject_from_osim,
+    EmgDrive, EmgMapping, HybridRoles, HybridWeights, Model, ModelOptions, OsimSubjectOptions,
+    OutsideStance, PreparedTrial, Quantity, Subject, TrialGeometry, XpStanceDrive,
+    subject_from_osim,
 };
 
 use super::curves::{Curves, Predicted, TaskCurves};
@@ -156,6 +157,64 @@ pub fn open_loop(
     })
 }
 
+/// The EMG-assisted model's weights `α`, `β`, `γ`: those of CEINMS's hybrid reference case
+/// (`fixtures/ceinms-reference/inputs/exec_hyb_stiff_on.xml`); docs/validation.md argues them.
+pub const HYBRID_WEIGHTS: (f64, f64, f64) = (1.0, 2.0, 10.0);
+
+/// Seconds of the trial run before each validation stance, so that the hybrid state (filters,
+/// fibre history) at foot strike does not start from rest.
+pub const HYBRID_LEAD_IN: f64 = 0.5;
+
+/// The EMG-assisted model: the MTUs the EMG mapping drives adjusted, the others synthesised.
+pub fn hybrid_roles(subject: &Subject) -> Result<HybridRoles> {
+    let mapping = emg_mapping();
+    let names: Vec<&str> = subject.mtus.iter().map(|m| m.name.as_str()).collect();
+    let adjusted: Vec<&str> = mapping.mtus.iter().map(|m| m.mtu.as_str()).collect();
+    let synthesised: Vec<&str> = names
+        .iter()
+        .copied()
+        .filter(|n| !adjusted.contains(n))
+        .collect();
+    Ok(HybridRoles::new(&names, &synthesised, &adjusted)?)
+}
+
+/// The calibrated EMG-driven subject run in the EMG-assisted mode on each validation stance
+/// (from [`HYBRID_LEAD_IN`] before it to its end), tracking the task's inverse-dynamics
+/// moments.
+pub fn hybrid(subject: &Subject, trial: &PreparedTrial, task: &TaskData) -> Result<Predicted> {
+    let model = Model::for_trial(subject, trial, ModelOptions::default())?;
+    let moments = task
+        .trial
+        .moments
+        .as_ref()
+        .with_context(|| format!("{} has no inverse-dynamics moments", task.trial.name))?;
+    let (alpha, beta, gamma) = HYBRID_WEIGHTS;
+    let weights = HybridWeights::new(alpha, beta, gamma)?;
+    let roles = hybrid_roles(subject)?;
+    let short = dof_short_names(subject);
+    let mtus: Vec<String> = subject.mtus.iter().map(|m| m.name.clone()).collect();
+    let mut predicted = Predicted {
+        moments: Curves::new(short.clone()),
+        activations: Curves::new(mtus.clone()),
+    };
+    let time = trial.time();
+    for stance in &task.validation {
+        let start = time.partition_point(|&t| t < stance.start - HYBRID_LEAD_IN);
+        let end = time.partition_point(|&t| t <= stance.end) + 1;
+        let window = trial.slice(start, end.min(time.len()))?;
+        let out = model.simulate_hybrid(&window, moments, roles.clone(), weights)?;
+        let mut m = out.output.moments_series()?;
+        for (from, to) in subject.dofs.iter().zip(&short) {
+            m.rename(from, to.as_str())?;
+        }
+        let one = std::slice::from_ref(stance);
+        predicted.moments.extend(&normalised(&m, &short, one)?)?;
+        let a = out.output.series(Quantity::Activation)?;
+        predicted.activations.extend(&normalised(&a, &mtus, one)?)?;
+    }
+    Ok(predicted)
+}
+
 /// The experimental moments of the validation stances, DOFs by their short names.
 pub fn experimental(subject: &Subject, task: &TaskData) -> Result<Curves> {
     let mut moments = task
@@ -171,7 +230,8 @@ pub fn experimental(subject: &Subject, task: &TaskData) -> Result<Curves> {
     normalised(&moments, &short, &task.validation)
 }
 
-/// Both calibrated models open loop on every validation stance of every task.
+/// Both calibrated models open loop on every validation stance of every task, and the
+/// EMG-driven one in the EMG-assisted mode.
 pub fn validate(
     xp: &Subject,
     emg: &Subject,
@@ -188,6 +248,7 @@ pub fn validate(
                 experimental: experimental(xp, t)?,
                 xp: open_loop(xp, &p.xp, &t.validation)?,
                 emg: open_loop(emg, &p.emg, &t.validation)?,
+                hybrid: hybrid(emg, &p.emg, t)?,
             })
         })
         .collect()

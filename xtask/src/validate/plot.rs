@@ -10,6 +10,8 @@ pub const EXPERIMENTAL: RGBColor = RGBColor(0, 0, 0);
 pub const XP: RGBColor = RGBColor(200, 40, 40);
 /// EMG-driven model.
 pub const EMG: RGBColor = RGBColor(30, 90, 200);
+/// EMG-assisted (hybrid) model.
+pub const HYBRID: RGBColor = RGBColor(30, 150, 70);
 /// A fourth colour (fits, thresholds).
 pub const ACCENT: RGBColor = RGBColor(230, 140, 0);
 

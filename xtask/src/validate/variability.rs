@@ -77,6 +77,14 @@ pub fn run(tasks: &[TaskCurves], pooled: &TaskCurves, report: &mut Report) -> Re
         |t| &t.emg.moments,
         false,
     )?)?;
+    report.table(table(
+        "test4_hybrid",
+        "Test 4: EMG-assisted (tracks the moments) against experimental moment SD envelopes, all validation stances"
+            .into(),
+        pooled,
+        |t| &t.hybrid.moments,
+        false,
+    )?)?;
     for task in tasks {
         report.table(table(
             &format!("test4_xp_{}", task.task),
