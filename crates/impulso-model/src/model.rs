@@ -406,6 +406,13 @@ impl Model {
             };
             self.out.set_mtu(m, e, a, l_mt, &o);
         }
+        self.finish_frame();
+        Ok(&self.out)
+    }
+
+    /// The moments `M_X = Σ r F` of the frame in `self.out` (the pairs in order), and the
+    /// frame counted.
+    pub(crate) fn finish_frame(&mut self) {
         let FrameOutput {
             values,
             moment_arms,
@@ -418,7 +425,6 @@ impl Model {
             moments[d] += r * forces[m];
         }
         self.frames += 1;
-        Ok(&self.out)
     }
 
     pub(crate) fn check_trial(&self, trial: &PreparedTrial) -> Result<()> {

@@ -37,26 +37,11 @@ fn ceinms_run_runs_a_hybrid_execution_and_writes_adjusted_emgs() {
     assert!(out.join("Torques.sto").exists());
 }
 
-const F: &str = "fixtures/ceinmsrt-lowerlimb";
-
 /// The CEINMS-RT subject and its EMG mapping, written into `dir`.
 fn subject(dir: &std::path::Path) -> (String, String) {
-    let subject = dir.join("subject.json").to_str().unwrap().to_string();
-    let mapping = dir.join("mapping.json").to_str().unwrap().to_string();
-    let out = impulso(&[
-        "subject",
-        "from-ceinms",
-        "--subject",
-        &format!("{F}/subjectCalibrated.xml"),
-        "--kinematics",
-        &format!("{F}/SplineCoeff"),
-        "--emg-mapping",
-        &mapping,
-        "-o",
-        &subject,
-    ]);
-    assert!(out.status.success(), "{}", stderr(&out));
-    (subject, mapping)
+    let (subject, mapping) = crate::robustness::subject(dir);
+    let text = |p: std::path::PathBuf| p.to_str().unwrap().to_string();
+    (text(subject), text(mapping))
 }
 
 fn run_hybrid(subject: &str, mapping: &str, out: &str, extra: &[&str]) -> std::process::Output {

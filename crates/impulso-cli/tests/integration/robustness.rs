@@ -40,7 +40,7 @@ fn names(dir: &Path) -> Vec<String> {
 
 /// The CEINMS-RT subject of the fixtures with its splines, as `impulso subject from-ceinms`
 /// writes it, and its EMG mapping.
-fn subject(dir: &Path) -> (PathBuf, PathBuf) {
+pub fn subject(dir: &Path) -> (PathBuf, PathBuf) {
     let subject = dir.join("subject.json");
     let mapping = dir.join("mapping.json");
     let out = impulso(&[

@@ -292,18 +292,7 @@ impl Model {
             self.out.set_mtu(m, e, a, l_mt, &o);
             sink(m, e, a, l_mt, &o);
         }
-        let FrameOutput {
-            values,
-            moment_arms,
-            moments,
-            ..
-        } = &mut self.out;
-        let forces = &values[crate::Quantity::Force.index()];
-        moments.fill(0.0);
-        for (&(m, d), r) in self.pairs.iter().zip(moment_arms.iter()) {
-            moments[d] += r * forces[m];
-        }
-        self.frames += 1;
+        self.finish_frame();
         Ok(())
     }
 }
