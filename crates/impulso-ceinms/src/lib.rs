@@ -38,7 +38,10 @@
 //!   of EMG samples and frames ([`Schedule`]), the whole-trial (offline) or 15-frame (online)
 //!   spline fibre velocity, the elastic force at that velocity; [`CeinmsRun`] writes CEINMS's
 //!   eight output files. It reproduces CEINMS's stiff outputs on walk36, offline and online, to
-//!   their print precision.
+//!   their print precision. With `<hybrid>` (online, stiff; [`hybrid`]) it chooses the
+//!   synthesised and adjusted excitations at every frame by minimising CEINMS's
+//!   `MinTorqueTrackEMGs` objective with `impulso_model::FrameSolver`, and also writes
+//!   `AdjustedEmgs.sto`.
 //! * [`TorqueErrorObjective`]: CEINMS's `minimizeTorqueError`; [`prepare_calibration`] runs a
 //!   CEINMS calibration file's step on `impulso-calibration` ([`CeinmsTrialModel`]), and
 //!   [`calibrated_subject`] writes the result back into the CEINMS subject.
