@@ -38,7 +38,10 @@
 //!   of EMG samples and frames ([`Schedule`]), the whole-trial (offline) or 15-frame (online)
 //!   spline fibre velocity, the elastic force at that velocity; [`CeinmsRun`] writes CEINMS's
 //!   eight output files. It reproduces CEINMS's stiff outputs on walk36, offline and online, to
-//!   their print precision.
+//!   their print precision. With `<hybrid>` (online, stiff; [`hybrid`]) it chooses the
+//!   synthesised and adjusted excitations at every frame by minimising CEINMS's
+//!   `MinTorqueTrackEMGs` objective with `impulso_model::FrameSolver`, and also writes
+//!   `AdjustedEmgs.sto`.
 //! * [`TorqueErrorObjective`]: CEINMS's `minimizeTorqueError`; [`prepare_calibration`] runs a
 //!   CEINMS calibration file's step on `impulso-calibration` ([`CeinmsTrialModel`]), and
 //!   [`calibrated_subject`] writes the result back into the CEINMS subject.
@@ -76,6 +79,7 @@ pub mod convert;
 mod error;
 pub mod excitation;
 pub mod execution;
+pub mod hybrid;
 pub mod input_data;
 pub mod objective;
 pub mod output;
@@ -101,14 +105,15 @@ pub use excitation::{
     parse_excitation_generator, read_excitation_generator,
 };
 pub use execution::{
-    ActivationModel, Execution, Mode, ModelType, Tendon, format_execution, parse_execution,
-    read_execution,
+    ActivationModel, Execution, HybridSettings, Mode, ModelType, Tendon, format_execution,
+    parse_execution, read_execution,
 };
+pub use hybrid::HybridTrace;
 pub use input_data::{InputData, format_input_data, parse_input_data, read_input_data};
 pub use objective::{TorqueErrorObjective, ceinms_variance};
 pub use output::{OUTPUT_FILES, format_ceinms_output, format_cpp_double, write_ceinms_output};
 pub use run::{
-    CeinmsModel, CeinmsRun, DofMtus, Dynamics, MtuTrace, PreparedTrial, mtu_options,
+    CeinmsModel, CeinmsRun, DofMtus, Dynamics, HYBRID_OUTPUT, MtuTrace, PreparedTrial, mtu_options,
     mtu_parameters, simulate_mtu, simulate_mtu_into, subject_curves,
 };
 pub use schedule::{Schedule, ScheduledFrame};
