@@ -71,12 +71,13 @@ fn open_loop(c: &mut Criterion) {
     group.finish();
 }
 
-/// The hybrid run of `fixtures/ceinms-reference` (`exec_hyb_stiff_on.xml`, the calibrated
-/// subject, 11 MTUs adjusted, online, stiff): every frame's objective minimised; per frame, to
-/// compare with CEINMS's ≈ 21 ms per frame of simulated annealing (CPU time, `README.md` of
-/// the reference).
+/// The hybrid runs of `fixtures/ceinms-reference` (the calibrated subject, online, stiff):
+/// `exec_hyb_stiff_on.xml` (11 MTUs adjusted) and `exec_hyb_synth_stiff_on.xml` (the 23 without
+/// EMG synthesised too); every frame's objective minimised. Per frame, to compare with CEINMS's
+/// simulated annealing on the same files: ≈ 21–23 ms and ≈ 80 ms per frame (CPU time,
+/// `fixtures/ceinms-reference/README.md`).
 fn hybrid(c: &mut Criterion) {
-    let mut group = c.benchmark_group("ceinms/hybrid run (34 MTUs, 11 adjusted, 1000 frames)");
+    let mut group = c.benchmark_group("ceinms/hybrid run (34 MTUs, 1000 frames)");
     group
         .sample_size(10)
         .measurement_time(Duration::from_secs(3));
@@ -84,15 +85,23 @@ fn hybrid(c: &mut Criterion) {
     let subject = read_subject(dir.join("subject_3dof_calibrated_stiff.xml")).expect("fixture");
     let generator =
         read_excitation_generator(dir.join("excitationGenerator.xml")).expect("fixture");
-    let execution = read_execution(dir.join("exec_hyb_stiff_on.xml")).expect("fixture");
     let trial =
         CeinmsTrial::load_file(dir.join("trial_3dof.xml"), &subject, &generator).expect("fixture");
-    let model = CeinmsModel::new(&subject, &execution).expect("valid subject");
-    let prepared = model.prepare(&trial).expect("valid trial");
-    group.throughput(Throughput::Elements(prepared.frames() as u64));
-    both(&mut group, "stiff", "3 DOF", &prepared, |p| {
-        black_box(model.run(p).expect("run"));
-    });
+    for (label, file) in [
+        ("stiff, 11 adjusted", "exec_hyb_stiff_on.xml"),
+        (
+            "stiff, 11 adjusted + 23 synthesised",
+            "exec_hyb_synth_stiff_on.xml",
+        ),
+    ] {
+        let execution = read_execution(dir.join(file)).expect("fixture");
+        let model = CeinmsModel::new(&subject, &execution).expect("valid subject");
+        let prepared = model.prepare(&trial).expect("valid trial");
+        group.throughput(Throughput::Elements(prepared.frames() as u64));
+        both(&mut group, label, "3 DOF", &prepared, |p| {
+            black_box(model.run(p).expect("run"));
+        });
+    }
     group.finish();
 }
 

@@ -28,11 +28,17 @@ struct Case {
 }
 
 impl Case {
+    /// The shared case (only the 11 MTUs with EMG adjusted).
     fn load() -> Self {
+        Self::load_from("exec_hyb_stiff_on.xml", "hyb_stiff_on_cal")
+    }
+
+    /// The case run with `execution`, against CEINMS's outputs in `outputs-modes/<mode>/`.
+    fn load_from(execution: &str, mode: &str) -> Self {
         let subject = read_subject(inputs().join("subject_3dof_calibrated_stiff.xml")).unwrap();
         let generator =
             read_excitation_generator(inputs().join("excitationGenerator.xml")).unwrap();
-        let execution = read_execution(inputs().join("exec_hyb_stiff_on.xml")).unwrap();
+        let execution = read_execution(inputs().join(execution)).unwrap();
         let trial =
             CeinmsTrial::load_file(inputs().join("trial_3dof.xml"), &subject, &generator).unwrap();
         let model = CeinmsModel::new(&subject, &execution).unwrap();
@@ -44,7 +50,7 @@ impl Case {
             .iter()
             .map(|n| subject.mtu_index(n).unwrap())
             .collect();
-        let dir = outputs_mode("hyb_stiff_on_cal");
+        let dir = outputs_mode(mode);
         let read = |f: &str| -> TimeSeries {
             impulso_io::read_storage(dir.join(format!("{f}.sto")))
                 .unwrap()
@@ -122,7 +128,51 @@ fn differences(ours: &[f64], theirs: &[f64]) -> (f64, f64, usize) {
 
 #[test]
 fn hybrid_objective_at_most_ceinms_at_every_frame_from_the_same_state() {
-    let case = Case::load();
+    at_most_ceinms_from_the_same_state(&Case::load());
+}
+
+/// CEINMS's run with the 23 MTUs without EMG synthesised (`hyb_synth_stiff_on_cal/`, made with
+/// CEINMS 0.9 built here): the same per-frame comparison, and the tracking of both runs.
+#[test]
+fn hybrid_with_synthesised_mtus_at_most_ceinms_at_every_frame_from_the_same_state() {
+    let case = Case::load_from("exec_hyb_synth_stiff_on.xml", "hyb_synth_stiff_on_cal");
+    assert_eq!(case.model.hybrid().unwrap().synthesised.len(), 23);
+    at_most_ceinms_from_the_same_state(&case);
+    let run = case.model.run(&case.prepared).unwrap();
+    let hybrid = run.hybrid.as_ref().unwrap();
+    let n = run.time.len();
+    let ceinms: Vec<f64> = (0..n).map(|k| case.ceinms(k).0).collect();
+    let (worst, mean, at) = differences(&hybrid.objective, &ceinms);
+    println!(
+        "synthesised, own trajectory: objective Impulso − CEINMS: worst {worst:.4e} (frame {at}), \
+         mean {mean:.4e}; CEINMS mean objective {:.4}",
+        ceinms.iter().sum::<f64>() / n as f64
+    );
+    let id = case.prepared.external_torques.as_ref().unwrap();
+    for (j, dof) in run.dof_names.iter().enumerate() {
+        let rms = |t: &[f64]| {
+            (t.iter()
+                .zip(&id[j])
+                .map(|(a, b)| (a - b).powi(2))
+                .sum::<f64>()
+                / n as f64)
+                .sqrt()
+        };
+        let (ours, theirs) = (rms(&run.torques[j]), rms(case.torques.column_at(j)));
+        println!(
+            "synthesised, {dof}: torque RMS error vs ID, Impulso {ours:.4} N·m, CEINMS {theirs:.4} N·m"
+        );
+        assert!(ours < theirs, "{dof}: Impulso {ours} vs CEINMS {theirs}");
+    }
+    assert!(
+        mean < 0.0,
+        "mean objective above CEINMS's on its own trajectory: {mean}"
+    );
+}
+
+/// Runs Impulso from CEINMS's own state at every frame (following CEINMS's excitations) and
+/// asserts each frame's minimum is at most CEINMS's objective, within its printed precision.
+fn at_most_ceinms_from_the_same_state(case: &Case) {
     let n = case.prepared.frames();
     assert_eq!(case.emgs.len(), n);
     let along: Vec<Vec<f64>> = (0..case.emgs.n_columns())
@@ -142,15 +192,23 @@ fn hybrid_objective_at_most_ceinms_at_every_frame_from_the_same_state() {
         }
     }
     let ceinms: Vec<f64> = (0..n).map(|k| case.ceinms(k).0).collect();
-    for k in 0..n {
-        let (value, tolerance) = case.ceinms(k);
-        assert!(
-            hybrid.objective[k] <= value + tolerance,
-            "frame {k} (t = {}): Impulso {} > CEINMS {value} (+{tolerance})",
-            run.time[k],
-            hybrid.objective[k]
-        );
-    }
+    let above: Vec<String> = (0..n)
+        .filter_map(|k| {
+            let (value, tolerance) = case.ceinms(k);
+            (hybrid.objective[k] > value + tolerance).then(|| {
+                format!(
+                    "frame {k} (t = {}): Impulso {} > CEINMS {value} (+{tolerance})",
+                    run.time[k], hybrid.objective[k]
+                )
+            })
+        })
+        .collect();
+    assert!(
+        above.is_empty(),
+        "{} frames above CEINMS:\n{}",
+        above.len(),
+        above.join("\n")
+    );
     let (worst, mean, at) = differences(&hybrid.objective, &ceinms);
     println!(
         "same state: objective Impulso − CEINMS over {n} frames: worst {worst:.4e} (frame {at}), \

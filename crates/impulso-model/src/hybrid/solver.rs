@@ -65,6 +65,8 @@ const MAX_ITERATIONS: usize = 60;
 const MAX_SWEEPS: usize = 60;
 /// Relative decrease below which the solve stops.
 const RELATIVE_DECREASE: f64 = 1e-13;
+/// The excitations of the synthesised MTUs the solve restarts from after the warm start.
+const RESTARTS: [f64; 2] = [0.0, 0.5];
 
 /// The per-frame minimiser; its buffers are sized once, so a solve allocates nothing.
 #[derive(Debug, Clone)]
@@ -79,6 +81,7 @@ pub struct FrameSolver {
     residual: Vec<f64>,
     model: Vec<f64>,
     trial_force: Vec<f64>,
+    best: Vec<f64>,
 }
 
 impl FrameSolver {
@@ -95,6 +98,7 @@ impl FrameSolver {
             residual: vec![0.0; dofs],
             model: vec![0.0; dofs],
             trial_force: vec![0.0; free],
+            best: vec![0.0; free],
         }
     }
 
@@ -152,7 +156,6 @@ impl FrameSolver {
                 && problem.target_moments.len() == d,
             "hybrid frame problem sized for {n} MTUs and {d} DOFs"
         );
-        let w = problem.weights;
         for e in x.iter_mut() {
             *e = if e.is_finite() {
                 e.clamp(0.0, 1.0)
@@ -190,6 +193,49 @@ impl FrameSolver {
             }
         }
         let start_objective = f;
+        let mut iterations = self.descend(problem, forces, x, &mut f, &mut evaluations);
+        // The objective is not convex (each force is a non-linear function of its excitation
+        // through the activation curve), so a descent can stop in a local minimum: descend
+        // again from the synthesised MTUs at rest and at half excitation (the adjusted ones at
+        // their EMG) and keep the lowest. Without synthesised MTUs both are the EMG start.
+        self.best.copy_from_slice(x);
+        let mut best = f;
+        let synthesised = problem.tracked.iter().any(Option::is_none);
+        for rest in RESTARTS.into_iter().filter(|_| synthesised) {
+            for (e, t) in x.iter_mut().zip(problem.tracked) {
+                *e = t.map_or(rest, |t| t.clamp(0.0, 1.0));
+            }
+            let mut g = Self::evaluate(problem, forces, x, &mut self.force, &mut self.residual);
+            evaluations += n;
+            iterations += self.descend(problem, forces, x, &mut g, &mut evaluations);
+            if g < best {
+                best = g;
+                self.best.copy_from_slice(x);
+            }
+        }
+        x.copy_from_slice(&self.best);
+        let f = best;
+        FrameSolution {
+            objective: f,
+            start_objective,
+            iterations,
+            evaluations,
+        }
+    }
+
+    /// Damped Gauss–Newton steps from `x` (whose forces and residuals are in `self.force`
+    /// and `self.residual`, objective `f`) until no step decreases the objective; returns the
+    /// steps taken.
+    fn descend(
+        &mut self,
+        problem: &FrameProblem<'_>,
+        forces: &impl FrameForces,
+        x: &mut [f64],
+        f: &mut f64,
+        evaluations: &mut usize,
+    ) -> usize {
+        let (n, d) = (self.n, self.dofs);
+        let w = problem.weights;
         let mut mu = 0.0;
         let mut iterations = 0;
         while iterations < MAX_ITERATIONS {
@@ -207,7 +253,7 @@ impl FrameSolver {
                     *jac = arm * slope;
                 }
             }
-            evaluations += n;
+            *evaluations += n;
             if mu == 0.0 {
                 let scale = self.jacobian.iter().map(|v| v * v).sum::<f64>() / n.max(1) as f64;
                 mu = 1e-6 * (w.alpha * scale + w.beta).max(f64::MIN_POSITIVE);
@@ -222,13 +268,13 @@ impl FrameSolver {
                     &mut self.trial_force,
                     &mut self.model,
                 );
-                evaluations += n;
-                if g < f {
-                    let decrease = f - g;
+                *evaluations += n;
+                if g < *f {
+                    let decrease = *f - g;
                     x.copy_from_slice(&self.trial);
                     self.force.copy_from_slice(&self.trial_force);
                     self.residual.copy_from_slice(&self.model);
-                    f = g;
+                    *f = g;
                     mu /= 4.0;
                     improved = decrease > RELATIVE_DECREASE * f.abs().max(1e-300);
                     break;
@@ -240,12 +286,7 @@ impl FrameSolver {
                 break;
             }
         }
-        FrameSolution {
-            objective: f,
-            start_objective,
-            iterations,
-            evaluations,
-        }
+        iterations
     }
 
     /// Minimises the convex model `α‖r + J(y − x)‖² + β‖y‖² + γ Σ|y_i − ê_i| + μ‖y − x‖²`
