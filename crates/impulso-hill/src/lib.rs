@@ -16,7 +16,8 @@
 //! * pennation at constant thickness: `sin φ = l_opt sin φ0 / l_m` ([`Pennation`]).
 //! * curves ([`CurveSet`]): cubic splines through CEINMS's default points (or any point sets,
 //!   [`SplineCurves`]), or Thelen (2003) exactly as OpenSim 4.6's `Thelen2003Muscle` computes
-//!   it ([`Thelen2003Curves`]).
+//!   it ([`Thelen2003Curves`]), or Millard (2012) as OpenSim 4.6's
+//!   `Millard2012EquilibriumMuscle` builds its quintic Bézier curves ([`Millard2012Curves`]).
 //! * tendon ([`TendonModel`]): **rigid** (`l_t = l_ts`) or **elastic equilibrium**:
 //!   `s F_max f_T((l_mt − l_m cos φ − l_ts)/l_ts) = F_m(l_m, v_m) cos φ` solved for `l_m` in
 //!   `[0.2, 2] l_opt` at every frame, with `v_m` from the fibre-length history
@@ -77,8 +78,9 @@ mod velocity;
 
 pub use curves::{
     CEINMS_ACTIVE_FORCE_LENGTH, CEINMS_END_CONDITION, CEINMS_FORCE_VELOCITY,
-    CEINMS_PASSIVE_FORCE_LENGTH, CEINMS_TENDON_FORCE_STRAIN, CurveHints, CurveSet, PointSet,
-    SplineCurves, Thelen2003Curves, Thelen2003Parameters,
+    CEINMS_PASSIVE_FORCE_LENGTH, CEINMS_TENDON_FORCE_STRAIN, CurveHints, CurveSet, CurveShape,
+    MILLARD_MIN_DAMPING, Millard2012Curves, Millard2012Parameters, PointSet, SplineCurves,
+    Thelen2003Curves, Thelen2003Parameters,
 };
 pub use error::{HillError, Result};
 pub use geometry::{Pennation, PennationState};

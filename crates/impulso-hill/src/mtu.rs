@@ -571,7 +571,79 @@ impl Mtu {
         match self.options.equilibrium.root_finder {
             RootFinder::Newton => self.newton(fr, guess, cache, streaming),
             RootFinder::Brent { tolerance } => (self.brent(fr, tolerance, cache), None),
+            RootFinder::OpenSimMillard => (self.opensim_millard(fr, cache), None),
         }
+    }
+
+    /// OpenSim 4.6's static `estimateMuscleFiberState` ([`RootFinder::OpenSimMillard`]), on
+    /// the fibre length; OpenSim's force error is `F_m cos φ − F_t`, the negative of
+    /// [`Evaluation::residual`].
+    fn opensim_millard(&self, fr: &Frame, cache: &mut Caches) -> MtuOutput {
+        // SimTK's SignificantReal (ε^(7/8)) and SqrtEps.
+        const SIGNIFICANT: f64 = 1.818_989_403_545_856e-14;
+        let sqrt_eps = f64::EPSILON.sqrt();
+        let eq = &self.options.equilibrium;
+        let tol = (1e-8 * self.force_scale).max(10.0 * SIGNIFICANT);
+        let h_par = self.pennation.height();
+        let lmin = self.lower;
+        let along_of = |l: f64| self.pennation.at(l).along;
+        let mut eval = |l: f64| self.evaluate_at(fr, along_of(l), &mut cache.hints);
+        // d(error)/d(fibre length): the residual's slope is per unit along the tendon, and
+        // d along / d l = 1 / cos φ.
+        let slope = |e: &Evaluation| {
+            if e.cos > 0.0 {
+                -e.slope / e.cos
+            } else {
+                f64::NAN
+            }
+        };
+        let start_along = fr.mtu_length - 1.01 * self.params.tendon_slack_length;
+        let mut lce = if start_along >= along_of(lmin) {
+            (h_par * h_par + start_along * start_along).sqrt()
+        } else {
+            lmin
+        }
+        .max(lmin);
+        let mut e = eval(lce);
+        let mut ferr = -e.residual;
+        let mut dferr = slope(&e);
+        let (mut ferr_prev, mut lce_prev) = (ferr, lce);
+        let mut iterations = 0;
+        'newton: while ferr.abs() > tol && iterations < eq.max_iterations {
+            let mut h = 1.0;
+            while ferr.abs() >= ferr_prev.abs() {
+                let delta = -h * ferr_prev / dferr;
+                if !delta.is_finite() {
+                    break 'newton;
+                }
+                if delta.abs() > SIGNIFICANT {
+                    lce = lce_prev + delta;
+                } else {
+                    lce = lce_prev - delta.signum() * sqrt_eps;
+                    h = 0.0;
+                }
+                lce = lce.max(lmin);
+                e = eval(lce);
+                ferr = -e.residual;
+                if h <= sqrt_eps {
+                    break;
+                }
+                h *= 0.5;
+            }
+            ferr_prev = ferr;
+            lce_prev = lce;
+            dferr = slope(&e);
+            iterations += 1;
+        }
+        let status = if ferr.abs() < tol {
+            Status::Converged
+        } else if lce <= lmin {
+            e = eval(lmin);
+            Status::NoRoot
+        } else {
+            Status::IterationLimit
+        };
+        self.elastic_output(fr, &e, iterations, status, &mut cache.angle)
     }
 
     #[inline(always)]

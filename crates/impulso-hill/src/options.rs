@@ -47,6 +47,16 @@ pub enum RootFinder {
         /// Half-width of the final bracket, m (> 0).
         tolerance: f64,
     },
+    /// OpenSim 4.6's `Millard2012EquilibriumMuscle::estimateMuscleFiberState` (static):
+    /// Newton's method on the fibre length from the length that leaves the tendon 1 % longer
+    /// than slack, each step halved until the force error shrinks, the fibre held at the
+    /// bracket's lower end, stopping once the error is at most `1e-8 F_max` (OpenSim's
+    /// tolerance; [`EquilibriumSettings::force_tolerance`] and the upper end are unused), at
+    /// most [`EquilibriumSettings::max_iterations`] steps (OpenSim: 200). It stops where OpenSim
+    /// stops, so the fibre length and tendon force agree with `equilibrateMuscles` well
+    /// inside that tolerance. A frame whose fibre ends at the lower end without equilibrium
+    /// is [`crate::Status::NoRoot`] (OpenSim: "at its minimum fiber length").
+    OpenSimMillard,
 }
 
 /// The elastic-equilibrium solver.
@@ -101,6 +111,24 @@ impl EquilibriumSettings {
             ..Self::CEINMS
         }
     }
+
+    /// OpenSim `Millard2012EquilibriumMuscle`: fibres no shorter than OpenSim's minimum
+    /// fibre length, `max(min_norm_active_fiber_length · l_opt, l_opt sin φ0 / sin φ_max)`
+    /// with `φ_max = maximum_pennation_angle` (acos 0.1 by default), and the fibre left at that
+    /// minimum when no equilibrium exists (OpenSim: "at its minimum fiber length"), solved by
+    /// OpenSim's own iteration ([`RootFinder::OpenSimMillard`]). The upper end, 3 `l_opt`, is
+    /// only used by the other root finders.
+    pub fn opensim_millard2012(min_norm_active_fiber_length: f64) -> Self {
+        EquilibriumSettings {
+            root_finder: RootFinder::OpenSimMillard,
+            max_iterations: 200,
+            lower_fiber_length: min_norm_active_fiber_length,
+            upper_fiber_length: 3.0,
+            maximum_pennation_angle: 0.1_f64.acos(),
+            fallback: NoRootFallback::NearestBound,
+            ..Self::CEINMS
+        }
+    }
 }
 
 impl Default for EquilibriumSettings {
@@ -147,6 +175,19 @@ impl MtuOptions {
             velocity_history: 3,
             clip_velocity: false,
             equilibrium: EquilibriumSettings::opensim_thelen2003(),
+        }
+    }
+
+    /// OpenSim 4.6 `Millard2012EquilibriumMuscle` with a compliant tendon (no velocity
+    /// clipping, the fibre held at OpenSim's minimum fibre length when no equilibrium exists;
+    /// [`EquilibriumSettings::opensim_millard2012`]). Use with [`crate::CurveSet::Millard2012`],
+    /// `γ = 0`, the muscle's `fiber_damping` and strength 1 to reproduce OpenSim.
+    pub fn opensim_millard2012(min_norm_active_fiber_length: f64) -> Self {
+        MtuOptions {
+            tendon: TendonModel::ElasticEquilibrium,
+            velocity_history: 3,
+            clip_velocity: false,
+            equilibrium: EquilibriumSettings::opensim_millard2012(min_norm_active_fiber_length),
         }
     }
 

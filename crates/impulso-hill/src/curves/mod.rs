@@ -1,12 +1,15 @@
-//! The force–length–velocity and tendon curves: CEINMS-style splines through point sets, or
-//! OpenSim's Thelen2003 closed forms.
+//! The force–length–velocity and tendon curves: CEINMS-style splines through point sets,
+//! OpenSim's Thelen2003 closed forms, or OpenSim's Millard2012 quintic Bézier curves.
 
+mod bezier;
+mod millard;
 mod packed;
 mod spline;
 mod thelen;
 
 use std::sync::Arc;
 
+pub use millard::{CurveShape, MILLARD_MIN_DAMPING, Millard2012Curves, Millard2012Parameters};
 pub use spline::{
     CEINMS_ACTIVE_FORCE_LENGTH, CEINMS_END_CONDITION, CEINMS_FORCE_VELOCITY,
     CEINMS_PASSIVE_FORCE_LENGTH, CEINMS_TENDON_FORCE_STRAIN, PointSet, SplineCurves,
@@ -37,6 +40,9 @@ pub enum CurveSet {
     /// Thelen (2003) as OpenSim's `Thelen2003Muscle` computes it; its force–velocity
     /// multiplier depends on activation.
     Thelen2003(Thelen2003Curves),
+    /// Millard (2012) as OpenSim's `Millard2012EquilibriumMuscle` builds its curves: quintic
+    /// Bézier segments from each muscle's properties (shared behind an `Arc`).
+    Millard2012(Arc<Millard2012Curves>),
 }
 
 impl CurveSet {
@@ -50,12 +56,21 @@ impl CurveSet {
         Ok(CurveSet::Thelen2003(Thelen2003Curves::new(parameters)?))
     }
 
+    /// Millard2012 with the given properties, adjusted as OpenSim adjusts them for a damped
+    /// (`damped`: fibre damping ≥ [`MILLARD_MIN_DAMPING`]) or undamped muscle, then validated.
+    pub fn millard2012(parameters: Millard2012Parameters, damped: bool) -> crate::Result<Self> {
+        Ok(CurveSet::Millard2012(Arc::new(Millard2012Curves::new(
+            parameters.in_use(damped),
+        )?)))
+    }
+
     /// Active force–length multiplier and slope at normalised fibre length `x`.
     #[inline]
     pub fn active_force_length(&self, x: f64) -> (f64, f64) {
         match self {
             CurveSet::Spline(c) => c.active_force_length(x),
             CurveSet::Thelen2003(c) => c.active_force_length(x),
+            CurveSet::Millard2012(c) => c.active_force_length(x),
         }
     }
 
@@ -65,6 +80,7 @@ impl CurveSet {
         match self {
             CurveSet::Spline(c) => c.passive_force_length(x),
             CurveSet::Thelen2003(c) => c.passive_force_length(x),
+            CurveSet::Millard2012(c) => c.passive_force_length(x),
         }
     }
 
@@ -75,6 +91,7 @@ impl CurveSet {
         match self {
             CurveSet::Spline(c) => c.force_velocity(x),
             CurveSet::Thelen2003(c) => c.force_velocity(x, activation),
+            CurveSet::Millard2012(c) => c.force_velocity(x),
         }
     }
 
@@ -84,6 +101,7 @@ impl CurveSet {
         match self {
             CurveSet::Spline(c) => c.tendon_force_strain(x),
             CurveSet::Thelen2003(c) => c.tendon_force_strain(x),
+            CurveSet::Millard2012(c) => c.tendon_force_strain(x),
         }
     }
 
@@ -96,6 +114,12 @@ impl CurveSet {
                 Curve::Active => c.active_force_length(x),
                 Curve::Passive => c.passive_force_length(x),
                 Curve::Velocity => c.force_velocity(x, a),
+                Curve::Tendon => c.tendon_force_strain(x),
+            },
+            CurveSet::Millard2012(c) => match curve {
+                Curve::Active => c.active_force_length(x),
+                Curve::Passive => c.passive_force_length(x),
+                Curve::Velocity => c.force_velocity(x),
                 Curve::Tendon => c.tendon_force_strain(x),
             },
         }

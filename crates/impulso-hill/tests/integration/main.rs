@@ -7,5 +7,6 @@
 mod ceinms;
 mod common;
 mod elastic;
+mod millard;
 mod opensim;
 mod properties;
