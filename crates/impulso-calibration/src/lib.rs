@@ -85,7 +85,7 @@
 //!     electromechanical_delay: 0.01,
 //!     tendon: Tendon::Rigid,
 //!     optimal_fiber_length_change: 0.15,
-//!     curves: Curves::default(),
+//!     curves: Curves::default().into(),
 //!     kinematics: Some(MtuKinematics::from_named(
 //!         vec![named("soleus_r", spline(0.31, 0.04)), named("tib_ant_r", spline(0.30, -0.03))],
 //!         "example",

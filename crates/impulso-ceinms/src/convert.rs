@@ -121,7 +121,7 @@ pub fn to_model_subject(subject: &CeinmsSubject, tendon: Tendon) -> Result<Model
         electromechanical_delay: subject.em_delay(),
         tendon,
         optimal_fiber_length_change: subject.defaults.percentage_change,
-        curves,
+        curves: curves.into(),
         kinematics: None,
     };
     model

@@ -118,7 +118,7 @@
 //!     electromechanical_delay: 0.01,
 //!     tendon: Tendon::ElasticEquilibrium,
 //!     optimal_fiber_length_change: 0.15,
-//!     curves: Curves::default(),
+//!     curves: Curves::default().into(),
 //!     kinematics: Some(kinematics),
 //! };
 //! let subject = Subject::from_json(&subject.to_json().unwrap()).unwrap(); // validated
@@ -165,7 +165,10 @@ mod prepared;
 mod subject;
 mod validation;
 
-pub use curves::{CurvePoints, Curves};
+pub use curves::{
+    CurveChoice, CurvePoints, Curves, PerMtu, SubjectCurves, curves_from_osim,
+    millard2012_parameters, thelen2003_parameters,
+};
 pub use drive::{
     EmgDrive, EmgMapping, ExcitationDrive, MtuChannels, OutsideStance, ResolvedEmgMapping,
     WeightedChannel, XpStanceDrive,

@@ -178,15 +178,19 @@ impl Model {
             ));
         }
         let delay = delay_at(subject, rate)?;
-        let curves = subject.curves.curve_set()?;
+        let curves = subject
+            .curves
+            .curve_sets(subject.mtus.iter().map(|m| m.name.as_str()))?;
         let mtu_options = MtuOptions {
             tendon,
             velocity_history: options.velocity_history,
             clip_velocity: true,
             equilibrium: options.equilibrium,
         };
-        let mtus = (0..subject.mtus.len())
-            .map(|m| Mtu::new(subject.hill_parameters(m), curves.clone(), mtu_options))
+        let mtus = curves
+            .into_iter()
+            .enumerate()
+            .map(|(m, curves)| Mtu::new(subject.hill_parameters(m), curves, mtu_options))
             .collect::<std::result::Result<Vec<_>, _>>()?;
         let filters = subject
             .mtus

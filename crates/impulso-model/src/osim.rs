@@ -11,7 +11,7 @@ use impulso_kinematics::{
 };
 use impulso_osim::{Model as OsimModel, MtuEvaluator, PathPointKind};
 
-use crate::curves::Curves;
+use crate::curves::{CurveChoice, curves_from_osim};
 use crate::groups::{StrengthGroup, default_strength_groups};
 use crate::subject::{Activation, Subject, SubjectMtu, Tendon};
 use crate::{ModelError, Result};
@@ -91,12 +91,15 @@ pub struct OsimSubjectOptions {
     /// The strength groups; `None`: SPEC §9's, or Rajagopal's for its muscle names (the
     /// members present; [`default_strength_groups`]).
     pub strength_groups: Option<Vec<StrengthGroup>>,
+    /// The force curves (default: the muscle class's own, [`CurveChoice::Model`]).
+    pub curves: CurveChoice,
 }
 
 impl Default for OsimSubjectOptions {
     /// The paper's model from gait2392: its 6 DOFs and 34 MTUs, elastic tendons, CEINMS's
     /// uncalibrated activation (`C1 = C2 = A = −0.5`), damping 0.1 (CEINMS), strength 1,
-    /// 10 ms delay, `γ = 0.15`, SPEC §9's strength groups, splines over [`GAIT_BOX_DEGREES`].
+    /// 10 ms delay, `γ = 0.15`, SPEC §9's strength groups, splines over [`GAIT_BOX_DEGREES`],
+    /// the muscle class's own curves.
     fn default() -> Self {
         OsimSubjectOptions {
             name: None,
@@ -113,6 +116,7 @@ impl Default for OsimSubjectOptions {
             electromechanical_delay: 0.01,
             optimal_fiber_length_change: 0.15,
             strength_groups: None,
+            curves: CurveChoice::Model,
         }
     }
 }
@@ -254,6 +258,23 @@ pub fn subject_from_osim(
         return Err(ModelError::invalid(
             format!("model '{}'", model.name()),
             "no muscle can be used",
+        ));
+    }
+    // The curves first: a muscle class without curves fails before the kinematics fit.
+    let curve_names: Vec<&str> = muscles.iter().map(|(n, _)| n.as_str()).collect();
+    let curves = curves_from_osim(model, &curve_names, options.curves)?;
+    let rigid: Vec<&str> = curve_names
+        .iter()
+        .copied()
+        .filter(|n| model.muscle(n).is_ok_and(|m| m.ignore_tendon_compliance))
+        .collect();
+    if !rigid.is_empty() && options.tendon != Tendon::Rigid {
+        notes.push(format!(
+            "{} muscle(s) ignore tendon compliance in the model ({}); the subject gives every \
+             MTU the same tendon model ({:?})",
+            rigid.len(),
+            rigid.join(", "),
+            options.tendon
         ));
     }
     // The grid DOFs: every coordinate some muscle spans, in model order.
@@ -413,7 +434,7 @@ pub fn subject_from_osim(
         electromechanical_delay: options.electromechanical_delay,
         tendon: options.tendon,
         optimal_fiber_length_change: options.optimal_fiber_length_change,
-        curves: Curves::default(),
+        curves,
         kinematics: Some(kinematics),
     };
     subject.validate()?;

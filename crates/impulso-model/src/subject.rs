@@ -8,7 +8,7 @@ use impulso_core::ids::{DofSet, Identity, MtuSet, gait2392};
 use impulso_hill::{MtuParameters, TendonModel};
 use impulso_kinematics::MtuKinematics;
 
-use crate::curves::Curves;
+use crate::curves::SubjectCurves;
 use crate::groups::StrengthGroup;
 use crate::json::{Node, to_readable_json};
 use crate::{ModelError, Result};
@@ -190,7 +190,7 @@ pub struct Subject {
     /// (0.15; CEINMS `percentageChange`).
     pub optimal_fiber_length_change: f64,
     /// The force curves (CEINMS's default points unless given).
-    pub curves: Curves,
+    pub curves: SubjectCurves,
     /// MTU lengths and moment arms as B-splines of the joint angles (`impulso-kinematics`).
     pub kinematics: Option<MtuKinematics>,
 }
@@ -207,7 +207,7 @@ struct SubjectFile<'a> {
     optimal_fiber_length_change: f64,
     strength_groups: &'a [StrengthGroup],
     mtus: &'a [SubjectMtu],
-    curves: &'a Curves,
+    curves: &'a SubjectCurves,
     #[serde(skip_serializing_if = "Option::is_none")]
     kinematics: Option<Node>,
 }
@@ -229,7 +229,7 @@ struct RawSubject {
     strength_groups: Vec<StrengthGroup>,
     mtus: Vec<serde_json::Value>,
     #[serde(default)]
-    curves: Curves,
+    curves: SubjectCurves,
     #[serde(default)]
     kinematics: Option<serde_json::Value>,
 }
@@ -344,7 +344,7 @@ impl Subject {
             electromechanical_delay: 0.01,
             tendon: Tendon::ElasticEquilibrium,
             optimal_fiber_length_change: 0.15,
-            curves: Curves::default(),
+            curves: SubjectCurves::default(),
             kinematics: None,
         }
     }
@@ -477,8 +477,8 @@ impl Subject {
                 format!("{d} s: must be in [0, 1] s (the paper and CEINMS use 0.01)"),
             ));
         }
-        self.curves.check_plausible()?;
-        self.curves.curve_set()?;
+        self.curves
+            .validate(self.mtus.iter().map(|m| m.name.as_str()))?;
         if let Some(k) = &self.kinematics {
             self.validate_kinematics(k)?;
         }

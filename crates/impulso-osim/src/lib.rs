@@ -156,6 +156,7 @@
 #![deny(missing_docs)]
 
 mod constraint;
+pub mod curves;
 pub mod error;
 mod evaluator;
 mod function;
@@ -168,6 +169,7 @@ mod spatial;
 mod wrap;
 mod xml;
 
+pub use curves::{CurveShape, Millard2012Properties, MuscleCurves, Thelen2003Properties};
 pub use error::{OsimError, Result};
 pub use evaluator::{MtuEvaluator, MtuFrame};
 pub use model::{

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 
 use crate::constraint::Coupler;
+use crate::curves::MuscleCurves;
 use crate::error::{OsimError, Result};
 use crate::evaluator::MtuEvaluator;
 use crate::function::Function;
@@ -102,6 +103,11 @@ pub struct Muscle {
     pub class: String,
     /// Its parameters.
     pub parameters: MuscleParameters,
+    /// Its force-curve properties, when its class is `Thelen2003Muscle` or
+    /// `Millard2012EquilibriumMuscle` (OpenSim's defaults for those the file leaves out).
+    pub curves: Option<MuscleCurves>,
+    /// `ignore_tendon_compliance`: OpenSim treats its tendon as rigid (default false).
+    pub ignore_tendon_compliance: bool,
     /// The points of its path, in order.
     pub path_points: Vec<PathPoint>,
     /// The wrap objects its path wraps over (empty for a path of points only).

@@ -23,6 +23,7 @@ use crate::model::{
 };
 use crate::params::{DEFAULT_PARAMETERS, MuscleParameters};
 use crate::spatial::{Transform, Vec3};
+mod curves;
 mod wraps;
 
 use crate::xml::{
@@ -736,10 +737,17 @@ impl<'a, 'input> Builder<'a, 'input> {
             let at = child(node, e.field).unwrap_or(node);
             self.src.error(at, format!("{what}: {e}"))
         })?;
+        let class = tag(node).to_string();
+        let curves = curves::read_curves(&self.src, node, &class, &what)?;
+        let ignore_tendon_compliance =
+            self.src
+                .bool_child(node, "ignore_tendon_compliance", &what, false)?;
         let mut muscle = Muscle {
             name,
-            class: tag(node).to_string(),
+            class,
             parameters,
+            curves,
+            ignore_tendon_compliance,
             path_points: Vec::new(),
             wrap_objects: Vec::new(),
         };

@@ -10,8 +10,8 @@ use impulso_core::ids::gait2392;
 use impulso_core::normalize::{STANCE_POINTS, time_normalize};
 use impulso_core::{Stance, TimeSeries};
 use impulso_model::{
-    EmgDrive, EmgMapping, Model, ModelOptions, OsimSubjectOptions, OutsideStance, PreparedTrial,
-    Quantity, Subject, TrialGeometry, XpStanceDrive, subject_from_osim,
+    CurveChoice, EmgDrive, EmgMapping, Model, ModelOptions, OsimSubjectOptions, OutsideStance,
+    PreparedTrial, Quantity, Subject, TrialGeometry, XpStanceDrive, subject_from_osim,
 };
 
 use super::curves::{Curves, Predicted, TaskCurves};
@@ -46,11 +46,15 @@ pub fn generic_subject(report: &mut Report) -> Result<Subject> {
     let path = root().join(OSIM);
     let started = Instant::now();
     let model = impulso_osim::Model::from_file(&path)?;
-    let (subject, notes) =
-        subject_from_osim(&model, &OsimSubjectOptions::default(), &|done, total| {
-            super::progress("sampling the .osim paths", done, total)
-        })
-        .with_context(|| format!("building the subject from {}", path.display()))?;
+    // The paper's model: CEINMS's curves (the .osim's own are Thelen2003).
+    let options = OsimSubjectOptions {
+        curves: CurveChoice::Ceinms,
+        ..OsimSubjectOptions::default()
+    };
+    let (subject, notes) = subject_from_osim(&model, &options, &|done, total| {
+        super::progress("sampling the .osim paths", done, total)
+    })
+    .with_context(|| format!("building the subject from {}", path.display()))?;
     report.text(format!(
         "Subject: generic gait2392 ({OSIM}), {} MTUs, {} DOFs, elastic-equilibrium tendons, \
          kinematics fitted from the exact .osim paths in {:.1} s ({} notes). Not scaled to \

@@ -98,7 +98,7 @@ fn subject(tendon: Tendon) -> Subject {
         electromechanical_delay: number(defaults, "emDelay"),
         tendon,
         optimal_fiber_length_change: number(defaults, "percentageChange"),
-        curves: Curves::default(),
+        curves: Curves::default().into(),
         kinematics: None,
     }
 }

@@ -143,7 +143,7 @@ pub fn subject(tendon: Tendon) -> Subject {
         electromechanical_delay: 0.01,
         tendon,
         optimal_fiber_length_change: 0.15,
-        curves: Curves::default(),
+        curves: Curves::default().into(),
         kinematics: Some(MtuKinematics::from_named(splines, "synthetic").unwrap()),
     }
 }

@@ -6,8 +6,37 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use impulso_io::output::OutputFormat;
 use impulso_model::{
-    Activation, GridAxis, OsimSubjectOptions, Subject, Tendon, gait_box, subject_from_osim,
+    Activation, CurveChoice, GridAxis, OsimSubjectOptions, Subject, SubjectCurves, Tendon,
+    gait_box, subject_from_osim,
 };
+
+/// The force curves of a subject built from an `.osim`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Curves {
+    /// The muscle class's own curves (the default: the curves the model's author chose):
+    /// Thelen2003Muscle → thelen2003, Millard2012EquilibriumMuscle → millard2012, from each
+    /// muscle's properties; another class is an error naming the MTU and class.
+    Model,
+    /// CEINMS's default point sets (the paper's curves) for every MTU.
+    Ceinms,
+    /// OpenSim's Thelen2003 curves (each Thelen2003Muscle's properties, OpenSim's defaults for
+    /// other classes).
+    Thelen2003,
+    /// OpenSim's Millard2012 quintic Bézier curves (each Millard2012EquilibriumMuscle's
+    /// properties, OpenSim's defaults for other classes).
+    Millard2012,
+}
+
+impl From<Curves> for CurveChoice {
+    fn from(c: Curves) -> Self {
+        match c {
+            Curves::Model => CurveChoice::Model,
+            Curves::Ceinms => CurveChoice::Ceinms,
+            Curves::Thelen2003 => CurveChoice::Thelen2003,
+            Curves::Millard2012 => CurveChoice::Millard2012,
+        }
+    }
+}
 
 /// Subject files: the MTUs with their parameters, DOFs, strength groups, the model's settings
 /// and the MTU kinematics, as JSON a person can read and edit.
@@ -38,7 +67,8 @@ enum SubjectCommand {
 /// path; the kinematics are B-splines fitted on a grid from the exact path lengths, split at
 /// conditional path points and kinks (the gait box of docs/model.md for gait2392's DOFs, the
 /// model's ranges otherwise). Activation starts at CEINMS's uncalibrated values
-/// (C1 = C2 = A = -0.5), strength 1, damping 0.1, delay 10 ms.
+/// (C1 = C2 = A = -0.5), strength 1, damping 0.1, delay 10 ms. The force curves are the
+/// muscle class's own by default (`--curves model`).
 #[derive(Debug, clap::Args)]
 struct NewArgs {
     /// The OpenSim model (.osim).
@@ -55,6 +85,12 @@ struct NewArgs {
     /// The tendon model.
     #[arg(long, default_value = "elastic", value_parser = ["rigid", "elastic"])]
     tendon: String,
+    /// The force curves. Default `model`: the .osim muscle class's own curves (Thelen2003 for
+    /// Thelen2003Muscle, Millard2012 for Millard2012EquilibriumMuscle), from each muscle's
+    /// properties, since they are what the model was built and tuned with; `ceinms` gives the
+    /// paper's CEINMS curves.
+    #[arg(long, value_enum, default_value_t = Curves::Model)]
+    curves: Curves,
     /// Every MTU's damping (0 is the paper's Eq. 4; CEINMS uses 0.1).
     #[arg(long, default_value_t = 0.1)]
     damping: f64,
@@ -175,6 +211,7 @@ fn new(args: &NewArgs) -> Result<()> {
             Tendon::ElasticEquilibrium
         },
         electromechanical_delay: args.delay,
+        curves: args.curves.into(),
         ..OsimSubjectOptions::default()
     };
     let bar = indicatif::ProgressBar::new(0);
@@ -259,6 +296,18 @@ fn summarise(subject: &Subject, out: &mut impl std::io::Write) -> Result<()> {
         subject.electromechanical_delay,
         subject.optimal_fiber_length_change
     )?;
+    let curves = match &subject.curves {
+        SubjectCurves::Points(_) => "point sets (CEINMS's unless edited)".to_string(),
+        SubjectCurves::Thelen2003(p) => format!(
+            "OpenSim Thelen2003 ({} MTU(s) with their own properties)",
+            p.mtus.len()
+        ),
+        SubjectCurves::Millard2012(p) => format!(
+            "OpenSim Millard2012 ({} MTU(s) with their own properties)",
+            p.mtus.len()
+        ),
+    };
+    writeln!(out, "curves: {curves}")?;
     match &subject.kinematics {
         Some(k) => writeln!(
             out,
@@ -374,6 +423,91 @@ mod tests {
                 .kinematics
                 .is_none()
         );
+    }
+
+    /// `--curves`: the scaled Rajagopal subject gets its own Millard2012 curves by default,
+    /// CEINMS's points on request; a muscle class without curves is an error naming the MTU
+    /// and the class.
+    #[test]
+    fn curves_default_to_the_muscle_class_and_unknown_classes_are_named() {
+        let dir = tempfile::tempdir().unwrap();
+        let model = fixtures().join("osim/wrap/subject_scaled_walk.osim");
+        let out = dir.path().join("s.json");
+        let new = |curves: Option<&str>| {
+            let mut args = vec![
+                "subject",
+                "new",
+                "--model",
+                path(&model),
+                "--dofs",
+                "ankle_angle_r",
+                "--muscles",
+                "soleus_r,tibant_r",
+                "-o",
+                path(&out),
+            ];
+            if let Some(c) = curves {
+                args.extend(["--curves", c]);
+            }
+            exec(&args)
+        };
+        new(None).unwrap();
+        let s = super::super::run::read_subject(&out).unwrap();
+        assert!(matches!(
+            s.curves,
+            impulso_model::SubjectCurves::Millard2012(_)
+        ));
+        new(Some("ceinms")).unwrap();
+        let s = super::super::run::read_subject(&out).unwrap();
+        assert!(matches!(s.curves, impulso_model::SubjectCurves::Points(_)));
+        // tibant_r made a RigidTendonMuscle.
+        let text = std::fs::read_to_string(&model).unwrap();
+        let open = r#"<Millard2012EquilibriumMuscle name="tibant_r">"#;
+        let start = text.find(open).unwrap();
+        let close = "</Millard2012EquilibriumMuscle>";
+        let end = start + text[start..].find(close).unwrap();
+        let edited = format!(
+            "{}<RigidTendonMuscle name=\"tibant_r\">{}</RigidTendonMuscle>{}",
+            &text[..start],
+            &text[start + open.len()..end],
+            &text[end + close.len()..]
+        );
+        let rigid = dir.path().join("rigid.osim");
+        std::fs::write(&rigid, edited).unwrap();
+        let e = exec(&[
+            "subject",
+            "new",
+            "--model",
+            path(&rigid),
+            "--dofs",
+            "ankle_angle_r",
+            "--muscles",
+            "soleus_r,tibant_r",
+            "-o",
+            path(&dir.path().join("x.json")),
+        ])
+        .unwrap_err();
+        let e = format!("{e:#}");
+        assert!(
+            e.contains("tibant_r") && e.contains("RigidTendonMuscle"),
+            "{e}"
+        );
+        // Given explicitly, the curves need no class of their own.
+        exec(&[
+            "subject",
+            "new",
+            "--model",
+            path(&rigid),
+            "--dofs",
+            "ankle_angle_r",
+            "--muscles",
+            "soleus_r,tibant_r",
+            "--curves",
+            "millard2012",
+            "-o",
+            path(&dir.path().join("x.json")),
+        ])
+        .unwrap();
     }
 
     /// The user's path: a subject from gait2392, checked, then run EMG-driven and XP-driven

@@ -114,7 +114,7 @@ pub fn ceinms_subject(tendon: Tendon) -> Subject {
         electromechanical_delay: value(default, "emDelay"),
         tendon,
         optimal_fiber_length_change: value(default, "percentageChange"),
-        curves,
+        curves: curves.into(),
         kinematics: None,
     }
 }
@@ -255,7 +255,7 @@ pub fn synthetic_subject(tendon: Tendon) -> Subject {
         electromechanical_delay: 0.01,
         tendon,
         optimal_fiber_length_change: 0.15,
-        curves: Curves::default(),
+        curves: Curves::default().into(),
         kinematics: Some(kinematics),
     }
 }

@@ -8,13 +8,14 @@ use impulso_core::ids::gait2392;
 use impulso_core::{Agreement, TimeSeries};
 use impulso_hill::TendonModel;
 use impulso_model::{
-    EmgDrive, Model, ModelOptions, OsimSubjectOptions, PreparedTrial, Subject, Tendon,
+    CurveChoice, EmgDrive, Model, ModelOptions, OsimSubjectOptions, PreparedTrial, Subject, Tendon,
     TrialGeometry, subject_from_osim,
 };
 
 use crate::common::{ceinms, ceinms_mapping, fixtures, read, walk36};
 
-/// The default gait2392 subject (fitted once per test binary).
+/// The default gait2392 subject with CEINMS's curves, the paper's model (fitted once per test
+/// binary).
 pub fn subject() -> &'static Subject {
     static SUBJECT: OnceLock<Subject> = OnceLock::new();
     SUBJECT.get_or_init(|| {
@@ -23,8 +24,11 @@ pub fn subject() -> &'static Subject {
         )
         .unwrap();
         let started = std::time::Instant::now();
-        let (subject, notes) =
-            subject_from_osim(&model, &OsimSubjectOptions::default(), &|_, _| {}).unwrap();
+        let options = OsimSubjectOptions {
+            curves: CurveChoice::Ceinms,
+            ..OsimSubjectOptions::default()
+        };
+        let (subject, notes) = subject_from_osim(&model, &options, &|_, _| {}).unwrap();
         println!(
             "gait2392 subject fitted in {:.1} s; {} notes",
             started.elapsed().as_secs_f64(),

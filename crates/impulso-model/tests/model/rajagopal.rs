@@ -114,3 +114,112 @@ fn a_rajagopal_subject_has_its_wrapped_muscles_and_matches_opensim_along_the_wal
         );
     }
 }
+
+/// The scaled subject's own curves (`CurveChoice::Model`): Millard2012 from each muscle's
+/// properties in the `.osim`, through the subject file and back, give OpenSim 4.6's static
+/// equilibria (`fixtures/hill/millard2012_equilibrium_subject_scaled_walk.csv`, made by OpenSim).
+#[test]
+fn the_scaled_subjects_model_curves_are_opensims_millard2012() {
+    use impulso_hill::{Mtu, MtuOptions, MtuParameters, TendonModel};
+    use impulso_io::csv::parse_table;
+    use impulso_model::{CurveChoice, SubjectCurves, curves_from_osim};
+
+    let model =
+        impulso_osim::Model::from_file(fixtures().join("osim/wrap/subject_scaled_walk.osim"))
+            .unwrap();
+    let names = ["soleus_r", "vaslat_r", "recfem_r", "glmax2_r", "tibant_r"];
+    let curves = curves_from_osim(&model, &names, CurveChoice::Model).unwrap();
+    let SubjectCurves::Millard2012(per_mtu) = &curves else {
+        panic!("not Millard2012: {curves:?}")
+    };
+    assert!(
+        per_mtu.mtus.is_empty(),
+        "Rajagopal's muscles share their curve properties"
+    );
+    let text = serde_json::to_string(&curves).unwrap();
+    let back: SubjectCurves = serde_json::from_str(&text).unwrap();
+    assert_eq!(back, curves);
+    let sets = back.curve_sets(names).unwrap();
+    let mtus: Vec<Mtu> = names
+        .iter()
+        .zip(sets)
+        .map(|(name, set)| {
+            let m = model.muscle(name).unwrap();
+            let p = &m.parameters;
+            let params = MtuParameters::new(
+                *name,
+                p.max_isometric_force(),
+                p.optimal_fiber_length(),
+                p.tendon_slack_length(),
+                p.pennation_angle_at_optimal(),
+            )
+            .with_max_contraction_velocity(p.max_contraction_velocity())
+            .with_optimal_length_change(0.0);
+            let mut options =
+                MtuOptions::opensim_millard2012(per_mtu.of(name).min_norm_active_fiber_length);
+            if m.ignore_tendon_compliance {
+                options.tendon = TendonModel::Rigid;
+            }
+            Mtu::new(params, set, options).unwrap()
+        })
+        .collect();
+    let path = fixtures().join("hill/millard2012_equilibrium_subject_scaled_walk.csv");
+    let body: String = std::fs::read_to_string(&path)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let t = parse_table(&body, &path).unwrap();
+    let muscle = t.text_column("name").unwrap();
+    let col = |c: &str| t.column(c).unwrap();
+    let (a, lmt, lm, ft) = (
+        col("activation"),
+        col("mtu_length_m"),
+        col("fiber_length_m"),
+        col("tendon_force_N"),
+    );
+    let mut checked = 0;
+    for i in 0..t.len() {
+        let Some(m) = names.iter().position(|n| *n == muscle[i]) else {
+            continue;
+        };
+        let out = mtus[m].static_equilibrium(lmt[i], a[i]).unwrap();
+        assert!(
+            (out.fiber_length - lm[i]).abs() <= 1e-6 * lm[i],
+            "{} row {i}",
+            muscle[i]
+        );
+        assert!(
+            (out.tendon_force - ft[i]).abs() <= 1e-6 * ft[i] + 1e-9,
+            "{} row {i}",
+            muscle[i]
+        );
+        checked += 1;
+    }
+    assert_eq!(checked, 18 * 8 * names.len());
+}
+
+/// `CurveChoice::Model` on a muscle class without curves names the MTU and the class.
+#[test]
+fn a_muscle_class_without_curves_is_named() {
+    use impulso_model::{CurveChoice, curves_from_osim};
+    let model =
+        impulso_osim::Model::from_file(fixtures().join("osim/joints_and_functions.osim")).unwrap();
+    let e = curves_from_osim(&model, &["arm_chain"], CurveChoice::Model)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("arm_chain") && e.contains("RigidTendonMuscle"),
+        "{e}"
+    );
+    let e = curves_from_osim(&model, &["hip_knee", "ankle_toe"], CurveChoice::Model)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("ankle_toe") && e.contains("Thelen2003Muscle"),
+        "{e}"
+    );
+    // An explicit choice takes OpenSim's defaults for the other classes.
+    assert!(curves_from_osim(&model, &["arm_chain"], CurveChoice::Millard2012).is_ok());
+}

@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 
 use impulso_osim::Model;
 
+mod curves;
 mod errors;
 mod invariants;
 mod models;

@@ -1,0 +1,169 @@
+//! The curve properties of `Thelen2003Muscle` and `Millard2012EquilibriumMuscle` elements.
+
+use roxmltree::Node;
+
+use crate::curves::{CurveShape, Millard2012Properties, MuscleCurves, Thelen2003Properties};
+use crate::error::Result;
+use crate::xml::{Source, child};
+
+/// The curve properties of `muscle` when its class is one Impulso computes, else `None`.
+pub(super) fn read_curves(
+    src: &Source<'_, '_>,
+    muscle: Node<'_, '_>,
+    class: &str,
+    what: &str,
+) -> Result<Option<MuscleCurves>> {
+    match class {
+        "Thelen2003Muscle" => {
+            let mut p = Thelen2003Properties::OPENSIM_DEFAULT;
+            for (name, value) in p.fields() {
+                *value = src.number_child(muscle, name, what, *value)?;
+            }
+            Ok(Some(MuscleCurves::Thelen2003(p)))
+        }
+        "Millard2012EquilibriumMuscle" => {
+            Ok(Some(MuscleCurves::Millard2012(millard(src, muscle, what)?)))
+        }
+        _ => Ok(None),
+    }
+}
+
+fn millard(
+    src: &Source<'_, '_>,
+    muscle: Node<'_, '_>,
+    what: &str,
+) -> Result<Millard2012Properties> {
+    let mut p = Millard2012Properties::OPENSIM_DEFAULT;
+    p.fiber_damping = src.number_child(muscle, "fiber_damping", what, p.fiber_damping)?;
+    // Each curve child, or the muscle itself (then every property takes its default).
+    let curve = |name: &str| child(muscle, name);
+    let number = |node: Option<Node<'_, '_>>, curve: &str, field: &str, default: f64| match node {
+        Some(n) => src.number_child(n, field, &format!("{what}, {curve}"), default),
+        None => Ok(default),
+    };
+    let fal = curve("ActiveForceLengthCurve");
+    let c = "ActiveForceLengthCurve";
+    p.min_norm_active_fiber_length = number(
+        fal,
+        c,
+        "min_norm_active_fiber_length",
+        p.min_norm_active_fiber_length,
+    )?;
+    p.transition_norm_fiber_length = number(
+        fal,
+        c,
+        "transition_norm_fiber_length",
+        p.transition_norm_fiber_length,
+    )?;
+    p.max_norm_active_fiber_length = number(
+        fal,
+        c,
+        "max_norm_active_fiber_length",
+        p.max_norm_active_fiber_length,
+    )?;
+    p.shallow_ascending_slope =
+        number(fal, c, "shallow_ascending_slope", p.shallow_ascending_slope)?;
+    p.minimum_value = number(fal, c, "minimum_value", p.minimum_value)?;
+    let fv = curve("ForceVelocityCurve");
+    let c = "ForceVelocityCurve";
+    for (field, value) in [
+        ("concentric_slope_at_vmax", &mut p.concentric_slope_at_vmax),
+        (
+            "concentric_slope_near_vmax",
+            &mut p.concentric_slope_near_vmax,
+        ),
+        ("isometric_slope", &mut p.isometric_slope),
+        ("eccentric_slope_at_vmax", &mut p.eccentric_slope_at_vmax),
+        (
+            "eccentric_slope_near_vmax",
+            &mut p.eccentric_slope_near_vmax,
+        ),
+        (
+            "max_eccentric_velocity_force_multiplier",
+            &mut p.max_eccentric_velocity_force_multiplier,
+        ),
+        ("concentric_curviness", &mut p.concentric_curviness),
+        ("eccentric_curviness", &mut p.eccentric_curviness),
+    ] {
+        *value = number(fv, c, field, *value)?;
+    }
+    let fpe = curve("FiberForceLengthCurve");
+    let c = "FiberForceLengthCurve";
+    p.passive_strain_at_zero_force = number(
+        fpe,
+        c,
+        "strain_at_zero_force",
+        p.passive_strain_at_zero_force,
+    )?;
+    p.passive_strain_at_one_norm_force = number(
+        fpe,
+        c,
+        "strain_at_one_norm_force",
+        p.passive_strain_at_one_norm_force,
+    )?;
+    p.passive_shape = shape(
+        src,
+        fpe,
+        what,
+        c,
+        [
+            "stiffness_at_low_force",
+            "stiffness_at_one_norm_force",
+            "curviness",
+        ],
+    )?;
+    let fse = curve("TendonForceLengthCurve");
+    let c = "TendonForceLengthCurve";
+    p.tendon_strain_at_one_norm_force = number(
+        fse,
+        c,
+        "strain_at_one_norm_force",
+        p.tendon_strain_at_one_norm_force,
+    )?;
+    p.tendon_shape = shape(
+        src,
+        fse,
+        what,
+        c,
+        [
+            "norm_force_at_toe_end",
+            "stiffness_at_one_norm_force",
+            "curviness",
+        ],
+    )?;
+    Ok(p)
+}
+
+/// The three optional shape properties of a curve: all or none, as OpenSim requires.
+fn shape(
+    src: &Source<'_, '_>,
+    curve: Option<Node<'_, '_>>,
+    what: &str,
+    name: &str,
+    fields: [&str; 3],
+) -> Result<Option<CurveShape>> {
+    let Some(node) = curve else {
+        return Ok(None);
+    };
+    let given = fields.map(|f| child(node, f).is_some());
+    if given.iter().all(|g| !g) {
+        return Ok(None);
+    }
+    if let Some(missing) = fields.iter().zip(given).find(|(_, g)| !g) {
+        return Err(src.error(
+            node,
+            format!(
+                "{what}, {name}: '{}' is missing; OpenSim takes {} all together or none",
+                missing.0,
+                fields.join(", ")
+            ),
+        ));
+    }
+    let context = format!("{what}, {name}");
+    let v = |f: &str| src.number_child(node, f, &context, 0.0);
+    Ok(Some(CurveShape {
+        low: v(fields[0])?,
+        stiffness_at_one_norm_force: v(fields[1])?,
+        curviness: v(fields[2])?,
+    }))
+}
