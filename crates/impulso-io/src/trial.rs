@@ -74,23 +74,39 @@ pub fn load_trial(
     let mut trial = Trial::new(name, angles);
     if let Some(path) = &files.moments {
         let raw = read_series(path)?;
+        let label = |d: &str| format!("{d}{}", files.moment_suffix);
+        // With DOFs chosen, each must have its moment; otherwise every angle that has one (a
+        // coupled coordinate such as Rajagopal's knee_angle_r_beta has none: OpenSim writes
+        // its generalised force as `_force`, and it is not a DOF).
         let wanted: Vec<String> = trial
             .angles
             .names()
             .iter()
             .filter(|n| !is_translation(n))
+            .filter(|n| files.dofs.is_some() || raw.column_index(&label(n)).is_some())
             .cloned()
             .collect();
+        if wanted.is_empty() {
+            return Err(IoError::data(
+                path,
+                impulso_core::Error::invalid(
+                    "moment columns",
+                    "none",
+                    format!(
+                        "none of the angle columns of {} has a '<dof>{}' column here",
+                        files.angles.display(),
+                        files.moment_suffix
+                    ),
+                ),
+            ));
+        }
         let mut moments = {
-            let labels: Vec<String> = wanted
-                .iter()
-                .map(|d| format!("{d}{}", files.moment_suffix))
-                .collect();
+            let labels: Vec<String> = wanted.iter().map(|d| label(d)).collect();
             raw.select(&labels).map_err(|e| IoError::data(path, e))?
         };
         for dof in &wanted {
             moments
-                .rename(&format!("{dof}{}", files.moment_suffix), dof.as_str())
+                .rename(&label(dof), dof.as_str())
                 .map_err(|e| IoError::data(path, e))?;
         }
         trial.moments = Some(moments.with_units(Unit::NewtonMetre));

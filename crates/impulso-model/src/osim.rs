@@ -212,7 +212,25 @@ pub fn subject_from_osim(
         options.dofs.clone()
     };
     for d in &dofs {
-        model.require_coordinate(d)?;
+        let c = model.require_coordinate(d)?;
+        // A coupled coordinate is never a DOF: its moments belong to the one it follows
+        // (inverse dynamics has none for it), and its moment arms are folded into that one.
+        if let Some((_, independent)) = model
+            .coupled_coordinates()
+            .into_iter()
+            .find(|(dependent, _)| *dependent == c)
+        {
+            return Err(ModelError::invalid(
+                format!("DOF '{d}'"),
+                format!(
+                    "a CoordinateCouplerConstraint drives it from '{}': it is not a DOF of its \
+                     own (its moment arms are folded into '{}'); give '{}' instead",
+                    coordinates[independent].name,
+                    coordinates[independent].name,
+                    coordinates[independent].name
+                ),
+            ));
+        }
     }
     let explicit = !options.muscles.is_empty();
     let candidates: Vec<String> = if explicit {

@@ -107,6 +107,38 @@ fn degrees_in_a_radian_file_are_refused() {
     assert_eq!(read_series(&path).unwrap().len(), 2);
 }
 
+/// The Rajagopal walking trial (OpenSim's own IK and ID): the patella's coupled
+/// `knee_angle_r_beta` has a generalised force (`_force`), not a moment, and is no DOF, so the
+/// moments are those of the other angles; a DOF asked for by name must have its moment.
+#[test]
+fn moments_of_the_angles_inverse_dynamics_has() {
+    let dir = fixtures().join("rajagopal-walk");
+    let mut files = TrialFiles {
+        angles: dir.join("ik_walk.mot"),
+        moments: Some(dir.join("id_walk.sto")),
+        emg: None,
+        ground_reaction: Some(dir.join("grf_walk.mot")),
+        dofs: None,
+        channels: None,
+        vertical_force: "ground_force_r_vy".into(),
+        moment_suffix: "_moment".into(),
+    };
+    let t = load_trial("walk", &files, &StanceDetector::default()).unwrap();
+    let moments = t.moments.unwrap();
+    assert_eq!(moments.n_columns(), 7);
+    assert!(moments.column_index("knee_angle_r").is_some());
+    assert!(moments.column_index("knee_angle_r_beta").is_none());
+    assert_eq!(t.stances.len(), 2);
+    files.dofs = Some(vec!["knee_angle_r".into(), "knee_angle_r_beta".into()]);
+    let err = load_trial("walk", &files, &StanceDetector::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("id_walk.sto") && err.contains("knee_angle_r_beta_moment"),
+        "{err}"
+    );
+}
+
 /// The C3D analog reader on a file written by the Python `c3d` package
 /// (`scripts/signal_reference.py`): the first 2 s of the synthetic raw EMG.
 #[cfg(feature = "c3d")]
