@@ -10,6 +10,7 @@ mod commands;
 mod files;
 #[cfg(test)]
 mod test_support;
+mod trials;
 
 /// Predict muscle forces and joint moments of the leg from joint angles and EMG or excitation
 /// primitives (Sartori, Gizzi, Lloyd & Farina 2013), reading OpenSim and CEINMS files without

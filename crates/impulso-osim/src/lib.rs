@@ -159,6 +159,7 @@ mod constraint;
 pub mod curves;
 pub mod error;
 mod evaluator;
+pub mod external_loads;
 mod function;
 mod kinematics;
 mod model;
@@ -172,6 +173,7 @@ mod xml;
 pub use curves::{CurveShape, Millard2012Properties, MuscleCurves, Thelen2003Properties};
 pub use error::{OsimError, Result};
 pub use evaluator::{MtuEvaluator, MtuFrame};
+pub use external_loads::{ExternalForce, ExternalLoads};
 pub use model::{
     Coordinate, Joint, Model, MotionType, Muscle, PathPoint, PathPointKind, WrapObject,
 };

@@ -15,8 +15,10 @@ use impulso_calibration::{
 };
 use impulso_core::metrics::{nrmsd, r_squared, rmse};
 use impulso_core::{StanceDetector, Trial};
+use impulso_io::atomic_write;
 use impulso_io::output::{OutputFormat, OutputLock};
-use impulso_io::{TrialFiles, atomic_write, load_trial};
+
+use crate::trials::TrialSource;
 use impulso_model::{
     EmgDrive, EmgMapping, ExcitationDrive, Model, ModelOptions, OutsideStance, Subject,
     XpStanceDrive,
@@ -30,8 +32,11 @@ use super::run::read_subject;
 /// annealing (Corana 1987 / Goffe 1994) until the model's joint moments match the
 /// inverse-dynamics moments of the calibration trials (SPEC §9; Sartori et al. 2013).
 ///
-/// Each TRIAL is a folder in the CEINMS-RT layout (ik.sto, id.sto, emgFilt.sto, XLD.mot),
-/// optionally followed by what of it calibrates:
+/// Each TRIAL is a folder in the CEINMS-RT layout (ik.sto, id.sto, emgFilt.sto, XLD.mot), a
+/// trial manifest (JSON naming OpenSim's own files: {"ik": …, "id": …, "emg": …, "grf": …,
+/// "external_loads": "grf_walk.xml", "model": "subject.osim", "foot": "r", "window": [a, b]};
+/// docs/calibration.md), or the same fields on the command line
+/// (ik=FILE,id=FILE,emg=FILE,grf=FILE,foot=r), optionally followed by what of it calibrates:
 ///
 ///   walk36            every frame of the trial
 ///
@@ -41,7 +46,9 @@ use super::run::read_subject;
 ///   walk36@12.0:12.8  the frames from 12.0 s to 12.8 s
 ///
 /// Stances and windows are simulated from LEAD_IN seconds before their first frame, so that
-/// the activation filter and the fibre-length history are settled when scoring starts.
+/// the activation filter and the fibre-length history are settled when scoring starts. Only
+/// the subject's DOFs every trial's inverse dynamics has a moment for are calibrated (a
+/// coupled coordinate such as knee_angle_r_beta is never a DOF).
 ///
 /// By default the parameters are SPEC §9's (per MTU C1, C2, A, tendon slack length ±5 %,
 /// optimal fibre length ±2.5 %; strength in [0.5, 2] per strength group of the subject) for
@@ -55,7 +62,8 @@ pub struct Args {
     /// The uncalibrated subject (JSON from `impulso subject new`).
     #[arg(long)]
     subject: PathBuf,
-    /// The calibration trials: DIR, DIR#STANCES or DIR@START:END (see above).
+    /// The calibration trials: DIR, MANIFEST.json or ik=…,id=…, each optionally #STANCES or
+    /// @START:END (see above).
     #[arg(long, num_args = 1.., required = true)]
     trials: Vec<TrialSpec>,
     /// EMG-driven: each trial's emgFilt.sto (normalised envelopes), mapped onto MTUs by name
@@ -260,12 +268,12 @@ impl Drives {
 }
 
 /// The windows a spec selects, with their names.
-fn windows(spec: &TrialSpec, trial: &Trial, lead_in: f64) -> Result<Vec<(String, Window)>> {
-    let stem = spec
-        .dir
-        .file_name()
-        .and_then(|s| s.to_str())
-        .unwrap_or("trial");
+fn windows(
+    spec: &TrialSpec,
+    stem: &str,
+    trial: &Trial,
+    lead_in: f64,
+) -> Result<Vec<(String, Window)>> {
     Ok(match &spec.selection {
         Selection::All => {
             let (start, end) = trial.angles.span().context("empty trial")?;
@@ -455,25 +463,38 @@ pub fn run(args: Args) -> Result<()> {
     let detector = StanceDetector::default();
     let mut loaded = Vec::new();
     for spec in &args.trials {
-        ensure!(
-            spec.dir.join("ik.sto").exists(),
-            "{}: not a trial folder (no ik.sto)",
-            spec.dir.display()
-        );
-        let name = spec
-            .dir
-            .file_name()
-            .and_then(|s| s.to_str())
-            .unwrap_or("trial")
-            .to_string();
-        let trial = load_trial(name, &TrialFiles::ceinms_rt(&spec.dir), &detector)
-            .with_context(|| format!("loading {}", spec.dir.display()))?;
+        let source = TrialSource::resolve(&spec.dir)?;
+        let trial = source.load(&detector)?;
         ensure!(
             trial.moments.is_some(),
-            "{}: no id.sto (inverse-dynamics moments)",
-            spec.dir.display()
+            "{}: no inverse-dynamics moments (id.sto in a trial folder, 'id' in a manifest)",
+            source.given_as
         );
-        loaded.push((spec, trial));
+        // A manifest's window applies unless the argument chose frames itself.
+        let mut spec = spec.clone();
+        if let (Selection::All, Some((a, b))) = (&spec.selection, source.window) {
+            spec.selection = Selection::Window(a, b);
+        }
+        loaded.push((spec, source.name, trial));
+    }
+    let skipped: Vec<&str> = subject
+        .dofs
+        .iter()
+        .filter(|d| {
+            loaded.iter().any(|(_, _, t)| {
+                t.moments
+                    .as_ref()
+                    .is_none_or(|m| m.column_index(d).is_none())
+            })
+        })
+        .map(String::as_str)
+        .collect();
+    if args.dofs.is_none() && !skipped.is_empty() {
+        writeln!(
+            std::io::stderr(),
+            "note: not calibrated (a trial's inverse dynamics has no moment for them): {}",
+            skipped.join(", ")
+        )?;
     }
     let dofs: Vec<String> = match &args.dofs {
         Some(d) => d.clone(),
@@ -481,7 +502,7 @@ pub fn run(args: Args) -> Result<()> {
             .dofs
             .iter()
             .filter(|d| {
-                loaded.iter().all(|(_, t)| {
+                loaded.iter().all(|(_, _, t)| {
                     t.moments
                         .as_ref()
                         .is_some_and(|m| m.column_index(d).is_some())
@@ -504,7 +525,7 @@ pub fn run(args: Args) -> Result<()> {
 
     let mut models: Vec<(f64, Arc<Model>)> = Vec::new();
     let mut trials: Vec<(ModelTrial, TrialScore)> = Vec::new();
-    for (spec, trial) in &loaded {
+    for (spec, stem, trial) in &loaded {
         let rate = trial
             .angles
             .sample_rate()
@@ -517,7 +538,7 @@ pub fn run(args: Args) -> Result<()> {
                 m
             }
         };
-        for (name, window) in windows(spec, trial, args.lead_in)? {
+        for (name, window) in windows(spec, stem, trial, args.lead_in)? {
             let mut drive = drives.for_trial(&subject, trial)?;
             trials.push(window_trial(
                 name,

@@ -10,5 +10,7 @@ pub mod muscle_analysis;
 pub mod primitives;
 pub mod run;
 pub mod stances;
+
+pub use stances::{Foot, vertical_force_column};
 pub mod subject;
 pub mod synergies;

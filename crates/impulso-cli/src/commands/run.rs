@@ -3,10 +3,11 @@
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use impulso_core::{StanceDetector, TimeSeries, Trial};
 use impulso_io::storage::{Storage, WriteOptions, write_storage};
-use impulso_io::{TrialFiles, load_trial};
+
+use crate::trials::TrialSource;
 use impulso_model::{
     EmgDrive, EmgMapping, ExcitationDrive, Model, ModelOptions, OutsideStance, PreparedTrial,
     Quantity, Subject, TrialGeometry, XpStanceDrive, moment_agreement,
@@ -34,8 +35,10 @@ pub struct Args {
     /// The subject file (JSON from `impulso subject new`).
     #[arg(long)]
     subject: PathBuf,
-    /// The trial: a CEINMS-RT folder (ik.sto, id.sto, emgFilt.sto, XLD.mot) or a joint-angle
-    /// file (.mot/.sto).
+    /// The trial: a CEINMS-RT folder (ik.sto, id.sto, emgFilt.sto, XLD.mot), a trial manifest
+    /// (.json: ik, id, grf, external_loads, foot, vertical_force, …; docs/calibration.md), its
+    /// fields on the command line (ik=FILE,id=FILE,grf=FILE,foot=r), or a joint-angle file
+    /// (.mot/.sto). The envelopes come from --emg.
     #[arg(long)]
     trial: PathBuf,
     /// Ground reactions for the stances (default: XLD.mot of a trial folder).
@@ -44,9 +47,9 @@ pub struct Args {
     /// Inverse-dynamics moments to compare with (default: id.sto of a trial folder).
     #[arg(long)]
     id: Option<PathBuf>,
-    /// The vertical ground-reaction column.
-    #[arg(long, default_value = "ground_force_vy")]
-    vertical_force: String,
+    /// The vertical ground-reaction column (default: ground_force_vy; a manifest's own).
+    #[arg(long)]
+    vertical_force: Option<String>,
     /// EMG envelopes (.sto/.mot/.csv, one column per channel, normalised): EMG-driven.
     #[arg(
         long,
@@ -103,43 +106,39 @@ pub fn read_subject(path: &Path) -> Result<Subject> {
 }
 
 fn load(args: &Args) -> Result<Trial> {
-    let mut files = if args.trial.is_dir() {
-        TrialFiles::ceinms_rt(&args.trial)
+    let angles_file = args.trial.is_file() && args.trial.extension().is_none_or(|e| e != "json");
+    let mut source = if angles_file {
+        TrialSource::angles(&args.trial)
     } else {
-        TrialFiles {
-            angles: args.trial.clone(),
-            moments: None,
-            emg: None,
-            ground_reaction: None,
-            dofs: None,
-            channels: None,
-            vertical_force: String::new(),
-            moment_suffix: "_moment".into(),
-        }
+        TrialSource::resolve(&args.trial)?
     };
-    if !args.trial.join("ik.sto").exists() && args.trial.is_dir() {
-        bail!("{}: no ik.sto in this trial folder", args.trial.display());
-    }
+    let files = &mut source.files;
     files.emg = None; // the envelopes come from --emg
-    files.vertical_force.clone_from(&args.vertical_force);
+    if let Some(column) = &args.vertical_force {
+        files.vertical_force.clone_from(column);
+    } else if angles_file {
+        files.vertical_force = "ground_force_vy".into();
+    }
     if let Some(grf) = &args.grf {
         files.ground_reaction = Some(grf.clone());
     }
     if let Some(id) = &args.id {
         files.moments = Some(id.clone());
     }
-    let name = args
-        .trial
-        .file_stem()
-        .and_then(|s| s.to_str())
-        .unwrap_or("trial")
-        .to_string();
-    Ok(load_trial(name, &files, &StanceDetector::default())?)
+    source.load(&StanceDetector::default())
 }
 
 fn drive(args: &Args, subject: &Subject, trial: &Trial) -> Result<Box<dyn ExcitationDrive>> {
     if let Some(path) = &args.emg {
         let envelopes = impulso_io::read_series(path)?;
+        let (start, end) = trial.angles.span().context("the trial has no frame")?;
+        crate::trials::check_covers(
+            path,
+            &envelopes,
+            start,
+            end,
+            &args.trial.display().to_string(),
+        )?;
         let mapping = match &args.emg_mapping {
             Some(m) => crate::files::read_json::<EmgMapping>(m)?,
             None => EmgMapping::by_name(subject, envelopes.names())?,

@@ -89,8 +89,9 @@ pub fn run(args: Args) -> Result<()> {
 }
 
 /// Which foot's vertical force is looked for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-enum Foot {
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Foot {
     /// The right foot.
     R,
     /// The left foot.
@@ -109,7 +110,7 @@ impl Foot {
 }
 
 /// The vertical force column of `foot` among `names`, in the order of the `--foot` help.
-fn vertical_force_column(names: &[String], foot: Foot) -> Result<String> {
+pub fn vertical_force_column(names: &[String], foot: Foot) -> Result<String> {
     let (foot, upper, plate) = foot.labels();
     let candidates = [
         format!("ground_force_{foot}_vy"),

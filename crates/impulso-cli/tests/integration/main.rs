@@ -6,6 +6,7 @@ mod foundation;
 mod mutation;
 mod primitives;
 mod robustness;
+mod trials;
 
 use std::path::PathBuf;
 use std::process::{Command, Output};
