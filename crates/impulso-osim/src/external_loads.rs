@@ -5,11 +5,11 @@
 
 use std::path::{Path, PathBuf};
 
-use roxmltree::{Document, Node};
+use roxmltree::Node;
 
 use crate::Model;
 use crate::error::{OsimError, Result};
-use crate::xml::{Source, child, child_text, elements, name_of, tag};
+use crate::xml::{Source, child, child_text, elements, name_of, parse_document, tag};
 
 /// One `ExternalForce`.
 #[derive(Debug, Clone, PartialEq)]
@@ -70,15 +70,7 @@ impl ExternalLoads {
     /// `ExternalForce` needs an `applied_to_body` and a `force_identifier`.
     pub fn parse(text: &str, path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let doc = Document::parse(text).map_err(|e| {
-            let pos = e.pos();
-            OsimError::Xml {
-                path: path.to_path_buf(),
-                line: pos.row,
-                column: pos.col,
-                message: e.to_string(),
-            }
-        })?;
+        let doc = parse_document(text, path)?;
         let src = Source::new(&doc, path);
         let root = doc.root_element();
         let loads = if tag(root) == "ExternalLoads" {

@@ -12,9 +12,9 @@
 use std::collections::HashMap;
 use std::path::Path;
 
-use roxmltree::{Document, Node, NodeId, ParsingOptions};
+use roxmltree::{Node, NodeId};
 
-use crate::error::{OsimError, Result};
+use crate::error::Result;
 use crate::function::{Function, function_property};
 use crate::kinematics::{AxisMotion, JointKinematics, Tree, TreeError};
 use crate::model::{
@@ -27,8 +27,8 @@ mod curves;
 mod wraps;
 
 use crate::xml::{
-    Source, child, child_text, component_path, elements, last_segment, name_of, resolve_path,
-    set_members, tag,
+    Source, child, child_text, component_path, elements, last_segment, name_of, parse_document,
+    resolve_path, set_members, tag,
 };
 
 /// The path point classes Impulso reads.
@@ -61,19 +61,7 @@ struct Builder<'a, 'input> {
 
 /// Parses the text of an `.osim` file.
 pub(crate) fn parse_model(text: &str, path: &Path) -> Result<Model> {
-    let options = ParsingOptions {
-        allow_dtd: true,
-        ..ParsingOptions::default()
-    };
-    let doc = Document::parse_with_options(text, options).map_err(|e| {
-        let pos = e.pos();
-        OsimError::Xml {
-            path: path.to_path_buf(),
-            line: pos.row,
-            column: pos.col,
-            message: e.to_string(),
-        }
-    })?;
+    let doc = parse_document(text, path)?;
     let src = Source::new(&doc, path);
     let root = doc.root_element();
     let version = root

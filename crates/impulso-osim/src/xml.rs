@@ -7,6 +7,24 @@ use roxmltree::{Document, Node};
 
 use crate::error::{OsimError, Result};
 
+/// Parses XML text (DTDs allowed, as OpenSim's files may carry one); a syntax error names
+/// `path`, line and column.
+pub(crate) fn parse_document<'input>(text: &'input str, path: &Path) -> Result<Document<'input>> {
+    let options = roxmltree::ParsingOptions {
+        allow_dtd: true,
+        ..roxmltree::ParsingOptions::default()
+    };
+    Document::parse_with_options(text, options).map_err(|e| {
+        let pos = e.pos();
+        OsimError::Xml {
+            path: path.to_path_buf(),
+            line: pos.row,
+            column: pos.col,
+            message: e.to_string(),
+        }
+    })
+}
+
 /// A parsed document and the file it came from, to locate errors.
 pub(crate) struct Source<'a, 'input> {
     pub doc: &'a Document<'input>,

@@ -474,40 +474,30 @@ mod tests {
         );
         let rigid = dir.path().join("rigid.osim");
         std::fs::write(&rigid, edited).unwrap();
-        let e = exec(&[
-            "subject",
-            "new",
-            "--model",
-            path(&rigid),
-            "--dofs",
-            "ankle_angle_r",
-            "--muscles",
-            "soleus_r,tibant_r",
-            "-o",
-            path(&dir.path().join("x.json")),
-        ])
-        .unwrap_err();
-        let e = format!("{e:#}");
+        let new_rigid = |curves: &[&str]| {
+            let mut args = vec![
+                "subject",
+                "new",
+                "--model",
+                path(&rigid),
+                "--dofs",
+                "ankle_angle_r",
+                "--muscles",
+                "soleus_r,tibant_r",
+                "-o",
+            ];
+            let x = dir.path().join("x.json");
+            args.push(path(&x));
+            args.extend(curves);
+            exec(&args)
+        };
+        let e = format!("{:#}", new_rigid(&[]).unwrap_err());
         assert!(
             e.contains("tibant_r") && e.contains("RigidTendonMuscle"),
             "{e}"
         );
         // Given explicitly, the curves need no class of their own.
-        exec(&[
-            "subject",
-            "new",
-            "--model",
-            path(&rigid),
-            "--dofs",
-            "ankle_angle_r",
-            "--muscles",
-            "soleus_r,tibant_r",
-            "--curves",
-            "millard2012",
-            "-o",
-            path(&dir.path().join("x.json")),
-        ])
-        .unwrap();
+        new_rigid(&["--curves", "millard2012"]).unwrap();
     }
 
     /// The user's path: a subject from gait2392, checked, then run EMG-driven and XP-driven

@@ -48,6 +48,29 @@ fn walk_fields() -> Fields {
     ]
 }
 
+/// The walk's envelopes cut after their first 99 samples (0.98 s): EMG short of the trial.
+fn short_envelopes(dir: &Path) -> PathBuf {
+    let csv = std::fs::read_to_string(root().join(WALK).join("emg_walk_envelopes.csv")).unwrap();
+    let path = dir.join("short.csv");
+    std::fs::write(
+        &path,
+        csv.lines().take(100).collect::<Vec<_>>().join("\n") + "\n",
+    )
+    .unwrap();
+    path
+}
+
+/// The walk's manifest with field `key` replaced by the absolute path `value`.
+fn walk_with(dir: &Path, name: &str, key: &str, value: &Path) -> PathBuf {
+    let mut f = walk_fields();
+    f.retain(|(k, _)| *k != key);
+    let path = manifest(dir, name, &f);
+    let mut text = std::fs::read_to_string(&path).unwrap();
+    text.insert_str(1, &format!("\"{key}\": \"{}\", ", value.display()));
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
 /// A small subject of the scaled model: three knee/ankle muscles, two DOFs.
 fn subject(dir: &Path) -> PathBuf {
     let path = dir.join("subject.json");
@@ -186,15 +209,7 @@ fn bad_manifests_name_the_file_and_field() {
         );
     let bad_xml = dir.path().join("grf_bad.xml");
     std::fs::write(&bad_xml, xml).unwrap();
-    let mut f = walk_fields();
-    f.retain(|(k, _)| *k != "external_loads");
-    let mut text = std::fs::read_to_string(manifest(dir.path(), "body.json", &f)).unwrap();
-    text.insert_str(
-        1,
-        &format!("\"external_loads\": \"{}\", ", bad_xml.display()),
-    );
-    let m = dir.path().join("body.json");
-    std::fs::write(&m, text).unwrap();
+    let m = walk_with(dir.path(), "body.json", "external_loads", &bad_xml);
     let e = calibrate_error(&subject, dir.path(), m.to_str().unwrap());
     assert!(
         e.contains("grf_bad.xml")
@@ -203,16 +218,7 @@ fn bad_manifests_name_the_file_and_field() {
         "{e}"
     );
     // EMG that stops before the trial ends.
-    let csv = std::fs::read_to_string(root().join(WALK).join("emg_walk_envelopes.csv")).unwrap();
-    let short: Vec<&str> = csv.lines().take(100).collect();
-    let short_csv = dir.path().join("short.csv");
-    std::fs::write(&short_csv, short.join("\n") + "\n").unwrap();
-    let mut f = walk_fields();
-    f.retain(|(k, _)| *k != "emg");
-    let mut text = std::fs::read_to_string(manifest(dir.path(), "emg.json", &f)).unwrap();
-    text.insert_str(1, &format!("\"emg\": \"{}\", ", short_csv.display()));
-    let m = dir.path().join("emg.json");
-    std::fs::write(&m, text).unwrap();
+    let m = walk_with(dir.path(), "emg.json", "emg", &short_envelopes(dir.path()));
     let e = calibrate_error(&subject, dir.path(), m.to_str().unwrap());
     assert!(
         e.contains("short.csv") && e.contains("field 'time'") && e.contains("covers"),
@@ -232,39 +238,24 @@ fn run_takes_a_manifest_and_refuses_emg_that_does_not_cover_the_trial() {
     let dir = tempfile::tempdir().unwrap();
     let subject = subject(dir.path());
     let walk = manifest(dir.path(), "walk.json", &walk_fields());
-    let envelopes = root().join(WALK).join("emg_walk_envelopes.csv");
-    let out = impulso(&[
-        "run",
-        "--subject",
-        subject.to_str().unwrap(),
-        "--trial",
-        walk.to_str().unwrap(),
-        "--emg",
-        envelopes.to_str().unwrap(),
-        "-o",
-        dir.path().join("out").to_str().unwrap(),
-    ]);
+    let run = |emg: &Path, out: &str| {
+        impulso(&[
+            "run",
+            "--subject",
+            subject.to_str().unwrap(),
+            "--trial",
+            walk.to_str().unwrap(),
+            "--emg",
+            emg.to_str().unwrap(),
+            "-o",
+            dir.path().join(out).to_str().unwrap(),
+        ])
+    };
+    let out = run(&root().join(WALK).join("emg_walk_envelopes.csv"), "out");
     assert!(out.status.success(), "{}", stderr(&out));
     // The stances come from the right foot's force of the ExternalLoads.
     assert!(stdout(&out).contains("over 2 stances"), "{}", stdout(&out));
-    let csv = std::fs::read_to_string(&envelopes).unwrap();
-    let short_csv = dir.path().join("short.csv");
-    std::fs::write(
-        &short_csv,
-        csv.lines().take(100).collect::<Vec<_>>().join("\n") + "\n",
-    )
-    .unwrap();
-    let out = impulso(&[
-        "run",
-        "--subject",
-        subject.to_str().unwrap(),
-        "--trial",
-        walk.to_str().unwrap(),
-        "--emg",
-        short_csv.to_str().unwrap(),
-        "-o",
-        dir.path().join("out2").to_str().unwrap(),
-    ]);
+    let out = run(&short_envelopes(dir.path()), "out2");
     assert!(!out.status.success());
     let e = stderr(&out);
     assert!(e.contains("short.csv") && e.contains("field 'time'"), "{e}");

@@ -8,20 +8,13 @@ use impulso_hill::{
     CurveSet, CurveShape, MILLARD_MIN_DAMPING, Millard2012Parameters, Mtu, MtuOptions,
     MtuParameters, Status, TendonModel,
 };
-use impulso_io::csv::{Table, parse_table};
+use impulso_io::csv::{Table, read_table};
 
 use crate::common::fixtures;
 
-/// A fixture table without its `#` comment line.
+/// A fixture table (its `#` comment line is skipped).
 fn table(file: &str) -> Table {
-    let path = fixtures().join("hill").join(file);
-    let text = std::fs::read_to_string(&path).unwrap();
-    let body: String = text
-        .lines()
-        .filter(|l| !l.starts_with('#'))
-        .map(|l| format!("{l}\n"))
-        .collect();
-    parse_table(&body, &path).unwrap()
+    read_table(fixtures().join("hill").join(file)).unwrap()
 }
 
 /// The muscles as OpenSim holds them: γ = 0, strength 1, the file's damping, a rigid tendon

@@ -121,7 +121,6 @@ fn a_rajagopal_subject_has_its_wrapped_muscles_and_matches_opensim_along_the_wal
 #[test]
 fn the_scaled_subjects_model_curves_are_opensims_millard2012() {
     use impulso_hill::{Mtu, MtuOptions, MtuParameters, TendonModel};
-    use impulso_io::csv::parse_table;
     use impulso_model::{CurveChoice, SubjectCurves, curves_from_osim};
 
     let model =
@@ -163,14 +162,8 @@ fn the_scaled_subjects_model_curves_are_opensims_millard2012() {
             Mtu::new(params, set, options).unwrap()
         })
         .collect();
-    let path = fixtures().join("hill/millard2012_equilibrium_subject_scaled_walk.csv");
-    let body: String = std::fs::read_to_string(&path)
-        .unwrap()
-        .lines()
-        .filter(|l| !l.starts_with('#'))
-        .map(|l| format!("{l}\n"))
-        .collect();
-    let t = parse_table(&body, &path).unwrap();
+    let t = read_table(fixtures().join("hill/millard2012_equilibrium_subject_scaled_walk.csv"))
+        .unwrap();
     let muscle = t.text_column("name").unwrap();
     let col = |c: &str| t.column(c).unwrap();
     let (a, lmt, lm, ft) = (

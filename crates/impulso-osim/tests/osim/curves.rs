@@ -2,7 +2,7 @@
 //! the values OpenSim 4.6 reports for them (`fixtures/hill/millard2012_params_*.csv`, written
 //! by OpenSim), the Thelen2003 ones of gait2392, defaults, and the all-or-none rule.
 
-use impulso_io::csv::parse_table;
+use impulso_io::csv::read_table;
 use impulso_osim::{Millard2012Properties, Model, MuscleCurves, Thelen2003Properties};
 
 use crate::{fixtures, gait2392_model};
@@ -15,14 +15,7 @@ fn scaled_subject() -> Model {
 #[test]
 fn millard_properties_are_those_opensim_reads() {
     let model = scaled_subject();
-    let path = fixtures().join("hill/millard2012_params_subject_scaled_walk.csv");
-    let text = std::fs::read_to_string(&path).unwrap();
-    let body: String = text
-        .lines()
-        .filter(|l| !l.starts_with('#'))
-        .map(|l| format!("{l}\n"))
-        .collect();
-    let t = parse_table(&body, &path).unwrap();
+    let t = read_table(fixtures().join("hill/millard2012_params_subject_scaled_walk.csv")).unwrap();
     let names = t.text_column("name").unwrap();
     assert_eq!(names.len(), 40);
     for (i, name) in names.iter().enumerate() {
