@@ -16,13 +16,15 @@ const USAGE: &str = "\
 usage: cargo xtask <task> [options]
 
 tasks:
-  validate [--quick] [--write-baseline REASON]
+  validate [--quick] [--write-baseline REASON] [--dataset ceinmsrt06|rajagopal-walk|all]
         run the paper's validation on the bundled fixtures; results under
         target/validation/ (report.html, summary.json, tables, figures)
         --quick: reduced calibration budget, 6 validation stances per task,
                  checked against fixtures/validation-baseline.json (CI)
         --write-baseline REASON: with --quick, move the baseline to this
                  run's figures, recording why
+        --dataset: ceinmsrt06 (the CEINMS-RT subject), rajagopal-walk (the
+                 scaled Rajagopal subject, two-fold) or all (default)
   bench [options]
         run the criterion benchmarks, summarise, save or compare baselines
         (cargo xtask bench --help)

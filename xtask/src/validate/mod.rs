@@ -30,6 +30,7 @@ mod paper;
 mod peers;
 mod pipeline;
 mod plot;
+mod rajagopal;
 mod report;
 mod summary;
 mod synergies;
@@ -75,16 +76,22 @@ pub fn progress(label: &str, done: usize, total: usize) {
     }
 }
 
-const OPTIONS: &str = "options: --quick, --write-baseline REASON (with --quick)";
+const OPTIONS: &str = "options: --quick, --write-baseline REASON (with --quick), --dataset \
+                       ceinmsrt06|rajagopal-walk|all (default all)";
 
 /// Runs the validation.
 pub fn run(args: &[String]) -> Result<()> {
     let mut mode = Mode::Full;
     let mut write_baseline: Option<String> = None;
+    let mut dataset = "all".to_string();
     let mut args = args.iter();
     while let Some(arg) = args.next() {
         match arg.as_str() {
             "--quick" => mode = Mode::Quick,
+            "--dataset" => match args.next().map(String::as_str) {
+                Some(d @ ("ceinmsrt06" | "rajagopal-walk" | "all")) => dataset = d.to_string(),
+                _ => bail!("validate: --dataset takes ceinmsrt06, rajagopal-walk or all"),
+            },
             "--write-baseline" => match args.next() {
                 Some(reason) if !reason.trim().is_empty() => write_baseline = Some(reason.clone()),
                 _ => bail!("validate: --write-baseline needs the reason the figures move"),
@@ -94,6 +101,13 @@ pub fn run(args: &[String]) -> Result<()> {
     }
     if write_baseline.is_some() && mode != Mode::Quick {
         bail!("validate: the baseline holds the figures of a quick run: add --quick");
+    }
+    // The scaled Rajagopal subject (issue 17; its own module), before the CEINMS-RT one.
+    if dataset != "ceinmsrt06" {
+        println!("{}", rajagopal::run(mode)?);
+        if dataset == "rajagopal-walk" {
+            return Ok(());
+        }
     }
     let root = data::root();
     let out = root.join("target/validation");
