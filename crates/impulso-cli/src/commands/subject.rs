@@ -299,11 +299,11 @@ fn summarise(subject: &Subject, out: &mut impl std::io::Write) -> Result<()> {
     let curves = match &subject.curves {
         SubjectCurves::Points(_) => "point sets (CEINMS's unless edited)".to_string(),
         SubjectCurves::Thelen2003(p) => format!(
-            "OpenSim Thelen2003 ({} MTU(s) with their own properties)",
+            "OpenSim Thelen2003 ({} MTU(s) differ from the shared properties)",
             p.mtus.len()
         ),
         SubjectCurves::Millard2012(p) => format!(
-            "OpenSim Millard2012 ({} MTU(s) with their own properties)",
+            "OpenSim Millard2012 ({} MTU(s) differ from the shared properties)",
             p.mtus.len()
         ),
     };

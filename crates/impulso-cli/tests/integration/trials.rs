@@ -71,21 +71,24 @@ fn walk_with(dir: &Path, name: &str, key: &str, value: &Path) -> PathBuf {
     path
 }
 
+/// `impulso subject new` on the scaled model with these DOFs (and muscles, if any).
+fn subject_new(path: &Path, dofs: &str, muscles: Option<&str>) -> std::process::Output {
+    let mut args = vec!["subject", "new", "--model", MODEL, "--dofs", dofs];
+    if let Some(m) = muscles {
+        args.extend(["--muscles", m]);
+    }
+    args.extend(["-o", path.to_str().unwrap()]);
+    impulso(&args)
+}
+
 /// A small subject of the scaled model: three knee/ankle muscles, two DOFs.
 fn subject(dir: &Path) -> PathBuf {
     let path = dir.join("subject.json");
-    let out = impulso(&[
-        "subject",
-        "new",
-        "--model",
-        MODEL,
-        "--dofs",
+    let out = subject_new(
+        &path,
         "knee_angle_r,ankle_angle_r",
-        "--muscles",
-        "vaslat_r,gasmed_r,soleus_r",
-        "-o",
-        path.to_str().unwrap(),
-    ]);
+        Some("vaslat_r,gasmed_r,soleus_r"),
+    );
     assert!(out.status.success(), "{}", stderr(&out));
     path
 }
@@ -135,16 +138,7 @@ fn a_manifest_and_explicit_files_calibrate_the_scaled_subject_on_its_id_dofs() {
         "{text}"
     );
     // The coupled coordinate is refused as a DOF, pointing at the one it follows.
-    let out = impulso(&[
-        "subject",
-        "new",
-        "--model",
-        MODEL,
-        "--dofs",
-        "knee_angle_r_beta",
-        "-o",
-        dir.path().join("x.json").to_str().unwrap(),
-    ]);
+    let out = subject_new(&dir.path().join("x.json"), "knee_angle_r_beta", None);
     assert!(!out.status.success());
     let err = stderr(&out);
     assert!(
