@@ -14,6 +14,8 @@ repository root:
 * `grf_walk.xml`: the ExternalLoads setup, unchanged;
 * `emg_walk_envelopes.csv`: every 20th sample (100 Hz) of the distribution's envelopes.
 
+`emg_mapping.json` beside them is written by hand: channel → MTUs as the data's README pairs them.
+
 It is the record of how fixtures/rajagopal-walk/ was made; nothing in the build runs it.
 """
 import sys

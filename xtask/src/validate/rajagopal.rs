@@ -37,37 +37,14 @@ const DOFS: [&str; 5] = [
     "ankle_angle_r",
 ];
 
-/// Channel → MTUs, as the distribution's own validation scripts pair them (its README).
-const CHANNELS: [(&str, &[&str]); 10] = [
-    ("SOL", &["soleus_r"]),
-    ("GAS", &["gaslat_r", "gasmed_r"]),
-    ("TA", &["tibant_r"]),
-    ("MH", &["semimem_r", "semiten_r"]),
-    ("BF", &["bflh_r"]),
-    ("VL", &["vaslat_r"]),
-    ("VM", &["vasmed_r"]),
-    ("RF", &["recfem_r"]),
-    ("GMAX", &["glmax1_r", "glmax2_r", "glmax3_r"]),
-    ("GMED", &["glmed1_r", "glmed2_r", "glmed3_r"]),
-];
-
 /// Seconds simulated before the calibration stance and not scored.
 const LEAD_IN: f64 = 0.25;
 
+/// Channel → MTUs as the distribution's own validation scripts pair them (its README):
+/// `fixtures/rajagopal-walk/emg_mapping.json`, the file users pass to `--emg-mapping`.
 fn mapping() -> Result<EmgMapping> {
-    let mtus: Vec<String> = CHANNELS
-        .iter()
-        .flat_map(|(channel, mtus)| {
-            mtus.iter().map(move |m| {
-                format!(
-                    r#"{{"mtu": "{m}", "channels": [{{"channel": "{channel}", "weight": 1}}]}}"#
-                )
-            })
-        })
-        .collect();
-    Ok(EmgMapping::from_json(&format!(
-        r#"{{"mtus": [{}]}}"#,
-        mtus.join(", ")
+    Ok(EmgMapping::from_json(include_str!(
+        "../../../fixtures/rajagopal-walk/emg_mapping.json"
     ))?)
 }
 
@@ -219,12 +196,12 @@ fn report(subject: &Subject, fit_seconds: f64, folds: &[Fold], mode: Mode) -> Re
         t,
         "Subject: {} MTUs, DOFs {}, its own curves (Millard2012), kinematics fitted from the \
          exact wrapped paths in {fit_seconds:.1} s. EMG: the distribution's 10 envelopes \
-         (100 Hz), {} MTUs driven, the others passive. Calibration: SPEC §9's parameters on one \
+         (100 Hz, fixtures/rajagopal-walk/emg_mapping.json), {} MTUs driven, the others passive. Calibration: SPEC §9's parameters on one \
          right stance ({} evaluations); validation: open loop over the whole trial, scored on \
          the other stance (out of sample).\n",
         subject.mtus.len(),
         subject.dofs.join(", "),
-        CHANNELS.iter().map(|(_, m)| m.len()).sum::<usize>(),
+        mapping()?.mtus.len(),
         mode.pick(4_000, 30_000)
     )?;
     writeln!(t, "| fold | DOF | R² | NRMSD |\n|---|---|---|---|")?;
