@@ -156,8 +156,10 @@
 #![deny(missing_docs)]
 
 mod constraint;
+pub mod curves;
 pub mod error;
 mod evaluator;
+pub mod external_loads;
 mod function;
 mod kinematics;
 mod model;
@@ -168,8 +170,10 @@ mod spatial;
 mod wrap;
 mod xml;
 
+pub use curves::{CurveShape, Millard2012Properties, MuscleCurves, Thelen2003Properties};
 pub use error::{OsimError, Result};
 pub use evaluator::{MtuEvaluator, MtuFrame};
+pub use external_loads::{ExternalForce, ExternalLoads};
 pub use model::{
     Coordinate, Joint, Model, MotionType, Muscle, PathPoint, PathPointKind, WrapObject,
 };

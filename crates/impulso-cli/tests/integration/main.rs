@@ -7,6 +7,7 @@ mod hybrid;
 mod mutation;
 mod primitives;
 mod robustness;
+mod trials;
 
 use std::path::PathBuf;
 use std::process::{Command, Output};
