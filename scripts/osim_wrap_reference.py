@@ -24,7 +24,11 @@ and -x); 500 random knee/ankle/hip poses each, the wrapped muscle's length and m
 `wraps` (1 when OpenSim's path holds the tangent points). Likewise ellipsoid_hybrid_all,
 ellipsoid_midpoint_minus_x, ellipsoid_axial_minus_x (.osim and _random.csv): a rotated
 WrapEllipsoid (0.04 0.06 0.03) by each PathWrap method, quadrant all or -x
-(`python scripts/osim_wrap_reference.py --surfaces` writes only these and the spheres). Also
+(`python scripts/osim_wrap_reference.py --surfaces` writes only these, the spheres and the
+torus). And torus.osim with torus_random.csv: a model built here (a link on a pin about ground
+z, coordinate theta; two WrapTorus on ground, quadrant all and +y) whose four muscles pass
+through, outside, across the tube and (+y) over the ring, at 1000 random poses: q_theta,
+L_<muscle>, MA_<muscle>__theta and W_<muscle> (1 when OpenSim's path holds tangent points). Also
 fixtures/rajagopal-walk/grf_walk_vy.mot: the time and the two vertical forces of
 rajagopal-walk/grf_walk.mot, every 10th row, unchanged text (for `impulso stances --foot`).
 
@@ -266,6 +270,71 @@ SURFACES = [
 ]
 
 
+TORUS_MUSCLES = [
+    # name, origin (ground), insertion (link), torus
+    ("through", (-0.15, 0.0, 0.01), (0.0, 0.09, 0.0), "ring"),
+    ("outside", (-0.15, 0.07, 0.03), (0.0, 0.1, 0.03), "ring"),
+    ("across", (-0.15, -0.05, 0.05), (0.0, 0.03, 0.06), "ring"),
+    ("upper", (-0.15, 0.02, -0.04), (0.0, 0.08, 0.04), "ring_y"),
+]
+
+
+def torus_reference():
+    """torus.osim (built with OpenSim's API) and torus_random.csv."""
+    model = osim.Model()
+    model.setName("torus")
+    ground = model.getGround()
+    link = osim.Body("link", 1.0, osim.Vec3(0), osim.Inertia(0.01, 0.01, 0.01))
+    model.addBody(link)
+    pin = osim.PinJoint("pin", ground, osim.Vec3(0.15, 0, 0), osim.Vec3(0.3, 0, 0), link, osim.Vec3(0), osim.Vec3(0))
+    theta = pin.upd_coordinates(0)
+    theta.setName("theta")
+    theta.setRangeMin(-1.6)
+    theta.setRangeMax(1.6)
+    model.addJoint(pin)
+    # The tori's axis (their z) near ground x; centre circle 0.05 m, tube 0.015 m.
+    for name, quadrant in [("ring", "all"), ("ring_y", "+y")]:
+        torus = osim.WrapTorus()
+        torus.setName(name)
+        torus.set_inner_radius(0.015)
+        torus.set_outer_radius(0.05)
+        torus.set_xyz_body_rotation(osim.Vec3(0.2, math.pi / 2, 0.1))
+        torus.set_quadrant(quadrant)
+        ground.addWrapObject(torus)
+    for name, origin, insertion, ring in TORUS_MUSCLES:
+        muscle = osim.Thelen2003Muscle(name, 100.0, 0.1, 0.1, 0.0)
+        muscle.addNewPathPoint(f"{name}_origin", ground, osim.Vec3(*origin))
+        muscle.addNewPathPoint(f"{name}_insertion", link, osim.Vec3(*insertion))
+        model.addForce(muscle)
+        muscle.updGeometryPath().addPathWrap(ground.getWrapObject(ring))
+    model.finalizeConnections()
+    path = os.path.join(OUT, "torus.osim")
+    model.printToXML(path)
+    model = osim.Model(path)
+    state = model.initSystem()
+    theta = model.getCoordinateSet().get("theta")
+    muscles = [model.getMuscles().get(m[0]) for m in TORUS_MUSCLES]
+    rng = random.Random(SEED + 40)
+    rows = []
+    for _ in range(N_RANDOM):
+        q = round(rng.uniform(theta.getRangeMin(), theta.getRangeMax()), 6)
+        theta.setValue(state, q, False)
+        model.realizePosition(state)
+        lengths = [m.getLength(state) for m in muscles]
+        arms = [m.computeMomentArm(state, theta) for m in muscles]
+        wraps = [int(m.getGeometryPath().getCurrentPath(state).getSize() > 2) for m in muscles]
+        rows.append([repr(q)] + [g(x) for x in lengths] + [g(x) for x in arms] + [str(w) for w in wraps])
+    names = [m[0] for m in TORUS_MUSCLES]
+    header = ["q_theta"] + [f"L_{n}" for n in names] + [f"MA_{n}__theta" for n in names] + [f"W_{n}" for n in names]
+    csv_path = os.path.join(OUT, "torus_random.csv")
+    with open(csv_path, "w") as f:
+        f.write(",".join(header) + "\n")
+        for row in rows:
+            f.write(",".join(row) + "\n")
+    wrapped = [sum(int(r[1 + 2 * len(names) + k]) for r in rows) for k in range(len(names))]
+    print(f"{csv_path}: {len(rows)} poses, wrapped {dict(zip(names, wrapped))}")
+
+
 def leg(name):
     return name.endswith("_r")
 
@@ -274,11 +343,13 @@ def main():
     osim.Logger.setLevelString("error")
     if sys.argv[1:] == ["--surfaces"]:
         surface_references(SURFACES)
+        torus_reference()
         return
     shared = sys.argv[1] if len(sys.argv) > 1 else os.path.join(ROOT, "..", "shared", "data")
     os.makedirs(OUT, exist_ok=True)
     trim_grf(shared)
     surface_references(SURFACES)
+    torus_reference()
     models = [
         ("Rajagopal2016", os.path.join(shared, "opensim-models/Models/Rajagopal/Rajagopal2016.osim")),
         ("subject_scaled_walk", os.path.join(shared, "rajagopal-walk/subject_scaled_walk.osim")),

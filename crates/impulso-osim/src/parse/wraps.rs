@@ -12,6 +12,7 @@ use crate::wrap::cylinder::Cylinder;
 use crate::wrap::ellipsoid::Ellipsoid;
 use crate::wrap::path::PreparedWrap;
 use crate::wrap::sphere::Sphere;
+use crate::wrap::torus::Torus;
 use crate::wrap::{CompiledWrapObject, Method, Surface, parse_quadrant};
 use crate::xml::{child, child_text, component_path, last_segment, name_of, set_members, tag};
 
@@ -138,6 +139,7 @@ impl Builder<'_, '_> {
                     .fixed_child(node, "dimensions", &what, [0.05; 3])?
                     .into(),
             })),
+            "WrapTorus" => Some(Surface::Torus(self.torus(node, &what)?)),
             _ => None,
         };
         Ok((
@@ -154,6 +156,20 @@ impl Builder<'_, '_> {
                 active: self.src.bool_child(node, "active", &what, true)?,
             },
         ))
+    }
+
+    /// A `WrapTorus`'s radii (OpenSim's defaults 0.01 and 0.05 m), the outer larger.
+    fn torus(&self, node: Node<'_, '_>, what: &str) -> Result<Torus> {
+        let inner = self.src.number_child(node, "inner_radius", what, 0.01)?;
+        let outer = self.src.number_child(node, "outer_radius", what, 0.05)?;
+        if outer <= inner {
+            let at = child(node, "outer_radius").unwrap_or(node);
+            return Err(self.src.error(
+                at,
+                format!("{what}: <outer_radius> {outer} must exceed <inner_radius> {inner}"),
+            ));
+        }
+        Ok(Torus { inner, outer })
     }
 
     /// The PathWraps of a muscle's `GeometryPath` with `n_points` path points: the object

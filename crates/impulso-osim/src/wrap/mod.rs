@@ -1,8 +1,9 @@
 //! Wrap objects and the wrapping of muscle paths over them, as OpenSim 4.6 computes them.
 //!
 //! * [`cylinder`]: `WrapCylinder::wrapLine`; [`sphere`]: `WrapSphere::wrapLine`;
-//!   [`ellipsoid`]: `WrapEllipsoid::wrapLine` with the PathWrap's method (tori are not computed
-//!   yet);
+//!   [`ellipsoid`]: `WrapEllipsoid::wrapLine` with the PathWrap's method; [`torus`]:
+//!   `WrapTorus::wrapLine` (a cylinder on the centre circle's point nearest the segment,
+//!   found by [`lmdif1`], OpenSim's MINPACK `lmdif`);
 //! * [`path`]: `GeometryPath::applyWrapObjects` — every PathWrap of a path in turn, each
 //!   trying every segment of its range and keeping the mandatory wrap or the one that
 //!   lengthens the path least, with up to 8 passes over the PathWraps while the path length
@@ -10,13 +11,16 @@
 
 pub(crate) mod cylinder;
 pub(crate) mod ellipsoid;
+pub(crate) mod lmdif1;
 pub(crate) mod path;
 pub(crate) mod sphere;
+pub(crate) mod torus;
 
 use crate::spatial::{Transform, Vec3};
 use cylinder::Cylinder;
 use ellipsoid::Ellipsoid;
 use sphere::Sphere;
+use torus::Torus;
 
 /// `SimmMacros`' `ROUNDOFF_ERROR` (of `EQUAL_WITHIN_ERROR`).
 pub(crate) const ROUNDOFF_ERROR: f64 = 2e-13;
@@ -79,6 +83,8 @@ pub(crate) enum Surface {
     Sphere(Sphere),
     /// `WrapEllipsoid`.
     Ellipsoid(Ellipsoid),
+    /// `WrapTorus`.
+    Torus(Torus),
 }
 
 /// A wrap object ready for evaluation.
@@ -119,6 +125,7 @@ impl CompiledWrapObject {
             Surface::Cylinder(c) => c.wrap_line(&q1, &q2, self.quadrant, single),
             Surface::Sphere(s) => s.wrap_line(&q1, &q2, self.quadrant),
             Surface::Ellipsoid(e) => e.wrap_line(&q1, &q2, self.quadrant, method),
+            Surface::Torus(t) => t.wrap_line(&q1, &q2, self.quadrant, single),
         };
         let wrapped = wrapped.map(|w| Wrapped {
             r1: x_gw.apply(&w.r1),
