@@ -225,14 +225,7 @@ pub fn subject_from_osim(
     for name in candidates {
         model.muscle(&name)?;
         let spans = model.spanned_coordinates(&name)?;
-        let unsupported = model
-            .muscles_with_unsupported_wrapping()
-            .into_iter()
-            .find(|(m, _)| *m == name)
-            .map(|(_, objects)| objects.join(", "));
-        let reason = if let Some(objects) = unsupported {
-            Some(format!("wraps over {objects} (tori are not supported yet)"))
-        } else if !(1..=4).contains(&spans.len()) {
+        let reason = if !(1..=4).contains(&spans.len()) {
             Some(format!(
                 "spans {} coordinates (1 to 4 are supported)",
                 spans.len()

@@ -73,22 +73,6 @@ pub enum OsimError {
         available: String,
     },
 
-    /// Paths that wrap over surfaces Impulso does not compute yet (`WrapTorus`; cylinders,
-    /// spheres and ellipsoids are computed): refused rather than return lengths that ignore
-    /// the surfaces.
-    #[error(
-        "{}: wrapping over tori is not supported yet (cylinders, spheres and ellipsoids are); these muscle paths use them: {listing}",
-        path.display()
-    )]
-    WrappingNotSupported {
-        /// The model file.
-        path: PathBuf,
-        /// `muscle (wrap objects)` entries, `; ` separated.
-        listing: String,
-        /// The muscles concerned.
-        muscles: Vec<String>,
-    },
-
     /// A muscle path that cannot be evaluated: an unsupported joint or path type on its way
     /// to ground, or a body that no joint connects to ground.
     #[error("{}: muscle '{muscle}': {reason}", path.display())]

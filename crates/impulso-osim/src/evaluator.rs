@@ -219,7 +219,6 @@ impl MtuEvaluator {
             .iter()
             .map(|c| model.require_coordinate(c.as_ref()))
             .collect::<Result<Vec<_>>>()?;
-        refuse_unsupported_surfaces(model, &muscle_indices)?;
         let unsupported = |m: usize, reason: String| OsimError::UnsupportedPath {
             path: model.path.clone(),
             muscle: model.muscles[m].name.clone(),
@@ -656,40 +655,6 @@ impl MtuEvaluator {
         }
         Ok(())
     }
-}
-
-/// Refuses paths over wrap objects whose surface Impulso does not compute, naming every
-/// muscle and those objects.
-fn refuse_unsupported_surfaces(model: &Model, muscles: &[usize]) -> Result<()> {
-    let mut listing = Vec::new();
-    let mut refused = Vec::new();
-    for &m in muscles {
-        let objects: Vec<String> = model.paths[m]
-            .wraps
-            .iter()
-            .filter(|w| model.wraps[w.object].surface.is_none())
-            .map(|w| {
-                let o = &model.wrap_objects[w.object];
-                format!("{} '{}'", o.class, o.name)
-            })
-            .collect();
-        if !objects.is_empty() {
-            listing.push(format!(
-                "{} ({})",
-                model.muscles[m].name,
-                objects.join(", ")
-            ));
-            refused.push(model.muscles[m].name.clone());
-        }
-    }
-    if refused.is_empty() {
-        return Ok(());
-    }
-    Err(OsimError::WrappingNotSupported {
-        path: model.path.clone(),
-        listing: listing.join("; "),
-        muscles: refused,
-    })
 }
 
 /// The results of one [`MtuEvaluator::evaluate`]: borrowed from the evaluator until the next

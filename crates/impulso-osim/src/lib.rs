@@ -22,13 +22,11 @@
 //!   parameters [`MuscleParameters`] (validated) and the `GeometryPath` of `PathPoint`,
 //!   `ConditionalPathPoint` and `MovingPathPoint`s;
 //! * wrap objects (`WrapCylinder`, `WrapSphere`, `WrapEllipsoid`, `WrapTorus`) and the
-//!   PathWraps of each path; cylinders, spheres and ellipsoids are wrapped over exactly as
-//!   OpenSim 4.6 does (`crate::wrap`: on Rajagopal2016, its scaled walking subject and
-//!   RajagopalLaiUhlrich2023 every right-leg muscle, and on arm26 every muscle, matches
-//!   `getLength` and `computeMomentArm` to the 0.5 nm of the references at 4000 random poses
-//!   and along the walk). A path over a torus is an error
-//!   ([`OsimError::WrappingNotSupported`]) naming every muscle concerned and its wrap objects,
-//!   never a length that ignores the surfaces;
+//!   PathWraps of each path, wrapped over exactly as OpenSim 4.6 does (`crate::wrap`: on
+//!   Rajagopal2016, its scaled walking subject and RajagopalLaiUhlrich2023 every right-leg
+//!   muscle, and on arm26 every muscle, matches `getLength` and `computeMomentArm` to the
+//!   0.5 nm of the references at 4000 random poses and along the walk; spheres, ellipsoids
+//!   and tori likewise on test models);
 //! * `CoordinateCouplerConstraint`s: the coordinate a coupler drives follows the one it
 //!   follows ([`Model::apply_couplers`], [`motion::Motion`]) and moment arms about that one
 //!   include its share, as OpenSim's `computeMomentArm`.

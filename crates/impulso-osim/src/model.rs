@@ -108,8 +108,7 @@ pub struct Muscle {
     pub wrap_objects: Vec<String>,
 }
 
-/// A wrap object: `WrapCylinder`, `WrapSphere`, `WrapEllipsoid` (computed), `WrapTorus` (read;
-/// a path over it is refused, [`OsimError::WrappingNotSupported`]).
+/// A wrap object: `WrapCylinder`, `WrapSphere`, `WrapEllipsoid` or `WrapTorus` (all computed).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct WrapObject {
     /// Name.
@@ -330,24 +329,6 @@ impl Model {
         crate::constraint::apply(&self.couplers, q);
     }
 
-    /// The muscles whose paths wrap over objects Impulso does not compute yet (tori), with
-    /// those objects: [`Model::evaluator`] refuses them.
-    pub fn muscles_with_unsupported_wrapping(&self) -> Vec<(&str, Vec<&str>)> {
-        self.muscles
-            .iter()
-            .zip(&self.paths)
-            .filter_map(|(m, p)| {
-                let objects: Vec<&str> = p
-                    .wraps
-                    .iter()
-                    .filter(|w| self.wraps[w.object].surface.is_none())
-                    .map(|w| self.wrap_objects[w.object].name.as_str())
-                    .collect();
-                (!objects.is_empty()).then_some((m.name.as_str(), objects))
-            })
-            .collect()
-    }
-
     /// What was read but is ignored in computations (constraints, non-muscle path
     /// actuators, …), one sentence each.
     pub fn notes(&self) -> &[String] {
@@ -371,8 +352,7 @@ impl Model {
 
     /// Prepares the evaluation of the lengths of `muscles` and of their moment arms about
     /// `coordinates` (names or OpenSim paths; either list may be empty). Fails when a name is
-    /// unknown, or when a muscle's path wraps over a surface Impulso does not compute yet
-    /// (a torus) or cannot be placed (unsupported joint or path type, body not connected to
+    /// unknown, or when a muscle's path cannot be placed (unsupported joint or path type, body not connected to
     /// ground).
     pub fn evaluator<M: AsRef<str>, C: AsRef<str>>(
         &self,

@@ -22,8 +22,8 @@ use impulso_osim::{MotionType, PathPointKind};
 /// * `fit --model MODEL.osim -o kinematics.json`: from the exact path computation of the model,
 ///   on a grid over the DOFs each muscle spans;
 /// * `fit --muscle-analysis X_MuscleAnalysis_Length.sto --coordinates IK.mot -o kinematics.json`:
-///   from OpenSim MuscleAnalysis results of a trial (for models with wrap surfaces Impulso
-///   does not compute: tori);
+///   from OpenSim MuscleAnalysis results of a trial (for models whose paths Impulso cannot
+///   compute: joints or path types it does not read);
 /// * `eval kinematics.json --coordinates IK.mot -o DIR`: MuscleAnalysis-style files, as
 ///   `impulso mtu` writes them;
 /// * `import-ceinms-rt SplineCoeff/ -o kinematics.json`: CEINMS-RT coefficient files.
@@ -75,7 +75,7 @@ struct FitArgs {
     #[arg(short = 'o', long = "output")]
     output: PathBuf,
     /// Muscles, comma separated (default: every muscle of the model that spans 1 to 4
-    /// independent coordinates, but those over tori).
+    /// independent coordinates).
     #[arg(long, value_delimiter = ',')]
     muscles: Vec<String>,
     /// Intervals per coordinate (model fits).
@@ -305,17 +305,9 @@ fn fit_model(model_path: &Path, args: &FitArgs) -> Result<()> {
     }
     let muscles: Vec<String> = if args.muscles.is_empty() {
         let mut chosen = Vec::new();
-        let unsupported = model.muscles_with_unsupported_wrapping();
         for m in model.muscles() {
             let spans = model.spanned_coordinates(&m.name)?.len();
-            if let Some((_, objects)) = unsupported.iter().find(|(u, _)| *u == m.name) {
-                writeln!(
-                    err,
-                    "warning: {} wraps over {} (tori are not supported yet), skipped",
-                    m.name,
-                    objects.join(", ")
-                )?;
-            } else if !(1..=4).contains(&spans) {
+            if !(1..=4).contains(&spans) {
                 writeln!(
                     err,
                     "warning: {} spans {spans} coordinates (1 to 4 are supported), skipped",

@@ -19,9 +19,8 @@ use impulso_osim::{Model, MotionType, motion::Motion};
 /// inDegrees=yes; coordinates missing from the motion keep the model's default value, and
 /// locked ones are held at it (as OpenSim does); both are reported; coordinates a
 /// CoordinateCouplerConstraint drives (Rajagopal's patellae) are computed from the one they
-/// follow when missing. Paths over wrap cylinders, spheres and ellipsoids are computed as
-/// OpenSim does; those over tori are not supported yet: they are named and skipped (an error
-/// if asked for with --muscles).
+/// follow when missing. Paths over wrap cylinders, spheres, ellipsoids and tori are computed
+/// as OpenSim does.
 ///
 /// `impulso mtu params --model MODEL.osim [--json]` lists the muscle parameters instead.
 #[derive(Debug, clap::Args)]
@@ -50,7 +49,7 @@ struct LengthArgs {
     /// file is written (docs/reliability.md).
     #[arg(short = 'o', long = "output", required = true)]
     output: Option<PathBuf>,
-    /// Muscles, comma separated (default: every muscle of the model, but those over tori).
+    /// Muscles, comma separated (default: every muscle of the model).
     #[arg(long, value_delimiter = ',')]
     muscles: Vec<String>,
     /// Coordinates to write moment arms about, comma separated (default: every coordinate the
@@ -110,23 +109,7 @@ fn run_lengths(args: LengthArgs) -> Result<()> {
         writeln!(err, "note: {}: {note}", model_path.display())?;
     }
 
-    let mut muscles = chosen_muscles(&model, &args.muscles)?;
-    if args.muscles.is_empty() {
-        let wrapping = model.muscles_with_unsupported_wrapping();
-        if !wrapping.is_empty() {
-            let listing: Vec<String> = wrapping
-                .iter()
-                .map(|(m, w)| format!("{m} ({})", w.join(", ")))
-                .collect();
-            writeln!(
-                err,
-                "warning: {} muscle(s) wrap over tori, which are not supported yet; they are skipped: {}",
-                wrapping.len(),
-                listing.join("; ")
-            )?;
-            muscles.retain(|m| !wrapping.iter().any(|(w, _)| w == m));
-        }
-    }
+    let muscles = chosen_muscles(&model, &args.muscles)?;
     if muscles.is_empty() {
         bail!("{}: no muscle to compute", model_path.display());
     }
@@ -446,7 +429,7 @@ mod tests {
     }
 
     #[test]
-    fn wrapped_paths_are_computed_and_tori_skipped_by_default_and_refused_by_name() {
+    fn wrapped_paths_are_computed_over_cylinders_and_tori() {
         let dir = tempfile::tempdir().unwrap();
         let cylinder = fixtures().join("osim/joints_and_functions.osim");
         // The same model with its wrap cylinder made a torus.
@@ -489,32 +472,24 @@ mod tests {
                 .names()
                 .to_vec()
         };
+        let every = [
+            "hip_knee",
+            "ankle_toe",
+            "arm_chain",
+            "planar",
+            "to_block",
+            "wrapped",
+        ];
         run_with(&cylinder, None).unwrap();
-        assert_eq!(
-            names(),
-            [
-                "hip_knee",
-                "ankle_toe",
-                "arm_chain",
-                "planar",
-                "to_block",
-                "wrapped"
-            ]
-        );
+        assert_eq!(names(), every);
         // 'slide' is translational: kept in metres although the file says inDegrees=yes.
         let slide =
             impulso_io::read_storage(out.join("trial_MuscleAnalysis_MomentArm_slide.sto")).unwrap();
         assert!(slide.series.column("ankle_toe").unwrap()[0] != 0.0);
         run_with(&torus, None).unwrap();
-        assert_eq!(
-            names(),
-            ["hip_knee", "ankle_toe", "arm_chain", "planar", "to_block"]
-        );
-        let err = format!("{:#}", run_with(&torus, Some("wrapped")).unwrap_err());
-        assert!(
-            err.contains("not supported yet") && err.contains("wrapped (WrapTorus 'calf')"),
-            "{err}"
-        );
+        assert_eq!(names(), every);
+        run_with(&torus, Some("wrapped")).unwrap();
+        assert_eq!(names(), ["wrapped"]);
     }
 
     #[test]

@@ -49,7 +49,7 @@ struct NewArgs {
     #[arg(long, value_delimiter = ',')]
     dofs: Vec<String>,
     /// The muscles, comma separated (default: gait2392's 34 right-leg MTUs, or every muscle
-    /// that spans one of the DOFs, but those over tori).
+    /// that spans one of the DOFs).
     #[arg(long, value_delimiter = ',')]
     muscles: Vec<String>,
     /// The tendon model.

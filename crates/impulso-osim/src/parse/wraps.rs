@@ -89,14 +89,7 @@ impl Builder<'_, '_> {
             ));
         }
         let Some((_, dimensions)) = WRAP_CLASSES.iter().find(|(c, _)| *c == class) else {
-            let known: Vec<&str> = WRAP_CLASSES.iter().map(|(c, _)| *c).collect();
-            return Err(self.src.error(
-                node,
-                format!(
-                    "{what}: unknown wrap object class '{class}' (OpenSim 4.6 has {})",
-                    known.join(", ")
-                ),
-            ));
+            return Err(self.unknown_wrap_class(node, &what));
         };
         for field in *dimensions {
             let Some(at) = child(node, field) else {
@@ -126,21 +119,21 @@ impl Builder<'_, '_> {
             )
         })?;
         let surface = match class {
-            "WrapCylinder" => Some(Surface::Cylinder(Cylinder {
+            "WrapCylinder" => Surface::Cylinder(Cylinder {
                 radius: self.src.number_child(node, "radius", &what, 1.0)?,
                 length: self.src.number_child(node, "length", &what, 1.0)?,
-            })),
-            "WrapSphere" => Some(Surface::Sphere(Sphere {
+            }),
+            "WrapSphere" => Surface::Sphere(Sphere {
                 radius: self.src.number_child(node, "radius", &what, 0.05)?,
-            })),
-            "WrapEllipsoid" => Some(Surface::Ellipsoid(Ellipsoid {
+            }),
+            "WrapEllipsoid" => Surface::Ellipsoid(Ellipsoid {
                 radii: self
                     .src
                     .fixed_child(node, "dimensions", &what, [0.05; 3])?
                     .into(),
-            })),
-            "WrapTorus" => Some(Surface::Torus(self.torus(node, &what)?)),
-            _ => None,
+            }),
+            "WrapTorus" => Surface::Torus(self.torus(node, &what)?),
+            _ => return Err(self.unknown_wrap_class(node, &what)),
         };
         Ok((
             WrapObject {
@@ -156,6 +149,19 @@ impl Builder<'_, '_> {
                 active: self.src.bool_child(node, "active", &what, true)?,
             },
         ))
+    }
+
+    /// The error for a wrap object of none of OpenSim 4.6's classes.
+    fn unknown_wrap_class(&self, node: Node<'_, '_>, what: &str) -> crate::error::OsimError {
+        let class = tag(node);
+        let known: Vec<&str> = WRAP_CLASSES.iter().map(|(c, _)| *c).collect();
+        self.src.error(
+            node,
+            format!(
+                "{what}: unknown wrap object class '{class}' (OpenSim 4.6 has {})",
+                known.join(", ")
+            ),
+        )
     }
 
     /// A `WrapTorus`'s radii (OpenSim's defaults 0.01 and 0.05 m), the outer larger.

@@ -94,9 +94,8 @@ pub(crate) struct CompiledWrapObject {
     pub body: usize,
     /// `X_BW`: the object's frame in its body (`xyz_body_rotation`, `translation`).
     pub frame: Transform,
-    /// Its shape, `None` for the classes Impulso does not compute (the class is in
-    /// [`crate::model::WrapObject`]).
-    pub surface: Option<Surface>,
+    /// Its shape.
+    pub surface: Surface,
     /// `quadrant`: `(axis, sign)` of a constrained object, `None` for `all`.
     pub quadrant: Option<(usize, i8)>,
     /// `active`: an inactive object never wraps.
@@ -115,13 +114,10 @@ impl CompiledWrapObject {
         single: bool,
         method: Method,
     ) -> (Action, Option<Wrapped>) {
-        let Some(surface) = &self.surface else {
-            return (Action::NoWrap, None);
-        };
         let rt = x_gw.r.transpose();
         let local = |p: &Vec3| rt * (p - x_gw.p);
         let (q1, q2) = (local(p1), local(p2));
-        let (action, wrapped) = match surface {
+        let (action, wrapped) = match &self.surface {
             Surface::Cylinder(c) => c.wrap_line(&q1, &q2, self.quadrant, single),
             Surface::Sphere(s) => s.wrap_line(&q1, &q2, self.quadrant),
             Surface::Ellipsoid(e) => e.wrap_line(&q1, &q2, self.quadrant, method),

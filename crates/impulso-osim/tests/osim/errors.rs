@@ -135,7 +135,7 @@ const PATH_WRAP: &str =
     "<PathWrap name=\"w\"><socket_wrap_object>calf_cyl</socket_wrap_object></PathWrap>";
 
 #[test]
-fn wrapping_over_tori_is_refused_by_name() {
+fn every_wrap_class_is_read_and_computed() {
     let text = with_wrap(
         "<WrapTorus name=\"calf_tor\"><inner_radius>0.01</inner_radius><outer_radius>0.05</outer_radius></WrapTorus>",
         "<PathWrap name=\"w\"><wrap_object>calf_tor</wrap_object></PathWrap>",
@@ -152,18 +152,11 @@ fn wrapping_over_tori_is_refused_by_name() {
         model.muscles_with_wrapping(),
         vec![("soleus_r", &["calf_tor".to_string()][..])]
     );
-    let err = model
+    let mut evaluator = model
         .evaluator(&["tib_ant_r", "soleus_r"], &["ankle_angle_r"])
-        .unwrap_err();
-    let message = err.to_string();
-    assert!(
-        matches!(&err, OsimError::WrappingNotSupported { muscles, .. } if muscles == &["soleus_r"])
-    );
-    assert!(
-        message.contains("soleus_r (WrapTorus 'calf_tor')"),
-        "{message}"
-    );
-    assert!(model.evaluator(&["tib_ant_r"], &["ankle_angle_r"]).is_ok());
+        .unwrap();
+    let frame = evaluator.evaluate(&model.default_coordinates()).unwrap();
+    assert!(frame.length(1).is_finite() && frame.length(1) > 0.0);
     // A cylinder and an ellipsoid (by each method) are computed.
     let model = Model::parse(&with_wrap(CYLINDER, PATH_WRAP), "wrap.osim").unwrap();
     assert!(model.evaluator(&["soleus_r"], &["ankle_angle_r"]).is_ok());
@@ -208,6 +201,13 @@ fn bad_wrap_objects_and_path_wraps_are_clear_errors() {
                 "",
             ),
             "wrap object 'e': <dimensions> must hold 3 numbers, found 2",
+        ),
+        (
+            with_wrap(
+                "<WrapTorus name=\"t\"><inner_radius>0.05</inner_radius><outer_radius>0.05</outer_radius></WrapTorus>",
+                "",
+            ),
+            "wrap object 't': <outer_radius> 0.05 must exceed <inner_radius> 0.05",
         ),
         (
             with_wrap(CYLINDER, &PATH_WRAP.replace("calf_cyl", "nowhere")),
