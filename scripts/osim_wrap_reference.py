@@ -26,8 +26,9 @@ ellipsoid_midpoint_minus_x, ellipsoid_axial_minus_x (.osim and _random.csv): a r
 WrapEllipsoid (0.04 0.06 0.03) by each PathWrap method, quadrant all or -x
 (`python scripts/osim_wrap_reference.py --surfaces` writes only these, the spheres and the
 torus). And torus.osim with torus_random.csv: a model built here (a link on a pin about ground
-z, coordinate theta; two WrapTorus on ground, quadrant all and +y) whose four muscles pass
-through, outside, across the tube and (+y) over the ring, at 1000 random poses: q_theta,
+z, coordinate theta; two WrapTorus on ground, quadrant all and +y) whose five muscles pass
+through, outside, across the tube, (+y) over the ring, and (three points: two segments in the
+ring's range) outside it again, at 1000 random poses: q_theta,
 L_<muscle>, MA_<muscle>__theta and W_<muscle> (1 when OpenSim's path holds tangent points). Also
 fixtures/rajagopal-walk/grf_walk_vy.mot: the time and the two vertical forces of
 rajagopal-walk/grf_walk.mot, every 10th row, unchanged text (for `impulso stances --foot`).
@@ -276,6 +277,8 @@ TORUS_MUSCLES = [
     ("outside", (-0.15, 0.07, 0.03), (0.0, 0.1, 0.03), "ring"),
     ("across", (-0.15, -0.05, 0.05), (0.0, 0.03, 0.06), "ring"),
     ("upper", (-0.15, 0.02, -0.04), (0.0, 0.08, 0.04), "ring_y"),
+    # Three points, two segments in the ring's range (a via point on ground before the ring).
+    ("bent", (-0.15, 0.07, 0.03), (0.0, 0.1, 0.03), "ring", (-0.06, 0.03, 0.01)),
 ]
 
 
@@ -301,9 +304,11 @@ def torus_reference():
         torus.set_xyz_body_rotation(osim.Vec3(0.2, math.pi / 2, 0.1))
         torus.set_quadrant(quadrant)
         ground.addWrapObject(torus)
-    for name, origin, insertion, ring in TORUS_MUSCLES:
+    for name, origin, insertion, ring, *via in TORUS_MUSCLES:
         muscle = osim.Thelen2003Muscle(name, 100.0, 0.1, 0.1, 0.0)
         muscle.addNewPathPoint(f"{name}_origin", ground, osim.Vec3(*origin))
+        for k, point in enumerate(via):
+            muscle.addNewPathPoint(f"{name}_via{k}", ground, osim.Vec3(*point))
         muscle.addNewPathPoint(f"{name}_insertion", link, osim.Vec3(*insertion))
         model.addForce(muscle)
         muscle.updGeometryPath().addPathWrap(ground.getWrapObject(ring))

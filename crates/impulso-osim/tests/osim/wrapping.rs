@@ -372,16 +372,16 @@ fn ellipsoid_paths_match_opensim_by_each_method() {
 }
 
 /// Paths over `WrapTorus` (`fixtures/osim/wrap/torus.osim`, built by the reference script): a
-/// link on a pin (`theta`) and four two-point muscles from ground over a ring of tube radius
-/// 0.015 m and centre-circle radius 0.05 m, through its hole, outside it, across its tube
-/// (quadrant all) and over a second ring of quadrant +y, at 1000 random poses, with the
-/// issue's tolerances. OpenSim's closest point of the centre circle comes from its loose
+/// link on a pin (`theta`) and five muscles from ground over a ring of tube radius 0.015 m and
+/// centre-circle radius 0.05 m: of two points through its hole, outside it, across its tube
+/// (quadrant all) and over a second ring of quadrant +y, and of three points (two segments in
+/// the range) outside it; at 1000 random poses, with the tolerances. OpenSim's closest point of the centre circle comes from its loose
 /// `lmdif` (ftol = xtol = 1e-4), which Impulso runs step by step as OpenSim does.
 #[test]
 fn torus_paths_match_opensim() {
     let csv = "torus_random.csv";
     let table = read_table(fixtures().join("osim/wrap").join(csv)).unwrap();
-    for muscle in ["through", "outside", "across", "upper"] {
+    for muscle in ["through", "outside", "across", "upper", "bent"] {
         let wraps = table.column(&format!("W_{muscle}")).unwrap();
         let wrapped = wraps.iter().filter(|&&w| w == 1.0).count();
         println!(
