@@ -1,8 +1,9 @@
 //! Wrap objects and the wrapping of muscle paths over them, as OpenSim 4.6 computes them.
 //!
 //! * [`cylinder`]: `WrapCylinder::wrapLine`; [`sphere`]: `WrapSphere::wrapLine`;
-//!   [`ellipsoid`]: `WrapEllipsoid::wrapLine` with the PathWrap's method (tori are not computed
-//!   yet);
+//!   [`ellipsoid`]: `WrapEllipsoid::wrapLine` with the PathWrap's method; [`torus`]:
+//!   `WrapTorus::wrapLine` (a cylinder on the centre circle's point nearest the segment,
+//!   found by [`lmdif1`], OpenSim's MINPACK `lmdif`);
 //! * [`path`]: `GeometryPath::applyWrapObjects` — every PathWrap of a path in turn, each
 //!   trying every segment of its range and keeping the mandatory wrap or the one that
 //!   lengthens the path least, with up to 8 passes over the PathWraps while the path length
@@ -10,13 +11,16 @@
 
 pub(crate) mod cylinder;
 pub(crate) mod ellipsoid;
+pub(crate) mod lmdif1;
 pub(crate) mod path;
 pub(crate) mod sphere;
+pub(crate) mod torus;
 
 use crate::spatial::{Transform, Vec3};
 use cylinder::Cylinder;
 use ellipsoid::Ellipsoid;
 use sphere::Sphere;
+use torus::Torus;
 
 /// `SimmMacros`' `ROUNDOFF_ERROR` (of `EQUAL_WITHIN_ERROR`).
 pub(crate) const ROUNDOFF_ERROR: f64 = 2e-13;
@@ -79,6 +83,8 @@ pub(crate) enum Surface {
     Sphere(Sphere),
     /// `WrapEllipsoid`.
     Ellipsoid(Ellipsoid),
+    /// `WrapTorus`.
+    Torus(Torus),
 }
 
 /// A wrap object ready for evaluation.
@@ -88,9 +94,8 @@ pub(crate) struct CompiledWrapObject {
     pub body: usize,
     /// `X_BW`: the object's frame in its body (`xyz_body_rotation`, `translation`).
     pub frame: Transform,
-    /// Its shape, `None` for the classes Impulso does not compute (the class is in
-    /// [`crate::model::WrapObject`]).
-    pub surface: Option<Surface>,
+    /// Its shape.
+    pub surface: Surface,
     /// `quadrant`: `(axis, sign)` of a constrained object, `None` for `all`.
     pub quadrant: Option<(usize, i8)>,
     /// `active`: an inactive object never wraps.
@@ -109,16 +114,14 @@ impl CompiledWrapObject {
         single: bool,
         method: Method,
     ) -> (Action, Option<Wrapped>) {
-        let Some(surface) = &self.surface else {
-            return (Action::NoWrap, None);
-        };
         let rt = x_gw.r.transpose();
         let local = |p: &Vec3| rt * (p - x_gw.p);
         let (q1, q2) = (local(p1), local(p2));
-        let (action, wrapped) = match surface {
+        let (action, wrapped) = match &self.surface {
             Surface::Cylinder(c) => c.wrap_line(&q1, &q2, self.quadrant, single),
             Surface::Sphere(s) => s.wrap_line(&q1, &q2, self.quadrant),
             Surface::Ellipsoid(e) => e.wrap_line(&q1, &q2, self.quadrant, method),
+            Surface::Torus(t) => t.wrap_line(&q1, &q2, self.quadrant, single),
         };
         let wrapped = wrapped.map(|w| Wrapped {
             r1: x_gw.apply(&w.r1),
