@@ -61,12 +61,15 @@ pub struct FrameSolution {
 const DERIVATIVE_STEP: f64 = 1e-7;
 /// Gauss–Newton steps at most per frame.
 const MAX_ITERATIONS: usize = 60;
-/// Coordinate-descent sweeps at most per step.
-const MAX_SWEEPS: usize = 60;
+/// Coordinate-descent sweeps at most per step. The step need not solve its model exactly (it
+/// is kept only if the true objective decreases): more sweeps cost more than the Gauss–Newton
+/// steps they save (on CEINMS's synthesised run, 6 sweeps take 0.73 ms a frame, 60 take 1.4 ms,
+/// for the same objectives to 1e-4).
+const MAX_SWEEPS: usize = 6;
 /// Relative decrease below which the solve stops.
-const RELATIVE_DECREASE: f64 = 1e-13;
-/// The excitations of the synthesised MTUs the solve restarts from after the warm start.
-const RESTARTS: [f64; 2] = [0.0, 0.5];
+const RELATIVE_DECREASE: f64 = 1e-9;
+/// The excitation of the synthesised MTUs the solve restarts from after the warm start.
+const RESTART_EXCITATION: f64 = 0.0;
 
 /// The per-frame minimiser; its buffers are sized once, so a solve allocates nothing.
 #[derive(Debug, Clone)]
@@ -120,10 +123,20 @@ impl FrameSolver {
         force: &mut [f64],
         residual: &mut [f64],
     ) -> f64 {
-        let d = residual.len();
         for (i, (f, &e)) in force.iter_mut().zip(x).enumerate() {
             *f = forces.force(i, e);
         }
+        Self::objective_with_forces(problem, x, force, residual)
+    }
+
+    /// The objective at `x` whose free MTUs exert `force` (residuals written into `residual`).
+    fn objective_with_forces(
+        problem: &FrameProblem<'_>,
+        x: &[f64],
+        force: &[f64],
+        residual: &mut [f64],
+    ) -> f64 {
+        let d = residual.len();
         for (j, r) in residual.iter_mut().enumerate() {
             let moment = problem.arms[j..]
                 .iter()
@@ -196,14 +209,15 @@ impl FrameSolver {
         let mut iterations = self.descend(problem, forces, x, &mut f, &mut evaluations);
         // The objective is not convex (each force is a non-linear function of its excitation
         // through the activation curve), so a descent can stop in a local minimum: descend
-        // again from the synthesised MTUs at rest and at half excitation (the adjusted ones at
-        // their EMG) and keep the lowest. Without synthesised MTUs both are the EMG start.
+        // again from the synthesised MTUs at rest (the adjusted ones at their EMG) and keep the
+        // lower (on CEINMS's synthesised run this removes every frame where the warm start alone
+        // ended above CEINMS's annealing). Without synthesised MTUs that is the EMG start.
         self.best.copy_from_slice(x);
         let mut best = f;
         let synthesised = problem.tracked.iter().any(Option::is_none);
-        for rest in RESTARTS.into_iter().filter(|_| synthesised) {
+        if synthesised {
             for (e, t) in x.iter_mut().zip(problem.tracked) {
-                *e = t.map_or(rest, |t| t.clamp(0.0, 1.0));
+                *e = t.map_or(RESTART_EXCITATION, |t| t.clamp(0.0, 1.0));
             }
             let mut g = Self::evaluate(problem, forces, x, &mut self.force, &mut self.residual);
             evaluations += n;
@@ -239,36 +253,46 @@ impl FrameSolver {
         let mut mu = 0.0;
         let mut iterations = 0;
         while iterations < MAX_ITERATIONS {
-            // Jacobian of the moments by one-sided differences, inward at the bounds.
+            // Jacobian of the moments by one-sided differences, inward at the bounds. A
+            // synthesised MTU at rest gets its column only when a step may move it
+            // (`model_step`): most of them stay at rest, and the slope costs a force evaluation.
             for (i, &xi) in x.iter().enumerate() {
-                let h = if xi + DERIVATIVE_STEP <= 1.0 {
-                    DERIVATIVE_STEP
+                if problem.tracked[i].is_none() && xi == 0.0 {
+                    self.slope[i] = f64::NAN;
+                    self.jacobian[i * d..(i + 1) * d].fill(0.0);
                 } else {
-                    -DERIVATIVE_STEP
-                };
-                let slope = (forces.force(i, xi + h) - self.force[i]) / h;
-                self.slope[i] = slope;
-                let arms = &problem.arms[i * d..(i + 1) * d];
-                for (jac, arm) in self.jacobian[i * d..(i + 1) * d].iter_mut().zip(arms) {
-                    *jac = arm * slope;
+                    self.set_slope(problem, forces, i, xi);
+                    *evaluations += 1;
                 }
             }
-            *evaluations += n;
             if mu == 0.0 {
                 let scale = self.jacobian.iter().map(|v| v * v).sum::<f64>() / n.max(1) as f64;
                 mu = 1e-6 * (w.alpha * scale + w.beta).max(f64::MIN_POSITIVE);
             }
             let mut improved = false;
             for _ in 0..12 {
-                self.model_step(problem, x, mu);
-                let g = Self::evaluate(
+                self.model_step(problem, forces, x, mu, evaluations);
+                // Only the MTUs the step moved need their force again.
+                for (i, ((f, &y), (&xi, &fx))) in self
+                    .trial_force
+                    .iter_mut()
+                    .zip(&self.trial)
+                    .zip(x.iter().zip(&self.force))
+                    .enumerate()
+                {
+                    *f = if y == xi {
+                        fx
+                    } else {
+                        *evaluations += 1;
+                        forces.force(i, y)
+                    };
+                }
+                let g = Self::objective_with_forces(
                     problem,
-                    forces,
                     &self.trial,
-                    &mut self.trial_force,
+                    &self.trial_force,
                     &mut self.model,
                 );
-                *evaluations += n;
                 if g < *f {
                     let decrease = *f - g;
                     x.copy_from_slice(&self.trial);
@@ -289,9 +313,39 @@ impl FrameSolver {
         iterations
     }
 
+    /// The slope of free MTU `i`'s force at `xi` by a one-sided difference (inward at the
+    /// upper bound), and its Jacobian column.
+    fn set_slope(
+        &mut self,
+        problem: &FrameProblem<'_>,
+        forces: &impl FrameForces,
+        i: usize,
+        xi: f64,
+    ) {
+        let d = self.dofs;
+        let h = if xi + DERIVATIVE_STEP <= 1.0 {
+            DERIVATIVE_STEP
+        } else {
+            -DERIVATIVE_STEP
+        };
+        let slope = (forces.force(i, xi + h) - self.force[i]) / h;
+        self.slope[i] = slope;
+        let arms = &problem.arms[i * d..(i + 1) * d];
+        for (jac, arm) in self.jacobian[i * d..(i + 1) * d].iter_mut().zip(arms) {
+            *jac = arm * slope;
+        }
+    }
+
     /// Minimises the convex model `α‖r + J(y − x)‖² + β‖y‖² + γ Σ|y_i − ê_i| + μ‖y − x‖²`
     /// over the box by cyclic coordinate descent, into `self.trial`.
-    fn model_step(&mut self, problem: &FrameProblem<'_>, x: &[f64], mu: f64) {
+    fn model_step(
+        &mut self,
+        problem: &FrameProblem<'_>,
+        forces: &impl FrameForces,
+        x: &[f64],
+        mu: f64,
+        evaluations: &mut usize,
+    ) {
         let d = self.dofs;
         let w = problem.weights;
         self.trial.copy_from_slice(x);
@@ -300,6 +354,21 @@ impl FrameSolver {
         for _ in 0..MAX_SWEEPS {
             let mut largest = 0.0f64;
             for (i, &xi) in x.iter().enumerate() {
+                if self.slope[i].is_nan() {
+                    // A synthesised MTU at rest (x = y = 0, no |·| term): the force grows with
+                    // the excitation, so the model's minimum in this coordinate is 0 whatever
+                    // the slope when the moment errors do not ask for its moments.
+                    let pull: f64 = problem.arms[i * d..(i + 1) * d]
+                        .iter()
+                        .zip(&self.model)
+                        .map(|(a, m)| a * m)
+                        .sum();
+                    if pull >= 0.0 {
+                        continue;
+                    }
+                    self.set_slope(problem, forces, i, xi);
+                    *evaluations += 1;
+                }
                 let col = &self.jacobian[i * d..(i + 1) * d];
                 let yi = self.trial[i];
                 // Residual without coordinate i's step.
@@ -336,7 +405,7 @@ impl FrameSolver {
                     largest = largest.max(change.abs());
                 }
             }
-            if largest < 1e-13 {
+            if largest < 1e-10 {
                 break;
             }
         }
