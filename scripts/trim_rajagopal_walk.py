@@ -12,7 +12,9 @@ repository root:
 * `id_walk.sto`: every frame, the time, the right-leg moments and knee_angle_r_beta_force;
 * `grf_walk.mot`: every 10th sample (200 Hz), the time and both feet's force vectors;
 * `grf_walk.xml`: the ExternalLoads setup, unchanged;
-* `emg_walk_envelopes.csv`: every 20th sample (100 Hz) of the distribution's envelopes.
+* `emg_walk_envelopes.csv`: every 20th sample (100 Hz) of the distribution's envelopes;
+* `emg_walk_raw_2000Hz.csv`: the 10 raw EMG channels (2 kHz, A/D counts), unchanged (the
+  envelope pipeline needs every sample; 240 kB).
 
 `emg_mapping.json` beside them is written by hand: channel → MTUs as the data's README pairs them.
 
@@ -51,6 +53,8 @@ def main(shared: Path):
     lines = (source / "emg_walk_envelopes_pipeline.csv").read_text().splitlines()
     comments = [l for l in lines if l.startswith("#")]
     data = [l for l in lines if not l.startswith("#")]
+    raw = "emg_walk_raw_2000Hz.csv"
+    (out / raw).write_text((source / raw).read_text())
     (out / "emg_walk_envelopes.csv").write_text(
         "\n".join(comments + [data[0]] + data[1::20]) + "\n")
 

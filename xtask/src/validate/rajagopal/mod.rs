@@ -1,12 +1,12 @@
 //! `cargo xtask validate --dataset rajagopal-walk` (issue 17, item 4, first part): the scaled
 //! Rajagopal subject (`fixtures/osim/wrap/subject_scaled_walk.osim`, its own Millard2012
 //! curves, its 40 right-leg MTUs, 5 DOFs) on its walking trial (`fixtures/rajagopal-walk/`),
-//! EMG-driven by the distribution's envelopes, with a two-fold validation over the trial's two
+//! EMG-driven by envelopes of its raw EMG, with a two-fold validation over the trial's two
 //! right stances: calibrate on one stance, run open loop over the whole trial, score the other
 //! (and the reverse). Writes `target/validation-rajagopal-walk/report.md`.
 //!
-//! Not yet here (issue 17 item 4): envelopes from the raw 2 kHz EMG, the XP-driven model
-//! (synergies, primitives, modules), the paper's tables and figures, `summary.json`.
+//! The EMG is the raw 2 kHz recording through `impulso-signal`'s envelope pipeline
+//! ([`envelopes`]), compared channel by channel with the envelopes the distribution ships.
 
 use std::fmt::Write as _;
 use std::sync::Arc;
@@ -28,6 +28,8 @@ use impulso_model::{
 use super::Mode;
 use super::data::root;
 
+mod envelopes;
+
 /// The five DOFs (subtalar and mtp are locked in the Rajagopal pipeline's inverse kinematics).
 const DOFS: [&str; 5] = [
     "hip_flexion_r",
@@ -44,7 +46,7 @@ const LEAD_IN: f64 = 0.25;
 /// `fixtures/rajagopal-walk/emg_mapping.json`, the file users pass to `--emg-mapping`.
 fn mapping() -> Result<EmgMapping> {
     Ok(EmgMapping::from_json(include_str!(
-        "../../../fixtures/rajagopal-walk/emg_mapping.json"
+        "../../../../fixtures/rajagopal-walk/emg_mapping.json"
     ))?)
 }
 
@@ -75,14 +77,16 @@ pub fn run(mode: Mode) -> Result<String> {
     let files = TrialFiles {
         angles: dir.join("ik_walk.mot"),
         moments: Some(dir.join("id_walk.sto")),
-        emg: Some(dir.join("emg_walk_envelopes.csv")),
+        emg: None,
         ground_reaction: Some(dir.join("grf_walk.mot")),
         dofs: None,
         channels: None,
         vertical_force: "ground_force_r_vy".into(),
         moment_suffix: "_moment".into(),
     };
-    let trial = load_trial("walk", &files, &StanceDetector::default())?;
+    let mut trial = load_trial("walk", &files, &StanceDetector::default())?;
+    let envelopes = envelopes::from_raw(&dir, trial.angles.time())?;
+    trial.emg = Some(envelopes.series.clone());
     ensure!(
         trial.stances.len() == 2,
         "rajagopal-walk: {} right stances found, 2 expected",
@@ -102,7 +106,7 @@ pub fn run(mode: Mode) -> Result<String> {
         .flat_map(|f| &f.agreement)
         .all(|(_, a)| a.r2.is_finite() && a.nrmsd.is_finite());
     ensure!(finite, "rajagopal-walk: a non-finite R² or NRMSD");
-    let text = report(&subject, fit_seconds, &folds, mode)?;
+    let text = report(&subject, fit_seconds, &envelopes, &folds, mode)?;
     // Beside target/validation/, which the CEINMS-RT run replaces whole.
     let out = root().join("target/validation-rajagopal-walk");
     std::fs::create_dir_all(&out)?;
@@ -185,7 +189,13 @@ fn fold(
     })
 }
 
-fn report(subject: &Subject, fit_seconds: f64, folds: &[Fold], mode: Mode) -> Result<String> {
+fn report(
+    subject: &Subject,
+    fit_seconds: f64,
+    envelopes: &envelopes::Envelopes,
+    folds: &[Fold],
+    mode: Mode,
+) -> Result<String> {
     let mut t = String::new();
     writeln!(
         t,
@@ -195,14 +205,34 @@ fn report(subject: &Subject, fit_seconds: f64, folds: &[Fold], mode: Mode) -> Re
     writeln!(
         t,
         "Subject: {} MTUs, DOFs {}, its own curves (Millard2012), kinematics fitted from the \
-         exact wrapped paths in {fit_seconds:.1} s. EMG: the distribution's 10 envelopes \
-         (100 Hz, fixtures/rajagopal-walk/emg_mapping.json), {} MTUs driven, the others passive. Calibration: SPEC §9's parameters on one \
+         exact wrapped paths in {fit_seconds:.1} s. EMG: the 10 raw 2 kHz channels through \
+         impulso-signal's envelope pipeline (SPEC §3: band-pass 30–450 Hz, rectification, \
+         low-pass 6 Hz, order 4, zero lag; peak-normalised over the trial), mapped as \
+         fixtures/rajagopal-walk/emg_mapping.json: {} MTUs driven, the others passive. Calibration: SPEC §9's parameters on one \
          right stance ({} evaluations); validation: open loop over the whole trial, scored on \
          the other stance (out of sample).\n",
         subject.mtus.len(),
         subject.dofs.join(", "),
         mapping()?.mtus.len(),
         mode.pick(4_000, 30_000)
+    )?;
+    writeln!(
+        t,
+        "Envelopes against the distribution's (its own processing, shipped normalised), \
+         per channel over the whole trial at its 100 Hz samples:\n\n\
+         | channel | r | R² | NRMSD | shipped peak |\n|---|---|---|---|---|"
+    )?;
+    for c in &envelopes.agreement {
+        writeln!(
+            t,
+            "| {} | {:.3} | {:.3} | {:.3} | {:.3} |",
+            c.channel, c.r, c.agreement.r2, c.agreement.nrmsd, c.shipped_peak
+        )?;
+    }
+    writeln!(
+        t,
+        "\nThe shapes agree (r); NRMSD also counts the normalisation, which differs: ours is \
+         each channel's peak over this trial, the shipped one's peak is the value above.\n"
     )?;
     writeln!(t, "| fold | DOF | R² | NRMSD |\n|---|---|---|---|")?;
     for f in folds {
