@@ -455,6 +455,7 @@ mod tests {
             calibration_seconds: CalibrationSeconds { xp: 5.0, emg: 6.0 },
             frame_us: 20.0,
             stances: BTreeMap::new(),
+            rajagopal_walk: None,
         }
     }
 

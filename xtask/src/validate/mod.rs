@@ -103,11 +103,14 @@ pub fn run(args: &[String]) -> Result<()> {
         bail!("validate: the baseline holds the figures of a quick run: add --quick");
     }
     // The scaled Rajagopal subject (issue 17; its own module), before the CEINMS-RT one.
+    let mut rajagopal_walk = None;
     if dataset != "ceinmsrt06" {
-        println!("{}", rajagopal::run(mode)?);
+        let (text, section) = rajagopal::run(mode)?;
+        println!("{text}");
         if dataset == "rajagopal-walk" {
             return Ok(());
         }
+        rajagopal_walk = Some(section);
     }
     let root = data::root();
     let out = root.join("target/validation");
@@ -122,6 +125,7 @@ pub fn run(args: &[String]) -> Result<()> {
     let stances = data::report_split(&tasks, &mut report)?;
     let synergies = synergies::run(&tasks, mode, &mut report)?;
     let mut summary = summary::Summary::new(mode, &synergies, stances);
+    summary.rajagopal_walk = rajagopal_walk;
 
     report.section("The models: subject, drives, calibration");
     let subject = pipeline::generic_subject(&mut report)?;

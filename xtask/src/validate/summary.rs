@@ -71,6 +71,47 @@ pub struct Summary {
     pub frame_us: f64,
     /// `calibration` | `validation` → task → stances.
     pub stances: StanceCounts,
+    /// The scaled Rajagopal subject (issue 17), when `--dataset all` ran it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rajagopal_walk: Option<RajagopalSummary>,
+}
+
+/// One EMG channel of `rajagopal_walk.envelopes`: Impulso's envelope against the shipped one.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EnvelopeSummary {
+    /// Pearson's r.
+    pub r: f64,
+    /// R² (r squared).
+    pub r2: f64,
+    /// NRMSD (of the shipped range; counts the different normalisation).
+    pub nrmsd: f64,
+    /// The shipped envelope's peak over the trial (ours is 1).
+    pub shipped_peak: f64,
+}
+
+/// Mean R² and NRMSD over hip, knee and ankle flexion and both folds.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FlexionMean {
+    /// Mean R².
+    pub r2: f64,
+    /// Mean NRMSD.
+    pub nrmsd: f64,
+}
+
+/// `rajagopal_walk`: the scaled subject's two-fold validation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RajagopalSummary {
+    /// "quick" or "full".
+    pub mode: String,
+    /// channel → envelope agreement.
+    pub envelopes: BTreeMap<String, EnvelopeSummary>,
+    /// Out of sample: `emg` → fold (`calibrate 0 → validate 1`, …) → DOF → agreement with
+    /// inverse dynamics on the validation stance.
+    pub moments: BTreeMap<String, ByTask>,
+    /// `emg` → the mean over hip, knee and ankle flexion and both folds.
+    pub flexion_mean: BTreeMap<String, FlexionMean>,
+    /// fold → calibration wall time, s.
+    pub calibration_seconds: BTreeMap<String, f64>,
 }
 
 impl Summary {
@@ -101,6 +142,7 @@ impl Summary {
             calibration_seconds: CalibrationSeconds::default(),
             frame_us: 0.0,
             stances,
+            rajagopal_walk: None,
         }
     }
 

@@ -27,6 +27,9 @@ use impulso_model::{
 
 use super::Mode;
 use super::data::root;
+use super::paper;
+use super::pipeline::dof_short_names;
+use super::summary::{EnvelopeSummary, FlexionMean, RajagopalSummary};
 
 mod envelopes;
 
@@ -58,10 +61,41 @@ struct Fold {
     objective: (f64, f64),
     /// DOF → out-of-sample agreement on the validation stance.
     agreement: Vec<(String, Agreement)>,
+    /// DOF → in-sample agreement on the calibration stance (the same open-loop run).
+    in_sample: Vec<(String, Agreement)>,
+    /// The calibrated coordinates that ended on a bound, and how many there are in all.
+    at_bound: (Vec<String>, usize),
 }
 
-/// Runs the dataset and writes its report; returns the report's text.
-pub fn run(mode: Mode) -> Result<String> {
+impl Fold {
+    fn label(&self) -> String {
+        format!(
+            "calibrate {} → validate {}",
+            self.calibration, self.validation
+        )
+    }
+}
+
+/// The DOFs the goal averages over.
+const FLEXION: [&str; 3] = ["hip_flexion_r", "knee_angle_r", "ankle_angle_r"];
+
+/// Mean R² and NRMSD over [`FLEXION`] of `scores`.
+fn flexion_mean<'a>(scores: impl Iterator<Item = &'a (String, Agreement)>) -> FlexionMean {
+    let (mut r2, mut nrmsd, mut n) = (0.0, 0.0, 0.0);
+    for (_, a) in scores.filter(|(d, _)| FLEXION.contains(&d.as_str())) {
+        r2 += a.r2;
+        nrmsd += a.nrmsd;
+        n += 1.0;
+    }
+    FlexionMean {
+        r2: r2 / n,
+        nrmsd: nrmsd / n,
+    }
+}
+
+/// Runs the dataset and writes its report and `summary.json` (its `rajagopal_walk` section);
+/// returns the report's text and the section.
+pub fn run(mode: Mode) -> Result<(String, RajagopalSummary)> {
     let dir = root().join("fixtures/rajagopal-walk");
     let started = Instant::now();
     let model =
@@ -107,11 +141,48 @@ pub fn run(mode: Mode) -> Result<String> {
         .all(|(_, a)| a.r2.is_finite() && a.nrmsd.is_finite());
     ensure!(finite, "rajagopal-walk: a non-finite R² or NRMSD");
     let text = report(&subject, fit_seconds, &envelopes, &folds, mode)?;
+    let summary = summarise(&envelopes, &folds, mode);
     // Beside target/validation/, which the CEINMS-RT run replaces whole.
     let out = root().join("target/validation-rajagopal-walk");
     std::fs::create_dir_all(&out)?;
     std::fs::write(out.join("report.md"), &text)?;
-    Ok(text)
+    let json = serde_json::json!({ "rajagopal_walk": &summary });
+    std::fs::write(
+        out.join("summary.json"),
+        serde_json::to_string_pretty(&json)?,
+    )?;
+    Ok((text, summary))
+}
+
+fn summarise(envelopes: &envelopes::Envelopes, folds: &[Fold], mode: Mode) -> RajagopalSummary {
+    let by_fold = folds
+        .iter()
+        .map(|f| (f.label(), f.agreement.iter().cloned().collect()))
+        .collect();
+    RajagopalSummary {
+        mode: mode.name().to_string(),
+        envelopes: envelopes
+            .agreement
+            .iter()
+            .map(|c| {
+                let summary = EnvelopeSummary {
+                    r: c.r,
+                    r2: c.agreement.r2,
+                    nrmsd: c.agreement.nrmsd,
+                    shipped_peak: c.shipped_peak,
+                };
+                (c.channel.clone(), summary)
+            })
+            .collect(),
+        moments: [("emg".to_string(), by_fold)].into_iter().collect(),
+        flexion_mean: [(
+            "emg".to_string(),
+            flexion_mean(folds.iter().flat_map(|f| &f.agreement)),
+        )]
+        .into_iter()
+        .collect(),
+        calibration_seconds: folds.iter().map(|f| (f.label(), f.seconds)).collect(),
+    }
 }
 
 fn fold(
@@ -156,6 +227,12 @@ fn fold(
     let started = Instant::now();
     let outcome = calibration_run.run(&mut RunControl::new())?;
     let seconds = started.elapsed().as_secs_f64();
+    let described = calibration_run.layout().describe(&outcome.best);
+    let at_bound = described
+        .iter()
+        .filter(|c| c.at_bound)
+        .map(|c| c.label.clone())
+        .collect();
     let calibrated = calibration_run
         .layout()
         .calibrated_subject(&outcome.best, subject)?;
@@ -166,26 +243,30 @@ fn fold(
         .as_ref()
         .context("no moments")?
         .select(&subject.dofs)?;
-    let other = trial.stances[validation];
-    let p = time_normalize(&predicted.select(&subject.dofs)?, other, STANCE_POINTS)?;
-    let m = time_normalize(&measured, other, STANCE_POINTS)?;
-    let agreement = subject
-        .dofs
-        .iter()
-        .enumerate()
-        .map(|(d, dof)| {
-            Ok((
-                dof.clone(),
-                Agreement::between(p.column_at(d), m.column_at(d))?,
-            ))
-        })
-        .collect::<Result<Vec<_>>>()?;
+    let predicted = predicted.select(&subject.dofs)?;
+    let score = |stance| -> Result<Vec<(String, Agreement)>> {
+        let p = time_normalize(&predicted, stance, STANCE_POINTS)?;
+        let m = time_normalize(&measured, stance, STANCE_POINTS)?;
+        subject
+            .dofs
+            .iter()
+            .enumerate()
+            .map(|(d, dof)| {
+                Ok((
+                    dof.clone(),
+                    Agreement::between(p.column_at(d), m.column_at(d))?,
+                ))
+            })
+            .collect()
+    };
     Ok(Fold {
         calibration,
         validation,
         seconds,
         objective: (before, outcome.best_value),
-        agreement,
+        agreement: score(trial.stances[validation])?,
+        in_sample: score(stance)?,
+        at_bound: (at_bound, described.len()),
     })
 }
 
@@ -234,39 +315,66 @@ fn report(
         "\nThe shapes agree (r); NRMSD also counts the normalisation, which differs: ours is \
          each channel's peak over this trial, the shipped one's peak is the value above.\n"
     )?;
-    writeln!(t, "| fold | DOF | R² | NRMSD |\n|---|---|---|---|")?;
-    for f in folds {
-        for (dof, a) in &f.agreement {
-            writeln!(
-                t,
-                "| calibrate {} → validate {} | {dof} | {:.3} | {:.3} |",
-                f.calibration, f.validation, a.r2, a.nrmsd
-            )?;
-        }
-    }
-    writeln!(t)?;
-    let flexion = ["hip_flexion_r", "knee_angle_r", "ankle_angle_r"];
-    let (mut r2, mut nrmsd, mut n) = (0.0, 0.0, 0.0);
-    for f in folds {
-        writeln!(
-            t,
-            "Fold {} → {}: objective {:.3} → {:.3} in {:.1} s.",
-            f.calibration, f.validation, f.objective.0, f.objective.1, f.seconds
-        )?;
-        for (dof, a) in &f.agreement {
-            if flexion.contains(&dof.as_str()) {
-                r2 += a.r2;
-                nrmsd += a.nrmsd;
-                n += 1.0;
-            }
-        }
+    let short = dof_short_names(subject);
+    writeln!(
+        t,
+        "Table A4-like (Test 3), EMG-driven moments against inverse dynamics, R²/NRMSD, out of \
+         sample (scored on the stance not calibrated on), in sample (the calibration stance, \
+         same open-loop run) in brackets, next to the paper's EMG-driven fast walking (S1; \
+         S2):\n\n| DOF | calibrate 0 → validate 1 | calibrate 1 → validate 0 | paper |\n\
+         |---|---|---|---|"
+    )?;
+    let cell = |a: &Agreement, b: &Agreement| {
+        format!("{:.2}/{:.2} ({:.2}/{:.2})", a.r2, a.nrmsd, b.r2, b.nrmsd)
+    };
+    for (d, name) in short.iter().enumerate() {
+        let cells: Vec<String> = folds
+            .iter()
+            .map(|f| cell(&f.agreement[d].1, &f.in_sample[d].1))
+            .collect();
+        let published = paper::row(&paper::TABLE_A4, name)
+            .map_or_else(|| "–".to_string(), |r| paper::two(r[0], r[1]));
+        writeln!(t, "| {name} | {} | {published} |", cells.join(" | "))?;
     }
     writeln!(
         t,
-        "\nMean over both folds, hip, knee and ankle flexion: R² {:.3}, NRMSD {:.3} (the \
-         issue's goal: R² ≥ 0.80, NRMSD ≤ 0.15).",
-        r2 / n,
-        nrmsd / n
+        "\nNo Test 2 (XP- against EMG-driven activations) or Test 4 (SD envelopes) here: the \
+         XP-driven model is not built for this subject yet, and each fold has one validation \
+         stance (no SD).\n"
+    )?;
+    for f in folds {
+        writeln!(
+            t,
+            "Fold {} → {}: objective {:.3} → {:.3} in {:.1} s; {} of {} calibrated coordinates \
+             on a bound: {}.",
+            f.calibration,
+            f.validation,
+            f.objective.0,
+            f.objective.1,
+            f.seconds,
+            f.at_bound.0.len(),
+            f.at_bound.1,
+            if f.at_bound.0.is_empty() {
+                "none".to_string()
+            } else {
+                f.at_bound.0.join(", ")
+            }
+        )?;
+    }
+    let out = flexion_mean(folds.iter().flat_map(|f| &f.agreement));
+    let inside = flexion_mean(folds.iter().flat_map(|f| &f.in_sample));
+    writeln!(
+        t,
+        "\nMean over both folds, hip, knee and ankle flexion: out of sample R² {:.3}, NRMSD \
+         {:.3}; in sample R² {:.3}, NRMSD {:.3} (the issue's goal, out of sample: R² ≥ 0.80, \
+         NRMSD ≤ 0.15; the paper's EMG-driven mean over every DOF and task: R² {:.2}, NRMSD \
+         {:.2}).",
+        out.r2,
+        out.nrmsd,
+        inside.r2,
+        inside.nrmsd,
+        paper::MEANS_EMG.2,
+        paper::MEANS_EMG.0
     )?;
     Ok(t)
 }
@@ -274,6 +382,19 @@ fn report(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_goal_averages_hip_knee_and_ankle_flexion_only() {
+        let a = |r2, nrmsd| Agreement { r2, nrmsd };
+        let scores = [
+            ("hip_flexion_r".to_string(), a(0.9, 0.1)),
+            ("hip_adduction_r".to_string(), a(0.0, 0.9)),
+            ("knee_angle_r".to_string(), a(0.6, 0.2)),
+            ("ankle_angle_r".to_string(), a(0.3, 0.3)),
+        ];
+        let m = flexion_mean(scores.iter());
+        assert!((m.r2 - 0.6).abs() < 1e-12 && (m.nrmsd - 0.2).abs() < 1e-12);
+    }
 
     #[test]
     fn every_channel_drives_muscles_of_the_scaled_subject() {
