@@ -105,12 +105,12 @@ pub struct RajagopalSummary {
     pub mode: String,
     /// channel → envelope agreement.
     pub envelopes: BTreeMap<String, EnvelopeSummary>,
-    /// Out of sample: `emg` → fold (`calibrate 0 → validate 1`, …) → DOF → agreement with
+    /// Out of sample: `emg` | `xp` → fold (`calibrate 0 → validate 1`, …) → DOF → agreement with
     /// inverse dynamics on the validation stance.
     pub moments: BTreeMap<String, ByTask>,
-    /// `emg` → the mean over hip, knee and ankle flexion and both folds.
+    /// `emg` | `xp` → the mean over hip, knee and ankle flexion and both folds.
     pub flexion_mean: BTreeMap<String, FlexionMean>,
-    /// fold → calibration wall time, s.
+    /// `emg` | `xp` and fold → calibration wall time, s.
     pub calibration_seconds: BTreeMap<String, f64>,
 }
 

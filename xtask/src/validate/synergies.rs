@@ -5,14 +5,15 @@
 use std::collections::BTreeMap;
 
 use anyhow::{Context, Result};
+use impulso_core::ids::MtuSet;
 use impulso_core::ids::gait2392;
 use impulso_core::normalize::STANCE_POINTS;
-use impulso_nmf::segments::MatrixBuilder;
+use impulso_nmf::segments::{MatrixBuilder, SegmentedMatrix};
 use impulso_nmf::vaf::{DEFAULT_THRESHOLD, smallest_rank};
 use impulso_nmf::{NmfSettings, RankChoice, VafPoint, select_rank};
 use impulso_primitives::{
-    Anatomy, Averaging, FactorCurves, FitParams, Labelling, MODULE_CUTOFF, MtuMapping, Origin,
-    Primitive, PrimitiveSet, Weights, fit_factor, label_factors,
+    Anatomy, Averaging, Derivation, FactorCurves, FitParams, Labelling, MODULE_CUTOFF, MtuMapping,
+    Origin, Primitive, PrimitiveSet, Weights, fit_factor, label_factors,
 };
 
 use super::data::TaskData;
@@ -68,56 +69,23 @@ pub fn run(tasks: &[TaskData], mode: Mode, report: &mut Report) -> Result<Synerg
         built.clipped + built.clamped,
         built.most_negative
     ));
-    let template = NmfSettings {
-        starts: mode.pick(2, 4),
-        ..NmfSettings::new(1)
-    };
-    let mut selection = select_rank(v, &template, RankChoice::Fixed(PAPER_RANK), |p| {
-        eprint!("\r   NMF k = {} VAF {:.4}   ", p.rank, p.vaf);
-    })?;
-    eprintln!();
-    let k = smallest_rank(&selection.curve, DEFAULT_THRESHOLD).context("no k reaches VAF 0.8")?;
-    let vaf = selection.curve[k - 1].vaf;
-    report.table(vaf_table(&selection.curve, k))?;
+    let Factorised {
+        curve,
+        weights,
+        averaged,
+        labelling,
+        primitives,
+        derived,
+    } = factorise(&built, &Anatomy::sartori2013(), &gait2392::mtus(), mode)?;
+    let k = smallest_rank(&curve, DEFAULT_THRESHOLD).context("no k reaches VAF 0.8")?;
+    let vaf = curve[k - 1].vaf;
+    report.table(vaf_table(&curve, k))?;
     report.figure(
         "vaf_curve",
         "VAF against the number of factors k",
-        vaf_figure(&selection.curve)?,
+        vaf_figure(&curve)?,
     )?;
-
-    let f = &mut selection.chosen;
-    f.order_by_peak_phase(STANCE_POINTS)?;
-    let names: Vec<String> = (1..=PAPER_RANK).map(|j| format!("factor{j}")).collect();
-    // W as the factorisation leaves it (H rows of unit norm, MATLAB nnmf's convention, which
-    // the paper used): the basis of the "not accounting for the XP peak" weights and of the
-    // modules.
-    let weights = Weights::new(f.groups().to_vec(), names.clone(), f.weights())?;
-    let segments = built.segments.clone();
-    let h: Vec<Vec<f64>> = (0..PAPER_RANK).map(|j| f.activation(j)).collect();
-    let mut factors = impulso_primitives::Factorisation::new(names.clone(), h, segments)?;
-    // Each factor in the units of the envelopes: the excitation of its most weighted channel
-    // (W·H unchanged).
-    factors.rescale(&weights.unit_peak_scales())?;
-    let curves = factors.stance_curves(&BTreeMap::new(), STANCE_POINTS)?;
-    let averaged = curves.average(Averaging::Stances)?;
-
     let mtus = gait2392::mtus();
-    let anatomy = Anatomy::sartori2013();
-    let labelling = label_factors(&weights, &anatomy, &mtus);
-    let settings = FitParams {
-        chains: mode.pick(2, 4),
-        ..FitParams::default()
-    }
-    .check()?;
-    let mut primitives = Vec::with_capacity(PAPER_RANK);
-    for (j, factor) in averaged.factors.iter().enumerate() {
-        let fit = fit_factor(&factor.name, &averaged.percent, &factor.mean, &settings)?;
-        let mut p = Primitive::from_fit(&fit, Some(factor), &averaged.percent, false);
-        p.labels = labelling.factors[j].xps.clone();
-        primitives.push(p);
-    }
-    let primitives = PrimitiveSet::new(primitives)?;
-    let derived = MtuMapping::from_weights(&weights, &labelling, &anatomy, &mtus, MODULE_CUTOFF)?;
     let mapping = derived.mapping;
     mapping.resolve(&mtus, &primitives)?;
 
@@ -156,11 +124,91 @@ pub fn run(tasks: &[TaskData], mode: Mode, report: &mut Report) -> Result<Synerg
         weights_figure(&weights, &primitives)?,
     )?;
     Ok(Synergies {
-        curve: selection.curve,
+        curve,
         k,
         vaf,
         primitives,
         mapping,
+    })
+}
+
+/// What [`factorise`] hands back.
+pub struct Factorised {
+    /// VAF for k = 1..m.
+    pub curve: Vec<VafPoint>,
+    /// The paper's-rank weights (H rows of unit norm).
+    pub weights: Weights,
+    /// Each factor averaged over the stances, in the units of the envelopes.
+    pub averaged: FactorCurves,
+    /// Which factor stands for which of the paper's XPs.
+    pub labelling: Labelling,
+    /// The Gaussian primitives fitted to the averaged factors.
+    pub primitives: PrimitiveSet,
+    /// Their modules (every MTU of `mtus`).
+    pub derived: Derivation,
+}
+
+/// The paper's synergy extraction on a stance matrix (SPEC §5): NMF at k = 1..m (the paper's
+/// rank kept), factors ordered by peak phase and rescaled to the envelopes' units, averaged
+/// over the stances, a Gaussian primitive fitted to each, labelled and mapped onto `mtus`
+/// through `anatomy` (modules from the weights, `MODULE_CUTOFF`). Both datasets use it.
+pub fn factorise(
+    built: &SegmentedMatrix,
+    anatomy: &Anatomy,
+    mtus: &MtuSet,
+    mode: Mode,
+) -> Result<Factorised> {
+    let template = NmfSettings {
+        starts: mode.pick(2, 4),
+        ..NmfSettings::new(1)
+    };
+    let mut selection = select_rank(
+        &built.matrix,
+        &template,
+        RankChoice::Fixed(PAPER_RANK),
+        |p| {
+            eprint!("\r   NMF k = {} VAF {:.4}   ", p.rank, p.vaf);
+        },
+    )?;
+    eprintln!();
+    let f = &mut selection.chosen;
+    f.order_by_peak_phase(STANCE_POINTS)?;
+    let names: Vec<String> = (1..=PAPER_RANK).map(|j| format!("factor{j}")).collect();
+    // W as the factorisation leaves it (H rows of unit norm, MATLAB nnmf's convention, which
+    // the paper used): the basis of the "not accounting for the XP peak" weights and of the
+    // modules.
+    let weights = Weights::new(f.groups().to_vec(), names.clone(), f.weights())?;
+    let segments = built.segments.clone();
+    let h: Vec<Vec<f64>> = (0..PAPER_RANK).map(|j| f.activation(j)).collect();
+    let mut factors = impulso_primitives::Factorisation::new(names.clone(), h, segments)?;
+    // Each factor in the units of the envelopes: the excitation of its most weighted channel
+    // (W·H unchanged).
+    factors.rescale(&weights.unit_peak_scales())?;
+    let curves = factors.stance_curves(&BTreeMap::new(), STANCE_POINTS)?;
+    let averaged = curves.average(Averaging::Stances)?;
+
+    let labelling = label_factors(&weights, anatomy, mtus);
+    let settings = FitParams {
+        chains: mode.pick(2, 4),
+        ..FitParams::default()
+    }
+    .check()?;
+    let mut primitives = Vec::with_capacity(PAPER_RANK);
+    for (j, factor) in averaged.factors.iter().enumerate() {
+        let fit = fit_factor(&factor.name, &averaged.percent, &factor.mean, &settings)?;
+        let mut p = Primitive::from_fit(&fit, Some(factor), &averaged.percent, false);
+        p.labels = labelling.factors[j].xps.clone();
+        primitives.push(p);
+    }
+    let primitives = PrimitiveSet::new(primitives)?;
+    let derived = MtuMapping::from_weights(&weights, &labelling, anatomy, mtus, MODULE_CUTOFF)?;
+    Ok(Factorised {
+        curve: selection.curve,
+        weights,
+        averaged,
+        labelling,
+        primitives,
+        derived,
     })
 }
 

@@ -1,9 +1,10 @@
-//! `cargo xtask validate --dataset rajagopal-walk` (issue 17, item 4, first part): the scaled
+//! `cargo xtask validate --dataset rajagopal-walk` (issue 17, items 4 and 5): the scaled
 //! Rajagopal subject (`fixtures/osim/wrap/subject_scaled_walk.osim`, its own Millard2012
 //! curves, its 40 right-leg MTUs, 5 DOFs) on its walking trial (`fixtures/rajagopal-walk/`),
-//! EMG-driven by envelopes of its raw EMG, with a two-fold validation over the trial's two
+//! EMG-driven by envelopes of its raw EMG and XP-driven by their synergies ([`xp`]), each with
+//! a two-fold validation over the trial's two
 //! right stances: calibrate on one stance, run open loop over the whole trial, score the other
-//! (and the reverse). Writes `target/validation-rajagopal-walk/report.md`.
+//! (and the reverse). Writes `target/validation-rajagopal-walk/report.md` and `summary.json`.
 //!
 //! The EMG is the raw 2 kHz recording through `impulso-signal`'s envelope pipeline
 //! ([`envelopes`]), compared channel by channel with the envelopes the distribution ships.
@@ -21,17 +22,19 @@ use impulso_core::normalize::{STANCE_POINTS, time_normalize};
 use impulso_core::{Agreement, StanceDetector, Trial};
 use impulso_io::{TrialFiles, load_trial};
 use impulso_model::{
-    EmgDrive, EmgMapping, Model, ModelOptions, OsimSubjectOptions, PreparedTrial, Subject,
-    TrialGeometry, subject_from_osim,
+    EmgDrive, EmgMapping, ExcitationDrive, Model, ModelOptions, OsimSubjectOptions, PreparedTrial,
+    Subject, TrialGeometry, subject_from_osim,
 };
 
 use super::Mode;
 use super::data::root;
 use super::paper;
-use super::pipeline::dof_short_names;
+use super::pipeline::{Drive, dof_short_names};
 use super::summary::{EnvelopeSummary, FlexionMean, RajagopalSummary};
+use super::synergies::Factorised;
 
 mod envelopes;
+mod xp;
 
 /// The five DOFs (subtalar and mtp are locked in the Rajagopal pipeline's inverse kinematics).
 const DOFS: [&str; 5] = [
@@ -55,6 +58,7 @@ fn mapping() -> Result<EmgMapping> {
 
 /// One fold: calibrated on stance `calibration`, scored on stance `validation`.
 struct Fold {
+    drive: Drive,
     calibration: usize,
     validation: usize,
     seconds: f64,
@@ -128,19 +132,38 @@ pub fn run(mode: Mode) -> Result<(String, RajagopalSummary)> {
     );
     let mapping = mapping()?;
     let geometry = TrialGeometry::from_angles(&subject, &trial.angles)?;
-    let emg = trial.emg.clone().context("rajagopal-walk: no EMG")?;
-    let mut drive = EmgDrive::new(&subject, emg, &mapping)?;
-    let prepared = PreparedTrial::new(&subject, geometry, &mut drive)?;
-    let folds = [(0, 1), (1, 0)]
-        .into_iter()
-        .map(|(c, v)| fold(&subject, &trial, &mapping, &prepared, c, v, mode))
-        .collect::<Result<Vec<_>>>()?;
+    let synergies = xp::synergies(&subject, &trial, &mapping, mode)?;
+    let make = |drive: Drive| -> Result<Box<dyn ExcitationDrive>> {
+        Ok(match drive {
+            Drive::Emg => Box::new(EmgDrive::new(
+                &subject,
+                trial.emg.clone().context("rajagopal-walk: no EMG")?,
+                &mapping,
+            )?),
+            Drive::Xp => Box::new(xp::drive(&subject, &trial, &synergies)?),
+        })
+    };
+    let mut folds = Vec::new();
+    for drive in [Drive::Emg, Drive::Xp] {
+        let prepared = PreparedTrial::new(&subject, geometry.clone(), make(drive)?.as_mut())?;
+        for (c, v) in [(0, 1), (1, 0)] {
+            let excitations = (drive, make(drive)?);
+            folds.push(fold(
+                &subject,
+                &trial,
+                excitations,
+                &prepared,
+                (c, v),
+                mode,
+            )?);
+        }
+    }
     let finite = folds
         .iter()
         .flat_map(|f| &f.agreement)
         .all(|(_, a)| a.r2.is_finite() && a.nrmsd.is_finite());
     ensure!(finite, "rajagopal-walk: a non-finite R² or NRMSD");
-    let text = report(&subject, fit_seconds, &envelopes, &folds, mode)?;
+    let text = report(&subject, fit_seconds, &envelopes, &synergies, &folds, mode)?;
     let summary = summarise(&envelopes, &folds, mode);
     // Beside target/validation/, which the CEINMS-RT run replaces whole.
     let out = root().join("target/validation-rajagopal-walk");
@@ -154,11 +177,28 @@ pub fn run(mode: Mode) -> Result<(String, RajagopalSummary)> {
     Ok((text, summary))
 }
 
+/// The summary's key of a model.
+fn key(drive: Drive) -> String {
+    match drive {
+        Drive::Emg => "emg",
+        Drive::Xp => "xp",
+    }
+    .to_string()
+}
+
+/// The folds of one model.
+fn of(folds: &[Fold], drive: Drive) -> impl Iterator<Item = &Fold> {
+    folds.iter().filter(move |f| f.drive == drive)
+}
+
+const DRIVES: [Drive; 2] = [Drive::Emg, Drive::Xp];
+
 fn summarise(envelopes: &envelopes::Envelopes, folds: &[Fold], mode: Mode) -> RajagopalSummary {
-    let by_fold = folds
-        .iter()
-        .map(|f| (f.label(), f.agreement.iter().cloned().collect()))
-        .collect();
+    let by_fold = |drive| {
+        of(folds, drive)
+            .map(|f| (f.label(), f.agreement.iter().cloned().collect()))
+            .collect()
+    };
     RajagopalSummary {
         mode: mode.name().to_string(),
         envelopes: envelopes
@@ -174,24 +214,29 @@ fn summarise(envelopes: &envelopes::Envelopes, folds: &[Fold], mode: Mode) -> Ra
                 (c.channel.clone(), summary)
             })
             .collect(),
-        moments: [("emg".to_string(), by_fold)].into_iter().collect(),
-        flexion_mean: [(
-            "emg".to_string(),
-            flexion_mean(folds.iter().flat_map(|f| &f.agreement)),
-        )]
-        .into_iter()
-        .collect(),
-        calibration_seconds: folds.iter().map(|f| (f.label(), f.seconds)).collect(),
+        moments: DRIVES.iter().map(|&d| (key(d), by_fold(d))).collect(),
+        flexion_mean: DRIVES
+            .iter()
+            .map(|&d| {
+                (
+                    key(d),
+                    flexion_mean(of(folds, d).flat_map(|f| &f.agreement)),
+                )
+            })
+            .collect(),
+        calibration_seconds: folds
+            .iter()
+            .map(|f| (format!("{} {}", key(f.drive), f.label()), f.seconds))
+            .collect(),
     }
 }
 
 fn fold(
     subject: &Subject,
     trial: &Trial,
-    mapping: &EmgMapping,
+    (kind, mut drive): (Drive, Box<dyn ExcitationDrive>),
     prepared: &PreparedTrial,
-    calibration: usize,
-    validation: usize,
+    (calibration, validation): (usize, usize),
     mode: Mode,
 ) -> Result<Fold> {
     let stance = trial.stances[calibration];
@@ -202,14 +247,13 @@ fn fold(
     };
     let rate = trial.angles.sample_rate().context("angles not uniform")?;
     let model = Arc::new(Model::new(subject, rate, ModelOptions::default())?);
-    let mut drive = EmgDrive::new(subject, trial.emg.clone().context("no EMG")?, mapping)?;
     let trials = vec![window_trial(
         format!("walk stance {calibration}"),
         subject,
         model,
         trial,
         window,
-        &mut drive,
+        drive.as_mut(),
         &subject.dofs,
         ObjectiveSettings::default(),
     )?];
@@ -260,6 +304,7 @@ fn fold(
             .collect()
     };
     Ok(Fold {
+        drive: kind,
         calibration,
         validation,
         seconds,
@@ -274,13 +319,14 @@ fn report(
     subject: &Subject,
     fit_seconds: f64,
     envelopes: &envelopes::Envelopes,
+    synergies: &Factorised,
     folds: &[Fold],
     mode: Mode,
 ) -> Result<String> {
     let mut t = String::new();
     writeln!(
         t,
-        "# rajagopal-walk ({}): the scaled Rajagopal subject, EMG-driven, two-fold\n",
+        "# rajagopal-walk ({}): the scaled Rajagopal subject, EMG- and XP-driven, two-fold\n",
         mode.name()
     )?;
     writeln!(
@@ -318,63 +364,85 @@ fn report(
     let short = dof_short_names(subject);
     writeln!(
         t,
-        "Table A4-like (Test 3), EMG-driven moments against inverse dynamics, R²/NRMSD, out of \
-         sample (scored on the stance not calibrated on), in sample (the calibration stance, \
-         same open-loop run) in brackets, next to the paper's EMG-driven fast walking (S1; \
-         S2):\n\n| DOF | calibrate 0 → validate 1 | calibrate 1 → validate 0 | paper |\n\
-         |---|---|---|---|"
+        "XP-driven: the paper's synergies of the 10 envelopes over both stances ({} factors, \
+         VAF {:.3}), a Gaussian primitive per factor (R² {}), modules onto all {} MTUs \
+         (channels' MTUs from their weights, the others as companions: xp.rs).\n",
+        synergies.primitives.primitives().len(),
+        synergies.curve[synergies.primitives.primitives().len() - 1].vaf,
+        synergies
+            .primitives
+            .primitives()
+            .iter()
+            .map(|p| format!("{:.2}", p.r2))
+            .collect::<Vec<_>>()
+            .join(", "),
+        subject.mtus.len()
     )?;
     let cell = |a: &Agreement, b: &Agreement| {
         format!("{:.2}/{:.2} ({:.2}/{:.2})", a.r2, a.nrmsd, b.r2, b.nrmsd)
     };
-    for (d, name) in short.iter().enumerate() {
-        let cells: Vec<String> = folds
-            .iter()
-            .map(|f| cell(&f.agreement[d].1, &f.in_sample[d].1))
-            .collect();
-        let published = paper::row(&paper::TABLE_A4, name)
-            .map_or_else(|| "–".to_string(), |r| paper::two(r[0], r[1]));
-        writeln!(t, "| {name} | {} | {published} |", cells.join(" | "))?;
-    }
-    writeln!(
-        t,
-        "\nNo Test 2 (XP- against EMG-driven activations) or Test 4 (SD envelopes) here: the \
-         XP-driven model is not built for this subject yet, and each fold has one validation \
-         stance (no SD).\n"
-    )?;
-    for f in folds {
+    for (drive, table, means) in [
+        (Drive::Emg, &paper::TABLE_A4, paper::MEANS_EMG),
+        (Drive::Xp, &paper::TABLE_A3, paper::MEANS_XP),
+    ] {
         writeln!(
             t,
-            "Fold {} → {}: objective {:.3} → {:.3} in {:.1} s; {} of {} calibrated coordinates \
-             on a bound: {}.",
-            f.calibration,
-            f.validation,
-            f.objective.0,
-            f.objective.1,
-            f.seconds,
-            f.at_bound.0.len(),
-            f.at_bound.1,
-            if f.at_bound.0.is_empty() {
-                "none".to_string()
-            } else {
-                f.at_bound.0.join(", ")
-            }
+            "Test 3, {} moments against inverse dynamics, R²/NRMSD, out of sample (scored on \
+             the stance not calibrated on), in sample (the calibration stance, same open-loop \
+             run) in brackets, next to the paper's fast walking (S1; S2):\n\n\
+             | DOF | calibrate 0 → validate 1 | calibrate 1 → validate 0 | paper |\n\
+             |---|---|---|---|",
+            drive.label()
+        )?;
+        for (d, name) in short.iter().enumerate() {
+            let cells: Vec<String> = of(folds, drive)
+                .map(|f| cell(&f.agreement[d].1, &f.in_sample[d].1))
+                .collect();
+            let published =
+                paper::row(table, name).map_or_else(|| "–".to_string(), |r| paper::two(r[0], r[1]));
+            writeln!(t, "| {name} | {} | {published} |", cells.join(" | "))?;
+        }
+        writeln!(t)?;
+        for f in of(folds, drive) {
+            writeln!(
+                t,
+                "Fold {} → {}: objective {:.3} → {:.3} in {:.1} s; {} of {} calibrated \
+                 coordinates on a bound: {}.",
+                f.calibration,
+                f.validation,
+                f.objective.0,
+                f.objective.1,
+                f.seconds,
+                f.at_bound.0.len(),
+                f.at_bound.1,
+                if f.at_bound.0.is_empty() {
+                    "none".to_string()
+                } else {
+                    f.at_bound.0.join(", ")
+                }
+            )?;
+        }
+        let out = flexion_mean(of(folds, drive).flat_map(|f| &f.agreement));
+        let inside = flexion_mean(of(folds, drive).flat_map(|f| &f.in_sample));
+        writeln!(
+            t,
+            "\n{}, mean over both folds, hip, knee and ankle flexion: out of sample R² {:.3}, \
+             NRMSD {:.3}; in sample R² {:.3}, NRMSD {:.3} (the issue's goal, out of sample: \
+             R² ≥ 0.80, NRMSD ≤ 0.15; the paper's mean over every DOF and task: R² {:.2}, \
+             NRMSD {:.2}).\n",
+            drive.label(),
+            out.r2,
+            out.nrmsd,
+            inside.r2,
+            inside.nrmsd,
+            means.2,
+            means.0
         )?;
     }
-    let out = flexion_mean(folds.iter().flat_map(|f| &f.agreement));
-    let inside = flexion_mean(folds.iter().flat_map(|f| &f.in_sample));
     writeln!(
         t,
-        "\nMean over both folds, hip, knee and ankle flexion: out of sample R² {:.3}, NRMSD \
-         {:.3}; in sample R² {:.3}, NRMSD {:.3} (the issue's goal, out of sample: R² ≥ 0.80, \
-         NRMSD ≤ 0.15; the paper's EMG-driven mean over every DOF and task: R² {:.2}, NRMSD \
-         {:.2}).",
-        out.r2,
-        out.nrmsd,
-        inside.r2,
-        inside.nrmsd,
-        paper::MEANS_EMG.2,
-        paper::MEANS_EMG.0
+        "No Test 2 table (XP- against EMG-driven activations: only 16 MTUs have EMG) or Test 4 \
+         (SD envelopes): each fold has one validation stance (no SD)."
     )?;
     Ok(t)
 }
