@@ -7,8 +7,9 @@
 //!   angles in, B-spline kinematics (34 lengths, 96 moment arms), delay, activation, Hill-type
 //!   MTUs and 6 moments out. Throughput in frames, so the time per element is the time per
 //!   frame (peers: the paper's 20.32 ms; CEINMS 0.9 6.1 µs stiff, 176 µs elastic, PEERS.md).
-//!   `rigid, CEINMS online` is the same with CEINMS's online 15-point spline velocity
-//!   (`ModelOptions::ceinms_online`).
+//!   `rigid, CEINMS online` and `elastic, CEINMS online` are the same with CEINMS's online
+//!   15-point spline velocity (`ModelOptions::ceinms_online`: the streaming online API a
+//!   controller calls sample by sample; elastic with CEINMS's Brent solve to 1e-6 m).
 //! * `trial/…`: the whole 61-s walk36 trial (6097 frames): preparing it (kinematics of every
 //!   frame, excitations) and [`Model::simulate`] (MTUs on the rayon pool, or on one thread).
 //!   Peer: OpenSim 4.6's AnalyzeTool + MuscleAnalysis on the same trial
@@ -84,6 +85,11 @@ fn model(c: &mut Criterion) {
         (
             "rigid, CEINMS online",
             &rigid,
+            ModelOptions::ceinms_online(),
+        ),
+        (
+            "elastic, CEINMS online",
+            &elastic,
             ModelOptions::ceinms_online(),
         ),
     ] {

@@ -90,5 +90,5 @@ pub use mtu::{
 pub use online::{ONLINE_WINDOW, OnlineWindow, last_knot_slope, online_spline_velocity};
 pub use options::{EquilibriumSettings, MtuOptions, NoRootFallback, RootFinder, TendonModel};
 pub use params::MtuParameters;
-pub use trial::{VelocityEstimate, rigid_frame, simulate_trial};
+pub use trial::{VelocityEstimate, rigid_frame, simulate_trial, with_online_velocity};
 pub use velocity::{FiberHistory, HISTORY_CAPACITY, trial_spline_velocity};

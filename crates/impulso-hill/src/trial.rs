@@ -1,6 +1,6 @@
 //! A whole trial of one MTU at once.
 
-use crate::online::online_spline_velocity;
+use crate::online::{OnlineWindow, online_spline_velocity};
 use crate::velocity::trial_spline_velocity;
 use crate::{HillError, Mtu, MtuOutput, Result, TendonModel};
 
@@ -14,8 +14,8 @@ pub enum VelocityEstimate {
     /// (CEINMS 0.9 offline with a stiff tendon). Rigid tendon only.
     TrialSpline,
     /// From the Forsythe–Malcolm–Moler spline through the last 15 fibre lengths, its slope at
-    /// the newest (CEINMS 0.9 online with a stiff tendon, [`crate::OnlineWindow`]). Causal;
-    /// rigid tendon only.
+    /// the newest (CEINMS 0.9 online, [`crate::OnlineWindow`]). Causal; in
+    /// [`simulate_trial`] rigid tendon only (an elastic frame: [`with_online_velocity`]).
     OnlineSpline,
 }
 
@@ -123,4 +123,25 @@ pub fn rigid_frame(
             },
             other => other,
         })
+}
+
+/// An equilibrium-elastic frame `o` (from [`Mtu::step`], whose solve takes its velocity from
+/// the fibre-length history) as CEINMS 0.9 logs it online: `o`'s fibre length is pushed into
+/// `window` at abscissa `at`, the fibre velocity is the window's slope times `scale` (1 when
+/// `at` is the time in s; the rate when it is the frame number), and the force is the fibre's
+/// along the tendon at that velocity (CEINMS's `updateMuscleForce`); the tendon force stays
+/// the equilibrium's.
+pub fn with_online_velocity(
+    mtu: &Mtu,
+    window: &mut OnlineWindow,
+    at: f64,
+    scale: f64,
+    activation: f64,
+    mut o: MtuOutput,
+) -> MtuOutput {
+    let v = window.push(at, o.fiber_length) * scale;
+    o.fiber_velocity = v;
+    o.fiber = mtu.fiber_forces(o.fiber_length, v, activation);
+    o.force = o.fiber.along_tendon;
+    o
 }

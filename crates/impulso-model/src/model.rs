@@ -9,7 +9,7 @@ use impulso_activation::{
 };
 use impulso_hill::{
     EquilibriumSettings, Mtu, MtuOptions, MtuOutput, MtuParameters, MtuState, OnlineWindow,
-    TendonModel, VelocityEstimate, rigid_frame, simulate_trial,
+    TendonModel, VelocityEstimate, rigid_frame, simulate_trial, with_online_velocity,
 };
 use impulso_kinematics::{FrameBuffer, MtuKinematics};
 
@@ -36,10 +36,11 @@ pub struct ModelOptions {
     pub equilibrium: EquilibriumSettings,
     /// Past fibre lengths in the streaming velocity estimate (1–3; 3 as CEINMS).
     pub velocity_history: usize,
-    /// Fibre velocity: from the fibre-length history (causal: the only choice for elastic
-    /// tendons); with rigid tendons, from the spline through the last 15 fibre lengths
-    /// (causal, CEINMS 0.9 online) or, in [`Model::simulate`] only, through the whole trial
-    /// (CEINMS 0.9 offline).
+    /// Fibre velocity: from the fibre-length history (causal); from the spline through the
+    /// last 15 fibre lengths (causal, CEINMS 0.9 online; with an elastic tendon the
+    /// equilibrium is solved with the history velocity and the force is then the fibre's
+    /// along the tendon at the spline's velocity, as CEINMS logs it); or, rigid tendons and
+    /// [`Model::simulate`] only, through the whole trial (CEINMS 0.9 offline).
     pub velocity: VelocityEstimate,
 }
 
@@ -70,10 +71,12 @@ impl ModelOptions {
         }
     }
 
-    /// CEINMS 0.9 online with a stiff tendon, step for step: the 15-point spline velocity
-    /// (`VelocityEstimate::OnlineSpline`); rigid tendons only, and it can [`Model::step`].
+    /// CEINMS 0.9 online, step for step: the 15-point spline velocity
+    /// (`VelocityEstimate::OnlineSpline`) and, with an elastic tendon, Brent's solver to
+    /// 1e-6 m. It can [`Model::step`], with a rigid or an equilibrium-elastic tendon.
     pub fn ceinms_online() -> Self {
         ModelOptions {
+            equilibrium: EquilibriumSettings::CEINMS_BRENT,
             velocity: VelocityEstimate::OnlineSpline,
             ..ModelOptions::default()
         }
@@ -171,10 +174,10 @@ impl Model {
             ));
         }
         let tendon = subject.tendon.model();
-        if options.velocity != VelocityEstimate::History && tendon != TendonModel::Rigid {
+        if options.velocity == VelocityEstimate::TrialSpline && tendon != TendonModel::Rigid {
             return Err(ModelError::input(
                 "model options, velocity",
-                "a spline velocity (whole-trial or online) needs rigid tendons",
+                "a whole-trial spline velocity needs rigid tendons (use the online spline)",
             ));
         }
         let delay = delay_at(subject, rate)?;
@@ -399,6 +402,7 @@ impl Model {
             let o = if self.options.velocity == VelocityEstimate::OnlineSpline {
                 online_frame(
                     &self.mtus[m],
+                    &mut self.states[m],
                     &mut self.windows[m],
                     self.frames,
                     self.rate,
@@ -474,10 +478,11 @@ impl Model {
                 }
             }
             VelocityEstimate::OnlineSpline => {
-                let mut window = OnlineWindow::new();
+                let (mut state, mut window) = (MtuState::new(), OnlineWindow::new());
                 for (k, input) in trial.filter_input(m).enumerate() {
                     let a = filter.step(input)?;
-                    let o = online_frame(mtu, &mut window, k, self.rate, lengths[k], a)?;
+                    let o =
+                        online_frame(mtu, &mut state, &mut window, k, self.rate, lengths[k], a)?;
                     sink(excitation[k], a, lengths[k], &o);
                 }
             }
@@ -595,21 +600,41 @@ impl Model {
     }
 }
 
-/// Frame `frame` of a rigid-tendon MTU at `rate` Hz with the online spline velocity. The
-/// window's abscissa is the frame number (exact steps of 1, so its weights are computed once)
-/// and its slope per frame is scaled by the rate.
+/// Frame `frame` of an MTU at `rate` Hz with the online spline velocity (CEINMS 0.9 online).
+/// Rigid tendon: the fibre length from the geometry. Elastic tendon: the equilibrium advances
+/// `state` (its own velocity from the fibre-length history, as CEINMS's solve), then the
+/// force is the fibre's along the tendon at the spline's velocity (CEINMS's
+/// `updateMuscleForce`); the tendon force stays the equilibrium's. The window's abscissa is
+/// the frame number (exact steps of 1, so its weights are computed once) and its slope per
+/// frame is scaled by the rate.
 #[inline]
 pub(crate) fn online_frame(
     mtu: &Mtu,
+    state: &mut MtuState,
     window: &mut OnlineWindow,
     frame: usize,
     rate: f64,
     mtu_length: f64,
     activation: f64,
 ) -> Result<MtuOutput> {
-    let l = mtu.rigid_fiber_length(mtu_length);
-    let v = window.push(frame as f64, l) * rate;
-    Ok(rigid_frame(mtu, frame, mtu_length, l, v, activation)?)
+    match mtu.options().tendon {
+        TendonModel::Rigid => {
+            let l = mtu.rigid_fiber_length(mtu_length);
+            let v = window.push(frame as f64, l) * rate;
+            Ok(rigid_frame(mtu, frame, mtu_length, l, v, activation)?)
+        }
+        TendonModel::ElasticEquilibrium => {
+            let o = mtu.step(state, mtu_length, activation, 1.0 / rate)?;
+            Ok(with_online_velocity(
+                mtu,
+                window,
+                frame as f64,
+                rate,
+                activation,
+                o,
+            ))
+        }
+    }
 }
 
 pub(crate) fn finite_excitation(mtu: &str, e: f64, frame: usize) -> Result<()> {

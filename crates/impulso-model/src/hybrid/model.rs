@@ -8,11 +8,11 @@
 //! tracked and replaced. The state then advances with the chosen excitations.
 
 use impulso_core::TimeSeries;
-use impulso_hill::{MtuOutput, VelocityEstimate, rigid_frame};
+use impulso_hill::{MtuOutput, TendonModel, VelocityEstimate, rigid_frame, with_online_velocity};
 
 use super::{FrameProblem, FrameSolution, FrameSolver, HybridRole, HybridRoles, HybridWeights};
 use crate::error::check_len;
-use crate::model::{Model, finite_excitation};
+use crate::model::{Model, finite_excitation, online_frame};
 use crate::output::{FrameOutput, MtuColumns, TrialOutput};
 use crate::{ModelError, PreparedTrial, Result};
 
@@ -206,10 +206,14 @@ impl Model {
             ));
         }
         let online = self.options.velocity == VelocityEstimate::OnlineSpline;
+        // Per MTU: online with a rigid tendon (its fibre length and velocity are the
+        // geometry's, whatever the activation).
+        let rigid_online =
+            |mtu: &impulso_hill::Mtu| online && mtu.options().tendon == TendonModel::Rigid;
         for (m, &e) in excitations.iter().enumerate() {
             finite_excitation(&self.mtu_names[m], e, self.frames)?;
             run.delayed[m] = self.delay_lines[m].push(e).clamp(0.0, 1.0);
-            if online {
+            if rigid_online(&self.mtus[m]) {
                 // Rigid tendon: the fibre length and its online velocity do not depend on
                 // the activation, so the window advances now.
                 let l = self.mtus[m].rigid_fiber_length(mtu_lengths[m]);
@@ -221,12 +225,18 @@ impl Model {
         // The force of MTU m at excitation e, from the state of the previous frame.
         let force = |model: &Model, fibre: &[(f64, f64)], m: usize, e: f64| -> f64 {
             let a = model.filters[m].preview(e);
-            let out = if online {
+            let mtu = &model.mtus[m];
+            let mut state = model.states[m];
+            let out = if rigid_online(mtu) {
                 let (l, v) = fibre[m];
-                rigid_frame(&model.mtus[m], model.frames, mtu_lengths[m], l, v, a)
+                rigid_frame(mtu, model.frames, mtu_lengths[m], l, v, a)
+            } else if online {
+                let mut window = model.windows[m];
+                mtu.step(&mut state, mtu_lengths[m], a, model.dt).map(|o| {
+                    with_online_velocity(mtu, &mut window, model.frames as f64, model.rate, a, o)
+                })
             } else {
-                let mut state = model.states[m];
-                model.mtus[m].step(&mut state, mtu_lengths[m], a, model.dt)
+                mtu.step(&mut state, mtu_lengths[m], a, model.dt)
             };
             // An input the MTU refuses fails again, with its message, when the frame is
             // committed below.
@@ -283,9 +293,19 @@ impl Model {
         for (m, &l_mt) in mtu_lengths.iter().enumerate() {
             let e = run.delayed[m];
             let a = self.filters[m].step(e)?;
-            let o = if online {
+            let o = if rigid_online(&self.mtus[m]) {
                 let (l, v) = run.fibre[m];
                 rigid_frame(&self.mtus[m], self.frames, l_mt, l, v, a)?
+            } else if online {
+                online_frame(
+                    &self.mtus[m],
+                    &mut self.states[m],
+                    &mut self.windows[m],
+                    self.frames,
+                    self.rate,
+                    l_mt,
+                    a,
+                )?
             } else {
                 self.mtus[m].step(&mut self.states[m], l_mt, a, self.dt)?
             };

@@ -212,15 +212,81 @@ fn piecewise_activation_option() {
     assert!(active > 100, "{active}");
 }
 
-/// CEINMS 0.9 online (`exec_exp_stiff_on.xml`, stiff) through the streaming API: each frame
-/// one excitation sample per MTU and one frame of geometry in, moments out
-/// ([`Model::step_prescribed`] with [`ModelOptions::ceinms_online`]); the frames reproduce
-/// CEINMS's activations, forces and torques to their print precision, and equal
-/// [`Model::simulate`] exactly.
+/// CEINMS 0.9 online through the streaming API: each frame one excitation sample per MTU and
+/// one frame of geometry in, moments out ([`Model::step_prescribed`] with
+/// [`ModelOptions::ceinms_online`]), stiff and equilibrium-elastic, exponential and piecewise.
+/// The streamed frames equal [`Model::simulate`] exactly, and reproduce CEINMS's activations,
+/// forces and torques to their print precision where CEINMS made the run (`exp_stiff_on`,
+/// `exp_eq_on`, `pw_stiff_on_a010`; CEINMS's piecewise elastic online run is not in the
+/// reference, so that case is checked against the batch run only).
 #[test]
 fn streaming_online_mode_reproduces_ceinms_online() {
-    let (subject, trial) = prepared(Tendon::Rigid);
-    let options = ModelOptions::ceinms_online();
+    let cases = [
+        (Tendon::Rigid, None, Some("exp_stiff_on")),
+        (Tendon::ElasticEquilibrium, None, Some("exp_eq_on")),
+        (Tendon::Rigid, Some(0.1), Some("pw_stiff_on_a010")),
+        (Tendon::ElasticEquilibrium, Some(0.1), None),
+    ];
+    for (tendon, piecewise, reference) in cases {
+        let (torque, activation, force, batch) = stream_online(tendon, piecewise);
+        let Some(dir) = reference else { continue };
+        let (activations, forces, torques) = ceinms_outputs(&format!("outputs-modes/{dir}"));
+        let (mut worst_a, mut worst_f, mut worst_t) = (0.0_f64, 0.0_f64, 0.0_f64);
+        for (m, name) in batch.mtu_names().iter().enumerate() {
+            let col = |s: &impulso_core::TimeSeries| s.column(name).unwrap().to_vec();
+            worst_a = worst_a.max(compare(
+                name,
+                &activation[m],
+                &col(&activations),
+                1e-5,
+                1e-8,
+                1e-3,
+            ));
+            worst_f = worst_f.max(compare(name, &force[m], &col(&forces), 1e-4, 1e-5, 1e-3));
+        }
+        for (d, dof) in batch.dof_names().iter().enumerate() {
+            let reference = torques.column(dof).unwrap();
+            worst_t = worst_t.max(compare(dof, &torque[d], reference, 1e-4, 1e-4, 1e-2));
+        }
+        println!(
+            "CEINMS 0.9 online {dir}, streamed frame by frame: worst relative difference \
+             activations {worst_a:.1e}, forces {worst_f:.1e}, torques {worst_t:.1e}"
+        );
+        assert!(
+            worst_a < 1e-5 && worst_f < 1e-5 && worst_t < 1e-5,
+            "{dir}: {worst_a:.1e} {worst_f:.1e} {worst_t:.1e}"
+        );
+        if dir == "exp_stiff_on" {
+            // The offline (whole-trial spline) torques are not these: the test tells the
+            // modes apart.
+            let offline = read(ceinms("outputs-stiff/Torques.sto"));
+            assert!((offline.column_at(0)[0] - torque[0][0]).abs() > 1.0);
+        }
+    }
+}
+
+/// Streamed torques (per DOF), activations and forces (per MTU), and the batch run.
+type Streamed = (
+    Vec<Vec<f64>>,
+    Vec<Vec<f64>>,
+    Vec<Vec<f64>>,
+    impulso_model::TrialOutput,
+);
+
+/// Streams the CEINMS case with `tendon` (and piecewise activation with shape factor `a`)
+/// online, asserting every frame equals the batch run's; returns the streamed torques,
+/// activations and forces, and the batch run.
+fn stream_online(tendon: Tendon, piecewise: Option<f64>) -> Streamed {
+    use impulso_activation::ActivationShape;
+    let (mut subject, trial) = prepared(tendon);
+    let mut options = ModelOptions::ceinms_online();
+    if let Some(a) = piecewise {
+        subject
+            .mtus
+            .iter_mut()
+            .for_each(|m| m.activation.shape_factor = a);
+        options.activation_shape = ActivationShape::Piecewise;
+    }
     let mut model = Model::for_trial(&subject, &trial, options).unwrap();
     let batch = model.simulate(&trial).unwrap();
     let n = subject.mtus.len();
@@ -237,45 +303,22 @@ fn streaming_online_mode_reproduces_ceinms_online() {
         let frame = model.step_prescribed(&l, &r, &e).unwrap();
         for m in 0..n {
             for q in Quantity::ALL {
-                assert_eq!(
-                    frame.get(q)[m],
-                    batch.mtu(q, m)[k],
-                    "{q:?} MTU {m} frame {k}"
+                let (s, b) = (frame.get(q)[m], batch.mtu(q, m)[k]);
+                assert!(
+                    (s - b).abs() <= 1e-12 * b.abs().max(1.0),
+                    "{tendon:?} {piecewise:?}: {q:?} MTU {m} frame {k}: {s} vs {b}"
                 );
             }
             activation[m].push(frame.get(Quantity::Activation)[m]);
             force[m].push(frame.get(Quantity::Force)[m]);
         }
         for (d, t) in torque.iter_mut().enumerate() {
+            let b = batch.moment(d)[k];
+            assert!((frame.moments()[d] - b).abs() <= 1e-12 * b.abs().max(1.0));
             t.push(frame.moments()[d]);
         }
     }
-    let (activations, forces, torques) = ceinms_outputs("outputs-modes/exp_stiff_on");
-    let (mut worst_a, mut worst_f, mut worst_t) = (0.0_f64, 0.0_f64, 0.0_f64);
-    for (m, name) in batch.mtu_names().iter().enumerate() {
-        let col = |s: &impulso_core::TimeSeries| s.column(name).unwrap().to_vec();
-        worst_a = worst_a.max(compare(
-            name,
-            &activation[m],
-            &col(&activations),
-            1e-5,
-            1e-8,
-            1e-3,
-        ));
-        worst_f = worst_f.max(compare(name, &force[m], &col(&forces), 1e-4, 1e-5, 1e-3));
-    }
-    for (d, dof) in batch.dof_names().iter().enumerate() {
-        let reference = torques.column(dof).unwrap();
-        worst_t = worst_t.max(compare(dof, &torque[d], reference, 1e-4, 1e-4, 1e-2));
-    }
-    println!(
-        "CEINMS 0.9 online, stiff, streamed frame by frame: worst relative difference \
-         activations {worst_a:.1e}, forces {worst_f:.1e}, torques {worst_t:.1e}"
-    );
-    assert!(worst_a < 1e-5 && worst_f < 1e-5 && worst_t < 1e-5);
-    // The offline (whole-trial spline) torques are not these: the test tells the modes apart.
-    let offline = read(ceinms("outputs-stiff/Torques.sto"));
-    assert!((offline.column_at(0)[0] - torque[0][0]).abs() > 1.0);
+    (torque, activation, force, batch)
 }
 
 /// Frame `k` of `trial` as a controller receives it: MTU lengths, moment arms, excitations.

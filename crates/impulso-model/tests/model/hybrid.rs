@@ -186,6 +186,7 @@ fn hybrid_trial_equals_stepping_and_tracks_id_better_than_open_loop() {
     for (tendon, options) in [
         (Tendon::Rigid, ModelOptions::ceinms_online()),
         (Tendon::ElasticEquilibrium, ModelOptions::default()),
+        (Tendon::ElasticEquilibrium, ModelOptions::ceinms_online()),
     ] {
         let (subject, trial) = crate::ceinms::prepared(tendon);
         // A shorter trial for the elastic tendon (an equilibrium per evaluation).
