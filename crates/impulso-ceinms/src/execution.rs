@@ -1,6 +1,6 @@
 //! Execution files (`execution.xsd`): how CEINMS runs the model. Impulso runs what CEINMS
 //! runs open loop, offline or online, with exponential or piecewise activation and a stiff or
-//! equilibrium-elastic tendon, and the hybrid (EMG-assisted) model online with a stiff tendon;
+//! equilibrium-elastic tendon, and the hybrid (EMG-assisted) model online with either tendon;
 //! the other choices are read and refused with [`CeinmsError::Unsupported`] when run.
 
 use std::path::{Path, PathBuf};
@@ -119,19 +119,13 @@ impl Execution {
                 why: why.to_string(),
             })
         };
-        if let ModelType::Hybrid(_) = self.model_type {
-            if self.tendon != Tendon::Stiff {
-                return refuse(
-                    "<hybrid> with an elastic tendon",
-                    "the hybrid model is run with <stiff/> tendons only",
-                );
-            }
-            if self.mode != Mode::Online {
-                return refuse(
-                    "<hybrid> with <offline/>",
-                    "CEINMS runs the hybrid model online only: use <online/>",
-                );
-            }
+        if let ModelType::Hybrid(_) = self.model_type
+            && self.mode != Mode::Online
+        {
+            return refuse(
+                "<hybrid> with <offline/>",
+                "CEINMS runs the hybrid model online only: use <online/>",
+            );
         }
         if let Tendon::IntegrationElastic { .. } = self.tendon {
             return refuse(
@@ -370,8 +364,10 @@ mod tests {
         assert!(err.contains("<online/>"), "{err}");
         e.mode = Mode::Online;
         e.tendon = Tendon::EquilibriumElastic { tolerance: 1e-6 };
+        e.check_supported().unwrap();
+        e.mode = Mode::Offline;
         let err = e.check_supported().unwrap_err().to_string();
-        assert!(err.contains("<stiff/>"), "{err}");
+        assert!(err.contains("online only"), "{err}");
         let text = "<execution><NMSmodel><type><hybrid><alpha>1</alpha><beta>-2</beta>\
             <gamma>1</gamma><synthMTUs/><adjustMTUs/><algorithm><simulatedAnnealing>\
             <noEpsilon>4</noEpsilon><rt>0.3</rt><T>20</T><NS>15</NS><NT>5</NT>\

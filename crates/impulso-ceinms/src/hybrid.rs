@@ -1,5 +1,5 @@
 //! CEINMS 0.9's hybrid (EMG-assisted) run (`ModelEvaluationHybrid`, `ErrorMinimizerAnnealing`,
-//! `MinTorqueTrackEMGs`), online, stiff tendon, with Impulso's frame solver
+//! `MinTorqueTrackEMGs`), online, stiff or equilibrium-elastic tendon, with Impulso's frame solver
 //! (`impulso_model::FrameSolver`) in place of CEINMS's per-frame simulated annealing.
 //!
 //! CEINMS, per frame (read from its sources):
@@ -15,7 +15,10 @@
 //!    state of the previous frame, without advancing it (`updateActivation` without
 //!    `pushState`), and the force at the frame's fibre length and velocity (with a stiff
 //!    tendon both are independent of the activation: the online spline through the last 15
-//!    fibre lengths, as in the online open-loop run);
+//!    fibre lengths, as in the online open-loop run; with an equilibrium-elastic tendon the
+//!    equilibrium is solved from the previous frame's state and the candidate's fibre length
+//!    replaces the window's newest point, `updateFibreLengthAndVelocity_HYBRID`, the window
+//!    losing it again at the end of the minimisation, `…_END_OF_HYBRID_MINIMIZATION`);
 //! 4. the best excitations are kept (`setVectorParameters(xOpt)`), the state is advanced with
 //!    them (`updateState`, `pushState`) and every output is logged at the frame's MTU-length
 //!    time; `AdjustedEmgs.sto` holds every MTU's excitation (`getEmgs`).
@@ -24,7 +27,10 @@
 //! two) and minimises the same objective by damped Gauss–Newton with exact box/ℓ1 steps.
 
 use impulso_activation::{ActivationFilter, Startup};
-use impulso_hill::{fiber_length_penalty, online_spline_velocity};
+use impulso_hill::{
+    Mtu, MtuOutput, MtuState, OnlineWindow, TendonModel, fiber_length_penalty,
+    online_spline_velocity, with_online_velocity,
+};
 use impulso_model::{FrameProblem, FrameSolver, HybridRole, HybridRoles, HybridWeights};
 
 use crate::error::Result;
@@ -46,7 +52,7 @@ pub struct HybridTrace {
 }
 
 /// Runs `trial` with the hybrid model of `settings` (the execution must be supported:
-/// online, stiff tendon, see `Execution::check_supported`). With `along` (per MTU, one
+/// online, see `Execution::check_supported`). With `along` (per MTU, one
 /// excitation per frame), each frame is solved from the state those excitations lead to, and
 /// the state advances with them rather than with the solution (to compare optimisers from the
 /// same state); the outputs are then those of `along`.
@@ -77,14 +83,35 @@ pub(crate) fn run_hybrid(
         }
     }
     // Stiff tendon: fibre lengths and online velocities do not depend on the activation.
+    // Elastic: each MTU's equilibrium state and window of the last 15 fibre lengths.
+    let rigid_fibre: Vec<Option<(Vec<f64>, Vec<f64>)>> = mtus
+        .iter()
+        .zip(&trial.mtu_lengths)
+        .map(|(mtu, lengths)| {
+            (mtu.options().tendon == TendonModel::Rigid).then(|| {
+                let l: Vec<f64> = lengths.iter().map(|&l| mtu.rigid_fiber_length(l)).collect();
+                let mut v = Vec::new();
+                online_spline_velocity(&trial.time, &l, &mut v);
+                (l, v)
+            })
+        })
+        .collect();
+    let mut states: Vec<MtuState> = mtus.iter().map(Mtu::new_state).collect();
+    let mut windows = vec![OnlineWindow::new(); mtus.len()];
     let mut traces: Vec<MtuTrace> = vec![MtuTrace::default(); mtus.len()];
-    for (m, trace) in traces.iter_mut().enumerate() {
-        trace.fiber_length = trial.mtu_lengths[m]
-            .iter()
-            .map(|&l| mtus[m].rigid_fiber_length(l))
-            .collect();
-        online_spline_velocity(&trial.time, &trace.fiber_length, &mut trace.fiber_velocity);
-    }
+    // The force of MTU m at activation a in frame k, from the state of the previous frame.
+    let force = |states: &[MtuState], windows: &[OnlineWindow], m: usize, a: f64, k: usize| {
+        match &rigid_fibre[m] {
+            Some((l, v)) => mtus[m].fiber_forces(l[k], v[k], a).along_tendon,
+            None => {
+                let (mut state, mut window) = (states[m], windows[m]);
+                // An input the MTU refuses fails again, with its message, when the frame
+                // is committed below.
+                elastic_frame(&mtus[m], &mut state, &mut window, trial, m, k, a)
+                    .map_or(f64::NAN, |o| o.force)
+            }
+        }
+    };
     // Moment arms of every MTU about every DOF at frame k (0 where it does not span it).
     let arm = |m: usize, j: usize, k: usize| -> f64 {
         model.dofs()[j]
@@ -122,11 +149,9 @@ pub(crate) fn run_hybrid(
         let mut fixed_squares = 0.0;
         for (m, role) in roles.roles().iter().enumerate() {
             if *role == HybridRole::Fixed {
-                let a = filters[m].preview(excitation[m]);
-                let (l, v) = (traces[m].fiber_length[k], traces[m].fiber_velocity[k]);
-                let force = mtus[m].fiber_forces(l, v, a).along_tendon;
+                let f = force(&states, &windows, m, filters[m].preview(excitation[m]), k);
                 for (j, t) in fixed.iter_mut().enumerate() {
-                    *t += arm(m, j, k) * force;
+                    *t += arm(m, j, k) * f;
                 }
                 fixed_squares += excitation[m] * excitation[m];
             }
@@ -150,10 +175,7 @@ pub(crate) fn run_hybrid(
         };
         let forces = |i: usize, e: f64| {
             let m = free[i];
-            let a = filters[m].preview(e);
-            mtus[m]
-                .fiber_forces(traces[m].fiber_length[k], traces[m].fiber_velocity[k], a)
-                .along_tendon
+            force(&states, &windows, m, filters[m].preview(e), k)
         };
         let solution = solver.solve(&problem, &forces, &mut x);
         hybrid.objective.push(solution.objective);
@@ -168,15 +190,28 @@ pub(crate) fn run_hybrid(
                 excitation[m] = along[m][k];
             }
             let a = filters[m].step(excitation[m])?;
-            let (l, v) = (trace.fiber_length[k], trace.fiber_velocity[k]);
-            let fiber = mtus[m].fiber_forces(l, v, a);
-            let norm = l / mtus[m].parameters().optimal_fiber_length;
+            let (l, v, fiber, penalty) = match &rigid_fibre[m] {
+                Some((l, v)) => {
+                    let norm = l[k] / mtus[m].parameters().optimal_fiber_length;
+                    let fiber = mtus[m].fiber_forces(l[k], v[k], a);
+                    (l[k], v[k], fiber, fiber_length_penalty(norm))
+                }
+                None => {
+                    let o =
+                        elastic_frame(&mtus[m], &mut states[m], &mut windows[m], trial, m, k, a)?;
+                    (o.fiber_length, o.fiber_velocity, o.fiber, o.penalty())
+                }
+            };
+            trace.fiber_length.push(l);
+            trace.fiber_velocity.push(v);
             trace.activation.push(a);
-            trace.norm_fiber_length.push(norm);
+            trace
+                .norm_fiber_length
+                .push(l / mtus[m].parameters().optimal_fiber_length);
             trace.norm_fiber_velocity.push(fiber.norm_fiber_velocity);
             trace.pennation_angle.push(fiber.pennation_angle);
             trace.force.push(fiber.along_tendon);
-            trace.penalty.push(fiber_length_penalty(norm));
+            trace.penalty.push(penalty);
         }
     }
     let torques = model.torques(trial, &traces);
@@ -188,4 +223,28 @@ pub(crate) fn run_hybrid(
         torques,
         hybrid: Some(hybrid),
     })
+}
+
+/// Frame `k` of elastic MTU `m` at activation `a` as CEINMS's online run computes it
+/// (`updateFibreLength`, `updateFibreVelocity`, `updateMuscleForce`): the equilibrium from
+/// `state`, then the 15-point window's velocity through its fibre length and the fibre force
+/// along the tendon at it; `state` and `window` advance (pass copies to evaluate a candidate,
+/// as CEINMS replaces the window's newest point at each evaluation,
+/// `updateFibreLengthAndVelocity_HYBRID`).
+fn elastic_frame(
+    mtu: &Mtu,
+    state: &mut MtuState,
+    window: &mut OnlineWindow,
+    trial: &PreparedTrial,
+    m: usize,
+    k: usize,
+    a: f64,
+) -> impulso_hill::Result<MtuOutput> {
+    let dt = if k == 0 {
+        0.0
+    } else {
+        trial.time[k] - trial.time[k - 1]
+    };
+    let o = mtu.step(state, trial.mtu_lengths[m][k], a, dt)?;
+    Ok(with_online_velocity(mtu, window, trial.time[k], 1.0, a, o))
 }

@@ -38,7 +38,7 @@
 //!   of EMG samples and frames ([`Schedule`]), the whole-trial (offline) or 15-frame (online)
 //!   spline fibre velocity, the elastic force at that velocity; [`CeinmsRun`] writes CEINMS's
 //!   eight output files. It reproduces CEINMS's stiff outputs on walk36, offline and online, to
-//!   their print precision. With `<hybrid>` (online, stiff; [`hybrid`]) it chooses the
+//!   their print precision. With `<hybrid>` (online, stiff or elastic; [`hybrid`]) it chooses the
 //!   synthesised and adjusted excitations at every frame by minimising CEINMS's
 //!   `MinTorqueTrackEMGs` objective with `impulso_model::FrameSolver`, and also writes
 //!   `AdjustedEmgs.sto`.

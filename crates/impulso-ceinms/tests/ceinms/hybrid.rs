@@ -128,7 +128,7 @@ fn differences(ours: &[f64], theirs: &[f64]) -> (f64, f64, usize) {
 
 #[test]
 fn hybrid_objective_at_most_ceinms_at_every_frame_from_the_same_state() {
-    at_most_ceinms_from_the_same_state(&Case::load());
+    at_most_ceinms_from_the_same_state(&Case::load(), STIFF);
 }
 
 /// CEINMS's run with the 23 MTUs without EMG synthesised (`hyb_synth_stiff_on_cal/`, made with
@@ -137,7 +137,7 @@ fn hybrid_objective_at_most_ceinms_at_every_frame_from_the_same_state() {
 fn hybrid_with_synthesised_mtus_at_most_ceinms_at_every_frame_from_the_same_state() {
     let case = Case::load_from("exec_hyb_synth_stiff_on.xml", "hyb_synth_stiff_on_cal");
     assert_eq!(case.model.hybrid().unwrap().synthesised.len(), 23);
-    at_most_ceinms_from_the_same_state(&case);
+    at_most_ceinms_from_the_same_state(&case, STIFF);
     let run = case.model.run(&case.prepared).unwrap();
     let hybrid = run.hybrid.as_ref().unwrap();
     let n = run.time.len();
@@ -170,9 +170,74 @@ fn hybrid_with_synthesised_mtus_at_most_ceinms_at_every_frame_from_the_same_stat
     );
 }
 
+/// CEINMS's hybrid run with the equilibrium-elastic tendon (`hyb_eq_on_cal/`, made with CEINMS
+/// 0.9 built here): the same per-frame comparison from the same state.
+#[test]
+fn hybrid_elastic_against_ceinms_from_the_same_state() {
+    let case = Case::load_from("exec_hyb_eq_on.xml", "hyb_eq_on_cal");
+    // Not to print precision: following CEINMS's printed excitations, the torques differ by
+    // up to 0.06 N·m (2 % at an ankle frame, 0.005 N·m at the hip): CEINMS's bisection
+    // (`ElasticTendon_BiSec::computeMuscleForce`) adds the trial length to its 4-point trace
+    // only when the time advances, so within a frame re-solved many times its first
+    // evaluation takes its velocity from the previous solve's length, which Impulso does not
+    // reproduce; and 16 of the 1000 frames end above CEINMS's objective (a local minimum
+    // or that state difference; 8.8 at frame 7 of 4893 the largest).
+    let same_state = SameState {
+        torque: (2.5e-2, 6e-2),
+        frames_above: 16,
+    };
+    at_most_ceinms_from_the_same_state(&case, same_state);
+    // On its own trajectory: the mean objective and the tracking of each DOF.
+    let started = std::time::Instant::now();
+    let run = case.model.run(&case.prepared).unwrap();
+    let elapsed = started.elapsed();
+    let hybrid = run.hybrid.as_ref().unwrap();
+    let n = run.time.len();
+    let ceinms: Vec<f64> = (0..n).map(|k| case.ceinms(k).0).collect();
+    let (worst, mean, at) = differences(&hybrid.objective, &ceinms);
+    println!(
+        "elastic, own trajectory ({:.1} ms per frame, wall): objective Impulso − CEINMS: worst \
+         {worst:.4e} (frame {at}), mean {mean:.4e}",
+        elapsed.as_secs_f64() * 1e3 / n as f64
+    );
+    let id = case.prepared.external_torques.as_ref().unwrap();
+    for (j, dof) in run.dof_names.iter().enumerate() {
+        let rms = |t: &[f64]| {
+            (t.iter()
+                .zip(&id[j])
+                .map(|(a, b)| (a - b).powi(2))
+                .sum::<f64>()
+                / n as f64)
+                .sqrt()
+        };
+        let (ours, theirs) = (rms(&run.torques[j]), rms(case.torques.column_at(j)));
+        println!(
+            "elastic, {dof}: torque RMS error vs ID, Impulso {ours:.4} N·m, CEINMS {theirs:.4} N·m"
+        );
+        assert!(ours < theirs, "{dof}: Impulso {ours} vs CEINMS {theirs}");
+    }
+    assert!(mean < 0.0, "mean objective above CEINMS's: {mean}");
+}
+
+/// How close the same-state comparison must come: the torques reproduced from CEINMS's
+/// excitations within `rel |τ| + abs`, and at most `frames_above` frames whose minimum is above
+/// CEINMS's objective (beyond its printed precision).
+#[derive(Clone, Copy)]
+struct SameState {
+    torque: (f64, f64),
+    frames_above: usize,
+}
+
+/// The stiff cases: CEINMS's torques to 1e-4, no frame above CEINMS.
+const STIFF: SameState = SameState {
+    torque: (1e-4, 1e-4),
+    frames_above: 0,
+};
+
 /// Runs Impulso from CEINMS's own state at every frame (following CEINMS's excitations) and
-/// asserts each frame's minimum is at most CEINMS's objective, within its printed precision.
-fn at_most_ceinms_from_the_same_state(case: &Case) {
+/// asserts each frame's minimum is at most CEINMS's objective, within its printed precision
+/// (but for `bounds.frames_above` frames).
+fn at_most_ceinms_from_the_same_state(case: &Case, bounds: SameState) {
     let n = case.prepared.frames();
     assert_eq!(case.emgs.len(), n);
     let along: Vec<Vec<f64>> = (0..case.emgs.n_columns())
@@ -185,7 +250,7 @@ fn at_most_ceinms_from_the_same_state(case: &Case) {
         for k in 0..n {
             let (o, r) = (run.torques[j][k], case.torques.column_at(j)[k]);
             assert!(
-                (o - r).abs() <= 1e-4 * r.abs() + 1e-4,
+                (o - r).abs() <= bounds.torque.0 * r.abs() + bounds.torque.1,
                 "{} frame {k}: {o} vs {r}",
                 run.dof_names[j]
             );
@@ -203,8 +268,9 @@ fn at_most_ceinms_from_the_same_state(case: &Case) {
             })
         })
         .collect();
+    println!("{} frames above CEINMS", above.len());
     assert!(
-        above.is_empty(),
+        above.len() <= bounds.frames_above,
         "{} frames above CEINMS:\n{}",
         above.len(),
         above.join("\n")
