@@ -399,23 +399,29 @@ impl Model {
             let delayed = self.delay_lines[m].push(e);
             let a = self.filters[m].step(delayed)?;
             let l_mt = self.out.get(crate::Quantity::MtuLength)[m];
-            let o = if self.options.velocity == VelocityEstimate::OnlineSpline {
-                online_frame(
-                    &self.mtus[m],
-                    &mut self.states[m],
-                    &mut self.windows[m],
-                    self.frames,
-                    self.rate,
-                    l_mt,
-                    a,
-                )?
-            } else {
-                self.mtus[m].step(&mut self.states[m], l_mt, a, self.dt)?
-            };
+            let o = self.step_mtu(m, l_mt, a)?;
             self.out.set_mtu(m, e, a, l_mt, &o);
         }
         self.finish_frame();
         Ok(&self.out)
+    }
+
+    /// Advances MTU `m`'s state (and online window) by one frame at MTU length `l_mt` and
+    /// activation `a`, with the model's velocity estimate (not the whole-trial spline).
+    pub(crate) fn step_mtu(&mut self, m: usize, l_mt: f64, a: f64) -> Result<MtuOutput> {
+        if self.options.velocity == VelocityEstimate::OnlineSpline {
+            online_frame(
+                &self.mtus[m],
+                &mut self.states[m],
+                &mut self.windows[m],
+                self.frames,
+                self.rate,
+                l_mt,
+                a,
+            )
+        } else {
+            Ok(self.mtus[m].step(&mut self.states[m], l_mt, a, self.dt)?)
+        }
     }
 
     /// The moments `M_X = Σ r F` of the frame in `self.out` (the pairs in order), and the

@@ -138,14 +138,23 @@ fn hybrid_with_synthesised_mtus_at_most_ceinms_at_every_frame_from_the_same_stat
     let case = Case::load_from("exec_hyb_synth_stiff_on.xml", "hyb_synth_stiff_on_cal");
     assert_eq!(case.model.hybrid().unwrap().synthesised.len(), 23);
     at_most_ceinms_from_the_same_state(&case, STIFF);
+    better_than_ceinms_on_its_own_trajectory(&case, "synthesised");
+}
+
+/// Runs the case on its own trajectory: its mean objective below CEINMS's and its torques
+/// tracking the ID moments better than CEINMS's at every DOF.
+fn better_than_ceinms_on_its_own_trajectory(case: &Case, label: &str) {
+    let started = std::time::Instant::now();
     let run = case.model.run(&case.prepared).unwrap();
+    let elapsed = started.elapsed();
     let hybrid = run.hybrid.as_ref().unwrap();
     let n = run.time.len();
     let ceinms: Vec<f64> = (0..n).map(|k| case.ceinms(k).0).collect();
     let (worst, mean, at) = differences(&hybrid.objective, &ceinms);
     println!(
-        "synthesised, own trajectory: objective Impulso − CEINMS: worst {worst:.4e} (frame {at}), \
-         mean {mean:.4e}; CEINMS mean objective {:.4}",
+        "{label}, own trajectory ({:.2} ms per frame, wall): objective Impulso − CEINMS: worst \
+         {worst:.4e} (frame {at}), mean {mean:.4e}; CEINMS mean objective {:.4}",
+        elapsed.as_secs_f64() * 1e3 / n as f64,
         ceinms.iter().sum::<f64>() / n as f64
     );
     let id = case.prepared.external_torques.as_ref().unwrap();
@@ -160,7 +169,7 @@ fn hybrid_with_synthesised_mtus_at_most_ceinms_at_every_frame_from_the_same_stat
         };
         let (ours, theirs) = (rms(&run.torques[j]), rms(case.torques.column_at(j)));
         println!(
-            "synthesised, {dof}: torque RMS error vs ID, Impulso {ours:.4} N·m, CEINMS {theirs:.4} N·m"
+            "{label}, {dof}: torque RMS error vs ID, Impulso {ours:.4} N·m, CEINMS {theirs:.4} N·m"
         );
         assert!(ours < theirs, "{dof}: Impulso {ours} vs CEINMS {theirs}");
     }
@@ -179,44 +188,16 @@ fn hybrid_elastic_against_ceinms_from_the_same_state() {
     // up to 0.06 N·m (2 % at an ankle frame, 0.005 N·m at the hip): CEINMS's bisection
     // (`ElasticTendon_BiSec::computeMuscleForce`) adds the trial length to its 4-point trace
     // only when the time advances, so within a frame re-solved many times its first
-    // evaluation takes its velocity from the previous solve's length, which Impulso does not
-    // reproduce; and 16 of the 1000 frames end above CEINMS's objective (a local minimum
+    // evaluation (Brent's f(0.2 l_opt)) takes its velocity from the previous solve's length
+    // and the solve ends elsewhere within its 1e-6 m, which the 15-point spline's slope
+    // amplifies; Impulso does not reproduce that; and 16 of the 1000 frames end above CEINMS's objective (a local minimum
     // or that state difference; 8.8 at frame 7 of 4893 the largest).
     let same_state = SameState {
         torque: (2.5e-2, 6e-2),
         frames_above: 16,
     };
     at_most_ceinms_from_the_same_state(&case, same_state);
-    // On its own trajectory: the mean objective and the tracking of each DOF.
-    let started = std::time::Instant::now();
-    let run = case.model.run(&case.prepared).unwrap();
-    let elapsed = started.elapsed();
-    let hybrid = run.hybrid.as_ref().unwrap();
-    let n = run.time.len();
-    let ceinms: Vec<f64> = (0..n).map(|k| case.ceinms(k).0).collect();
-    let (worst, mean, at) = differences(&hybrid.objective, &ceinms);
-    println!(
-        "elastic, own trajectory ({:.1} ms per frame, wall): objective Impulso − CEINMS: worst \
-         {worst:.4e} (frame {at}), mean {mean:.4e}",
-        elapsed.as_secs_f64() * 1e3 / n as f64
-    );
-    let id = case.prepared.external_torques.as_ref().unwrap();
-    for (j, dof) in run.dof_names.iter().enumerate() {
-        let rms = |t: &[f64]| {
-            (t.iter()
-                .zip(&id[j])
-                .map(|(a, b)| (a - b).powi(2))
-                .sum::<f64>()
-                / n as f64)
-                .sqrt()
-        };
-        let (ours, theirs) = (rms(&run.torques[j]), rms(case.torques.column_at(j)));
-        println!(
-            "elastic, {dof}: torque RMS error vs ID, Impulso {ours:.4} N·m, CEINMS {theirs:.4} N·m"
-        );
-        assert!(ours < theirs, "{dof}: Impulso {ours} vs CEINMS {theirs}");
-    }
-    assert!(mean < 0.0, "mean objective above CEINMS's: {mean}");
+    better_than_ceinms_on_its_own_trajectory(&case, "elastic");
 }
 
 /// How close the same-state comparison must come: the torques reproduced from CEINMS's

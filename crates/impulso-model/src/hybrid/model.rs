@@ -12,7 +12,7 @@ use impulso_hill::{MtuOutput, TendonModel, VelocityEstimate, rigid_frame, with_o
 
 use super::{FrameProblem, FrameSolution, FrameSolver, HybridRole, HybridRoles, HybridWeights};
 use crate::error::check_len;
-use crate::model::{Model, finite_excitation, online_frame};
+use crate::model::{Model, finite_excitation};
 use crate::output::{FrameOutput, MtuColumns, TrialOutput};
 use crate::{ModelError, PreparedTrial, Result};
 
@@ -296,18 +296,8 @@ impl Model {
             let o = if rigid_online(&self.mtus[m]) {
                 let (l, v) = run.fibre[m];
                 rigid_frame(&self.mtus[m], self.frames, l_mt, l, v, a)?
-            } else if online {
-                online_frame(
-                    &self.mtus[m],
-                    &mut self.states[m],
-                    &mut self.windows[m],
-                    self.frames,
-                    self.rate,
-                    l_mt,
-                    a,
-                )?
             } else {
-                self.mtus[m].step(&mut self.states[m], l_mt, a, self.dt)?
+                self.step_mtu(m, l_mt, a)?
             };
             self.out.set_mtu(m, e, a, l_mt, &o);
             sink(m, e, a, l_mt, &o);
