@@ -114,6 +114,17 @@ impl Case {
     }
 }
 
+/// The RMS of `torque − id` over the frames.
+fn rms_error(torque: &[f64], id: &[f64]) -> f64 {
+    (torque
+        .iter()
+        .zip(id)
+        .map(|(a, b)| (a - b).powi(2))
+        .sum::<f64>()
+        / torque.len() as f64)
+        .sqrt()
+}
+
 /// Worst and mean of `ours − theirs` over the frames, and the frame of the worst.
 fn differences(ours: &[f64], theirs: &[f64]) -> (f64, f64, usize) {
     let mut worst = (f64::NEG_INFINITY, 0);
@@ -159,14 +170,7 @@ fn better_than_ceinms_on_its_own_trajectory(case: &Case, label: &str) {
     );
     let id = case.prepared.external_torques.as_ref().unwrap();
     for (j, dof) in run.dof_names.iter().enumerate() {
-        let rms = |t: &[f64]| {
-            (t.iter()
-                .zip(&id[j])
-                .map(|(a, b)| (a - b).powi(2))
-                .sum::<f64>()
-                / n as f64)
-                .sqrt()
-        };
+        let rms = |t: &[f64]| rms_error(t, &id[j]);
         let (ours, theirs) = (rms(&run.torques[j]), rms(case.torques.column_at(j)));
         println!(
             "{label}, {dof}: torque RMS error vs ID, Impulso {ours:.4} N·m, CEINMS {theirs:.4} N·m"
@@ -304,14 +308,7 @@ fn hybrid_run_on_its_own_trajectory() {
     );
     let mut rms_ratio = Vec::new();
     for (j, dof) in run.dof_names.iter().enumerate() {
-        let rms = |t: &[f64]| {
-            (t.iter()
-                .zip(&id[j])
-                .map(|(a, b)| (a - b).powi(2))
-                .sum::<f64>()
-                / n as f64)
-                .sqrt()
-        };
+        let rms = |t: &[f64]| rms_error(t, &id[j]);
         let (ours, theirs) = (rms(&run.torques[j]), rms(case.torques.column_at(j)));
         println!("{dof}: torque RMS error vs ID, Impulso {ours:.4} N·m, CEINMS {theirs:.4} N·m");
         rms_ratio.push(ours / theirs);
