@@ -28,11 +28,12 @@ enum CeinmsCommand {
     Calibrate(CalibrateArgs),
 }
 
-/// Run a subject open loop, offline, on one trial, as CEINMS's `CEINMS -S setup.xml` does.
+/// Run a subject on one trial, as CEINMS's `CEINMS -S setup.xml` does.
 ///
 /// Give either --setup (a ceinmsSetup.xml naming the four files) or the four files. Relative
 /// paths inside the XML files are resolved from each file's folder, as CEINMS does. Supported:
-/// open loop, offline, exponential activation, stiff or equilibrium-elastic tendon.
+/// open loop (offline or online) and hybrid (online, writing AdjustedEmgs.sto), exponential or
+/// piecewise activation, stiff or equilibrium-elastic tendon.
 #[derive(Debug, clap::Args)]
 struct RunArgs {
     /// A CEINMS setup file (ceinmsSetup.xml: subjectFile, inputDataFile, executionFile,
