@@ -1,6 +1,6 @@
 //! CEINMS 0.9's outputs in the execution modes beyond the stiff offline run: the elastic tendon
-//! (offline and online) and piecewise activation within its range (offline stiff and elastic,
-//! online stiff), each reproduced at every frame to the precision CEINMS printed.
+//! (offline and online) and piecewise activation within its range (offline and online, stiff
+//! and elastic), each reproduced at every frame to the precision CEINMS printed.
 //!
 //! The references were made by CEINMS 0.9 (@ 2eef5de, the build that reproduces
 //! `outputs-stiff/` byte for byte) on the same trial: see `fixtures/ceinms-reference/README.md`.
@@ -55,5 +55,14 @@ fn piecewise_activation_online_reproduces_every_ceinms_output() {
         "pw_stiff_on_a010",
         "subject_3dof_A010.xml",
         "exec_pw_stiff_on.xml",
+    );
+}
+
+#[test]
+fn piecewise_activation_online_with_elastic_tendon_reproduces_every_ceinms_output() {
+    reproduces(
+        "pw_eq_on_a010",
+        "subject_3dof_A010.xml",
+        "exec_pw_eq_on.xml",
     );
 }
