@@ -8,8 +8,9 @@
 use std::collections::BTreeMap;
 
 use anyhow::Result;
+use impulso_core::metrics::Agreement;
 
-use super::curves::{TaskCurves, agreement_of_means, cell};
+use super::curves::{Curves, TaskCurves, agreement_of_means, cell};
 use super::ensemble::percent_axis;
 use super::paper;
 use super::plot::{self, Curve, Grid, Panel};
@@ -24,15 +25,10 @@ pub fn run(tasks: &[TaskCurves], pooled: &TaskCurves, report: &mut Report) -> Re
     let mut out = ByTask::new();
     let all: Vec<&TaskCurves> = tasks.iter().chain(std::iter::once(pooled)).collect();
     for t in &all {
-        let mut by_mtu = BTreeMap::new();
-        for (m, name) in t.emg.activations.names.iter().enumerate() {
-            let emg = t.emg.activations.ensemble(m)?;
-            let xp = t.xp.activations.ensemble(t.xp.activations.index(name)?)?;
-            if let Some(a) = agreement_of_means(&xp, &emg) {
-                by_mtu.insert(short_mtu(name), a);
-            }
-        }
-        out.insert(t.task.clone(), by_mtu);
+        out.insert(
+            t.task.clone(),
+            by_mtu(&t.emg.activations, &t.xp.activations)?,
+        );
     }
     let mut header = vec!["MTU".to_string()];
     header.extend(tasks.iter().map(|t| format!("{} (R²/NRMSD)", t.task)));
@@ -84,6 +80,20 @@ pub fn run(tasks: &[TaskCurves], pooled: &TaskCurves, report: &mut Report) -> Re
         "Figure 3-like: MTU activations over stance, XP-driven (red), EMG-driven (blue) and EMG-assisted (green), mean ± SD over all validation stances of all tasks",
         figure(pooled)?,
     )?;
+    Ok(out)
+}
+
+/// MTU (short name) → agreement of the XP-driven activations' ensemble mean with the
+/// EMG-driven one's, for the MTUs whose EMG-driven activation is not constant.
+pub fn by_mtu(emg: &Curves, xp: &Curves) -> Result<BTreeMap<String, Agreement>> {
+    let mut out = BTreeMap::new();
+    for (m, name) in emg.names.iter().enumerate() {
+        let e = emg.ensemble(m)?;
+        let x = xp.ensemble(xp.index(name)?)?;
+        if let Some(a) = agreement_of_means(&x, &e) {
+            out.insert(short_mtu(name), a);
+        }
+    }
     Ok(out)
 }
 

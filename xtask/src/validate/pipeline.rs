@@ -116,7 +116,8 @@ pub fn prepare(
         .collect()
 }
 
-fn normalised(series: &TimeSeries, names: &[String], stances: &[Stance]) -> Result<Curves> {
+/// The columns `names` of `series` over each stance, time-normalised.
+pub fn normalised(series: &TimeSeries, names: &[String], stances: &[Stance]) -> Result<Curves> {
     let mut curves = Curves::new(names.to_vec());
     let selected = series.select(names)?;
     for &s in stances {

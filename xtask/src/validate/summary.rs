@@ -108,6 +108,10 @@ pub struct RajagopalSummary {
     /// Out of sample: `emg` | `xp` → fold (`calibrate 0 → validate 1`, …) → DOF → agreement with
     /// inverse dynamics on the validation stance.
     pub moments: BTreeMap<String, ByTask>,
+    /// Test 2: validation stance (`validate 1`, `validate 0`, `both`) → MTU → XP- against
+    /// EMG-driven activation.
+    #[serde(default)]
+    pub activations: ByTask,
     /// `emg` | `xp` → the mean over hip, knee and ankle flexion and both folds.
     pub flexion_mean: BTreeMap<String, FlexionMean>,
     /// `emg` | `xp` and fold → calibration wall time, s.

@@ -18,18 +18,23 @@ use impulso_calibration::{
     Calibration, CalibrationSettings, Layout, ObjectiveSettings, ParameterSet, RunControl,
     SubjectTable, Window, window_trial,
 };
+use impulso_core::metrics::mean_sd;
 use impulso_core::normalize::{STANCE_POINTS, time_normalize};
 use impulso_core::{Agreement, StanceDetector, Trial};
 use impulso_io::{TrialFiles, load_trial};
 use impulso_model::{
     EmgDrive, EmgMapping, ExcitationDrive, Model, ModelOptions, OsimSubjectOptions, PreparedTrial,
-    Subject, TrialGeometry, subject_from_osim,
+    Quantity, Subject, TrialGeometry, subject_from_osim,
 };
 
 use super::Mode;
+use super::activations::by_mtu;
+use super::curves::{Curves, cell};
 use super::data::root;
+use super::ensemble::percent_axis;
 use super::paper;
-use super::pipeline::{Drive, dof_short_names};
+use super::pipeline::{Drive, dof_short_names, normalised};
+use super::plot::{self, Curve, Grid, Panel};
 use super::summary::{EnvelopeSummary, FlexionMean, RajagopalSummary};
 use super::synergies::Factorised;
 
@@ -69,6 +74,10 @@ struct Fold {
     in_sample: Vec<(String, Agreement)>,
     /// The calibrated coordinates that ended on a bound, and how many there are in all.
     at_bound: (Vec<String>, usize),
+    /// Per DOF, over the validation stance: inverse dynamics and the prediction, N·m.
+    moments: Vec<(Vec<f64>, Vec<f64>)>,
+    /// Per MTU, the activation over the validation stance.
+    activations: Curves,
 }
 
 impl Fold {
@@ -164,11 +173,12 @@ pub fn run(mode: Mode) -> Result<(String, RajagopalSummary)> {
         .all(|(_, a)| a.r2.is_finite() && a.nrmsd.is_finite());
     ensure!(finite, "rajagopal-walk: a non-finite R² or NRMSD");
     let text = report(&subject, fit_seconds, &envelopes, &synergies, &folds, mode)?;
-    let summary = summarise(&envelopes, &folds, mode);
+    let summary = summarise(&envelopes, &folds, mode)?;
     // Beside target/validation/, which the CEINMS-RT run replaces whole.
     let out = root().join("target/validation-rajagopal-walk");
     std::fs::create_dir_all(&out)?;
     std::fs::write(out.join("report.md"), &text)?;
+    std::fs::write(out.join(FIGURE), figure(&subject, &folds)?)?;
     let json = serde_json::json!({ "rajagopal_walk": &summary });
     std::fs::write(
         out.join("summary.json"),
@@ -193,14 +203,19 @@ fn of(folds: &[Fold], drive: Drive) -> impl Iterator<Item = &Fold> {
 
 const DRIVES: [Drive; 2] = [Drive::Emg, Drive::Xp];
 
-fn summarise(envelopes: &envelopes::Envelopes, folds: &[Fold], mode: Mode) -> RajagopalSummary {
+fn summarise(
+    envelopes: &envelopes::Envelopes,
+    folds: &[Fold],
+    mode: Mode,
+) -> Result<RajagopalSummary> {
     let by_fold = |drive| {
         of(folds, drive)
             .map(|f| (f.label(), f.agreement.iter().cloned().collect()))
             .collect()
     };
-    RajagopalSummary {
+    Ok(RajagopalSummary {
         mode: mode.name().to_string(),
+        activations: activations(folds)?,
         envelopes: envelopes
             .agreement
             .iter()
@@ -228,7 +243,7 @@ fn summarise(envelopes: &envelopes::Envelopes, folds: &[Fold], mode: Mode) -> Ra
             .iter()
             .map(|f| (format!("{} {}", key(f.drive), f.label()), f.seconds))
             .collect(),
-    }
+    })
 }
 
 fn fold(
@@ -281,26 +296,33 @@ fn fold(
         .layout()
         .calibrated_subject(&outcome.best, subject)?;
     let open = Model::for_trial(&calibrated, prepared, ModelOptions::default())?;
-    let predicted = open.simulate(prepared)?.moments_series()?;
+    let out = open.simulate(prepared)?;
+    let predicted = out.moments_series()?;
+    let mtus: Vec<String> = subject.mtus.iter().map(|m| m.name.clone()).collect();
+    let activations = normalised(
+        &out.series(Quantity::Activation)?,
+        &mtus,
+        &[trial.stances[validation]],
+    )?;
     let measured = trial
         .moments
         .as_ref()
         .context("no moments")?
         .select(&subject.dofs)?;
     let predicted = predicted.select(&subject.dofs)?;
-    let score = |stance| -> Result<Vec<(String, Agreement)>> {
+    let curves = |stance| -> Result<Vec<(Vec<f64>, Vec<f64>)>> {
         let p = time_normalize(&predicted, stance, STANCE_POINTS)?;
         let m = time_normalize(&measured, stance, STANCE_POINTS)?;
+        Ok((0..subject.dofs.len())
+            .map(|d| (m.column_at(d).to_vec(), p.column_at(d).to_vec()))
+            .collect())
+    };
+    let score = |stance| -> Result<Vec<(String, Agreement)>> {
         subject
             .dofs
             .iter()
-            .enumerate()
-            .map(|(d, dof)| {
-                Ok((
-                    dof.clone(),
-                    Agreement::between(p.column_at(d), m.column_at(d))?,
-                ))
-            })
+            .zip(curves(stance)?)
+            .map(|(dof, (m, p))| Ok((dof.clone(), Agreement::between(&p, &m)?)))
             .collect()
     };
     Ok(Fold {
@@ -312,6 +334,8 @@ fn fold(
         agreement: score(trial.stances[validation])?,
         in_sample: score(stance)?,
         at_bound: (at_bound, described.len()),
+        moments: curves(trial.stances[validation])?,
+        activations,
     })
 }
 
@@ -439,12 +463,129 @@ fn report(
             means.0
         )?;
     }
+    test2(&mut t, folds)?;
+    test4(&mut t, subject, folds)?;
     writeln!(
         t,
-        "No Test 2 table (XP- against EMG-driven activations: only 16 MTUs have EMG) or Test 4 \
-         (SD envelopes): each fold has one validation stance (no SD)."
+        "Figure: {FIGURE}, the moments of both models (EMG-driven blue, XP-driven red) against \
+         inverse dynamics (black) over each validation stance.\n\n![moments]({FIGURE})"
     )?;
     Ok(t)
+}
+
+/// The figure's file, next to the report.
+const FIGURE: &str = "fig_moments.svg";
+
+/// Test 2 per validation stance and over both: validation stance (`validate 1`, `validate 0`,
+/// `both`) → MTU → XP- against EMG-driven activation (ensemble means).
+fn activations(folds: &[Fold]) -> Result<super::summary::ByTask> {
+    let mut out = super::summary::ByTask::new();
+    let (mut emg_all, mut xp_all) = (None::<Curves>, None::<Curves>);
+    for e in of(folds, Drive::Emg) {
+        let x = of(folds, Drive::Xp)
+            .find(|x| x.validation == e.validation)
+            .context("rajagopal-walk: no XP-driven fold for a validation stance")?;
+        out.insert(
+            format!("validate {}", e.validation),
+            by_mtu(&e.activations, &x.activations)?,
+        );
+        for (all, c) in [
+            (&mut emg_all, &e.activations),
+            (&mut xp_all, &x.activations),
+        ] {
+            match all {
+                Some(a) => a.extend(c)?,
+                None => *all = Some(c.clone()),
+            }
+        }
+    }
+    let (emg_all, xp_all) = emg_all.zip(xp_all).context("rajagopal-walk: no folds")?;
+    out.insert("both".into(), by_mtu(&emg_all, &xp_all)?);
+    Ok(out)
+}
+
+fn test2(t: &mut String, folds: &[Fold]) -> Result<()> {
+    let by = activations(folds)?;
+    let columns = ["validate 1", "validate 0", "both"];
+    writeln!(
+        t,
+        "Test 2, XP- against EMG-driven activations, R²/NRMSD, each model calibrated on the \
+         other stance, per MTU the EMG-driven model excites (the others are passive there: \
+         constant activation, R² undefined); both: the means over the two validation stances \
+         (* misses R² ≥ 0.7 or NRMSD ≤ 0.3):\n\n\
+         | MTU | {} |\n|---|---|---|---|",
+        columns.join(" | ")
+    )?;
+    let mtus: std::collections::BTreeSet<&String> = by.values().flat_map(|m| m.keys()).collect();
+    for mtu in mtus {
+        let cells: Vec<String> = columns
+            .iter()
+            .map(|c| cell(by.get(*c).and_then(|m| m.get(mtu)).copied()))
+            .collect();
+        writeln!(t, "| {mtu} | {} |", cells.join(" | "))?;
+    }
+    writeln!(t)?;
+    Ok(())
+}
+
+/// Test 4: per model and DOF, the mean ± SD of the out-of-sample R² and NRMSD over the folds.
+fn test4(t: &mut String, subject: &Subject, folds: &[Fold]) -> Result<()> {
+    writeln!(
+        t,
+        "Test 4, out-of-sample R² and NRMSD, mean ± SD over the two folds (n = 2, sample SD: \
+         a spread of two values, not a distribution):\n\n\
+         | DOF | EMG-driven R² | EMG-driven NRMSD | XP-driven R² | XP-driven NRMSD |\n\
+         |---|---|---|---|---|"
+    )?;
+    let fields: [fn(&Agreement) -> f64; 2] = [|a| a.r2, |a| a.nrmsd];
+    for (d, name) in dof_short_names(subject).iter().enumerate() {
+        let mut cells = Vec::new();
+        for drive in DRIVES {
+            for field in fields {
+                let values: Vec<f64> = of(folds, drive).map(|f| field(&f.agreement[d].1)).collect();
+                let (m, sd) = mean_sd(&values)?;
+                cells.push(format!("{m:.2} ± {sd:.2}"));
+            }
+        }
+        writeln!(t, "| {name} | {} |", cells.join(" | "))?;
+    }
+    writeln!(t)?;
+    Ok(())
+}
+
+/// The figure: per validation stance and DOF, inverse dynamics and both models' moments.
+fn figure(subject: &Subject, folds: &[Fold]) -> Result<String> {
+    let x = percent_axis();
+    let mut panels = Vec::new();
+    for e in of(folds, Drive::Emg) {
+        let xp = of(folds, Drive::Xp)
+            .find(|x| x.validation == e.validation)
+            .context("rajagopal-walk: no XP-driven fold for a validation stance")?;
+        for (d, name) in dof_short_names(subject).iter().enumerate() {
+            panels.push(Panel {
+                title: format!("{name}, stance {}", e.validation),
+                x: x.clone(),
+                curves: vec![
+                    Curve::line(
+                        "inverse dynamics",
+                        plot::EXPERIMENTAL,
+                        e.moments[d].0.clone(),
+                    ),
+                    Curve::line("EMG-driven", plot::EMG, e.moments[d].1.clone()),
+                    Curve::line("XP-driven", plot::XP, xp.moments[d].1.clone()),
+                ],
+                reference: None,
+            });
+        }
+    }
+    Grid {
+        panels: &panels,
+        columns: subject.dofs.len(),
+        x_label: "% of stance",
+        y_label: "moment (N·m)",
+        panel_size: (260, 190),
+    }
+    .render()
 }
 
 #[cfg(test)]
