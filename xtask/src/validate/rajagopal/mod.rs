@@ -464,7 +464,7 @@ fn report(
         )?;
     }
     test2(&mut t, folds)?;
-    test4(&mut t, subject, folds)?;
+    test4(&mut t, &short, folds)?;
     writeln!(
         t,
         "Figure: {FIGURE}, the moments of both models (EMG-driven blue, XP-driven red) against \
@@ -476,15 +476,24 @@ fn report(
 /// The figure's file, next to the report.
 const FIGURE: &str = "fig_moments.svg";
 
+/// The EMG- and XP-driven folds of each validation stance, in the EMG-driven folds' order.
+fn pairs(folds: &[Fold]) -> Result<Vec<(&Fold, &Fold)>> {
+    of(folds, Drive::Emg)
+        .map(|e| {
+            let x = of(folds, Drive::Xp)
+                .find(|x| x.validation == e.validation)
+                .context("rajagopal-walk: no XP-driven fold for a validation stance")?;
+            Ok((e, x))
+        })
+        .collect()
+}
+
 /// Test 2 per validation stance and over both: validation stance (`validate 1`, `validate 0`,
 /// `both`) → MTU → XP- against EMG-driven activation (ensemble means).
 fn activations(folds: &[Fold]) -> Result<super::summary::ByTask> {
     let mut out = super::summary::ByTask::new();
     let (mut emg_all, mut xp_all) = (None::<Curves>, None::<Curves>);
-    for e in of(folds, Drive::Emg) {
-        let x = of(folds, Drive::Xp)
-            .find(|x| x.validation == e.validation)
-            .context("rajagopal-walk: no XP-driven fold for a validation stance")?;
+    for (e, x) in pairs(folds)? {
         out.insert(
             format!("validate {}", e.validation),
             by_mtu(&e.activations, &x.activations)?,
@@ -529,7 +538,7 @@ fn test2(t: &mut String, folds: &[Fold]) -> Result<()> {
 }
 
 /// Test 4: per model and DOF, the mean ± SD of the out-of-sample R² and NRMSD over the folds.
-fn test4(t: &mut String, subject: &Subject, folds: &[Fold]) -> Result<()> {
+fn test4(t: &mut String, short: &[String], folds: &[Fold]) -> Result<()> {
     writeln!(
         t,
         "Test 4, out-of-sample R² and NRMSD, mean ± SD over the two folds (n = 2, sample SD: \
@@ -538,7 +547,7 @@ fn test4(t: &mut String, subject: &Subject, folds: &[Fold]) -> Result<()> {
          |---|---|---|---|---|"
     )?;
     let fields: [fn(&Agreement) -> f64; 2] = [|a| a.r2, |a| a.nrmsd];
-    for (d, name) in dof_short_names(subject).iter().enumerate() {
+    for (d, name) in short.iter().enumerate() {
         let mut cells = Vec::new();
         for drive in DRIVES {
             for field in fields {
@@ -557,10 +566,7 @@ fn test4(t: &mut String, subject: &Subject, folds: &[Fold]) -> Result<()> {
 fn figure(subject: &Subject, folds: &[Fold]) -> Result<String> {
     let x = percent_axis();
     let mut panels = Vec::new();
-    for e in of(folds, Drive::Emg) {
-        let xp = of(folds, Drive::Xp)
-            .find(|x| x.validation == e.validation)
-            .context("rajagopal-walk: no XP-driven fold for a validation stance")?;
+    for (e, xp) in pairs(folds)? {
         for (d, name) in dof_short_names(subject).iter().enumerate() {
             panels.push(Panel {
                 title: format!("{name}, stance {}", e.validation),
@@ -603,6 +609,52 @@ mod tests {
         ];
         let m = flexion_mean(scores.iter());
         assert!((m.r2 - 0.6).abs() < 1e-12 && (m.nrmsd - 0.2).abs() < 1e-12);
+    }
+
+    fn fold(drive: Drive, validation: usize, r2: f64, nrmsd: f64) -> Fold {
+        Fold {
+            drive,
+            calibration: 1 - validation,
+            validation,
+            seconds: 0.0,
+            objective: (0.0, 0.0),
+            agreement: vec![("knee_angle_r".into(), Agreement { r2, nrmsd })],
+            in_sample: Vec::new(),
+            at_bound: (Vec::new(), 0),
+            moments: Vec::new(),
+            activations: Curves::default(),
+        }
+    }
+
+    #[test]
+    fn test4_is_the_mean_and_sample_sd_of_the_two_folds() {
+        // EMG: R² 0.6 and 0.8 → 0.70 ± 0.2/√2; NRMSD 0.1 and 0.3 → 0.20 ± 0.14.
+        let folds = [
+            fold(Drive::Emg, 1, 0.6, 0.1),
+            fold(Drive::Emg, 0, 0.8, 0.3),
+            fold(Drive::Xp, 1, 0.5, 0.2),
+            fold(Drive::Xp, 0, 0.5, 0.2),
+        ];
+        let mut t = String::new();
+        test4(&mut t, &["KneeFE".into()], &folds).unwrap();
+        assert!(
+            t.contains("| KneeFE | 0.70 ± 0.14 | 0.20 ± 0.14 | 0.50 ± 0.00 | 0.20 ± 0.00 |"),
+            "{t}"
+        );
+    }
+
+    #[test]
+    fn folds_pair_by_validation_stance() {
+        let folds = [
+            fold(Drive::Emg, 1, 0.0, 0.0),
+            fold(Drive::Emg, 0, 0.0, 0.0),
+            fold(Drive::Xp, 0, 0.0, 0.0),
+            fold(Drive::Xp, 1, 0.0, 0.0),
+        ];
+        let p = pairs(&folds).unwrap();
+        assert!(p.iter().all(|(e, x)| e.validation == x.validation));
+        assert_eq!(p.len(), 2);
+        assert!(pairs(&folds[..2]).is_err());
     }
 
     #[test]
