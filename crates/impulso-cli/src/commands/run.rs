@@ -3,7 +3,7 @@
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use impulso_core::{StanceDetector, TimeSeries, Trial};
 use impulso_io::storage::{Storage, WriteOptions, write_storage};
 
@@ -50,13 +50,17 @@ pub struct Args {
     /// The vertical ground-reaction column (default: ground_force_vy; a manifest's own).
     #[arg(long)]
     vertical_force: Option<String>,
-    /// EMG envelopes (.sto/.mot/.csv, one column per channel, normalised): EMG-driven.
+    /// EMG envelopes (.sto/.mot/.csv, one column per channel, normalised): EMG-driven. `--emg`
+    /// without a file takes the trial's own: a manifest's `emg`, or emgFilt.sto of a CEINMS-RT
+    /// folder.
     #[arg(
         long,
+        num_args = 0..=1,
+        value_name = "FILE",
         conflicts_with = "primitives",
         required_unless_present = "primitives"
     )]
-    emg: Option<PathBuf>,
+    emg: Option<Option<PathBuf>>,
     /// Channels → MTUs with weights (JSON; default: each MTU from the channel of its name).
     #[arg(long, requires = "emg", conflicts_with = "primitives")]
     emg_mapping: Option<PathBuf>,
@@ -117,7 +121,16 @@ fn load(args: &Args) -> Result<Trial> {
         TrialSource::resolve(&args.trial)?
     };
     let files = &mut source.files;
-    files.emg = None; // the envelopes come from --emg
+    match &args.emg {
+        // `--emg` alone: the trial's own envelopes, which it must name.
+        Some(None) if files.emg.is_none() => bail!(
+            "{}: the trial names no EMG envelopes (a manifest's \"emg\", or emgFilt.sto in a \
+             trial folder): give --emg FILE",
+            args.trial.display()
+        ),
+        Some(None) => {}
+        _ => files.emg = None, // the envelopes come from --emg FILE, or none are used
+    }
     if let Some(column) = &args.vertical_force {
         files.vertical_force.clone_from(column);
     } else if angles_file {
@@ -133,16 +146,29 @@ fn load(args: &Args) -> Result<Trial> {
 }
 
 fn drive(args: &Args, subject: &Subject, trial: &Trial) -> Result<Box<dyn ExcitationDrive>> {
-    if let Some(path) = &args.emg {
-        let envelopes = impulso_io::read_series(path)?;
-        let (start, end) = trial.angles.span().context("the trial has no frame")?;
-        crate::trials::check_covers(
-            path,
-            &envelopes,
-            start,
-            end,
-            &args.trial.display().to_string(),
-        )?;
+    if let Some(file) = &args.emg {
+        let (envelopes, path) = match file {
+            Some(path) => {
+                let envelopes = impulso_io::read_series(path)?;
+                let (start, end) = trial.angles.span().context("the trial has no frame")?;
+                crate::trials::check_covers(
+                    path,
+                    &envelopes,
+                    start,
+                    end,
+                    &args.trial.display().to_string(),
+                )?;
+                (envelopes, path)
+            }
+            // Read, and checked to cover the trial, by `TrialSource::load`.
+            None => (
+                trial
+                    .emg
+                    .clone()
+                    .context("the trial's EMG envelopes were not read")?,
+                &args.trial,
+            ),
+        };
         let mapping = match &args.emg_mapping {
             Some(m) => crate::files::read_json::<EmgMapping>(m)?,
             None => EmgMapping::by_name(subject, envelopes.names())?,
@@ -200,7 +226,7 @@ pub fn run(args: Args) -> Result<()> {
         .into_iter()
         .chain(args.grf.iter())
         .chain(args.id.iter())
-        .chain(args.emg.iter())
+        .chain(args.emg.iter().flatten())
         .chain(args.emg_mapping.iter())
         .chain(args.primitives.iter())
         .chain(args.mapping.iter())
@@ -368,6 +394,8 @@ mod tests {
             parse(&v)
         };
         assert!(with(&["--emg", "e.sto"]).is_ok());
+        assert_eq!(with(&["--emg"]).unwrap().emg, Some(None)); // the trial's own
+        assert!(with(&["--emg", "--primitives", "p.json"]).is_err());
         assert!(with(&["--primitives", "p.json", "--mapping", "m.json"]).is_ok());
         assert!(with(&["--emg", "e.sto", "--primitives", "p.json"]).is_err());
         assert!(with(&["--emg", "e.sto", "--mapping", "m.json"]).is_err());

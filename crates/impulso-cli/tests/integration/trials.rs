@@ -253,4 +253,34 @@ fn run_takes_a_manifest_and_refuses_emg_that_does_not_cover_the_trial() {
     assert!(!out.status.success());
     let e = stderr(&out);
     assert!(e.contains("short.csv") && e.contains("field 'time'"), "{e}");
+    // `--emg` alone takes the manifest's own envelopes: the same moments as naming the file.
+    let own = |trial: &Path, out: &str| {
+        impulso(&[
+            "run",
+            "--subject",
+            subject.to_str().unwrap(),
+            "--trial",
+            trial.to_str().unwrap(),
+            "--emg",
+            "-o",
+            dir.path().join(out).to_str().unwrap(),
+        ])
+    };
+    let out = own(&walk, "own");
+    assert!(out.status.success(), "{}", stderr(&out));
+    let torques = |out: &str| std::fs::read(dir.path().join(out).join("Torques.sto")).unwrap();
+    assert_eq!(torques("own"), torques("out"));
+    // A manifest that names no envelopes: `--emg` alone is an error naming the trial.
+    let fields: Fields = walk_fields()
+        .into_iter()
+        .filter(|(k, _)| *k != "emg")
+        .collect();
+    let no_emg = manifest(dir.path(), "no_emg.json", &fields);
+    let out = own(&no_emg, "none");
+    assert!(!out.status.success());
+    let e = stderr(&out);
+    assert!(
+        e.contains("no_emg.json") && e.contains("names no EMG"),
+        "{e}"
+    );
 }
