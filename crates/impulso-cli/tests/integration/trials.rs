@@ -232,19 +232,22 @@ fn run_takes_a_manifest_and_refuses_emg_that_does_not_cover_the_trial() {
     let dir = tempfile::tempdir().unwrap();
     let subject = subject(dir.path());
     let walk = manifest(dir.path(), "walk.json", &walk_fields());
-    let run = |emg: &Path, out: &str| {
-        impulso(&[
+    // `impulso run` on `trial`, EMG-driven from `emg` (`None`: `--emg` alone, the trial's own).
+    let run_on = |trial: &Path, emg: Option<&Path>, out: &str| {
+        let out = dir.path().join(out);
+        let mut args = vec![
             "run",
             "--subject",
             subject.to_str().unwrap(),
             "--trial",
-            walk.to_str().unwrap(),
+            trial.to_str().unwrap(),
             "--emg",
-            emg.to_str().unwrap(),
-            "-o",
-            dir.path().join(out).to_str().unwrap(),
-        ])
+        ];
+        args.extend(emg.map(|e| e.to_str().unwrap()));
+        args.extend(["-o", out.to_str().unwrap()]);
+        impulso(&args)
     };
+    let run = |emg: &Path, out: &str| run_on(&walk, Some(emg), out);
     let out = run(&root().join(WALK).join("emg_walk_envelopes.csv"), "out");
     assert!(out.status.success(), "{}", stderr(&out));
     // The stances come from the right foot's force of the ExternalLoads.
@@ -254,18 +257,7 @@ fn run_takes_a_manifest_and_refuses_emg_that_does_not_cover_the_trial() {
     let e = stderr(&out);
     assert!(e.contains("short.csv") && e.contains("field 'time'"), "{e}");
     // `--emg` alone takes the manifest's own envelopes: the same moments as naming the file.
-    let own = |trial: &Path, out: &str| {
-        impulso(&[
-            "run",
-            "--subject",
-            subject.to_str().unwrap(),
-            "--trial",
-            trial.to_str().unwrap(),
-            "--emg",
-            "-o",
-            dir.path().join(out).to_str().unwrap(),
-        ])
-    };
+    let own = |trial: &Path, out: &str| run_on(trial, None, out);
     let out = own(&walk, "own");
     assert!(out.status.success(), "{}", stderr(&out));
     let torques = |out: &str| std::fs::read(dir.path().join(out).join("Torques.sto")).unwrap();
