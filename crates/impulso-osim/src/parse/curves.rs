@@ -35,75 +35,71 @@ fn millard(
 ) -> Result<Millard2012Properties> {
     let mut p = Millard2012Properties::OPENSIM_DEFAULT;
     p.fiber_damping = src.number_child(muscle, "fiber_damping", what, p.fiber_damping)?;
-    // Each curve child, or the muscle itself (then every property takes its default).
-    let curve = |name: &str| child(muscle, name);
-    let number = |node: Option<Node<'_, '_>>, curve: &str, field: &str, default: f64| match node {
-        Some(n) => src.number_child(n, field, &format!("{what}, {curve}"), default),
-        None => Ok(default),
+    // Each curve child's numbers (every one takes its default when the child is absent).
+    let numbers = |curve: &str, fields: &mut [(&str, &mut f64)]| -> Result<()> {
+        let node = child(muscle, curve);
+        for (field, value) in fields.iter_mut() {
+            if let Some(n) = node {
+                **value = src.number_child(n, field, &format!("{what}, {curve}"), **value)?;
+            }
+        }
+        Ok(())
     };
-    let fal = curve("ActiveForceLengthCurve");
-    let c = "ActiveForceLengthCurve";
-    p.min_norm_active_fiber_length = number(
-        fal,
-        c,
-        "min_norm_active_fiber_length",
-        p.min_norm_active_fiber_length,
+    numbers(
+        "ActiveForceLengthCurve",
+        &mut [
+            (
+                "min_norm_active_fiber_length",
+                &mut p.min_norm_active_fiber_length,
+            ),
+            (
+                "transition_norm_fiber_length",
+                &mut p.transition_norm_fiber_length,
+            ),
+            (
+                "max_norm_active_fiber_length",
+                &mut p.max_norm_active_fiber_length,
+            ),
+            ("shallow_ascending_slope", &mut p.shallow_ascending_slope),
+            ("minimum_value", &mut p.minimum_value),
+        ],
     )?;
-    p.transition_norm_fiber_length = number(
-        fal,
-        c,
-        "transition_norm_fiber_length",
-        p.transition_norm_fiber_length,
+    numbers(
+        "ForceVelocityCurve",
+        &mut [
+            ("concentric_slope_at_vmax", &mut p.concentric_slope_at_vmax),
+            (
+                "concentric_slope_near_vmax",
+                &mut p.concentric_slope_near_vmax,
+            ),
+            ("isometric_slope", &mut p.isometric_slope),
+            ("eccentric_slope_at_vmax", &mut p.eccentric_slope_at_vmax),
+            (
+                "eccentric_slope_near_vmax",
+                &mut p.eccentric_slope_near_vmax,
+            ),
+            (
+                "max_eccentric_velocity_force_multiplier",
+                &mut p.max_eccentric_velocity_force_multiplier,
+            ),
+            ("concentric_curviness", &mut p.concentric_curviness),
+            ("eccentric_curviness", &mut p.eccentric_curviness),
+        ],
     )?;
-    p.max_norm_active_fiber_length = number(
-        fal,
-        c,
-        "max_norm_active_fiber_length",
-        p.max_norm_active_fiber_length,
-    )?;
-    p.shallow_ascending_slope =
-        number(fal, c, "shallow_ascending_slope", p.shallow_ascending_slope)?;
-    p.minimum_value = number(fal, c, "minimum_value", p.minimum_value)?;
-    let fv = curve("ForceVelocityCurve");
-    let c = "ForceVelocityCurve";
-    for (field, value) in [
-        ("concentric_slope_at_vmax", &mut p.concentric_slope_at_vmax),
-        (
-            "concentric_slope_near_vmax",
-            &mut p.concentric_slope_near_vmax,
-        ),
-        ("isometric_slope", &mut p.isometric_slope),
-        ("eccentric_slope_at_vmax", &mut p.eccentric_slope_at_vmax),
-        (
-            "eccentric_slope_near_vmax",
-            &mut p.eccentric_slope_near_vmax,
-        ),
-        (
-            "max_eccentric_velocity_force_multiplier",
-            &mut p.max_eccentric_velocity_force_multiplier,
-        ),
-        ("concentric_curviness", &mut p.concentric_curviness),
-        ("eccentric_curviness", &mut p.eccentric_curviness),
-    ] {
-        *value = number(fv, c, field, *value)?;
-    }
-    let fpe = curve("FiberForceLengthCurve");
     let c = "FiberForceLengthCurve";
-    p.passive_strain_at_zero_force = number(
-        fpe,
+    numbers(
         c,
-        "strain_at_zero_force",
-        p.passive_strain_at_zero_force,
-    )?;
-    p.passive_strain_at_one_norm_force = number(
-        fpe,
-        c,
-        "strain_at_one_norm_force",
-        p.passive_strain_at_one_norm_force,
+        &mut [
+            ("strain_at_zero_force", &mut p.passive_strain_at_zero_force),
+            (
+                "strain_at_one_norm_force",
+                &mut p.passive_strain_at_one_norm_force,
+            ),
+        ],
     )?;
     p.passive_shape = shape(
         src,
-        fpe,
+        child(muscle, c),
         what,
         c,
         [
@@ -112,17 +108,17 @@ fn millard(
             "curviness",
         ],
     )?;
-    let fse = curve("TendonForceLengthCurve");
     let c = "TendonForceLengthCurve";
-    p.tendon_strain_at_one_norm_force = number(
-        fse,
+    numbers(
         c,
-        "strain_at_one_norm_force",
-        p.tendon_strain_at_one_norm_force,
+        &mut [(
+            "strain_at_one_norm_force",
+            &mut p.tendon_strain_at_one_norm_force,
+        )],
     )?;
     p.tendon_shape = shape(
         src,
-        fse,
+        child(muscle, c),
         what,
         c,
         [
