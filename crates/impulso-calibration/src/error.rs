@@ -95,6 +95,19 @@ pub enum CalibrationError {
         dofs: String,
     },
 
+    /// A corner of the search box where the subject is implausible
+    /// ([`crate::Layout::check_plausible`]).
+    #[error(
+        "the {corner} bounds of the parameter set reach implausible values: narrow them \
+         (docs/calibration.md): {reason}"
+    )]
+    ImplausibleBounds {
+        /// `lower` or `upper`.
+        corner: &'static str,
+        /// The first implausible parameter, with its MTU.
+        reason: String,
+    },
+
     /// A checkpoint made for another calibration problem.
     #[error("checkpoint refused: {reason}")]
     CheckpointMismatch {

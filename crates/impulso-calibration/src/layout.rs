@@ -1,68 +1,37 @@
 //! A [`ParameterSet`] resolved against one subject and one set of calibrated DOFs: the
 //! optimiser's coordinates, their bounds and starting point, and which MTUs each one moves.
 
+use impulso_model::Subject;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{CalibrationError, Result};
-use crate::parameters::{Assignment, MtuGroup, ParameterSet, Quantity, Range};
+use crate::parameters::{Assignment, ParameterSet, Quantity, Range};
+use crate::subject::quantity_values;
 
 /// The values of every [`Quantity`] of one MTU, indexed by [`Quantity::index`].
 pub type QuantityValues = [f64; Quantity::COUNT];
 
-/// One MTU as calibration sees it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct MtuEntry {
-    /// OpenSim name (e.g. `soleus_r`).
-    pub name: String,
-    /// The paper's short name (e.g. `sol`), if any.
-    pub short_name: Option<String>,
-    /// The DOFs it spans.
-    pub dofs: Vec<String>,
-    /// Its current values, indexed by [`Quantity::index`].
-    pub values: QuantityValues,
+/// The MTU of `subject` called `name` (OpenSim or short name), or an error naming `what`.
+fn require_mtu(subject: &Subject, name: &str, what: impl FnOnce() -> String) -> Result<usize> {
+    subject
+        .mtu_index(name)
+        .ok_or_else(|| CalibrationError::UnknownMtu {
+            mtu: name.to_string(),
+            what: what(),
+            available: subject
+                .mtus
+                .iter()
+                .map(|m| m.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
+        })
 }
 
-/// The subject as calibration sees it: its DOFs, its MTUs with the current value of every
-/// calibratable quantity, and its strength groups. Built from the model's subject
-/// ([`SubjectTable::from_subject`]) or by hand.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SubjectTable {
-    /// The subject's DOFs, in order.
-    pub dofs: Vec<String>,
-    /// Its MTUs, in the subject's order.
-    pub mtus: Vec<MtuEntry>,
-    /// Its strength groups.
-    pub strength_groups: Vec<MtuGroup>,
-}
-
-impl SubjectTable {
-    /// Index of the MTU called `name` (OpenSim or short name).
-    pub fn mtu_index(&self, name: &str) -> Option<usize> {
-        self.mtus
-            .iter()
-            .position(|m| m.name == name || m.short_name.as_deref() == Some(name))
-    }
-
-    fn require_mtu(&self, name: &str, what: impl FnOnce() -> String) -> Result<usize> {
-        self.mtu_index(name)
-            .ok_or_else(|| CalibrationError::UnknownMtu {
-                mtu: name.to_string(),
-                what: what(),
-                available: self
-                    .mtus
-                    .iter()
-                    .map(|m| m.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            })
-    }
-
-    /// Indices of the MTUs spanning at least one of `dofs`, in the subject's order.
-    pub fn mtus_spanning(&self, dofs: &[String]) -> Vec<usize> {
-        (0..self.mtus.len())
-            .filter(|&m| self.mtus[m].dofs.iter().any(|d| dofs.contains(d)))
-            .collect()
-    }
+/// Indices of the MTUs of `subject` spanning at least one of `dofs`, in the subject's order.
+fn mtus_spanning(subject: &Subject, dofs: &[String]) -> Vec<usize> {
+    (0..subject.mtus.len())
+        .filter(|&m| subject.mtus[m].dofs.iter().any(|d| dofs.contains(d)))
+        .collect()
 }
 
 /// One coordinate of the optimiser.
@@ -89,20 +58,24 @@ pub struct Coordinate {
 /// A parameter set resolved against a subject and a set of calibrated DOFs.
 ///
 /// ```
-/// use impulso_calibration::{Layout, MtuEntry, MtuGroup, ParameterSet, Quantity, SubjectTable};
-/// let mtu = |name: &str, dofs: &[&str]| MtuEntry {
+/// use impulso_calibration::{Layout, ParameterSet, Quantity};
+/// use impulso_model::{StrengthGroup, Subject, SubjectMtu};
+/// // F_max 1000 N, l_opt 0.05 m, l_ts 0.25 m, no pennation; C1 = C2 = A = −0.5, strength 1.
+/// let mtu = |name: &str, dofs: &[&str]| {
+///     SubjectMtu::new(name, dofs.iter().map(|d| d.to_string()).collect(), 1000.0, 0.05, 0.25, 0.0)
+/// };
+/// let mut subject = Subject::new(
+///     "example",
+///     vec!["knee_angle_r".into(), "ankle_angle_r".into()],
+///     vec![mtu("soleus_r", &["ankle_angle_r"]), mtu("med_gas_r", &["knee_angle_r", "ankle_angle_r"]),
+///          mtu("vas_lat_r", &["knee_angle_r"])],
+/// );
+/// let group = |name: &str, mtus: &[&str]| StrengthGroup {
 ///     name: name.into(),
-///     short_name: None,
-///     dofs: dofs.iter().map(|d| d.to_string()).collect(),
-///     values: [-0.5, -0.5, -0.5, 0.05, 0.25, 1.0],
+///     mtus: mtus.iter().map(|m| m.to_string()).collect(),
 /// };
-/// let subject = SubjectTable {
-///     dofs: vec!["knee_angle_r".into(), "ankle_angle_r".into()],
-///     mtus: vec![mtu("soleus_r", &["ankle_angle_r"]), mtu("med_gas_r", &["knee_angle_r", "ankle_angle_r"]),
-///                mtu("vas_lat_r", &["knee_angle_r"])],
-///     strength_groups: vec![MtuGroup::new("plantar_flexors", ["soleus_r", "med_gas_r"]),
-///                           MtuGroup::new("knee_extensors", ["vas_lat_r"])],
-/// };
+/// subject.strength_groups =
+///     vec![group("plantar_flexors", &["soleus_r", "med_gas_r"]), group("knee_extensors", &["vas_lat_r"])];
 /// // Only the ankle: the vastus and its group drop out.
 /// let layout = Layout::resolve(&ParameterSet::sartori2013(), &subject, &["ankle_angle_r".into()]).unwrap();
 /// assert_eq!(layout.len(), 5 * 2 + 1);
@@ -176,7 +149,7 @@ impl Layout {
     /// With an absolute range, a group starts at its first member's value (CEINMS) clamped into
     /// the range ([`Layout::clamped`] lists the coordinates that needed it); with a relative
     /// range every coordinate starts at 1.
-    pub fn resolve(set: &ParameterSet, subject: &SubjectTable, dofs: &[String]) -> Result<Self> {
+    pub fn resolve(set: &ParameterSet, subject: &Subject, dofs: &[String]) -> Result<Self> {
         for dof in dofs {
             if !subject.dofs.contains(dof) {
                 return Err(CalibrationError::UnknownDof {
@@ -186,7 +159,10 @@ impl Layout {
                 });
             }
         }
-        let calibrated = subject.mtus_spanning(dofs);
+        let calibrated = mtus_spanning(subject, dofs);
+        let values: Vec<QuantityValues> = (0..subject.mtus.len())
+            .map(|m| quantity_values(subject, m))
+            .collect();
         let mut owner: Vec<[Option<usize>; Quantity::COUNT]> =
             vec![[None; Quantity::COUNT]; subject.mtus.len()];
         let mut coordinates = Vec::new();
@@ -198,7 +174,7 @@ impl Layout {
                 Some(names) => {
                     let mut idx = Vec::with_capacity(names.len());
                     for n in names {
-                        let i = subject.require_mtu(n, || {
+                        let i = require_mtu(subject, n, || {
                             format!("entry {entry} ({q}) of the parameter set")
                         })?;
                         if calibrated.contains(&i) && !idx.contains(&i) {
@@ -216,9 +192,14 @@ impl Layout {
                     .map(|&m| (subject.mtus[m].name.clone(), vec![m]))
                     .collect(),
                 Assignment::Global => vec![("all".into(), candidates.clone())],
-                Assignment::Groups(groups) => {
-                    Self::groups(subject, groups, &candidates, entry, q, "the parameter set")?
-                }
+                Assignment::Groups(groups) => Self::groups(
+                    subject,
+                    groups.iter().map(|g| (&g.name, &g.mtus[..])),
+                    &candidates,
+                    entry,
+                    q,
+                    "the parameter set",
+                )?,
                 Assignment::SubjectGroups => {
                     if subject.strength_groups.is_empty() {
                         return Err(CalibrationError::InvalidParameter {
@@ -229,7 +210,7 @@ impl Layout {
                     }
                     Self::groups(
                         subject,
-                        &subject.strength_groups,
+                        subject.strength_groups.iter().map(|g| (&g.name, &g.mtus[..])),
                         &candidates,
                         entry,
                         q,
@@ -257,7 +238,7 @@ impl Layout {
                 let start = if relative {
                     1.0
                 } else {
-                    let v = subject.mtus[members[0]].values[q.index()];
+                    let v = values[members[0]][q.index()];
                     let c = v.clamp(lower, upper);
                     if c != v || !v.is_finite() {
                         clamped.push(coordinates.len());
@@ -287,7 +268,7 @@ impl Layout {
         }
         Ok(Layout {
             coordinates,
-            initial: subject.mtus.iter().map(|m| m.values).collect(),
+            initial: values,
             mtu_names: subject.mtus.iter().map(|m| m.name.clone()).collect(),
             calibrated_mtus: calibrated,
             dofs: dofs.to_vec(),
@@ -295,27 +276,26 @@ impl Layout {
         })
     }
 
-    fn groups(
-        subject: &SubjectTable,
-        groups: &[MtuGroup],
+    fn groups<'g>(
+        subject: &Subject,
+        groups: impl Iterator<Item = (&'g String, &'g [String])>,
         candidates: &[usize],
         entry: usize,
         q: Quantity,
         what: &str,
     ) -> Result<Vec<(String, Vec<usize>)>> {
         groups
-            .iter()
-            .map(|g| {
-                let mut members = Vec::with_capacity(g.mtus.len());
-                for n in &g.mtus {
-                    let i = subject.require_mtu(n, || {
-                        format!("group '{}' of {what} (entry {entry}, {q})", g.name)
+            .map(|(name, mtus)| {
+                let mut members = Vec::with_capacity(mtus.len());
+                for n in mtus {
+                    let i = require_mtu(subject, n, || {
+                        format!("group '{name}' of {what} (entry {entry}, {q})")
                     })?;
                     if candidates.contains(&i) && !members.contains(&i) {
                         members.push(i);
                     }
                 }
-                Ok((g.name.clone(), members))
+                Ok((name.clone(), members))
             })
             .collect()
     }
@@ -454,41 +434,22 @@ mod tests {
     use super::*;
     use crate::parameters::ParameterSpec;
 
-    fn table() -> SubjectTable {
-        let mtu = |name: &str, short: &str, dofs: &[&str], strength: f64| MtuEntry {
-            name: name.into(),
-            short_name: Some(short.into()),
-            dofs: dofs.iter().map(|d| d.to_string()).collect(),
-            values: [-0.5, -0.4, -1.0, 0.05, 0.25, strength],
-        };
-        SubjectTable {
-            dofs: vec![
-                "hip_flexion_r".into(),
-                "knee_angle_r".into(),
-                "ankle_angle_r".into(),
+    fn table() -> Subject {
+        let values = |strength| [-0.5, -0.4, -1.0, 0.05, 0.25, strength];
+        crate::toy::subject(
+            &["hip_flexion_r", "knee_angle_r", "ankle_angle_r"],
+            &[
+                ("soleus_r", "sol", &["ankle_angle_r"], values(1.0)),
+                ("med_gas_r", "gasmed", &["knee_angle_r", "ankle_angle_r"], values(1.0)),
+                ("rect_fem_r", "recfem", &["hip_flexion_r", "knee_angle_r"], values(1.2)),
+                ("psoas_r", "psoas", &["hip_flexion_r"], values(1.0)),
             ],
-            mtus: vec![
-                mtu("soleus_r", "sol", &["ankle_angle_r"], 1.0),
-                mtu(
-                    "med_gas_r",
-                    "gasmed",
-                    &["knee_angle_r", "ankle_angle_r"],
-                    1.0,
-                ),
-                mtu(
-                    "rect_fem_r",
-                    "recfem",
-                    &["hip_flexion_r", "knee_angle_r"],
-                    1.2,
-                ),
-                mtu("psoas_r", "psoas", &["hip_flexion_r"], 1.0),
+            &[
+                ("calf", &["sol", "gasmed"]),
+                ("quads", &["recfem"]),
+                ("flexors", &["psoas"]),
             ],
-            strength_groups: vec![
-                MtuGroup::new("calf", ["sol", "gasmed"]),
-                MtuGroup::new("quads", ["recfem"]),
-                MtuGroup::new("flexors", ["psoas"]),
-            ],
-        }
+        )
     }
 
     fn dofs(d: &[&str]) -> Vec<String> {
@@ -539,7 +500,7 @@ mod tests {
         assert_eq!(v[2][Quantity::Strength.index()], 0.8);
         assert!((v[1][Quantity::TendonSlackLength.index()] - 0.24).abs() < 1e-15);
         // Untouched: psoas, and soleus's slack length.
-        assert_eq!(v[3], t.mtus[3].values);
+        assert_eq!(v[3], quantity_values(&t, 3));
         assert_eq!(v[0][Quantity::TendonSlackLength.index()], 0.25);
     }
 
@@ -626,7 +587,7 @@ mod tests {
     #[test]
     fn starts_outside_the_range_are_clamped_and_listed() {
         let mut t = table();
-        t.mtus[0].values[Quantity::Strength.index()] = 3.0;
+        t.mtus[0].strength = 3.0;
         let l =
             Layout::resolve(&ParameterSet::sartori2013(), &t, &dofs(&["ankle_angle_r"])).unwrap();
         let i = l

@@ -14,7 +14,7 @@
 //! per MTU `C1, C2 ∈ [−0.95, −0.05]`, `A ∈ [−2.999, −0.001]`, `l_ts` within ±5 % and `l_opt`
 //! within ±2.5 % of their initial values, and strength coefficients in `[0.5, 2]` shared by
 //! the subject's strength groups (SPEC §9's eleven for gait2392). [`Layout::resolve`] applies
-//! a set to a subject ([`SubjectTable::from_subject`]) and a set of calibrated DOFs: only the
+//! a set to an [`impulso_model::Subject`] and a set of calibrated DOFs: only the
 //! MTUs spanning those DOFs are calibrated (CEINMS's rule), so the default set calibrating the
 //! ankle alone moves only the ankle's MTUs and groups. The result is the optimiser's
 //! coordinates with their bounds and starting point ([`Layout::calibrated_subject`] writes a
@@ -50,16 +50,17 @@
 //! [`RunControl`] gives a stop flag (Ctrl-C), a progress callback (best value so far) and a
 //! periodic [`Checkpoint`] (serde) from which [`Calibration::resume`] continues exactly. The
 //! model is reached through [`TrialModel`]; [`ModelTrial`] implements it on `impulso-model`
-//! (a [`impulso_model::PreparedTrial`] and its scored frames), and [`window_trial`] cuts one
-//! from a recorded trial (a stance with a lead-in before it). This crate does no file I/O:
-//! `impulso calibrate` reads and writes the files.
+//! (a [`impulso_model::PreparedTrial`] and its scored frames). [`CalibrationProblem`] is how
+//! callers build one: the subject and its calibrated DOFs, then windows of recorded trials
+//! (a stance with a lead-in before it), each simulated at the rate of its own frames, then the
+//! [`Calibration`] of a parameter set. This crate does no file I/O: `impulso calibrate` reads
+//! and writes the files.
 //!
 //! ## Example
 //! Two ankle MTUs; the "experimental" moment is the model's own with the soleus twice as strong
 //! and a more linear shape factor; calibrating strength and shape factor finds them again.
 //!
 //! ```
-//! use std::sync::Arc;
 //! use impulso_calibration::*;
 //! use impulso_core::{TimeSeries, Trial};
 //! use impulso_kinematics::{Axis, EndCondition, MtuKinematics, NamedSpline, TensorSpline};
@@ -99,7 +100,6 @@
 //! let emg = TimeSeries::new(time.clone(), vec!["soleus_r".into(), "tib_ant_r".into()],
 //!     vec![burst(0.5, 1.2), burst(1.3, 1.7)]).unwrap();
 //! let mapping = EmgMapping::by_name(&subject, emg.names()).unwrap();
-//! let model = Arc::new(Model::new(&subject, 100.0, ModelOptions::default()).unwrap());
 //!
 //! // The truth: soleus strength 2, soleus shape factor −1.5.
 //! let mut truth = subject.clone();
@@ -119,14 +119,13 @@
 //!         ParameterSpec::new(Quantity::ShapeFactor, Assignment::PerMtu, Range::Absolute([-2.999, -0.001])),
 //!     ],
 //! };
-//! let layout = Layout::resolve(&set, &SubjectTable::from_subject(&subject).unwrap(), &dofs).unwrap();
-//! let window = Window { start: 0.4, end: 1.9, lead_in: 0.3 };
+//! let mut problem = CalibrationProblem::new(&subject, &dofs).unwrap();
 //! let mut drive = EmgDrive::new(&subject, emg, &mapping).unwrap();
-//! let calibration_trial = window_trial("synthetic", &subject, model, &trial, window, &mut drive,
-//!     &dofs, ObjectiveSettings::default()).unwrap();
+//! problem.add_window("synthetic", &trial, Window { start: 0.4, end: 1.9, lead_in: 0.3 }, &mut drive).unwrap();
+//! let layout = problem.layout(&set).unwrap();
 //! let mut settings = CalibrationSettings::recommended();
 //! settings.anneal.max_evaluations = 3000;
-//! let mut calibration = Calibration::new(layout.clone(), vec![calibration_trial], settings).unwrap();
+//! let mut calibration = problem.calibration(layout.clone(), settings).unwrap();
 //! let outcome = calibration.run(&mut RunControl::new()).unwrap();
 //! assert!(outcome.best_value < 0.01);
 //! let calibrated = layout.calibrated_subject(&outcome.best, &subject).unwrap();
@@ -153,17 +152,21 @@ mod layout;
 mod model_trial;
 mod objective;
 mod parameters;
+mod problem;
 mod run;
 mod score;
+mod subject;
 #[cfg(test)]
 mod toy;
 
 pub use error::{CalibrationError, Result};
-pub use layout::{Coordinate, CoordinateReport, Layout, MtuEntry, QuantityValues, SubjectTable};
-pub use model_trial::{ModelScratch, ModelTrial, Window, window_trial};
+pub use layout::{Coordinate, CoordinateReport, Layout, QuantityValues};
+pub use model_trial::{ModelScratch, ModelTrial};
 pub use objective::{Caching, CalibrationObjective, Parallelism, TrialModel};
 pub use parameters::{Assignment, MtuGroup, ParameterSet, ParameterSpec, Quantity, Range};
+pub use problem::{CalibrationProblem, Window};
 pub use run::{
     Calibration, CalibrationOutcome, CalibrationSettings, Checkpoint, RunControl, RunProgress,
 };
 pub use score::{ObjectiveKind, ObjectiveSettings, TrialScore};
+pub use subject::quantity_values;

@@ -3,9 +3,11 @@
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use crate::layout::{MtuEntry, QuantityValues, SubjectTable};
+use impulso_model::{StrengthGroup, Subject, SubjectMtu};
+
+use crate::layout::QuantityValues;
 use crate::objective::TrialModel;
-use crate::parameters::MtuGroup;
+use crate::subject::set_quantity_values;
 use crate::score::{ObjectiveSettings, TrialScore};
 use crate::{Layout, ParameterSet, Quantity, Result};
 
@@ -22,25 +24,56 @@ pub struct Toy {
 pub const DOFS: [&str; 2] = ["knee_angle_r", "ankle_angle_r"];
 pub const SPANS: [&[usize]; 4] = [&[1], &[0, 1], &[0], &[0]];
 
-pub fn table() -> SubjectTable {
+/// A subject for unit tests: DOFs `dofs`, MTUs (name, short name, DOFs spanned, values by
+/// [`Quantity::index`]) with F_max 1000 N and no pennation, strength groups (name, members).
+pub fn subject(
+    dofs: &[&str],
+    mtus: &[(&str, &str, &[&str], QuantityValues)],
+    groups: &[(&str, &[&str])],
+) -> Subject {
+    let strings = |s: &[&str]| s.iter().map(|x| x.to_string()).collect::<Vec<_>>();
+    let mtus = mtus
+        .iter()
+        .map(|&(name, short, spans, values)| {
+            let mut mtu = SubjectMtu::new(name, strings(spans), 1000.0, 0.05, 0.25, 0.0);
+            mtu.short_name = short.into();
+            set_quantity_values(&mut mtu, &values);
+            mtu
+        })
+        .collect();
+    let mut subject = Subject::new("toy", strings(dofs), mtus);
+    subject.strength_groups = groups
+        .iter()
+        .map(|&(name, members)| StrengthGroup {
+            name: name.into(),
+            mtus: strings(members),
+        })
+        .collect();
+    subject
+}
+
+pub fn table() -> Subject {
     let names = ["soleus_r", "med_gas_r", "vas_lat_r", "bifemsh_r"];
-    SubjectTable {
-        dofs: DOFS.iter().map(|s| s.to_string()).collect(),
-        mtus: names
-            .iter()
-            .enumerate()
-            .map(|(m, n)| MtuEntry {
-                name: n.to_string(),
-                short_name: None,
-                dofs: SPANS[m].iter().map(|&d| DOFS[d].to_string()).collect(),
-                values: [-0.5, -0.5, -0.5, 0.05 + 0.01 * m as f64, 0.25, 1.0],
-            })
-            .collect(),
-        strength_groups: vec![
-            MtuGroup::new("calf", ["soleus_r", "med_gas_r"]),
-            MtuGroup::new("knee", ["vas_lat_r", "bifemsh_r"]),
+    let mtus: Vec<(&str, &str, &[&str], QuantityValues)> = names
+        .iter()
+        .enumerate()
+        .map(|(m, &n)| {
+            let spans: &[&str] = match SPANS[m] {
+                [1] => &[DOFS[1]],
+                [0] => &[DOFS[0]],
+                _ => &DOFS,
+            };
+            (n, "", spans, [-0.5, -0.5, -0.5, 0.05 + 0.01 * m as f64, 0.25, 1.0])
+        })
+        .collect();
+    subject(
+        &DOFS,
+        &mtus,
+        &[
+            ("calf", &["soleus_r", "med_gas_r"]),
+            ("knee", &["vas_lat_r", "bifemsh_r"]),
         ],
-    }
+    )
 }
 
 impl Toy {

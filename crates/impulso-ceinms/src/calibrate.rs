@@ -23,7 +23,7 @@ use impulso_activation::ActivationParameters;
 use impulso_calibration::{
     Assignment as GroupAssignment, CalibrationError, CalibrationSettings, Layout, MtuGroup,
     ObjectiveKind, ObjectiveSettings, ParameterSet, ParameterSpec as Spec, Quantity,
-    QuantityValues, Range as Bounds, SubjectTable, TrialModel, TrialScore,
+    QuantityValues, Range as Bounds, TrialModel, TrialScore,
 };
 use impulso_hill::Mtu;
 
@@ -281,9 +281,8 @@ pub fn prepare_calibration(
     })?;
     let model = Arc::new(CeinmsModel::with_tendon(subject, tendon)?);
     let converted = to_model_subject(subject, impulso_model::Tendon::Rigid)?;
-    let table = SubjectTable::from_subject(&converted.subject).map_err(calibration_error)?;
-    let layout =
-        Layout::resolve(&parameter_set(step)?, &table, &step.dofs).map_err(calibration_error)?;
+    let layout = Layout::resolve(&parameter_set(step)?, &converted.subject, &step.dofs)
+        .map_err(calibration_error)?;
     let objective = ObjectiveSettings {
         kind: ObjectiveKind::Ceinms,
         penalty_weight: 1.0,

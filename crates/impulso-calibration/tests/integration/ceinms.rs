@@ -11,7 +11,7 @@ use std::sync::Arc;
 
 use impulso_calibration::{
     Calibration, CalibrationSettings, Layout, ModelTrial, ObjectiveKind, ObjectiveSettings,
-    ParameterSet, SubjectTable, TrialScore,
+    ParameterSet, TrialScore,
 };
 use impulso_core::TimeSeries;
 use impulso_hill::TendonModel;
@@ -151,7 +151,7 @@ fn objective_at_start(tendon: Tendon, options: ModelOptions) -> f64 {
     let score = TrialScore::new("walk36", &dofs, experimental, objective).unwrap();
     let layout = Layout::resolve(
         &ParameterSet::sartori2013().without(impulso_calibration::Quantity::Strength),
-        &SubjectTable::from_subject(&subject).unwrap(),
+        &subject,
         &dofs,
     )
     .unwrap();

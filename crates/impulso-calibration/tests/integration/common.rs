@@ -1,12 +1,11 @@
 //! A small synthetic subject (knee and ankle, five MTUs) and trials made by the model itself.
 
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use impulso_calibration::{
     Calibration, CalibrationOutcome, Checkpoint, ModelTrial, ObjectiveSettings, RunControl,
-    RunProgress, TrialModel, TrialScore, Window, window_trial,
+    RunProgress, TrialModel, TrialScore, Window, CalibrationProblem,
 };
 use impulso_core::{TimeSeries, Trial};
 use impulso_kinematics::{Axis, EndCondition, MtuKinematics, NamedSpline, TensorSpline};
@@ -256,31 +255,23 @@ fn windows(
     dofs: &[String],
     objective: ObjectiveSettings,
 ) -> Vec<(ModelTrial, TrialScore)> {
-    let model = Arc::new(Model::new(subject, RATE, ModelOptions::default()).unwrap());
     let emg = trial.emg.clone().unwrap();
     let mapping = EmgMapping::by_name(subject, emg.names()).unwrap();
-    [0.5, 1.4, 2.3]
-        .iter()
-        .enumerate()
-        .map(|(i, &start)| {
-            let mut drive = EmgDrive::new(subject, emg.clone(), &mapping).unwrap();
-            window_trial(
-                format!("synthetic#{i}"),
-                subject,
-                model.clone(),
-                trial,
-                Window {
-                    start,
-                    end: start + 0.6,
-                    lead_in: 0.3,
-                },
-                &mut drive,
-                dofs,
-                objective,
-            )
-            .unwrap()
-        })
-        .collect()
+    let mut problem = CalibrationProblem::new(subject, dofs)
+        .unwrap()
+        .with_objective(objective);
+    for (i, &start) in [0.5, 1.4, 2.3].iter().enumerate() {
+        let mut drive = EmgDrive::new(subject, emg.clone(), &mapping).unwrap();
+        let window = Window {
+            start,
+            end: start + 0.6,
+            lead_in: 0.3,
+        };
+        problem
+            .add_window(format!("synthetic#{i}"), trial, window, &mut drive)
+            .unwrap();
+    }
+    problem.into_trials()
 }
 
 pub fn dofs() -> Vec<String> {
@@ -291,7 +282,7 @@ pub fn dofs() -> Vec<String> {
 pub fn sartori2013_layout(start: &Subject) -> impulso_calibration::Layout {
     impulso_calibration::Layout::resolve(
         &impulso_calibration::ParameterSet::sartori2013(),
-        &impulso_calibration::SubjectTable::from_subject(start).unwrap(),
+        start,
         &dofs(),
     )
     .unwrap()

@@ -3,8 +3,8 @@
 use impulso_anneal::{InitialSteps, Status};
 use impulso_calibration::{
     Caching, Calibration, CalibrationSettings, Checkpoint, Layout, ModelTrial, ObjectiveSettings,
-    Parallelism, ParameterSet, Quantity, QuantityValues, Result, RunControl, SubjectTable,
-    TrialModel, TrialScore,
+    Parallelism, ParameterSet, Quantity, QuantityValues, Result, RunControl,
+    TrialModel, TrialScore, quantity_values,
 };
 use impulso_core::metrics::r_squared;
 use impulso_model::{Model, ModelOptions, MtuTrace, Tendon};
@@ -256,7 +256,7 @@ proptest! {
         let dofs = if only_ankle { vec!["ankle_angle_r".to_string()] } else { dofs() };
         let layout = Layout::resolve(
             &ParameterSet::sartori2013(),
-            &SubjectTable::from_subject(&start).unwrap(),
+            &start,
             &dofs,
         )
         .unwrap();
@@ -272,10 +272,9 @@ proptest! {
         let out = c.run(&mut RunControl::new()).unwrap();
         prop_assert!(layout.bounds().unwrap().contains(&out.best));
         let calibrated = layout.calibrated_subject(&out.best, &start).unwrap();
-        let table = SubjectTable::from_subject(&calibrated).unwrap();
         for (i, co) in layout.coordinates().iter().enumerate() {
             for &m in &co.members {
-                let v = table.mtus[m].values[co.quantity.index()];
+                let v = quantity_values(&calibrated, m)[co.quantity.index()];
                 let (lo, hi) = (layout.member_value(i, co.lower, m), layout.member_value(i, co.upper, m));
                 prop_assert!(lo <= v && v <= hi, "{}: {v} outside [{lo}, {hi}]", co.label);
             }
