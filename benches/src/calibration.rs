@@ -2,14 +2,12 @@
 //! gait2392 subject: CEINMS's case of `PEERS.md` (one 10-s window, 3 DOFs, 147 parameters) and
 //! stance windows, one calibration trial each.
 
-use std::sync::Arc;
-
 use impulso_calibration::{
-    Layout, ModelTrial, ObjectiveKind, ObjectiveSettings, ParameterSet, Quantity, SubjectTable,
-    TrialScore, Window, window_trial,
+    CalibrationProblem, Layout, ModelTrial, ObjectiveKind, ObjectiveSettings, ParameterSet,
+    Quantity, TrialScore, Window,
 };
 use impulso_core::Trial;
-use impulso_model::{EmgDrive, Model, ModelOptions, Subject};
+use impulso_model::{EmgDrive, Subject};
 
 use crate::subjects::ceinms_rt_mapping;
 
@@ -24,8 +22,7 @@ pub fn ceinms_parameters() -> ParameterSet {
 
 /// The layout of `set` on `subject` for `dofs`.
 pub fn layout(subject: &Subject, set: &ParameterSet, dofs: &[String]) -> Layout {
-    let table = SubjectTable::from_subject(subject).expect("subject table");
-    Layout::resolve(set, &table, dofs).expect("layout")
+    Layout::resolve(set, subject, dofs).expect("layout")
 }
 
 /// One calibration trial: `trial`'s `window`, EMG-driven as CEINMS-RT maps it.
@@ -39,22 +36,17 @@ pub fn window(
     let emg = trial.emg.clone().expect("walk36 has EMG");
     let mapping = ceinms_rt_mapping(subject, emg.names());
     let mut drive = EmgDrive::new(subject, emg, &mapping).expect("drive");
-    let model = Arc::new(Model::new(subject, 100.0, ModelOptions::default()).expect("model"));
     let objective = ObjectiveSettings {
         kind,
         ..ObjectiveSettings::default()
     };
-    window_trial(
-        trial.name.clone(),
-        subject,
-        model,
-        trial,
-        window,
-        &mut drive,
-        dofs,
-        objective,
-    )
-    .expect("calibration window")
+    let mut problem = CalibrationProblem::new(subject, dofs)
+        .expect("calibrated DOFs")
+        .with_objective(objective);
+    problem
+        .add_window(trial.name.clone(), trial, window, &mut drive)
+        .expect("calibration window");
+    problem.into_trials().remove(0)
 }
 
 /// CEINMS's case: walk36 from 0.01 to 10.00 s (1000 frames), CEINMS's objective.

@@ -210,7 +210,10 @@ impl Layout {
                     }
                     Self::groups(
                         subject,
-                        subject.strength_groups.iter().map(|g| (&g.name, &g.mtus[..])),
+                        subject
+                            .strength_groups
+                            .iter()
+                            .map(|g| (&g.name, &g.mtus[..])),
                         &candidates,
                         entry,
                         q,
@@ -440,8 +443,18 @@ mod tests {
             &["hip_flexion_r", "knee_angle_r", "ankle_angle_r"],
             &[
                 ("soleus_r", "sol", &["ankle_angle_r"], values(1.0)),
-                ("med_gas_r", "gasmed", &["knee_angle_r", "ankle_angle_r"], values(1.0)),
-                ("rect_fem_r", "recfem", &["hip_flexion_r", "knee_angle_r"], values(1.2)),
+                (
+                    "med_gas_r",
+                    "gasmed",
+                    &["knee_angle_r", "ankle_angle_r"],
+                    values(1.0),
+                ),
+                (
+                    "rect_fem_r",
+                    "recfem",
+                    &["hip_flexion_r", "knee_angle_r"],
+                    values(1.2),
+                ),
                 ("psoas_r", "psoas", &["hip_flexion_r"], values(1.0)),
             ],
             &[

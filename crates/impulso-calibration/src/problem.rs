@@ -116,8 +116,14 @@ impl<'s> CalibrationProblem<'s> {
         let prepared = Arc::new(PreparedTrial::new(self.subject, geometry, drive)?);
         let model = self.model_for(&prepared)?;
         let scored = scored_first - first..last - first;
-        let model_trial =
-            ModelTrial::new(name.clone(), self.subject, model, prepared, scored, &self.dofs)?;
+        let model_trial = ModelTrial::new(
+            name.clone(),
+            self.subject,
+            model,
+            prepared,
+            scored,
+            &self.dofs,
+        )?;
         let moments = trial
             .moments
             .as_ref()
@@ -162,7 +168,10 @@ impl<'s> CalibrationProblem<'s> {
 
     /// The trials' names.
     pub fn names(&self) -> Vec<String> {
-        self.trials.iter().map(|(t, _)| t.name().to_string()).collect()
+        self.trials
+            .iter()
+            .map(|(t, _)| t.name().to_string())
+            .collect()
     }
 
     /// The trials' scores (their experimental moments), in order.

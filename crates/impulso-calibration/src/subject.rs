@@ -65,8 +65,14 @@ impl Layout {
     /// (`impulso_hill::limits`): a run never searches among subjects no human could be.
     pub fn check_plausible(&self, subject: &Subject) -> Result<()> {
         let corners = [
-            ("lower", self.coordinates().iter().map(|c| c.lower).collect()),
-            ("upper", self.coordinates().iter().map(|c| c.upper).collect()),
+            (
+                "lower",
+                self.coordinates().iter().map(|c| c.lower).collect(),
+            ),
+            (
+                "upper",
+                self.coordinates().iter().map(|c| c.upper).collect(),
+            ),
         ];
         for (corner, x) in corners {
             let x: Vec<f64> = x;

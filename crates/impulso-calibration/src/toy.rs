@@ -7,8 +7,8 @@ use impulso_model::{StrengthGroup, Subject, SubjectMtu};
 
 use crate::layout::QuantityValues;
 use crate::objective::TrialModel;
-use crate::subject::set_quantity_values;
 use crate::score::{ObjectiveSettings, TrialScore};
+use crate::subject::set_quantity_values;
 use crate::{Layout, ParameterSet, Quantity, Result};
 
 #[derive(Clone)]
@@ -63,7 +63,12 @@ pub fn table() -> Subject {
                 [0] => &[DOFS[0]],
                 _ => &DOFS,
             };
-            (n, "", spans, [-0.5, -0.5, -0.5, 0.05 + 0.01 * m as f64, 0.25, 1.0])
+            (
+                n,
+                "",
+                spans,
+                [-0.5, -0.5, -0.5, 0.05 + 0.01 * m as f64, 0.25, 1.0],
+            )
         })
         .collect();
     subject(

@@ -8,19 +8,15 @@
 //!   they are shared by the eleven MTUs the EMG drives (the others have no excitation, their
 //!   activation parameters do nothing), the rest as the XP-driven model.
 
-use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
 use impulso_calibration::{
-    Assignment, Calibration, CalibrationSettings, Layout, ModelTrial, ObjectiveSettings,
-    ParameterSet, Quantity, RunControl, RunProgress, SubjectTable, TrialScore, Window,
-    window_trial,
+    Assignment, CalibrationProblem, CalibrationSettings, ParameterSet, Quantity, RunControl,
+    RunProgress, Window,
 };
 use impulso_core::Agreement;
-use impulso_model::{
-    EmgDrive, ExcitationDrive, Model, ModelOptions, OutsideStance, Subject, XpStanceDrive,
-};
+use impulso_model::{EmgDrive, ExcitationDrive, OutsideStance, Subject, XpStanceDrive};
 
 use super::Mode;
 use super::data::TaskData;
@@ -92,31 +88,16 @@ fn parameter_set(drive: Drive) -> ParameterSet {
     }
 }
 
-fn trials(
+/// The calibration problem of one model: the calibration stances of every task.
+fn problem<'s>(
     drive: Drive,
-    subject: &Subject,
+    subject: &'s Subject,
     tasks: &[TaskData],
     synergies: &Synergies,
-) -> Result<Vec<(ModelTrial, TrialScore)>> {
-    let mut out = Vec::new();
+) -> Result<CalibrationProblem<'s>> {
+    let mut problem = CalibrationProblem::new(subject, &subject.dofs)?;
     for t in tasks {
         for (i, stance) in t.calibration.iter().enumerate() {
-            let window = Window {
-                start: stance.start,
-                end: stance.end,
-                lead_in: LEAD_IN,
-            };
-            // The model runs at the rate of the window's frames (as `window_trial` cuts them).
-            let time = t.trial.angles.time();
-            let first = time.partition_point(|&x| x < window.start - window.lead_in - 1e-9);
-            let last = time.partition_point(|&x| x <= window.end + 1e-9);
-            let rate = t
-                .trial
-                .angles
-                .slice(first, last)
-                .sample_rate()
-                .context("calibration window not uniformly sampled")?;
-            let model = Arc::new(Model::new(subject, rate, ModelOptions::default())?);
             let mut excitation: Box<dyn ExcitationDrive> = match drive {
                 Drive::Xp => Box::new(XpStanceDrive::new(
                     subject,
@@ -131,19 +112,16 @@ fn trials(
                     &emg_mapping(),
                 )?),
             };
-            out.push(window_trial(
-                format!("{} calibration stance {}", t.trial.name, i + 1),
-                subject,
-                model,
-                &t.trial,
-                window,
-                excitation.as_mut(),
-                &subject.dofs,
-                ObjectiveSettings::default(),
-            )?);
+            let window = Window {
+                start: stance.start,
+                end: stance.end,
+                lead_in: LEAD_IN,
+            };
+            let name = format!("{} calibration stance {}", t.trial.name, i + 1);
+            problem.add_window(name, &t.trial, window, excitation.as_mut())?;
         }
     }
-    Ok(out)
+    Ok(problem)
 }
 
 /// Calibrates one model on the calibration stances of every task.
@@ -154,15 +132,11 @@ pub fn calibrate(
     synergies: &Synergies,
     mode: Mode,
 ) -> Result<Calibrated> {
-    let trials = trials(drive, subject, tasks, synergies)?;
-    let scores: Vec<TrialScore> = trials.iter().map(|(_, s)| s.clone()).collect();
-    let layout = Layout::resolve(
-        &parameter_set(drive),
-        &SubjectTable::from_subject(subject)?,
-        &subject.dofs,
-    )?;
+    let problem = problem(drive, subject, tasks, synergies)?;
+    let scores = problem.scores();
+    let layout = problem.layout(&parameter_set(drive))?;
     let parameters = layout.len();
-    let mut calibration = Calibration::new(layout, trials, settings(mode))?;
+    let mut calibration = problem.calibration(layout, settings(mode))?;
     let start = calibration.layout().start();
     let before = calibration.evaluate(&start)?;
     let label = drive.label();

@@ -76,38 +76,59 @@ pub fn progress(label: &str, done: usize, total: usize) {
     }
 }
 
-const OPTIONS: &str = "options: --quick, --write-baseline REASON (with --quick), --dataset \
-                       ceinmsrt06|rajagopal-walk|all (default all)";
+/// Which data `cargo xtask validate` runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Dataset {
+    /// The CEINMS-RT subject (fixtures/ceinmsrt-lowerlimb, subject 06).
+    Ceinmsrt06,
+    /// The scaled Rajagopal subject, two-fold.
+    RajagopalWalk,
+    /// Both.
+    All,
+}
+
+/// The options of `cargo xtask validate`.
+#[derive(Debug, clap::Parser)]
+#[command(name = "cargo xtask validate")]
+struct Options {
+    /// Reduced calibration budget, 6 validation stances per task, checked against
+    /// fixtures/validation-baseline.json (CI).
+    #[arg(long)]
+    quick: bool,
+    /// With --quick: move the baseline to this run's figures, recording why.
+    #[arg(long, value_name = "REASON", requires = "quick", value_parser = reason)]
+    write_baseline: Option<String>,
+    /// The data to validate on.
+    #[arg(long, value_enum, default_value_t = Dataset::All)]
+    dataset: Dataset,
+}
+
+fn reason(text: &str) -> std::result::Result<String, String> {
+    if text.trim().is_empty() {
+        Err("give the reason the figures move".into())
+    } else {
+        Ok(text.to_string())
+    }
+}
 
 /// Runs the validation.
 pub fn run(args: &[String]) -> Result<()> {
-    let mut mode = Mode::Full;
-    let mut write_baseline: Option<String> = None;
-    let mut dataset = "all".to_string();
-    let mut args = args.iter();
-    while let Some(arg) = args.next() {
-        match arg.as_str() {
-            "--quick" => mode = Mode::Quick,
-            "--dataset" => match args.next().map(String::as_str) {
-                Some(d @ ("ceinmsrt06" | "rajagopal-walk" | "all")) => dataset = d.to_string(),
-                _ => bail!("validate: --dataset takes ceinmsrt06, rajagopal-walk or all"),
-            },
-            "--write-baseline" => match args.next() {
-                Some(reason) if !reason.trim().is_empty() => write_baseline = Some(reason.clone()),
-                _ => bail!("validate: --write-baseline needs the reason the figures move"),
-            },
-            other => bail!("validate: unknown option '{other}' ({OPTIONS})"),
-        }
-    }
-    if write_baseline.is_some() && mode != Mode::Quick {
-        bail!("validate: the baseline holds the figures of a quick run: add --quick");
-    }
+    use clap::Parser as _;
+    // Errors and --help print clap's message and exit, as for any command.
+    let options =
+        Options::parse_from(std::iter::once("validate").chain(args.iter().map(String::as_str)));
+    let mode = if options.quick {
+        Mode::Quick
+    } else {
+        Mode::Full
+    };
+    let (dataset, write_baseline) = (options.dataset, options.write_baseline);
     // The scaled Rajagopal subject (issue 17; its own module), before the CEINMS-RT one.
     let mut rajagopal_walk = None;
-    if dataset != "ceinmsrt06" {
+    if dataset != Dataset::Ceinmsrt06 {
         let (text, section) = rajagopal::run(mode)?;
         println!("{text}");
-        if dataset == "rajagopal-walk" {
+        if dataset == Dataset::RajagopalWalk {
             return Ok(());
         }
         rajagopal_walk = Some(section);

@@ -4,8 +4,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use impulso_calibration::{
-    Calibration, CalibrationOutcome, Checkpoint, ModelTrial, ObjectiveSettings, RunControl,
-    RunProgress, TrialModel, TrialScore, Window, CalibrationProblem,
+    Calibration, CalibrationOutcome, CalibrationProblem, Checkpoint, ModelTrial, ObjectiveSettings,
+    RunControl, RunProgress, TrialModel, TrialScore, Window,
 };
 use impulso_core::{TimeSeries, Trial};
 use impulso_kinematics::{Axis, EndCondition, MtuKinematics, NamedSpline, TensorSpline};

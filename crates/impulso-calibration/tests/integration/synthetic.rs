@@ -3,8 +3,8 @@
 use impulso_anneal::{InitialSteps, Status};
 use impulso_calibration::{
     Caching, Calibration, CalibrationSettings, Checkpoint, Layout, ModelTrial, ObjectiveSettings,
-    Parallelism, ParameterSet, Quantity, QuantityValues, Result, RunControl,
-    TrialModel, TrialScore, quantity_values,
+    Parallelism, ParameterSet, Quantity, QuantityValues, Result, RunControl, TrialModel,
+    TrialScore, quantity_values,
 };
 use impulso_core::metrics::r_squared;
 use impulso_model::{Model, ModelOptions, MtuTrace, Tendon};

@@ -3,15 +3,14 @@
 
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, ensure};
 use impulso_calibration::{
-    Caching, Calibration, CalibrationSettings, Checkpoint, Layout, ModelTrial, ObjectiveKind,
-    Parallelism, ParameterSet, RunControl, RunProgress, SubjectTable, TrialScore, Window,
-    window_trial,
+    Caching, Calibration, CalibrationOutcome, CalibrationProblem, CalibrationSettings, Checkpoint,
+    ModelTrial, ObjectiveKind, Parallelism, ParameterSet, RunControl, RunProgress, TrialScore,
+    Window,
 };
 use impulso_core::metrics::{nrmsd, r_squared, rmse};
 use impulso_core::{StanceDetector, Trial};
@@ -19,10 +18,7 @@ use impulso_io::atomic_write;
 use impulso_io::output::{OutputFormat, OutputLock};
 
 use crate::trials::TrialSource;
-use impulso_model::{
-    EmgDrive, EmgMapping, ExcitationDrive, Model, ModelOptions, OutsideStance, Subject,
-    XpStanceDrive,
-};
+use impulso_model::{EmgDrive, EmgMapping, ExcitationDrive, OutsideStance, Subject, XpStanceDrive};
 use impulso_primitives::{MtuMapping, PrimitiveSet};
 use serde::Serialize;
 
@@ -106,8 +102,8 @@ pub struct Args {
     chains: Option<usize>,
     /// The objective: SPEC §9's Σ RMSE/SD (sartori2013) or CEINMS's Σ SSE/variance per frame
     /// (ceinms); both with the fibre-length penalty.
-    #[arg(long, value_parser = ["sartori2013", "ceinms"])]
-    objective: Option<String>,
+    #[arg(long, value_enum)]
+    objective: Option<Objective>,
     /// All run settings as JSON (annealing, seed, chains, objective; see docs/calibration.md);
     /// the options above override it.
     #[arg(long)]
@@ -137,6 +133,16 @@ pub struct Args {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+}
+
+/// The objective, as `--objective` names it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Objective {
+    /// SPEC §9's Σ RMSE/SD.
+    #[value(name = "sartori2013")]
+    Sartori2013,
+    /// CEINMS's Σ SSE/variance per frame.
+    Ceinms,
 }
 
 /// Which part of a trial folder calibrates.
@@ -424,11 +430,10 @@ fn settings(args: &Args) -> Result<CalibrationSettings> {
     if let Some(c) = args.chains {
         s.chains = c;
     }
-    if let Some(o) = &args.objective {
-        s.objective.kind = if o == "ceinms" {
-            ObjectiveKind::Ceinms
-        } else {
-            ObjectiveKind::Sartori2013
+    if let Some(o) = args.objective {
+        s.objective.kind = match o {
+            Objective::Sartori2013 => ObjectiveKind::Sartori2013,
+            Objective::Ceinms => ObjectiveKind::Ceinms,
         };
     }
     if args.no_cache {
@@ -438,6 +443,65 @@ fn settings(args: &Args) -> Result<CalibrationSettings> {
         s.parallelism = Parallelism::Serial;
     }
     Ok(s)
+}
+
+/// The trials of the command line, loaded, with the selection each calibrates on.
+fn load_trials(specs: &[TrialSpec]) -> Result<Vec<(TrialSpec, String, Trial)>> {
+    let detector = StanceDetector::default();
+    specs
+        .iter()
+        .map(|spec| {
+            let source = TrialSource::resolve(&spec.dir)?;
+            let trial = source.load(&detector)?;
+            ensure!(
+                trial.moments.is_some(),
+                "{}: no inverse-dynamics moments (id.sto in a trial folder, 'id' in a manifest)",
+                source.given_as
+            );
+            // A manifest's window applies unless the argument chose frames itself.
+            let mut spec = spec.clone();
+            if let (Selection::All, Some((a, b))) = (&spec.selection, source.window) {
+                spec.selection = Selection::Window(a, b);
+            }
+            Ok((spec, source.name, trial))
+        })
+        .collect()
+}
+
+/// The DOFs to calibrate: `asked`, or every DOF of the subject every trial has a moment for
+/// (with a note naming the others).
+fn calibrated_dofs(
+    subject: &Subject,
+    trials: &[(TrialSpec, String, Trial)],
+    asked: Option<&Vec<String>>,
+) -> Result<Vec<String>> {
+    let has_moment = |d: &String| {
+        trials.iter().all(|(_, _, t)| {
+            t.moments
+                .as_ref()
+                .is_some_and(|m| m.column_index(d).is_some())
+        })
+    };
+    let (dofs, skipped): (Vec<String>, Vec<String>) =
+        subject.dofs.iter().cloned().partition(has_moment);
+    let dofs = match asked {
+        Some(d) => d.clone(),
+        None => {
+            if !skipped.is_empty() {
+                writeln!(
+                    std::io::stderr(),
+                    "note: not calibrated (a trial's inverse dynamics has no moment for them): {}",
+                    skipped.join(", ")
+                )?;
+            }
+            dofs
+        }
+    };
+    ensure!(
+        !dofs.is_empty(),
+        "no DOF of the subject has moments in every trial"
+    );
+    Ok(dofs)
 }
 
 /// Runs `impulso calibrate`.
@@ -460,114 +524,35 @@ pub fn run(args: Args) -> Result<()> {
     let _locks = claim_outputs(&args, &checkpoint_path)?;
     let subject = read_subject(&args.subject)?;
     let drives = Drives::from_args(&args)?;
-    let detector = StanceDetector::default();
-    let mut loaded = Vec::new();
-    for spec in &args.trials {
-        let source = TrialSource::resolve(&spec.dir)?;
-        let trial = source.load(&detector)?;
-        ensure!(
-            trial.moments.is_some(),
-            "{}: no inverse-dynamics moments (id.sto in a trial folder, 'id' in a manifest)",
-            source.given_as
-        );
-        // A manifest's window applies unless the argument chose frames itself.
-        let mut spec = spec.clone();
-        if let (Selection::All, Some((a, b))) = (&spec.selection, source.window) {
-            spec.selection = Selection::Window(a, b);
-        }
-        loaded.push((spec, source.name, trial));
-    }
-    let skipped: Vec<&str> = subject
-        .dofs
-        .iter()
-        .filter(|d| {
-            loaded.iter().any(|(_, _, t)| {
-                t.moments
-                    .as_ref()
-                    .is_none_or(|m| m.column_index(d).is_none())
-            })
-        })
-        .map(String::as_str)
-        .collect();
-    if args.dofs.is_none() && !skipped.is_empty() {
-        writeln!(
-            std::io::stderr(),
-            "note: not calibrated (a trial's inverse dynamics has no moment for them): {}",
-            skipped.join(", ")
-        )?;
-    }
-    let dofs: Vec<String> = match &args.dofs {
-        Some(d) => d.clone(),
-        None => subject
-            .dofs
-            .iter()
-            .filter(|d| {
-                loaded.iter().all(|(_, _, t)| {
-                    t.moments
-                        .as_ref()
-                        .is_some_and(|m| m.column_index(d).is_some())
-                })
-            })
-            .cloned()
-            .collect(),
-    };
-    ensure!(
-        !dofs.is_empty(),
-        "no DOF of the subject has moments in every trial"
-    );
+    let loaded = load_trials(&args.trials)?;
+    let dofs = calibrated_dofs(&subject, &loaded, args.dofs.as_ref())?;
     let set = match &args.parameters {
         Some(p) => crate::files::read_json::<ParameterSet>(p)?,
         None => ParameterSet::sartori2013(),
     };
-    let layout = Layout::resolve(&set, &SubjectTable::from_subject(&subject)?, &dofs)?;
-    check_bounds_plausible(&layout, &subject)?;
     let mut settings = settings(&args)?;
-
-    let mut models: Vec<(f64, Arc<Model>)> = Vec::new();
-    let mut trials: Vec<(ModelTrial, TrialScore)> = Vec::new();
+    let mut problem = CalibrationProblem::new(&subject, &dofs)?.with_objective(settings.objective);
+    let layout = problem.layout(&set)?;
+    layout.check_plausible(&subject)?;
     for (spec, stem, trial) in &loaded {
-        let rate = trial
-            .angles
-            .sample_rate()
-            .with_context(|| format!("{}: the angles are not uniformly sampled", trial.name))?;
-        let model = match models.iter().find(|(r, _)| (r - rate).abs() <= 1e-9 * rate) {
-            Some((_, m)) => m.clone(),
-            None => {
-                let m = Arc::new(Model::new(&subject, rate, ModelOptions::default())?);
-                models.push((rate, m.clone()));
-                m
-            }
-        };
         for (name, window) in windows(spec, stem, trial, args.lead_in)? {
             let mut drive = drives.for_trial(&subject, trial)?;
-            trials.push(window_trial(
-                name,
-                &subject,
-                model.clone(),
-                trial,
-                window,
-                drive.as_mut(),
-                &dofs,
-                settings.objective,
-            )?);
+            problem.add_window(name, trial, window, drive.as_mut())?;
         }
     }
-    let names: Vec<String> = trials
-        .iter()
-        .map(|(t, _)| impulso_calibration::TrialModel::name(t).to_string())
-        .collect();
-    let scores: Vec<TrialScore> = trials.iter().map(|(_, s)| s.clone()).collect();
+    let names = problem.names();
+    let scores = problem.scores();
     let frames: usize = scores.iter().map(TrialScore::frames).sum();
-
     let mut calibration = match &args.resume {
         Some(path) => {
             let checkpoint: Checkpoint = crate::files::read_json(path)?;
-            let c = Calibration::resume(layout.clone(), trials, checkpoint)
+            let c = problem
+                .resume(layout.clone(), checkpoint)
                 .with_context(|| format!("resuming from {}", path.display()))?;
             settings = c.settings().clone();
             c
         }
-        None => Calibration::new(layout.clone(), trials, settings.clone())?,
+        None => problem.calibration(layout.clone(), settings.clone())?,
     };
     writeln!(
         std::io::stdout(),
@@ -602,7 +587,77 @@ pub fn run(args: Args) -> Result<()> {
     let start = layout.start();
     let before_value = calibration.evaluate(&start)?;
     let before = metrics(&dofs, &scores, &calibration.moments(&start)?)?;
+    // Evaluations of earlier sessions (a resumed run): the rate printed is this session's.
+    let evaluations_before = calibration.evaluations();
+    let (outcome, wall) = anneal(&mut calibration, &settings, &args, &checkpoint_path)?;
 
+    let after = metrics(&dofs, &scores, &calibration.moments(&outcome.best)?)?;
+    let calibrated = layout.calibrated_subject(&outcome.best, &subject)?;
+    atomic_write(&args.output, calibrated.to_json()?.as_bytes()).with_context(|| {
+        if checkpoint_path.exists() {
+            format!(
+                "writing {} (the run is saved in the checkpoint {}: fix the output and \
+                 continue with --resume {0})",
+                args.output.display(),
+                checkpoint_path.display()
+            )
+        } else {
+            format!("writing {}", args.output.display())
+        }
+    })?;
+    let stopped = STOP.load(Ordering::Relaxed);
+    let report = Report {
+        subject: subject.name.clone(),
+        trials: names,
+        dofs: &dofs,
+        settings: &settings,
+        coordinates: layout.len(),
+        status: format!("{:?}", outcome.status),
+        evaluations: outcome.evaluations,
+        wall_time_s: wall + calibration.elapsed_before(),
+        objective_before: before_value,
+        objective_after: outcome.best_value,
+        before,
+        after,
+        parameters: layout.describe(&outcome.best),
+    };
+    // Every file is written before anything is printed: a closed stdout (`| head`) loses
+    // nothing.
+    if let Some(path) = &args.report {
+        atomic_write(path, serde_json::to_string_pretty(&report)?.as_bytes())
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
+    let this_session = report.evaluations.saturating_sub(evaluations_before);
+    print_summary(&report, wall, this_session, calibration.elapsed_before())?;
+    writeln!(std::io::stdout(), "wrote {}", args.output.display())?;
+    if stopped {
+        writeln!(
+            std::io::stdout(),
+            "stopped: the best subject so far is written; continue with --resume {}",
+            checkpoint_path.display()
+        )?;
+    } else if checkpoint_path.exists() {
+        // Finished: the checkpoint has served.
+        let _ = std::fs::remove_file(&checkpoint_path);
+    }
+    if let Some(path) = &args.report {
+        writeln!(std::io::stdout(), "wrote {}", path.display())?;
+    }
+    if stopped {
+        return Err(crate::Interrupted.into());
+    }
+    Ok(())
+}
+
+/// Runs `calibration` to its end, showing progress (unless `--quiet`), stopped cleanly by
+/// Ctrl-C, saving a checkpoint every `--checkpoint-every` seconds; the outcome and the wall
+/// time of this session, s.
+fn anneal(
+    calibration: &mut Calibration<ModelTrial>,
+    settings: &CalibrationSettings,
+    args: &Args,
+    checkpoint_path: &Path,
+) -> Result<(CalibrationOutcome, f64)> {
     static HANDLER: std::sync::Once = std::sync::Once::new();
     let mut installed = Ok(());
     HANDLER.call_once(|| installed = ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed)));
@@ -626,14 +681,12 @@ pub fn run(args: Args) -> Result<()> {
     let mut on_checkpoint = |c: &Checkpoint| {
         let written = serde_json::to_string(c)
             .map_err(anyhow::Error::from)
-            .and_then(|text| Ok(atomic_write(&checkpoint_path, text.as_bytes())?));
+            .and_then(|text| Ok(atomic_write(checkpoint_path, text.as_bytes())?));
         if let Err(e) = written {
             checkpoint_error.get_or_insert(e);
             STOP.store(true, Ordering::Relaxed);
         }
     };
-    // Evaluations of earlier sessions (a resumed run): the rate below is this session's.
-    let evaluations_before = calibration.evaluations();
     let started = Instant::now();
     let outcome = calibration.run(
         &mut RunControl::new()
@@ -649,129 +702,38 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(e) = checkpoint_error {
         return Err(e.context(format!("writing {}", checkpoint_path.display())));
     }
+    Ok((outcome, wall))
+}
 
-    let after = metrics(&dofs, &scores, &calibration.moments(&outcome.best)?)?;
-    let calibrated = layout.calibrated_subject(&outcome.best, &subject)?;
-    atomic_write(&args.output, calibrated.to_json()?.as_bytes()).with_context(|| {
-        if checkpoint_path.exists() {
-            format!(
-                "writing {} (the run is saved in the checkpoint {}: fix the output and \
-                 continue with --resume {0})",
-                args.output.display(),
-                checkpoint_path.display()
-            )
-        } else {
-            format!("writing {}", args.output.display())
-        }
-    })?;
-
-    let stopped = STOP.load(Ordering::Relaxed);
-    let evaluations = outcome.evaluations;
-    let rows = layout.describe(&outcome.best);
-    let at_bound = rows.iter().filter(|r| r.at_bound).count();
-    // Every file is written before anything is printed: a closed stdout (`| head`) loses
-    // nothing.
-    if let Some(path) = &args.report {
-        let report = Report {
-            subject: subject.name.clone(),
-            trials: names,
-            dofs: &dofs,
-            settings: &settings,
-            coordinates: layout.len(),
-            status: format!("{:?}", outcome.status),
-            evaluations,
-            wall_time_s: wall + calibration.elapsed_before(),
-            objective_before: before_value,
-            objective_after: outcome.best_value,
-            before: before.clone(),
-            after: after.clone(),
-            parameters: rows.clone(),
-        };
-        atomic_write(path, serde_json::to_string_pretty(&report)?.as_bytes())
-            .with_context(|| format!("writing {}", path.display()))?;
-    }
+/// How the run ended, the objective and the per-DOF metrics before and after: `wall` s and
+/// `evaluations` in this session, `earlier` s in earlier ones.
+fn print_summary(report: &Report<'_>, wall: f64, evaluations: u64, earlier: f64) -> Result<()> {
     writeln!(
         std::io::stdout(),
-        "{:?} after {} evaluations in {:.2} s ({:.0} evaluations/s{})",
-        outcome.status,
-        evaluations,
+        "{} after {} evaluations in {:.2} s ({:.0} evaluations/s{})",
+        report.status,
+        report.evaluations,
         wall,
-        evaluations.saturating_sub(evaluations_before) as f64 / wall.max(1e-9),
-        if calibration.elapsed_before() > 0.0 {
-            format!(
-                "; {:.2} s in earlier sessions",
-                calibration.elapsed_before()
-            )
+        evaluations as f64 / wall.max(1e-9),
+        if earlier > 0.0 {
+            format!("; {earlier:.2} s in earlier sessions")
         } else {
             String::new()
         }
     )?;
     writeln!(
         std::io::stdout(),
-        "objective {before_value:.5} -> {:.5}",
-        outcome.best_value
+        "objective {:.5} -> {:.5}",
+        report.objective_before,
+        report.objective_after
     )?;
-    print_metrics(&before, &after)?;
+    print_metrics(&report.before, &report.after)?;
     writeln!(
         std::io::stdout(),
-        "{at_bound} of {} coordinates ended on a bound",
-        rows.len()
+        "{} of {} coordinates ended on a bound",
+        report.parameters.iter().filter(|r| r.at_bound).count(),
+        report.parameters.len()
     )?;
-    writeln!(std::io::stdout(), "wrote {}", args.output.display())?;
-    if stopped {
-        writeln!(
-            std::io::stdout(),
-            "stopped: the best subject so far is written; continue with --resume {}",
-            checkpoint_path.display()
-        )?;
-    } else if checkpoint_path.exists() {
-        // Finished: the checkpoint has served.
-        let _ = std::fs::remove_file(&checkpoint_path);
-    }
-    if let Some(path) = &args.report {
-        writeln!(std::io::stdout(), "wrote {}", path.display())?;
-    }
-    if stopped {
-        return Err(crate::Interrupted.into());
-    }
-    Ok(())
-}
-
-/// The parameters at the lower and at the upper corner of the search box (each parameter
-/// grows with its coordinate, so these are its extremes) must be plausible: a run never
-/// searches among subjects no human could be.
-fn check_bounds_plausible(layout: &Layout, subject: &Subject) -> Result<()> {
-    let corners = [
-        (
-            "lower",
-            layout
-                .coordinates()
-                .iter()
-                .map(|c| c.lower)
-                .collect::<Vec<_>>(),
-        ),
-        (
-            "upper",
-            layout.coordinates().iter().map(|c| c.upper).collect(),
-        ),
-    ];
-    for (corner, x) in corners {
-        let context = || {
-            format!(
-                "the {corner} bounds of the parameter set reach implausible values: narrow them \
-                 (docs/calibration.md)"
-            )
-        };
-        let bounded = layout
-            .calibrated_subject(&x, subject)
-            .with_context(context)?;
-        for m in 0..bounded.mtus.len() {
-            bounded
-                .hill_parameters(m)
-                .check_plausible()
-                .with_context(context)?;
-        }
-    }
     Ok(())
 }
 

@@ -15,3 +15,21 @@ pub mod stances;
 pub use stances::{Foot, vertical_force_column};
 pub mod subject;
 pub mod synergies;
+
+/// A tendon model named on the command line (`rigid`, `elastic`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum TendonChoice {
+    /// Stiff tendon.
+    Rigid,
+    /// Elastic tendon, equilibrium solved every frame.
+    Elastic,
+}
+
+impl From<TendonChoice> for impulso_model::Tendon {
+    fn from(choice: TendonChoice) -> Self {
+        match choice {
+            TendonChoice::Rigid => impulso_model::Tendon::Rigid,
+            TendonChoice::Elastic => impulso_model::Tendon::ElasticEquilibrium,
+        }
+    }
+}

@@ -47,8 +47,8 @@ pub struct Args {
     #[arg(long, default_value_t = 101)]
     points: usize,
     /// Weigh every stance the same (`stances`) or every source the same (`sources`).
-    #[arg(long, default_value = "stances", value_parser = ["stances", "sources"])]
-    average: String,
+    #[arg(long, value_enum, default_value_t = Average::Stances)]
+    average: Average,
     /// Keep H's scale as written (default: rescale so that each factor's largest weight is 1,
     /// which puts H in the units of the envelopes; W·H is unchanged).
     #[arg(long)]
@@ -58,8 +58,8 @@ pub struct Args {
     #[arg(long)]
     two_impulses: bool,
     /// Derive the mapping from the weights (`weights`) or use the paper's Table 1 (`table1`).
-    #[arg(long, default_value = "weights", value_parser = ["weights", "table1"])]
-    mapping_from: String,
+    #[arg(long, value_enum, default_value_t = MappingFrom::Weights)]
+    mapping_from: MappingFrom,
     /// The weight cut-off of a module.
     #[arg(long, default_value_t = impulso_primitives::MODULE_CUTOFF)]
     cutoff: f64,
@@ -259,12 +259,10 @@ fn run_fit(args: &Args, dir: &Path) -> Result<()> {
     }
     let stances = whole_file_stances(&factorisation, &args.grf)?;
     let curves = factorisation.stance_curves(&stances, args.points)?;
-    let averaging = if args.average == "sources" {
-        Averaging::Sources
-    } else {
-        Averaging::Stances
-    };
-    let averaged = curves.average(averaging)?;
+    let averaged = curves.average(match args.average {
+        Average::Stances => Averaging::Stances,
+        Average::Sources => Averaging::Sources,
+    })?;
     let settings = FitParams {
         seed: args.seed,
         ..Default::default()
@@ -294,11 +292,12 @@ fn run_fit(args: &Args, dir: &Path) -> Result<()> {
         fits.push(fit);
     }
     let set = PrimitiveSet::new(primitives)?;
-    let (mapping, ignored) = if args.mapping_from == "table1" {
-        (MtuMapping::sartori2013(), Vec::new())
-    } else {
-        let d = MtuMapping::from_weights(&weights, &labelling, &anatomy, &mtus, args.cutoff)?;
-        (d.mapping, d.ignored_channels)
+    let (mapping, ignored) = match args.mapping_from {
+        MappingFrom::Table1 => (MtuMapping::sartori2013(), Vec::new()),
+        MappingFrom::Weights => {
+            let d = MtuMapping::from_weights(&weights, &labelling, &anatomy, &mtus, args.cutoff)?;
+            (d.mapping, d.ignored_channels)
+        }
     };
     // The mapping must drive the 34 MTUs with this set.
     mapping.resolve(&mtus, &set)?;
@@ -315,9 +314,9 @@ fn run_fit(args: &Args, dir: &Path) -> Result<()> {
         dir.display(),
         set.len(),
         curves.pieces.len(),
-        match averaging {
-            Averaging::Stances => "every stance weighs the same",
-            Averaging::Sources => "every source weighs the same",
+        match args.average {
+            Average::Stances => "every stance weighs the same",
+            Average::Sources => "every source weighs the same",
         },
         if args.keep_scale {
             "as written"
@@ -332,7 +331,7 @@ fn run_fit(args: &Args, dir: &Path) -> Result<()> {
     )?;
     report.push_str(&notes(&set));
     report.push_str(&labels(&labelling, &weights));
-    report.push_str(&modules(&mapping, &args.mapping_from, args.cutoff));
+    report.push_str(&modules(&mapping, args.mapping_from, args.cutoff));
     if !ignored.is_empty() {
         writeln!(
             report,
@@ -477,8 +476,27 @@ fn labels(labelling: &Labelling, weights: &Weights) -> String {
     s
 }
 
-fn modules(mapping: &MtuMapping, from: &str, cutoff: f64) -> String {
-    let mut s = if from == "table1" {
+/// How `--average` weighs the stances.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Average {
+    /// Every stance the same.
+    Stances,
+    /// Every source the same.
+    Sources,
+}
+
+/// Where `--mapping-from` takes the XP→MTU mapping from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum MappingFrom {
+    /// Derived from the weights.
+    Weights,
+    /// The paper's Table 1.
+    #[value(name = "table1")]
+    Table1,
+}
+
+fn modules(mapping: &MtuMapping, from: MappingFrom, cutoff: f64) -> String {
+    let mut s = if from == MappingFrom::Table1 {
         String::from("XP→MTU mapping: the paper's Table 1\n")
     } else {
         format!(

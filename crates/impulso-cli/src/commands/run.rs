@@ -73,16 +73,16 @@ pub struct Args {
     mapping: Option<PathBuf>,
     /// XP-driven excitation outside the stances: hold (the coming stance's start value) or
     /// zero.
-    #[arg(long, default_value = "hold", value_parser = ["hold", "zero"])]
-    outside_stance: String,
+    #[arg(long, value_enum, default_value_t = Outside::Hold)]
+    outside_stance: Outside,
     /// MTU lengths from a MuscleAnalysis file (<name>_MuscleAnalysis_Length.sto with its
     /// _MomentArm_<dof>.sto files, or CEINMS's lmt.sto with ma_<dof>.sto) instead of the
     /// subject's splines.
     #[arg(long)]
     muscle_analysis: Option<PathBuf>,
     /// Override the subject's tendon model.
-    #[arg(long, value_parser = ["rigid", "elastic"])]
-    tendon: Option<String>,
+    #[arg(long, value_enum)]
+    tendon: Option<super::TendonChoice>,
     /// The folder to write to: new, empty or an earlier output, replaced whole once every
     /// file is written (docs/reliability.md).
     #[arg(short = 'o', long = "output")]
@@ -194,10 +194,9 @@ fn drive(args: &Args, subject: &Subject, trial: &Trial) -> Result<Box<dyn Excita
         None if beside.exists() => crate::files::read_json::<MtuMapping>(&beside)?,
         None => MtuMapping::sartori2013(),
     };
-    let outside = if args.outside_stance == "zero" {
-        OutsideStance::Zero
-    } else {
-        OutsideStance::Hold
+    let outside = match args.outside_stance {
+        Outside::Hold => OutsideStance::Hold,
+        Outside::Zero => OutsideStance::Zero,
     };
     Ok(Box::new(XpStanceDrive::new(
         subject,
@@ -206,6 +205,15 @@ fn drive(args: &Args, subject: &Subject, trial: &Trial) -> Result<Box<dyn Excita
         trial.stances.clone(),
         outside,
     )?))
+}
+
+/// The XP-driven excitation outside the stances, as `--outside-stance` names it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Outside {
+    /// The coming stance's start value.
+    Hold,
+    /// Zero.
+    Zero,
 }
 
 fn write(dir: &Path, name: &str, series: TimeSeries) -> Result<String> {
@@ -235,12 +243,8 @@ pub fn run(args: Args) -> Result<()> {
         .collect();
     let staged = crate::files::output_folder(&args.output, &inputs)?;
     let mut subject = read_subject(&args.subject)?;
-    if let Some(t) = &args.tendon {
-        subject.tendon = if t == "rigid" {
-            impulso_model::Tendon::Rigid
-        } else {
-            impulso_model::Tendon::ElasticEquilibrium
-        };
+    if let Some(t) = args.tendon {
+        subject.tendon = t.into();
     }
     let hybrid = args.hybrid.setup(&subject)?;
     let trial = load(&args)?;

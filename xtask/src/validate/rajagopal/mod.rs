@@ -10,13 +10,11 @@
 //! ([`envelopes`]), compared channel by channel with the envelopes the distribution ships.
 
 use std::fmt::Write as _;
-use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::{Context, Result, ensure};
 use impulso_calibration::{
-    Calibration, CalibrationSettings, Layout, ObjectiveSettings, ParameterSet, RunControl,
-    SubjectTable, Window, window_trial,
+    CalibrationProblem, CalibrationSettings, ParameterSet, RunControl, Window,
 };
 use impulso_core::metrics::mean_sd;
 use impulso_core::normalize::{STANCE_POINTS, time_normalize};
@@ -260,27 +258,14 @@ fn fold(
         end: stance.end,
         lead_in: LEAD_IN,
     };
-    let rate = trial.angles.sample_rate().context("angles not uniform")?;
-    let model = Arc::new(Model::new(subject, rate, ModelOptions::default())?);
-    let trials = vec![window_trial(
-        format!("walk stance {calibration}"),
-        subject,
-        model,
-        trial,
-        window,
-        drive.as_mut(),
-        &subject.dofs,
-        ObjectiveSettings::default(),
-    )?];
-    let layout = Layout::resolve(
-        &ParameterSet::sartori2013(),
-        &SubjectTable::from_subject(subject)?,
-        &subject.dofs,
-    )?;
+    let mut problem = CalibrationProblem::new(subject, &subject.dofs)?;
+    let name = format!("walk stance {calibration}");
+    problem.add_window(name, trial, window, drive.as_mut())?;
+    let layout = problem.layout(&ParameterSet::sartori2013())?;
     let mut settings = CalibrationSettings::recommended();
     settings.anneal.max_evaluations = mode.pick(4_000, 30_000);
     settings.chains = 1;
-    let mut calibration_run = Calibration::new(layout, trials, settings)?;
+    let mut calibration_run = problem.calibration(layout, settings)?;
     let start = calibration_run.layout().start();
     let before = calibration_run.evaluate(&start)?;
     let started = Instant::now();
