@@ -27,8 +27,7 @@ pub struct Window {
 }
 
 /// A calibration problem on `impulso-model`: the subject, the DOFs whose moments are scored,
-/// how the model runs ([`ModelOptions`], default) and how trials are scored
-/// ([`ObjectiveSettings`], default), and the calibration trials
+/// how trials are scored ([`ObjectiveSettings`], default) and the calibration trials
 /// ([`CalibrationProblem::add_window`]). [`CalibrationProblem::calibration`] (or
 /// [`CalibrationProblem::resume`]) then gives the run of a [`Layout`] of it
 /// ([`CalibrationProblem::layout`]).
@@ -40,7 +39,6 @@ pub struct Window {
 pub struct CalibrationProblem<'s> {
     subject: &'s Subject,
     dofs: Vec<String>,
-    options: ModelOptions,
     objective: ObjectiveSettings,
     models: Vec<Arc<Model>>,
     trials: Vec<(ModelTrial, TrialScore)>,
@@ -59,7 +57,6 @@ impl<'s> CalibrationProblem<'s> {
         Ok(CalibrationProblem {
             subject,
             dofs: dofs.to_vec(),
-            options: ModelOptions::default(),
             objective: ObjectiveSettings::default(),
             models: Vec::new(),
             trials: Vec::new(),
@@ -69,12 +66,6 @@ impl<'s> CalibrationProblem<'s> {
     /// Trials added from now on are scored with `objective`.
     pub fn with_objective(mut self, objective: ObjectiveSettings) -> Self {
         self.objective = objective;
-        self
-    }
-
-    /// Trials added from now on are simulated with `options`.
-    pub fn with_model_options(mut self, options: ModelOptions) -> Self {
-        self.options = options;
         self
     }
 
@@ -139,31 +130,13 @@ impl<'s> CalibrationProblem<'s> {
     /// The model at the rate of `prepared` (the one place the rate is decided): an earlier
     /// window's when it is at exactly that rate and delay, otherwise a new one.
     fn model_for(&mut self, prepared: &PreparedTrial) -> Result<Arc<Model>> {
-        if let Some(model) = self
-            .models
-            .iter()
-            .find(|m| m.delay() == prepared.delay() && *m.options() == self.options)
-        {
+        if let Some(model) = self.models.iter().find(|m| m.delay() == prepared.delay()) {
             return Ok(model.clone());
         }
-        let model = Arc::new(Model::for_trial(self.subject, prepared, self.options)?);
+        let options = ModelOptions::default();
+        let model = Arc::new(Model::for_trial(self.subject, prepared, options)?);
         self.models.push(model.clone());
         Ok(model)
-    }
-
-    /// The subject.
-    pub fn subject(&self) -> &'s Subject {
-        self.subject
-    }
-
-    /// The calibrated DOFs.
-    pub fn dofs(&self) -> &[String] {
-        &self.dofs
-    }
-
-    /// The calibration trials so far, in the order they were added.
-    pub fn trials(&self) -> &[(ModelTrial, TrialScore)] {
-        &self.trials
     }
 
     /// The trials' names.

@@ -53,27 +53,16 @@ pub fn subject(
 }
 
 pub fn table() -> Subject {
-    let names = ["soleus_r", "med_gas_r", "vas_lat_r", "bifemsh_r"];
-    let mtus: Vec<(&str, &str, &[&str], QuantityValues)> = names
-        .iter()
-        .enumerate()
-        .map(|(m, &n)| {
-            let spans: &[&str] = match SPANS[m] {
-                [1] => &[DOFS[1]],
-                [0] => &[DOFS[0]],
-                _ => &DOFS,
-            };
-            (
-                n,
-                "",
-                spans,
-                [-0.5, -0.5, -0.5, 0.05 + 0.01 * m as f64, 0.25, 1.0],
-            )
-        })
-        .collect();
+    let values = |m: usize| [-0.5, -0.5, -0.5, 0.05 + 0.01 * m as f64, 0.25, 1.0];
+    let (knee, ankle) = (&DOFS[..1], &DOFS[1..]);
     subject(
         &DOFS,
-        &mtus,
+        &[
+            ("soleus_r", "", ankle, values(0)),
+            ("med_gas_r", "", &DOFS, values(1)),
+            ("vas_lat_r", "", knee, values(2)),
+            ("bifemsh_r", "", knee, values(3)),
+        ],
         &[
             ("calf", &["soleus_r", "med_gas_r"]),
             ("knee", &["vas_lat_r", "bifemsh_r"]),

@@ -5,220 +5,101 @@
 //!
 //! Dev-dependencies are free: the stage crates' tests read fixtures through `impulso-io`.
 
-use std::collections::BTreeMap;
 use std::process::Command;
 
-use serde_json::Value;
+use serde_json::{Value, json};
 
-/// What one crate may depend on.
-struct Allowed {
-    /// Normal (non-optional) dependencies.
-    normal: &'static [&'static str],
-    /// Optional dependencies (behind a feature).
-    optional: &'static [&'static str],
+/// Every crate of the workspace and what it may depend on, one row each: `crate: normal
+/// dependencies | optional dependencies`, or `crate: *` for the binaries and benchmarks, which
+/// may depend on every crate. The arrows of `docs/architecture.md` ("Direction of
+/// dependencies") and each crate's third-party crates: a stage crate never depends on the CLI,
+/// on xtask, or on another stage's file formats (`impulso-io`, `impulso-osim`,
+/// `impulso-ceinms`). The one exception: `impulso-osim` in `impulso-model` is the `.osim`
+/// bridge (`subject_from_osim`), to sit behind a feature. The optional `serde` of the stage
+/// crates is their serde feature.
+const ALLOWED: &str = "
+impulso-core: serde thiserror
+impulso-io: csv impulso-core thiserror | c3dio proptest
+impulso-signal: impulso-core rayon thiserror
+impulso-nmf: faer impulso-core pulp rand rand_chacha rayon thiserror
+impulso-anneal: rand rand_chacha serde thiserror
+impulso-primitives: impulso-anneal impulso-core serde thiserror | serde
+impulso-osim: impulso-core nalgebra roxmltree serde thiserror
+impulso-kinematics: faer impulso-core rayon serde serde_json thiserror | serde
+impulso-activation: impulso-core thiserror | serde
+impulso-hill: impulso-core thiserror | serde
+impulso-model: impulso-activation impulso-core impulso-hill impulso-kinematics impulso-osim \
+    impulso-primitives rayon serde serde_json thiserror | impulso-osim
+impulso-calibration: impulso-activation impulso-anneal impulso-core impulso-hill impulso-model \
+    rayon serde thiserror
+impulso-ceinms: impulso-activation impulso-anneal impulso-calibration impulso-core impulso-hill \
+    impulso-io impulso-model roxmltree thiserror
+impulso-cli: *
+xtask: *
+impulso-benches: *
+";
+
+/// The row of `name`: `None` when the crate has none, `Some(None)` for `*`, else its normal
+/// and its optional dependencies.
+fn row(name: &str) -> Option<Option<(Vec<&'static str>, Vec<&'static str>)>> {
+    let (_, deps) = ALLOWED
+        .lines()
+        .filter_map(|line| line.split_once(':'))
+        .find(|(crate_name, _)| crate_name.trim() == name)?;
+    if deps.trim() == "*" {
+        return Some(None);
+    }
+    let (normal, optional) = deps.split_once('|').unwrap_or((deps, ""));
+    Some(Some((
+        normal.split_whitespace().collect(),
+        optional.split_whitespace().collect(),
+    )))
 }
 
-/// The binaries and benchmarks, which may depend on every crate.
-const ANYTHING: Option<Allowed> = None;
-
-const fn only(
-    normal: &'static [&'static str],
-    optional: &'static [&'static str],
-) -> Option<Allowed> {
-    Some(Allowed { normal, optional })
+fn list(value: &Value) -> &[Value] {
+    value.as_array().map_or(&[], Vec::as_slice)
 }
-
-/// Every crate of the workspace and what it may depend on: the arrows of
-/// `docs/architecture.md` ("Direction of dependencies") and the third-party crates of each.
-/// A stage crate never depends on the CLI, on xtask, or on another stage's file formats
-/// (`impulso-io`, `impulso-osim`, `impulso-ceinms`), except where a row says why.
-const ALLOWED: &[(&str, Option<Allowed>)] = &[
-    ("impulso-core", only(&["serde", "thiserror"], &[])),
-    (
-        "impulso-io",
-        only(
-            &["csv", "impulso-core", "thiserror"],
-            &["c3dio", "proptest"],
-        ),
-    ),
-    (
-        "impulso-signal",
-        only(&["impulso-core", "rayon", "thiserror"], &[]),
-    ),
-    (
-        "impulso-nmf",
-        only(
-            &[
-                "faer",
-                "impulso-core",
-                "pulp",
-                "rand",
-                "rand_chacha",
-                "rayon",
-                "thiserror",
-            ],
-            &[],
-        ),
-    ),
-    (
-        "impulso-anneal",
-        only(&["rand", "rand_chacha", "serde", "thiserror"], &[]),
-    ),
-    (
-        "impulso-primitives",
-        only(
-            &["impulso-anneal", "impulso-core", "serde", "thiserror"],
-            &["serde"],
-        ),
-    ),
-    (
-        "impulso-osim",
-        only(
-            &[
-                "impulso-core",
-                "nalgebra",
-                "roxmltree",
-                "serde",
-                "thiserror",
-            ],
-            &[],
-        ),
-    ),
-    (
-        "impulso-kinematics",
-        only(
-            &[
-                "faer",
-                "impulso-core",
-                "rayon",
-                "serde",
-                "serde_json",
-                "thiserror",
-            ],
-            &["serde"],
-        ),
-    ),
-    (
-        "impulso-activation",
-        only(&["impulso-core", "thiserror"], &["serde"]),
-    ),
-    (
-        "impulso-hill",
-        only(&["impulso-core", "thiserror"], &["serde"]),
-    ),
-    (
-        "impulso-model",
-        only(
-            &[
-                "impulso-activation",
-                "impulso-core",
-                "impulso-hill",
-                "impulso-kinematics",
-                // The `.osim` bridge (`subject_from_osim`): the one stage-to-file-format
-                // dependency, to become optional behind a feature.
-                "impulso-osim",
-                "impulso-primitives",
-                "rayon",
-                "serde",
-                "serde_json",
-                "thiserror",
-            ],
-            &["impulso-osim"],
-        ),
-    ),
-    (
-        "impulso-calibration",
-        only(
-            &[
-                "impulso-activation",
-                "impulso-anneal",
-                "impulso-core",
-                "impulso-hill",
-                "impulso-model",
-                "rayon",
-                "serde",
-                "thiserror",
-            ],
-            &[],
-        ),
-    ),
-    (
-        "impulso-ceinms",
-        only(
-            &[
-                "impulso-activation",
-                "impulso-anneal",
-                "impulso-calibration",
-                "impulso-core",
-                "impulso-hill",
-                "impulso-io",
-                "impulso-model",
-                "roxmltree",
-                "thiserror",
-            ],
-            &[],
-        ),
-    ),
-    ("impulso-cli", ANYTHING),
-    ("xtask", ANYTHING),
-    ("impulso-benches", ANYTHING),
-];
 
 /// Every rule the packages of `metadata` (the JSON of `cargo metadata --format-version 1
 /// --no-deps`) break, one line each.
 fn violations(metadata: &Value) -> Vec<String> {
-    let table: BTreeMap<&str, &Option<Allowed>> = ALLOWED
-        .iter()
-        .map(|(name, allowed)| (*name, allowed))
-        .collect();
     let mut out = Vec::new();
-    let packages = metadata["packages"]
-        .as_array()
-        .map_or(&[][..], Vec::as_slice);
-    if packages.is_empty() {
+    if list(&metadata["packages"]).is_empty() {
         out.push("cargo metadata lists no package".to_string());
     }
-    for package in packages {
+    for package in list(&metadata["packages"]) {
         let name = package["name"].as_str().unwrap_or("?");
-        let tests: Vec<&str> = package["targets"]
-            .as_array()
-            .map_or(&[][..], Vec::as_slice)
+        let tests: Vec<&str> = list(&package["targets"])
             .iter()
-            .filter(|t| {
-                t["kind"]
-                    .as_array()
-                    .is_some_and(|k| k.iter().any(|k| k == "test"))
-            })
+            .filter(|t| list(&t["kind"]).iter().any(|k| k == "test"))
             .filter_map(|t| t["name"].as_str())
             .collect();
         if tests.len() > 1 {
             out.push(format!(
-                "{name} has {} integration-test binaries ({}): one per crate, tests/<name>/main.rs \
-                 with modules",
+                "{name} has {} integration-test binaries ({}): one per crate, \
+                 tests/<name>/main.rs with modules",
                 tests.len(),
                 tests.join(", ")
             ));
         }
-        let Some(allowed) = table.get(name) else {
+        let Some(allowed) = row(name) else {
             out.push(format!(
-                "{name} is not in the table of allowed dependencies"
+                "{name} has no row in the table of allowed dependencies"
             ));
             continue;
         };
-        let Some(allowed) = allowed else { continue };
-        for dep in package["dependencies"]
-            .as_array()
-            .map_or(&[][..], Vec::as_slice)
-        {
+        let Some((normal, optional)) = allowed else {
+            continue;
+        };
+        for dep in list(&package["dependencies"]) {
             let dep_name = dep["name"].as_str().unwrap_or("?");
-            let optional = dep["optional"].as_bool().unwrap_or(false);
-            let (kind, list) = match dep["kind"].as_str() {
-                Some("dev") => continue,
-                Some(other) => (other, &[][..]),
-                None if optional => ("optional", allowed.optional),
-                None => ("normal", allowed.normal),
+            let (kind, allowed) = match (dep["kind"].as_str(), dep["optional"].as_bool()) {
+                (Some("dev"), _) => continue,
+                (Some(other), _) => (other, &[][..]),
+                (None, Some(true)) => ("optional", &optional[..]),
+                (None, _) => ("normal", &normal[..]),
             };
-            if !list.contains(&dep_name) {
+            if !allowed.contains(&dep_name) {
                 out.push(format!(
                     "{name} depends on {dep_name} ({kind}), which its row does not allow"
                 ));
@@ -231,14 +112,8 @@ fn violations(metadata: &Value) -> Vec<String> {
 fn workspace_metadata() -> Value {
     let manifest = concat!(env!("CARGO_MANIFEST_DIR"), "/../Cargo.toml");
     let output = Command::new(env!("CARGO"))
-        .args([
-            "metadata",
-            "--format-version",
-            "1",
-            "--no-deps",
-            "--manifest-path",
-            manifest,
-        ])
+        .args(["metadata", "--format-version", "1", "--no-deps"])
+        .args(["--manifest-path", manifest])
         .output()
         .expect("cargo metadata runs");
     assert!(
@@ -251,38 +126,35 @@ fn workspace_metadata() -> Value {
 
 #[test]
 fn every_crate_keeps_its_dependencies_and_one_test_binary() {
-    let found = violations(&workspace_metadata());
+    let metadata = workspace_metadata();
+    let found = violations(&metadata);
     assert!(
         found.is_empty(),
         "docs/architecture.md broken:\n{}",
         found.join("\n")
     );
-}
-
-#[test]
-fn every_crate_of_the_workspace_has_a_row() {
-    let metadata = workspace_metadata();
-    let names: Vec<&str> = metadata["packages"]
-        .as_array()
-        .expect("packages")
+    // And no row is left for a crate the workspace no longer has.
+    let names: Vec<&str> = list(&metadata["packages"])
         .iter()
         .filter_map(|p| p["name"].as_str())
         .collect();
-    for (name, _) in ALLOWED {
+    for line in ALLOWED.lines().filter_map(|l| l.split_once(':')) {
         assert!(
-            names.contains(name),
-            "{name} is in the table but not in the workspace"
+            names.contains(&line.0),
+            "{} has a row but is not in the workspace",
+            line.0
         );
     }
 }
 
-/// The checker on a hand-made workspace: a stage crate reading another stage's files, a
-/// build dependency, a second test binary and an unknown crate are each reported.
+/// The checker on a hand-made workspace: a stage crate reading another stage's files, an
+/// optional dependency its row does not list, a build dependency, a second test binary and a
+/// crate without a row are each reported; dev-dependencies and the binaries' are not.
 #[test]
 fn forbidden_dependencies_and_a_second_test_binary_are_reported() {
-    let dep = |name: &str, kind: Value, optional: bool| serde_json::json!({"name": name, "kind": kind, "optional": optional});
-    let test = |name: &str| serde_json::json!({"name": name, "kind": ["test"]});
-    let metadata = serde_json::json!({"packages": [
+    let dep = |name: &str, kind: Value, optional: bool| json!({"name": name, "kind": kind, "optional": optional});
+    let test = |name: &str| json!({"name": name, "kind": ["test"]});
+    let metadata = json!({"packages": [
         {"name": "impulso-hill", "targets": [test("integration"), test("extra")], "dependencies": [
             dep("impulso-core", Value::Null, false),
             dep("impulso-io", Value::Null, false),
@@ -295,7 +167,9 @@ fn forbidden_dependencies_and_a_second_test_binary_are_reported() {
             dep("impulso-osim", Value::Null, true),
             dep("impulso-io", Value::Null, false),
         ]},
-        {"name": "impulso-cli", "targets": [], "dependencies": [dep("impulso-io", Value::Null, false)]},
+        {"name": "impulso-cli", "targets": [], "dependencies": [
+            dep("impulso-io", Value::Null, false),
+        ]},
         {"name": "impulso-new", "targets": [], "dependencies": []},
     ]});
     assert_eq!(
@@ -307,7 +181,7 @@ fn forbidden_dependencies_and_a_second_test_binary_are_reported() {
             "impulso-hill depends on roxmltree (optional), which its row does not allow",
             "impulso-hill depends on cc (build), which its row does not allow",
             "impulso-model depends on impulso-io (normal), which its row does not allow",
-            "impulso-new is not in the table of allowed dependencies",
+            "impulso-new has no row in the table of allowed dependencies",
         ]
     );
 }
