@@ -554,36 +554,15 @@ pub fn run(args: Args) -> Result<()> {
         }
         None => problem.calibration(layout.clone(), settings.clone())?,
     };
-    writeln!(
-        std::io::stdout(),
-        "Calibrating {} ({} MTUs) on {} trials ({} scored frames), DOFs {}",
-        subject.name,
-        layout.calibrated_mtus().len(),
+    let resumed_at = args.resume.as_ref().map(|_| calibration.evaluations());
+    print_header(
+        &subject,
+        &layout,
         names.len(),
         frames,
-        dofs.join(", ")
+        &settings,
+        resumed_at,
     )?;
-    writeln!(
-        std::io::stdout(),
-        "  {} coordinates; {:?} objective; {} chain(s) x {} evaluations; seed {}{}",
-        layout.len(),
-        settings.objective.kind,
-        settings.chains,
-        settings.anneal.max_evaluations,
-        settings.seed,
-        if args.resume.is_some() {
-            format!("; resumed at {} evaluations", calibration.evaluations())
-        } else {
-            String::new()
-        }
-    )?;
-    for &i in layout.clamped() {
-        writeln!(
-            std::io::stdout(),
-            "  note: {} started outside its bounds and was clamped",
-            layout.coordinates()[i].label
-        )?;
-    }
     let start = layout.start();
     let before_value = calibration.evaluate(&start)?;
     let before = metrics(&dofs, &scores, &calibration.moments(&start)?)?;
@@ -645,6 +624,48 @@ pub fn run(args: Args) -> Result<()> {
     }
     if stopped {
         return Err(crate::Interrupted.into());
+    }
+    Ok(())
+}
+
+/// What is calibrated, on what, and how (and where a resumed run resumes).
+fn print_header(
+    subject: &Subject,
+    layout: &Layout,
+    trials: usize,
+    frames: usize,
+    settings: &CalibrationSettings,
+    resumed_at: Option<u64>,
+) -> Result<()> {
+    writeln!(
+        std::io::stdout(),
+        "Calibrating {} ({} MTUs) on {} trials ({} scored frames), DOFs {}",
+        subject.name,
+        layout.calibrated_mtus().len(),
+        trials,
+        frames,
+        layout.dofs().join(", ")
+    )?;
+    writeln!(
+        std::io::stdout(),
+        "  {} coordinates; {:?} objective; {} chain(s) x {} evaluations; seed {}{}",
+        layout.len(),
+        settings.objective.kind,
+        settings.chains,
+        settings.anneal.max_evaluations,
+        settings.seed,
+        if let Some(evaluations) = resumed_at {
+            format!("; resumed at {evaluations} evaluations")
+        } else {
+            String::new()
+        }
+    )?;
+    for &i in layout.clamped() {
+        writeln!(
+            std::io::stdout(),
+            "  note: {} started outside its bounds and was clamped",
+            layout.coordinates()[i].label
+        )?;
     }
     Ok(())
 }
