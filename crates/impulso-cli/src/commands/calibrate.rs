@@ -9,8 +9,8 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, Result, ensure};
 use impulso_calibration::{
     Caching, Calibration, CalibrationOutcome, CalibrationProblem, CalibrationSettings, Checkpoint,
-    ModelTrial, ObjectiveKind, Parallelism, ParameterSet, RunControl, RunProgress, TrialScore,
-    Window,
+    Layout, ModelTrial, ObjectiveKind, Parallelism, ParameterSet, RunControl, RunProgress,
+    TrialScore, Window,
 };
 use impulso_core::metrics::{nrmsd, r_squared, rmse};
 use impulso_core::{StanceDetector, Trial};
