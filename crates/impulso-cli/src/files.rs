@@ -2,10 +2,11 @@
 //! `impulso_io::input` (regular files only, a size limit, no BOM), every output checked
 //! before the work starts (`impulso_io::output`), multi-file outputs written as a whole.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use impulso_io::output::{OutputFormat, StagedFolder, check_output_file};
+use impulso_primitives::{MtuMapping, PrimitiveSet};
 
 /// The text of an input file.
 pub fn read_text(path: &Path) -> Result<String> {
@@ -16,6 +17,30 @@ pub fn read_text(path: &Path) -> Result<String> {
 pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
     let text = read_text(path)?;
     serde_json::from_str(&text).with_context(|| format!("{}", path.display()))
+}
+
+/// `<stem>_mapping.json` beside `primitives`: where `impulso primitives` writes the mapping
+/// of the primitives it writes to `primitives`.
+pub fn mapping_beside(primitives: &Path) -> PathBuf {
+    let stem = primitives
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("primitives");
+    primitives.with_file_name(format!("{stem}_mapping.json"))
+}
+
+/// The primitives in `path` (JSON from `impulso primitives`) and their XP→MTU mapping:
+/// `mapping` when given, else the one beside them ([`mapping_beside`]) if it exists, else the
+/// paper's Table 1.
+pub fn read_primitives(path: &Path, mapping: Option<&Path>) -> Result<(PrimitiveSet, MtuMapping)> {
+    let set = read_json(path)?;
+    let beside = mapping_beside(path);
+    let mapping = match mapping {
+        Some(m) => read_json(m)?,
+        None if beside.exists() => read_json(&beside)?,
+        None => MtuMapping::sartori2013(),
+    };
+    Ok((set, mapping))
 }
 
 /// An OpenSim model read from an input file.

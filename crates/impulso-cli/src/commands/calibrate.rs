@@ -236,17 +236,8 @@ impl Drives {
             .primitives
             .as_ref()
             .context("give --emg or --primitives")?;
-        let stem = path
-            .file_stem()
-            .and_then(|s| s.to_str())
-            .unwrap_or("primitives");
-        let beside = path.with_file_name(format!("{stem}_mapping.json"));
-        let mapping = match &args.mapping {
-            Some(m) => crate::files::read_json(m)?,
-            None if beside.exists() => crate::files::read_json(&beside)?,
-            None => MtuMapping::sartori2013(),
-        };
-        Ok(Drives::Xp(crate::files::read_json(path)?, mapping))
+        let (set, mapping) = crate::files::read_primitives(path, args.mapping.as_deref())?;
+        Ok(Drives::Xp(set, mapping))
     }
 
     fn for_trial(&self, subject: &Subject, trial: &Trial) -> Result<Box<dyn ExcitationDrive>> {

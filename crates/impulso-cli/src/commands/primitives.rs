@@ -220,14 +220,9 @@ fn whole_file_stances(
 
 /// Where the mapping goes: --mapping, or `<stem>_mapping.json` beside the output.
 fn mapping_path(args: &Args) -> PathBuf {
-    args.mapping.clone().unwrap_or_else(|| {
-        let stem = args
-            .output
-            .file_stem()
-            .and_then(|s| s.to_str())
-            .unwrap_or("primitives");
-        args.output.with_file_name(format!("{stem}_mapping.json"))
-    })
+    args.mapping
+        .clone()
+        .unwrap_or_else(|| crate::files::mapping_beside(&args.output))
 }
 
 fn run_fit(args: &Args, dir: &Path) -> Result<()> {

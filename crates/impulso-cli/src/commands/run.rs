@@ -12,7 +12,6 @@ use impulso_model::{
     EmgDrive, EmgMapping, ExcitationDrive, Model, ModelOptions, OutsideStance, PreparedTrial,
     Quantity, Subject, TrialGeometry, XpStanceDrive, moment_agreement,
 };
-use impulso_primitives::{MtuMapping, PrimitiveSet};
 
 /// Run a subject's model open loop over a trial: muscle activations, fibre lengths, MTU forces
 /// and joint moments, EMG-driven (--emg) or driven by excitation primitives stretched to each
@@ -182,18 +181,7 @@ fn drive(args: &Args, subject: &Subject, trial: &Trial) -> Result<Box<dyn Excita
         .primitives
         .as_ref()
         .context("give --emg or --primitives")?;
-    let set: PrimitiveSet = crate::files::read_json(path)?;
-    let beside = path.with_file_name(format!(
-        "{}_mapping.json",
-        path.file_stem()
-            .and_then(|s| s.to_str())
-            .unwrap_or("primitives")
-    ));
-    let mapping = match &args.mapping {
-        Some(m) => crate::files::read_json::<MtuMapping>(m)?,
-        None if beside.exists() => crate::files::read_json::<MtuMapping>(&beside)?,
-        None => MtuMapping::sartori2013(),
-    };
+    let (set, mapping) = crate::files::read_primitives(path, args.mapping.as_deref())?;
     let outside = match args.outside_stance {
         Outside::Hold => OutsideStance::Hold,
         Outside::Zero => OutsideStance::Zero,
