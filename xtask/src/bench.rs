@@ -34,12 +34,7 @@ mod scaling;
 pub use options::Options;
 
 /// Entry point of `cargo xtask bench`.
-pub fn run(args: &[String]) -> Result<()> {
-    let options = Options::parse(args)?;
-    if options.help {
-        print!("{}", options::USAGE);
-        return Ok(());
-    }
+pub fn run(options: Options) -> Result<()> {
     let root = workspace_root()?;
     let out = root.join("target/bench");
     let mut options = options;

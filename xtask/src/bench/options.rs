@@ -1,117 +1,68 @@
 //! The command line of `cargo xtask bench`.
 
-use anyhow::{Context, Result, bail};
-
-/// Printed by `cargo xtask bench --help`.
-pub const USAGE: &str = "\
-usage: cargo xtask bench [options]
-
-Runs the criterion benchmarks of benches/ (release profile) and writes
-target/bench/summary.md and summary.json.
-
-options:
-  --bench NAME        only this bench file (benches/benches/NAME.rs); repeatable
-  --filter REGEX      only the benchmarks whose id matches (criterion's filter)
-  --quick             criterion's --quick: fewer samples, for a fast check
-  --no-run            do not run: summarise the newest results under target/criterion
-  --save NAME         save the summary as baseline NAME (target/bench/baselines/NAME.json;
-                      a NAME with '/' or ending in .json is a path, e.g.
-                      benches/baselines/xeon-2vcpu.json to commit it)
-  --compare BASELINE  compare with a saved baseline (same lookup): ratios in
-                      target/bench/compare.md; exit status 1 when a benchmark is slower
-                      by more than the threshold and the 95 % intervals do not overlap
-  --threshold PCT     the regression threshold of --compare, percent (default 10)
-  --peers FILE        pair the figures with the peers' (JSON lines written by
-                      scripts/peers/run_all.sh, default target/bench/peers.jsonl):
-                      target/bench/peers.md
-  --scaling           run benches/benches/scaling.rs only and plot it into
-                      docs/figures/scaling-*.svg (target/bench/scaling.md: slopes)
-";
-
-/// Parsed options.
-#[derive(Debug, Clone, Default)]
+/// Runs the criterion benchmarks of benches/ (release profile) and writes
+/// target/bench/summary.md and summary.json.
+#[derive(Debug, Clone, clap::Args)]
 pub struct Options {
-    /// Bench files to run (all when empty).
+    /// Only this bench file (benches/benches/NAME.rs); repeatable.
+    #[arg(long = "bench", value_name = "NAME", conflicts_with = "scaling")]
     pub benches: Vec<String>,
-    /// Criterion filter.
+    /// Only the benchmarks whose id matches (criterion's filter).
+    #[arg(long, value_name = "REGEX")]
     pub filter: Option<String>,
-    /// Criterion's quick mode.
+    /// Criterion's --quick: fewer samples, for a fast check.
+    #[arg(long)]
     pub quick: bool,
-    /// Summarise existing results only.
+    /// Do not run: summarise the newest results under target/criterion.
+    #[arg(long)]
     pub no_run: bool,
-    /// Baseline to save.
+    /// Save the summary as baseline NAME (target/bench/baselines/NAME.json; a NAME with '/'
+    /// or ending in .json is a path, e.g. benches/baselines/xeon-2vcpu.json to commit it).
+    #[arg(long, value_name = "NAME")]
     pub save: Option<String>,
-    /// Baseline to compare with.
+    /// Compare with a saved baseline (same lookup): ratios in target/bench/compare.md; exit
+    /// status 1 when a benchmark is slower by more than the threshold and the 95 % intervals
+    /// do not overlap.
+    #[arg(long, value_name = "BASELINE")]
     pub compare: Option<String>,
-    /// Regression threshold, percent.
+    /// The regression threshold of --compare, percent.
+    #[arg(long, value_name = "PCT", default_value_t = 10.0, value_parser = percentage)]
     pub threshold: f64,
-    /// Peer figures (JSON lines).
+    /// Pair the figures with the peers' (JSON lines written by scripts/peers/run_all.sh;
+    /// --peers alone: target/bench/peers.jsonl): target/bench/peers.md.
+    #[arg(long, value_name = "FILE", num_args = 0..=1, require_equals = true,
+          default_missing_value = DEFAULT_PEERS)]
     pub peers: Option<String>,
-    /// Run and plot the scaling benchmarks.
+    /// Run benches/benches/scaling.rs only and plot it into docs/figures/scaling-*.svg
+    /// (target/bench/scaling.md: slopes).
+    #[arg(long)]
     pub scaling: bool,
-    /// Print the usage.
-    pub help: bool,
 }
 
 /// Where `scripts/peers/run_all.sh` writes the peers' figures.
 pub const DEFAULT_PEERS: &str = "target/bench/peers.jsonl";
 
-impl Options {
-    /// Parses the arguments after `bench`.
-    pub fn parse(args: &[String]) -> Result<Options> {
-        let mut options = Options {
-            threshold: 10.0,
-            ..Options::default()
-        };
-        let mut it = args.iter();
-        while let Some(arg) = it.next() {
-            let mut value = |name: &str| {
-                it.next()
-                    .cloned()
-                    .with_context(|| format!("{name} needs a value\n{USAGE}"))
-            };
-            match arg.as_str() {
-                "--bench" => options.benches.push(value("--bench")?),
-                "--filter" => options.filter = Some(value("--filter")?),
-                "--quick" => options.quick = true,
-                "--no-run" => options.no_run = true,
-                "--save" => options.save = Some(value("--save")?),
-                "--compare" => options.compare = Some(value("--compare")?),
-                "--threshold" => {
-                    let text = value("--threshold")?;
-                    options.threshold = text
-                        .parse()
-                        .ok()
-                        .filter(|t: &f64| t.is_finite() && *t >= 0.0)
-                        .with_context(|| {
-                            format!("--threshold '{text}': a percentage, 0 or more")
-                        })?;
-                }
-                "--peers" => {
-                    // The value is optional: the default file when the next word is an option.
-                    options.peers = Some(DEFAULT_PEERS.into());
-                }
-                "--scaling" => options.scaling = true,
-                "--help" | "-h" => options.help = true,
-                other if other.starts_with("--peers=") => {
-                    options.peers = Some(other["--peers=".len()..].into());
-                }
-                other => bail!("unknown option '{other}'\n{USAGE}"),
-            }
-        }
-        if options.scaling && !options.benches.is_empty() {
-            bail!("--scaling runs benches/benches/scaling.rs only: leave out --bench");
-        }
-        Ok(options)
-    }
+fn percentage(text: &str) -> Result<f64, String> {
+    text.parse()
+        .ok()
+        .filter(|t: &f64| t.is_finite() && *t >= 0.0)
+        .ok_or_else(|| format!("'{text}': a percentage, 0 or more"))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use clap::Parser;
 
-    fn parse(args: &[&str]) -> Result<Options> {
-        Options::parse(&args.iter().map(|s| s.to_string()).collect::<Vec<_>>())
+    #[derive(Debug, Parser)]
+    struct Bench {
+        #[command(flatten)]
+        options: Options,
+    }
+
+    fn parse(args: &[&str]) -> Result<Options, clap::Error> {
+        Bench::try_parse_from(std::iter::once("bench").chain(args.iter().copied()))
+            .map(|b| b.options)
     }
 
     #[test]

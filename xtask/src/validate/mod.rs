@@ -87,10 +87,10 @@ pub enum Dataset {
     All,
 }
 
-/// The options of `cargo xtask validate`.
-#[derive(Debug, clap::Parser)]
-#[command(name = "cargo xtask validate")]
-struct Options {
+/// Runs the paper's validation on the bundled fixtures; results under target/validation/
+/// (report.html, summary.json, tables, figures).
+#[derive(Debug, clap::Args)]
+pub struct Options {
     /// Reduced calibration budget, 6 validation stances per task, checked against
     /// fixtures/validation-baseline.json (CI).
     #[arg(long)]
@@ -112,11 +112,7 @@ fn reason(text: &str) -> std::result::Result<String, String> {
 }
 
 /// Runs the validation.
-pub fn run(args: &[String]) -> Result<()> {
-    use clap::Parser as _;
-    // Errors and --help print clap's message and exit, as for any command.
-    let options =
-        Options::parse_from(std::iter::once("validate").chain(args.iter().map(String::as_str)));
+pub fn run(options: Options) -> Result<()> {
     let mode = if options.quick {
         Mode::Quick
     } else {
