@@ -40,9 +40,7 @@ pub fn window(
         kind,
         ..ObjectiveSettings::default()
     };
-    let mut problem = CalibrationProblem::new(subject, dofs)
-        .expect("calibrated DOFs")
-        .with_objective(objective);
+    let mut problem = CalibrationProblem::new(subject, dofs).with_objective(objective);
     problem
         .add_window(trial.name.clone(), trial, window, &mut drive)
         .expect("calibration window");

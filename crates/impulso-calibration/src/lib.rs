@@ -119,7 +119,7 @@
 //!         ParameterSpec::new(Quantity::ShapeFactor, Assignment::PerMtu, Range::Absolute([-2.999, -0.001])),
 //!     ],
 //! };
-//! let mut problem = CalibrationProblem::new(&subject, &dofs).unwrap();
+//! let mut problem = CalibrationProblem::new(&subject, &dofs);
 //! let mut drive = EmgDrive::new(&subject, emg, &mapping).unwrap();
 //! problem.add_window("synthetic", &trial, Window { start: 0.4, end: 1.9, lead_in: 0.3 }, &mut drive).unwrap();
 //! let layout = problem.layout(&set).unwrap();

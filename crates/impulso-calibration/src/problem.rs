@@ -45,22 +45,16 @@ pub struct CalibrationProblem<'s> {
 }
 
 impl<'s> CalibrationProblem<'s> {
-    /// A problem without trials calibrating `subject` on its DOFs `dofs`.
-    pub fn new(subject: &'s Subject, dofs: &[String]) -> Result<Self> {
-        if let Some(dof) = dofs.iter().find(|d| subject.dof_index(d).is_none()) {
-            return Err(CalibrationError::UnknownDof {
-                dof: dof.clone(),
-                what: "the subject".into(),
-                available: subject.dofs.join(", "),
-            });
-        }
-        Ok(CalibrationProblem {
+    /// A problem without trials calibrating `subject` on its DOFs `dofs` (a DOF the subject
+    /// does not have is an error of the first window and of the layout).
+    pub fn new(subject: &'s Subject, dofs: &[String]) -> Self {
+        CalibrationProblem {
             subject,
             dofs: dofs.to_vec(),
             objective: ObjectiveSettings::default(),
             models: Vec::new(),
             trials: Vec::new(),
-        })
+        }
     }
 
     /// Trials added from now on are scored with `objective`.

@@ -95,7 +95,7 @@ fn problem<'s>(
     tasks: &[TaskData],
     synergies: &Synergies,
 ) -> Result<CalibrationProblem<'s>> {
-    let mut problem = CalibrationProblem::new(subject, &subject.dofs)?;
+    let mut problem = CalibrationProblem::new(subject, &subject.dofs);
     for t in tasks {
         for (i, stance) in t.calibration.iter().enumerate() {
             let mut excitation: Box<dyn ExcitationDrive> = match drive {

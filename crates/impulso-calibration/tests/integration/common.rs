@@ -257,9 +257,7 @@ fn windows(
 ) -> Vec<(ModelTrial, TrialScore)> {
     let emg = trial.emg.clone().unwrap();
     let mapping = EmgMapping::by_name(subject, emg.names()).unwrap();
-    let mut problem = CalibrationProblem::new(subject, dofs)
-        .unwrap()
-        .with_objective(objective);
+    let mut problem = CalibrationProblem::new(subject, dofs).with_objective(objective);
     for (i, &start) in [0.5, 1.4, 2.3].iter().enumerate() {
         let mut drive = EmgDrive::new(subject, emg.clone(), &mapping).unwrap();
         let window = Window {

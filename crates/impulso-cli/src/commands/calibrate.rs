@@ -522,7 +522,7 @@ pub fn run(args: Args) -> Result<()> {
         None => ParameterSet::sartori2013(),
     };
     let mut settings = settings(&args)?;
-    let mut problem = CalibrationProblem::new(&subject, &dofs)?.with_objective(settings.objective);
+    let mut problem = CalibrationProblem::new(&subject, &dofs).with_objective(settings.objective);
     let layout = problem.layout(&set)?;
     layout.check_plausible(&subject)?;
     for (spec, stem, trial) in &loaded {

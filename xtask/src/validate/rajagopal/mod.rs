@@ -258,7 +258,7 @@ fn fold(
         end: stance.end,
         lead_in: LEAD_IN,
     };
-    let mut problem = CalibrationProblem::new(subject, &subject.dofs)?;
+    let mut problem = CalibrationProblem::new(subject, &subject.dofs);
     let name = format!("walk stance {calibration}");
     problem.add_window(name, trial, window, drive.as_mut())?;
     let layout = problem.layout(&ParameterSet::sartori2013())?;
