@@ -13,11 +13,11 @@ use std::time::Duration;
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use impulso_benches::{cpu_time, fixtures};
 use impulso_ceinms::{
-    CeinmsModel, CeinmsTrial, PreparedTrial, read_excitation_generator, read_execution,
+    CeinmsModel, CeinmsTrial, ScheduledTrial, read_excitation_generator, read_execution,
     read_subject,
 };
 
-fn case(dofs: usize, execution: &str) -> (CeinmsModel, CeinmsTrial, PreparedTrial) {
+fn case(dofs: usize, execution: &str) -> (CeinmsModel, CeinmsTrial, ScheduledTrial) {
     let dir = fixtures().join("ceinms-reference/inputs");
     let subject = read_subject(dir.join(format!("subject_{dofs}dof.xml"))).expect("fixture");
     let generator =

@@ -28,13 +28,14 @@ use impulso_calibration::{
 use impulso_hill::Mtu;
 
 use crate::calibration::{
-    AnnealingSettings, Assignment, Calibration, CalibrationStep, ParameterKind, Range,
+    AnnealingSettings, CalibrationStep, CeinmsAssignment, CeinmsCalibration, CeinmsRange,
+    ParameterKind,
 };
 use crate::convert::to_model_subject;
 use crate::error::{CeinmsError, Result};
 use crate::excitation::ExcitationGenerator;
-use crate::execution::Tendon;
-use crate::run::{CeinmsModel, Dynamics, MtuTrace, PreparedTrial, simulate_mtu_into};
+use crate::execution::CeinmsTendon;
+use crate::run::{CeinmsModel, CeinmsMtuTrace, Dynamics, ScheduledTrial, simulate_mtu_into};
 use crate::subject::{CalibrationInfo, CeinmsSubject, Dialect};
 use crate::trial::CeinmsTrial;
 
@@ -43,7 +44,7 @@ use crate::trial::CeinmsTrial;
 pub struct CeinmsTrialModel {
     name: String,
     model: Arc<CeinmsModel>,
-    trial: Arc<PreparedTrial>,
+    trial: Arc<ScheduledTrial>,
     /// Calibrated DOF → the model's DOF.
     dofs: Vec<usize>,
     /// Per MTU, per calibrated DOF: the MTU's position in that DOF's list.
@@ -55,7 +56,7 @@ impl CeinmsTrialModel {
     pub fn new(
         name: impl Into<String>,
         model: Arc<CeinmsModel>,
-        trial: Arc<PreparedTrial>,
+        trial: Arc<ScheduledTrial>,
         dofs: &[String],
     ) -> Result<Self> {
         let indices = dofs
@@ -102,10 +103,10 @@ impl CeinmsTrialModel {
 }
 
 impl TrialModel for CeinmsTrialModel {
-    type Scratch = MtuTrace;
+    type Scratch = CeinmsMtuTrace;
 
-    fn new_scratch(&self) -> MtuTrace {
-        MtuTrace::default()
+    fn new_scratch(&self) -> CeinmsMtuTrace {
+        CeinmsMtuTrace::default()
     }
 
     fn name(&self) -> &str {
@@ -126,7 +127,7 @@ impl TrialModel for CeinmsTrialModel {
         mtu: usize,
         values: &QuantityValues,
         force: &mut [f64],
-        scratch: &mut MtuTrace,
+        scratch: &mut CeinmsMtuTrace,
     ) -> impulso_calibration::Result<f64> {
         let base = &self.model.mtus()[mtu];
         let mut params = base.parameters().clone();
@@ -215,9 +216,9 @@ pub fn parameter_set(step: &CalibrationStep) -> Result<ParameterSet> {
             _ => continue,
         };
         let assignment = match &p.assignment {
-            Assignment::Single => GroupAssignment::PerMtu,
-            Assignment::Global => GroupAssignment::Global,
-            Assignment::Groups(groups) => GroupAssignment::Groups(
+            CeinmsAssignment::Single => GroupAssignment::PerMtu,
+            CeinmsAssignment::Global => GroupAssignment::Global,
+            CeinmsAssignment::Groups(groups) => GroupAssignment::Groups(
                 groups
                     .iter()
                     .enumerate()
@@ -228,8 +229,8 @@ pub fn parameter_set(step: &CalibrationStep) -> Result<ParameterSet> {
             ),
         };
         let range = match p.range {
-            Range::Absolute(l, u) => Bounds::Absolute([l, u]),
-            Range::RelativeToSubjectValue(l, u) => Bounds::Relative([l, u]),
+            CeinmsRange::Absolute(l, u) => Bounds::Absolute([l, u]),
+            CeinmsRange::RelativeToSubjectValue(l, u) => Bounds::Relative([l, u]),
         };
         parameters.push(Spec {
             quantity,
@@ -255,7 +256,7 @@ pub struct PreparedCalibration {
 pub fn prepare_calibration(
     subject: &CeinmsSubject,
     generator: &ExcitationGenerator,
-    calibration: &Calibration,
+    calibration: &CeinmsCalibration,
     step: usize,
 ) -> Result<PreparedCalibration> {
     if subject.dialect == Dialect::CeinmsRt {
@@ -265,8 +266,8 @@ pub fn prepare_calibration(
         ));
     }
     let tendon = match calibration.tendon {
-        t @ (Tendon::Stiff | Tendon::EquilibriumElastic { .. }) => t,
-        Tendon::IntegrationElastic { .. } => {
+        t @ (CeinmsTendon::Stiff | CeinmsTendon::EquilibriumElastic { .. }) => t,
+        CeinmsTendon::IntegrationElastic { .. } => {
             return Err(CeinmsError::mismatch(
                 "<integrationElastic> is not supported: use <equilibriumElastic/> or <stiff/>",
             ));

@@ -14,7 +14,9 @@
 use std::path::{Path, PathBuf};
 
 use crate::error::Result;
-use crate::execution::{ActivationModel, ModelType, Tendon, nms_model_from_xml, write_nms_model};
+use crate::execution::{
+    ActivationModel, CeinmsTendon, ModelType, nms_model_from_xml, write_nms_model,
+};
 use crate::xml::{Element, XmlWriter, parse_xml, read_xml_file};
 
 /// CEINMS's calibratable parameters, in the order of its parameter vector.
@@ -103,7 +105,7 @@ impl ParameterKind {
 
 /// How a parameter is shared among MTUs.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Assignment {
+pub enum CeinmsAssignment {
     /// One value per MTU spanning a calibrated DOF.
     Single,
     /// One value for every MTU spanning a calibrated DOF.
@@ -114,19 +116,19 @@ pub enum Assignment {
 
 /// The range of a parameter.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Range {
+pub enum CeinmsRange {
     /// `[lower, upper]` in the parameter's units.
     Absolute(f64, f64),
     /// `[lower, upper]` times the subject's value.
     RelativeToSubjectValue(f64, f64),
 }
 
-impl Range {
+impl CeinmsRange {
     /// The bounds for a subject value `initial`.
     pub fn bounds(self, initial: f64) -> (f64, f64) {
         match self {
-            Range::Absolute(l, u) => (l, u),
-            Range::RelativeToSubjectValue(l, u) => {
+            CeinmsRange::Absolute(l, u) => (l, u),
+            CeinmsRange::RelativeToSubjectValue(l, u) => {
                 let (a, b) = (initial * l, initial * u);
                 (a.min(b), a.max(b))
             }
@@ -136,18 +138,18 @@ impl Range {
 
 /// One calibrated parameter.
 #[derive(Debug, Clone, PartialEq)]
-pub struct ParameterSpec {
+pub struct CeinmsParameter {
     /// Which parameter.
     pub kind: ParameterKind,
     /// How it is shared.
-    pub assignment: Assignment,
+    pub assignment: CeinmsAssignment,
     /// Its range.
-    pub range: Range,
+    pub range: CeinmsRange,
 }
 
 /// The objective of a calibration step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Objective {
+pub enum CeinmsObjective {
     /// `minimizeTorqueError`: Σ over DOFs of (SSE / variance of the external torque + the
     /// summed MTU penalties), divided by the number of frames, summed over trials.
     MinimizeTorqueError,
@@ -159,9 +161,9 @@ pub struct CalibrationStep {
     /// The DOFs whose torques are fitted.
     pub dofs: Vec<String>,
     /// The objective.
-    pub objective: Objective,
+    pub objective: CeinmsObjective,
     /// The parameter set.
-    pub parameters: Vec<ParameterSpec>,
+    pub parameters: Vec<CeinmsParameter>,
 }
 
 /// CEINMS's simulated-annealing settings (Goffe, Ferrier & Rogers 1994).
@@ -186,13 +188,13 @@ pub struct AnnealingSettings {
 
 /// A calibration file.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Calibration {
+pub struct CeinmsCalibration {
     /// The annealing settings.
     pub annealing: AnnealingSettings,
     /// Open loop or hybrid.
     pub model_type: ModelType,
     /// The tendon model.
-    pub tendon: Tendon,
+    pub tendon: CeinmsTendon,
     /// The activation model.
     pub activation: ActivationModel,
     /// The steps, in order.
@@ -202,18 +204,22 @@ pub struct Calibration {
 }
 
 /// Reads a calibration file; trial paths are resolved from its folder.
-pub fn read_calibration(path: impl AsRef<Path>) -> Result<Calibration> {
+pub fn read_calibration(path: impl AsRef<Path>) -> Result<CeinmsCalibration> {
     let path = path.as_ref();
     let base = path.parent().unwrap_or(Path::new("")).to_path_buf();
     read_xml_file(path, |root| calibration_from_xml(root, &base))
 }
 
 /// Parses the text of a calibration file; trial paths are resolved from `base`.
-pub fn parse_calibration(text: &str, path: impl AsRef<Path>, base: &Path) -> Result<Calibration> {
+pub fn parse_calibration(
+    text: &str,
+    path: impl AsRef<Path>,
+    base: &Path,
+) -> Result<CeinmsCalibration> {
     parse_xml(text, path.as_ref(), |root| calibration_from_xml(root, base))
 }
 
-fn calibration_from_xml(root: Element<'_, '_>, base: &Path) -> Result<Calibration> {
+fn calibration_from_xml(root: Element<'_, '_>, base: &Path) -> Result<CeinmsCalibration> {
     if root.tag() != "calibration" {
         return Err(root.error(format!(
             "a calibration file starts with <calibration>, not <{}>",
@@ -264,9 +270,11 @@ fn calibration_from_xml(root: Element<'_, '_>, base: &Path) -> Result<Calibratio
                     ))
                 })?;
             let assignment = match assignment_el.tag() {
-                "single" => Assignment::Single,
-                "global" => Assignment::Global,
-                _ => Assignment::Groups(assignment_el.all("muscles").map(|m| m.tokens()).collect()),
+                "single" => CeinmsAssignment::Single,
+                "global" => CeinmsAssignment::Global,
+                _ => CeinmsAssignment::Groups(
+                    assignment_el.all("muscles").map(|m| m.tokens()).collect(),
+                ),
             };
             let range_el = p
                 .child_any(&["absolute", "relativeToSubjectValue"])
@@ -289,11 +297,11 @@ fn calibration_from_xml(root: Element<'_, '_>, base: &Path) -> Result<Calibratio
                 )));
             }
             let range = if range_el.tag() == "absolute" {
-                Range::Absolute(*lower, *upper)
+                CeinmsRange::Absolute(*lower, *upper)
             } else {
-                Range::RelativeToSubjectValue(*lower, *upper)
+                CeinmsRange::RelativeToSubjectValue(*lower, *upper)
             };
-            parameters.push(ParameterSpec {
+            parameters.push(CeinmsParameter {
                 kind,
                 assignment,
                 range,
@@ -301,7 +309,7 @@ fn calibration_from_xml(root: Element<'_, '_>, base: &Path) -> Result<Calibratio
         }
         steps.push(CalibrationStep {
             dofs: step.required("dofs")?.tokens(),
-            objective: Objective::MinimizeTorqueError,
+            objective: CeinmsObjective::MinimizeTorqueError,
             parameters,
         });
     }
@@ -311,7 +319,7 @@ fn calibration_from_xml(root: Element<'_, '_>, base: &Path) -> Result<Calibratio
         .into_iter()
         .map(|t| base.join(t))
         .collect();
-    Ok(Calibration {
+    Ok(CeinmsCalibration {
         annealing,
         model_type,
         tendon,
@@ -322,7 +330,7 @@ fn calibration_from_xml(root: Element<'_, '_>, base: &Path) -> Result<Calibratio
 }
 
 /// The text of a calibration file; it reads back as `calibration` (trial paths as given).
-pub fn format_calibration(c: &Calibration) -> String {
+pub fn format_calibration(c: &CeinmsCalibration) -> String {
     let mut w = XmlWriter::new();
     w.open("calibration", &[]);
     w.open("algorithm", &[]);
@@ -350,9 +358,9 @@ pub fn format_calibration(c: &Calibration) -> String {
             w.open("parameter", &[]);
             w.leaf("name", &[], p.kind.name());
             match &p.assignment {
-                Assignment::Single => w.leaf("single", &[], ""),
-                Assignment::Global => w.leaf("global", &[], ""),
-                Assignment::Groups(groups) => {
+                CeinmsAssignment::Single => w.leaf("single", &[], ""),
+                CeinmsAssignment::Global => w.leaf("global", &[], ""),
+                CeinmsAssignment::Groups(groups) => {
                     w.open("muscleGroups", &[]);
                     for g in groups {
                         w.leaf("muscles", &[], &g.join(" "));
@@ -361,8 +369,8 @@ pub fn format_calibration(c: &Calibration) -> String {
                 }
             }
             let (tag, l, u) = match p.range {
-                Range::Absolute(l, u) => ("absolute", l, u),
-                Range::RelativeToSubjectValue(l, u) => ("relativeToSubjectValue", l, u),
+                CeinmsRange::Absolute(l, u) => ("absolute", l, u),
+                CeinmsRange::RelativeToSubjectValue(l, u) => ("relativeToSubjectValue", l, u),
             };
             w.open(tag, &[]);
             w.numbers("range", &[l, u]);
@@ -486,7 +494,7 @@ mod tests {
         assert_eq!(c.trials, vec![PathBuf::from("/cal/trials/walk.xml")]);
         let p = &c.steps[0].parameters;
         assert_eq!(p[0].kind, ParameterKind::C1);
-        assert!(matches!(&p[1].assignment, Assignment::Groups(g) if g.len() == 2));
+        assert!(matches!(&p[1].assignment, CeinmsAssignment::Groups(g) if g.len() == 2));
         assert_eq!(p[2].range.bounds(0.2), (0.19, 0.21000000000000002));
         let again = parse_calibration(&format_calibration(&c), "c.xml", Path::new("/x")).unwrap();
         assert_eq!(again, c);

@@ -46,7 +46,7 @@ const HYBRID_ANNEALING: [&str; 7] = ["noEpsilon", "rt", "T", "NS", "NT", "epsilo
 
 /// `<NMSmodel><tendon>`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Tendon {
+pub enum CeinmsTendon {
     /// `<stiff/>`: rigid tendon.
     Stiff,
     /// `<equilibriumElastic>`: elastic tendon in force equilibrium, solved to `tolerance` m.
@@ -87,7 +87,7 @@ pub struct Execution {
     /// Open loop or hybrid.
     pub model_type: ModelType,
     /// The tendon model.
-    pub tendon: Tendon,
+    pub tendon: CeinmsTendon,
     /// The activation model.
     pub activation: ActivationModel,
     /// Offline or online.
@@ -98,7 +98,7 @@ pub struct Execution {
 
 impl Execution {
     /// Open loop, offline, exponential activation, with `tendon`.
-    pub fn open_loop(tendon: Tendon) -> Self {
+    pub fn open_loop(tendon: CeinmsTendon) -> Self {
         Execution {
             path: PathBuf::new(),
             model_type: ModelType::OpenLoop,
@@ -127,7 +127,7 @@ impl Execution {
                 "CEINMS runs the hybrid model online only: use <online/>",
             );
         }
-        if let Tendon::IntegrationElastic { .. } = self.tendon {
+        if let CeinmsTendon::IntegrationElastic { .. } = self.tendon {
             return refuse(
                 "<integrationElastic>",
                 "use <equilibriumElastic/> (or <stiff/>) for the elastic tendon",
@@ -152,7 +152,7 @@ pub fn parse_execution(text: &str, path: impl AsRef<Path>) -> Result<Execution> 
 /// Reads `<NMSmodel>` (shared by the execution and the calibration files).
 pub(crate) fn nms_model_from_xml(
     model: Element<'_, '_>,
-) -> Result<(ModelType, Tendon, ActivationModel)> {
+) -> Result<(ModelType, CeinmsTendon, ActivationModel)> {
     model.only(&["type", "tendon", "activation"])?;
     let type_el = model.required("type")?.choice(&["openLoop", "hybrid"])?;
     let model_type = match type_el.tag() {
@@ -170,9 +170,9 @@ pub(crate) fn nms_model_from_xml(
     }
     let tolerance = tolerance.unwrap_or(DEFAULT_TENDON_TOLERANCE);
     let tendon = match tendon_el.tag() {
-        "stiff" => Tendon::Stiff,
-        "equilibriumElastic" => Tendon::EquilibriumElastic { tolerance },
-        _ => Tendon::IntegrationElastic { tolerance },
+        "stiff" => CeinmsTendon::Stiff,
+        "equilibriumElastic" => CeinmsTendon::EquilibriumElastic { tolerance },
+        _ => CeinmsTendon::IntegrationElastic { tolerance },
     };
     let activation = match model
         .required("activation")?
@@ -253,7 +253,7 @@ fn execution_from_xml(root: Element<'_, '_>, path: &Path) -> Result<Execution> {
 pub(crate) fn write_nms_model(
     w: &mut XmlWriter,
     model_type: &ModelType,
-    tendon: Tendon,
+    tendon: CeinmsTendon,
     activation: ActivationModel,
 ) {
     w.open("NMSmodel", &[]);
@@ -280,9 +280,9 @@ pub(crate) fn write_nms_model(
     w.close();
     w.open("tendon", &[]);
     let (tag, tolerance) = match tendon {
-        Tendon::Stiff => ("stiff", None),
-        Tendon::EquilibriumElastic { tolerance } => ("equilibriumElastic", Some(tolerance)),
-        Tendon::IntegrationElastic { tolerance } => ("integrationElastic", Some(tolerance)),
+        CeinmsTendon::Stiff => ("stiff", None),
+        CeinmsTendon::EquilibriumElastic { tolerance } => ("equilibriumElastic", Some(tolerance)),
+        CeinmsTendon::IntegrationElastic { tolerance } => ("integrationElastic", Some(tolerance)),
     };
     match tolerance {
         Some(t) if t != DEFAULT_TENDON_TOLERANCE => {
@@ -334,17 +334,20 @@ mod tests {
             <tendon><equilibriumElastic/></tendon><activation><exponential/></activation>\
             </NMSmodel><offline/></execution>";
         let e = parse_execution(text, "x.xml").unwrap();
-        assert_eq!(e.tendon, Tendon::EquilibriumElastic { tolerance: 1e-6 });
+        assert_eq!(
+            e.tendon,
+            CeinmsTendon::EquilibriumElastic { tolerance: 1e-6 }
+        );
         e.check_supported().unwrap();
         let mut tight = e.clone();
-        tight.tendon = Tendon::EquilibriumElastic { tolerance: 1e-9 };
+        tight.tendon = CeinmsTendon::EquilibriumElastic { tolerance: 1e-9 };
         let again = parse_execution(&format_execution(&tight), "x.xml").unwrap();
         assert_eq!(again, tight);
     }
 
     #[test]
     fn unsupported_settings_are_named() {
-        let mut e = Execution::open_loop(Tendon::Stiff);
+        let mut e = Execution::open_loop(CeinmsTendon::Stiff);
         e.mode = Mode::Online;
         e.activation = ActivationModel::Piecewise;
         e.check_supported().unwrap();
@@ -363,7 +366,7 @@ mod tests {
         let err = e.check_supported().unwrap_err().to_string();
         assert!(err.contains("<online/>"), "{err}");
         e.mode = Mode::Online;
-        e.tendon = Tendon::EquilibriumElastic { tolerance: 1e-6 };
+        e.tendon = CeinmsTendon::EquilibriumElastic { tolerance: 1e-6 };
         e.check_supported().unwrap();
         e.mode = Mode::Offline;
         let err = e.check_supported().unwrap_err().to_string();

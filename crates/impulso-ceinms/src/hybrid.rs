@@ -35,7 +35,7 @@ use impulso_model::{FrameProblem, FrameSolver, HybridRole, HybridRoles, HybridWe
 
 use crate::error::Result;
 use crate::execution::HybridSettings;
-use crate::run::{CeinmsModel, CeinmsRun, MtuTrace, PreparedTrial};
+use crate::run::{CeinmsModel, CeinmsMtuTrace, CeinmsRun, ScheduledTrial};
 
 /// What the hybrid run chose and reached, per frame.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -58,7 +58,7 @@ pub struct HybridTrace {
 /// same state); the outputs are then those of `along`.
 pub(crate) fn run_hybrid(
     model: &CeinmsModel,
-    trial: &PreparedTrial,
+    trial: &ScheduledTrial,
     settings: &HybridSettings,
     along: Option<&[Vec<f64>]>,
 ) -> Result<CeinmsRun> {
@@ -98,7 +98,7 @@ pub(crate) fn run_hybrid(
         .collect();
     let mut states: Vec<MtuState> = mtus.iter().map(Mtu::new_state).collect();
     let mut windows = vec![OnlineWindow::new(); mtus.len()];
-    let mut traces: Vec<MtuTrace> = vec![MtuTrace::default(); mtus.len()];
+    let mut traces: Vec<CeinmsMtuTrace> = vec![CeinmsMtuTrace::default(); mtus.len()];
     // The force of MTU m at activation a in frame k, from the state of the previous frame.
     let force = |states: &[MtuState], windows: &[OnlineWindow], m: usize, a: f64, k: usize| {
         match &rigid_fibre[m] {
@@ -235,7 +235,7 @@ fn elastic_frame(
     mtu: &Mtu,
     state: &mut MtuState,
     window: &mut OnlineWindow,
-    trial: &PreparedTrial,
+    trial: &ScheduledTrial,
     m: usize,
     k: usize,
     a: f64,

@@ -38,7 +38,7 @@
 //!   of EMG samples and frames ([`Schedule`]), the whole-trial (offline) or 15-frame (online)
 //!   spline fibre velocity, the elastic force at that velocity; [`CeinmsRun`] writes CEINMS's
 //!   eight output files. It reproduces CEINMS's stiff outputs on walk36, offline and online, to
-//!   their print precision. With `<hybrid>` (online, stiff or elastic; [`hybrid`]) it chooses the
+//!   their print precision. With `<hybrid>` (online, stiff or elastic; [`HybridTrace`]) it chooses the
 //!   synthesised and adjusted excitations at every frame by minimising CEINMS's
 //!   `MinTorqueTrackEMGs` objective with `impulso_model::FrameSolver`, and also writes
 //!   `AdjustedEmgs.sto`.
@@ -73,20 +73,20 @@
 
 #![deny(missing_docs)]
 
-pub mod calibrate;
-pub mod calibration;
-pub mod convert;
+mod calibrate;
+mod calibration;
+mod convert;
 mod error;
-pub mod excitation;
-pub mod execution;
-pub mod hybrid;
-pub mod input_data;
-pub mod objective;
-pub mod output;
-pub mod run;
-pub mod schedule;
-pub mod subject;
-pub mod trial;
+mod excitation;
+mod execution;
+mod hybrid;
+mod input_data;
+mod objective;
+mod output;
+mod run;
+mod schedule;
+mod subject;
+mod trial;
 mod xml;
 
 pub use calibrate::{
@@ -94,9 +94,9 @@ pub use calibrate::{
     parameter_set, prepare_calibration,
 };
 pub use calibration::{
-    AnnealingSettings, Assignment, Calibration, CalibrationSetup, CalibrationStep, ParameterKind,
-    ParameterSpec, Range, RunSetup, format_calibration, parse_calibration, read_calibration,
-    read_calibration_setup, read_run_setup,
+    AnnealingSettings, CalibrationSetup, CalibrationStep, CeinmsAssignment, CeinmsCalibration,
+    CeinmsObjective, CeinmsParameter, CeinmsRange, ParameterKind, RunSetup, format_calibration,
+    parse_calibration, read_calibration, read_calibration_setup, read_run_setup,
 };
 pub use convert::{ModelSubject, channel_mapping, to_model_subject};
 pub use error::{CeinmsError, Result};
@@ -105,20 +105,21 @@ pub use excitation::{
     parse_excitation_generator, read_excitation_generator,
 };
 pub use execution::{
-    ActivationModel, Execution, HybridSettings, Mode, ModelType, Tendon, format_execution,
-    parse_execution, read_execution,
+    ActivationModel, CeinmsTendon, DEFAULT_TENDON_TOLERANCE, Execution, HybridSettings, Mode,
+    ModelType, format_execution, parse_execution, read_execution,
 };
 pub use hybrid::HybridTrace;
 pub use input_data::{InputData, format_input_data, parse_input_data, read_input_data};
 pub use objective::{TorqueErrorObjective, ceinms_variance};
-pub use output::{OUTPUT_FILES, format_ceinms_output, format_cpp_double, write_ceinms_output};
+pub use output::{CeinmsOutput, format_ceinms_output, format_cpp_double, write_ceinms_output};
 pub use run::{
-    CeinmsModel, CeinmsRun, DofMtus, Dynamics, HYBRID_OUTPUT, MtuTrace, PreparedTrial, mtu_options,
+    CeinmsModel, CeinmsMtuTrace, CeinmsRun, DofMtus, Dynamics, ScheduledTrial, mtu_options,
     mtu_parameters, simulate_mtu, simulate_mtu_into, subject_curves,
 };
-pub use schedule::{Schedule, ScheduledFrame};
+pub use schedule::{Schedule, ScheduledFrame, TIME_TOLERANCE};
 pub use subject::{
-    CalibrationInfo, CeinmsSubject, Channel, Curve, Dialect, MtuDefaults, SubjectDof, SubjectMtu,
-    format_subject, parse_subject, read_subject, write_subject,
+    CURVE_NAMES, CalibrationInfo, CeinmsDof, CeinmsMtu, CeinmsSubject, Channel, Curve,
+    DEFAULT_MAX_CONTRACTION_VELOCITY, Dialect, MtuDefaults, format_subject, parse_subject,
+    read_subject, write_subject,
 };
 pub use trial::CeinmsTrial;

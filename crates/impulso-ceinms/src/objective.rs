@@ -13,7 +13,7 @@
 //! subject's, in its order (as in every CEINMS example). Impulso uses each DOF's own variance.
 
 use crate::error::{CeinmsError, Result};
-use crate::run::{CeinmsModel, PreparedTrial};
+use crate::run::{CeinmsModel, ScheduledTrial};
 
 /// CEINMS's sample variance (`MinTorqueError::computeVariance`).
 pub fn ceinms_variance(values: &[f64]) -> f64 {
@@ -42,7 +42,7 @@ pub struct TorqueErrorObjective {
 impl TorqueErrorObjective {
     /// The objective of `trial` (which must have external torques) for the DOFs named
     /// `dofs` of `model`.
-    pub fn new(model: &CeinmsModel, trial: &PreparedTrial, dofs: &[String]) -> Result<Self> {
+    pub fn new(model: &CeinmsModel, trial: &ScheduledTrial, dofs: &[String]) -> Result<Self> {
         let torques = trial.external_torques.as_ref().ok_or_else(|| {
             CeinmsError::mismatch("the trial has no external torques to calibrate against")
         })?;

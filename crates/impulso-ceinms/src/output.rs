@@ -19,18 +19,63 @@ use impulso_core::TimeSeries;
 
 use crate::error::Result;
 
-/// The files CEINMS writes for an open-loop offline run, in the order it logs them. Note
-/// CEINMS's spelling of `FiberLenghts`.
-pub const OUTPUT_FILES: [&str; 8] = [
-    "Activations",
-    "FiberLenghts",
-    "NormFiberLengths",
-    "FiberVelocities",
-    "NormFiberVelocities",
-    "PennationAngles",
-    "MuscleForces",
-    "Torques",
-];
+/// A file CEINMS writes after a run (`QueuesToStorageFiles`), named as CEINMS names it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum CeinmsOutput {
+    /// `Activations.sto`: every MTU's activation.
+    Activations,
+    /// `FiberLenghts.sto` (CEINMS's spelling): every MTU's fibre length, m.
+    FiberLengths,
+    /// `NormFiberLengths.sto`: fibre length / optimal fibre length.
+    NormFiberLengths,
+    /// `FiberVelocities.sto`: fibre velocity, m/s.
+    FiberVelocities,
+    /// `NormFiberVelocities.sto`: fibre velocity / (l_opt v_max), clipped to ±1.
+    NormFiberVelocities,
+    /// `PennationAngles.sto`: pennation angle, rad.
+    PennationAngles,
+    /// `MuscleForces.sto`: MTU force, N.
+    MuscleForces,
+    /// `Torques.sto`: every DOF's joint moment, N·m.
+    Torques,
+    /// `AdjustedEmgs.sto` (hybrid runs only): every MTU's excitation.
+    AdjustedEmgs,
+}
+
+impl CeinmsOutput {
+    /// The files CEINMS writes for an open-loop run, in the order it logs them.
+    pub const OPEN_LOOP: [CeinmsOutput; 8] = [
+        CeinmsOutput::Activations,
+        CeinmsOutput::FiberLengths,
+        CeinmsOutput::NormFiberLengths,
+        CeinmsOutput::FiberVelocities,
+        CeinmsOutput::NormFiberVelocities,
+        CeinmsOutput::PennationAngles,
+        CeinmsOutput::MuscleForces,
+        CeinmsOutput::Torques,
+    ];
+
+    /// The file's name without `.sto`, spelt as CEINMS spells it (`FiberLenghts`).
+    pub const fn file_stem(self) -> &'static str {
+        match self {
+            CeinmsOutput::Activations => "Activations",
+            CeinmsOutput::FiberLengths => "FiberLenghts",
+            CeinmsOutput::NormFiberLengths => "NormFiberLengths",
+            CeinmsOutput::FiberVelocities => "FiberVelocities",
+            CeinmsOutput::NormFiberVelocities => "NormFiberVelocities",
+            CeinmsOutput::PennationAngles => "PennationAngles",
+            CeinmsOutput::MuscleForces => "MuscleForces",
+            CeinmsOutput::Torques => "Torques",
+            CeinmsOutput::AdjustedEmgs => "AdjustedEmgs",
+        }
+    }
+}
+
+impl std::fmt::Display for CeinmsOutput {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.file_stem())
+    }
+}
 
 /// A number as C++'s default `std::ostream << double` writes it (`%g`, 6 significant
 /// digits, at least two exponent digits, the sign of negative zero kept).
@@ -125,9 +170,9 @@ pub fn format_ceinms_output(series: &TimeSeries) -> String {
     out
 }
 
-/// Writes `series` as CEINMS would to `dir/<name>.sto`, atomically.
-pub fn write_ceinms_output(dir: &Path, name: &str, series: &TimeSeries) -> Result<()> {
-    let path = dir.join(format!("{name}.sto"));
+/// Writes `series` as CEINMS would to `dir/<file>.sto`, atomically.
+pub fn write_ceinms_output(dir: &Path, file: CeinmsOutput, series: &TimeSeries) -> Result<()> {
+    let path = dir.join(format!("{}.sto", file.file_stem()));
     impulso_io::atomic_write(&path, format_ceinms_output(series).as_bytes())?;
     Ok(())
 }

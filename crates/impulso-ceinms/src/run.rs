@@ -36,11 +36,11 @@ use impulso_hill::{
 };
 
 use crate::error::{CeinmsError, Result};
-use crate::execution::{ActivationModel, Execution, HybridSettings, Mode, ModelType, Tendon};
+use crate::execution::{ActivationModel, CeinmsTendon, Execution, HybridSettings, Mode, ModelType};
 use crate::hybrid::{HybridTrace, run_hybrid};
-use crate::output::{OUTPUT_FILES, write_ceinms_output};
+use crate::output::{CeinmsOutput, write_ceinms_output};
 use crate::schedule::Schedule;
-use crate::subject::{CeinmsSubject, SubjectMtu};
+use crate::subject::{CeinmsMtu, CeinmsSubject};
 use crate::trial::CeinmsTrial;
 
 /// The curves of `subject`: its own points where it gives them, CEINMS's defaults otherwise,
@@ -82,7 +82,7 @@ fn point_set(points: &(Vec<f64>, Vec<f64>)) -> PointSet<'_> {
 }
 
 /// The Hill-type parameters of one subject MTU.
-pub fn mtu_parameters(subject: &CeinmsSubject, mtu: &SubjectMtu) -> MtuParameters {
+pub fn mtu_parameters(subject: &CeinmsSubject, mtu: &CeinmsMtu) -> MtuParameters {
     MtuParameters::new(
         &mtu.name,
         mtu.max_isometric_force,
@@ -97,10 +97,11 @@ pub fn mtu_parameters(subject: &CeinmsSubject, mtu: &SubjectMtu) -> MtuParameter
 }
 
 /// The options of an MTU under `tendon`, as CEINMS runs it.
-pub fn mtu_options(tendon: Tendon) -> MtuOptions {
+pub fn mtu_options(tendon: CeinmsTendon) -> MtuOptions {
     match tendon {
-        Tendon::Stiff => MtuOptions::ceinms(TendonModel::Rigid),
-        Tendon::EquilibriumElastic { tolerance } | Tendon::IntegrationElastic { tolerance } => {
+        CeinmsTendon::Stiff => MtuOptions::ceinms(TendonModel::Rigid),
+        CeinmsTendon::EquilibriumElastic { tolerance }
+        | CeinmsTendon::IntegrationElastic { tolerance } => {
             let mut options = MtuOptions::ceinms(TendonModel::ElasticEquilibrium);
             options.equilibrium = EquilibriumSettings {
                 root_finder: RootFinder::Brent { tolerance },
@@ -115,7 +116,7 @@ pub fn mtu_options(tendon: Tendon) -> MtuOptions {
 /// (pre-roll first), its length at each frame; for every DOF its moment arms and external
 /// torque at each frame. Built once, it serves every run and calibration evaluation.
 #[derive(Debug, Clone, PartialEq)]
-pub struct PreparedTrial {
+pub struct ScheduledTrial {
     /// The pairing of EMG samples and frames.
     pub schedule: Schedule,
     /// Logged time of each frame, s.
@@ -130,7 +131,7 @@ pub struct PreparedTrial {
     pub external_torques: Option<Vec<Vec<f64>>>,
 }
 
-impl PreparedTrial {
+impl ScheduledTrial {
     /// Number of frames.
     pub fn frames(&self) -> usize {
         self.time.len()
@@ -144,7 +145,7 @@ impl PreparedTrial {
 
 /// Everything the model logs for one MTU over a trial, one value per frame.
 #[derive(Debug, Clone, PartialEq, Default)]
-pub struct MtuTrace {
+pub struct CeinmsMtuTrace {
     /// Activation.
     pub activation: Vec<f64>,
     /// Fibre length, m.
@@ -163,7 +164,7 @@ pub struct MtuTrace {
     pub penalty: Vec<f64>,
 }
 
-impl MtuTrace {
+impl CeinmsMtuTrace {
     /// Empties every buffer, keeping room for `frames` values.
     fn clear(&mut self, frames: usize) {
         for v in [
@@ -232,7 +233,7 @@ pub struct CeinmsModel {
     mtus: Vec<Mtu>,
     activation: Vec<ActivationParameters>,
     dofs: Vec<DofMtus>,
-    tendon: Tendon,
+    tendon: CeinmsTendon,
     dynamics: Dynamics,
     em_delay: f64,
     hybrid: Option<HybridSettings>,
@@ -257,14 +258,14 @@ impl CeinmsModel {
     }
 
     /// The model of `subject` with `tendon`, open loop, offline, exponential activation.
-    pub fn with_tendon(subject: &CeinmsSubject, tendon: Tendon) -> Result<Self> {
+    pub fn with_tendon(subject: &CeinmsSubject, tendon: CeinmsTendon) -> Result<Self> {
         Self::with_dynamics(subject, tendon, Dynamics::OFFLINE_EXPONENTIAL)
     }
 
     /// The model of `subject` with `tendon` and `dynamics`, open loop.
     pub fn with_dynamics(
         subject: &CeinmsSubject,
-        tendon: Tendon,
+        tendon: CeinmsTendon,
         dynamics: Dynamics,
     ) -> Result<Self> {
         let curves = subject_curves(subject)?;
@@ -319,7 +320,7 @@ impl CeinmsModel {
     }
 
     /// The tendon model.
-    pub fn tendon(&self) -> Tendon {
+    pub fn tendon(&self) -> CeinmsTendon {
         self.tendon
     }
 
@@ -342,7 +343,7 @@ impl CeinmsModel {
     }
 
     /// Lays `trial` out on CEINMS's frames ([`Schedule::ceinms`]).
-    pub fn prepare(&self, trial: &CeinmsTrial) -> Result<PreparedTrial> {
+    pub fn prepare(&self, trial: &CeinmsTrial) -> Result<ScheduledTrial> {
         let lmt = &trial.mtu_lengths;
         let emg = &trial.excitations;
         if lmt.n_columns() != self.mtus.len() || emg.n_columns() != self.mtus.len() {
@@ -420,7 +421,7 @@ impl CeinmsModel {
                 })
                 .collect()
         });
-        Ok(PreparedTrial {
+        Ok(ScheduledTrial {
             time: times,
             schedule,
             excitations,
@@ -431,7 +432,7 @@ impl CeinmsModel {
     }
 
     /// Simulates MTU `index` over `trial` with its current parameters.
-    pub fn simulate_mtu(&self, index: usize, trial: &PreparedTrial) -> Result<MtuTrace> {
+    pub fn simulate_mtu(&self, index: usize, trial: &ScheduledTrial) -> Result<CeinmsMtuTrace> {
         simulate_mtu(
             &self.mtus[index],
             self.activation[index],
@@ -448,7 +449,7 @@ impl CeinmsModel {
 
     /// Runs every MTU over `trial` and sums the torques; with `<hybrid>`, chooses the
     /// synthesised and adjusted excitations frame by frame (the `hybrid` module).
-    pub fn run(&self, trial: &PreparedTrial) -> Result<CeinmsRun> {
+    pub fn run(&self, trial: &ScheduledTrial) -> Result<CeinmsRun> {
         if let Some(settings) = &self.hybrid {
             return run_hybrid(self, trial, settings, None);
         }
@@ -471,7 +472,11 @@ impl CeinmsModel {
     /// with them: what this model's optimiser reaches where the other run stood. The
     /// [`CeinmsRun::hybrid`] trace holds the solutions and their objectives; the other outputs
     /// are those of `along`. Fails for an open-loop model or when `along` does not fit.
-    pub fn run_hybrid_along(&self, trial: &PreparedTrial, along: &[Vec<f64>]) -> Result<CeinmsRun> {
+    pub fn run_hybrid_along(
+        &self,
+        trial: &ScheduledTrial,
+        along: &[Vec<f64>],
+    ) -> Result<CeinmsRun> {
         let settings = self
             .hybrid
             .as_ref()
@@ -487,7 +492,7 @@ impl CeinmsModel {
     }
 
     /// The torque of each DOF at each frame from the MTU forces of `traces`.
-    pub fn torques(&self, trial: &PreparedTrial, traces: &[MtuTrace]) -> Vec<Vec<f64>> {
+    pub fn torques(&self, trial: &ScheduledTrial, traces: &[CeinmsMtuTrace]) -> Vec<Vec<f64>> {
         self.dofs
             .iter()
             .zip(&trial.moment_arms)
@@ -511,9 +516,9 @@ pub fn simulate_mtu(
     activation: ActivationParameters,
     dynamics: Dynamics,
     index: usize,
-    trial: &PreparedTrial,
-) -> Result<MtuTrace> {
-    let mut trace = MtuTrace::default();
+    trial: &ScheduledTrial,
+) -> Result<CeinmsMtuTrace> {
+    let mut trace = CeinmsMtuTrace::default();
     simulate_mtu_into(mtu, activation, dynamics, index, trial, &mut trace)?;
     Ok(trace)
 }
@@ -525,8 +530,8 @@ pub fn simulate_mtu_into(
     activation: ActivationParameters,
     dynamics: Dynamics,
     index: usize,
-    trial: &PreparedTrial,
-    trace: &mut MtuTrace,
+    trial: &ScheduledTrial,
+    trace: &mut CeinmsMtuTrace,
 ) -> Result<()> {
     let n = trial.frames();
     trace.clear(n);
@@ -601,9 +606,6 @@ fn knot_derivatives(time: &[f64], y: &[f64], out: &mut Vec<f64>) -> Result<()> {
     Ok(())
 }
 
-/// The file a hybrid run writes besides [`OUTPUT_FILES`]: every MTU's excitation.
-pub const HYBRID_OUTPUT: &str = "AdjustedEmgs";
-
 /// The outputs of a run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CeinmsRun {
@@ -614,7 +616,7 @@ pub struct CeinmsRun {
     /// DOF names, in the subject's order.
     pub dof_names: Vec<String>,
     /// One trace per MTU.
-    pub traces: Vec<MtuTrace>,
+    pub traces: Vec<CeinmsMtuTrace>,
     /// Per DOF, the torque at each frame, N·m.
     pub torques: Vec<Vec<f64>>,
     /// The hybrid run's excitations and objectives (`None` open loop).
@@ -622,46 +624,54 @@ pub struct CeinmsRun {
 }
 
 impl CeinmsRun {
-    /// One of CEINMS's outputs ([`OUTPUT_FILES`]) as a time series; `None` for another name.
-    pub fn output(&self, name: &str) -> Option<TimeSeries> {
-        let per_mtu = |f: fn(&MtuTrace) -> &Vec<f64>| -> Vec<Vec<f64>> {
+    /// One of CEINMS's output files as a time series; `None` for `AdjustedEmgs` after an
+    /// open-loop run.
+    pub fn output(&self, file: CeinmsOutput) -> Option<TimeSeries> {
+        let per_mtu = |f: fn(&CeinmsMtuTrace) -> &Vec<f64>| -> Vec<Vec<f64>> {
             self.traces.iter().map(|t| f(t).clone()).collect()
         };
-        let (names, columns) = match name {
-            "Torques" => (self.dof_names.clone(), self.torques.clone()),
-            "Activations" => (self.mtu_names.clone(), per_mtu(|t| &t.activation)),
-            "FiberLenghts" => (self.mtu_names.clone(), per_mtu(|t| &t.fiber_length)),
-            "NormFiberLengths" => (self.mtu_names.clone(), per_mtu(|t| &t.norm_fiber_length)),
-            "FiberVelocities" => (self.mtu_names.clone(), per_mtu(|t| &t.fiber_velocity)),
-            "NormFiberVelocities" => (self.mtu_names.clone(), per_mtu(|t| &t.norm_fiber_velocity)),
-            "PennationAngles" => (self.mtu_names.clone(), per_mtu(|t| &t.pennation_angle)),
-            "MuscleForces" => (self.mtu_names.clone(), per_mtu(|t| &t.force)),
-            HYBRID_OUTPUT => (
+        let (names, columns) = match file {
+            CeinmsOutput::Torques => (self.dof_names.clone(), self.torques.clone()),
+            CeinmsOutput::Activations => (self.mtu_names.clone(), per_mtu(|t| &t.activation)),
+            CeinmsOutput::FiberLengths => (self.mtu_names.clone(), per_mtu(|t| &t.fiber_length)),
+            CeinmsOutput::NormFiberLengths => {
+                (self.mtu_names.clone(), per_mtu(|t| &t.norm_fiber_length))
+            }
+            CeinmsOutput::FiberVelocities => {
+                (self.mtu_names.clone(), per_mtu(|t| &t.fiber_velocity))
+            }
+            CeinmsOutput::NormFiberVelocities => {
+                (self.mtu_names.clone(), per_mtu(|t| &t.norm_fiber_velocity))
+            }
+            CeinmsOutput::PennationAngles => {
+                (self.mtu_names.clone(), per_mtu(|t| &t.pennation_angle))
+            }
+            CeinmsOutput::MuscleForces => (self.mtu_names.clone(), per_mtu(|t| &t.force)),
+            CeinmsOutput::AdjustedEmgs => (
                 self.mtu_names.clone(),
                 self.hybrid.as_ref()?.excitations.clone(),
             ),
-            _ => return None,
         };
         // The columns are built from the same frames as the time axis.
         TimeSeries::new(self.time.clone(), names, columns).ok()
     }
 
-    /// The names of the files [`CeinmsRun::write`] writes: [`OUTPUT_FILES`], and
+    /// The files [`CeinmsRun::write`] writes: [`CeinmsOutput::OPEN_LOOP`], and
     /// `AdjustedEmgs` after a hybrid run.
-    pub fn output_names(&self) -> Vec<&'static str> {
-        let mut names = OUTPUT_FILES.to_vec();
+    pub fn output_files(&self) -> Vec<CeinmsOutput> {
+        let mut files = CeinmsOutput::OPEN_LOOP.to_vec();
         if self.hybrid.is_some() {
-            names.push(HYBRID_OUTPUT);
+            files.push(CeinmsOutput::AdjustedEmgs);
         }
-        names
+        files
     }
 
     /// Writes CEINMS's output files into `dir` (which must exist): the eight of
-    /// [`OUTPUT_FILES`], and `AdjustedEmgs.sto` after a hybrid run.
+    /// [`CeinmsOutput::OPEN_LOOP`], and `AdjustedEmgs.sto` after a hybrid run.
     pub fn write(&self, dir: &Path) -> Result<()> {
-        for name in self.output_names() {
-            if let Some(series) = self.output(name) {
-                write_ceinms_output(dir, name, &series)?;
+        for file in self.output_files() {
+            if let Some(series) = self.output(file) {
+                write_ceinms_output(dir, file, &series)?;
             }
         }
         Ok(())
@@ -669,6 +679,6 @@ impl CeinmsRun {
 
     /// The sum of every MTU's penalties over the trial.
     pub fn total_penalty(&self) -> f64 {
-        self.traces.iter().map(MtuTrace::total_penalty).sum()
+        self.traces.iter().map(CeinmsMtuTrace::total_penalty).sum()
     }
 }

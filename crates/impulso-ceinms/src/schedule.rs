@@ -22,7 +22,7 @@
 pub const TIME_TOLERANCE: f64 = 1e-4;
 
 /// `a` earlier than `b` as CEINMS compares times.
-pub fn earlier(a: f64, b: f64) -> bool {
+pub(crate) fn earlier(a: f64, b: f64) -> bool {
     (a - b).abs() > TIME_TOLERANCE && a < b
 }
 

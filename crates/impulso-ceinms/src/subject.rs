@@ -8,7 +8,7 @@
 //! | DOFs | `<dofSet><dof>`: `name`, `mtuNameSet` | `<DoFs><DoF>`: `name`, `muscleSequence` |
 //! | other | `<calibrationInfo>` (uncalibrated: subject id; calibrated: start file and steps) | `<Channels><Channel>`: EMG channel → MTUs |
 //!
-//! Angles are radians in [`SubjectMtu::pennation_angle`] whatever the file holds.
+//! Angles are radians in [`CeinmsMtu::pennation_angle`] whatever the file holds.
 
 use std::collections::HashSet;
 use std::path::Path;
@@ -67,7 +67,7 @@ impl MtuDefaults {
 
 /// One MTU of the subject, as the file gives it.
 #[derive(Debug, Clone, PartialEq)]
-pub struct SubjectMtu {
+pub struct CeinmsMtu {
     /// The MTU's name (OpenSim's, e.g. `soleus_r`).
     pub name: String,
     /// Its own electromechanical delay, s, when the file gives one (CEINMS 0.9 reads it but
@@ -97,7 +97,7 @@ pub struct SubjectMtu {
 /// CEINMS's maximum contraction velocity when the subject gives none, `l_opt`/s.
 pub const DEFAULT_MAX_CONTRACTION_VELOCITY: f64 = 10.0;
 
-impl SubjectMtu {
+impl CeinmsMtu {
     /// The maximum contraction velocity, CEINMS's default when the file gives none.
     pub fn max_contraction_velocity(&self) -> f64 {
         self.max_contraction_velocity
@@ -108,7 +108,7 @@ impl SubjectMtu {
 /// A degree of freedom and the MTUs spanning it, in the file's order (the order of the torque
 /// sum and of the moment-arm columns CEINMS uses).
 #[derive(Debug, Clone, PartialEq)]
-pub struct SubjectDof {
+pub struct CeinmsDof {
     /// The DOF's name (OpenSim's coordinate, e.g. `knee_angle_r`).
     pub name: String,
     /// The MTUs acting on it.
@@ -151,9 +151,9 @@ pub struct CeinmsSubject {
     /// What the MTUs share.
     pub defaults: MtuDefaults,
     /// The MTUs, in the file's order (CEINMS's order of every per-MTU output).
-    pub mtus: Vec<SubjectMtu>,
+    pub mtus: Vec<CeinmsMtu>,
     /// The DOFs, in the file's order.
-    pub dofs: Vec<SubjectDof>,
+    pub dofs: Vec<CeinmsDof>,
     /// `<calibrationInfo>` (CEINMS 0.9; `None` for CEINMS-RT).
     pub calibration_info: Option<CalibrationInfo>,
     /// EMG channels (CEINMS-RT only).
@@ -162,7 +162,7 @@ pub struct CeinmsSubject {
 
 impl CeinmsSubject {
     /// The MTU named `name`.
-    pub fn mtu(&self, name: &str) -> Option<&SubjectMtu> {
+    pub fn mtu(&self, name: &str) -> Option<&CeinmsMtu> {
         self.mtus.iter().find(|m| m.name == name)
     }
 
@@ -275,7 +275,7 @@ fn read_ceinms(root: Element<'_, '_>) -> Result<CeinmsSubject> {
                 )));
             }
         };
-        mtus.push(SubjectMtu {
+        mtus.push(CeinmsMtu {
             name: mtu.required("name")?.token()?,
             em_delay: mtu.child("emDelay").map(non_negative).transpose()?,
             c1: mtu.number_of("c1")?,
@@ -320,7 +320,7 @@ fn read_rt(root: Element<'_, '_>) -> Result<CeinmsSubject> {
     let muscles = root.required("muscles")?;
     let mut mtus = Vec::new();
     for muscle in muscles.all("muscle") {
-        mtus.push(SubjectMtu {
+        mtus.push(CeinmsMtu {
             name: muscle.required("name")?.token()?,
             em_delay: None,
             c1: muscle.number_of("C1")?,
@@ -413,7 +413,7 @@ fn read_curves(default: Element<'_, '_>, tag: &'static str) -> Result<Vec<Curve>
 }
 
 /// MTU names are unique: the second definition of a name is the error, at its line.
-fn check_unique_mtus(set: Element<'_, '_>, tag: &'static str, mtus: &[SubjectMtu]) -> Result<()> {
+fn check_unique_mtus(set: Element<'_, '_>, tag: &'static str, mtus: &[CeinmsMtu]) -> Result<()> {
     let mut seen = HashSet::new();
     for (m, element) in mtus.iter().zip(set.all(tag)) {
         if !seen.insert(m.name.as_str()) {
@@ -430,9 +430,9 @@ fn read_dofs(
     set: Element<'_, '_>,
     item: &'static str,
     list: &str,
-    mtus: &[SubjectMtu],
-) -> Result<Vec<SubjectDof>> {
-    let mut dofs: Vec<SubjectDof> = Vec::new();
+    mtus: &[CeinmsMtu],
+) -> Result<Vec<CeinmsDof>> {
+    let mut dofs: Vec<CeinmsDof> = Vec::new();
     for d in set.all(item) {
         let name_el = d.required("name")?;
         let name = name_el.token()?;
@@ -448,7 +448,7 @@ fn read_dofs(
                 )));
             }
         }
-        dofs.push(SubjectDof { name, mtus: names });
+        dofs.push(CeinmsDof { name, mtus: names });
     }
     Ok(dofs)
 }

@@ -57,11 +57,10 @@ impl Quantity {
         }
     }
 
-    pub(crate) fn index(self) -> usize {
-        Quantity::ALL
-            .iter()
-            .position(|&q| q == self)
-            .expect("ALL lists every quantity")
+    /// The position of the quantity in [`Quantity::ALL`] (and in the output arrays): the
+    /// enum's discriminant, the variants being declared in output order.
+    pub(crate) const fn index(self) -> usize {
+        self as usize
     }
 
     /// The value of this quantity in one MTU frame.
@@ -322,5 +321,17 @@ impl MtuColumns {
             column.push(q.of(e, a, l_mt, o));
         }
         accumulate(&mut self.penalty, &mut self.no_root_frames, o);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Quantity;
+
+    #[test]
+    fn a_quantity_indexes_its_place_in_all() {
+        for (i, q) in Quantity::ALL.into_iter().enumerate() {
+            assert_eq!(q.index(), i, "{q:?}");
+        }
     }
 }

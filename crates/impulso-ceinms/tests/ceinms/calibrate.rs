@@ -38,7 +38,7 @@ fn a_short_calibration_round_trips_through_the_subject_file() {
     let back = parse_subject(&text, "calibrated.xml").unwrap();
     assert_eq!(back, calibrated);
     let trial = CeinmsTrial::load_file(&calibration.trials[0], &back, &generator).unwrap();
-    let model = CeinmsModel::with_tendon(&back, Tendon::Stiff).unwrap();
+    let model = CeinmsModel::with_tendon(&back, CeinmsTendon::Stiff).unwrap();
     let prepared = model.prepare(&trial).unwrap();
     let run = model.run(&prepared).unwrap();
     let objective =

@@ -112,11 +112,14 @@ fn excitation_generator() {
 #[test]
 fn execution_files() {
     let stiff = read_execution(inputs().join("exec_stiff.xml")).unwrap();
-    assert_eq!(stiff.tendon, Tendon::Stiff);
+    assert_eq!(stiff.tendon, CeinmsTendon::Stiff);
     assert_eq!(stiff.mode, Mode::Offline);
     stiff.check_supported().unwrap();
     let eq = read_execution(inputs().join("exec_eq.xml")).unwrap();
-    assert_eq!(eq.tendon, Tendon::EquilibriumElastic { tolerance: 1e-6 });
+    assert_eq!(
+        eq.tendon,
+        CeinmsTendon::EquilibriumElastic { tolerance: 1e-6 }
+    );
 }
 
 #[test]
@@ -188,7 +191,7 @@ fn shared_case_calibration_files() {
             .parameters
             .iter()
             .map(|p| match &p.assignment {
-                Assignment::Groups(g) => g.len(),
+                CeinmsAssignment::Groups(g) => g.len(),
                 _ => subject.mtus.len(),
             })
             .sum();

@@ -20,7 +20,7 @@ fn printed(x: f64) -> f64 {
 /// The shared case, CEINMS's outputs of it, and what the objective needs.
 struct Case {
     model: CeinmsModel,
-    prepared: PreparedTrial,
+    prepared: ScheduledTrial,
     weights: HybridWeights,
     adjusted: Vec<usize>,
     emgs: TimeSeries,

@@ -95,7 +95,7 @@ fn ceinms_rt_subjects_convert() {
     assert_eq!(mapping.mtus.len(), 11);
 }
 
-/// The delay CEINMS-RT calibrated subject 06 with (`<EMD>0.1</EMD>` in `Calibration.xml` of
+/// The delay CEINMS-RT calibrated subject 06 with (`<EMD>0.1</EMD>` in `CeinmsCalibration.xml` of
 /// github.com/CEINMS-RT/LowerLimbModel, not among the fixtures; subject files do not carry it).
 /// With the paper's 10 ms the ankle R² is 0.47 instead of 0.65: the moments lag these envelopes.
 const CEINMS_RT_EMD: f64 = 0.1;

@@ -1,14 +1,14 @@
 //! CEINMS's output format: Impulso's writer gives back CEINMS's own files byte for byte.
 
-use impulso_ceinms::{OUTPUT_FILES, format_ceinms_output};
+use impulso_ceinms::{CeinmsOutput, format_ceinms_output};
 
 use crate::common::outputs_stiff;
 
 #[test]
 fn rewriting_ceinms_outputs_gives_the_same_bytes() {
     let mut checked = 0;
-    for name in OUTPUT_FILES {
-        let path = outputs_stiff().join(format!("{name}.sto"));
+    for name in CeinmsOutput::OPEN_LOOP {
+        let path = outputs_stiff().join(format!("{}.sto", name.file_stem()));
         if !path.exists() {
             continue; // NormFiberVelocities.sto is not shipped
         }

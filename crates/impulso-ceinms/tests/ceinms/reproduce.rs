@@ -19,7 +19,7 @@ pub fn run(subject: &str, trial: &str, execution: &str) -> CeinmsRun {
 /// Asserts `ours` within `rel·|ref| + abs` of CEINMS's `reference` at every value; returns
 /// the worst relative difference where |ref| > 1e-3 and the worst absolute one elsewhere.
 pub fn compare(
-    file: &str,
+    file: impl std::fmt::Display,
     ours: &TimeSeries,
     reference: &TimeSeries,
     rel: f64,
@@ -54,24 +54,24 @@ pub fn compare(
     (worst_rel, worst_abs)
 }
 
-fn reference(file: &str) -> TimeSeries {
+fn reference(file: CeinmsOutput) -> TimeSeries {
     read_output(&outputs_stiff(), file)
 }
 
-pub fn read_output(dir: &std::path::Path, file: &str) -> TimeSeries {
-    impulso_io::read_storage(dir.join(format!("{file}.sto")))
+pub fn read_output(dir: &std::path::Path, file: CeinmsOutput) -> TimeSeries {
+    impulso_io::read_storage(dir.join(format!("{}.sto", file.file_stem())))
         .unwrap()
         .series
 }
 
-pub const PRINTED: [&str; 7] = [
-    "Torques",
-    "Activations",
-    "FiberLenghts",
-    "NormFiberLengths",
-    "FiberVelocities",
-    "PennationAngles",
-    "MuscleForces",
+pub const PRINTED: [CeinmsOutput; 7] = [
+    CeinmsOutput::Torques,
+    CeinmsOutput::Activations,
+    CeinmsOutput::FiberLengths,
+    CeinmsOutput::NormFiberLengths,
+    CeinmsOutput::FiberVelocities,
+    CeinmsOutput::PennationAngles,
+    CeinmsOutput::MuscleForces,
 ];
 
 #[test]
@@ -104,8 +104,8 @@ fn online_mode_reproduces_every_ceinms_output() {
         );
     }
     // The test tells online from offline: their torques differ by more than the tolerance.
-    let offline = reference("Torques");
-    let online = run.output("Torques").unwrap();
+    let offline = reference(CeinmsOutput::Torques);
+    let online = run.output(CeinmsOutput::Torques).unwrap();
     let gap = (online.column_at(0)[0] - offline.column_at(0)[0]).abs();
     assert!(
         gap > 1.0,
@@ -131,7 +131,7 @@ fn piecewise_with_a_negative_shape_factor_is_refused_and_ceinms_output_is_passiv
         "{err}"
     );
     let dir = outputs_mode("pw_stiff_off");
-    let activations = read_output(&dir, "Activations");
+    let activations = read_output(&dir, CeinmsOutput::Activations);
     assert!(
         (0..activations.n_columns()).all(|c| activations.column_at(c).iter().all(|&a| a == 0.0))
     );
@@ -205,14 +205,14 @@ fn six_dof_subject_gives_the_same_mtus_and_the_same_three_torques() {
     for file in PRINTED.iter().skip(1) {
         compare(
             file,
-            &run6.output(file).unwrap(),
-            &reference(file),
+            &run6.output(*file).unwrap(),
+            &reference(*file),
             1e-4,
             1e-5,
         );
     }
-    let torques = reference("Torques");
-    let ours = run6.output("Torques").unwrap();
+    let torques = reference(CeinmsOutput::Torques);
+    let ours = run6.output(CeinmsOutput::Torques).unwrap();
     assert_eq!(ours.n_columns(), 6);
     let shared = ours
         .select(&["hip_flexion_r", "knee_angle_r", "ankle_angle_r"])
@@ -225,8 +225,8 @@ fn written_files_read_back_as_the_run() {
     let run = run("subject_3dof.xml", "trial_3dof.xml", "exec_stiff.xml");
     let dir = tempfile::tempdir().unwrap();
     run.write(dir.path()).unwrap();
-    for file in OUTPUT_FILES {
-        let back = impulso_io::read_storage(dir.path().join(format!("{file}.sto")))
+    for file in CeinmsOutput::OPEN_LOOP {
+        let back = impulso_io::read_storage(dir.path().join(format!("{}.sto", file.file_stem())))
             .unwrap()
             .series;
         let ours = run.output(file).unwrap();
@@ -266,8 +266,8 @@ fn starting_objectives_are_ceinms_s() {
 fn normalised_velocities_follow_ceinms_velocities() {
     let run = run("subject_3dof.xml", "trial_3dof.xml", "exec_stiff.xml");
     let subject = read_subject(inputs().join("subject_3dof.xml")).unwrap();
-    let velocities = reference("FiberVelocities");
-    let ours = run.output("NormFiberVelocities").unwrap();
+    let velocities = reference(CeinmsOutput::FiberVelocities);
+    let ours = run.output(CeinmsOutput::NormFiberVelocities).unwrap();
     for (m, mtu) in subject.mtus.iter().enumerate() {
         let scale = mtu.optimal_fibre_length * mtu.max_contraction_velocity();
         let derived: Vec<f64> = velocities

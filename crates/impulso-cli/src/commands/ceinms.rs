@@ -6,8 +6,8 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use impulso_ceinms::{
-    CeinmsModel, CeinmsTrial, Tendon, read_excitation_generator, read_execution, read_input_data,
-    read_run_setup, read_subject,
+    CeinmsModel, CeinmsTendon, CeinmsTrial, read_excitation_generator, read_execution,
+    read_input_data, read_run_setup, read_subject,
 };
 
 /// Run CEINMS 0.9 files with Impulso: the same inputs, the same outputs, much faster.
@@ -134,12 +134,12 @@ fn run_open_loop(args: RunArgs) -> Result<()> {
             run.mtu_names.len(),
             run.dof_names.len(),
             match execution.tendon {
-                Tendon::Stiff => "stiff".to_string(),
-                Tendon::EquilibriumElastic { tolerance }
-                | Tendon::IntegrationElastic { tolerance } =>
+                CeinmsTendon::Stiff => "stiff".to_string(),
+                CeinmsTendon::EquilibriumElastic { tolerance }
+                | CeinmsTendon::IntegrationElastic { tolerance } =>
                     format!("equilibrium-elastic (to {tolerance:e} m)"),
             },
-            run.output_names().len(),
+            run.output_files().len(),
             output.display(),
             start.elapsed().as_secs_f64() * 1e3
         )?;

@@ -241,9 +241,10 @@ fn damaged_ceinms_xml_gives_located_errors_or_a_usable_model() {
         256,
         |path| match impulso_ceinms::read_subject(path) {
             Ok(s) => {
-                if let Err(e) =
-                    impulso_ceinms::CeinmsModel::with_tendon(&s, impulso_ceinms::Tendon::Stiff)
-                {
+                if let Err(e) = impulso_ceinms::CeinmsModel::with_tendon(
+                    &s,
+                    impulso_ceinms::CeinmsTendon::Stiff,
+                ) {
                     // Not a file error: it must at least name what is wrong.
                     if e.to_string().is_empty() {
                         return Err("an empty error".into());
