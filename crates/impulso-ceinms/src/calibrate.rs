@@ -25,7 +25,7 @@ use impulso_calibration::{
     ObjectiveKind, ObjectiveSettings, ParameterSet, ParameterSpec as Spec, Quantity,
     QuantityValues, Range as Bounds, SubjectTable, TrialModel, TrialScore,
 };
-use impulso_hill::Mtu;
+use impulso_hill::{EquilibriumSettings, Mtu, MtuOptions, TendonModel};
 
 use crate::calibration::{
     AnnealingSettings, CalibrationStep, CeinmsAssignment, CeinmsCalibration, CeinmsRange,
@@ -35,15 +35,48 @@ use crate::convert::to_model_subject;
 use crate::error::{CeinmsError, Result};
 use crate::excitation::ExcitationGenerator;
 use crate::execution::CeinmsTendon;
-use crate::run::{CeinmsModel, CeinmsMtuTrace, Dynamics, ScheduledTrial, simulate_mtu_into};
+use crate::run::{
+    CeinmsModel, CeinmsMtuTrace, Dynamics, ScheduledTrial, mtu_options, simulate_mtu_into,
+};
 use crate::subject::{CalibrationInfo, CeinmsSubject, Dialect};
 use crate::trial::CeinmsTrial;
+
+/// How a CEINMS calibration solves each frame's elastic-tendon equilibrium (a stiff tendon has
+/// none to solve: both give the same numbers).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CalibrationSolver {
+    /// CEINMS's: Brent's method on `[0.2, 2] l_opt` to the calibration file's tolerance, as
+    /// CEINMS and `impulso ceinms run` solve it, so that the calibrated subject, run, gives the
+    /// objective the annealer reported.
+    #[default]
+    Ceinms,
+    /// Newton's method to 1e-10 N on the same bracket (`EquilibriumSettings::CEINMS`, as
+    /// `impulso-model` solves it by default): about 3× faster with an elastic tendon (most of a
+    /// CEINMS calibration's time is Brent's iterations); each frame's fibre length differs
+    /// from CEINMS's within the file's tolerance, so the annealer takes another path.
+    Newton,
+}
+
+impl CalibrationSolver {
+    /// `options` (an MTU's, as the run builds it) with this solver.
+    fn apply(self, options: MtuOptions) -> MtuOptions {
+        match (self, options.tendon) {
+            (CalibrationSolver::Newton, TendonModel::ElasticEquilibrium) => MtuOptions {
+                equilibrium: EquilibriumSettings::CEINMS,
+                ..options
+            },
+            _ => options,
+        }
+    }
+}
 
 /// One calibration trial, simulated as CEINMS simulates it.
 #[derive(Debug, Clone)]
 pub struct CeinmsTrialModel {
     name: String,
     model: Arc<CeinmsModel>,
+    /// The options every MTU is simulated with (the model's, with the calibration's solver).
+    options: MtuOptions,
     trial: Arc<ScheduledTrial>,
     /// Calibrated DOF → the model's DOF.
     dofs: Vec<usize>,
@@ -52,7 +85,8 @@ pub struct CeinmsTrialModel {
 }
 
 impl CeinmsTrialModel {
-    /// The trial `trial` of `model` scored on the DOFs `dofs` (names of the model's DOFs).
+    /// The trial `trial` of `model` scored on the DOFs `dofs` (names of the model's DOFs),
+    /// each MTU simulated as the model simulates it ([`CalibrationSolver::Ceinms`]).
     pub fn new(
         name: impl Into<String>,
         model: Arc<CeinmsModel>,
@@ -81,13 +115,24 @@ impl CeinmsTrialModel {
                     .collect()
             })
             .collect();
+        let options = match model.mtus().first() {
+            Some(mtu) => *mtu.options(),
+            None => mtu_options(model.tendon()),
+        };
         Ok(CeinmsTrialModel {
             name: name.into(),
+            options,
             model,
             trial,
             dofs: indices,
             positions,
         })
+    }
+
+    /// The trial with each frame's elastic equilibrium solved by `solver`.
+    pub fn with_solver(mut self, solver: CalibrationSolver) -> Self {
+        self.options = solver.apply(self.options);
+        self
     }
 
     /// The external torques of the calibrated DOFs, for the trial's [`TrialScore`].
@@ -143,8 +188,8 @@ impl TrialModel for CeinmsTrialModel {
             trial: self.name.clone(),
             reason: e.to_string(),
         };
-        let hill = Mtu::new(params, base.curves().clone(), *base.options())
-            .map_err(|e| invalid(e.into()))?;
+        let hill =
+            Mtu::new(params, base.curves().clone(), self.options).map_err(|e| invalid(e.into()))?;
         simulate_mtu_into(
             &hill,
             activation,
@@ -252,12 +297,14 @@ pub struct PreparedCalibration {
     pub model: Arc<CeinmsModel>,
 }
 
-/// Prepares step `step` of `calibration` for `subject`, its excitations made by `generator`.
+/// Prepares step `step` of `calibration` for `subject`, its excitations made by `generator`,
+/// the elastic equilibria solved by `solver`.
 pub fn prepare_calibration(
     subject: &CeinmsSubject,
     generator: &ExcitationGenerator,
     calibration: &CeinmsCalibration,
     step: usize,
+    solver: CalibrationSolver,
 ) -> Result<PreparedCalibration> {
     if subject.dialect == Dialect::CeinmsRt {
         return Err(CeinmsError::mismatch(
@@ -294,7 +341,8 @@ pub fn prepare_calibration(
         let trial = CeinmsTrial::load_file(path, subject, generator)?;
         let prepared = Arc::new(model.prepare(&trial)?);
         let name = path.display().to_string();
-        let trial_model = CeinmsTrialModel::new(name.clone(), model.clone(), prepared, &step.dofs)?;
+        let trial_model = CeinmsTrialModel::new(name.clone(), model.clone(), prepared, &step.dofs)?
+            .with_solver(solver);
         let score = TrialScore::new(&name, &step.dofs, trial_model.experimental()?, objective)
             .map_err(calibration_error)?;
         trials.push((trial_model, score));

@@ -90,8 +90,8 @@ mod trial;
 mod xml;
 
 pub use calibrate::{
-    CeinmsTrialModel, PreparedCalibration, calibrated_subject, calibration_settings, ceinms_budget,
-    parameter_set, prepare_calibration,
+    CalibrationSolver, CeinmsTrialModel, PreparedCalibration, calibrated_subject,
+    calibration_settings, ceinms_budget, parameter_set, prepare_calibration,
 };
 pub use calibration::{
     AnnealingSettings, CalibrationSetup, CalibrationStep, CeinmsAssignment, CeinmsCalibration,

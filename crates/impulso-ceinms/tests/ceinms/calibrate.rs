@@ -18,7 +18,14 @@ fn a_short_calibration_round_trips_through_the_subject_file() {
     calibration.annealing.ns = 1;
     calibration.annealing.nt = 1;
     calibration.annealing.max_no_eval = 200;
-    let prepared = prepare_calibration(&subject, &generator, &calibration, 0).unwrap();
+    let prepared = prepare_calibration(
+        &subject,
+        &generator,
+        &calibration,
+        0,
+        CalibrationSolver::Ceinms,
+    )
+    .unwrap();
     let layout = prepared.layout.clone();
     assert_eq!(layout.len(), 147);
     let settings = calibration_settings(&calibration.annealing, layout.len(), 7);
@@ -64,4 +71,37 @@ fn ceinms_counts_whole_temperatures() {
     };
     // PEERS.md: 20 581 evaluations for 147 parameters.
     assert_eq!(ceinms_budget(&settings, 147), 20_581);
+}
+
+/// Newton's solver gives CEINMS's starting objective too (PEERS.md: 101.2 elastic, printed to
+/// one decimal), not the same number as Brent's (the fibre lengths differ within the
+/// tolerance), and the same number with a stiff tendon, which has no equilibrium to solve.
+#[test]
+fn newton_s_solver_starts_from_ceinms_s_objective() {
+    let dir = fixtures().join("ceinms");
+    let start = |setup: &str, solver: CalibrationSolver| {
+        let setup = read_calibration_setup(dir.join(setup)).unwrap();
+        let subject = read_subject(&setup.subject).unwrap();
+        let generator = read_excitation_generator(&setup.excitation_generator).unwrap();
+        let calibration = read_calibration(&setup.calibration).unwrap();
+        let prepared = prepare_calibration(&subject, &generator, &calibration, 0, solver).unwrap();
+        let layout = prepared.layout.clone();
+        let settings = calibration_settings(&calibration.annealing, layout.len(), 1);
+        Annealing::new(layout.clone(), prepared.trials, settings)
+            .unwrap()
+            .evaluate(&layout.start())
+            .unwrap()
+    };
+    let brent = start("ceinmsCalibrationSetup_eq.xml", CalibrationSolver::Ceinms);
+    let newton = start("ceinmsCalibrationSetup_eq.xml", CalibrationSolver::Newton);
+    assert!(
+        (newton - 101.2).abs() < 0.05,
+        "Newton's starting objective {newton}"
+    );
+    assert!(newton != brent, "both solvers gave {brent}");
+    let stiff = |solver| start("ceinmsCalibrationSetup_stiff.xml", solver);
+    assert_eq!(
+        stiff(CalibrationSolver::Ceinms),
+        stiff(CalibrationSolver::Newton)
+    );
 }

@@ -190,9 +190,33 @@ struct CalibrateArgs {
     /// The annealer's random seed (the same seed gives the same calibration).
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// How each frame's elastic-tendon equilibrium is solved: `ceinms`, Brent's method to the
+    /// file's tolerance, as CEINMS and `impulso ceinms run` solve it; `newton`, Newton's
+    /// method to 1e-10 N, about 3× faster, another annealing path (a stiff tendon is the same
+    /// either way).
+    #[arg(long, value_enum, default_value_t = Equilibrium::Ceinms)]
+    equilibrium: Equilibrium,
     /// Print nothing but errors.
     #[arg(short, long)]
     quiet: bool,
+}
+
+/// `--equilibrium`: [`impulso_ceinms::CalibrationSolver`] on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Equilibrium {
+    /// Brent's method to the calibration file's tolerance, as CEINMS.
+    Ceinms,
+    /// Newton's method to 1e-10 N.
+    Newton,
+}
+
+impl From<Equilibrium> for impulso_ceinms::CalibrationSolver {
+    fn from(e: Equilibrium) -> Self {
+        match e {
+            Equilibrium::Ceinms => impulso_ceinms::CalibrationSolver::Ceinms,
+            Equilibrium::Newton => impulso_ceinms::CalibrationSolver::Newton,
+        }
+    }
 }
 
 fn run_calibrate(args: CalibrateArgs) -> Result<()> {
@@ -242,7 +266,13 @@ fn run_calibrate(args: CalibrateArgs) -> Result<()> {
     let mut sequence = Vec::new();
     for step in 0..calibration.steps.len() {
         let start = Instant::now();
-        let prepared = prepare_calibration(&subject, &generator, &calibration, step)?;
+        let prepared = prepare_calibration(
+            &subject,
+            &generator,
+            &calibration,
+            step,
+            args.equilibrium.into(),
+        )?;
         let n = prepared.layout.len();
         let settings = calibration_settings(&calibration.annealing, n, args.seed);
         let budget = settings.anneal.max_evaluations;
