@@ -12,7 +12,7 @@ use impulso_model::{
 
 use crate::error::{CeinmsError, Result};
 use crate::excitation::ExcitationGenerator;
-use crate::subject::{CeinmsSubject, Dialect};
+use crate::subject::{CeinmsMtu, CeinmsSubject, Dialect};
 use crate::trial::CeinmsTrial;
 
 /// An `impulso-model` subject made from a CEINMS file, and what had to be adjusted.
@@ -46,36 +46,15 @@ pub fn to_model_subject(subject: &CeinmsSubject, tendon: Tendon) -> Result<Model
         .mtus
         .iter()
         .map(|m| {
-            let mut shape_factor = m.shape_factor;
-            if shape_factor > 0.0 {
+            let mut mtu = model_mtu(&subject, m);
+            if mtu.activation.shape_factor > 0.0 {
                 notes.push(format!(
-                    "MTU '{}': shape factor {shape_factor} is outside (−3, 0]; taken as 0 (linear)",
-                    m.name
+                    "MTU '{}': shape factor {} is outside (−3, 0]; taken as 0 (linear)",
+                    m.name, mtu.activation.shape_factor
                 ));
-                shape_factor = 0.0;
+                mtu.activation.shape_factor = 0.0;
             }
-            SubjectMtu {
-                name: m.name.clone(),
-                short_name: String::new(),
-                dofs: subject
-                    .dofs
-                    .iter()
-                    .filter(|d| d.mtus.contains(&m.name))
-                    .map(|d| d.name.clone())
-                    .collect(),
-                max_isometric_force: m.max_isometric_force,
-                optimal_fiber_length: m.optimal_fibre_length,
-                tendon_slack_length: m.tendon_slack_length,
-                pennation_angle_at_optimal: m.pennation_angle,
-                max_contraction_velocity: m.max_contraction_velocity(),
-                damping: subject.defaults.damping,
-                strength: m.strength_coefficient,
-                activation: Activation {
-                    c1: m.c1,
-                    c2: m.c2,
-                    shape_factor,
-                },
-            }
+            mtu
         })
         .collect();
     let strength = |name: &str| subject.mtu(name).map(|m| m.strength_coefficient);
@@ -93,22 +72,7 @@ pub fn to_model_subject(subject: &CeinmsSubject, tendon: Tendon) -> Result<Model
             same
         })
         .collect();
-    let curve = |name: &str, default: CurvePoints| -> CurvePoints {
-        subject
-            .defaults
-            .curve(name)
-            .map_or(default, |c| CurvePoints {
-                x: c.x.clone(),
-                y: c.y.clone(),
-            })
-    };
-    let d = Curves::default();
-    let curves = Curves {
-        active_force_length: curve("activeForceLength", d.active_force_length),
-        passive_force_length: curve("passiveForceLength", d.passive_force_length),
-        force_velocity: curve("forceVelocity", d.force_velocity),
-        tendon_force_strain: curve("tendonForceStrain", d.tendon_force_strain),
-    };
+    let curves = model_curves(&subject);
     let name = match &subject.calibration_info {
         Some(crate::CalibrationInfo::Uncalibrated { subject_id, .. }) => subject_id.clone(),
         _ => String::from("CEINMS subject"),
@@ -131,6 +95,53 @@ pub fn to_model_subject(subject: &CeinmsSubject, tendon: Tendon) -> Result<Model
         subject: model,
         notes,
     })
+}
+
+/// MTU `m` of `subject` as an `impulso-model` MTU: the DOFs that list it, its parameters, the
+/// defaults' damping, its activation parameters as the file gives them.
+pub(crate) fn model_mtu(subject: &CeinmsSubject, m: &CeinmsMtu) -> SubjectMtu {
+    SubjectMtu {
+        name: m.name.clone(),
+        short_name: String::new(),
+        dofs: subject
+            .dofs
+            .iter()
+            .filter(|d| d.mtus.contains(&m.name))
+            .map(|d| d.name.clone())
+            .collect(),
+        max_isometric_force: m.max_isometric_force,
+        optimal_fiber_length: m.optimal_fibre_length,
+        tendon_slack_length: m.tendon_slack_length,
+        pennation_angle_at_optimal: m.pennation_angle,
+        max_contraction_velocity: m.max_contraction_velocity(),
+        damping: subject.defaults.damping,
+        strength: m.strength_coefficient,
+        activation: Activation {
+            c1: m.c1,
+            c2: m.c2,
+            shape_factor: m.shape_factor,
+        },
+    }
+}
+
+/// The curve points of `subject`: its own where it gives them, CEINMS's defaults otherwise.
+pub(crate) fn model_curves(subject: &CeinmsSubject) -> Curves {
+    let curve = |name: &str, default: CurvePoints| -> CurvePoints {
+        subject
+            .defaults
+            .curve(name)
+            .map_or(default, |c| CurvePoints {
+                x: c.x.clone(),
+                y: c.y.clone(),
+            })
+    };
+    let d = Curves::default();
+    Curves {
+        active_force_length: curve("activeForceLength", d.active_force_length),
+        passive_force_length: curve("passiveForceLength", d.passive_force_length),
+        force_velocity: curve("forceVelocity", d.force_velocity),
+        tendon_force_strain: curve("tendonForceStrain", d.tendon_force_strain),
+    }
 }
 
 /// The EMG mapping of CEINMS-RT `<Channels>`: an MTU on `k` channels takes their mean

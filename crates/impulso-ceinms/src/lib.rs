@@ -114,7 +114,7 @@ pub use objective::{TorqueErrorObjective, ceinms_variance};
 pub use output::{CeinmsOutput, format_ceinms_output, format_cpp_double, write_ceinms_output};
 pub use run::{
     CeinmsModel, CeinmsMtuTrace, CeinmsRun, DofMtus, Dynamics, ScheduledTrial, mtu_options,
-    mtu_parameters, simulate_mtu, simulate_mtu_into, subject_curves,
+    simulate_mtu, simulate_mtu_into,
 };
 pub use schedule::{Schedule, ScheduledFrame, TIME_TOLERANCE};
 pub use subject::{

@@ -23,77 +23,38 @@
 //! of step 1 by Manal & Buchanan's curve ([`Dynamics`]).
 
 use std::path::Path;
-use std::sync::Arc;
 
 use impulso_activation::{ActivationFilter, ActivationParameters, ActivationShape, Startup};
 use impulso_core::TimeSeries;
 use impulso_core::spline::{CubicSpline, EndCondition};
 use impulso_hill::{
-    CEINMS_ACTIVE_FORCE_LENGTH, CEINMS_END_CONDITION, CEINMS_FORCE_VELOCITY,
-    CEINMS_PASSIVE_FORCE_LENGTH, CEINMS_TENDON_FORCE_STRAIN, CurveSet, EquilibriumSettings, Mtu,
-    MtuOptions, MtuParameters, PointSet, RootFinder, SplineCurves, TendonModel,
+    CurveSet, EquilibriumSettings, Mtu, MtuOptions, MtuParameters, RootFinder, TendonModel,
     fiber_length_penalty, online_spline_velocity,
 };
 
+use crate::convert::{model_curves, model_mtu};
 use crate::error::{CeinmsError, Result};
 use crate::execution::{ActivationModel, CeinmsTendon, Execution, HybridSettings, Mode, ModelType};
 use crate::hybrid::{HybridTrace, run_hybrid};
 use crate::output::{CeinmsOutput, write_ceinms_output};
 use crate::schedule::Schedule;
-use crate::subject::{CeinmsMtu, CeinmsSubject};
+use crate::subject::CeinmsSubject;
 use crate::trial::CeinmsTrial;
 
-/// The curves of `subject`: its own points where it gives them, CEINMS's defaults otherwise,
-/// through Forsythe–Malcolm–Moler splines as CEINMS's `Curve` draws them.
-pub fn subject_curves(subject: &CeinmsSubject) -> Result<CurveSet> {
-    let points = |name: &str, default: PointSet<'static>| -> (Vec<f64>, Vec<f64>) {
-        match subject.defaults.curve(name) {
-            Some(c) => (c.x.clone(), c.y.clone()),
-            None => (default.x.to_vec(), default.y.to_vec()),
-        }
-    };
-    let a = points("activeForceLength", CEINMS_ACTIVE_FORCE_LENGTH);
-    let p = points("passiveForceLength", CEINMS_PASSIVE_FORCE_LENGTH);
-    let v = points("forceVelocity", CEINMS_FORCE_VELOCITY);
-    let t = points("tendonForceStrain", CEINMS_TENDON_FORCE_STRAIN);
-    for (name, (_, y)) in [
-        ("activeForceLength", &a),
-        ("passiveForceLength", &p),
-        ("forceVelocity", &v),
-        ("tendonForceStrain", &t),
+/// The curves of `subject` (its own points where it gives them, CEINMS's defaults otherwise,
+/// as `to_model_subject` takes them), their values checked, through Forsythe–Malcolm–Moler splines as
+/// CEINMS's `Curve` draws them.
+fn curve_set(subject: &CeinmsSubject) -> Result<CurveSet> {
+    let curves = model_curves(subject);
+    for (name, points) in [
+        ("activeForceLength", &curves.active_force_length),
+        ("passiveForceLength", &curves.passive_force_length),
+        ("forceVelocity", &curves.force_velocity),
+        ("tendonForceStrain", &curves.tendon_force_strain),
     ] {
-        impulso_hill::limits::check_curve_values(name, y)?;
+        impulso_hill::limits::check_curve_values(name, &points.y)?;
     }
-    let curves = SplineCurves::from_points(
-        point_set(&a),
-        point_set(&p),
-        point_set(&v),
-        point_set(&t),
-        CEINMS_END_CONDITION,
-    )?;
-    Ok(CurveSet::Spline(Arc::new(curves)))
-}
-
-fn point_set(points: &(Vec<f64>, Vec<f64>)) -> PointSet<'_> {
-    PointSet {
-        x: &points.0,
-        y: &points.1,
-    }
-}
-
-/// The Hill-type parameters of one subject MTU.
-pub fn mtu_parameters(subject: &CeinmsSubject, mtu: &CeinmsMtu) -> MtuParameters {
-    MtuParameters::new(
-        &mtu.name,
-        mtu.max_isometric_force,
-        mtu.optimal_fibre_length,
-        mtu.tendon_slack_length,
-        mtu.pennation_angle,
-    )
-    .with_damping(subject.defaults.damping)
-    .with_strength(mtu.strength_coefficient)
-    .with_max_contraction_velocity(mtu.max_contraction_velocity())
-    .with_optimal_length_change(subject.defaults.percentage_change)
+    Ok(curves.curve_set()?)
 }
 
 /// The options of an MTU under `tendon`, as CEINMS runs it.
@@ -268,12 +229,13 @@ impl CeinmsModel {
         tendon: CeinmsTendon,
         dynamics: Dynamics,
     ) -> Result<Self> {
-        let curves = subject_curves(subject)?;
+        let curves = curve_set(subject)?;
         let options = mtu_options(tendon);
         let mut mtus = Vec::with_capacity(subject.mtus.len());
         let mut activation = Vec::with_capacity(subject.mtus.len());
         for m in &subject.mtus {
-            let parameters = mtu_parameters(subject, m);
+            let parameters =
+                model_mtu(subject, m).hill_parameters(subject.defaults.percentage_change);
             parameters.check_plausible()?;
             mtus.push(Mtu::new(parameters, curves.clone(), options)?);
             let a = ActivationParameters::new(m.c1, m.c2, m.shape_factor);
