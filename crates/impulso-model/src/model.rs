@@ -9,7 +9,8 @@ use impulso_activation::{
 };
 use impulso_hill::{
     EquilibriumSettings, Mtu, MtuOptions, MtuOutput, MtuParameters, MtuState, OnlineWindow,
-    TendonModel, VelocityEstimate, rigid_frame, simulate_trial, with_online_velocity,
+    TendonModel, VelocityEstimate, rigid_frame, simulate_trial, trial_spline_velocity,
+    with_online_velocity,
 };
 use impulso_kinematics::{FrameBuffer, MtuKinematics};
 
@@ -37,10 +38,10 @@ pub struct ModelOptions {
     /// Past fibre lengths in the streaming velocity estimate (1–3; 3 as CEINMS).
     pub velocity_history: usize,
     /// Fibre velocity: from the fibre-length history (causal); from the spline through the
-    /// last 15 fibre lengths (causal, CEINMS 0.9 online; with an elastic tendon the
-    /// equilibrium is solved with the history velocity and the force is then the fibre's
-    /// along the tendon at the spline's velocity, as CEINMS logs it); or, rigid tendons and
-    /// [`Model::simulate`] only, through the whole trial (CEINMS 0.9 offline).
+    /// last 15 fibre lengths (causal, CEINMS 0.9 online); or, [`Model::simulate`] only,
+    /// through the whole trial (CEINMS 0.9 offline). With an elastic tendon and a spline
+    /// velocity the equilibrium is solved with the history velocity and the force is then the
+    /// fibre's along the tendon at the spline's velocity, as CEINMS logs it.
     pub velocity: VelocityEstimate,
 }
 
@@ -59,7 +60,10 @@ impl Default for ModelOptions {
 impl ModelOptions {
     /// CEINMS 0.9 offline, step for step: whole-trial spline velocities (rigid tendons) and
     /// Brent's solver to 1e-6 m (elastic tendons). With a rigid tendon this reproduces
-    /// CEINMS's stiff outputs to their print precision; it cannot [`Model::step`].
+    /// CEINMS's stiff outputs to their print precision; it cannot [`Model::step`]. With an
+    /// elastic tendon it keeps the history velocity; set `velocity` to
+    /// `VelocityEstimate::TrialSpline` as well to reproduce CEINMS's elastic offline outputs
+    /// (the force at the whole-trial spline's velocity).
     pub fn ceinms_offline(tendon: TendonModel) -> Self {
         ModelOptions {
             equilibrium: EquilibriumSettings::CEINMS_BRENT,
@@ -174,12 +178,6 @@ impl Model {
             ));
         }
         let tendon = subject.tendon.model();
-        if options.velocity == VelocityEstimate::TrialSpline && tendon != TendonModel::Rigid {
-            return Err(ModelError::input(
-                "model options, velocity",
-                "a whole-trial spline velocity needs rigid tendons (use the online spline)",
-            ));
-        }
         let delay = delay_at(subject, rate)?;
         let curves = subject
             .curves
@@ -497,13 +495,18 @@ impl Model {
                     .filter_input(m)
                     .map(|e| filter.step(e))
                     .collect::<std::result::Result<Vec<f64>, _>>()?;
-                let outputs = simulate_trial(
-                    mtu,
-                    trial.time(),
-                    lengths,
-                    &activation,
-                    VelocityEstimate::TrialSpline,
-                )?;
+                let outputs = match mtu.options().tendon {
+                    TendonModel::Rigid => simulate_trial(
+                        mtu,
+                        trial.time(),
+                        lengths,
+                        &activation,
+                        VelocityEstimate::TrialSpline,
+                    )?,
+                    TendonModel::ElasticEquilibrium => {
+                        elastic_trial_spline(mtu, trial.time(), lengths, &activation, self.dt)?
+                    }
+                };
                 for (k, o) in outputs.iter().enumerate() {
                     sink(excitation[k], activation[k], lengths[k], o);
                 }
@@ -641,6 +644,39 @@ pub(crate) fn online_frame(
             ))
         }
     }
+}
+
+/// An elastic MTU over a whole trial as CEINMS 0.9 runs it offline: each frame's equilibrium
+/// solved with the fibre-length-history velocity (steps of `dt`), then the fibre velocity is
+/// the derivative at each frame of the Forsythe–Malcolm–Moler spline through the whole
+/// trial's fibre lengths (`initOfflineCurve`, `updateFibreVelocity_OFFLINE`) and the force the
+/// fibre's along the tendon at it (`updateMuscleForce`); the tendon strain and the status stay
+/// the equilibrium's.
+fn elastic_trial_spline(
+    mtu: &Mtu,
+    time: &[f64],
+    lengths: &[f64],
+    activation: &[f64],
+    dt: f64,
+) -> Result<Vec<MtuOutput>> {
+    let mut state = MtuState::new();
+    let mut outputs = lengths
+        .iter()
+        .zip(activation)
+        .map(|(&l, &a)| mtu.step(&mut state, l, a, dt))
+        .collect::<std::result::Result<Vec<_>, _>>()?;
+    if outputs.len() < 2 {
+        // One frame: the spline through one point has no slope (the history velocity is 0).
+        return Ok(outputs);
+    }
+    let fibre: Vec<f64> = outputs.iter().map(|o| o.fiber_length).collect();
+    let velocity = trial_spline_velocity(time, &fibre)?;
+    for ((o, v), &a) in outputs.iter_mut().zip(velocity).zip(activation) {
+        o.fiber_velocity = v;
+        o.fiber = mtu.fiber_forces(o.fiber_length, v, a);
+        o.force = o.fiber.along_tendon;
+    }
+    Ok(outputs)
 }
 
 pub(crate) fn finite_excitation(mtu: &str, e: f64, frame: usize) -> Result<()> {

@@ -2,7 +2,7 @@
 //! model, fed CEINMS's own inputs through the prescribed-geometry and EMG-mapping paths,
 //! reproduces CEINMS's activations, forces and torques to their print precision.
 
-use impulso_hill::{Status, TendonModel};
+use impulso_hill::{Status, TendonModel, VelocityEstimate};
 use impulso_model::{EmgDrive, Model, ModelOptions, MtuTrace, PreparedTrial, Quantity, Tendon};
 
 use crate::common::{ceinms, ceinms_geometry, ceinms_mapping, ceinms_subject, compare, read};
@@ -29,36 +29,7 @@ fn stiff_tendon_reproduces_ceinms_activations_forces_and_torques() {
     )
     .unwrap();
     let out = model.simulate(&trial).unwrap();
-    let (activations, forces, torques) = ceinms_outputs("outputs-stiff");
-    let (mut worst_a, mut worst_f, mut worst_t) = (0.0_f64, 0.0_f64, 0.0_f64);
-    for (m, name) in out.mtu_names().iter().enumerate() {
-        worst_a = worst_a.max(compare(
-            &format!("activation {name}"),
-            out.mtu(Quantity::Activation, m),
-            activations.column(name).unwrap(),
-            1e-5,
-            1e-8,
-            1e-3,
-        ));
-        worst_f = worst_f.max(compare(
-            &format!("force {name}"),
-            out.mtu(Quantity::Force, m),
-            forces.column(name).unwrap(),
-            1e-4,
-            1e-5,
-            1e-3,
-        ));
-    }
-    for (d, dof) in out.dof_names().iter().enumerate() {
-        worst_t = worst_t.max(compare(
-            &format!("torque {dof}"),
-            out.moment(d),
-            torques.column(dof).unwrap(),
-            1e-4,
-            1e-4,
-            1e-2,
-        ));
-    }
+    let (worst_a, worst_f, worst_t) = worst_differences(&out, "outputs-stiff");
     println!(
         "CEINMS 0.9 stiff, walk36 1000 frames: worst relative difference activations {worst_a:.1e}, \
          forces {worst_f:.1e}, torques {worst_t:.1e}"
@@ -330,6 +301,72 @@ fn frame_inputs(trial: &PreparedTrial, k: usize, l: &mut [f64], r: &mut [f64], e
     for (p, x) in r.iter_mut().enumerate() {
         *x = trial.geometry().moment_arm(p)[k];
     }
+}
+
+/// The worst relative differences of `out`'s activations, forces and torques from CEINMS's in
+/// `dir`, each value asserted within its tolerance.
+fn worst_differences(out: &impulso_model::TrialOutput, dir: &str) -> (f64, f64, f64) {
+    let (activations, forces, torques) = ceinms_outputs(dir);
+    let (mut worst_a, mut worst_f, mut worst_t) = (0.0_f64, 0.0_f64, 0.0_f64);
+    for (m, name) in out.mtu_names().iter().enumerate() {
+        worst_a = worst_a.max(compare(
+            &format!("activation {name}"),
+            out.mtu(Quantity::Activation, m),
+            activations.column(name).unwrap(),
+            1e-5,
+            1e-8,
+            1e-3,
+        ));
+        worst_f = worst_f.max(compare(
+            &format!("force {name}"),
+            out.mtu(Quantity::Force, m),
+            forces.column(name).unwrap(),
+            1e-4,
+            1e-5,
+            1e-3,
+        ));
+    }
+    for (d, dof) in out.dof_names().iter().enumerate() {
+        worst_t = worst_t.max(compare(
+            &format!("torque {dof}"),
+            out.moment(d),
+            torques.column(dof).unwrap(),
+            1e-4,
+            1e-4,
+            1e-2,
+        ));
+    }
+    (worst_a, worst_f, worst_t)
+}
+
+/// With an elastic tendon and the whole-trial spline velocity (CEINMS 0.9 offline,
+/// `exec_eq.xml`): the equilibrium solved by Brent's method as CEINMS solves it, the force at
+/// the spline's velocity, CEINMS's activations, forces and torques to their print precision.
+#[test]
+fn elastic_tendon_offline_reproduces_ceinms_activations_forces_and_torques() {
+    let (subject, trial) = prepared(Tendon::ElasticEquilibrium);
+    let options = ModelOptions {
+        velocity: VelocityEstimate::TrialSpline,
+        ..ModelOptions::ceinms_offline(TendonModel::ElasticEquilibrium)
+    };
+    let model = Model::for_trial(&subject, &trial, options).unwrap();
+    let out = model.simulate(&trial).unwrap();
+    let (worst_a, worst_f, worst_t) = worst_differences(&out, "outputs-modes/exp_eq_off");
+    println!(
+        "CEINMS 0.9 elastic offline, walk36 1000 frames: worst relative difference activations \
+         {worst_a:.1e}, forces {worst_f:.1e}, torques {worst_t:.1e}"
+    );
+    assert!(worst_a < 1e-5 && worst_f < 1e-5 && worst_t < 1e-5);
+    // Stepping cannot give whole-trial velocities.
+    let mut model = model;
+    let err = model
+        .step_prescribed(
+            &vec![0.3; 34],
+            &vec![0.0; trial.geometry().pairs().len()],
+            &[0.0; 34],
+        )
+        .unwrap_err();
+    assert!(err.to_string().contains("whole trial"), "{err}");
 }
 
 /// CEINMS's `Activations.sto`, `MuscleForces.sto` and `Torques.sto` in `dir` of the reference.
