@@ -292,6 +292,9 @@ impl CeinmsModel {
     }
 
     /// Replaces MTU `index`'s Hill-type and activation parameters (validated).
+    ///
+    /// # Panics
+    /// If `index` is not below the number of MTUs.
     pub fn set_mtu(
         &mut self,
         index: usize,
@@ -394,6 +397,9 @@ impl CeinmsModel {
     }
 
     /// Simulates MTU `index` over `trial` with its current parameters.
+    ///
+    /// # Panics
+    /// If `index` is not below the number of MTUs.
     pub fn simulate_mtu(&self, index: usize, trial: &ScheduledTrial) -> Result<CeinmsMtuTrace> {
         simulate_mtu(
             &self.mtus[index],
@@ -473,6 +479,9 @@ impl CeinmsModel {
 }
 
 /// Simulates one MTU over a prepared trial as CEINMS does (see the module documentation).
+///
+/// # Panics
+/// If `index` is not below the number of MTUs of `trial`.
 pub fn simulate_mtu(
     mtu: &Mtu,
     activation: ActivationParameters,
@@ -487,6 +496,9 @@ pub fn simulate_mtu(
 
 /// [`simulate_mtu`] into `trace`, whose buffers are reused (no allocation once they have the
 /// trial's length, except the velocity spline's).
+///
+/// # Panics
+/// If `index` is not below the number of MTUs of `trial`.
 pub fn simulate_mtu_into(
     mtu: &Mtu,
     activation: ActivationParameters,

@@ -277,16 +277,25 @@ impl Model {
     }
 
     /// MTU `m` (its parameters, curves and options).
+    ///
+    /// # Panics
+    /// If `m` is not below the number of MTUs.
     pub fn mtu(&self, m: usize) -> &Mtu {
         &self.mtus[m]
     }
 
     /// The activation parameters of MTU `m`.
+    ///
+    /// # Panics
+    /// If `m` is not below the number of MTUs.
     pub fn activation_parameters(&self, m: usize) -> ActivationParameters {
         self.filters[m].parameters()
     }
 
     /// Replaces MTU `m`'s parameters (validated; nothing changes on error) and resets the run.
+    ///
+    /// # Panics
+    /// If `m` is not below the number of MTUs.
     pub fn set_mtu_parameters(
         &mut self,
         m: usize,

@@ -201,11 +201,17 @@ impl TrialOutput {
     }
 
     /// One quantity of MTU `m` along the trial.
+    ///
+    /// # Panics
+    /// If `m` is not below the number of MTUs.
     pub fn mtu(&self, quantity: Quantity, m: usize) -> &[f64] {
         &self.values[quantity.index()][m]
     }
 
     /// The moment about DOF `d` along the trial, N·m.
+    ///
+    /// # Panics
+    /// If `d` is not below the number of DOFs.
     pub fn moment(&self, d: usize) -> &[f64] {
         &self.moments[d]
     }
@@ -233,17 +239,26 @@ impl TrialOutput {
     /// MTU `m`'s calibration penalty summed over the frames:
     /// [`impulso_hill::fiber_length_penalty`] plus [`impulso_hill::NO_ROOT_PENALTY`] per frame
     /// without equilibrium (as CEINMS sums them).
+    ///
+    /// # Panics
+    /// If `m` is not below the number of MTUs.
     pub fn penalty(&self, m: usize) -> f64 {
         self.penalty[m]
     }
 
     /// Frames where MTU `m`'s elastic equilibrium had no root (the documented fallback
     /// was used).
+    ///
+    /// # Panics
+    /// If `m` is not below the number of MTUs.
     pub fn no_root_frames(&self, m: usize) -> usize {
         self.no_root_frames[m]
     }
 
     /// Filter inputs of MTU `m` outside `[0, 1]` that the activation clamped.
+    ///
+    /// # Panics
+    /// If `m` is not below the number of MTUs.
     pub fn clamped_excitations(&self, m: usize) -> usize {
         self.clamped_excitations[m]
     }

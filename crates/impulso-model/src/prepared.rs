@@ -106,21 +106,33 @@ impl PreparedTrial {
     }
 
     /// Excitation of MTU `m` at each frame time (before the delay).
+    ///
+    /// # Panics
+    /// If `m` is not below the number of MTUs.
     pub fn excitation(&self, m: usize) -> &[f64] {
         &self.excitations[m]
     }
 
     /// Excitation of MTU `m` at the `D` instants before the first frame.
+    ///
+    /// # Panics
+    /// If `m` is not below the number of MTUs.
     pub fn pre_roll(&self, m: usize) -> &[f64] {
         &self.pre_roll[m]
     }
 
     /// The pre-roll frame `j` (`0..D`) of every MTU, for `Model::preload`.
+    ///
+    /// # Panics
+    /// If `j` is not below the delay in samples.
     pub fn pre_roll_frame(&self, j: usize) -> Vec<f64> {
         self.pre_roll.iter().map(|p| p[j]).collect()
     }
 
     /// What the activation filter of MTU `m` is fed at each frame: `e(t_k − d)`.
+    ///
+    /// # Panics
+    /// If `m` is not below the number of MTUs.
     pub fn filter_input(&self, m: usize) -> impl Iterator<Item = f64> + '_ {
         let n = self.len() - self.delay.samples().min(self.len());
         self.pre_roll[m]

@@ -179,6 +179,9 @@ impl ResolvedEmgMapping {
     }
 
     /// The (channel, weight) inputs of MTU `m` (empty: not driven).
+    ///
+    /// # Panics
+    /// If `m` is not below the number of MTUs.
     pub fn inputs(&self, m: usize) -> &[(usize, f64)] {
         &self.inputs[self.offsets[m]..self.offsets[m + 1]]
     }
