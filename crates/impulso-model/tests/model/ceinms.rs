@@ -357,6 +357,21 @@ fn elastic_tendon_offline_reproduces_ceinms_activations_forces_and_torques() {
          {worst_a:.1e}, forces {worst_f:.1e}, torques {worst_t:.1e}"
     );
     assert!(worst_a < 1e-5 && worst_f < 1e-5 && worst_t < 1e-5);
+    // One MTU alone (a calibration's evaluation) gives the trial's columns.
+    let mut trace = MtuTrace::with_frames(trial.len());
+    for m in [0, 26] {
+        model
+            .simulate_mtu(
+                &trial,
+                m,
+                &subject.hill_parameters(m),
+                subject.mtus[m].activation_parameters(),
+                &mut trace,
+            )
+            .unwrap();
+        assert_eq!(trace.force, out.mtu(Quantity::Force, m));
+        assert_eq!(trace.penalty, out.penalty(m));
+    }
     // Stepping cannot give whole-trial velocities.
     let mut model = model;
     let err = model
