@@ -6,14 +6,24 @@
 //! `model work` is `CeinmsModel::run` on a prepared trial (activations, fibre lengths,
 //! velocities, forces and torques of every MTU and DOF at every frame), as CEINMS's figure
 //! excludes file I/O; `prepare` lays the trial out on CEINMS's frames (done once per trial).
+//!
+//! `calibration objective` is one annealing move of `impulso ceinms calibrate` on
+//! `fixtures/ceinms/ceinmsCalibrationSetup_{stiff,eq}.xml` (147 parameters), evaluated: the
+//! per-MTU coordinates in turn, so that each move re-simulates the one MTU it sets, the way
+//! `impulso-calibration`'s `calibration/objective evaluation` benchmark measures its own case;
+//! the elastic case with CEINMS's Brent solver (the default) and with Newton's
+//! (`--equilibrium newton`). Thread CPU time.
 
 use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use impulso_anneal::Objective;
 use impulso_benches::{cpu_time, fixtures};
+use impulso_calibration::{Caching, CalibrationObjective, Parallelism};
 use impulso_ceinms::{
-    CeinmsModel, CeinmsTrial, ScheduledTrial, read_excitation_generator, read_execution,
+    CalibrationSolver, CeinmsModel, CeinmsTrial, ScheduledTrial, prepare_calibration,
+    read_calibration, read_calibration_setup, read_excitation_generator, read_execution,
     read_subject,
 };
 
@@ -138,5 +148,70 @@ fn parts(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, open_loop, hybrid, parts);
+/// One move of `impulso ceinms calibrate`'s annealer, evaluated (see the module documentation).
+fn calibration(c: &mut Criterion) {
+    let mut group = c.benchmark_group(
+        "ceinms/calibration objective, one MTU re-simulated (147 parameters, 1000 frames)",
+    );
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(3));
+    let dir = fixtures().join("ceinms");
+    for (label, setup, solver) in [
+        (
+            "stiff",
+            "ceinmsCalibrationSetup_stiff.xml",
+            CalibrationSolver::Ceinms,
+        ),
+        (
+            "elastic, Brent",
+            "ceinmsCalibrationSetup_eq.xml",
+            CalibrationSolver::Ceinms,
+        ),
+        (
+            "elastic, Newton",
+            "ceinmsCalibrationSetup_eq.xml",
+            CalibrationSolver::Newton,
+        ),
+    ] {
+        let setup = read_calibration_setup(dir.join(setup)).expect("fixture");
+        let subject = read_subject(&setup.subject).expect("fixture");
+        let generator = read_excitation_generator(&setup.excitation_generator).expect("fixture");
+        let calibration = read_calibration(&setup.calibration).expect("fixture");
+        let prepared =
+            prepare_calibration(&subject, &generator, &calibration, 0, solver).expect("fixture");
+        let layout = prepared.layout.clone();
+        let start = layout.start();
+        let per_mtu: Vec<usize> = (0..layout.len())
+            .filter(|&i| layout.coordinates()[i].quantity.needs_simulation())
+            .collect();
+        let mut objective = CalibrationObjective::new(
+            layout.clone(),
+            prepared.trials,
+            Caching::PerMtu,
+            Parallelism::Serial,
+        )
+        .expect("objective");
+        let mut x = start.clone();
+        objective.evaluate(&x, None);
+        objective.accepted(&x, None);
+        let mut k = 0;
+        let mut run = || {
+            k += 1;
+            let i = per_mtu[k % per_mtu.len()];
+            let c = &layout.coordinates()[i];
+            let f = if k % 2 == 0 { 0.37 } else { 0.63 };
+            x[i] = c.lower + f * (c.upper - c.lower);
+            let value = objective.evaluate(black_box(&x), Some(i));
+            x[i] = start[i];
+            value
+        };
+        group.bench_function(BenchmarkId::new(label, layout.len()), |b| {
+            b.iter_custom(|iters| cpu_time(iters, &mut run))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, open_loop, hybrid, parts, calibration);
 criterion_main!(benches);
