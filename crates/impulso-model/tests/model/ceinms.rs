@@ -43,22 +43,7 @@ fn single_mtu_simulation_equals_the_trial_columns() {
     let (subject, trial) = prepared(Tendon::ElasticEquilibrium);
     let model = Model::for_trial(&subject, &trial, ModelOptions::default()).unwrap();
     let out = model.simulate(&trial).unwrap();
-    let mut trace = MtuTrace::with_frames(trial.len());
-    for m in [0, 8, 26, 28] {
-        model
-            .simulate_mtu(
-                &trial,
-                m,
-                &subject.hill_parameters(m),
-                subject.mtus[m].activation_parameters(),
-                &mut trace,
-            )
-            .unwrap();
-        assert_eq!(trace.force, out.mtu(Quantity::Force, m));
-        assert_eq!(trace.fiber_length, out.mtu(Quantity::FiberLength, m));
-        assert_eq!(trace.activation, out.mtu(Quantity::Activation, m));
-        assert_eq!(trace.penalty, out.penalty(m));
-    }
+    let mut trace = single_mtus_give_the_columns(&model, &subject, &trial, &out, &[0, 8, 26, 28]);
     // Another tendon slack length changes that MTU only, as a calibration move would.
     let m = subject.mtu_index("soleus_r").unwrap();
     let mut p = subject.hill_parameters(m);
@@ -303,6 +288,34 @@ fn frame_inputs(trial: &PreparedTrial, k: usize, l: &mut [f64], r: &mut [f64], e
     }
 }
 
+/// Asserts that each of `mtus` simulated alone with the subject's parameters gives its columns
+/// of `out` (force, fibre length, activation, penalty); returns the trace buffer.
+fn single_mtus_give_the_columns(
+    model: &Model,
+    subject: &impulso_model::Subject,
+    trial: &PreparedTrial,
+    out: &impulso_model::TrialOutput,
+    mtus: &[usize],
+) -> MtuTrace {
+    let mut trace = MtuTrace::with_frames(trial.len());
+    for &m in mtus {
+        model
+            .simulate_mtu(
+                trial,
+                m,
+                &subject.hill_parameters(m),
+                subject.mtus[m].activation_parameters(),
+                &mut trace,
+            )
+            .unwrap();
+        assert_eq!(trace.force, out.mtu(Quantity::Force, m));
+        assert_eq!(trace.fiber_length, out.mtu(Quantity::FiberLength, m));
+        assert_eq!(trace.activation, out.mtu(Quantity::Activation, m));
+        assert_eq!(trace.penalty, out.penalty(m));
+    }
+    trace
+}
+
 /// The worst relative differences of `out`'s activations, forces and torques from CEINMS's in
 /// `dir`, each value asserted within its tolerance.
 fn worst_differences(out: &impulso_model::TrialOutput, dir: &str) -> (f64, f64, f64) {
@@ -358,20 +371,7 @@ fn elastic_tendon_offline_reproduces_ceinms_activations_forces_and_torques() {
     );
     assert!(worst_a < 1e-5 && worst_f < 1e-5 && worst_t < 1e-5);
     // One MTU alone (a calibration's evaluation) gives the trial's columns.
-    let mut trace = MtuTrace::with_frames(trial.len());
-    for m in [0, 26] {
-        model
-            .simulate_mtu(
-                &trial,
-                m,
-                &subject.hill_parameters(m),
-                subject.mtus[m].activation_parameters(),
-                &mut trace,
-            )
-            .unwrap();
-        assert_eq!(trace.force, out.mtu(Quantity::Force, m));
-        assert_eq!(trace.penalty, out.penalty(m));
-    }
+    single_mtus_give_the_columns(&model, &subject, &trial, &out, &[0, 26]);
     // Stepping cannot give whole-trial velocities.
     let mut model = model;
     let err = model
