@@ -57,11 +57,10 @@ impl Quantity {
         }
     }
 
-    pub(crate) fn index(self) -> usize {
-        Quantity::ALL
-            .iter()
-            .position(|&q| q == self)
-            .expect("ALL lists every quantity")
+    /// The position of the quantity in [`Quantity::ALL`] (and in the output arrays): the
+    /// enum's discriminant, the variants being declared in output order.
+    pub(crate) const fn index(self) -> usize {
+        self as usize
     }
 
     /// The value of this quantity in one MTU frame.
@@ -202,11 +201,17 @@ impl TrialOutput {
     }
 
     /// One quantity of MTU `m` along the trial.
+    ///
+    /// # Panics
+    /// If `m` is not below the number of MTUs.
     pub fn mtu(&self, quantity: Quantity, m: usize) -> &[f64] {
         &self.values[quantity.index()][m]
     }
 
     /// The moment about DOF `d` along the trial, N·m.
+    ///
+    /// # Panics
+    /// If `d` is not below the number of DOFs.
     pub fn moment(&self, d: usize) -> &[f64] {
         &self.moments[d]
     }
@@ -234,17 +239,26 @@ impl TrialOutput {
     /// MTU `m`'s calibration penalty summed over the frames:
     /// [`impulso_hill::fiber_length_penalty`] plus [`impulso_hill::NO_ROOT_PENALTY`] per frame
     /// without equilibrium (as CEINMS sums them).
+    ///
+    /// # Panics
+    /// If `m` is not below the number of MTUs.
     pub fn penalty(&self, m: usize) -> f64 {
         self.penalty[m]
     }
 
     /// Frames where MTU `m`'s elastic equilibrium had no root (the documented fallback
     /// was used).
+    ///
+    /// # Panics
+    /// If `m` is not below the number of MTUs.
     pub fn no_root_frames(&self, m: usize) -> usize {
         self.no_root_frames[m]
     }
 
     /// Filter inputs of MTU `m` outside `[0, 1]` that the activation clamped.
+    ///
+    /// # Panics
+    /// If `m` is not below the number of MTUs.
     pub fn clamped_excitations(&self, m: usize) -> usize {
         self.clamped_excitations[m]
     }
@@ -322,5 +336,17 @@ impl MtuColumns {
             column.push(q.of(e, a, l_mt, o));
         }
         accumulate(&mut self.penalty, &mut self.no_root_frames, o);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Quantity;
+
+    #[test]
+    fn a_quantity_indexes_its_place_in_all() {
+        for (i, q) in Quantity::ALL.into_iter().enumerate() {
+            assert_eq!(q.index(), i, "{q:?}");
+        }
     }
 }

@@ -6,8 +6,8 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use impulso_ceinms::{
-    CeinmsModel, CeinmsTrial, Tendon, read_excitation_generator, read_execution, read_input_data,
-    read_run_setup, read_subject,
+    CeinmsModel, CeinmsTendon, CeinmsTrial, read_excitation_generator, read_execution,
+    read_input_data, read_run_setup, read_subject,
 };
 
 /// Run CEINMS 0.9 files with Impulso: the same inputs, the same outputs, much faster.
@@ -134,12 +134,12 @@ fn run_open_loop(args: RunArgs) -> Result<()> {
             run.mtu_names.len(),
             run.dof_names.len(),
             match execution.tendon {
-                Tendon::Stiff => "stiff".to_string(),
-                Tendon::EquilibriumElastic { tolerance }
-                | Tendon::IntegrationElastic { tolerance } =>
+                CeinmsTendon::Stiff => "stiff".to_string(),
+                CeinmsTendon::EquilibriumElastic { tolerance }
+                | CeinmsTendon::IntegrationElastic { tolerance } =>
                     format!("equilibrium-elastic (to {tolerance:e} m)"),
             },
-            run.output_names().len(),
+            run.output_files().len(),
             output.display(),
             start.elapsed().as_secs_f64() * 1e3
         )?;
@@ -190,9 +190,33 @@ struct CalibrateArgs {
     /// The annealer's random seed (the same seed gives the same calibration).
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// How each frame's elastic-tendon equilibrium is solved: `ceinms`, Brent's method to the
+    /// file's tolerance, as CEINMS and `impulso ceinms run` solve it; `newton`, Newton's
+    /// method to 1e-10 N, about 3× faster, another annealing path (a stiff tendon is the same
+    /// either way).
+    #[arg(long, value_enum, default_value_t = Equilibrium::Ceinms)]
+    equilibrium: Equilibrium,
     /// Print nothing but errors.
     #[arg(short, long)]
     quiet: bool,
+}
+
+/// `--equilibrium`: [`impulso_ceinms::CalibrationSolver`] on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Equilibrium {
+    /// Brent's method to the calibration file's tolerance, as CEINMS.
+    Ceinms,
+    /// Newton's method to 1e-10 N.
+    Newton,
+}
+
+impl From<Equilibrium> for impulso_ceinms::CalibrationSolver {
+    fn from(e: Equilibrium) -> Self {
+        match e {
+            Equilibrium::Ceinms => impulso_ceinms::CalibrationSolver::Ceinms,
+            Equilibrium::Newton => impulso_ceinms::CalibrationSolver::Newton,
+        }
+    }
 }
 
 fn run_calibrate(args: CalibrateArgs) -> Result<()> {
@@ -242,7 +266,13 @@ fn run_calibrate(args: CalibrateArgs) -> Result<()> {
     let mut sequence = Vec::new();
     for step in 0..calibration.steps.len() {
         let start = Instant::now();
-        let prepared = prepare_calibration(&subject, &generator, &calibration, step)?;
+        let prepared = prepare_calibration(
+            &subject,
+            &generator,
+            &calibration,
+            step,
+            args.equilibrium.into(),
+        )?;
         let n = prepared.layout.len();
         let settings = calibration_settings(&calibration.annealing, n, args.seed);
         let budget = settings.anneal.max_evaluations;

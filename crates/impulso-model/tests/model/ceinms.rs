@@ -2,7 +2,7 @@
 //! model, fed CEINMS's own inputs through the prescribed-geometry and EMG-mapping paths,
 //! reproduces CEINMS's activations, forces and torques to their print precision.
 
-use impulso_hill::{Status, TendonModel};
+use impulso_hill::{Status, TendonModel, VelocityEstimate};
 use impulso_model::{EmgDrive, Model, ModelOptions, MtuTrace, PreparedTrial, Quantity, Tendon};
 
 use crate::common::{ceinms, ceinms_geometry, ceinms_mapping, ceinms_subject, compare, read};
@@ -29,36 +29,7 @@ fn stiff_tendon_reproduces_ceinms_activations_forces_and_torques() {
     )
     .unwrap();
     let out = model.simulate(&trial).unwrap();
-    let (activations, forces, torques) = ceinms_outputs("outputs-stiff");
-    let (mut worst_a, mut worst_f, mut worst_t) = (0.0_f64, 0.0_f64, 0.0_f64);
-    for (m, name) in out.mtu_names().iter().enumerate() {
-        worst_a = worst_a.max(compare(
-            &format!("activation {name}"),
-            out.mtu(Quantity::Activation, m),
-            activations.column(name).unwrap(),
-            1e-5,
-            1e-8,
-            1e-3,
-        ));
-        worst_f = worst_f.max(compare(
-            &format!("force {name}"),
-            out.mtu(Quantity::Force, m),
-            forces.column(name).unwrap(),
-            1e-4,
-            1e-5,
-            1e-3,
-        ));
-    }
-    for (d, dof) in out.dof_names().iter().enumerate() {
-        worst_t = worst_t.max(compare(
-            &format!("torque {dof}"),
-            out.moment(d),
-            torques.column(dof).unwrap(),
-            1e-4,
-            1e-4,
-            1e-2,
-        ));
-    }
+    let (worst_a, worst_f, worst_t) = worst_differences(&out, "outputs-stiff");
     println!(
         "CEINMS 0.9 stiff, walk36 1000 frames: worst relative difference activations {worst_a:.1e}, \
          forces {worst_f:.1e}, torques {worst_t:.1e}"
@@ -72,22 +43,7 @@ fn single_mtu_simulation_equals_the_trial_columns() {
     let (subject, trial) = prepared(Tendon::ElasticEquilibrium);
     let model = Model::for_trial(&subject, &trial, ModelOptions::default()).unwrap();
     let out = model.simulate(&trial).unwrap();
-    let mut trace = MtuTrace::with_frames(trial.len());
-    for m in [0, 8, 26, 28] {
-        model
-            .simulate_mtu(
-                &trial,
-                m,
-                &subject.hill_parameters(m),
-                subject.mtus[m].activation_parameters(),
-                &mut trace,
-            )
-            .unwrap();
-        assert_eq!(trace.force, out.mtu(Quantity::Force, m));
-        assert_eq!(trace.fiber_length, out.mtu(Quantity::FiberLength, m));
-        assert_eq!(trace.activation, out.mtu(Quantity::Activation, m));
-        assert_eq!(trace.penalty, out.penalty(m));
-    }
+    let mut trace = single_mtus_give_the_columns(&model, &subject, &trial, &out, &[0, 8, 26, 28]);
     // Another tendon slack length changes that MTU only, as a calibration move would.
     let m = subject.mtu_index("soleus_r").unwrap();
     let mut p = subject.hill_parameters(m);
@@ -330,6 +286,102 @@ fn frame_inputs(trial: &PreparedTrial, k: usize, l: &mut [f64], r: &mut [f64], e
     for (p, x) in r.iter_mut().enumerate() {
         *x = trial.geometry().moment_arm(p)[k];
     }
+}
+
+/// Asserts that each of `mtus` simulated alone with the subject's parameters gives its columns
+/// of `out` (force, fibre length, activation, penalty); returns the trace buffer.
+fn single_mtus_give_the_columns(
+    model: &Model,
+    subject: &impulso_model::Subject,
+    trial: &PreparedTrial,
+    out: &impulso_model::TrialOutput,
+    mtus: &[usize],
+) -> MtuTrace {
+    let mut trace = MtuTrace::with_frames(trial.len());
+    for &m in mtus {
+        model
+            .simulate_mtu(
+                trial,
+                m,
+                &subject.hill_parameters(m),
+                subject.mtus[m].activation_parameters(),
+                &mut trace,
+            )
+            .unwrap();
+        assert_eq!(trace.force, out.mtu(Quantity::Force, m));
+        assert_eq!(trace.fiber_length, out.mtu(Quantity::FiberLength, m));
+        assert_eq!(trace.activation, out.mtu(Quantity::Activation, m));
+        assert_eq!(trace.penalty, out.penalty(m));
+    }
+    trace
+}
+
+/// The worst relative differences of `out`'s activations, forces and torques from CEINMS's in
+/// `dir`, each value asserted within its tolerance.
+fn worst_differences(out: &impulso_model::TrialOutput, dir: &str) -> (f64, f64, f64) {
+    let (activations, forces, torques) = ceinms_outputs(dir);
+    let (mut worst_a, mut worst_f, mut worst_t) = (0.0_f64, 0.0_f64, 0.0_f64);
+    for (m, name) in out.mtu_names().iter().enumerate() {
+        worst_a = worst_a.max(compare(
+            &format!("activation {name}"),
+            out.mtu(Quantity::Activation, m),
+            activations.column(name).unwrap(),
+            1e-5,
+            1e-8,
+            1e-3,
+        ));
+        worst_f = worst_f.max(compare(
+            &format!("force {name}"),
+            out.mtu(Quantity::Force, m),
+            forces.column(name).unwrap(),
+            1e-4,
+            1e-5,
+            1e-3,
+        ));
+    }
+    for (d, dof) in out.dof_names().iter().enumerate() {
+        worst_t = worst_t.max(compare(
+            &format!("torque {dof}"),
+            out.moment(d),
+            torques.column(dof).unwrap(),
+            1e-4,
+            1e-4,
+            1e-2,
+        ));
+    }
+    (worst_a, worst_f, worst_t)
+}
+
+/// With an elastic tendon and the whole-trial spline velocity (CEINMS 0.9 offline,
+/// `exec_eq.xml`): the equilibrium solved by Brent's method as CEINMS solves it, the force at
+/// the spline's velocity, CEINMS's activations, forces and torques to their print precision.
+#[test]
+fn elastic_tendon_offline_reproduces_ceinms_activations_forces_and_torques() {
+    let (subject, trial) = prepared(Tendon::ElasticEquilibrium);
+    let options = ModelOptions {
+        velocity: VelocityEstimate::TrialSpline,
+        ..ModelOptions::ceinms_offline(TendonModel::ElasticEquilibrium)
+    };
+    let model = Model::for_trial(&subject, &trial, options).unwrap();
+    let out = model.simulate(&trial).unwrap();
+    let (worst_a, worst_f, worst_t) = worst_differences(&out, "outputs-modes/exp_eq_off");
+    println!(
+        "CEINMS 0.9 elastic offline, walk36 1000 frames: worst relative difference activations \
+         {worst_a:.1e}, forces {worst_f:.1e}, torques {worst_t:.1e}"
+    );
+    assert!(worst_a < 1e-5 && worst_f < 1e-5 && worst_t < 1e-5);
+    // One MTU alone (a calibration's evaluation) gives the trial's columns.
+    single_mtus_give_the_columns(&model, &subject, &trial, &out, &[0, 26]);
+    // Stepping cannot give whole-trial velocities.
+    let mut model = model;
+    let err = model
+        .step_prescribed(
+            &vec![0.3; 34],
+            &vec![0.0; trial.geometry().pairs().len()],
+            &[0.0; 34],
+        )
+        .unwrap_err();
+    assert!(err.to_string().contains("whole trial"), "{err}");
 }
 
 /// CEINMS's `Activations.sto`, `MuscleForces.sto` and `Torques.sto` in `dir` of the reference.
