@@ -65,6 +65,8 @@ mod error;
 mod filter;
 mod params;
 mod piecewise;
+#[cfg(feature = "serde")]
+mod serde_impl;
 mod set;
 mod shape;
 

@@ -13,7 +13,15 @@ pub const SHAPE_FACTOR_RANGE: (f64, f64) = (-3.0, 0.0);
 /// `C1`, `C2` define the recursive filter (`β1 = C1 + C2`, `β2 = C1·C2`, `α = 1 + β1 + β2`);
 /// `shape_factor` is the `A` of the non-linearity `a = (e^{A·u} − 1)/(e^{A} − 1)`.
 /// Plain data: [`crate::ActivationFilter::new`] validates it, naming the MTU and the field.
+/// With the `serde` feature it reads and writes as `{"c1": …, "c2": …, "shape_factor": …}`;
+/// reading checks `C1`, `C2` and that `A` is in the range of one of the non-linearities (the
+/// error names the field), the non-linearity's own range being checked with the MTU.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "crate::serde_impl::UncheckedActivation")
+)]
 pub struct ActivationParameters {
     /// First filter coefficient, in `(−1, 0)`.
     pub c1: f64,

@@ -72,6 +72,8 @@ mod mtu;
 mod online;
 mod options;
 mod params;
+#[cfg(feature = "serde")]
+mod serde_impl;
 mod solver;
 mod trial;
 mod velocity;

@@ -3,8 +3,13 @@
 
 use crate::{HillError, Result};
 
-/// How the tendon is modelled.
+/// How the tendon is modelled (with the `serde` feature: `"rigid"`, `"elastic_equilibrium"`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "snake_case")
+)]
 pub enum TendonModel {
     /// Inextensible: `l_t = l_ts`, so `l_m = √((l_opt sin φ0)² + (l_mt − l_ts)²)` (CEINMS
     /// `StiffTendon`).

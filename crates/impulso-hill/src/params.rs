@@ -4,8 +4,16 @@ use crate::{HillError, Result};
 
 /// The parameters of one musculotendon unit (OpenSim property names; CEINMS's in the docs).
 ///
-/// Plain data: [`crate::Mtu::new`] validates it, naming the MTU and the field.
+/// Plain data: [`crate::Mtu::new`] validates it, naming the MTU and the field. With the
+/// `serde` feature it reads and writes with these field names (`max_contraction_velocity`,
+/// `damping`, `strength` and `optimal_length_change` may be left out: [`MtuParameters::new`]'s
+/// defaults), and reading validates it ([`MtuParameters::validate`]).
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "crate::serde_impl::UncheckedMtuParameters")
+)]
 pub struct MtuParameters {
     /// The MTU's name (e.g. `soleus_r`), used in every error.
     pub name: String,
