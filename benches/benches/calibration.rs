@@ -32,16 +32,16 @@ use impulso_calibration::{
     Caching, Calibration, CalibrationObjective, CalibrationSettings, ObjectiveKind, Parallelism,
     ParameterSet, RunControl,
 };
-use impulso_model::{Subject, Tendon};
+use impulso_model::{Subject, TendonModel};
 
 /// CEINMS's evaluation count in PEERS.md.
 const CEINMS_EVALUATIONS: u64 = 20_581;
 
 /// The gait2392 subject with each tendon model.
 fn subjects() -> [(&'static str, Subject); 2] {
-    let elastic = gait2392_34(&gait2392(), Tendon::ElasticEquilibrium);
+    let elastic = gait2392_34(&gait2392(), TendonModel::ElasticEquilibrium);
     [
-        ("rigid", with_tendon(&elastic, Tendon::Rigid)),
+        ("rigid", with_tendon(&elastic, TendonModel::Rigid)),
         ("elastic", elastic),
     ]
 }
@@ -120,8 +120,8 @@ fn run(c: &mut Criterion) {
         };
         settings.objective.kind = ObjectiveKind::Ceinms;
         group.measurement_time(Duration::from_secs(match subject.tendon {
-            Tendon::Rigid => 15,
-            Tendon::ElasticEquilibrium => 40,
+            TendonModel::Rigid => 15,
+            TendonModel::ElasticEquilibrium => 40,
         }));
         group.bench_function(
             BenchmarkId::new(format!("{label}, 20581 evaluations"), layout.len()),

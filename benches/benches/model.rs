@@ -28,7 +28,7 @@ use impulso_benches::cpu_time;
 use impulso_benches::subjects::{ceinms_rt_mapping as mapping, gait2392, gait2392_34, walk36};
 use impulso_core::Trial;
 use impulso_model::{
-    EmgDrive, EmgMapping, Model, ModelOptions, PreparedTrial, Subject, Tendon, TrialGeometry,
+    EmgDrive, EmgMapping, Model, ModelOptions, PreparedTrial, Subject, TendonModel, TrialGeometry,
 };
 
 /// Frames of the per-frame benchmark.
@@ -42,9 +42,9 @@ fn prepare(subject: &Subject, trial: &Trial, mapping: &EmgMapping) -> PreparedTr
 }
 
 fn model(c: &mut Criterion) {
-    let elastic = gait2392_34(&gait2392(), Tendon::ElasticEquilibrium);
+    let elastic = gait2392_34(&gait2392(), TendonModel::ElasticEquilibrium);
     let mut rigid = elastic.clone();
-    rigid.tendon = Tendon::Rigid;
+    rigid.tendon = TendonModel::Rigid;
     let trial = walk36();
     let mapping = mapping(&elastic, trial.emg.as_ref().expect("EMG").names());
     let prepared = prepare(&elastic, &trial, &mapping);

@@ -37,7 +37,7 @@ use impulso_calibration::{
     Caching, Calibration, CalibrationObjective, CalibrationSettings, Layout, ModelTrial,
     Parallelism, ParameterSet, RunControl, TrialScore,
 };
-use impulso_model::{Model, ModelOptions, Subject, Tendon};
+use impulso_model::{Model, ModelOptions, Subject, TendonModel};
 use impulso_nmf::{NmfSettings, synthetic::planted};
 
 /// Frames per sample of the model-frame benchmarks.
@@ -57,11 +57,11 @@ fn model_frame(c: &mut Criterion) {
     group.sample_size(10);
     group.measurement_time(Duration::from_secs(4));
     group.throughput(Throughput::Elements(FRAMES as u64));
-    let elastic_34 = gait2392_34(&osim, Tendon::ElasticEquilibrium);
-    let elastic_92 = gait2392_92(&osim, Tendon::ElasticEquilibrium);
+    let elastic_34 = gait2392_34(&osim, TendonModel::ElasticEquilibrium);
+    let elastic_92 = gait2392_92(&osim, TendonModel::ElasticEquilibrium);
     for (label, tendon) in [
-        ("elastic", Tendon::ElasticEquilibrium),
-        ("rigid", Tendon::Rigid),
+        ("elastic", TendonModel::ElasticEquilibrium),
+        ("rigid", TendonModel::Rigid),
     ] {
         let base = with_tendon(&elastic_34, tendon);
         let mut cases: Vec<(String, Subject)> = REPLICATED
@@ -165,9 +165,9 @@ fn calibration(c: &mut Criterion) {
     let trial = walk36();
     let dofs: Vec<String> = CEINMS_DOFS.iter().map(|d| d.to_string()).collect();
     let set = impulso_benches::calibration::ceinms_parameters();
-    let elastic = gait2392_34(&osim, Tendon::ElasticEquilibrium);
+    let elastic = gait2392_34(&osim, TendonModel::ElasticEquilibrium);
     let subjects = [
-        ("rigid", with_tendon(&elastic, Tendon::Rigid)),
+        ("rigid", with_tendon(&elastic, TendonModel::Rigid)),
         ("elastic", elastic),
     ];
 

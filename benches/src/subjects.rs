@@ -7,7 +7,7 @@ use impulso_core::ids::{Identity, MtuSet};
 use impulso_core::{StanceDetector, Trial};
 use impulso_kinematics::MtuKinematics;
 use impulso_model::{
-    EmgMapping, MtuChannels, OsimSubjectOptions, Subject, Tendon, WeightedChannel,
+    EmgMapping, MtuChannels, OsimSubjectOptions, Subject, TendonModel, WeightedChannel,
     subject_from_osim,
 };
 
@@ -21,7 +21,7 @@ pub fn gait2392() -> impulso_osim::Model {
 
 /// The paper's subject from gait2392 ([`OsimSubjectOptions::default`]: 34 right-leg MTUs,
 /// 6 DOFs, kinematics fitted from the exact paths), with the given tendon.
-pub fn gait2392_34(model: &impulso_osim::Model, tendon: Tendon) -> Subject {
+pub fn gait2392_34(model: &impulso_osim::Model, tendon: TendonModel) -> Subject {
     let options = OsimSubjectOptions {
         tendon,
         ..OsimSubjectOptions::default()
@@ -32,7 +32,7 @@ pub fn gait2392_34(model: &impulso_osim::Model, tendon: Tendon) -> Subject {
 }
 
 /// `subject` with another tendon model (the kinematics fit is the slow part of building one).
-pub fn with_tendon(subject: &Subject, tendon: Tendon) -> Subject {
+pub fn with_tendon(subject: &Subject, tendon: TendonModel) -> Subject {
     let mut out = subject.clone();
     out.tendon = tendon;
     out
@@ -40,7 +40,7 @@ pub fn with_tendon(subject: &Subject, tendon: Tendon) -> Subject {
 
 /// Every muscle of gait2392 (92: both legs and the trunk) about every coordinate they span
 /// (17 DOFs: both legs' hips, knees, ankles, subtalar and toe joints, the lumbar joint).
-pub fn gait2392_92(model: &impulso_osim::Model, tendon: Tendon) -> Subject {
+pub fn gait2392_92(model: &impulso_osim::Model, tendon: TendonModel) -> Subject {
     let muscles: Vec<String> = model.muscles().iter().map(|m| m.name.clone()).collect();
     let mut spanned = vec![false; model.coordinates().len()];
     for m in &muscles {

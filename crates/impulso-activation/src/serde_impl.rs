@@ -48,11 +48,26 @@ mod tests {
         let text = serde_json::to_string(&p).unwrap();
         assert_eq!(text, r#"{"c1":-0.3,"c2":-0.4,"shape_factor":-1.5}"#);
         for (json, needle) in [
-            (r#"{"c1": 0.3, "c2": -0.4, "shape_factor": -1.5}"#, "invalid c1 = 0.3"),
-            (r#"{"c1": -0.3, "c2": -1, "shape_factor": -1.5}"#, "invalid c2 = -1"),
-            (r#"{"c1": -0.3, "c2": -0.4, "shape_factor": 0.2}"#, "invalid shape_factor = 0.2"),
-            (r#"{"c1": -0.3, "c2": -0.4}"#, "missing field `shape_factor`"),
-            (r#"{"c1": -0.3, "c2": -0.4, "shape_factor": -1, "A": 1}"#, "unknown field `A`"),
+            (
+                r#"{"c1": 0.3, "c2": -0.4, "shape_factor": -1.5}"#,
+                "invalid c1 = 0.3",
+            ),
+            (
+                r#"{"c1": -0.3, "c2": -1, "shape_factor": -1.5}"#,
+                "invalid c2 = -1",
+            ),
+            (
+                r#"{"c1": -0.3, "c2": -0.4, "shape_factor": 0.2}"#,
+                "invalid shape_factor = 0.2",
+            ),
+            (
+                r#"{"c1": -0.3, "c2": -0.4}"#,
+                "missing field `shape_factor`",
+            ),
+            (
+                r#"{"c1": -0.3, "c2": -0.4, "shape_factor": -1, "A": 1}"#,
+                "unknown field `A`",
+            ),
         ] {
             let e = serde_json::from_str::<ActivationParameters>(json).unwrap_err();
             assert!(e.to_string().contains(needle), "{needle}: {e}");

@@ -71,11 +71,8 @@
 //!     TensorSpline::interpolate(vec![ankle], &samples, EndCondition::NotAKnot).unwrap().into()
 //! };
 //! let named = |mtu: &str, spline| NamedSpline { mtu: mtu.into(), dofs: vec!["ankle_angle_r".into()], spline };
-//! let mtu = |name: &str, f_max: f64, l_opt: f64, l_ts: f64| SubjectMtu {
-//!     name: name.into(), short_name: String::new(), dofs: vec!["ankle_angle_r".into()],
-//!     max_isometric_force: f_max, optimal_fiber_length: l_opt, tendon_slack_length: l_ts,
-//!     pennation_angle_at_optimal: 0.2, max_contraction_velocity: 10.0, damping: 0.1,
-//!     strength: 1.0, activation: Activation::default(),
+//! let mtu = |name: &str, f_max: f64, l_opt: f64, l_ts: f64| {
+//!     SubjectMtu::new(name, vec!["ankle_angle_r".into()], f_max, l_opt, l_ts, 0.2)
 //! };
 //! let subject = Subject {
 //!     name: "example".into(),
@@ -83,7 +80,7 @@
 //!     mtus: vec![mtu("soleus_r", 3549.0, 0.05, 0.25), mtu("tib_ant_r", 905.0, 0.098, 0.223)],
 //!     strength_groups: vec![],
 //!     electromechanical_delay: 0.01,
-//!     tendon: Tendon::Rigid,
+//!     tendon: TendonModel::Rigid,
 //!     optimal_fiber_length_change: 0.15,
 //!     curves: Curves::default().into(),
 //!     kinematics: Some(MtuKinematics::from_named(

@@ -280,7 +280,7 @@ pub fn prepare_calibration(
         ))
     })?;
     let model = Arc::new(CeinmsModel::with_tendon(subject, tendon)?);
-    let converted = to_model_subject(subject, impulso_model::Tendon::Rigid)?;
+    let converted = to_model_subject(subject, impulso_model::TendonModel::Rigid)?;
     let table = SubjectTable::from_subject(&converted.subject).map_err(calibration_error)?;
     let layout =
         Layout::resolve(&parameter_set(step)?, &table, &step.dofs).map_err(calibration_error)?;

@@ -6,8 +6,8 @@
 //! need not (`docs/ceinms.md`: the pre-roll, subsampled EMG, the logged elastic force).
 
 use impulso_model::{
-    Activation, CurvePoints, Curves, EmgMapping, MtuChannels, Subject, SubjectMtu, Tendon,
-    TrialGeometry, WeightedChannel, gait2392_strength_groups,
+    ActivationParameters, CurvePoints, Curves, EmgMapping, MtuChannels, MtuParameters, Subject,
+    SubjectMtu, TendonModel, TrialGeometry, WeightedChannel, gait2392_strength_groups,
 };
 
 use crate::error::{CeinmsError, Result};
@@ -36,7 +36,7 @@ pub struct ModelSubject {
 ///   members have the same strength coefficient in the file (a note names the others).
 /// * A shape factor above 0 (CEINMS-RT's uncalibrated +0.1; Impulso's range is (−3, 0]) is
 ///   taken as 0, the linear limit, with a note.
-pub fn to_model_subject(subject: &CeinmsSubject, tendon: Tendon) -> Result<ModelSubject> {
+pub fn to_model_subject(subject: &CeinmsSubject, tendon: TendonModel) -> Result<ModelSubject> {
     let subject = match subject.dialect {
         Dialect::Ceinms => subject.clone(),
         Dialect::CeinmsRt => subject.spanning_only(),
@@ -55,7 +55,17 @@ pub fn to_model_subject(subject: &CeinmsSubject, tendon: Tendon) -> Result<Model
                 shape_factor = 0.0;
             }
             SubjectMtu {
-                name: m.name.clone(),
+                parameters: MtuParameters::new(
+                    m.name.clone(),
+                    m.max_isometric_force,
+                    m.optimal_fibre_length,
+                    m.tendon_slack_length,
+                    m.pennation_angle,
+                )
+                .with_max_contraction_velocity(m.max_contraction_velocity())
+                .with_damping(subject.defaults.damping)
+                .with_strength(m.strength_coefficient)
+                .with_optimal_length_change(subject.defaults.percentage_change),
                 short_name: String::new(),
                 dofs: subject
                     .dofs
@@ -63,14 +73,7 @@ pub fn to_model_subject(subject: &CeinmsSubject, tendon: Tendon) -> Result<Model
                     .filter(|d| d.mtus.contains(&m.name))
                     .map(|d| d.name.clone())
                     .collect(),
-                max_isometric_force: m.max_isometric_force,
-                optimal_fiber_length: m.optimal_fibre_length,
-                tendon_slack_length: m.tendon_slack_length,
-                pennation_angle_at_optimal: m.pennation_angle,
-                max_contraction_velocity: m.max_contraction_velocity(),
-                damping: subject.defaults.damping,
-                strength: m.strength_coefficient,
-                activation: Activation {
+                activation: ActivationParameters {
                     c1: m.c1,
                     c2: m.c2,
                     shape_factor,

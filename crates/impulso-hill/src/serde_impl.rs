@@ -65,7 +65,10 @@ mod tests {
                 "tendon_slack_length": 0.25, "pennation_angle_at_optimal": 0.4363}"#,
         )
         .unwrap();
-        assert_eq!(p, MtuParameters::new("soleus_r", 3549.0, 0.05, 0.25, 0.4363));
+        assert_eq!(
+            p,
+            MtuParameters::new("soleus_r", 3549.0, 0.05, 0.25, 0.4363)
+        );
         let back: MtuParameters =
             serde_json::from_str(&serde_json::to_string(&p.clone().with_damping(0.1)).unwrap())
                 .unwrap();

@@ -18,8 +18,10 @@
 //! ## The subject
 //! A [`Subject`] is plain data with public fields, saved as JSON a person can read and edit
 //! ([`Subject::to_json`], [`Subject::from_json`]): its name; its DOFs (the moments computed,
-//! in order); its MTUs, each with its OpenSim and short names, the DOFs it spans and its
-//! parameters by name (`max_isometric_force` N, `optimal_fiber_length` m,
+//! in order); its MTUs ([`SubjectMtu`]: `impulso-hill`'s [`MtuParameters`] and
+//! `impulso-activation`'s [`ActivationParameters`], with the short name and the DOFs it spans),
+//! each written with its OpenSim and short names, the DOFs it spans and its parameters by name
+//! (`max_isometric_force` N, `optimal_fiber_length` m,
 //! `tendon_slack_length` m, `pennation_angle_at_optimal` rad, `max_contraction_velocity`
 //! l_opt/s, `damping`, `strength`, `activation: {c1, c2, shape_factor}`); its strength groups
 //! (SPEC §9's eleven for gait2392, [`GAIT2392_STRENGTH_GROUPS`]); the global
@@ -82,8 +84,8 @@
 //! use impulso_core::TimeSeries;
 //! use impulso_kinematics::{Axis, EndCondition, MtuKinematics, NamedSpline, TensorSpline};
 //! use impulso_model::{
-//!     Activation, Curves, EmgDrive, EmgMapping, Model, ModelOptions, PreparedTrial, Subject,
-//!     SubjectMtu, Tendon, TrialGeometry,
+//!     Curves, EmgDrive, EmgMapping, Model, ModelOptions, PreparedTrial, Subject, SubjectMtu,
+//!     TendonModel, TrialGeometry,
 //! };
 //!
 //! // Two ankle MTUs whose lengths are linear in the ankle angle (moment arms ∓4 and 3 cm).
@@ -97,26 +99,16 @@
 //!     vec![named("soleus_r", spline(0.31, 0.04)), named("tib_ant_r", spline(0.30, -0.03))],
 //!     "example",
 //! ).unwrap();
-//! let mtu = |name: &str, f_max: f64, l_opt: f64, l_ts: f64, pennation: f64| SubjectMtu {
-//!     name: name.into(),
-//!     short_name: String::new(),
-//!     dofs: vec!["ankle_angle_r".into()],
-//!     max_isometric_force: f_max,
-//!     optimal_fiber_length: l_opt,
-//!     tendon_slack_length: l_ts,
-//!     pennation_angle_at_optimal: pennation,
-//!     max_contraction_velocity: 10.0,
-//!     damping: 0.1,
-//!     strength: 1.0,
-//!     activation: Activation::default(),
-//! };
+//! let mtu = |name: &str, f_max: f64, l_opt: f64, l_ts: f64, pennation: f64| {
+//!     SubjectMtu::new(name, vec!["ankle_angle_r".into()], f_max, l_opt, l_ts, pennation)
+//! }; // v_max 10 l_opt/s, damping 0.1, strength 1, CEINMS's uncalibrated activation
 //! let subject = Subject {
 //!     name: "example".into(),
 //!     dofs: vec!["ankle_angle_r".into()],
 //!     mtus: vec![mtu("soleus_r", 3549.0, 0.05, 0.25, 0.436), mtu("tib_ant_r", 905.0, 0.098, 0.223, 0.087)],
 //!     strength_groups: vec![],
 //!     electromechanical_delay: 0.01,
-//!     tendon: Tendon::ElasticEquilibrium,
+//!     tendon: TendonModel::ElasticEquilibrium,
 //!     optimal_fiber_length_change: 0.15,
 //!     curves: Curves::default().into(),
 //!     kinematics: Some(kinematics),
@@ -191,5 +183,11 @@ pub use osim::{
 };
 pub use output::{FrameOutput, MtuTrace, Quantity, TrialOutput};
 pub use prepared::PreparedTrial;
-pub use subject::{Activation, SUBJECT_FORMAT, SUBJECT_VERSION, Subject, SubjectMtu, Tendon};
+pub use subject::{SUBJECT_FORMAT, SUBJECT_VERSION, Subject, SubjectMtu};
 pub use validation::{DofAgreement, moment_agreement};
+/// The stage types a subject embeds, re-exported so that a subject can be built in code with
+/// this crate alone.
+pub use {
+    impulso_activation::ActivationParameters,
+    impulso_hill::{MtuParameters, TendonModel},
+};

@@ -173,7 +173,7 @@ impl Model {
                 format!("{rate} Hz: must be > 0"),
             ));
         }
-        let tendon = subject.tendon.model();
+        let tendon = subject.tendon;
         if options.velocity == VelocityEstimate::TrialSpline && tendon != TendonModel::Rigid {
             return Err(ModelError::input(
                 "model options, velocity",

@@ -13,8 +13,10 @@ use impulso_osim::{Model as OsimModel, MtuEvaluator, PathPointKind};
 
 use crate::curves::{CurveChoice, curves_from_osim};
 use crate::groups::{StrengthGroup, default_strength_groups};
-use crate::subject::{Activation, Subject, SubjectMtu, Tendon};
+use crate::subject::{Subject, SubjectMtu};
 use crate::{ModelError, Result};
+use impulso_activation::ActivationParameters;
+use impulso_hill::{MtuParameters, TendonModel};
 
 /// The box of the kinematics grid, degrees, for gait2392's six DOFs (hip flexion, adduction,
 /// rotation, knee, ankle, subtalar): walking, running and the OpenSim reference sweeps with a
@@ -79,11 +81,11 @@ pub struct OsimSubjectOptions {
     /// Every MTU's damping `δ`.
     pub damping: f64,
     /// Every MTU's activation parameters.
-    pub activation: Activation,
+    pub activation: ActivationParameters,
     /// Every MTU's strength coefficient.
     pub strength: f64,
     /// The tendon model.
-    pub tendon: Tendon,
+    pub tendon: TendonModel,
     /// The electromechanical delay, s.
     pub electromechanical_delay: f64,
     /// `γ` of the activation-dependent optimal fibre length.
@@ -110,9 +112,9 @@ impl Default for OsimSubjectOptions {
             end: EndCondition::NotAKnot,
             kink_scan: true,
             damping: 0.1,
-            activation: Activation::default(),
+            activation: ActivationParameters::CEINMS_DEFAULT,
             strength: 1.0,
-            tendon: Tendon::ElasticEquilibrium,
+            tendon: TendonModel::ElasticEquilibrium,
             electromechanical_delay: 0.01,
             optimal_fiber_length_change: 0.15,
             strength_groups: None,
@@ -279,7 +281,7 @@ pub fn subject_from_osim(
         .copied()
         .filter(|n| model.muscle(n).is_ok_and(|m| m.ignore_tendon_compliance))
         .collect();
-    if !rigid.is_empty() && options.tendon != Tendon::Rigid {
+    if !rigid.is_empty() && options.tendon != TendonModel::Rigid {
         notes.push(format!(
             "{} muscle(s) ignore tendon compliance in the model ({}); the subject gives every \
              MTU the same tendon model ({:?})",
@@ -390,20 +392,23 @@ pub fn subject_from_osim(
             let p = &model.muscle(name)?.parameters;
             let id = &kinematics.mtus()[m];
             Ok(SubjectMtu {
-                name: name.clone(),
+                parameters: MtuParameters::new(
+                    name.clone(),
+                    p.max_isometric_force(),
+                    p.optimal_fiber_length(),
+                    p.tendon_slack_length(),
+                    p.pennation_angle_at_optimal(),
+                )
+                .with_max_contraction_velocity(p.max_contraction_velocity())
+                .with_damping(options.damping)
+                .with_strength(options.strength)
+                .with_optimal_length_change(options.optimal_fiber_length_change),
                 short_name: id.short_name.clone(),
                 dofs: s
                     .iter()
                     .map(|&c| coordinates[c].name.clone())
                     .filter(|n| dofs.contains(n))
                     .collect(),
-                max_isometric_force: p.max_isometric_force(),
-                optimal_fiber_length: p.optimal_fiber_length(),
-                tendon_slack_length: p.tendon_slack_length(),
-                pennation_angle_at_optimal: p.pennation_angle_at_optimal(),
-                max_contraction_velocity: p.max_contraction_velocity(),
-                damping: options.damping,
-                strength: options.strength,
                 activation: options.activation,
             })
         })

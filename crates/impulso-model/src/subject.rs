@@ -18,99 +18,114 @@ pub const SUBJECT_FORMAT: &str = "impulso-subject";
 /// The `version` field of a subject file this build writes and reads.
 pub const SUBJECT_VERSION: u32 = 1;
 
-/// How the tendons of a subject are modelled (SPEC §7).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Tendon {
-    /// Inextensible: `l_t = l_ts` (CEINMS "stiff").
-    Rigid,
-    /// Elastic, in equilibrium with the fibre at every frame (CEINMS "equilibriumElastic").
-    ElasticEquilibrium,
-}
-
-impl Tendon {
-    /// The `impulso-hill` tendon model.
-    pub fn model(self) -> TendonModel {
-        match self {
-            Tendon::Rigid => TendonModel::Rigid,
-            Tendon::ElasticEquilibrium => TendonModel::ElasticEquilibrium,
-        }
-    }
-}
-
-/// One MTU's excitation-to-activation parameters (SPEC §6).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Activation {
-    /// First recursive-filter coefficient `C1`, in `(−1, 0)`.
-    pub c1: f64,
-    /// Second recursive-filter coefficient `C2`, in `(−1, 0)`.
-    pub c2: f64,
-    /// Shape factor `A`, in `(−3, 0]` (0 = linear).
-    pub shape_factor: f64,
-}
-
-impl Default for Activation {
-    /// CEINMS's (and the paper's) uncalibrated values: `C1 = C2 = −0.5`, `A = −0.5`.
-    fn default() -> Self {
-        let p = ActivationParameters::CEINMS_DEFAULT;
-        Activation {
-            c1: p.c1,
-            c2: p.c2,
-            shape_factor: p.shape_factor,
-        }
-    }
-}
-
-impl From<Activation> for ActivationParameters {
-    fn from(a: Activation) -> Self {
-        ActivationParameters::new(a.c1, a.c2, a.shape_factor)
-    }
-}
-
-impl From<ActivationParameters> for Activation {
-    fn from(p: ActivationParameters) -> Self {
-        Activation {
-            c1: p.c1,
-            c2: p.c2,
-            shape_factor: p.shape_factor,
-        }
-    }
-}
-
-/// One musculotendon unit of a subject. SI units: newtons, metres, radians, seconds.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// One musculotendon unit of a subject: its `impulso-hill` parameters, the DOFs it spans and
+/// its `impulso-activation` parameters. SI units: newtons, metres, radians, seconds.
+///
+/// It dereferences to its [`MtuParameters`], so `mtu.name`, `mtu.tendon_slack_length`,
+/// `mtu.strength` read (and set) them directly. The parameters' `optimal_length_change` is the
+/// subject's `γ`: [`Subject::hill_parameters`] sets it from
+/// [`Subject::optimal_fiber_length_change`], and reading a file fills it in.
+#[derive(Debug, Clone, PartialEq)]
 pub struct SubjectMtu {
-    /// OpenSim name, e.g. `soleus_r`.
-    pub name: String,
+    /// `F_max`, `l_opt`, `l_ts`, `φ0`, `v_max` (optimal fibre lengths per second), the damping
+    /// `δ` on the normalised fibre velocity (0 = the paper's Eq. 4) and the strength
+    /// coefficient `s`; `name` is the OpenSim name, e.g. `soleus_r`.
+    pub parameters: MtuParameters,
     /// Short (paper) name, e.g. `sol`; the name itself when left empty.
-    #[serde(default)]
     pub short_name: String,
     /// The DOFs of the subject this MTU exerts a moment about (it spans them), by name.
     pub dofs: Vec<String>,
-    /// `F_max`, N.
-    pub max_isometric_force: f64,
-    /// `l_opt`, m.
-    pub optimal_fiber_length: f64,
-    /// `l_ts`, m.
-    pub tendon_slack_length: f64,
-    /// `φ0`, rad.
-    pub pennation_angle_at_optimal: f64,
-    /// `v_max`, optimal fibre lengths per second.
-    pub max_contraction_velocity: f64,
-    /// `δ`, damping on the normalised fibre velocity (0 = the paper's Eq. 4).
-    pub damping: f64,
-    /// `s`, the strength coefficient (scales `F_max`).
-    pub strength: f64,
     /// Excitation-to-activation parameters.
-    pub activation: Activation,
+    pub activation: ActivationParameters,
+}
+
+impl std::ops::Deref for SubjectMtu {
+    type Target = MtuParameters;
+
+    fn deref(&self) -> &MtuParameters {
+        &self.parameters
+    }
+}
+
+impl std::ops::DerefMut for SubjectMtu {
+    fn deref_mut(&mut self) -> &mut MtuParameters {
+        &mut self.parameters
+    }
+}
+
+/// One MTU as a subject file writes it: the parameters' fields inline, `γ` left to the
+/// subject.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MtuEntry {
+    name: String,
+    #[serde(default)]
+    short_name: String,
+    dofs: Vec<String>,
+    max_isometric_force: f64,
+    optimal_fiber_length: f64,
+    tendon_slack_length: f64,
+    pennation_angle_at_optimal: f64,
+    max_contraction_velocity: f64,
+    damping: f64,
+    strength: f64,
+    activation: ActivationParameters,
+}
+
+impl MtuEntry {
+    fn new(mtu: &SubjectMtu) -> Self {
+        // Every field named: a new parameter must be given its place in the file.
+        let MtuParameters {
+            name,
+            max_isometric_force,
+            optimal_fiber_length,
+            tendon_slack_length,
+            pennation_angle_at_optimal,
+            max_contraction_velocity,
+            damping,
+            strength,
+            optimal_length_change: _,
+        } = &mtu.parameters;
+        MtuEntry {
+            name: name.clone(),
+            short_name: mtu.short_name.clone(),
+            dofs: mtu.dofs.clone(),
+            max_isometric_force: *max_isometric_force,
+            optimal_fiber_length: *optimal_fiber_length,
+            tendon_slack_length: *tendon_slack_length,
+            pennation_angle_at_optimal: *pennation_angle_at_optimal,
+            max_contraction_velocity: *max_contraction_velocity,
+            damping: *damping,
+            strength: *strength,
+            activation: mtu.activation,
+        }
+    }
+
+    /// The MTU, with the subject's `γ`.
+    fn into_mtu(self, optimal_fiber_length_change: f64) -> SubjectMtu {
+        SubjectMtu {
+            parameters: MtuParameters::new(
+                self.name,
+                self.max_isometric_force,
+                self.optimal_fiber_length,
+                self.tendon_slack_length,
+                self.pennation_angle_at_optimal,
+            )
+            .with_max_contraction_velocity(self.max_contraction_velocity)
+            .with_damping(self.damping)
+            .with_strength(self.strength)
+            .with_optimal_length_change(optimal_fiber_length_change),
+            short_name: self.short_name,
+            dofs: self.dofs,
+            activation: self.activation,
+        }
+    }
 }
 
 impl SubjectMtu {
     /// An MTU with the four parameters every model gives, spanning `dofs`, and the defaults
-    /// for the rest: `v_max = 10 l_opt/s`, damping 0.1 (CEINMS), strength 1, CEINMS's
-    /// uncalibrated activation. Set the other fields directly.
+    /// for the rest: `v_max = 10 l_opt/s`, damping 0.1 (CEINMS), strength 1, `γ = 0.15`,
+    /// CEINMS's uncalibrated activation. Set the other fields directly.
     pub fn new(
         name: impl Into<String>,
         dofs: Vec<String>,
@@ -120,38 +135,30 @@ impl SubjectMtu {
         pennation_angle_at_optimal: f64,
     ) -> Self {
         SubjectMtu {
-            name: name.into(),
+            parameters: MtuParameters::new(
+                name,
+                max_isometric_force,
+                optimal_fiber_length,
+                tendon_slack_length,
+                pennation_angle_at_optimal,
+            )
+            .with_damping(0.1),
             short_name: String::new(),
             dofs,
-            max_isometric_force,
-            optimal_fiber_length,
-            tendon_slack_length,
-            pennation_angle_at_optimal,
-            max_contraction_velocity: 10.0,
-            damping: 0.1,
-            strength: 1.0,
-            activation: Activation::default(),
+            activation: ActivationParameters::CEINMS_DEFAULT,
         }
     }
 
     /// The `impulso-hill` parameters, with the subject's `γ`.
     pub fn hill_parameters(&self, optimal_fiber_length_change: f64) -> MtuParameters {
-        MtuParameters::new(
-            self.name.clone(),
-            self.max_isometric_force,
-            self.optimal_fiber_length,
-            self.tendon_slack_length,
-            self.pennation_angle_at_optimal,
-        )
-        .with_max_contraction_velocity(self.max_contraction_velocity)
-        .with_damping(self.damping)
-        .with_strength(self.strength)
-        .with_optimal_length_change(optimal_fiber_length_change)
+        self.parameters
+            .clone()
+            .with_optimal_length_change(optimal_fiber_length_change)
     }
 
     /// The `impulso-activation` parameters.
     pub fn activation_parameters(&self) -> ActivationParameters {
-        self.activation.into()
+        self.activation
     }
 
     /// The MTU's identity (name, short name; gait2392's aliases when it is one of its MTUs).
@@ -185,7 +192,7 @@ pub struct Subject {
     /// The electromechanical delay `d`, s (global; 0.01 in the paper and CEINMS).
     pub electromechanical_delay: f64,
     /// Rigid or elastic-equilibrium tendons.
-    pub tendon: Tendon,
+    pub tendon: TendonModel,
     /// `γ` of the activation-dependent optimal fibre length `l_opt (1 + γ (1 − a))`
     /// (0.15; CEINMS `percentageChange`).
     pub optimal_fiber_length_change: f64,
@@ -203,10 +210,10 @@ struct SubjectFile<'a> {
     name: &'a str,
     dofs: &'a [String],
     electromechanical_delay: f64,
-    tendon: Tendon,
+    tendon: TendonModel,
     optimal_fiber_length_change: f64,
     strength_groups: &'a [StrengthGroup],
-    mtus: &'a [SubjectMtu],
+    mtus: Vec<MtuEntry>,
     curves: &'a SubjectCurves,
     #[serde(skip_serializing_if = "Option::is_none")]
     kinematics: Option<Node>,
@@ -223,7 +230,7 @@ struct RawSubject {
     name: String,
     dofs: Vec<String>,
     electromechanical_delay: f64,
-    tendon: Tendon,
+    tendon: TendonModel,
     optimal_fiber_length_change: f64,
     #[serde(default)]
     strength_groups: Vec<StrengthGroup>,
@@ -263,7 +270,9 @@ impl TryFrom<RawSubject> for Subject {
                     .get("name")
                     .and_then(|n| n.as_str())
                     .map_or_else(|| format!("MTU #{}", i + 1), |n| format!("MTU '{n}'"));
-                serde_json::from_value::<SubjectMtu>(value).map_err(|e| ModelError::json(name, e))
+                serde_json::from_value::<MtuEntry>(value)
+                    .map(|e| e.into_mtu(raw.optimal_fiber_length_change))
+                    .map_err(|e| ModelError::json(name, e))
             })
             .collect::<Result<Vec<_>>>()?;
         let kinematics = raw
@@ -310,7 +319,7 @@ impl Serialize for Subject {
             tendon: self.tendon,
             optimal_fiber_length_change: self.optimal_fiber_length_change,
             strength_groups: &self.strength_groups,
-            mtus: &self.mtus,
+            mtus: self.mtus.iter().map(MtuEntry::new).collect(),
             curves: &self.curves,
             kinematics,
         }
@@ -342,7 +351,7 @@ impl Subject {
             mtus,
             strength_groups: Vec::new(),
             electromechanical_delay: 0.01,
-            tendon: Tendon::ElasticEquilibrium,
+            tendon: TendonModel::ElasticEquilibrium,
             optimal_fiber_length_change: 0.15,
             curves: SubjectCurves::default(),
             kinematics: None,

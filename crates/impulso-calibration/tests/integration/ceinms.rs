@@ -16,8 +16,8 @@ use impulso_calibration::{
 use impulso_core::TimeSeries;
 use impulso_hill::TendonModel;
 use impulso_model::{
-    Activation, Curves, EmgDrive, EmgMapping, Model, ModelOptions, MtuChannels, PreparedTrial,
-    Subject, SubjectMtu, Tendon, TrialGeometry, WeightedChannel,
+    ActivationParameters, Curves, EmgDrive, EmgMapping, Model, ModelOptions, MtuChannels,
+    MtuParameters, PreparedTrial, Subject, SubjectMtu, TrialGeometry, WeightedChannel,
 };
 
 fn path(file: &str) -> PathBuf {
@@ -43,7 +43,7 @@ fn field<'a>(node: roxmltree::Node<'a, '_>, tag: &str) -> &'a str {
         .unwrap_or_else(|| panic!("<{tag}> missing"))
 }
 
-fn subject(tendon: Tendon) -> Subject {
+fn subject(tendon: TendonModel) -> Subject {
     let text = xml("subject_3dof.xml");
     let doc = roxmltree::Document::parse(&text).unwrap();
     let dofs: Vec<(String, Vec<String>)> = doc
@@ -74,19 +74,22 @@ fn subject(tendon: Tendon) -> Subject {
                     .map(|(d, _)| d.clone())
                     .collect(),
                 short_name: String::new(),
-                max_isometric_force: number(m, "maxIsometricForce"),
-                optimal_fiber_length: number(m, "optimalFibreLength"),
-                tendon_slack_length: number(m, "tendonSlackLength"),
-                pennation_angle_at_optimal: number(m, "pennationAngle"),
-                max_contraction_velocity: number(m, "maxContractionVelocity"),
-                damping: number(defaults, "damping"),
-                strength: number(m, "strengthCoefficient"),
-                activation: Activation {
+                parameters: MtuParameters::new(
+                    name,
+                    number(m, "maxIsometricForce"),
+                    number(m, "optimalFibreLength"),
+                    number(m, "tendonSlackLength"),
+                    number(m, "pennationAngle"),
+                )
+                .with_max_contraction_velocity(number(m, "maxContractionVelocity"))
+                .with_damping(number(defaults, "damping"))
+                .with_strength(number(m, "strengthCoefficient"))
+                .with_optimal_length_change(number(defaults, "percentageChange")),
+                activation: ActivationParameters {
                     c1: number(m, "c1"),
                     c2: number(m, "c2"),
                     shape_factor: number(m, "shapeFactor"),
                 },
-                name,
             }
         })
         .collect();
@@ -126,7 +129,7 @@ fn mapping() -> EmgMapping {
 }
 
 /// The CEINMS objective at the uncalibrated subject.
-fn objective_at_start(tendon: Tendon, options: ModelOptions) -> f64 {
+fn objective_at_start(tendon: TendonModel, options: ModelOptions) -> f64 {
     let subject = subject(tendon);
     let dofs = subject.dofs.clone();
     let arms: Vec<(String, TimeSeries)> = dofs
@@ -164,11 +167,11 @@ fn objective_at_start(tendon: Tendon, options: ModelOptions) -> f64 {
 #[test]
 fn ceinms_objective_at_the_start_is_ceinms_own() {
     let stiff = objective_at_start(
-        Tendon::Rigid,
+        TendonModel::Rigid,
         ModelOptions::ceinms_offline(TendonModel::Rigid),
     );
     let elastic = objective_at_start(
-        Tendon::ElasticEquilibrium,
+        TendonModel::ElasticEquilibrium,
         ModelOptions::ceinms_offline(TendonModel::ElasticEquilibrium),
     );
     println!(

@@ -11,8 +11,8 @@ use impulso_calibration::{
 use impulso_core::{TimeSeries, Trial};
 use impulso_kinematics::{Axis, EndCondition, MtuKinematics, NamedSpline, TensorSpline};
 use impulso_model::{
-    Activation, Curves, EmgDrive, EmgMapping, Model, ModelOptions, PreparedTrial, StrengthGroup,
-    Subject, SubjectMtu, Tendon, TrialGeometry,
+    ActivationParameters, Curves, EmgDrive, EmgMapping, Model, ModelOptions, PreparedTrial,
+    StrengthGroup, Subject, SubjectMtu, TendonModel, TrialGeometry,
 };
 
 pub const DOFS: [&str; 2] = ["knee_angle_r", "ankle_angle_r"];
@@ -82,7 +82,7 @@ fn length(c: &[f64; 4], knee: f64, ankle: f64) -> f64 {
 
 /// The uncalibrated subject: CEINMS's starting values (C1 = C2 = A = −0.5, strength 1),
 /// one strength group per MTU.
-pub fn subject(tendon: Tendon) -> Subject {
+pub fn subject(tendon: TendonModel) -> Subject {
     let splines = MTUS
         .iter()
         .map(|(name, dofs, .., c)| {
@@ -119,18 +119,15 @@ pub fn subject(tendon: Tendon) -> Subject {
         dofs: DOFS.map(String::from).to_vec(),
         mtus: MTUS
             .iter()
-            .map(|&(name, dofs, f, lopt, lts, pen, _)| SubjectMtu {
-                name: name.into(),
-                short_name: String::new(),
-                dofs: dofs.iter().map(|&d| DOFS[d].to_string()).collect(),
-                max_isometric_force: f,
-                optimal_fiber_length: lopt,
-                tendon_slack_length: lts,
-                pennation_angle_at_optimal: pen,
-                max_contraction_velocity: 10.0,
-                damping: 0.1,
-                strength: 1.0,
-                activation: Activation::default(),
+            .map(|&(name, dofs, f, lopt, lts, pen, _)| {
+                SubjectMtu::new(
+                    name,
+                    dofs.iter().map(|&d| DOFS[d].to_string()).collect(),
+                    f,
+                    lopt,
+                    lts,
+                    pen,
+                )
             })
             .collect(),
         strength_groups: MTUS
@@ -171,7 +168,7 @@ pub fn true_subject(start: &Subject) -> Subject {
     let mut s = start.clone();
     for (m, mtu) in s.mtus.iter_mut().enumerate() {
         mtu.strength = TRUTH.strength[m];
-        mtu.activation = Activation {
+        mtu.activation = ActivationParameters {
             c1: TRUTH.c1[m],
             c2: TRUTH.c2[m],
             shape_factor: TRUTH.shape_factor[m],

@@ -12,7 +12,7 @@ use impulso_calibration::{
     TrialScore,
 };
 use impulso_io::mutation::{apply, mutations, within};
-use impulso_model::Tendon;
+use impulso_model::TendonModel;
 use proptest::prelude::*;
 use proptest::sample::Index;
 use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
@@ -24,7 +24,7 @@ use crate::common::{
 /// A synthetic calibration stopped after its first slice: its problem and its checkpoint
 /// (JSON).
 fn stopped_calibration() -> (Layout, Vec<(ModelTrial, TrialScore)>, Vec<u8>) {
-    let start = subject(Tendon::Rigid);
+    let start = subject(TendonModel::Rigid);
     let recorded = trial(&true_subject(&start));
     let trials = calibration_trials(&start, &recorded, Default::default());
     let layout = sartori2013_layout(&start);

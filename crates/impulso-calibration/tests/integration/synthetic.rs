@@ -7,7 +7,7 @@ use impulso_calibration::{
     TrialModel, TrialScore,
 };
 use impulso_core::metrics::r_squared;
-use impulso_model::{Model, ModelOptions, MtuTrace, Tendon};
+use impulso_model::{Model, ModelOptions, MtuTrace, TendonModel};
 use proptest::prelude::*;
 
 use crate::common::{
@@ -26,7 +26,7 @@ fn settings(budget: u64) -> CalibrationSettings {
 /// truth's, and the parameters the moments determine.
 #[test]
 fn calibration_recovers_moments_and_parameters() {
-    let start = subject(Tendon::Rigid);
+    let start = subject(TendonModel::Rigid);
     let truth = true_subject(&start);
     let recorded = trial(&truth);
     let trials = calibration_trials(&start, &recorded, ObjectiveSettings::default());
@@ -105,7 +105,7 @@ fn calibration_recovers_moments_and_parameters() {
 /// move re-simulate nothing.
 #[test]
 fn elastic_force_is_proportional_to_strength() {
-    let start = subject(Tendon::ElasticEquilibrium);
+    let start = subject(TendonModel::ElasticEquilibrium);
     let recorded = trial(&true_subject(&start));
     let trials = calibration_trials(&start, &recorded, ObjectiveSettings::default());
     let (t, _) = &trials[0];
@@ -139,7 +139,7 @@ fn elastic_force_is_proportional_to_strength() {
 /// saved as JSON and resumed ends exactly where an uninterrupted one does.
 #[test]
 fn caching_parallelism_and_resume_do_not_change_the_result() {
-    let start = subject(Tendon::ElasticEquilibrium);
+    let start = subject(TendonModel::ElasticEquilibrium);
     let recorded = trial(&true_subject(&start));
     let trials = calibration_trials(&start, &recorded, ObjectiveSettings::default());
     let layout = sartori2013_layout(&start);
@@ -251,7 +251,7 @@ proptest! {
         chains in 1usize..3,
         only_ankle in any::<bool>(),
     ) {
-        let start = subject(Tendon::Rigid);
+        let start = subject(TendonModel::Rigid);
         let recorded = trial(&true_subject(&start));
         let dofs = if only_ankle { vec!["ankle_angle_r".to_string()] } else { dofs() };
         let layout = Layout::resolve(

@@ -367,7 +367,7 @@ fn impulso_model_hybrid_on_converted_files_matches_the_ceinms_hybrid_run() {
     let generator = read_excitation_generator(inputs().join("excitationGenerator.xml")).unwrap();
     let trial =
         CeinmsTrial::load_file(inputs().join("trial_3dof.xml"), &subject, &generator).unwrap();
-    let converted = to_model_subject(&subject, impulso_model::Tendon::Rigid).unwrap();
+    let converted = to_model_subject(&subject, impulso_model::TendonModel::Rigid).unwrap();
     let s = &converted.subject;
     let geometry = trial.geometry(s).unwrap();
     let mut drive =

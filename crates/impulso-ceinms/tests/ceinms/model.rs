@@ -4,7 +4,8 @@
 
 use impulso_ceinms::*;
 use impulso_model::{
-    EmgDrive, Model, ModelOptions, PreparedTrial, Quantity, Tendon, TrialGeometry, moment_agreement,
+    EmgDrive, Model, ModelOptions, PreparedTrial, Quantity, TendonModel, TrialGeometry,
+    moment_agreement,
 };
 
 use crate::common::{ceinms_rt, inputs};
@@ -17,7 +18,7 @@ fn impulso_model_on_converted_files_matches_the_ceinms_run() {
     let generator = read_excitation_generator(inputs().join("excitationGenerator.xml")).unwrap();
     let trial =
         CeinmsTrial::load_file(inputs().join("trial_3dof.xml"), &subject, &generator).unwrap();
-    let converted = to_model_subject(&subject, Tendon::Rigid).unwrap();
+    let converted = to_model_subject(&subject, TendonModel::Rigid).unwrap();
     assert!(converted.notes.is_empty(), "{:?}", converted.notes);
     let s = &converted.subject;
     assert_eq!(s.strength_groups.len(), 11);
@@ -71,7 +72,7 @@ fn impulso_model_on_converted_files_matches_the_ceinms_run() {
 #[test]
 fn ceinms_rt_subjects_convert() {
     let s = read_subject(ceinms_rt().join("subjectCalibrated.xml")).unwrap();
-    let converted = to_model_subject(&s, Tendon::Rigid).unwrap();
+    let converted = to_model_subject(&s, TendonModel::Rigid).unwrap();
     assert_eq!(converted.subject.mtus.len(), 11);
     assert_eq!(converted.subject.electromechanical_delay, 0.0);
     let soleus = converted
@@ -107,7 +108,7 @@ const CEINMS_RT_EMD: f64 = 0.1;
 #[test]
 fn ceinms_rt_subject_follows_inverse_dynamics_over_walk36_stances() {
     let file = read_subject(ceinms_rt().join("subjectCalibrated.xml")).unwrap();
-    let mut subject = to_model_subject(&file, Tendon::Rigid).unwrap().subject;
+    let mut subject = to_model_subject(&file, TendonModel::Rigid).unwrap().subject;
     subject.electromechanical_delay = CEINMS_RT_EMD;
     let mut coefficient_files: Vec<_> = std::fs::read_dir(ceinms_rt().join("SplineCoeff"))
         .unwrap()

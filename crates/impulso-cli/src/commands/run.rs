@@ -237,9 +237,9 @@ pub fn run(args: Args) -> Result<()> {
     let mut subject = read_subject(&args.subject)?;
     if let Some(t) = &args.tendon {
         subject.tendon = if t == "rigid" {
-            impulso_model::Tendon::Rigid
+            impulso_model::TendonModel::Rigid
         } else {
-            impulso_model::Tendon::ElasticEquilibrium
+            impulso_model::TendonModel::ElasticEquilibrium
         };
     }
     let hybrid = args.hybrid.setup(&subject)?;

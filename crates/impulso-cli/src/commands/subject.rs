@@ -6,8 +6,8 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use impulso_io::output::OutputFormat;
 use impulso_model::{
-    Activation, CurveChoice, GridAxis, OsimSubjectOptions, Subject, SubjectCurves, Tendon,
-    gait_box, subject_from_osim,
+    ActivationParameters, CurveChoice, GridAxis, OsimSubjectOptions, Subject, SubjectCurves,
+    TendonModel, gait_box, subject_from_osim,
 };
 
 /// The force curves of a subject built from an `.osim`.
@@ -204,11 +204,11 @@ fn new(args: &NewArgs) -> Result<()> {
         muscles: args.muscles.clone(),
         kink_scan: !args.no_kink_scan,
         damping: args.damping,
-        activation: Activation::default(),
+        activation: ActivationParameters::default(),
         tendon: if args.tendon == "rigid" {
-            Tendon::Rigid
+            TendonModel::Rigid
         } else {
-            Tendon::ElasticEquilibrium
+            TendonModel::ElasticEquilibrium
         },
         electromechanical_delay: args.delay,
         curves: args.curves.into(),
@@ -244,9 +244,9 @@ fn from_ceinms(args: &FromCeinmsArgs) -> Result<()> {
     }
     let ceinms = impulso_ceinms::read_subject(&args.subject)?;
     let tendon = if args.tendon == "rigid" {
-        Tendon::Rigid
+        TendonModel::Rigid
     } else {
-        Tendon::ElasticEquilibrium
+        TendonModel::ElasticEquilibrium
     };
     let converted = impulso_ceinms::to_model_subject(&ceinms, tendon)
         .with_context(|| args.subject.display().to_string())?;

@@ -3,11 +3,11 @@
 //! reproduces CEINMS's activations, forces and torques to their print precision.
 
 use impulso_hill::{Status, TendonModel};
-use impulso_model::{EmgDrive, Model, ModelOptions, MtuTrace, PreparedTrial, Quantity, Tendon};
+use impulso_model::{EmgDrive, Model, ModelOptions, MtuTrace, PreparedTrial, Quantity};
 
 use crate::common::{ceinms, ceinms_geometry, ceinms_mapping, ceinms_subject, compare, read};
 
-pub fn prepared(tendon: Tendon) -> (impulso_model::Subject, PreparedTrial) {
+pub fn prepared(tendon: TendonModel) -> (impulso_model::Subject, PreparedTrial) {
     let subject = ceinms_subject(tendon);
     subject.validate().unwrap();
     let geometry = ceinms_geometry(&subject);
@@ -19,7 +19,7 @@ pub fn prepared(tendon: Tendon) -> (impulso_model::Subject, PreparedTrial) {
 
 #[test]
 fn stiff_tendon_reproduces_ceinms_activations_forces_and_torques() {
-    let (subject, trial) = prepared(Tendon::Rigid);
+    let (subject, trial) = prepared(TendonModel::Rigid);
     assert_eq!((trial.len(), trial.delay().samples()), (1000, 1));
     assert!(trial.notes().is_empty(), "{:?}", trial.notes());
     let model = Model::for_trial(
@@ -69,7 +69,7 @@ fn stiff_tendon_reproduces_ceinms_activations_forces_and_torques() {
 
 #[test]
 fn single_mtu_simulation_equals_the_trial_columns() {
-    let (subject, trial) = prepared(Tendon::ElasticEquilibrium);
+    let (subject, trial) = prepared(TendonModel::ElasticEquilibrium);
     let model = Model::for_trial(&subject, &trial, ModelOptions::default()).unwrap();
     let out = model.simulate(&trial).unwrap();
     let mut trace = MtuTrace::with_frames(trial.len());
@@ -118,7 +118,7 @@ fn single_mtu_simulation_equals_the_trial_columns() {
 
 #[test]
 fn stepping_prescribed_frames_gives_the_batch_numbers_elastic() {
-    let (subject, trial) = prepared(Tendon::ElasticEquilibrium);
+    let (subject, trial) = prepared(TendonModel::ElasticEquilibrium);
     let mut model = Model::for_trial(&subject, &trial, ModelOptions::default()).unwrap();
     let out = model.simulate(&trial).unwrap();
     let n = subject.mtus.len();
@@ -166,7 +166,7 @@ fn stepping_prescribed_frames_gives_the_batch_numbers_elastic() {
 #[test]
 fn piecewise_activation_option() {
     use impulso_activation::{ActivationShape, PiecewiseShape};
-    let (subject, trial) = prepared(Tendon::Rigid);
+    let (subject, trial) = prepared(TendonModel::Rigid);
     let offline = ModelOptions::ceinms_offline(TendonModel::Rigid);
     let piecewise = ModelOptions {
         activation_shape: ActivationShape::Piecewise,
@@ -222,10 +222,10 @@ fn piecewise_activation_option() {
 #[test]
 fn streaming_online_mode_reproduces_ceinms_online() {
     let cases = [
-        (Tendon::Rigid, None, Some("exp_stiff_on")),
-        (Tendon::ElasticEquilibrium, None, Some("exp_eq_on")),
-        (Tendon::Rigid, Some(0.1), Some("pw_stiff_on_a010")),
-        (Tendon::ElasticEquilibrium, Some(0.1), None),
+        (TendonModel::Rigid, None, Some("exp_stiff_on")),
+        (TendonModel::ElasticEquilibrium, None, Some("exp_eq_on")),
+        (TendonModel::Rigid, Some(0.1), Some("pw_stiff_on_a010")),
+        (TendonModel::ElasticEquilibrium, Some(0.1), None),
     ];
     for (tendon, piecewise, reference) in cases {
         let (torque, activation, force, batch) = stream_online(tendon, piecewise);
@@ -276,7 +276,7 @@ type Streamed = (
 /// Streams the CEINMS case with `tendon` (and piecewise activation with shape factor `a`)
 /// online, asserting every frame equals the batch run's; returns the streamed torques,
 /// activations and forces, and the batch run.
-fn stream_online(tendon: Tendon, piecewise: Option<f64>) -> Streamed {
+fn stream_online(tendon: TendonModel, piecewise: Option<f64>) -> Streamed {
     use impulso_activation::ActivationShape;
     let (mut subject, trial) = prepared(tendon);
     let mut options = ModelOptions::ceinms_online();

@@ -6,7 +6,9 @@
 use std::path::PathBuf;
 
 use impulso_core::TimeSeries;
-use impulso_model::{Activation, Curves, Subject, SubjectMtu, Tendon};
+use impulso_model::{
+    ActivationParameters, Curves, MtuParameters, Subject, SubjectMtu, TendonModel,
+};
 
 pub fn fixtures() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures")
@@ -42,7 +44,7 @@ fn value(node: roxmltree::Node<'_, '_>, tag: &str) -> f64 {
 
 /// CEINMS 0.9's `subject_3dof.xml` as a subject without kinematics (CEINMS reads lengths and
 /// moment arms from files).
-pub fn ceinms_subject(tendon: Tendon) -> Subject {
+pub fn ceinms_subject(tendon: TendonModel) -> Subject {
     let text = std::fs::read_to_string(ceinms("inputs/subject_3dof.xml")).unwrap();
     let doc = roxmltree::Document::parse(&text).unwrap();
     let default = doc
@@ -90,19 +92,22 @@ pub fn ceinms_subject(tendon: Tendon) -> Subject {
                     .map(|(d, _)| d.clone())
                     .collect(),
                 short_name: String::new(),
-                max_isometric_force: value(m, "maxIsometricForce"),
-                optimal_fiber_length: value(m, "optimalFibreLength"),
-                tendon_slack_length: value(m, "tendonSlackLength"),
-                pennation_angle_at_optimal: value(m, "pennationAngle"),
-                max_contraction_velocity: value(m, "maxContractionVelocity"),
-                damping,
-                strength: value(m, "strengthCoefficient"),
-                activation: Activation {
+                parameters: MtuParameters::new(
+                    name,
+                    value(m, "maxIsometricForce"),
+                    value(m, "optimalFibreLength"),
+                    value(m, "tendonSlackLength"),
+                    value(m, "pennationAngle"),
+                )
+                .with_max_contraction_velocity(value(m, "maxContractionVelocity"))
+                .with_damping(damping)
+                .with_strength(value(m, "strengthCoefficient"))
+                .with_optimal_length_change(value(default, "percentageChange")),
+                activation: ActivationParameters {
                     c1: value(m, "c1"),
                     c2: value(m, "c2"),
                     shape_factor: value(m, "shapeFactor"),
                 },
-                name,
             }
         })
         .collect();
@@ -175,7 +180,7 @@ pub fn compare(what: &str, ours: &[f64], reference: &[f64], rel: f64, abs: f64, 
 
 /// A small subject with analytic kinematics: soleus and tibialis anterior (ankle), medial
 /// gastrocnemius (ankle and knee), vastus lateralis (knee), gait2392's parameters.
-pub fn synthetic_subject(tendon: Tendon) -> Subject {
+pub fn synthetic_subject(tendon: TendonModel) -> Subject {
     use impulso_kinematics::{Axis, EndCondition, MtuKinematics, NamedSpline, TensorSpline};
     let ankle = Axis::new(-1.0, 0.8, 8).unwrap();
     let knee = Axis::new(-2.1, 0.2, 10).unwrap();
@@ -208,17 +213,15 @@ pub fn synthetic_subject(tendon: Tendon) -> Subject {
     )
     .unwrap();
     let mtu = |name: &str, short: &str, dofs: &[&str], p: [f64; 4]| SubjectMtu {
-        name: name.into(),
         short_name: short.into(),
-        dofs: dofs.iter().map(|d| d.to_string()).collect(),
-        max_isometric_force: p[0],
-        optimal_fiber_length: p[1],
-        tendon_slack_length: p[2],
-        pennation_angle_at_optimal: p[3],
-        max_contraction_velocity: 10.0,
-        damping: 0.1,
-        strength: 1.0,
-        activation: Activation::default(),
+        ..SubjectMtu::new(
+            name,
+            dofs.iter().map(|d| d.to_string()).collect(),
+            p[0],
+            p[1],
+            p[2],
+            p[3],
+        )
     };
     Subject {
         name: "synthetic".into(),

@@ -4,7 +4,7 @@
 use impulso_core::{Stance, TimeSeries};
 use impulso_model::{
     EmgDrive, EmgMapping, ExcitationDrive, Model, ModelOptions, MtuChannels, OutsideStance,
-    PreparedTrial, Quantity, Tendon, TrialGeometry, WeightedChannel, XpStanceDrive,
+    PreparedTrial, Quantity, TendonModel, TrialGeometry, WeightedChannel, XpStanceDrive,
 };
 use impulso_primitives::{MtuMapping, Primitive, PrimitiveSet};
 
@@ -47,7 +47,7 @@ fn prepared_by_name(
 
 #[test]
 fn emg_on_another_grid_is_resampled_and_said_so() {
-    let subject = synthetic_subject(Tendon::Rigid);
+    let subject = synthetic_subject(TendonModel::Rigid);
     let geometry = TrialGeometry::from_angles(&subject, &angles(2.0, 100.0)).unwrap();
     // 1 kHz envelopes starting before the kinematics, off the frames' grid.
     let time: Vec<f64> = (0..3000).map(|i| 0.0004 + i as f64 / 1000.0).collect();
@@ -112,7 +112,7 @@ fn emg_on_another_grid_is_resampled_and_said_so() {
 
 #[test]
 fn mapping_errors_name_the_mtu_and_the_channel() {
-    let subject = synthetic_subject(Tendon::Rigid);
+    let subject = synthetic_subject(TendonModel::Rigid);
     let channels = ["soleus_r", "tib_ant_r"];
     let entry = |mtu: &str, channel: &str, weight: f64| MtuChannels {
         mtu: mtu.into(),
@@ -174,7 +174,7 @@ fn mapping_errors_name_the_mtu_and_the_channel() {
 
 #[test]
 fn the_delay_must_be_whole_samples_at_the_kinematics_rate() {
-    let mut subject = synthetic_subject(Tendon::Rigid);
+    let mut subject = synthetic_subject(TendonModel::Rigid);
     let emg = TimeSeries::new(
         vec![0.0, 10.0],
         vec!["soleus_r".into()],
@@ -225,7 +225,7 @@ fn primitives() -> PrimitiveSet {
 fn primitives_are_stretched_to_each_stance_of_walk36() {
     let trial = walk36();
     assert!(trial.stances.len() > 40, "{}", trial.stances.len());
-    let subject = synthetic_subject(Tendon::ElasticEquilibrium);
+    let subject = synthetic_subject(TendonModel::ElasticEquilibrium);
     let geometry = TrialGeometry::from_angles(&subject, &trial.angles).unwrap();
     let table1 = MtuMapping::sartori2013();
     let run = |outside| {
@@ -293,7 +293,7 @@ fn primitives_are_stretched_to_each_stance_of_walk36() {
 
 #[test]
 fn xp_drive_needs_stances_and_every_mtu_in_a_module() {
-    let subject = synthetic_subject(Tendon::Rigid);
+    let subject = synthetic_subject(TendonModel::Rigid);
     let table1 = MtuMapping::sartori2013();
     let err = XpStanceDrive::new(&subject, primitives(), &table1, vec![], OutsideStance::Hold)
         .unwrap_err();
@@ -317,7 +317,7 @@ fn xp_drive_needs_stances_and_every_mtu_in_a_module() {
 
 #[test]
 fn a_slice_keeps_the_delayed_inputs_of_its_frames() {
-    let mut subject = synthetic_subject(Tendon::Rigid);
+    let mut subject = synthetic_subject(TendonModel::Rigid);
     subject.electromechanical_delay = 0.03;
     let geometry = TrialGeometry::from_angles(&subject, &angles(2.0, 100.0)).unwrap();
     let trial = prepared_by_name(&subject, geometry, soleus_envelope(400, 100.0));
@@ -335,9 +335,9 @@ fn a_slice_keeps_the_delayed_inputs_of_its_frames() {
 fn full_excitation_never_takes_the_activation_past_one() {
     // Fed 1, the recursion of the activation filter rounds to 1 + 1 ulp (found by proptest):
     // the activation it returns stays in [0, 1], so the MTU's range check never trips.
-    let mut subject = synthetic_subject(Tendon::ElasticEquilibrium);
+    let mut subject = synthetic_subject(TendonModel::ElasticEquilibrium);
     let gas = subject.mtu_index("med_gas_r").unwrap();
-    subject.mtus[gas].activation = impulso_model::Activation {
+    subject.mtus[gas].activation = impulso_model::ActivationParameters {
         c1: -0.21629717353334985,
         c2: -0.139971372456678,
         shape_factor: 0.0,

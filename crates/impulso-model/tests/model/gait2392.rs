@@ -8,7 +8,7 @@ use impulso_core::ids::gait2392;
 use impulso_core::{Agreement, TimeSeries};
 use impulso_hill::TendonModel;
 use impulso_model::{
-    CurveChoice, EmgDrive, Model, ModelOptions, OsimSubjectOptions, PreparedTrial, Subject, Tendon,
+    CurveChoice, EmgDrive, Model, ModelOptions, OsimSubjectOptions, PreparedTrial, Subject,
     TrialGeometry, subject_from_osim,
 };
 
@@ -50,7 +50,7 @@ fn the_default_subject_is_the_papers() {
     assert_eq!(s.dofs, gait2392::DOFS.map(|d| d.0));
     assert_eq!(s.moment_arm_pairs().len(), 96);
     assert_eq!(s.strength_groups.len(), 11);
-    assert_eq!(s.tendon, Tendon::ElasticEquilibrium);
+    assert_eq!(s.tendon, TendonModel::ElasticEquilibrium);
     let sol = &s.mtus[s.mtu_index("sol").unwrap()];
     assert_eq!(
         (sol.max_isometric_force, sol.optimal_fiber_length),
@@ -105,7 +105,7 @@ fn ceinms_torques_are_reproduced_from_the_splines() {
     // CEINMS 0.9's stiff run with OpenSim's geometry, against ours with the fitted splines:
     // the difference is the spline error alone.
     let mut s = subject().clone();
-    s.tendon = Tendon::Rigid;
+    s.tendon = TendonModel::Rigid;
     s.strength_groups.clear();
     s.dofs = vec![
         "hip_flexion_r".into(),

@@ -182,15 +182,18 @@ fn id_moments(subject: &impulso_model::Subject) -> impulso_core::TimeSeries {
 
 #[test]
 fn hybrid_trial_equals_stepping_and_tracks_id_better_than_open_loop() {
-    use impulso_model::{Model, ModelOptions, Quantity, Tendon};
+    use impulso_model::{Model, ModelOptions, Quantity, TendonModel};
     for (tendon, options) in [
-        (Tendon::Rigid, ModelOptions::ceinms_online()),
-        (Tendon::ElasticEquilibrium, ModelOptions::default()),
-        (Tendon::ElasticEquilibrium, ModelOptions::ceinms_online()),
+        (TendonModel::Rigid, ModelOptions::ceinms_online()),
+        (TendonModel::ElasticEquilibrium, ModelOptions::default()),
+        (
+            TendonModel::ElasticEquilibrium,
+            ModelOptions::ceinms_online(),
+        ),
     ] {
         let (subject, trial) = crate::ceinms::prepared(tendon);
         // A shorter trial for the elastic tendon (an equilibrium per evaluation).
-        let n = if tendon == Tendon::Rigid {
+        let n = if tendon == TendonModel::Rigid {
             trial.len()
         } else {
             150
@@ -240,7 +243,7 @@ fn hybrid_trial_equals_stepping_and_tracks_id_better_than_open_loop() {
             }
             assert_eq!(run.last().objective, batch.objective[k]);
         }
-        if tendon == Tendon::Rigid {
+        if tendon == TendonModel::Rigid {
             for d in 0..3 {
                 let rms = |t: &[f64]| {
                     (t.iter()

@@ -3,8 +3,8 @@
 
 use impulso_core::TimeSeries;
 use impulso_model::{
-    Activation, EmgDrive, EmgMapping, Model, ModelOptions, PreparedTrial, Quantity, Subject,
-    Tendon, TrialGeometry,
+    ActivationParameters, EmgDrive, EmgMapping, Model, ModelOptions, PreparedTrial, Quantity,
+    Subject, TendonModel, TrialGeometry,
 };
 use proptest::prelude::*;
 
@@ -27,14 +27,14 @@ fn subject_strategy() -> impl Strategy<Value = Subject> {
     )
         .prop_map(|(rigid, params)| {
             let tendon = if rigid {
-                Tendon::Rigid
+                TendonModel::Rigid
             } else {
-                Tendon::ElasticEquilibrium
+                TendonModel::ElasticEquilibrium
             };
             let mut s = synthetic_subject(tendon);
             s.strength_groups.clear();
             for (m, (c1, c2, a, lts, lopt, strength)) in s.mtus.iter_mut().zip(params) {
-                m.activation = Activation {
+                m.activation = ActivationParameters {
                     c1,
                     c2,
                     shape_factor: a,
@@ -92,7 +92,7 @@ proptest! {
         }
         for m in 0..subject.mtus.len() {
             prop_assert!(out.mtu(Quantity::Activation, m).iter().all(|a| (0.0..=1.0).contains(a)));
-            if subject.tendon == Tendon::Rigid {
+            if subject.tendon == TendonModel::Rigid {
                 prop_assert!(out.mtu(Quantity::TendonStrain, m).iter().all(|&s| s == 0.0));
             }
         }

@@ -1,12 +1,16 @@
 //! Subject files: readable JSON that round-trips exactly; validation on load with errors that
 //! name the MTU, the DOF and the field.
 
-use impulso_model::{Subject, Tendon};
+use impulso_core::TimeSeries;
+use impulso_model::{
+    ActivationParameters, EmgDrive, EmgMapping, Model, ModelOptions, PreparedTrial, Quantity,
+    Subject, TendonModel, TrialGeometry,
+};
 
-use crate::common::synthetic_subject;
+use crate::common::{fixtures, synthetic_subject, walk36};
 
 fn json() -> String {
-    synthetic_subject(Tendon::ElasticEquilibrium)
+    synthetic_subject(TendonModel::ElasticEquilibrium)
         .to_json()
         .unwrap()
 }
@@ -24,7 +28,7 @@ fn soleus(v: &mut serde_json::Value) -> &mut serde_json::Value {
 
 #[test]
 fn subject_files_are_readable_and_round_trip_exactly() {
-    let s = synthetic_subject(Tendon::ElasticEquilibrium);
+    let s = synthetic_subject(TendonModel::ElasticEquilibrium);
     let text = s.to_json().unwrap();
     let back = Subject::from_json(&text).unwrap();
     assert_eq!(back.to_json().unwrap(), text);
@@ -172,4 +176,79 @@ fn invalid_subjects_are_refused_naming_mtu_dof_and_field() {
     }
     let syntax = Subject::from_json("{\n  \"name\": \"x\",\n  \"dofs\": [,]\n}").unwrap_err();
     assert!(syntax.to_string().contains("line 3"), "{syntax}");
+}
+
+/// The subject files of `fixtures/subjects/v0/`, as `impulso subject new` and `impulso
+/// calibrate` wrote them before the stage crates had serde (commit d9f1222).
+fn v0(name: &str) -> String {
+    std::fs::read_to_string(fixtures().join("subjects/v0").join(name)).unwrap()
+}
+
+/// 2 s of walk36's angles and a made-up excitation of every MTU, through `subject`.
+fn walk36_outputs(subject: &Subject) -> impulso_model::TrialOutput {
+    let walk = walk36();
+    let angles = walk.angles.slice(0, 200);
+    let time = angles.time().to_vec();
+    let names: Vec<String> = subject.mtus.iter().map(|m| m.name.clone()).collect();
+    let columns = (0..names.len())
+        .map(|m| {
+            let phase = m as f64;
+            time.iter()
+                .map(|t| 0.05 + 0.3 * (3.0 * t + phase).sin().powi(2))
+                .collect()
+        })
+        .collect();
+    let emg = TimeSeries::new(time, names, columns).unwrap();
+    let geometry = TrialGeometry::from_angles(subject, &angles).unwrap();
+    let mapping = EmgMapping::by_name(subject, emg.names()).unwrap();
+    let mut drive = EmgDrive::new(subject, emg, &mapping).unwrap();
+    let trial = PreparedTrial::new(subject, geometry, &mut drive).unwrap();
+    Model::for_trial(subject, &trial, ModelOptions::default())
+        .unwrap()
+        .simulate(&trial)
+        .unwrap()
+}
+
+#[test]
+fn subject_files_of_earlier_builds_load_and_write_back_byte_for_byte() {
+    for name in ["gait2392_subject_new.json", "ceinmsrt_calibrated.json"] {
+        let text = v0(name);
+        let subject = Subject::from_json(&text).unwrap();
+        // The layout is unchanged: the same text, number for number.
+        assert_eq!(subject.to_json().unwrap(), text, "{name}");
+        let reread = Subject::from_json(&subject.to_json().unwrap()).unwrap();
+        assert_eq!(reread.mtus, subject.mtus, "{name}");
+        let (a, b) = (walk36_outputs(&subject), walk36_outputs(&reread));
+        for m in 0..subject.mtus.len() {
+            assert_eq!(
+                a.mtu(Quantity::Force, m),
+                b.mtu(Quantity::Force, m),
+                "{name}"
+            );
+        }
+        for d in 0..subject.dofs.len() {
+            assert_eq!(a.moment(d), b.moment(d), "{name}");
+        }
+    }
+    // The values are the file's (and, for `subject new`, the .osim's: gait2392's soleus).
+    let new = Subject::from_json(&v0("gait2392_subject_new.json")).unwrap();
+    let soleus = &new.mtus[new.mtu_index("soleus_r").unwrap()];
+    assert_eq!(
+        (soleus.max_isometric_force, soleus.optimal_fiber_length),
+        (3549.0, 0.05)
+    );
+    assert_eq!((soleus.tendon_slack_length, soleus.damping), (0.25, 0.1));
+    assert_eq!(new.tendon, TendonModel::ElasticEquilibrium);
+    let calibrated = Subject::from_json(&v0("ceinmsrt_calibrated.json")).unwrap();
+    let semimem = &calibrated.mtus[calibrated.mtu_index("semimem_r").unwrap()];
+    assert_eq!(semimem.strength, 0.9214357266821733);
+    assert_eq!(
+        semimem.activation,
+        ActivationParameters::new(
+            -0.9467000793153277,
+            -0.4525032242054147,
+            -1.1988371424340725
+        )
+    );
+    assert_eq!(calibrated.tendon, TendonModel::Rigid);
 }
