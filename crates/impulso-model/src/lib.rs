@@ -178,8 +178,8 @@ pub use hybrid::{
 };
 pub use model::{Model, ModelOptions};
 pub use osim::{
-    GAIT_BOX_DEGREES, GridAxis, Notes, OsimLengthSampler, OsimSubjectOptions, gait_box,
-    subject_from_osim,
+    FitMuscle, GAIT_BOX_DEGREES, GridAxis, Notes, OsimGrid, OsimLengthSampler, OsimSubjectOptions,
+    SplineSplits, fit_muscles, gait_box, split_notes, subject_from_osim,
 };
 pub use output::{FrameOutput, MtuTrace, Quantity, TrialOutput};
 pub use prepared::PreparedTrial;

@@ -194,6 +194,217 @@ fn gait2392_if_complete<'a>(
     names.iter().all(|n| have(n)).then_some(names)
 }
 
+/// A muscle a kinematics fit takes, with the model coordinates it spans.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FitMuscle {
+    /// The muscle's name in the model.
+    pub name: String,
+    /// The model coordinates it spans (independent ones: a coupled coordinate is folded into
+    /// the one it follows).
+    pub spans: Vec<usize>,
+}
+
+/// Sorts `candidates`, muscles of `model`, into those a kinematics fit can take (spanning 1
+/// to 4 independent coordinates, one of them in `dofs` unless `dofs` is empty) and the others
+/// with the reason (`"spans 5 coordinates (1 to 4 are supported)"`). An unknown muscle is an
+/// error.
+pub fn fit_muscles(
+    model: &OsimModel,
+    candidates: &[String],
+    dofs: &[String],
+) -> Result<(Vec<FitMuscle>, Vec<(String, String)>)> {
+    let coordinates = model.coordinates();
+    let mut kept = Vec::new();
+    let mut left_out = Vec::new();
+    for name in candidates {
+        model.muscle(name)?;
+        let spans = model.spanned_coordinates(name)?;
+        let reason = if !(1..=4).contains(&spans.len()) {
+            Some(format!(
+                "spans {} coordinates (1 to 4 are supported)",
+                spans.len()
+            ))
+        } else if !dofs.is_empty() && !spans.iter().any(|&c| dofs.contains(&coordinates[c].name)) {
+            Some("spans none of the subject's DOFs".into())
+        } else {
+            None
+        };
+        match reason {
+            Some(why) => left_out.push((name.clone(), why)),
+            None => kept.push(FitMuscle {
+                name: name.clone(),
+                spans,
+            }),
+        }
+    }
+    Ok((kept, left_out))
+}
+
+/// Where a kinematics fit splits the splines (a path that switches makes a kink or a jump in
+/// the length, which one smooth spline would round off).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SplineSplits {
+    /// Nowhere: one smooth spline per muscle, as CEINMS-RT fits them.
+    Unsplit,
+    /// At the ranges of conditional path points.
+    ConditionalPoints,
+    /// At the ranges of conditional path points and at the kinks a scan of each coordinate
+    /// finds ([`detect_kinks`]).
+    ConditionalPointsAndKinks,
+}
+
+/// The grid of a kinematics fit of some muscles of a model: every coordinate one of them
+/// spans, in model order, each muscle's spline over the coordinates it spans.
+pub struct OsimGrid<'m> {
+    model: &'m OsimModel,
+    muscles: Vec<FitMuscle>,
+    columns: Vec<usize>,
+    dofs: DofSet,
+}
+
+impl<'m> OsimGrid<'m> {
+    /// The grid of `muscles` (from [`fit_muscles`]); its DOFs and MTUs answer to gait2392's
+    /// names and aliases when they are its own.
+    pub fn new(model: &'m OsimModel, muscles: Vec<FitMuscle>) -> Result<Self> {
+        let coordinates = model.coordinates();
+        if muscles.is_empty() {
+            return Err(ModelError::invalid(
+                format!("model '{}'", model.name()),
+                "no muscle can be used",
+            ));
+        }
+        let mut spanned = vec![false; coordinates.len()];
+        for m in &muscles {
+            m.spans.iter().for_each(|&c| spanned[c] = true);
+        }
+        let columns: Vec<usize> = (0..coordinates.len()).filter(|&c| spanned[c]).collect();
+        let known = gait2392::dofs();
+        let dofs = DofSet::new(
+            columns
+                .iter()
+                .map(|&c| identity(&known, &coordinates[c].name))
+                .collect(),
+        )?;
+        Ok(OsimGrid {
+            model,
+            muscles,
+            columns,
+            dofs,
+        })
+    }
+
+    /// The muscles, in fit order.
+    pub fn muscles(&self) -> &[FitMuscle] {
+        &self.muscles
+    }
+
+    /// The model coordinate of each grid DOF.
+    pub fn columns(&self) -> &[usize] {
+        &self.columns
+    }
+
+    /// The grid DOFs.
+    pub fn dofs(&self) -> &DofSet {
+        &self.dofs
+    }
+
+    /// The model's default value of each grid DOF (radians or metres).
+    pub fn reference(&self) -> Vec<f64> {
+        let default = self.model.default_coordinates();
+        self.columns.iter().map(|&c| default[c]).collect()
+    }
+
+    /// The grid DOF of model coordinate `c`, if the grid has it.
+    fn grid_dof(&self, c: usize) -> Option<usize> {
+        self.columns.iter().position(|&x| x == c)
+    }
+
+    /// Fits every muscle's length on `axes` (one per grid DOF) from the model's exact paths,
+    /// split at `splits`; `source(fit)` names the result from the fit's own description.
+    /// `progress(done, total)` follows the sampling of poses.
+    pub fn fit(
+        &self,
+        axes: Vec<Axis>,
+        splits: SplineSplits,
+        options: &GridOptions,
+        source: impl FnOnce(&str) -> String,
+        progress: &(dyn Fn(usize, usize) + Sync),
+    ) -> Result<impulso_kinematics::MtuKinematics> {
+        let model = self.model;
+        let known = gait2392::mtus();
+        let mtus = MtuSet::new(
+            self.muscles
+                .iter()
+                .map(|m| identity(&known, &m.name))
+                .collect(),
+        )?;
+        let spans: Vec<Vec<usize>> = self
+            .muscles
+            .iter()
+            .map(|m| m.spans.iter().filter_map(|&c| self.grid_dof(c)).collect())
+            .collect();
+        let default = model.default_coordinates();
+        let spec = GridSpec::new(self.dofs.clone(), axes, self.reference())?;
+        // OpenSim keeps a conditional point while its coordinate is within its range ± 1e-5.
+        let mut breaks: Vec<Vec<(usize, f64)>> = Vec::with_capacity(self.muscles.len());
+        for m in &self.muscles {
+            let mut own = Vec::new();
+            for p in &model.muscle(&m.name)?.path_points {
+                if let PathPointKind::Conditional { coordinate, range } = &p.kind
+                    && splits != SplineSplits::Unsplit
+                    && let Some(d) = model
+                        .coordinate_index(coordinate)
+                        .and_then(|c| self.grid_dof(c))
+                {
+                    own.push((d, range[0] - 1e-5));
+                    own.push((d, range[1] + 1e-5));
+                }
+            }
+            breaks.push(own);
+        }
+        let names: Vec<&str> = self.muscles.iter().map(|m| m.name.as_str()).collect();
+        let none: [&str; 0] = [];
+        let template = model.evaluator(&names, &none)?;
+        let sampler = OsimLengthSampler::new(&template, default, self.columns.clone());
+        if splits == SplineSplits::ConditionalPointsAndKinks {
+            let kinks = detect_kinks(&spec, &spans, &sampler, &KinkOptions::default())?;
+            breaks = merge_breaks(&breaks, &kinks, 1e-3);
+        }
+        let fitted = fit_grid(&spec, mtus, &spans, &breaks, &sampler, options, progress)?;
+        let source = source(fitted.source());
+        Ok(impulso_kinematics::MtuKinematics::new(
+            fitted.dofs().clone(),
+            fitted.mtus().clone(),
+            (0..fitted.mtus().len())
+                .map(|m| fitted.spline(m).clone())
+                .collect(),
+            source,
+        )?)
+    }
+}
+
+/// `"soleus_r split at ankle_angle_r 3.00°, …"` for every spline of `k` that has breaks.
+pub fn split_notes(k: &impulso_kinematics::MtuKinematics) -> Vec<String> {
+    (0..k.mtus().len())
+        .filter_map(|m| {
+            let s = k.spline(m);
+            let listing: Vec<String> = s
+                .dofs
+                .iter()
+                .enumerate()
+                .flat_map(|(i, &d)| {
+                    s.spline
+                        .breaks(i)
+                        .iter()
+                        .map(move |b| format!("{} {:.2}°", k.dofs()[d].name, b.to_degrees()))
+                })
+                .collect();
+            (!listing.is_empty())
+                .then(|| format!("{} split at {}", k.mtus()[m].name, listing.join(", ")))
+        })
+        .collect()
+}
+
 /// Builds a subject from an OpenSim model: parameters from the model's muscles, the DOFs each
 /// spans, and its kinematics fitted on a grid (see [`OsimSubjectOptions`]). `progress(done,
 /// total)` follows the sampling of poses. Returns the subject (validated) and notes.
@@ -244,37 +455,16 @@ pub fn subject_from_osim(
         )
         .unwrap_or_else(|| model.muscles().iter().map(|m| m.name.clone()).collect())
     };
-    // Muscles kept, with their spanned model coordinates.
-    let mut muscles: Vec<(String, Vec<usize>)> = Vec::new();
-    for name in candidates {
-        model.muscle(&name)?;
-        let spans = model.spanned_coordinates(&name)?;
-        let reason = if !(1..=4).contains(&spans.len()) {
-            Some(format!(
-                "spans {} coordinates (1 to 4 are supported)",
-                spans.len()
-            ))
-        } else if !dofs.is_empty() && !spans.iter().any(|&c| dofs.contains(&coordinates[c].name)) {
-            Some("spans none of the subject's DOFs".into())
-        } else {
-            None
-        };
-        match reason {
-            Some(why) if explicit => {
-                return Err(ModelError::invalid(format!("muscle '{name}'"), why));
-            }
-            Some(why) => notes.push(format!("{name} left out: {why}")),
-            None => muscles.push((name, spans)),
+    let (muscles, left_out) = fit_muscles(model, &candidates, &dofs)?;
+    for (name, why) in left_out {
+        if explicit {
+            return Err(ModelError::invalid(format!("muscle '{name}'"), why));
         }
+        notes.push(format!("{name} left out: {why}"));
     }
-    if muscles.is_empty() {
-        return Err(ModelError::invalid(
-            format!("model '{}'", model.name()),
-            "no muscle can be used",
-        ));
-    }
+    let grid = OsimGrid::new(model, muscles)?;
     // The curves first: a muscle class without curves fails before the kinematics fit.
-    let curve_names: Vec<&str> = muscles.iter().map(|(n, _)| n.as_str()).collect();
+    let curve_names: Vec<&str> = grid.muscles().iter().map(|m| m.name.as_str()).collect();
     let curves = curves_from_osim(model, &curve_names, options.curves)?;
     let rigid: Vec<&str> = curve_names
         .iter()
@@ -290,46 +480,17 @@ pub fn subject_from_osim(
             options.tendon
         ));
     }
-    // The grid DOFs: every coordinate some muscle spans, in model order.
-    let mut spanned = vec![false; coordinates.len()];
-    for (_, s) in &muscles {
-        s.iter().for_each(|&c| spanned[c] = true);
-    }
-    let columns: Vec<usize> = (0..coordinates.len()).filter(|&c| spanned[c]).collect();
+    // The DOFs, when not given: every coordinate some muscle spans, in model order.
     let dofs = if dofs.is_empty() {
-        columns
+        grid.columns()
             .iter()
             .map(|&c| coordinates[c].name.clone())
             .collect()
     } else {
         dofs
     };
-    let known_dofs = gait2392::dofs();
-    let known_mtus = gait2392::mtus();
-    let grid_dofs = DofSet::new(
-        columns
-            .iter()
-            .map(|&c| identity(&known_dofs, &coordinates[c].name))
-            .collect(),
-    )?;
-    let mtus = MtuSet::new(
-        muscles
-            .iter()
-            .map(|(n, _)| identity(&known_mtus, n))
-            .collect(),
-    )?;
-    let grid_of = |c: usize| {
-        columns
-            .iter()
-            .position(|&x| x == c)
-            .expect("spanned coordinates are grid DOFs")
-    };
-    let spans: Vec<Vec<usize>> = muscles
-        .iter()
-        .map(|(_, s)| s.iter().map(|&c| grid_of(c)).collect())
-        .collect();
-    let mut axes = Vec::with_capacity(columns.len());
-    for &c in &columns {
+    let mut axes = Vec::with_capacity(grid.columns().len());
+    for &c in grid.columns() {
         let coordinate = &coordinates[c];
         let given = options.grid.iter().find(|g| g.dof == coordinate.name);
         let (lower, upper, n) = match (given, gait_box(coordinate)) {
@@ -344,51 +505,28 @@ pub fn subject_from_osim(
             )
         })?);
     }
-    let default = model.default_coordinates();
-    let reference: Vec<f64> = columns.iter().map(|&c| default[c]).collect();
-    let spec = GridSpec::new(grid_dofs, axes, reference)?;
-
-    // OpenSim keeps a conditional point while its coordinate is within its range ± 1e-5.
-    let mut breaks: Vec<Vec<(usize, f64)>> = Vec::with_capacity(muscles.len());
-    for (name, _) in &muscles {
-        let mut own = Vec::new();
-        for p in &model.muscle(name)?.path_points {
-            if let PathPointKind::Conditional { coordinate, range } = &p.kind
-                && let Some(c) = model.coordinate_index(coordinate).filter(|c| spanned[*c])
-            {
-                own.push((grid_of(c), range[0] - 1e-5));
-                own.push((grid_of(c), range[1] + 1e-5));
-            }
-        }
-        breaks.push(own);
-    }
-    let names: Vec<&str> = muscles.iter().map(|(n, _)| n.as_str()).collect();
-    let none: [&str; 0] = [];
-    let template = model.evaluator(&names, &none)?;
-    let sampler = OsimLengthSampler::new(&template, default, columns.clone());
-    if options.kink_scan {
-        let kinks = detect_kinks(&spec, &spans, &sampler, &KinkOptions::default())?;
-        breaks = merge_breaks(&breaks, &kinks, 1e-3);
-    }
-    let grid = GridOptions {
+    let splits = if options.kink_scan {
+        SplineSplits::ConditionalPointsAndKinks
+    } else {
+        SplineSplits::ConditionalPoints
+    };
+    let fit_options = GridOptions {
         end: options.end,
         refine: options.refine,
     };
-    let fitted = fit_grid(&spec, mtus, &spans, &breaks, &sampler, &grid, progress)?;
-    let source = format!("{} from the paths of '{}'", fitted.source(), model.name());
-    let kinematics = impulso_kinematics::MtuKinematics::new(
-        fitted.dofs().clone(),
-        fitted.mtus().clone(),
-        (0..fitted.mtus().len())
-            .map(|m| fitted.spline(m).clone())
-            .collect(),
-        source,
+    let kinematics = grid.fit(
+        axes,
+        splits,
+        &fit_options,
+        |fit| format!("{fit} from the paths of '{}'", model.name()),
+        progress,
     )?;
 
-    let subject_mtus = muscles
+    let subject_mtus = grid
+        .muscles()
         .iter()
         .enumerate()
-        .map(|(m, (name, s))| {
+        .map(|(m, FitMuscle { name, spans: s })| {
             let p = &model.muscle(name)?.parameters;
             let id = &kinematics.mtus()[m];
             Ok(SubjectMtu {
@@ -417,28 +555,7 @@ pub fn subject_from_osim(
         Some(g) => g.clone(),
         None => default_strength_groups(|n| subject_mtus.iter().any(|m| m.name == n)),
     };
-    let k = &kinematics;
-    for m in 0..k.mtus().len() {
-        let s = k.spline(m);
-        let listing: Vec<String> = s
-            .dofs
-            .iter()
-            .enumerate()
-            .flat_map(|(i, &d)| {
-                s.spline
-                    .breaks(i)
-                    .iter()
-                    .map(move |b| format!("{} {:.2}°", k.dofs()[d].name, b.to_degrees()))
-            })
-            .collect();
-        if !listing.is_empty() {
-            notes.push(format!(
-                "{} spline split at {}",
-                k.mtus()[m].name,
-                listing.join(", ")
-            ));
-        }
-    }
+    notes.extend(split_notes(&kinematics));
     let subject = Subject {
         name: options
             .name

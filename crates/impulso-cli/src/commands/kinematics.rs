@@ -5,15 +5,13 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use impulso_core::ids::{DofSet, Identity, MtuSet, gait2392};
 use impulso_io::output::OutputFormat;
 use impulso_kinematics::{
-    Axis, EndCondition, GridOptions, GridSpec, KinkOptions, MtuKinematics, NamedSpline,
-    ScatteredOptions, TrialSamples, detect_kinks, evaluate_trial, fit_grid, fit_scattered,
-    merge_breaks, parse_ceinms_rt,
+    Axis, EndCondition, GridOptions, MtuKinematics, NamedSpline, ScatteredOptions, TrialSamples,
+    evaluate_trial, fit_scattered, parse_ceinms_rt,
 };
-use impulso_model::OsimLengthSampler;
-use impulso_osim::{MotionType, PathPointKind};
+use impulso_model::{OsimGrid, SplineSplits, fit_muscles, split_notes};
+use impulso_osim::MotionType;
 
 /// Musculotendon lengths and moment arms as multidimensional cubic B-splines of the joint
 /// angles (Sartori et al. 2012): fit them once per subject, then evaluate any trial in
@@ -303,85 +301,32 @@ fn fit_model(model_path: &Path, args: &FitArgs) -> Result<()> {
     for note in model.notes() {
         writeln!(err, "note: {}: {note}", model_path.display())?;
     }
-    let muscles: Vec<String> = if args.muscles.is_empty() {
-        let mut chosen = Vec::new();
-        for m in model.muscles() {
-            let spans = model.spanned_coordinates(&m.name)?.len();
-            if !(1..=4).contains(&spans) {
-                writeln!(
-                    err,
-                    "warning: {} spans {spans} coordinates (1 to 4 are supported), skipped",
-                    m.name
-                )?;
-            } else {
-                chosen.push(m.name.clone());
-            }
-        }
-        chosen
-    } else {
+    let explicit = !args.muscles.is_empty();
+    let candidates: Vec<String> = if explicit {
         args.muscles.clone()
+    } else {
+        model.muscles().iter().map(|m| m.name.clone()).collect()
     };
+    let (muscles, left_out) = fit_muscles(&model, &candidates, &[])?;
+    for (name, why) in left_out {
+        if explicit {
+            bail!("{name} {why}");
+        }
+        writeln!(err, "warning: {name} {why}, skipped")?;
+    }
     if muscles.is_empty() {
         bail!("{}: no muscle to fit", model_path.display());
     }
-    // The DOFs: every coordinate some chosen muscle spans, in model order.
-    let mut spanned = vec![false; model.coordinates().len()];
-    let mut model_spans = Vec::with_capacity(muscles.len());
-    for m in &muscles {
-        let s = model.spanned_coordinates(m)?;
-        if !(1..=4).contains(&s.len()) {
-            bail!("{m} spans {} coordinates; 1 to 4 are supported", s.len());
-        }
-        for &c in &s {
-            spanned[c] = true;
-        }
-        model_spans.push(s);
-    }
-    let columns: Vec<usize> = (0..spanned.len()).filter(|&c| spanned[c]).collect();
-    let known_dofs = gait2392::dofs();
-    let known_mtus = gait2392::mtus();
-    let dofs = DofSet::new(
-        columns
-            .iter()
-            .map(|&c| {
-                let name = &model.coordinates()[c].name;
-                known_dofs
-                    .find(name)
-                    .cloned()
-                    .unwrap_or_else(|| Identity::new(name))
-            })
-            .collect(),
-    )?;
-    let mtus = MtuSet::new(
-        muscles
-            .iter()
-            .map(|m| {
-                known_mtus
-                    .find(m)
-                    .cloned()
-                    .unwrap_or_else(|| Identity::new(m))
-            })
-            .collect(),
-    )?;
-    let dof_of = |c: usize| {
-        columns
-            .iter()
-            .position(|&x| x == c)
-            .expect("spanned coordinates are DOFs")
-    };
-    let spans: Vec<Vec<usize>> = model_spans
-        .iter()
-        .map(|s| s.iter().map(|&c| dof_of(c)).collect())
-        .collect();
-
+    let grid = OsimGrid::new(&model, muscles)?;
+    let dofs = grid.dofs();
     let ranges = pairs(&args.ranges, "--range")?;
     let intervals = pairs(&args.dof_intervals, "--dof-intervals")?;
     for (name, _) in ranges.iter().chain(&intervals) {
         dofs.require(name)
             .with_context(|| format!("{name} is not a coordinate the muscles span"))?;
     }
-    let mut axes = Vec::with_capacity(columns.len());
-    for (d, &c) in columns.iter().enumerate() {
+    let mut axes = Vec::with_capacity(grid.columns().len());
+    for (d, &c) in grid.columns().iter().enumerate() {
         let coordinate = &model.coordinates()[c];
         let matches = |name: &str| dofs.index_of(name) == Some(d);
         let [mut lo, mut hi] = coordinate.range;
@@ -411,33 +356,13 @@ fn fit_model(model_path: &Path, args: &FitArgs) -> Result<()> {
         };
         axes.push(Axis::new(lo, hi, n).with_context(|| format!("grid of {}", coordinate.name))?);
     }
-    let default = model.default_coordinates();
-    let reference: Vec<f64> = columns.iter().map(|&c| default[c]).collect();
-    let spec = GridSpec::new(dofs, axes, reference.clone())?;
-
-    // OpenSim keeps a conditional point while its coordinate is within its range ± 1e-5.
-    let mut breaks: Vec<Vec<(usize, f64)>> = Vec::with_capacity(muscles.len());
-    for m in &muscles {
-        let mut own = Vec::new();
-        for p in &model.muscle(m)?.path_points {
-            if let PathPointKind::Conditional { coordinate, range } = &p.kind
-                && let Some(c) = model.coordinate_index(coordinate).filter(|c| spanned[*c])
-            {
-                own.push((dof_of(c), range[0] - 1e-5));
-                own.push((dof_of(c), range[1] + 1e-5));
-            }
-        }
-        breaks.push(own);
-    }
-    let none: [&str; 0] = [];
-    let template = model.evaluator(&muscles, &none)?;
-    let sampler = OsimLengthSampler::new(&template, default, columns.clone());
-    if args.unsplit {
-        breaks.iter_mut().for_each(Vec::clear);
-    } else if !args.no_kink_scan {
-        let kinks = detect_kinks(&spec, &spans, &sampler, &KinkOptions::default())?;
-        breaks = merge_breaks(&breaks, &kinks, 1e-3);
-    }
+    let splits = if args.unsplit {
+        SplineSplits::Unsplit
+    } else if args.no_kink_scan {
+        SplineSplits::ConditionalPoints
+    } else {
+        SplineSplits::ConditionalPointsAndKinks
+    };
     let mut refine = [1; 4];
     if args.refine.len() != 4 {
         bail!(
@@ -460,50 +385,21 @@ fn fit_model(model_path: &Path, args: &FitArgs) -> Result<()> {
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
     );
     bar.set_message("sampling the model");
-    let mut kinematics = fit_grid(
-        &spec,
-        mtus,
-        &spans,
-        &breaks,
-        &sampler,
+    let kinematics = grid.fit(
+        axes,
+        splits,
         &options,
+        |fit| format!("{fit} (from {})", model_path.display()),
         &|done, total| {
             bar.set_length(total as u64);
             bar.set_position(done as u64);
         },
     )?;
     bar.finish_and_clear();
-    let source = format!("{} (from {})", kinematics.source(), model_path.display());
     // The defaults of the DOFs: eval holds a DOF missing from a motion there.
-    kinematics = MtuKinematics::new(
-        kinematics.dofs().clone(),
-        kinematics.mtus().clone(),
-        (0..kinematics.mtus().len())
-            .map(|m| kinematics.spline(m).clone())
-            .collect(),
-        source,
-    )?
-    .with_defaults(reference)?;
-    for m in 0..kinematics.mtus().len() {
-        let s = kinematics.spline(m);
-        let mut listing = Vec::new();
-        for (i, &d) in s.dofs.iter().enumerate() {
-            for b in s.spline.breaks(i) {
-                listing.push(format!(
-                    "{} {:.2}°",
-                    kinematics.dofs()[d].name,
-                    b.to_degrees()
-                ));
-            }
-        }
-        if !listing.is_empty() {
-            writeln!(
-                err,
-                "note: {} split at {}",
-                kinematics.mtus()[m].name,
-                listing.join(", ")
-            )?;
-        }
+    let kinematics = kinematics.with_defaults(grid.reference())?;
+    for note in split_notes(&kinematics) {
+        writeln!(err, "note: {note}")?;
     }
     save(&kinematics, &args.output)
 }
