@@ -12,7 +12,6 @@ use impulso_hill::{
     CEINMS_PASSIVE_FORCE_LENGTH, CEINMS_TENDON_FORCE_STRAIN, CurveSet, MILLARD_MIN_DAMPING,
     Millard2012Parameters, PointSet, SplineCurves, Thelen2003Parameters,
 };
-use impulso_osim::{Millard2012Properties, Thelen2003Properties};
 
 use crate::{ModelError, Result};
 
@@ -130,16 +129,60 @@ impl<P: Copy + PartialEq> PerMtu<P> {
 ///
 /// In a subject file: the four point sets as before (`{"active_force_length": …}`), or
 /// `{"thelen2003": {"default": {…}, "mtus": {…}}}` / `{"millard2012": {…}}` with OpenSim's
-/// property names (`impulso_osim::Thelen2003Properties`, `Millard2012Properties`).
+/// property names (`impulso_hill::Thelen2003Parameters`, [`MillardMuscle`]).
 #[derive(Debug, Clone, PartialEq)]
 pub enum SubjectCurves {
     /// Point sets every MTU shares, interpolated as CEINMS interpolates them.
     Points(Curves),
     /// OpenSim 4.6's `Thelen2003Muscle` curves from each MTU's properties.
-    Thelen2003(PerMtu<Thelen2003Properties>),
+    Thelen2003(PerMtu<Thelen2003Parameters>),
     /// OpenSim 4.6's `Millard2012EquilibriumMuscle` curves from each MTU's properties (the
     /// damped model's adjustments when its `fiber_damping` ≥ 0.001).
-    Millard2012(PerMtu<Millard2012Properties>),
+    Millard2012(PerMtu<MillardMuscle>),
+}
+
+/// The curves of one `Millard2012EquilibriumMuscle`: `impulso-hill`'s parameters, and the
+/// muscle's `fiber_damping`, which selects OpenSim's damped (≥ [`MILLARD_MIN_DAMPING`]) or
+/// undamped curve adjustments. Written as one object: `fiber_damping`, then the parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MillardMuscle {
+    /// OpenSim's `fiber_damping` (default 0.1).
+    pub fiber_damping: f64,
+    /// The four curves' properties.
+    #[serde(flatten)]
+    pub curves: Millard2012Parameters,
+}
+
+impl MillardMuscle {
+    /// OpenSim 4.6's defaults.
+    pub const OPENSIM_DEFAULT: MillardMuscle = MillardMuscle {
+        fiber_damping: 0.1,
+        curves: Millard2012Parameters::OPENSIM_DEFAULT,
+    };
+
+    /// Whether OpenSim's damped model applies (`fiber_damping` ≥ [`MILLARD_MIN_DAMPING`]).
+    pub fn damped(&self) -> bool {
+        self.fiber_damping >= MILLARD_MIN_DAMPING
+    }
+}
+
+impl<'de> Deserialize<'de> for MillardMuscle {
+    /// `fiber_damping`, then the rest as [`Millard2012Parameters`] (whose unknown fields are
+    /// errors: serde's `flatten` would let them pass).
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        use serde::de::Error as _;
+        let mut fields = serde_json::Map::<String, serde_json::Value>::deserialize(d)?;
+        let fiber_damping = fields
+            .remove("fiber_damping")
+            .ok_or_else(|| D::Error::missing_field("fiber_damping"))
+            .and_then(|v| f64::deserialize(v).map_err(D::Error::custom))?;
+        let curves = Millard2012Parameters::deserialize(serde_json::Value::Object(fields))
+            .map_err(D::Error::custom)?;
+        Ok(MillardMuscle {
+            fiber_damping,
+            curves,
+        })
+    }
 }
 
 impl Default for SubjectCurves {
@@ -159,8 +202,8 @@ impl From<Curves> for SubjectCurves {
 #[derive(Serialize, Deserialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 enum Tagged {
-    Thelen2003(PerMtu<Thelen2003Properties>),
-    Millard2012(PerMtu<Millard2012Properties>),
+    Thelen2003(PerMtu<Thelen2003Parameters>),
+    Millard2012(PerMtu<MillardMuscle>),
 }
 
 impl Serialize for SubjectCurves {
@@ -195,152 +238,6 @@ impl<'de> Deserialize<'de> for SubjectCurves {
     }
 }
 
-/// Which curves a subject built from an `.osim` gets ([`crate::subject_from_osim`]).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum CurveChoice {
-    /// The muscle class's own curves (the natural default: the model's author chose them):
-    /// Thelen2003 for `Thelen2003Muscle`, Millard2012 for `Millard2012EquilibriumMuscle`,
-    /// from each muscle's properties. A muscle of another class, or MTUs of two classes, is
-    /// an error naming the MTU and class.
-    #[default]
-    Model,
-    /// CEINMS's default point sets (the paper's and CEINMS's curves), for every MTU.
-    Ceinms,
-    /// OpenSim's Thelen2003 curves: each `Thelen2003Muscle`'s properties, OpenSim's defaults
-    /// for muscles of other classes.
-    Thelen2003,
-    /// OpenSim's Millard2012 curves: each `Millard2012EquilibriumMuscle`'s properties,
-    /// OpenSim's defaults for muscles of other classes.
-    Millard2012,
-}
-
-/// The curves of the subject MTUs `names` of `model` by `choice`.
-pub fn curves_from_osim(
-    model: &impulso_osim::Model,
-    names: &[&str],
-    choice: CurveChoice,
-) -> Result<SubjectCurves> {
-    use impulso_osim::MuscleCurves;
-    let empty = || {
-        ModelError::invalid(
-            format!("model '{}'", model.name()),
-            "no muscle to take curves from",
-        )
-    };
-    let muscles = names
-        .iter()
-        .map(|n| Ok((n.to_string(), model.muscle(n)?)))
-        .collect::<Result<Vec<_>>>()?;
-    let thelen = |m: &impulso_osim::Muscle| match m.curves {
-        Some(MuscleCurves::Thelen2003(p)) => p,
-        _ => Thelen2003Properties::OPENSIM_DEFAULT,
-    };
-    let millard = |m: &impulso_osim::Muscle| match m.curves {
-        Some(MuscleCurves::Millard2012(p)) => p,
-        _ => Millard2012Properties::OPENSIM_DEFAULT,
-    };
-    let thelen_list = || -> Vec<(String, Thelen2003Properties)> {
-        muscles
-            .iter()
-            .map(|(n, m)| (n.clone(), thelen(m)))
-            .collect()
-    };
-    let millard_list = || -> Vec<(String, Millard2012Properties)> {
-        muscles
-            .iter()
-            .map(|(n, m)| (n.clone(), millard(m)))
-            .collect()
-    };
-    match choice {
-        CurveChoice::Ceinms => Ok(SubjectCurves::default()),
-        CurveChoice::Thelen2003 => Ok(SubjectCurves::Thelen2003(
-            PerMtu::from_list(&thelen_list()).ok_or_else(empty)?,
-        )),
-        CurveChoice::Millard2012 => Ok(SubjectCurves::Millard2012(
-            PerMtu::from_list(&millard_list()).ok_or_else(empty)?,
-        )),
-        CurveChoice::Model => {
-            let (first_name, first) = muscles.first().ok_or_else(empty)?;
-            for (name, m) in &muscles {
-                if m.curves.is_none() {
-                    return Err(ModelError::invalid(
-                        format!("MTU '{name}'"),
-                        format!(
-                            "its class {} has no curve set in Impulso (Thelen2003Muscle and                              Millard2012EquilibriumMuscle have): choose the curves with                              --curves ceinms|thelen2003|millard2012",
-                            m.class
-                        ),
-                    ));
-                }
-                if m.class != first.class {
-                    return Err(ModelError::invalid(
-                        format!("MTU '{name}'"),
-                        format!(
-                            "its class {} differs from {first_name}'s {}: a subject has one                              curve set; choose it with --curves ceinms|thelen2003|millard2012",
-                            m.class, first.class
-                        ),
-                    ));
-                }
-            }
-            Ok(match first.curves {
-                Some(MuscleCurves::Thelen2003(_)) => {
-                    SubjectCurves::Thelen2003(PerMtu::from_list(&thelen_list()).ok_or_else(empty)?)
-                }
-                _ => SubjectCurves::Millard2012(
-                    PerMtu::from_list(&millard_list()).ok_or_else(empty)?,
-                ),
-            })
-        }
-    }
-}
-
-/// `impulso-hill`'s Thelen2003 constants from OpenSim's properties.
-pub fn thelen2003_parameters(p: &Thelen2003Properties) -> Thelen2003Parameters {
-    Thelen2003Parameters {
-        fmax_tendon_strain: p.FmaxTendonStrain,
-        fmax_muscle_strain: p.FmaxMuscleStrain,
-        kshape_active: p.KshapeActive,
-        kshape_passive: p.KshapePassive,
-        af: p.Af,
-        flen: p.Flen,
-        fv_linear_extrap_threshold: p.fv_linear_extrap_threshold,
-    }
-}
-
-/// `impulso-hill`'s Millard2012 parameters from OpenSim's properties, and whether the muscle
-/// is damped (OpenSim's damped model: `fiber_damping` ≥ 0.001).
-pub fn millard2012_parameters(p: &Millard2012Properties) -> (Millard2012Parameters, bool) {
-    let shape = |s: Option<impulso_osim::CurveShape>| {
-        s.map(|s| impulso_hill::CurveShape {
-            low: s.low,
-            stiffness_at_one_norm_force: s.stiffness_at_one_norm_force,
-            curviness: s.curviness,
-        })
-    };
-    (
-        Millard2012Parameters {
-            min_norm_active_fiber_length: p.min_norm_active_fiber_length,
-            transition_norm_fiber_length: p.transition_norm_fiber_length,
-            max_norm_active_fiber_length: p.max_norm_active_fiber_length,
-            shallow_ascending_slope: p.shallow_ascending_slope,
-            minimum_value: p.minimum_value,
-            concentric_slope_at_vmax: p.concentric_slope_at_vmax,
-            concentric_slope_near_vmax: p.concentric_slope_near_vmax,
-            isometric_slope: p.isometric_slope,
-            eccentric_slope_at_vmax: p.eccentric_slope_at_vmax,
-            eccentric_slope_near_vmax: p.eccentric_slope_near_vmax,
-            max_eccentric_velocity_force_multiplier: p.max_eccentric_velocity_force_multiplier,
-            concentric_curviness: p.concentric_curviness,
-            eccentric_curviness: p.eccentric_curviness,
-            passive_strain_at_zero_force: p.passive_strain_at_zero_force,
-            passive_strain_at_one_norm_force: p.passive_strain_at_one_norm_force,
-            passive_shape: shape(p.passive_shape),
-            tendon_strain_at_one_norm_force: p.tendon_strain_at_one_norm_force,
-            tendon_shape: shape(p.tendon_shape),
-        },
-        p.fiber_damping >= MILLARD_MIN_DAMPING,
-    )
-}
-
 impl SubjectCurves {
     /// Checks the curves: the point sets' ordinates ([`Curves::check_plausible`]) and that
     /// they build; OpenSim's properties of every MTU in `mtus` build (errors name the MTU).
@@ -367,15 +264,13 @@ impl SubjectCurves {
             }
             SubjectCurves::Thelen2003(p) => mtus
                 .into_iter()
-                .map(|m| {
-                    CurveSet::thelen2003(thelen2003_parameters(&p.of(m))).map_err(|e| named(m, e))
-                })
+                .map(|m| CurveSet::thelen2003(p.of(m)).map_err(|e| named(m, e)))
                 .collect(),
             SubjectCurves::Millard2012(p) => mtus
                 .into_iter()
                 .map(|m| {
-                    let (params, damped) = millard2012_parameters(&p.of(m));
-                    CurveSet::millard2012(params, damped).map_err(|e| named(m, e))
+                    let muscle = p.of(m);
+                    CurveSet::millard2012(muscle.curves, muscle.damped()).map_err(|e| named(m, e))
                 })
                 .collect(),
         }
@@ -399,23 +294,31 @@ mod tests {
 
     #[test]
     fn opensim_curve_sets_round_trip_and_name_the_mtu() {
-        let mut other = Millard2012Properties::OPENSIM_DEFAULT;
-        other.tendon_strain_at_one_norm_force = 0.06;
+        let mut other = MillardMuscle::OPENSIM_DEFAULT;
+        other.curves.tendon_strain_at_one_norm_force = 0.06;
         let list = vec![
-            ("a".to_string(), Millard2012Properties::OPENSIM_DEFAULT),
+            ("a".to_string(), MillardMuscle::OPENSIM_DEFAULT),
             ("b".to_string(), other),
-            ("c".to_string(), Millard2012Properties::OPENSIM_DEFAULT),
+            ("c".to_string(), MillardMuscle::OPENSIM_DEFAULT),
         ];
         let curves = SubjectCurves::Millard2012(PerMtu::from_list(&list).unwrap());
         let text = serde_json::to_string(&curves).unwrap();
         assert!(text.starts_with(r#"{"millard2012":{"default":"#), "{text}");
         let back: SubjectCurves = serde_json::from_str(&text).unwrap();
         assert_eq!(back, curves);
+        // A misspelt property is an error, as is a missing damping.
+        for (edit, needle) in [
+            (text.replacen("\"minimum_value\"", "\"minimum_valeu\"", 1), "minimum_valeu"),
+            (text.replacen("\"fiber_damping\"", "\"fibre_damping\"", 1), "fiber_damping"),
+        ] {
+            let e = serde_json::from_str::<SubjectCurves>(&edit).unwrap_err();
+            assert!(e.to_string().contains(needle), "{e}");
+        }
         let SubjectCurves::Millard2012(p) = &back else {
             panic!()
         };
         assert_eq!(p.mtus.len(), 1);
-        assert_eq!(p.of("b").tendon_strain_at_one_norm_force, 0.06);
+        assert_eq!(p.of("b").curves.tendon_strain_at_one_norm_force, 0.06);
         assert!(curves.validate(["a", "b", "c"]).is_ok());
         // The old format (point sets) still reads.
         let old = serde_json::to_string(&Curves::default()).unwrap();
@@ -425,9 +328,9 @@ mod tests {
         );
         // A bad property is named with its MTU.
         let mut bad = other;
-        bad.max_eccentric_velocity_force_multiplier = 0.5;
+        bad.curves.max_eccentric_velocity_force_multiplier = 0.5;
         let list = vec![
-            ("a".to_string(), Millard2012Properties::OPENSIM_DEFAULT),
+            ("a".to_string(), MillardMuscle::OPENSIM_DEFAULT),
             ("b".to_string(), bad),
         ];
         let curves = SubjectCurves::Millard2012(PerMtu::from_list(&list).unwrap());
@@ -437,7 +340,7 @@ mod tests {
             "{e}"
         );
         let thelen = SubjectCurves::Thelen2003(PerMtu {
-            default: Thelen2003Properties::OPENSIM_DEFAULT,
+            default: Thelen2003Parameters::OPENSIM_DEFAULT,
             mtus: BTreeMap::new(),
         });
         let text = serde_json::to_string(&thelen).unwrap();

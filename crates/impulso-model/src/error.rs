@@ -68,7 +68,8 @@ pub enum ModelError {
     #[error(transparent)]
     Primitives(#[from] impulso_primitives::PrimitivesError),
 
-    /// From `impulso-osim` (the `.osim` model and its paths).
+    /// From `impulso-osim` (the `.osim` model and its paths; the `osim` feature).
+    #[cfg(feature = "osim")]
     #[error(transparent)]
     Osim(#[from] impulso_osim::OsimError),
 }

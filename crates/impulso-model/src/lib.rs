@@ -33,10 +33,12 @@
 //! fit, naming the MTU, the DOF and the field. [`Subject::new`] and [`SubjectMtu::new`] fill
 //! the defaults for a subject built in code (CEINMS subject files, tests).
 //!
-//! [`subject_from_osim`] builds one from an OpenSim model (`impulso-osim`): parameters from the
+//! With the `osim` feature (off by default: without it this crate compiles no XML parser),
+//! `subject_from_osim` builds one from an OpenSim model (`impulso-osim`): parameters from the
 //! muscles, DOFs from their paths, kinematics fitted on a grid from the exact path lengths
-//! (split at conditional path points and kinks). [`OsimSubjectOptions::default`] gives the
-//! paper's 34-MTU, 6-DOF gait2392 subject.
+//! (split at conditional path points and kinks; `OsimGrid::fit`, which `impulso kinematics fit
+//! --model` uses too). `OsimSubjectOptions::default` gives the paper's 34-MTU, 6-DOF gait2392
+//! subject, and `curves_from_osim` turns the muscles' curve properties into `impulso-hill`'s.
 //!
 //! ## Geometry, drives, prepared trials
 //! * [`TrialGeometry`]: `l_mt` per MTU and `r` per (MTU, DOF) pair at every frame — from the
@@ -152,16 +154,16 @@ mod groups;
 mod hybrid;
 mod json;
 mod model;
+#[cfg(feature = "osim")]
 mod osim;
+#[cfg(feature = "osim")]
+mod osim_curves;
 mod output;
 mod prepared;
 mod subject;
 mod validation;
 
-pub use curves::{
-    CurveChoice, CurvePoints, Curves, PerMtu, SubjectCurves, curves_from_osim,
-    millard2012_parameters, thelen2003_parameters,
-};
+pub use curves::{CurvePoints, Curves, MillardMuscle, PerMtu, SubjectCurves};
 pub use drive::{
     EmgDrive, EmgMapping, ExcitationDrive, MtuChannels, OutsideStance, ResolvedEmgMapping,
     WeightedChannel, XpStanceDrive,
@@ -177,10 +179,13 @@ pub use hybrid::{
     HybridRun, HybridWeights, hybrid_objective,
 };
 pub use model::{Model, ModelOptions};
+#[cfg(feature = "osim")]
 pub use osim::{
     FitMuscle, GAIT_BOX_DEGREES, GridAxis, Notes, OsimGrid, OsimLengthSampler, OsimSubjectOptions,
     SplineSplits, fit_muscles, gait_box, split_notes, subject_from_osim,
 };
+#[cfg(feature = "osim")]
+pub use osim_curves::{CurveChoice, curves_from_osim, millard_muscle, thelen2003_parameters};
 pub use output::{FrameOutput, MtuTrace, Quantity, TrialOutput};
 pub use prepared::PreparedTrial;
 pub use subject::{SUBJECT_FORMAT, SUBJECT_VERSION, Subject, SubjectMtu};

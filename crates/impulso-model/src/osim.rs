@@ -11,8 +11,8 @@ use impulso_kinematics::{
 };
 use impulso_osim::{Model as OsimModel, MtuEvaluator, PathPointKind};
 
-use crate::curves::{CurveChoice, curves_from_osim};
 use crate::groups::{StrengthGroup, default_strength_groups};
+use crate::osim_curves::{CurveChoice, curves_from_osim};
 use crate::subject::{Subject, SubjectMtu};
 use crate::{ModelError, Result};
 use impulso_activation::ActivationParameters;

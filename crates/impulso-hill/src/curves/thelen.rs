@@ -4,20 +4,32 @@
 
 use crate::{HillError, Result};
 
-/// The constants of OpenSim's `Thelen2003Muscle` (property names in the doc of each field).
+/// The constants of OpenSim's `Thelen2003Muscle` (property names in the doc of each field;
+/// with the `serde` feature they read and write under those names).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct Thelen2003Parameters {
     /// `FmaxTendonStrain`: tendon strain at maximum isometric force (> 0).
+    #[cfg_attr(feature = "serde", serde(rename = "FmaxTendonStrain"))]
     pub fmax_tendon_strain: f64,
     /// `FmaxMuscleStrain`: passive fibre strain at maximum isometric force (> 0).
+    #[cfg_attr(feature = "serde", serde(rename = "FmaxMuscleStrain"))]
     pub fmax_muscle_strain: f64,
     /// `KshapeActive`: width of the Gaussian active force–length curve (> 0).
+    #[cfg_attr(feature = "serde", serde(rename = "KshapeActive"))]
     pub kshape_active: f64,
     /// `KshapePassive`: exponential shape of the passive curve (> 0).
+    #[cfg_attr(feature = "serde", serde(rename = "KshapePassive"))]
     pub kshape_passive: f64,
     /// `Af`: force–velocity shape factor (> 0).
+    #[cfg_attr(feature = "serde", serde(rename = "Af"))]
     pub af: f64,
     /// `Flen`: maximum normalised lengthening force (> 1).
+    #[cfg_attr(feature = "serde", serde(rename = "Flen"))]
     pub flen: f64,
     /// `fv_linear_extrap_threshold`: fraction of `Flen` above which force–velocity is
     /// extrapolated linearly (> 1/`Flen`).

@@ -244,8 +244,9 @@ fn the_scaled_subjects_model_curves_are_opensims_millard2012() {
             )
             .with_max_contraction_velocity(p.max_contraction_velocity())
             .with_optimal_length_change(0.0);
-            let mut options =
-                MtuOptions::opensim_millard2012(per_mtu.of(name).min_norm_active_fiber_length);
+            let mut options = MtuOptions::opensim_millard2012(
+                per_mtu.of(name).curves.min_norm_active_fiber_length,
+            );
             if m.ignore_tendon_compliance {
                 options.tendon = TendonModel::Rigid;
             }

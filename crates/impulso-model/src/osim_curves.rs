@@ -1,0 +1,155 @@
+//! The `.osim` side of a subject's curves (the `osim` feature): each muscle's
+//! `Thelen2003Muscle` or `Millard2012EquilibriumMuscle` properties, as `impulso-osim` reads
+//! them, into `impulso-hill`'s curve parameters.
+
+use impulso_hill::{Millard2012Parameters, Thelen2003Parameters};
+use impulso_osim::{Millard2012Properties, Thelen2003Properties};
+
+use crate::curves::{MillardMuscle, PerMtu, SubjectCurves};
+use crate::{ModelError, Result};
+
+/// Which curves a subject built from an `.osim` gets ([`crate::subject_from_osim`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CurveChoice {
+    /// The muscle class's own curves (the natural default: the model's author chose them):
+    /// Thelen2003 for `Thelen2003Muscle`, Millard2012 for `Millard2012EquilibriumMuscle`,
+    /// from each muscle's properties. A muscle of another class, or MTUs of two classes, is
+    /// an error naming the MTU and class.
+    #[default]
+    Model,
+    /// CEINMS's default point sets (the paper's and CEINMS's curves), for every MTU.
+    Ceinms,
+    /// OpenSim's Thelen2003 curves: each `Thelen2003Muscle`'s properties, OpenSim's defaults
+    /// for muscles of other classes.
+    Thelen2003,
+    /// OpenSim's Millard2012 curves: each `Millard2012EquilibriumMuscle`'s properties,
+    /// OpenSim's defaults for muscles of other classes.
+    Millard2012,
+}
+
+/// The curves of the subject MTUs `names` of `model` by `choice`.
+pub fn curves_from_osim(
+    model: &impulso_osim::Model,
+    names: &[&str],
+    choice: CurveChoice,
+) -> Result<SubjectCurves> {
+    use impulso_osim::MuscleCurves;
+    let empty = || {
+        ModelError::invalid(
+            format!("model '{}'", model.name()),
+            "no muscle to take curves from",
+        )
+    };
+    let muscles = names
+        .iter()
+        .map(|n| Ok((n.to_string(), model.muscle(n)?)))
+        .collect::<Result<Vec<_>>>()?;
+    let thelen = |m: &impulso_osim::Muscle| match m.curves {
+        Some(MuscleCurves::Thelen2003(p)) => p,
+        _ => Thelen2003Properties::OPENSIM_DEFAULT,
+    };
+    let millard = |m: &impulso_osim::Muscle| match m.curves {
+        Some(MuscleCurves::Millard2012(p)) => p,
+        _ => Millard2012Properties::OPENSIM_DEFAULT,
+    };
+    let thelen_list = || -> Vec<(String, Thelen2003Parameters)> {
+        muscles
+            .iter()
+            .map(|(n, m)| (n.clone(), thelen2003_parameters(&thelen(m))))
+            .collect()
+    };
+    let millard_list = || -> Vec<(String, MillardMuscle)> {
+        muscles
+            .iter()
+            .map(|(n, m)| (n.clone(), millard_muscle(&millard(m))))
+            .collect()
+    };
+    match choice {
+        CurveChoice::Ceinms => Ok(SubjectCurves::default()),
+        CurveChoice::Thelen2003 => Ok(SubjectCurves::Thelen2003(
+            PerMtu::from_list(&thelen_list()).ok_or_else(empty)?,
+        )),
+        CurveChoice::Millard2012 => Ok(SubjectCurves::Millard2012(
+            PerMtu::from_list(&millard_list()).ok_or_else(empty)?,
+        )),
+        CurveChoice::Model => {
+            let (first_name, first) = muscles.first().ok_or_else(empty)?;
+            for (name, m) in &muscles {
+                if m.curves.is_none() {
+                    return Err(ModelError::invalid(
+                        format!("MTU '{name}'"),
+                        format!(
+                            "its class {} has no curve set in Impulso (Thelen2003Muscle and                              Millard2012EquilibriumMuscle have): choose the curves with                              --curves ceinms|thelen2003|millard2012",
+                            m.class
+                        ),
+                    ));
+                }
+                if m.class != first.class {
+                    return Err(ModelError::invalid(
+                        format!("MTU '{name}'"),
+                        format!(
+                            "its class {} differs from {first_name}'s {}: a subject has one                              curve set; choose it with --curves ceinms|thelen2003|millard2012",
+                            m.class, first.class
+                        ),
+                    ));
+                }
+            }
+            Ok(match first.curves {
+                Some(MuscleCurves::Thelen2003(_)) => {
+                    SubjectCurves::Thelen2003(PerMtu::from_list(&thelen_list()).ok_or_else(empty)?)
+                }
+                _ => SubjectCurves::Millard2012(
+                    PerMtu::from_list(&millard_list()).ok_or_else(empty)?,
+                ),
+            })
+        }
+    }
+}
+
+/// `impulso-hill`'s Thelen2003 constants from OpenSim's properties.
+pub fn thelen2003_parameters(p: &Thelen2003Properties) -> Thelen2003Parameters {
+    Thelen2003Parameters {
+        fmax_tendon_strain: p.FmaxTendonStrain,
+        fmax_muscle_strain: p.FmaxMuscleStrain,
+        kshape_active: p.KshapeActive,
+        kshape_passive: p.KshapePassive,
+        af: p.Af,
+        flen: p.Flen,
+        fv_linear_extrap_threshold: p.fv_linear_extrap_threshold,
+    }
+}
+
+/// A Millard muscle's curves (`impulso-hill`'s parameters and its `fiber_damping`) from
+/// OpenSim's properties.
+pub fn millard_muscle(p: &Millard2012Properties) -> MillardMuscle {
+    let shape = |s: Option<impulso_osim::CurveShape>| {
+        s.map(|s| impulso_hill::CurveShape {
+            low: s.low,
+            stiffness_at_one_norm_force: s.stiffness_at_one_norm_force,
+            curviness: s.curviness,
+        })
+    };
+    MillardMuscle {
+        fiber_damping: p.fiber_damping,
+        curves: Millard2012Parameters {
+            min_norm_active_fiber_length: p.min_norm_active_fiber_length,
+            transition_norm_fiber_length: p.transition_norm_fiber_length,
+            max_norm_active_fiber_length: p.max_norm_active_fiber_length,
+            shallow_ascending_slope: p.shallow_ascending_slope,
+            minimum_value: p.minimum_value,
+            concentric_slope_at_vmax: p.concentric_slope_at_vmax,
+            concentric_slope_near_vmax: p.concentric_slope_near_vmax,
+            isometric_slope: p.isometric_slope,
+            eccentric_slope_at_vmax: p.eccentric_slope_at_vmax,
+            eccentric_slope_near_vmax: p.eccentric_slope_near_vmax,
+            max_eccentric_velocity_force_multiplier: p.max_eccentric_velocity_force_multiplier,
+            concentric_curviness: p.concentric_curviness,
+            eccentric_curviness: p.eccentric_curviness,
+            passive_strain_at_zero_force: p.passive_strain_at_zero_force,
+            passive_strain_at_one_norm_force: p.passive_strain_at_one_norm_force,
+            passive_shape: shape(p.passive_shape),
+            tendon_strain_at_one_norm_force: p.tendon_strain_at_one_norm_force,
+            tendon_shape: shape(p.tendon_shape),
+        },
+    }
+}
