@@ -13,6 +13,7 @@ use impulso_hill::{
     Millard2012Parameters, PointSet, SplineCurves, Thelen2003Parameters,
 };
 
+use crate::error::MtuPart;
 use crate::{ModelError, Result};
 
 /// One curve's points: abscissae (strictly increasing) and ordinates, the same number.
@@ -252,10 +253,7 @@ impl SubjectCurves {
     /// name the MTU and the curve property.
     pub fn curve_sets<'a>(&self, mtus: impl IntoIterator<Item = &'a str>) -> Result<Vec<CurveSet>> {
         let named = |mtu: &str, e: impulso_hill::HillError| {
-            ModelError::invalid(
-                format!("MTU '{mtu}', subject field 'curves'"),
-                e.to_string(),
-            )
+            ModelError::mtu(mtu, MtuPart::Curves, e.to_string())
         };
         match self {
             SubjectCurves::Points(c) => {
@@ -308,8 +306,14 @@ mod tests {
         assert_eq!(back, curves);
         // A misspelt property is an error, as is a missing damping.
         for (edit, needle) in [
-            (text.replacen("\"minimum_value\"", "\"minimum_valeu\"", 1), "minimum_valeu"),
-            (text.replacen("\"fiber_damping\"", "\"fibre_damping\"", 1), "fiber_damping"),
+            (
+                text.replacen("\"minimum_value\"", "\"minimum_valeu\"", 1),
+                "minimum_valeu",
+            ),
+            (
+                text.replacen("\"fiber_damping\"", "\"fibre_damping\"", 1),
+                "fiber_damping",
+            ),
         ] {
             let e = serde_json::from_str::<SubjectCurves>(&edit).unwrap_err();
             assert!(e.to_string().contains(needle), "{e}");

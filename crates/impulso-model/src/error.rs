@@ -9,10 +9,70 @@ pub type Result<T, E = ModelError> = std::result::Result<T, E>;
 /// What can go wrong building a subject, preparing a trial or running the model.
 #[derive(Debug, Error)]
 pub enum ModelError {
-    /// A subject field with an invalid value (MTU parameters, DOF lists, groups, …).
+    /// A top-level field of a subject file that this build does not read (`format`,
+    /// `version`) or that does not parse (`kinematics`).
+    #[error("subject file, field '{field}': {reason}")]
+    SubjectFile {
+        /// The field.
+        field: &'static str,
+        /// What is wrong and what is expected.
+        reason: String,
+    },
+
+    /// A top-level subject field with an invalid value (`dofs`, `mtus`,
+    /// `electromechanical_delay`).
+    #[error("subject field '{field}': {reason}")]
+    SubjectField {
+        /// The field.
+        field: &'static str,
+        /// What is wrong and what is expected.
+        reason: String,
+    },
+
+    /// One MTU of a subject (or of the `.osim` it is built from).
+    #[error("{}: {reason}", mtu_place(mtu, part))]
+    Mtu {
+        /// The MTU's name (empty when the name itself is missing).
+        mtu: String,
+        /// What of the MTU.
+        part: MtuPart,
+        /// What is wrong and what is expected.
+        reason: String,
+    },
+
+    /// A DOF of a subject, or the kinematics grid of one.
+    #[error("{}DOF '{dof}': {reason}", if *.grid { "kinematics grid of " } else { "" })]
+    Dof {
+        /// The DOF (OpenSim coordinate name).
+        dof: String,
+        /// Whether the kinematics grid of the DOF is at fault (its range or intervals).
+        grid: bool,
+        /// What is wrong and what is expected.
+        reason: String,
+    },
+
+    /// A strength group of a subject.
+    #[error("strength group '{group}': {reason}")]
+    StrengthGroup {
+        /// The group's name.
+        group: String,
+        /// What is wrong and what is expected.
+        reason: String,
+    },
+
+    /// An OpenSim model a subject cannot be built from (as a whole).
+    #[error("model '{model}': {reason}")]
+    OsimModel {
+        /// The model's name.
+        model: String,
+        /// What is wrong.
+        reason: String,
+    },
+
+    /// Another invalid value (EMG mappings, hybrid settings); `context` says where.
     #[error("{context}: {reason}")]
     Invalid {
-        /// Where: `MTU 'soleus_r', field 'dofs'`, `strength group 'biarticular calf'`, …
+        /// Where: `EMG mapping`, `hybrid weight alpha`, …
         context: String,
         /// What is wrong and what is expected.
         reason: String,
@@ -74,7 +134,61 @@ pub enum ModelError {
     Osim(#[from] impulso_osim::OsimError),
 }
 
+/// The part of an MTU a [`ModelError::Mtu`] is about.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MtuPart {
+    /// The MTU as a whole (its muscle class, its place in a list).
+    Whole,
+    /// One field of the MTU in the subject file (`name`, `dofs`).
+    Field(&'static str),
+    /// Its kinematics (its spline, the DOFs the spline depends on).
+    Kinematics,
+    /// Its force curves (the subject's `curves` field).
+    Curves,
+    /// The `.osim` muscle it is built from.
+    Muscle,
+}
+
+/// `MTU 'soleus_r', field 'dofs'`, `MTU 'soleus_r', kinematics`, `muscle 'soleus_r'`, …
+fn mtu_place(mtu: &str, part: &MtuPart) -> String {
+    if mtu.is_empty() {
+        return "an MTU".into();
+    }
+    match part {
+        MtuPart::Whole => format!("MTU '{mtu}'"),
+        MtuPart::Field(field) => format!("MTU '{mtu}', field '{field}'"),
+        MtuPart::Kinematics => format!("MTU '{mtu}', kinematics"),
+        MtuPart::Curves => format!("MTU '{mtu}', subject field 'curves'"),
+        MtuPart::Muscle => format!("muscle '{mtu}'"),
+    }
+}
+
 impl ModelError {
+    /// A [`ModelError::Mtu`] error.
+    pub fn mtu(mtu: impl Into<String>, part: MtuPart, reason: impl Into<String>) -> Self {
+        ModelError::Mtu {
+            mtu: mtu.into(),
+            part,
+            reason: reason.into(),
+        }
+    }
+
+    /// A [`ModelError::SubjectField`] error.
+    pub fn subject_field(field: &'static str, reason: impl Into<String>) -> Self {
+        ModelError::SubjectField {
+            field,
+            reason: reason.into(),
+        }
+    }
+
+    /// A [`ModelError::StrengthGroup`] error.
+    pub fn strength_group(group: impl Into<String>, reason: impl Into<String>) -> Self {
+        ModelError::StrengthGroup {
+            group: group.into(),
+            reason: reason.into(),
+        }
+    }
+
     /// An [`ModelError::Invalid`] error.
     pub fn invalid(context: impl Into<String>, reason: impl Into<String>) -> Self {
         ModelError::Invalid {

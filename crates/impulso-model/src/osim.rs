@@ -11,6 +11,7 @@ use impulso_kinematics::{
 };
 use impulso_osim::{Model as OsimModel, MtuEvaluator, PathPointKind};
 
+use crate::error::MtuPart;
 use crate::groups::{StrengthGroup, default_strength_groups};
 use crate::osim_curves::{CurveChoice, curves_from_osim};
 use crate::subject::{Subject, SubjectMtu};
@@ -268,10 +269,10 @@ impl<'m> OsimGrid<'m> {
     pub fn new(model: &'m OsimModel, muscles: Vec<FitMuscle>) -> Result<Self> {
         let coordinates = model.coordinates();
         if muscles.is_empty() {
-            return Err(ModelError::invalid(
-                format!("model '{}'", model.name()),
-                "no muscle can be used",
-            ));
+            return Err(ModelError::OsimModel {
+                model: model.name().to_string(),
+                reason: "no muscle can be used".into(),
+            });
         }
         let mut spanned = vec![false; coordinates.len()];
         for m in &muscles {
@@ -433,16 +434,17 @@ pub fn subject_from_osim(
             .into_iter()
             .find(|(dependent, _)| *dependent == c)
         {
-            return Err(ModelError::invalid(
-                format!("DOF '{d}'"),
-                format!(
+            return Err(ModelError::Dof {
+                dof: d.clone(),
+                grid: false,
+                reason: format!(
                     "a CoordinateCouplerConstraint drives it from '{}': it is not a DOF of its \
                      own (its moment arms are folded into '{}'); give '{}' instead",
                     coordinates[independent].name,
                     coordinates[independent].name,
                     coordinates[independent].name
                 ),
-            ));
+            });
         }
     }
     let explicit = !options.muscles.is_empty();
@@ -458,7 +460,7 @@ pub fn subject_from_osim(
     let (muscles, left_out) = fit_muscles(model, &candidates, &dofs)?;
     for (name, why) in left_out {
         if explicit {
-            return Err(ModelError::invalid(format!("muscle '{name}'"), why));
+            return Err(ModelError::mtu(name, MtuPart::Muscle, why));
         }
         notes.push(format!("{name} left out: {why}"));
     }
@@ -498,11 +500,10 @@ pub fn subject_from_osim(
             (None, Some(gait)) => gait,
             (None, None) => (coordinate.range[0], coordinate.range[1], 12),
         };
-        axes.push(Axis::new(lower, upper, n).map_err(|e| {
-            ModelError::invalid(
-                format!("kinematics grid of DOF '{}'", coordinate.name),
-                e.to_string(),
-            )
+        axes.push(Axis::new(lower, upper, n).map_err(|e| ModelError::Dof {
+            dof: coordinate.name.clone(),
+            grid: true,
+            reason: e.to_string(),
         })?);
     }
     let splits = if options.kink_scan {

@@ -6,6 +6,7 @@ use impulso_hill::{Millard2012Parameters, Thelen2003Parameters};
 use impulso_osim::{Millard2012Properties, Thelen2003Properties};
 
 use crate::curves::{MillardMuscle, PerMtu, SubjectCurves};
+use crate::error::MtuPart;
 use crate::{ModelError, Result};
 
 /// Which curves a subject built from an `.osim` gets ([`crate::subject_from_osim`]).
@@ -34,11 +35,9 @@ pub fn curves_from_osim(
     choice: CurveChoice,
 ) -> Result<SubjectCurves> {
     use impulso_osim::MuscleCurves;
-    let empty = || {
-        ModelError::invalid(
-            format!("model '{}'", model.name()),
-            "no muscle to take curves from",
-        )
+    let empty = || ModelError::OsimModel {
+        model: model.name().to_string(),
+        reason: "no muscle to take curves from".into(),
     };
     let muscles = names
         .iter()
@@ -76,19 +75,24 @@ pub fn curves_from_osim(
             let (first_name, first) = muscles.first().ok_or_else(empty)?;
             for (name, m) in &muscles {
                 if m.curves.is_none() {
-                    return Err(ModelError::invalid(
-                        format!("MTU '{name}'"),
+                    return Err(ModelError::mtu(
+                        name,
+                        MtuPart::Whole,
                         format!(
-                            "its class {} has no curve set in Impulso (Thelen2003Muscle and                              Millard2012EquilibriumMuscle have): choose the curves with                              --curves ceinms|thelen2003|millard2012",
+                            "its class {} has no curve set in Impulso (Thelen2003Muscle and \
+                             Millard2012EquilibriumMuscle have): choose the curves with \
+                             --curves ceinms|thelen2003|millard2012",
                             m.class
                         ),
                     ));
                 }
                 if m.class != first.class {
-                    return Err(ModelError::invalid(
-                        format!("MTU '{name}'"),
+                    return Err(ModelError::mtu(
+                        name,
+                        MtuPart::Whole,
                         format!(
-                            "its class {} differs from {first_name}'s {}: a subject has one                              curve set; choose it with --curves ceinms|thelen2003|millard2012",
+                            "its class {} differs from {first_name}'s {}: a subject has one curve \
+                             set; choose it with --curves ceinms|thelen2003|millard2012",
                             m.class, first.class
                         ),
                     ));

@@ -9,6 +9,7 @@ use impulso_hill::{MtuParameters, TendonModel};
 use impulso_kinematics::MtuKinematics;
 
 use crate::curves::SubjectCurves;
+use crate::error::MtuPart;
 use crate::groups::StrengthGroup;
 use crate::json::{Node, to_readable_json};
 use crate::{ModelError, Result};
@@ -248,18 +249,18 @@ impl TryFrom<RawSubject> for Subject {
         if let Some(f) = &raw.format
             && f != SUBJECT_FORMAT
         {
-            return Err(ModelError::invalid(
-                "subject file, field 'format'",
-                format!("'{f}': expected '{SUBJECT_FORMAT}'"),
-            ));
+            return Err(ModelError::SubjectFile {
+                field: "format",
+                reason: format!("'{f}': expected '{SUBJECT_FORMAT}'"),
+            });
         }
         if let Some(v) = raw.version
             && v != SUBJECT_VERSION
         {
-            return Err(ModelError::invalid(
-                "subject file, field 'version'",
-                format!("{v}: this build reads version {SUBJECT_VERSION}"),
-            ));
+            return Err(ModelError::SubjectFile {
+                field: "version",
+                reason: format!("{v}: this build reads version {SUBJECT_VERSION}"),
+            });
         }
         let mtus = raw
             .mtus
@@ -278,8 +279,9 @@ impl TryFrom<RawSubject> for Subject {
         let kinematics = raw
             .kinematics
             .map(|k| {
-                MtuKinematics::from_json(&k.to_string()).map_err(|e| {
-                    ModelError::invalid("subject file, field 'kinematics'", e.to_string())
+                MtuKinematics::from_json(&k.to_string()).map_err(|e| ModelError::SubjectFile {
+                    field: "kinematics",
+                    reason: e.to_string(),
                 })
             })
             .transpose()?;
@@ -446,22 +448,16 @@ impl Subject {
     /// (the piecewise one takes `(0, 0.12]`).
     pub fn validate_for(&self, shape: ActivationShape) -> Result<()> {
         if self.dofs.is_empty() {
-            return Err(ModelError::invalid(
-                "subject field 'dofs'",
-                "no DOF is given",
-            ));
+            return Err(ModelError::subject_field("dofs", "no DOF is given"));
         }
         if let Some(d) = duplicates(self.dofs.iter().map(String::as_str)) {
-            return Err(ModelError::invalid(
-                "subject field 'dofs'",
+            return Err(ModelError::subject_field(
+                "dofs",
                 format!("DOF '{d}' is listed twice"),
             ));
         }
         if self.mtus.is_empty() {
-            return Err(ModelError::invalid(
-                "subject field 'mtus'",
-                "no MTU is given",
-            ));
+            return Err(ModelError::subject_field("mtus", "no MTU is given"));
         }
         let names = self.mtus.iter().flat_map(|m| {
             std::iter::once(m.name.as_str()).chain(
@@ -470,8 +466,8 @@ impl Subject {
             )
         });
         if let Some(n) = duplicates(names) {
-            return Err(ModelError::invalid(
-                "subject field 'mtus'",
+            return Err(ModelError::subject_field(
+                "mtus",
                 format!("the name '{n}' is used by two MTUs"),
             ));
         }
@@ -481,8 +477,8 @@ impl Subject {
         self.validate_groups()?;
         let d = self.electromechanical_delay;
         if !(d.is_finite() && (0.0..=1.0).contains(&d)) {
-            return Err(ModelError::invalid(
-                "subject field 'electromechanical_delay'",
+            return Err(ModelError::subject_field(
+                "electromechanical_delay",
                 format!("{d} s: must be in [0, 1] s (the paper and CEINMS use 0.01)"),
             ));
         }
@@ -495,32 +491,29 @@ impl Subject {
     }
 
     fn validate_mtu(&self, m: &SubjectMtu, shape: ActivationShape) -> Result<()> {
-        let context = || format!("MTU '{}', field 'dofs'", m.name);
+        let invalid = |reason: String| ModelError::mtu(&m.name, MtuPart::Field("dofs"), reason);
         if m.name.is_empty() {
-            return Err(ModelError::invalid("an MTU", "its 'name' is empty"));
+            return Err(ModelError::mtu(
+                "",
+                MtuPart::Field("name"),
+                "its 'name' is empty",
+            ));
         }
         if m.dofs.is_empty() {
-            return Err(ModelError::invalid(
-                context(),
-                "spans no DOF: list the DOFs of the subject it exerts a moment about",
+            return Err(invalid(
+                "spans no DOF: list the DOFs of the subject it exerts a moment about".into(),
             ));
         }
         for d in &m.dofs {
             if self.dof_index(d).is_none() {
-                return Err(ModelError::invalid(
-                    context(),
-                    format!(
-                        "unknown DOF '{d}' (the subject's DOFs: {})",
-                        self.dofs.join(", ")
-                    ),
-                ));
+                return Err(invalid(format!(
+                    "unknown DOF '{d}' (the subject's DOFs: {})",
+                    self.dofs.join(", ")
+                )));
             }
         }
         if let Some(d) = duplicates(m.dofs.iter().map(String::as_str)) {
-            return Err(ModelError::invalid(
-                context(),
-                format!("DOF '{d}' is listed twice"),
-            ));
+            return Err(invalid(format!("DOF '{d}' is listed twice")));
         }
         let parameters = m.hill_parameters(self.optimal_fiber_length_change);
         parameters.validate()?;
@@ -532,32 +525,28 @@ impl Subject {
     fn validate_groups(&self) -> Result<()> {
         let mut owner: Vec<Option<&str>> = vec![None; self.mtus.len()];
         for g in &self.strength_groups {
-            let context = || format!("strength group '{}'", g.name);
+            let invalid = |reason: String| ModelError::strength_group(&g.name, reason);
             if g.mtus.is_empty() {
-                return Err(ModelError::invalid(context(), "has no MTU"));
+                return Err(invalid("has no MTU".into()));
             }
             let mut strength: Option<(f64, &str)> = None;
             for name in &g.mtus {
-                let m = self.mtu_index(name).ok_or_else(|| {
-                    ModelError::invalid(context(), format!("unknown MTU '{name}'"))
-                })?;
+                let m = self
+                    .mtu_index(name)
+                    .ok_or_else(|| invalid(format!("unknown MTU '{name}'")))?;
                 if let Some(other) = owner[m] {
-                    return Err(ModelError::invalid(
-                        context(),
-                        format!("MTU '{name}' is already in strength group '{other}'"),
-                    ));
+                    return Err(invalid(format!(
+                        "MTU '{name}' is already in strength group '{other}'"
+                    )));
                 }
                 owner[m] = Some(&g.name);
                 let s = self.mtus[m].strength;
                 match strength {
                     Some((first, who)) if first != s => {
-                        return Err(ModelError::invalid(
-                            context(),
-                            format!(
-                                "its MTUs share one strength coefficient, but '{who}' has \
-                                 {first} and '{name}' has {s}"
-                            ),
-                        ));
+                        return Err(invalid(format!(
+                            "its MTUs share one strength coefficient, but '{who}' has {first} \
+                             and '{name}' has {s}"
+                        )));
                     }
                     None => strength = Some((s, name)),
                     _ => {}
@@ -569,10 +558,9 @@ impl Subject {
 
     fn validate_kinematics(&self, k: &MtuKinematics) -> Result<()> {
         for m in &self.mtus {
-            let context = || format!("MTU '{}', kinematics", m.name);
-            let km = kinematics_mtu(k, m).ok_or_else(|| {
-                ModelError::invalid(context(), "no spline for this MTU in the kinematics")
-            })?;
+            let invalid = |reason: String| ModelError::mtu(&m.name, MtuPart::Kinematics, reason);
+            let km = kinematics_mtu(k, m)
+                .ok_or_else(|| invalid("no spline for this MTU in the kinematics".into()))?;
             let spline_dofs: Vec<&str> = k
                 .spline(km)
                 .dofs
@@ -581,27 +569,21 @@ impl Subject {
                 .collect();
             for d in &m.dofs {
                 if kinematics_dof(k, d).is_none_or(|kd| !k.spline(km).dofs.contains(&kd)) {
-                    return Err(ModelError::invalid(
-                        context(),
-                        format!(
-                            "the MTU spans DOF '{d}' but its spline does not depend on it \
+                    return Err(invalid(format!(
+                        "the MTU spans DOF '{d}' but its spline does not depend on it \
                              (it depends on {})",
-                            spline_dofs.join(", ")
-                        ),
-                    ));
+                        spline_dofs.join(", ")
+                    )));
                 }
             }
             for d in &self.dofs {
                 let on_spline =
                     kinematics_dof(k, d).is_some_and(|kd| k.spline(km).dofs.contains(&kd));
                 if on_spline && !m.dofs.contains(d) {
-                    return Err(ModelError::invalid(
-                        context(),
-                        format!(
-                            "its spline depends on DOF '{d}', a DOF of the subject, but '{d}' is \
+                    return Err(invalid(format!(
+                        "its spline depends on DOF '{d}', a DOF of the subject, but '{d}' is \
                              not in the MTU's 'dofs': its moment would be left out"
-                        ),
-                    ));
+                    )));
                 }
             }
         }

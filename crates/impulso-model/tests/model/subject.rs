@@ -3,8 +3,8 @@
 
 use impulso_core::TimeSeries;
 use impulso_model::{
-    ActivationParameters, EmgDrive, EmgMapping, Model, ModelOptions, PreparedTrial, Quantity,
-    Subject, TendonModel, TrialGeometry,
+    ActivationParameters, EmgDrive, EmgMapping, Model, ModelError, ModelOptions, MtuPart,
+    PreparedTrial, Quantity, Subject, TendonModel, TrialGeometry,
 };
 
 use crate::common::{fixtures, synthetic_subject, walk36};
@@ -251,4 +251,69 @@ fn subject_files_of_earlier_builds_load_and_write_back_byte_for_byte() {
         )
     );
     assert_eq!(calibrated.tendon, TendonModel::Rigid);
+}
+
+/// The error of loading the synthetic subject with `edit` applied.
+fn typed_error_after(edit: impl FnOnce(&mut serde_json::Value)) -> ModelError {
+    let mut v: serde_json::Value = serde_json::from_str(&json()).unwrap();
+    edit(&mut v);
+    Subject::from_json(&v.to_string()).unwrap_err()
+}
+
+#[test]
+fn a_caller_can_match_the_mtu_dof_group_and_field_of_an_error() {
+    let e = typed_error_after(|v| soleus(v)["dofs"] = serde_json::json!(["ankle_r"]));
+    assert!(
+        matches!(&e, ModelError::Mtu { mtu, part: MtuPart::Field("dofs"), .. } if mtu == "soleus_r"),
+        "{e:?}"
+    );
+    let e = typed_error_after(|v| v["mtus"][2]["dofs"] = serde_json::json!(["ankle_angle_r"]));
+    assert!(
+        matches!(&e, ModelError::Mtu { mtu, part: MtuPart::Kinematics, .. } if mtu == "med_gas_r"),
+        "{e:?}"
+    );
+    let e = typed_error_after(|v| v["strength_groups"][0]["mtus"] = serde_json::json!(["vasint"]));
+    assert!(
+        matches!(&e, ModelError::StrengthGroup { group, .. } if *group == v_group()),
+        "{e:?}"
+    );
+    let e = typed_error_after(|v| v["electromechanical_delay"] = serde_json::json!(2.0));
+    assert!(
+        matches!(
+            &e,
+            ModelError::SubjectField {
+                field: "electromechanical_delay",
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    let e = typed_error_after(|v| v["version"] = serde_json::json!(7));
+    assert!(
+        matches!(
+            &e,
+            ModelError::SubjectFile {
+                field: "version",
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    // A Hill parameter out of range is the stage's own error, naming the MTU and the field.
+    let e = typed_error_after(|v| v["mtus"][1]["max_isometric_force"] = serde_json::json!(-3.0));
+    assert!(
+        matches!(
+            &e,
+            ModelError::Hill(impulso_hill::HillError::InvalidParameter { mtu, field: "max_isometric_force", .. })
+                if mtu == "tib_ant_r"
+        ),
+        "{e:?}"
+    );
+}
+
+/// The name of the synthetic subject's first strength group.
+fn v_group() -> String {
+    synthetic_subject(TendonModel::ElasticEquilibrium).strength_groups[0]
+        .name
+        .clone()
 }
