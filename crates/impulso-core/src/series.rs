@@ -207,16 +207,29 @@ impl TimeSeries {
     }
 
     /// The column at `index`.
+    ///
+    /// # Panics
+    ///
+    /// If `index` is not below [`TimeSeries::n_columns`]; [`TimeSeries::column`] looks a
+    /// column up by name with an error instead.
     pub fn column_at(&self, index: usize) -> &[f64] {
         &self.columns[index]
     }
 
     /// The unit of column `index`.
+    ///
+    /// # Panics
+    ///
+    /// If `index` is not below [`TimeSeries::n_columns`].
     pub fn unit(&self, index: usize) -> Unit {
         self.units[index]
     }
 
     /// Sets the unit of column `index`.
+    ///
+    /// # Panics
+    ///
+    /// If `index` is not below [`TimeSeries::n_columns`].
     pub fn set_unit(&mut self, index: usize, unit: Unit) {
         self.units[index] = unit;
     }
@@ -229,11 +242,19 @@ impl TimeSeries {
     }
 
     /// Sample `i` of every column.
+    ///
+    /// # Panics
+    ///
+    /// If `i` is not below [`TimeSeries::len`].
     pub fn row(&self, i: usize) -> Vec<f64> {
         self.columns.iter().map(|c| c[i]).collect()
     }
 
     /// Writes sample `i` of every column into `out` (no allocation).
+    ///
+    /// # Panics
+    ///
+    /// If `i` is not below [`TimeSeries::len`].
     pub fn row_into(&self, i: usize, out: &mut [f64]) {
         for (o, c) in out.iter_mut().zip(&self.columns) {
             *o = c[i];
@@ -336,6 +357,11 @@ impl TimeSeries {
     }
 
     /// Samples with index in `start..end`.
+    ///
+    /// # Panics
+    ///
+    /// If `start > end` or `end` is beyond [`TimeSeries::len`] ([`TimeSeries::slice_time`]
+    /// never panics).
     pub fn slice(&self, start: usize, end: usize) -> TimeSeries {
         TimeSeries {
             time: self.time[start..end].to_vec(),

@@ -210,16 +210,28 @@ impl PiecewiseSpline {
     }
 
     /// The break angles along axis `i` (increasing; empty when the axis is not split).
+    ///
+    /// # Panics
+    ///
+    /// If `i` is not below the number of axes.
     pub fn breaks(&self, i: usize) -> &[f64] {
         &self.breaks[i]
     }
 
     /// Lower bound of the whole box along axis `i`.
+    ///
+    /// # Panics
+    ///
+    /// If `i` is not below the number of axes.
     pub fn lower(&self, i: usize) -> f64 {
         self.pieces[0].axes()[i].lower()
     }
 
     /// Upper bound of the whole box along axis `i`.
+    ///
+    /// # Panics
+    ///
+    /// If `i` is not below the number of axes.
     pub fn upper(&self, i: usize) -> f64 {
         self.pieces[self.pieces.len() - 1].axes()[i].upper()
     }

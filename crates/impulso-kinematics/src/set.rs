@@ -323,6 +323,10 @@ impl MtuKinematics {
     }
 
     /// The spline of MTU `m`.
+    ///
+    /// # Panics
+    ///
+    /// If `m` is not below `mtus().len()` (`mtus().index_of` finds it by name).
     pub fn spline(&self, m: usize) -> &MtuSpline {
         &self.splines[m]
     }

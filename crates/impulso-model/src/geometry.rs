@@ -148,11 +148,19 @@ impl TrialGeometry {
     }
 
     /// `l_mt` of MTU `m` at every frame, m.
+    ///
+    /// # Panics
+    ///
+    /// If `m` is not below the number of MTUs.
     pub fn mtu_length(&self, m: usize) -> &[f64] {
         &self.lengths[m]
     }
 
     /// The moment arm of pair `p` at every frame, m.
+    ///
+    /// # Panics
+    ///
+    /// If `p` is not below `pairs().len()`.
     pub fn moment_arm(&self, p: usize) -> &[f64] {
         &self.moment_arms[p]
     }

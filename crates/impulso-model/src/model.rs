@@ -279,23 +279,41 @@ impl Model {
     }
 
     /// MTU `m` (its parameters, curves and options).
+    ///
+    /// # Panics
+    ///
+    /// If `m` is not below the number of MTUs (the subject's, in its order).
     pub fn mtu(&self, m: usize) -> &Mtu {
         &self.mtus[m]
     }
 
     /// The activation parameters of MTU `m`.
+    ///
+    /// # Panics
+    ///
+    /// If `m` is not below the number of MTUs.
     pub fn activation_parameters(&self, m: usize) -> ActivationParameters {
         self.filters[m].parameters()
     }
 
     /// Replaces MTU `m`'s parameters (validated; nothing changes on error) and resets the run.
+    /// An `m` beyond the MTUs is an error.
     pub fn set_mtu_parameters(
         &mut self,
         m: usize,
         hill: MtuParameters,
         activation: ActivationParameters,
     ) -> Result<()> {
-        let mut mtu = self.mtus[m].clone();
+        let mut mtu = self
+            .mtus
+            .get(m)
+            .ok_or_else(|| {
+                ModelError::input(
+                    format!("MTU #{m}"),
+                    format!("the model has {} MTUs", self.mtus.len()),
+                )
+            })?
+            .clone();
         mtu.set_parameters(hill)?;
         let mut filter = self.filters[m].clone();
         filter.set_parameters(activation)?;

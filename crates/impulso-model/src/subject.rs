@@ -151,6 +151,10 @@ impl SubjectMtu {
     }
 
     /// The `impulso-hill` parameters, with the subject's `γ`.
+    ///
+    /// # Panics
+    ///
+    /// If `m` is not below `mtus.len()` ([`Subject::mtu_index`] finds it by name).
     pub fn hill_parameters(&self, optimal_fiber_length_change: f64) -> MtuParameters {
         self.parameters
             .clone()
@@ -425,6 +429,10 @@ impl Subject {
     }
 
     /// The group of MTU `m`, if it is in one.
+    ///
+    /// # Panics
+    ///
+    /// If `m` is not below `mtus.len()`.
     pub fn strength_group_of(&self, m: usize) -> Option<&StrengthGroup> {
         let mtu = &self.mtus[m];
         self.strength_groups.iter().find(|g| {

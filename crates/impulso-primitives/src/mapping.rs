@@ -372,6 +372,10 @@ impl ResolvedMapping {
     }
 
     /// The primitive indices averaged for MTU `i`.
+    ///
+    /// # Panics
+    ///
+    /// If `i` is not below [`Self::n_mtus`].
     pub fn primitives_of(&self, i: usize) -> &[usize] {
         &self.primitives[self.offsets[i]..self.offsets[i + 1]]
     }

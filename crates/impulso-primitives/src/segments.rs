@@ -196,6 +196,10 @@ impl Factorisation {
     }
 
     /// Row `j` of `H`.
+    ///
+    /// # Panics
+    ///
+    /// If `j` is not below the number of primitives.
     pub fn activation(&self, j: usize) -> &[f64] {
         &self.activations[j]
     }

@@ -317,3 +317,19 @@ fn v_group() -> String {
         .name
         .clone()
 }
+
+#[test]
+fn replacing_the_parameters_of_an_mtu_the_model_lacks_is_an_error() {
+    let subject = synthetic_subject(TendonModel::Rigid);
+    let mut model = Model::new(&subject, 100.0, ModelOptions::default()).unwrap();
+    let n = subject.mtus.len();
+    let e = model
+        .set_mtu_parameters(n, subject.hill_parameters(0), subject.mtus[0].activation)
+        .unwrap_err();
+    assert_eq!(e.to_string(), format!("MTU #{n}: the model has {n} MTUs"));
+    assert!(
+        model
+            .set_mtu_parameters(0, subject.hill_parameters(0), subject.mtus[0].activation)
+            .is_ok()
+    );
+}
