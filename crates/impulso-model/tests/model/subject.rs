@@ -15,11 +15,16 @@ fn json() -> String {
         .unwrap()
 }
 
-/// The error of loading `text` with `edit` applied to its JSON value.
-fn error_after(edit: impl FnOnce(&mut serde_json::Value)) -> String {
+/// The error of loading the synthetic subject with `edit` applied to its JSON value.
+fn typed_error_after(edit: impl FnOnce(&mut serde_json::Value)) -> ModelError {
     let mut v: serde_json::Value = serde_json::from_str(&json()).unwrap();
     edit(&mut v);
-    Subject::from_json(&v.to_string()).unwrap_err().to_string()
+    Subject::from_json(&v.to_string()).unwrap_err()
+}
+
+/// Its message.
+fn error_after(edit: impl FnOnce(&mut serde_json::Value)) -> String {
+    typed_error_after(edit).to_string()
 }
 
 fn soleus(v: &mut serde_json::Value) -> &mut serde_json::Value {
@@ -251,13 +256,6 @@ fn subject_files_of_earlier_builds_load_and_write_back_byte_for_byte() {
         )
     );
     assert_eq!(calibrated.tendon, TendonModel::Rigid);
-}
-
-/// The error of loading the synthetic subject with `edit` applied.
-fn typed_error_after(edit: impl FnOnce(&mut serde_json::Value)) -> ModelError {
-    let mut v: serde_json::Value = serde_json::from_str(&json()).unwrap();
-    edit(&mut v);
-    Subject::from_json(&v.to_string()).unwrap_err()
 }
 
 #[test]
