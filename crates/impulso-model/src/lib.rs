@@ -181,8 +181,8 @@ pub use hybrid::{
 pub use model::{Model, ModelOptions};
 #[cfg(feature = "osim")]
 pub use osim::{
-    FitMuscle, GAIT_BOX_DEGREES, GridAxis, Notes, OsimGrid, OsimLengthSampler, OsimSubjectOptions,
-    SplineSplits, fit_muscles, gait_box, split_notes, subject_from_osim,
+    FitMuscle, FitMuscles, GAIT_BOX_DEGREES, GridAxis, Notes, OsimGrid, OsimLengthSampler,
+    OsimSubjectOptions, SplineSplits, fit_muscles, gait_box, split_notes, subject_from_osim,
 };
 #[cfg(feature = "osim")]
 pub use osim_curves::{CurveChoice, curves_from_osim, millard_muscle, thelen2003_parameters};

@@ -205,15 +205,23 @@ pub struct FitMuscle {
     pub spans: Vec<usize>,
 }
 
+/// The muscles [`fit_muscles`] sorted.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FitMuscles {
+    /// Those a kinematics fit takes, in the order given.
+    pub kept: Vec<FitMuscle>,
+    /// The others, each with the reason (`"spans 5 coordinates (1 to 4 are supported)"`).
+    pub left_out: Vec<(String, String)>,
+}
+
 /// Sorts `candidates`, muscles of `model`, into those a kinematics fit can take (spanning 1
-/// to 4 independent coordinates, one of them in `dofs` unless `dofs` is empty) and the others
-/// with the reason (`"spans 5 coordinates (1 to 4 are supported)"`). An unknown muscle is an
-/// error.
+/// to 4 independent coordinates, one of them in `dofs` unless `dofs` is empty) and the others.
+/// An unknown muscle is an error.
 pub fn fit_muscles(
     model: &OsimModel,
     candidates: &[String],
     dofs: &[String],
-) -> Result<(Vec<FitMuscle>, Vec<(String, String)>)> {
+) -> Result<FitMuscles> {
     let coordinates = model.coordinates();
     let mut kept = Vec::new();
     let mut left_out = Vec::new();
@@ -238,7 +246,7 @@ pub fn fit_muscles(
             }),
         }
     }
-    Ok((kept, left_out))
+    Ok(FitMuscles { kept, left_out })
 }
 
 /// Where a kinematics fit splits the splines (a path that switches makes a kink or a jump in
@@ -457,7 +465,10 @@ pub fn subject_from_osim(
         )
         .unwrap_or_else(|| model.muscles().iter().map(|m| m.name.clone()).collect())
     };
-    let (muscles, left_out) = fit_muscles(model, &candidates, &dofs)?;
+    let FitMuscles {
+        kept: muscles,
+        left_out,
+    } = fit_muscles(model, &candidates, &dofs)?;
     for (name, why) in left_out {
         if explicit {
             return Err(ModelError::mtu(name, MtuPart::Muscle, why));

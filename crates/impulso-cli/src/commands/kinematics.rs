@@ -10,7 +10,7 @@ use impulso_kinematics::{
     Axis, EndCondition, GridOptions, MtuKinematics, NamedSpline, ScatteredOptions, TrialSamples,
     evaluate_trial, fit_scattered, parse_ceinms_rt,
 };
-use impulso_model::{OsimGrid, SplineSplits, fit_muscles, split_notes};
+use impulso_model::{FitMuscles, OsimGrid, SplineSplits, fit_muscles, split_notes};
 use impulso_osim::MotionType;
 
 /// Musculotendon lengths and moment arms as multidimensional cubic B-splines of the joint
@@ -307,7 +307,10 @@ fn fit_model(model_path: &Path, args: &FitArgs) -> Result<()> {
     } else {
         model.muscles().iter().map(|m| m.name.clone()).collect()
     };
-    let (muscles, left_out) = fit_muscles(&model, &candidates, &[])?;
+    let FitMuscles {
+        kept: muscles,
+        left_out,
+    } = fit_muscles(&model, &candidates, &[])?;
     for (name, why) in left_out {
         if explicit {
             bail!("{name} {why}");
