@@ -157,3 +157,39 @@ pub fn millard_muscle(p: &Millard2012Properties) -> MillardMuscle {
         },
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Subject files written before the curves were `impulso-hill`'s types held
+    /// `impulso-osim`'s: the same JSON, field for field.
+    #[test]
+    fn the_curves_write_as_impulso_osims_properties_did() {
+        let mut millard = Millard2012Properties::OPENSIM_DEFAULT;
+        millard.fiber_damping = 0.0;
+        millard.tendon_strain_at_one_norm_force = 0.06;
+        millard.passive_shape = Some(impulso_osim::CurveShape {
+            low: 0.2,
+            stiffness_at_one_norm_force: 2.9,
+            curviness: 0.75,
+        });
+        for p in [Millard2012Properties::OPENSIM_DEFAULT, millard] {
+            let old = serde_json::to_string(&p).unwrap();
+            assert_eq!(serde_json::to_string(&millard_muscle(&p)).unwrap(), old);
+            assert_eq!(
+                serde_json::from_str::<MillardMuscle>(&old).unwrap(),
+                millard_muscle(&p)
+            );
+        }
+        let mut thelen = Thelen2003Properties::OPENSIM_DEFAULT;
+        thelen.Flen = 1.8;
+        for p in [Thelen2003Properties::OPENSIM_DEFAULT, thelen] {
+            let old = serde_json::to_string(&p).unwrap();
+            assert_eq!(
+                serde_json::to_string(&thelen2003_parameters(&p)).unwrap(),
+                old
+            );
+        }
+    }
+}
