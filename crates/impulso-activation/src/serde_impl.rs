@@ -80,4 +80,24 @@ mod tests {
             .is_ok()
         );
     }
+
+    proptest::proptest! {
+        /// Parameters in range read back exactly; a coefficient outside `(−1, 0)` is refused.
+        #[test]
+        fn in_range_round_trips_and_out_of_range_is_refused(
+            c1 in -0.999f64..-0.001,
+            c2 in -0.999f64..-0.001,
+            shape in -2.999f64..0.12,
+            outside in 0.0f64..2.0,
+        ) {
+            let p = ActivationParameters::new(c1, c2, shape);
+            let text = serde_json::to_string(&p).unwrap();
+            proptest::prop_assert_eq!(serde_json::from_str::<ActivationParameters>(&text).unwrap(), p);
+            let bad = ActivationParameters::new(c1, outside, shape);
+            let e = serde_json::from_str::<ActivationParameters>(&serde_json::to_string(&bad).unwrap())
+                .unwrap_err()
+                .to_string();
+            proptest::prop_assert!(e.contains("invalid c2"), "{}", e);
+        }
+    }
 }

@@ -102,4 +102,33 @@ mod tests {
             r#""rigid""#
         );
     }
+
+    proptest::proptest! {
+        /// Any valid parameters read back exactly; any field made invalid is refused by name.
+        #[test]
+        fn valid_parameters_round_trip_and_invalid_ones_are_named(
+            f_max in 1.0f64..1e4,
+            l_opt in 0.01f64..0.5,
+            l_ts in 0.01f64..0.6,
+            pennation in 0.0f64..1.5,
+            v_max in 0.5f64..20.0,
+            damping in 0.0f64..0.5,
+            strength in 0.1f64..3.0,
+            gamma in 0.0f64..0.9,
+            bad in 0usize..3,
+        ) {
+            let p = MtuParameters::new("m", f_max, l_opt, l_ts, pennation)
+                .with_max_contraction_velocity(v_max)
+                .with_damping(damping)
+                .with_strength(strength)
+                .with_optimal_length_change(gamma);
+            let text = serde_json::to_string(&p).unwrap();
+            proptest::prop_assert_eq!(serde_json::from_str::<MtuParameters>(&text).unwrap(), p.clone());
+            let (field, value) = [("damping", -damping - 0.1), ("strength", -strength), ("max_isometric_force", 0.0)][bad];
+            let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+            v[field] = serde_json::json!(value);
+            let e = serde_json::from_value::<MtuParameters>(v).unwrap_err().to_string();
+            proptest::prop_assert!(e.contains(&format!("invalid {field}")), "{}", e);
+        }
+    }
 }
