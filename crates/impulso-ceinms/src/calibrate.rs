@@ -328,7 +328,7 @@ pub fn prepare_calibration(
         ))
     })?;
     let model = Arc::new(CeinmsModel::with_tendon(subject, tendon)?);
-    let converted = to_model_subject(subject, impulso_model::Tendon::Rigid)?;
+    let converted = to_model_subject(subject, impulso_model::TendonModel::Rigid)?;
     let layout = Layout::resolve(&parameter_set(step)?, &converted.subject, &step.dofs)
         .map_err(calibration_error)?;
     let objective = ObjectiveSettings {

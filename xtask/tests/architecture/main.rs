@@ -15,7 +15,7 @@ use serde_json::{Value, json};
 /// dependencies") and each crate's third-party crates: a stage crate never depends on the CLI,
 /// on xtask, or on another stage's file formats (`impulso-io`, `impulso-osim`,
 /// `impulso-ceinms`). The one exception: `impulso-osim` in `impulso-model` is the `.osim`
-/// bridge (`subject_from_osim`), to sit behind a feature. The optional `serde` of the stage
+/// bridge (`subject_from_osim`), an optional dependency behind its `osim` feature. The optional `serde` of the stage
 /// crates is their serde feature.
 const ALLOWED: &str = "
 impulso-core: serde thiserror
@@ -28,7 +28,7 @@ impulso-osim: impulso-core nalgebra roxmltree serde thiserror
 impulso-kinematics: faer impulso-core rayon serde serde_json thiserror | serde
 impulso-activation: impulso-core thiserror | serde
 impulso-hill: impulso-core thiserror | serde
-impulso-model: impulso-activation impulso-core impulso-hill impulso-kinematics impulso-osim \
+impulso-model: impulso-activation impulso-core impulso-hill impulso-kinematics \
     impulso-primitives rayon serde serde_json thiserror | impulso-osim
 impulso-calibration: impulso-activation impulso-anneal impulso-core impulso-hill impulso-model \
     rayon serde thiserror

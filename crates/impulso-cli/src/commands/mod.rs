@@ -25,11 +25,11 @@ pub enum TendonChoice {
     Elastic,
 }
 
-impl From<TendonChoice> for impulso_model::Tendon {
+impl From<TendonChoice> for impulso_model::TendonModel {
     fn from(choice: TendonChoice) -> Self {
         match choice {
-            TendonChoice::Rigid => impulso_model::Tendon::Rigid,
-            TendonChoice::Elastic => impulso_model::Tendon::ElasticEquilibrium,
+            TendonChoice::Rigid => impulso_model::TendonModel::Rigid,
+            TendonChoice::Elastic => impulso_model::TendonModel::ElasticEquilibrium,
         }
     }
 }
