@@ -53,6 +53,24 @@ enum KinematicsCommand {
 /// From MuscleAnalysis results (--muscle-analysis with --coordinates): penalised least squares
 /// on the lengths and moment arms of the trial, over the box the trial covers; sound for poses
 /// like those of the trial only (docs/kinematics.md).
+/// Spline end conditions named on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum EndChoice {
+    /// Not-a-knot: the third derivative continuous at the second and next-to-last knots.
+    NotAKnot,
+    /// As CEINMS-RT fits its splines.
+    CeinmsRt,
+}
+
+impl From<EndChoice> for EndCondition {
+    fn from(choice: EndChoice) -> Self {
+        match choice {
+            EndChoice::NotAKnot => EndCondition::NotAKnot,
+            EndChoice::CeinmsRt => EndCondition::CeinmsRt,
+        }
+    }
+}
+
 #[derive(Debug, clap::Args)]
 struct FitArgs {
     /// The OpenSim model (.osim) to sample.
@@ -89,9 +107,9 @@ struct FitArgs {
     /// Factors on the intervals for splines of 1, 2, 3 and 4 coordinates.
     #[arg(long, value_delimiter = ',', default_value = "4,2,2,1")]
     refine: Vec<usize>,
-    /// End conditions: not-a-knot, or ceinms-rt (as CEINMS-RT fits).
-    #[arg(long, default_value = "not-a-knot", value_parser = ["not-a-knot", "ceinms-rt"])]
-    end: String,
+    /// End conditions of the splines.
+    #[arg(long, value_enum, default_value = "not-a-knot")]
+    end: EndChoice,
     /// Do not scan the coordinates for kinks (conditional point ranges still split splines).
     #[arg(long)]
     no_kink_scan: bool,
@@ -375,11 +393,7 @@ fn fit_model(model_path: &Path, args: &FitArgs) -> Result<()> {
     }
     refine.copy_from_slice(&args.refine);
     let options = GridOptions {
-        end: if args.end == "ceinms-rt" {
-            EndCondition::CeinmsRt
-        } else {
-            EndCondition::NotAKnot
-        },
+        end: args.end.into(),
         refine,
     };
     let bar = indicatif::ProgressBar::new(0);

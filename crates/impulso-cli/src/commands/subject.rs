@@ -7,8 +7,10 @@ use anyhow::{Context, Result};
 use impulso_io::output::OutputFormat;
 use impulso_model::{
     ActivationParameters, CurveChoice, GridAxis, OsimSubjectOptions, Subject, SubjectCurves,
-    TendonModel, gait_box, subject_from_osim,
+    gait_box, subject_from_osim,
 };
+
+use super::TendonChoice;
 
 /// The force curves of a subject built from an `.osim`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -83,8 +85,8 @@ struct NewArgs {
     #[arg(long, value_delimiter = ',')]
     muscles: Vec<String>,
     /// The tendon model.
-    #[arg(long, default_value = "elastic", value_parser = ["rigid", "elastic"])]
-    tendon: String,
+    #[arg(long, value_enum, default_value = "elastic")]
+    tendon: TendonChoice,
     /// The force curves. Default `model`: the .osim muscle class's own curves (Thelen2003 for
     /// Thelen2003Muscle, Millard2012 for Millard2012EquilibriumMuscle), from each muscle's
     /// properties, since they are what the model was built and tuned with; `ceinms` gives the
@@ -132,8 +134,8 @@ struct FromCeinmsArgs {
     #[arg(long)]
     kinematics: Option<PathBuf>,
     /// The tendon model.
-    #[arg(long, default_value = "rigid", value_parser = ["rigid", "elastic"])]
-    tendon: String,
+    #[arg(long, value_enum, default_value = "rigid")]
+    tendon: TendonChoice,
     /// The electromechanical delay, s (default: the file's `emDelay`; CEINMS-RT files have
     /// none, so 0 unless given).
     #[arg(long)]
@@ -205,11 +207,7 @@ fn new(args: &NewArgs) -> Result<()> {
         kink_scan: !args.no_kink_scan,
         damping: args.damping,
         activation: ActivationParameters::default(),
-        tendon: if args.tendon == "rigid" {
-            TendonModel::Rigid
-        } else {
-            TendonModel::ElasticEquilibrium
-        },
+        tendon: args.tendon.into(),
         electromechanical_delay: args.delay,
         curves: args.curves.into(),
         ..OsimSubjectOptions::default()
@@ -243,12 +241,7 @@ fn from_ceinms(args: &FromCeinmsArgs) -> Result<()> {
         crate::files::output_file(path, OutputFormat::Json, &inputs)?;
     }
     let ceinms = impulso_ceinms::read_subject(&args.subject)?;
-    let tendon = if args.tendon == "rigid" {
-        TendonModel::Rigid
-    } else {
-        TendonModel::ElasticEquilibrium
-    };
-    let converted = impulso_ceinms::to_model_subject(&ceinms, tendon)
+    let converted = impulso_ceinms::to_model_subject(&ceinms, args.tendon.into())
         .with_context(|| args.subject.display().to_string())?;
     let mut err = std::io::stderr().lock();
     for note in &converted.notes {
