@@ -1,6 +1,7 @@
 //! The critically damped second-order recursive filter and one MTU's streaming state.
 
-use crate::{ActivationError, ActivationParameters, PiecewiseShape, Result, shape};
+use crate::shape::ExponentialShape;
+use crate::{ActivationError, ActivationParameters, PiecewiseShape, Result};
 
 /// How the filter's two past outputs `u(t − 1)`, `u(t − 2)` are chosen when it starts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -21,7 +22,7 @@ pub enum Startup {
 /// `<exponential/>` and `<piecewise/>`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum ActivationShape {
-    /// `a = (e^{A·u} − 1)/(e^{A} − 1)`, `A ∈ (−3, 0]` ([`shape`]).
+    /// `a = (e^{A·u} − 1)/(e^{A} − 1)`, `A ∈ (−3, 0]` ([`shape`](fn@crate::shape)).
     #[default]
     Exponential,
     /// Manal & Buchanan's logarithmic-then-linear curve, `A ∈ (0, 0.12]` ([`PiecewiseShape`]).
@@ -31,7 +32,7 @@ pub enum ActivationShape {
 /// The non-linearity with its coefficients, computed once.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Nonlinearity {
-    Exponential(f64),
+    Exponential(ExponentialShape),
     Piecewise(PiecewiseShape),
 }
 
@@ -39,7 +40,9 @@ impl Nonlinearity {
     fn new(mtu: &str, parameters: ActivationParameters, kind: ActivationShape) -> Result<Self> {
         parameters.validate_with(mtu, kind)?;
         Ok(match kind {
-            ActivationShape::Exponential => Nonlinearity::Exponential(parameters.shape_factor),
+            ActivationShape::Exponential => {
+                Nonlinearity::Exponential(ExponentialShape::new(parameters.shape_factor))
+            }
             ActivationShape::Piecewise => {
                 Nonlinearity::Piecewise(PiecewiseShape::new(mtu, parameters.shape_factor)?)
             }
@@ -49,7 +52,7 @@ impl Nonlinearity {
     #[inline]
     fn eval(&self, u: f64) -> f64 {
         match self {
-            Nonlinearity::Exponential(a) => shape(u, *a),
+            Nonlinearity::Exponential(e) => e.eval(u),
             Nonlinearity::Piecewise(p) => p.eval(u),
         }
     }
@@ -273,6 +276,7 @@ impl ActivationFilter {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::shape;
 
     fn filter(startup: Startup) -> ActivationFilter {
         ActivationFilter::new("m", ActivationParameters::new(-0.6, -0.4, -1.0), startup).unwrap()

@@ -19,11 +19,34 @@ pub const TAYLOR_THRESHOLD: f64 = 1e-5;
 /// ```
 #[inline]
 pub fn shape(u: f64, shape_factor: f64) -> f64 {
-    let a = shape_factor;
-    if a.abs() < TAYLOR_THRESHOLD {
-        u * (1.0 + a * (u - 1.0) / 2.0 + a * a * (2.0 * u - 1.0) * (u - 1.0) / 12.0)
-    } else {
-        (a * u).exp_m1() / a.exp_m1()
+    ExponentialShape::new(shape_factor).eval(u)
+}
+
+/// [`shape`] for one shape factor, its denominator `e^A − 1` computed once (the same
+/// numbers: one `exp_m1` per sample instead of two).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ExponentialShape {
+    a: f64,
+    denominator: f64,
+}
+
+impl ExponentialShape {
+    #[inline]
+    pub(crate) fn new(shape_factor: f64) -> Self {
+        ExponentialShape {
+            a: shape_factor,
+            denominator: shape_factor.exp_m1(),
+        }
+    }
+
+    #[inline]
+    pub(crate) fn eval(&self, u: f64) -> f64 {
+        let a = self.a;
+        if a.abs() < TAYLOR_THRESHOLD {
+            u * (1.0 + a * (u - 1.0) / 2.0 + a * a * (2.0 * u - 1.0) * (u - 1.0) / 12.0)
+        } else {
+            (a * u).exp_m1() / self.denominator
+        }
     }
 }
 

@@ -79,6 +79,7 @@ pub mod ceinms_rt;
 pub mod collocation;
 pub mod error;
 mod kernel;
+mod lanes;
 pub mod piecewise;
 pub mod sampling;
 pub mod scattered;

@@ -122,6 +122,24 @@ impl FrameBuffer {
     }
 }
 
+/// [`MtuKinematics::evaluate`]'s contractions with the SIMD kernel, compiled by pulp for the
+/// machine's best instruction set (AVX2 where present; no unsafe code here).
+struct Contract<'a> {
+    set: &'a MtuKinematics,
+    pose: &'a [f64],
+    buffer: &'a mut FrameBuffer,
+}
+
+impl pulp::WithSimd for Contract<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        let Contract { set, pose, buffer } = self;
+        set.contract::<true>(pose, buffer);
+    }
+}
+
 /// How often each DOF was clamped over a batch of frames.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub struct ClampCount {
@@ -396,8 +414,28 @@ impl MtuKinematics {
     /// Lengths and moment arms of every MTU at `pose` (one angle per DOF, radians), into
     /// `buffer`. Angles outside a spline's bounds are clamped and flagged in
     /// [`FrameBuffer::clamps`]. Fails on a pose of the wrong length, a non-finite angle of a
-    /// used DOF, or a buffer made by another set; allocates nothing.
+    /// used DOF, or a buffer made by another set; allocates nothing. The tensor products run
+    /// on SIMD lanes (AVX2 where the CPU has it); [`MtuKinematics::evaluate_scalar`] is the reference.
     pub fn evaluate(&self, pose: &[f64], buffer: &mut FrameBuffer) -> Result<()> {
+        self.prepare_bases(pose, buffer)?;
+        pulp::Arch::new().dispatch(Contract {
+            set: self,
+            pose,
+            buffer,
+        });
+        Ok(())
+    }
+
+    /// [`MtuKinematics::evaluate`] with the scalar kernel, one multiply–add at a time: the
+    /// reference the SIMD lanes are tested against (equal within 1e-12 of the terms' scale).
+    pub fn evaluate_scalar(&self, pose: &[f64], buffer: &mut FrameBuffer) -> Result<()> {
+        self.prepare_bases(pose, buffer)?;
+        self.contract::<false>(pose, buffer);
+        Ok(())
+    }
+
+    /// Checks `pose` and `buffer` and computes the basis of every slot at `pose`.
+    fn prepare_bases(&self, pose: &[f64], buffer: &mut FrameBuffer) -> Result<()> {
         if pose.len() != self.dofs.len() {
             return Err(KinematicsError::LengthMismatch {
                 what: "pose".into(),
@@ -421,6 +459,13 @@ impl MtuKinematics {
             ensure_finite(q, || format!("pose, DOF '{}'", self.dofs[slot.dof].name))?;
             *basis = slot.axis.basis(q);
         }
+        Ok(())
+    }
+
+    /// Every MTU's length and moment arms from the bases in `buffer`, contracted on SIMD lanes
+    /// (`LANES`) or by the scalar kernel.
+    #[inline(always)]
+    fn contract<const LANES: bool>(&self, pose: &[f64], buffer: &mut FrameBuffer) {
         buffer.clamps.fill(Clamp::Inside);
         let bases = &buffer.bases;
         let mut gradient = [0.0; MAX_DIMS];
@@ -453,20 +498,17 @@ impl MtuKinematics {
                     .zip(&piece.strides)
                     .map(|(x, s)| x.first * s)
                     .sum::<usize>();
-            *length = value_and_gradient(
-                d,
-                &self.coefficients,
-                base,
-                &piece.strides,
-                &b,
-                &mut gradient,
-            );
+            let (c, s) = (&self.coefficients, &piece.strides);
+            *length = if LANES {
+                crate::lanes::value_and_gradient(d, c, base, s, &b, &mut gradient)
+            } else {
+                value_and_gradient(d, c, base, s, &b, &mut gradient)
+            };
             let arms = &mut buffer.moment_arms[record.arm_offset..record.arm_offset + d];
             for (r, g) in arms.iter_mut().zip(&gradient) {
                 *r = -g;
             }
         }
-        Ok(())
     }
 
     /// Evaluates many frames: `poses` is frame-major (`poses[f * n_dofs + i]`). Frames are

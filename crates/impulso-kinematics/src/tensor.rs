@@ -9,7 +9,6 @@ use serde::{Deserialize, Serialize};
 use crate::axis::{Axis, Basis, Clamp};
 use crate::collocation::{EndCondition, Interpolator, apply_along_axis};
 use crate::error::{KinematicsError, Result, ensure_finite};
-use crate::kernel::value_and_gradient;
 
 /// The most axes a spline may have (SPEC §8: an MTU spans at most 4 DOFs of the leg).
 pub const MAX_DIMS: usize = 4;
@@ -172,7 +171,15 @@ impl TensorSpline {
         let s = strides(&self.axes);
         let base: usize = (0..self.dims()).map(|i| bases[i].first * s[i]).sum();
         let refs = [&bases[0], &bases[1], &bases[2], &bases[3]];
-        value_and_gradient(self.dims(), &self.coefficients, base, &s, &refs, gradient)
+        // The SIMD kernel, as `MtuKinematics::evaluate`: a set and its splines agree exactly.
+        pulp::Arch::new().dispatch(crate::lanes::Kernel {
+            dims: self.dims(),
+            coefficients: &self.coefficients,
+            base,
+            strides: &s,
+            bases: &refs,
+            gradient,
+        })
     }
 }
 

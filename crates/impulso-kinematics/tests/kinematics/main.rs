@@ -6,5 +6,6 @@
 mod analytic;
 mod ceinms_rt;
 mod common;
+mod lanes;
 mod muscle_analysis;
 mod osim;
