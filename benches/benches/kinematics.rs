@@ -6,13 +6,18 @@
 //! The splines are fitted from the model outside the timed closures, as
 //! `impulso kinematics fit` does (box and intervals of docs/kinematics.md; splines split at the
 //! conditional path points; the kink scan is left out here, it adds a few breaks only).
+//!
+//! `… SIMD lanes, 1000 poses, cpu` and `… scalar kernel, 1000 poses, cpu`: the same 1000 poses
+//! through `MtuKinematics::evaluate` (the tensor products on SIMD lanes) and through
+//! `evaluate_scalar` (the scalar reference kernel), by the thread's CPU time: the kernel's
+//! speed-up measured in one run, for the whole set and for the MTUs of each dimension.
 
 use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use impulso_benches::fixtures;
+use impulso_benches::{cpu_time, fixtures};
 use impulso_core::ids::gait2392;
-use impulso_kinematics::{Axis, GridOptions, GridSpec, MtuKinematics, fit_grid};
+use impulso_kinematics::{Axis, FrameBuffer, GridOptions, GridSpec, MtuKinematics, fit_grid};
 use impulso_model::OsimLengthSampler;
 use impulso_osim::{Model, PathPointKind, motion::Motion};
 
@@ -25,6 +30,26 @@ const BOX: [(f64, f64, usize); 6] = [
     (-60.0, 50.0, 12),
     (-35.0, 35.0, 12),
 ];
+
+/// The first 1000 walk36 poses through `set`, by the SIMD kernel or the scalar reference.
+fn thousand_poses(
+    set: &MtuKinematics,
+    poses: &[f64],
+    frame: &mut FrameBuffer,
+    scalar: bool,
+) -> f64 {
+    let mut total = 0.0;
+    for pose in poses.chunks_exact(6).take(1000) {
+        let pose = black_box(pose);
+        if scalar {
+            set.evaluate_scalar(pose, frame).expect("finite pose");
+        } else {
+            set.evaluate(pose, frame).expect("finite pose");
+        }
+        total += frame.lengths()[0];
+    }
+    total
+}
 
 fn fit(model: &Model) -> MtuKinematics {
     fit_with(model, 1, &GridOptions::default())
@@ -118,6 +143,16 @@ fn kinematics(c: &mut Criterion) {
                 black_box(frame.lengths()[0] + frame.moment_arms()[95])
             })
         });
+        // The SIMD kernel against the scalar reference, 1000 poses per sample, by the thread's
+        // CPU time (the machine is shared).
+        for (kernel, scalar) in [("SIMD lanes", false), ("scalar kernel", true)] {
+            let id = BenchmarkId::new(
+                format!("B-splines, {kernel}, 1000 poses, cpu (coefficients)"),
+                set.n_coefficients(),
+            );
+            let mut run = || thousand_poses(set, &poses, &mut frame, scalar);
+            group.bench_function(id, |b| b.iter_custom(|iters| cpu_time(iters, &mut run)));
+        }
     }
     // The share of each spline dimension.
     for dims in 1..=4 {
@@ -154,6 +189,17 @@ fn kinematics(c: &mut Criterion) {
                 })
             },
         );
+        for (kernel, scalar) in [("SIMD lanes", false), ("scalar kernel", true)] {
+            let id = BenchmarkId::new(
+                format!(
+                    "only {dims}-D ({} MTUs), {kernel}, 1000 poses, cpu",
+                    keep.len()
+                ),
+                sub.n_coefficients(),
+            );
+            let mut run = || thousand_poses(&sub, &poses, &mut frame, scalar);
+            group.bench_function(id, |b| b.iter_custom(|iters| cpu_time(iters, &mut run)));
+        }
     }
     let muscles: Vec<&str> = gait2392::MTUS.iter().map(|m| m.0).collect();
     let dofs: Vec<&str> = gait2392::DOFS.iter().map(|d| d.0).collect();
