@@ -8,47 +8,99 @@
 //! bases; axis 0 is contracted last, by `D + 1` dot products of four. About `D·4^(D−1)` vector
 //! multiply–adds: a 4-D spline takes 192 instead of 1280 scalar ones.
 //!
-//! Multiplication and addition stay separate operations (Rust does not contract them), so
-//! the numbers are the same on every machine; they differ from the scalar kernel's by the
-//! order of the sums only (rounding: within 1e-12 of the scale `Σ |c_k| Π |B|`, tested in
-//! `tests/kinematics/lanes.rs`). Callers run it inside `pulp::Arch::dispatch`, which compiles
-//! the loops for AVX2 where the CPU has it (and for baseline x86-64 or aarch64 elsewhere).
+//! The vector operations are a [`Lanes`] implementation: pulp's AVX2 `f64x4` where the CPU has
+//! it ([`pulp::x86::V3`]), plain `[f64; 4]` arrays elsewhere (baseline x86-64, aarch64: the
+//! compiler vectorises them as it can, under `pulp::Arch::dispatch`). Both do the same
+//! operations in the same order, multiplication and addition kept separate, so the numbers are
+//! the same on every machine; they differ from the scalar kernel's by the order of the sums
+//! only (rounding: within 1e-12 of the scale `max |c| Π Σ |B|`, tested in
+//! `tests/kinematics/lanes.rs`). No `unsafe` here: pulp's token proves the features.
 
 use crate::axis::Basis;
 use crate::tensor::MAX_DIMS;
 
-/// One row of four coefficients along axis 0, or an accumulator of such rows.
-type Row = [f64; 4];
-
-#[inline(always)]
-fn row(c: &[f64], at: usize) -> Row {
-    let mut r = [0.0; 4];
-    r.copy_from_slice(&c[at..at + 4]);
-    r
+/// The four-lane operations the kernel needs. Every implementation computes exactly the same
+/// numbers (lane-wise IEEE multiply, then add; dot products summed left to right).
+pub(crate) trait Lanes: Copy {
+    /// Four `f64`, one row of coefficients along axis 0 or an accumulator of such rows.
+    type Row: Copy;
+    fn zero(self) -> Self::Row;
+    /// The four values at `at`.
+    fn load(self, c: &[f64], at: usize) -> Self::Row;
+    /// `acc + w x`, lane by lane.
+    fn add_scaled(self, acc: Self::Row, w: f64, x: Self::Row) -> Self::Row;
+    /// `x₀w₀ + x₁w₁ + x₂w₂ + x₃w₃`, left to right.
+    fn dot(self, x: Self::Row, w: &[f64; 4]) -> f64;
 }
 
-/// `acc += w x`, lane by lane.
-#[inline(always)]
-fn add_scaled(acc: &mut Row, w: f64, x: &Row) {
-    for (a, x) in acc.iter_mut().zip(x) {
-        *a += w * x;
+/// Plain arrays: any CPU.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Portable;
+
+impl Lanes for Portable {
+    type Row = [f64; 4];
+
+    #[inline(always)]
+    fn zero(self) -> [f64; 4] {
+        [0.0; 4]
+    }
+
+    #[inline(always)]
+    fn load(self, c: &[f64], at: usize) -> [f64; 4] {
+        let mut r = [0.0; 4];
+        r.copy_from_slice(&c[at..at + 4]);
+        r
+    }
+
+    #[inline(always)]
+    fn add_scaled(self, mut acc: [f64; 4], w: f64, x: [f64; 4]) -> [f64; 4] {
+        for (a, x) in acc.iter_mut().zip(x) {
+            *a += w * x;
+        }
+        acc
+    }
+
+    #[inline(always)]
+    fn dot(self, x: [f64; 4], w: &[f64; 4]) -> f64 {
+        x[0] * w[0] + x[1] * w[1] + x[2] * w[2] + x[3] * w[3]
     }
 }
 
-#[inline(always)]
-fn dot(x: &Row, w: &[f64; 4]) -> f64 {
-    x[0] * w[0] + x[1] * w[1] + x[2] * w[2] + x[3] * w[3]
+#[cfg(target_arch = "x86_64")]
+impl Lanes for pulp::x86::V3 {
+    type Row = pulp::f64x4;
+
+    #[inline(always)]
+    fn zero(self) -> pulp::f64x4 {
+        self.splat_f64x4(0.0)
+    }
+
+    #[inline(always)]
+    fn load(self, c: &[f64], at: usize) -> pulp::f64x4 {
+        pulp::cast(Portable.load(c, at))
+    }
+
+    #[inline(always)]
+    fn add_scaled(self, acc: pulp::f64x4, w: f64, x: pulp::f64x4) -> pulp::f64x4 {
+        self.add_f64x4(acc, self.mul_f64x4(self.splat_f64x4(w), x))
+    }
+
+    #[inline(always)]
+    fn dot(self, x: pulp::f64x4, w: &[f64; 4]) -> f64 {
+        Portable.dot(pulp::cast(x), w)
+    }
 }
 
 /// One axis: the row at `base`.
 #[inline(always)]
-fn rows1(
+fn rows1<L: Lanes>(
+    l: L,
     c: &[f64],
     base: usize,
     _strides: &[usize; MAX_DIMS],
     _b: &[&Basis; MAX_DIMS],
-) -> [Row; 1] {
-    [row(c, base)]
+) -> [L::Row; 1] {
+    [l.load(c, base)]
 }
 
 /// Defines the contraction of the outer axes `1..$d` from that of `1..$d − 1`: along axis
@@ -57,21 +109,22 @@ fn rows1(
 macro_rules! rows {
     ($name:ident, $inner:ident, $d:literal) => {
         #[inline(always)]
-        fn $name(
+        fn $name<L: Lanes>(
+            l: L,
             c: &[f64],
             base: usize,
             strides: &[usize; MAX_DIMS],
             b: &[&Basis; MAX_DIMS],
-        ) -> [Row; $d] {
+        ) -> [L::Row; $d] {
             let axis = b[$d - 1];
-            let mut acc = [[0.0; 4]; $d];
+            let mut acc = [l.zero(); $d];
             for j in 0..4 {
-                let inner = $inner(c, base + j * strides[$d - 1], strides, b);
+                let inner = $inner(l, c, base + j * strides[$d - 1], strides, b);
                 let w = axis.value[j];
                 for i in 0..$d - 1 {
-                    add_scaled(&mut acc[i], w, &inner[i]);
+                    acc[i] = l.add_scaled(acc[i], w, inner[i]);
                 }
-                add_scaled(&mut acc[$d - 1], axis.slope[j], &inner[0]);
+                acc[$d - 1] = l.add_scaled(acc[$d - 1], axis.slope[j], inner[0]);
             }
             acc
         }
@@ -85,19 +138,25 @@ rows!(rows4, rows3, 4);
 /// Axis 0 contracted last: the value and the derivative along axis 0 from the value's
 /// accumulator, the derivative along axis `i ≥ 1` from its own.
 #[inline(always)]
-fn finish<const N: usize>(acc: [Row; N], axis0: &Basis, gradient: &mut [f64]) -> f64 {
-    gradient[0] = dot(&acc[0], &axis0.slope);
+fn finish<L: Lanes, const N: usize>(
+    l: L,
+    acc: [L::Row; N],
+    axis0: &Basis,
+    gradient: &mut [f64],
+) -> f64 {
+    gradient[0] = l.dot(acc[0], &axis0.slope);
     for i in 1..N {
-        gradient[i] = dot(&acc[i], &axis0.value);
+        gradient[i] = l.dot(acc[i], &axis0.value);
     }
-    dot(&acc[0], &axis0.value)
+    l.dot(acc[0], &axis0.value)
 }
 
 /// The value of a spline of `dims` (1 to 4) axes and its derivative along each axis, written
 /// to `gradient[..dims]`: the same arguments and the same result (to rounding) as
 /// [`crate::kernel::value_and_gradient`].
 #[inline(always)]
-pub(crate) fn value_and_gradient(
+pub(crate) fn value_and_gradient<L: Lanes>(
+    l: L,
     dims: usize,
     c: &[f64],
     base: usize,
@@ -107,15 +166,48 @@ pub(crate) fn value_and_gradient(
 ) -> f64 {
     let axis0 = bases[0];
     match dims {
-        1 => finish(rows1(c, base, strides, bases), axis0, gradient),
-        2 => finish(rows2(c, base, strides, bases), axis0, gradient),
-        3 => finish(rows3(c, base, strides, bases), axis0, gradient),
-        _ => finish(rows4(c, base, strides, bases), axis0, gradient),
+        1 => finish(l, rows1(l, c, base, strides, bases), axis0, gradient),
+        2 => finish(l, rows2(l, c, base, strides, bases), axis0, gradient),
+        3 => finish(l, rows3(l, c, base, strides, bases), axis0, gradient),
+        _ => finish(l, rows4(l, c, base, strides, bases), axis0, gradient),
     }
 }
 
-/// One call of [`value_and_gradient`] (the arguments by name) compiled by pulp for the
-/// machine's best instruction set.
+/// Runs `op` with the best [`Lanes`] of this CPU, compiled for its instruction set: AVX2
+/// (`f64x4`) where present, otherwise the portable arrays under pulp's dispatch.
+#[inline(always)]
+pub(crate) fn run<Op: WithLanes>(op: Op) -> Op::Output {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(v3) = pulp::x86::V3::try_new() {
+        return pulp::Simd::vectorize(v3, Vectorized { op, lanes: v3 });
+    }
+    pulp::Arch::new().dispatch(Vectorized {
+        op,
+        lanes: Portable,
+    })
+}
+
+/// A computation over SIMD lanes ([`run`]).
+pub(crate) trait WithLanes {
+    type Output;
+    fn with_lanes<L: Lanes>(self, lanes: L) -> Self::Output;
+}
+
+struct Vectorized<Op, L> {
+    op: Op,
+    lanes: L,
+}
+
+impl<Op: WithLanes, L: Lanes> pulp::WithSimd for Vectorized<Op, L> {
+    type Output = Op::Output;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> Op::Output {
+        self.op.with_lanes(self.lanes)
+    }
+}
+
+/// One call of [`value_and_gradient`], its arguments by name ([`run`] it).
 pub(crate) struct Kernel<'a> {
     pub(crate) dims: usize,
     pub(crate) coefficients: &'a [f64],
@@ -125,13 +217,14 @@ pub(crate) struct Kernel<'a> {
     pub(crate) gradient: &'a mut [f64],
 }
 
-impl pulp::WithSimd for Kernel<'_> {
+impl WithLanes for Kernel<'_> {
     type Output = f64;
 
     #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _simd: S) -> f64 {
+    fn with_lanes<L: Lanes>(self, l: L) -> f64 {
         let k = self;
         value_and_gradient(
+            l,
             k.dims,
             k.coefficients,
             k.base,

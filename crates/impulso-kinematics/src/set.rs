@@ -122,21 +122,20 @@ impl FrameBuffer {
     }
 }
 
-/// [`MtuKinematics::evaluate`]'s contractions with the SIMD kernel, compiled by pulp for the
-/// machine's best instruction set (AVX2 where present; no unsafe code here).
+/// [`MtuKinematics::evaluate`]'s contractions with the SIMD kernel, on the CPU's best lanes.
 struct Contract<'a> {
     set: &'a MtuKinematics,
     pose: &'a [f64],
     buffer: &'a mut FrameBuffer,
 }
 
-impl pulp::WithSimd for Contract<'_> {
+impl crate::lanes::WithLanes for Contract<'_> {
     type Output = ();
 
     #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+    fn with_lanes<L: crate::lanes::Lanes>(self, lanes: L) {
         let Contract { set, pose, buffer } = self;
-        set.contract::<true>(pose, buffer);
+        set.contract(pose, buffer, Some(lanes));
     }
 }
 
@@ -418,7 +417,7 @@ impl MtuKinematics {
     /// on SIMD lanes (AVX2 where the CPU has it); [`MtuKinematics::evaluate_scalar`] is the reference.
     pub fn evaluate(&self, pose: &[f64], buffer: &mut FrameBuffer) -> Result<()> {
         self.prepare_bases(pose, buffer)?;
-        pulp::Arch::new().dispatch(Contract {
+        crate::lanes::run(Contract {
             set: self,
             pose,
             buffer,
@@ -430,7 +429,7 @@ impl MtuKinematics {
     /// reference the SIMD lanes are tested against (equal within 1e-12 of the terms' scale).
     pub fn evaluate_scalar(&self, pose: &[f64], buffer: &mut FrameBuffer) -> Result<()> {
         self.prepare_bases(pose, buffer)?;
-        self.contract::<false>(pose, buffer);
+        self.contract::<crate::lanes::Portable>(pose, buffer, None);
         Ok(())
     }
 
@@ -462,10 +461,15 @@ impl MtuKinematics {
         Ok(())
     }
 
-    /// Every MTU's length and moment arms from the bases in `buffer`, contracted on SIMD lanes
-    /// (`LANES`) or by the scalar kernel.
+    /// Every MTU's length and moment arms from the bases in `buffer`, contracted on `lanes`, or
+    /// by the scalar kernel without them.
     #[inline(always)]
-    fn contract<const LANES: bool>(&self, pose: &[f64], buffer: &mut FrameBuffer) {
+    fn contract<L: crate::lanes::Lanes>(
+        &self,
+        pose: &[f64],
+        buffer: &mut FrameBuffer,
+        lanes: Option<L>,
+    ) {
         buffer.clamps.fill(Clamp::Inside);
         let bases = &buffer.bases;
         let mut gradient = [0.0; MAX_DIMS];
@@ -499,10 +503,9 @@ impl MtuKinematics {
                     .map(|(x, s)| x.first * s)
                     .sum::<usize>();
             let (c, s) = (&self.coefficients, &piece.strides);
-            *length = if LANES {
-                crate::lanes::value_and_gradient(d, c, base, s, &b, &mut gradient)
-            } else {
-                value_and_gradient(d, c, base, s, &b, &mut gradient)
+            *length = match lanes {
+                Some(l) => crate::lanes::value_and_gradient(l, d, c, base, s, &b, &mut gradient),
+                None => value_and_gradient(d, c, base, s, &b, &mut gradient),
             };
             let arms = &mut buffer.moment_arms[record.arm_offset..record.arm_offset + d];
             for (r, g) in arms.iter_mut().zip(&gradient) {

@@ -172,7 +172,7 @@ impl TensorSpline {
         let base: usize = (0..self.dims()).map(|i| bases[i].first * s[i]).sum();
         let refs = [&bases[0], &bases[1], &bases[2], &bases[3]];
         // The SIMD kernel, as `MtuKinematics::evaluate`: a set and its splines agree exactly.
-        pulp::Arch::new().dispatch(crate::lanes::Kernel {
+        crate::lanes::run(crate::lanes::Kernel {
             dims: self.dims(),
             coefficients: &self.coefficients,
             base,
