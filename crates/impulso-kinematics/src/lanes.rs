@@ -234,3 +234,61 @@ impl WithLanes for Kernel<'_> {
         )
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::axis::Axis;
+
+    /// Every [`Lanes`] gives the same bits, and the scalar kernel's numbers to rounding.
+    #[test]
+    fn every_lanes_gives_the_same_numbers() {
+        let axes = [
+            Axis::new(-1.0, 1.2, 5).unwrap(),
+            Axis::new(0.0, 2.0, 3).unwrap(),
+            Axis::new(-0.5, 0.5, 4).unwrap(),
+            Axis::new(-2.0, 0.3, 6).unwrap(),
+        ];
+        let n: usize = axes.iter().map(Axis::n_coefficients).product();
+        let c: Vec<f64> = (0..n)
+            .map(|k| ((k * 7919) % 1000) as f64 / 500.0 - 1.0)
+            .collect();
+        let mut strides = [0; MAX_DIMS];
+        let mut stride = 1;
+        for (s, a) in strides.iter_mut().zip(&axes) {
+            *s = stride;
+            stride *= a.n_coefficients();
+        }
+        for (f, q) in [
+            [0.3, 1.7, -0.2, -1.1],
+            [-1.0, 0.0, 0.49, 0.3],
+            [1.1, 0.9, 0.0, -2.0],
+        ]
+        .iter()
+        .enumerate()
+        {
+            let b: Vec<Basis> = axes.iter().zip(q).map(|(a, &x)| a.basis(x)).collect();
+            let refs = [&b[0], &b[1], &b[2], &b[3]];
+            for dims in 1..=MAX_DIMS {
+                let base: usize = (0..dims).map(|i| b[i].first * strides[i]).sum();
+                let (mut g, mut r) = ([0.0; MAX_DIMS], [0.0; MAX_DIMS]);
+                let v = value_and_gradient(Portable, dims, &c, base, &strides, &refs, &mut g);
+                let s = crate::kernel::value_and_gradient(dims, &c, base, &strides, &refs, &mut r);
+                assert!(
+                    (v - s).abs() <= 1e-12 * 6f64.powi(dims as i32),
+                    "{f} {dims}: {v} {s}"
+                );
+                for (x, y) in g.iter().zip(&r) {
+                    assert!((x - y).abs() <= 1e-10 * 6f64.powi(dims as i32), "{x} {y}");
+                }
+                #[cfg(target_arch = "x86_64")]
+                if let Some(v3) = pulp::x86::V3::try_new() {
+                    let mut h = [0.0; MAX_DIMS];
+                    let w = value_and_gradient(v3, dims, &c, base, &strides, &refs, &mut h);
+                    assert_eq!(w.to_bits(), v.to_bits());
+                    assert_eq!(h.map(f64::to_bits), g.map(f64::to_bits));
+                }
+            }
+        }
+    }
+}
