@@ -7,7 +7,7 @@
 //! `impulso kinematics fit` does (box and intervals of docs/kinematics.md; splines split at the
 //! conditional path points; the kink scan is left out here, it adds a few breaks only).
 //!
-//! `… SIMD lanes, 1000 poses, cpu` and `… scalar kernel, 1000 poses, cpu`: the same 1000 poses
+//! `…, SIMD lanes, 1000 poses, cpu` and `…, scalar kernel, 1000 poses, cpu`: the same 1000 poses
 //! through `MtuKinematics::evaluate` (the tensor products on SIMD lanes) and through
 //! `evaluate_scalar` (the scalar reference kernel), by the thread's CPU time: the kernel's
 //! speed-up measured in one run, for the whole set and for the MTUs of each dimension.
@@ -147,7 +147,7 @@ fn kinematics(c: &mut Criterion) {
         // CPU time (the machine is shared).
         for (kernel, scalar) in [("SIMD lanes", false), ("scalar kernel", true)] {
             let id = BenchmarkId::new(
-                format!("B-splines, {kernel}, 1000 poses, cpu (coefficients)"),
+                format!("B-splines (coefficients), {kernel}, 1000 poses, cpu"),
                 set.n_coefficients(),
             );
             let mut run = || thousand_poses(set, &poses, &mut frame, scalar);
