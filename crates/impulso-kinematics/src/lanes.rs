@@ -6,7 +6,7 @@
 //! and the `D` derivatives. Here each row is loaded once as a vector and accumulated into
 //! `D` vector accumulators (the value's and one per outer derivative), weighted by the outer
 //! bases; axis 0 is contracted last, by `D + 1` dot products of four. About `D·4^(D−1)` vector
-//! multiply–adds: a 4-D spline takes 192 instead of 1280 scalar ones.
+//! multiply–adds: a 4-D spline takes 192 instead of about 800 scalar ones.
 //!
 //! The vector operations are a [`Lanes`] implementation: pulp's AVX2 `f64x4` where the CPU has
 //! it ([`pulp::x86::V3`]), plain `[f64; 4]` arrays elsewhere (baseline x86-64, aarch64: the
