@@ -122,6 +122,23 @@ impl FrameBuffer {
     }
 }
 
+/// [`MtuKinematics::evaluate`]'s contractions with the SIMD kernel, on the CPU's best lanes.
+struct Contract<'a> {
+    set: &'a MtuKinematics,
+    pose: &'a [f64],
+    buffer: &'a mut FrameBuffer,
+}
+
+impl crate::lanes::WithLanes for Contract<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_lanes<L: crate::lanes::Lanes>(self, lanes: L) {
+        let Contract { set, pose, buffer } = self;
+        set.contract(pose, buffer, Some(lanes));
+    }
+}
+
 /// How often each DOF was clamped over a batch of frames.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub struct ClampCount {
@@ -400,8 +417,28 @@ impl MtuKinematics {
     /// Lengths and moment arms of every MTU at `pose` (one angle per DOF, radians), into
     /// `buffer`. Angles outside a spline's bounds are clamped and flagged in
     /// [`FrameBuffer::clamps`]. Fails on a pose of the wrong length, a non-finite angle of a
-    /// used DOF, or a buffer made by another set; allocates nothing.
+    /// used DOF, or a buffer made by another set; allocates nothing. The tensor products run
+    /// on SIMD lanes (AVX2 where the CPU has it); [`MtuKinematics::evaluate_scalar`] is the reference.
     pub fn evaluate(&self, pose: &[f64], buffer: &mut FrameBuffer) -> Result<()> {
+        self.prepare_bases(pose, buffer)?;
+        crate::lanes::run(Contract {
+            set: self,
+            pose,
+            buffer,
+        });
+        Ok(())
+    }
+
+    /// [`MtuKinematics::evaluate`] with the scalar kernel, one multiply–add at a time: the
+    /// reference the SIMD lanes are tested against (equal within 1e-12 of the terms' scale).
+    pub fn evaluate_scalar(&self, pose: &[f64], buffer: &mut FrameBuffer) -> Result<()> {
+        self.prepare_bases(pose, buffer)?;
+        self.contract::<crate::lanes::Portable>(pose, buffer, None);
+        Ok(())
+    }
+
+    /// Checks `pose` and `buffer` and computes the basis of every slot at `pose`.
+    fn prepare_bases(&self, pose: &[f64], buffer: &mut FrameBuffer) -> Result<()> {
         if pose.len() != self.dofs.len() {
             return Err(KinematicsError::LengthMismatch {
                 what: "pose".into(),
@@ -425,6 +462,18 @@ impl MtuKinematics {
             ensure_finite(q, || format!("pose, DOF '{}'", self.dofs[slot.dof].name))?;
             *basis = slot.axis.basis(q);
         }
+        Ok(())
+    }
+
+    /// Every MTU's length and moment arms from the bases in `buffer`, contracted on `lanes`, or
+    /// by the scalar kernel without them.
+    #[inline(always)]
+    fn contract<L: crate::lanes::Lanes>(
+        &self,
+        pose: &[f64],
+        buffer: &mut FrameBuffer,
+        lanes: Option<L>,
+    ) {
         buffer.clamps.fill(Clamp::Inside);
         let bases = &buffer.bases;
         let mut gradient = [0.0; MAX_DIMS];
@@ -457,20 +506,16 @@ impl MtuKinematics {
                     .zip(&piece.strides)
                     .map(|(x, s)| x.first * s)
                     .sum::<usize>();
-            *length = value_and_gradient(
-                d,
-                &self.coefficients,
-                base,
-                &piece.strides,
-                &b,
-                &mut gradient,
-            );
+            let (c, s) = (&self.coefficients, &piece.strides);
+            *length = match lanes {
+                Some(l) => crate::lanes::value_and_gradient(l, d, c, base, s, &b, &mut gradient),
+                None => value_and_gradient(d, c, base, s, &b, &mut gradient),
+            };
             let arms = &mut buffer.moment_arms[record.arm_offset..record.arm_offset + d];
             for (r, g) in arms.iter_mut().zip(&gradient) {
                 *r = -g;
             }
         }
-        Ok(())
     }
 
     /// Evaluates many frames: `poses` is frame-major (`poses[f * n_dofs + i]`). Frames are
