@@ -69,14 +69,40 @@ pub enum ModelError {
         reason: String,
     },
 
-    /// Another invalid value (EMG mappings, hybrid settings); `context` says where.
-    #[error("{context}: {reason}")]
-    Invalid {
-        /// Where: `EMG mapping`, `hybrid weight alpha`, …
-        context: String,
-        /// What is wrong and what is expected.
-        reason: String,
+    /// An EMG mapping that does not fit the subject or the EMG channels.
+    #[error("EMG mapping{}", emg_mapping_message(mtu, problem))]
+    EmgMapping {
+        /// The MTU of the mapping's entry.
+        mtu: String,
+        /// What is wrong with it.
+        problem: EmgMappingProblem,
     },
+
+    /// A weight of the EMG-assisted (hybrid) objective that is negative or not finite.
+    #[error("hybrid weight {weight}: {value}: must be finite and >= 0")]
+    HybridWeight {
+        /// `alpha`, `beta` or `gamma`.
+        weight: &'static str,
+        /// The value given.
+        value: f64,
+    },
+
+    /// Hybrid weights that are all zero (the objective would be constant).
+    #[error("hybrid weights alpha, beta, gamma: all zero: the objective would be constant")]
+    HybridWeightsAllZero,
+
+    /// A synthesised or adjusted MTU of the EMG-assisted mode that cannot be one.
+    #[error("{}", hybrid_mtu_message(mtu, problem))]
+    HybridMtu {
+        /// The MTU as named in the list.
+        mtu: String,
+        /// What is wrong with it.
+        problem: HybridMtuProblem,
+    },
+
+    /// An EMG-assisted setup with no MTU synthesised or adjusted.
+    #[error("hybrid MTUs: no MTU is synthesised or adjusted: nothing to optimise")]
+    HybridNothingToOptimise,
 
     /// A subject file that is not valid JSON or misses a field; `context` says where.
     #[error("{context}: {cause}")]
@@ -163,6 +189,82 @@ fn mtu_place(mtu: &str, part: &MtuPart) -> String {
     }
 }
 
+/// What is wrong with one entry of an EMG mapping ([`ModelError::EmgMapping`]).
+#[derive(Debug, Clone, PartialEq)]
+pub enum EmgMappingProblem {
+    /// The subject has no MTU of that name.
+    UnknownMtu,
+    /// The MTU has two entries.
+    ListedTwice,
+    /// The EMG has no channel of that name.
+    UnknownChannel {
+        /// The channel named in the mapping.
+        channel: String,
+        /// The EMG's channels, comma separated.
+        channels: String,
+    },
+    /// A channel weight that is negative or not finite.
+    Weight {
+        /// The channel.
+        channel: String,
+        /// The weight given.
+        weight: f64,
+    },
+}
+
+/// What is wrong with one MTU of an EMG-assisted setup ([`ModelError::HybridMtu`]).
+#[derive(Debug, Clone, PartialEq)]
+pub enum HybridMtuProblem {
+    /// The model has no MTU of that name; `role` is `synthesised` or `adjusted`.
+    Unknown {
+        /// The list it was named in.
+        role: &'static str,
+    },
+    /// Named twice in the same list.
+    ListedTwice {
+        /// The list it was named in.
+        role: &'static str,
+    },
+    /// Named in both lists.
+    BothRoles,
+    /// An adjusted MTU that the excitation generator gives nothing (0 throughout).
+    NothingToAdjust {
+        /// The trial's drive (`EMG`, `primitives`, …).
+        drive: String,
+    },
+}
+
+/// The part of [`ModelError::EmgMapping`]'s message after `EMG mapping`.
+fn emg_mapping_message(mtu: &str, problem: &EmgMappingProblem) -> String {
+    match problem {
+        EmgMappingProblem::UnknownMtu => format!(": unknown MTU '{mtu}' (not in the subject)"),
+        EmgMappingProblem::ListedTwice => format!(": MTU '{mtu}' is listed twice"),
+        EmgMappingProblem::UnknownChannel { channel, channels } => {
+            format!(", MTU '{mtu}': unknown channel '{channel}' (channels: {channels})")
+        }
+        EmgMappingProblem::Weight { channel, weight } => {
+            format!(", MTU '{mtu}': weight {weight} of channel '{channel}' must be finite and >= 0")
+        }
+    }
+}
+
+/// [`ModelError::HybridMtu`]'s message.
+fn hybrid_mtu_message(mtu: &str, problem: &HybridMtuProblem) -> String {
+    match problem {
+        HybridMtuProblem::Unknown { role } => {
+            format!("{role} MTU '{mtu}': the model has no MTU of that name")
+        }
+        HybridMtuProblem::ListedTwice { role } => format!("{role} MTU '{mtu}': listed twice"),
+        HybridMtuProblem::BothRoles => {
+            format!("MTU '{mtu}': is both synthesised and adjusted: list it once")
+        }
+        HybridMtuProblem::NothingToAdjust { drive } => format!(
+            "adjusted MTU '{mtu}': the excitation generator gives it nothing to adjust \
+             ({drive}: 0 throughout); synthesise it instead"
+        ),
+    }
+}
+
 impl ModelError {
     /// A [`ModelError::Mtu`] error.
     pub fn mtu(mtu: impl Into<String>, part: MtuPart, reason: impl Into<String>) -> Self {
@@ -185,14 +287,6 @@ impl ModelError {
     pub fn strength_group(group: impl Into<String>, reason: impl Into<String>) -> Self {
         ModelError::StrengthGroup {
             group: group.into(),
-            reason: reason.into(),
-        }
-    }
-
-    /// An [`ModelError::Invalid`] error.
-    pub fn invalid(context: impl Into<String>, reason: impl Into<String>) -> Self {
-        ModelError::Invalid {
-            context: context.into(),
             reason: reason.into(),
         }
     }

@@ -168,7 +168,7 @@ pub use drive::{
     EmgDrive, EmgMapping, ExcitationDrive, MtuChannels, OutsideStance, ResolvedEmgMapping,
     WeightedChannel, XpStanceDrive,
 };
-pub use error::{ModelError, MtuPart, Result};
+pub use error::{EmgMappingProblem, HybridMtuProblem, ModelError, MtuPart, Result};
 pub use geometry::TrialGeometry;
 pub use groups::{
     GAIT2392_STRENGTH_GROUPS, RAJAGOPAL_STRENGTH_GROUPS, StrengthGroup, default_strength_groups,

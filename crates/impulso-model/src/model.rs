@@ -18,7 +18,7 @@ use crate::error::check_len;
 use crate::output::{FrameOutput, MtuColumns, MtuTrace, TrialOutput};
 use crate::prepared::{PreparedTrial, delay_at};
 use crate::subject::{Subject, kinematics_dof, kinematics_mtu};
-use crate::{ModelError, Result};
+use crate::{ModelError, MtuPart, Result};
 
 /// Below this many MTU-frames, [`Model::simulate`] stays on one thread.
 const PARALLEL_WORK: usize = 20_000;
@@ -106,7 +106,7 @@ impl Bound {
             .iter()
             .map(|m| {
                 kinematics_mtu(k, m).ok_or_else(|| {
-                    ModelError::invalid(format!("MTU '{}', kinematics", m.name), "no spline")
+                    ModelError::mtu(m.name.as_str(), MtuPart::Kinematics, "no spline")
                 })
             })
             .collect::<Result<Vec<_>>>()?;
@@ -118,8 +118,9 @@ impl Bound {
                     .iter()
                     .position(|&(km, kdof)| km == mtu[m] && Some(kdof) == kd)
                     .ok_or_else(|| {
-                        ModelError::invalid(
-                            format!("MTU '{}', kinematics", subject.mtus[m].name),
+                        ModelError::mtu(
+                            subject.mtus[m].name.as_str(),
+                            MtuPart::Kinematics,
                             format!("no moment arm about '{}'", subject.dofs[d]),
                         )
                     })

@@ -7,7 +7,7 @@ use impulso_core::TimeSeries;
 use crate::drive::ExcitationDrive;
 use crate::json::to_readable_json;
 use crate::subject::Subject;
-use crate::{ModelError, Result};
+use crate::{EmgMappingProblem, ModelError, Result};
 
 /// One EMG channel's share of an MTU's excitation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -99,46 +99,42 @@ impl EmgMapping {
         let ids = subject.mtu_set()?;
         let mut per_mtu: Vec<Option<Vec<(usize, f64)>>> = vec![None; ids.len()];
         for entry in &self.mtus {
-            let m = ids.index_of(&entry.mtu).ok_or_else(|| {
-                ModelError::invalid(
-                    "EMG mapping",
-                    format!("unknown MTU '{}' (not in the subject)", entry.mtu),
-                )
-            })?;
+            let m = ids
+                .index_of(&entry.mtu)
+                .ok_or_else(|| ModelError::EmgMapping {
+                    mtu: entry.mtu.clone(),
+                    problem: EmgMappingProblem::UnknownMtu,
+                })?;
             if per_mtu[m].is_some() {
-                return Err(ModelError::invalid(
-                    "EMG mapping",
-                    format!("MTU '{}' is listed twice", entry.mtu),
-                ));
+                return Err(ModelError::EmgMapping {
+                    mtu: entry.mtu.clone(),
+                    problem: EmgMappingProblem::ListedTwice,
+                });
             }
             let mut inputs = Vec::with_capacity(entry.channels.len());
             for c in &entry.channels {
-                let context = || format!("EMG mapping, MTU '{}'", entry.mtu);
+                let error = |problem| ModelError::EmgMapping {
+                    mtu: entry.mtu.clone(),
+                    problem,
+                };
                 let k = channels
                     .iter()
                     .position(|x| x.as_ref() == c.channel)
                     .ok_or_else(|| {
-                        ModelError::invalid(
-                            context(),
-                            format!(
-                                "unknown channel '{}' (channels: {})",
-                                c.channel,
-                                channels
-                                    .iter()
-                                    .map(AsRef::as_ref)
-                                    .collect::<Vec<_>>()
-                                    .join(", ")
-                            ),
-                        )
+                        error(EmgMappingProblem::UnknownChannel {
+                            channel: c.channel.clone(),
+                            channels: channels
+                                .iter()
+                                .map(AsRef::as_ref)
+                                .collect::<Vec<_>>()
+                                .join(", "),
+                        })
                     })?;
                 if !(c.weight.is_finite() && c.weight >= 0.0) {
-                    return Err(ModelError::invalid(
-                        context(),
-                        format!(
-                            "weight {} of channel '{}' must be finite and >= 0",
-                            c.weight, c.channel
-                        ),
-                    ));
+                    return Err(error(EmgMappingProblem::Weight {
+                        channel: c.channel.clone(),
+                        weight: c.weight,
+                    }));
                 }
                 inputs.push((k, c.weight));
             }

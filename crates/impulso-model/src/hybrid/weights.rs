@@ -1,6 +1,6 @@
 //! The weights of the EMG-assisted objective and the roles of the MTUs in it.
 
-use crate::{ModelError, PreparedTrial, Result};
+use crate::{HybridMtuProblem, ModelError, PreparedTrial, Result};
 
 /// `α`, `β`, `γ` of CEINMS's `MinTorqueTrackEMGs`:
 /// `α·Σ_DOF (M − M_ID)² + β·Σ_MTU e² + γ·Σ_adjusted |e − e_EMG|`.
@@ -19,17 +19,14 @@ impl HybridWeights {
     pub fn new(alpha: f64, beta: f64, gamma: f64) -> Result<Self> {
         for (name, w) in [("alpha", alpha), ("beta", beta), ("gamma", gamma)] {
             if !(w.is_finite() && w >= 0.0) {
-                return Err(ModelError::invalid(
-                    format!("hybrid weight {name}"),
-                    format!("{w}: must be finite and >= 0"),
-                ));
+                return Err(ModelError::HybridWeight {
+                    weight: name,
+                    value: w,
+                });
             }
         }
         if alpha == 0.0 && beta == 0.0 && gamma == 0.0 {
-            return Err(ModelError::invalid(
-                "hybrid weights alpha, beta, gamma",
-                "all zero: the objective would be constant",
-            ));
+            return Err(ModelError::HybridWeightsAllZero);
         }
         Ok(HybridWeights { alpha, beta, gamma })
     }
@@ -81,34 +78,29 @@ impl HybridRoles {
                 let m = mtu_names
                     .iter()
                     .position(|n| n.as_ref() == name)
-                    .ok_or_else(|| {
-                        ModelError::invalid(
-                            format!("{what} MTU '{name}'"),
-                            "the model has no MTU of that name",
-                        )
+                    .ok_or_else(|| ModelError::HybridMtu {
+                        mtu: name.to_string(),
+                        problem: HybridMtuProblem::Unknown { role: what },
                     })?;
                 match roles[m] {
                     HybridRole::Fixed => roles[m] = role,
                     r if r == role => {
-                        return Err(ModelError::invalid(
-                            format!("{what} MTU '{name}'"),
-                            "listed twice",
-                        ));
+                        return Err(ModelError::HybridMtu {
+                            mtu: name.to_string(),
+                            problem: HybridMtuProblem::ListedTwice { role: what },
+                        });
                     }
                     _ => {
-                        return Err(ModelError::invalid(
-                            format!("MTU '{name}'"),
-                            "is both synthesised and adjusted: list it once",
-                        ));
+                        return Err(ModelError::HybridMtu {
+                            mtu: name.to_string(),
+                            problem: HybridMtuProblem::BothRoles,
+                        });
                     }
                 }
             }
         }
         if roles.iter().all(|r| *r == HybridRole::Fixed) {
-            return Err(ModelError::invalid(
-                "hybrid MTUs",
-                "no MTU is synthesised or adjusted: nothing to optimise",
-            ));
+            return Err(ModelError::HybridNothingToOptimise);
         }
         Ok(HybridRoles { roles })
     }
@@ -119,14 +111,12 @@ impl HybridRoles {
     pub fn check_drive(&self, trial: &PreparedTrial, mtu_names: &[impl AsRef<str>]) -> Result<()> {
         for (m, role) in self.roles.iter().enumerate() {
             if *role == HybridRole::Adjusted && trial.excitation(m).iter().all(|e| *e == 0.0) {
-                return Err(ModelError::invalid(
-                    format!("adjusted MTU '{}'", mtu_names[m].as_ref()),
-                    format!(
-                        "the excitation generator gives it nothing to adjust ({}: 0 throughout); \
-                         synthesise it instead",
-                        trial.drive()
-                    ),
-                ));
+                return Err(ModelError::HybridMtu {
+                    mtu: mtu_names[m].as_ref().to_string(),
+                    problem: HybridMtuProblem::NothingToAdjust {
+                        drive: trial.drive().to_string(),
+                    },
+                });
             }
         }
         Ok(())

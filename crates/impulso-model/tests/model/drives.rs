@@ -3,8 +3,9 @@
 
 use impulso_core::{Stance, TimeSeries};
 use impulso_model::{
-    EmgDrive, EmgMapping, ExcitationDrive, Model, ModelOptions, MtuChannels, OutsideStance,
-    PreparedTrial, Quantity, TendonModel, TrialGeometry, WeightedChannel, XpStanceDrive,
+    EmgDrive, EmgMapping, EmgMappingProblem, ExcitationDrive, Model, ModelError, ModelOptions,
+    MtuChannels, OutsideStance, PreparedTrial, Quantity, TendonModel, TrialGeometry,
+    WeightedChannel, XpStanceDrive,
 };
 use impulso_primitives::{MtuMapping, Primitive, PrimitiveSet};
 
@@ -160,6 +161,15 @@ fn mapping_errors_name_the_mtu_and_the_channel() {
             mtus: vec![entry("sol", "soleus_r", -1.0)],
         },
         &["weight -1"],
+    );
+    let err = EmgMapping {
+        mtus: vec![entry("soleus_r", "sol", 1.0)],
+    }
+    .resolve(&subject, &channels)
+    .unwrap_err();
+    assert!(
+        matches!(&err, ModelError::EmgMapping { mtu, problem: EmgMappingProblem::UnknownChannel { channel, .. } } if mtu == "soleus_r" && channel == "sol"),
+        "{err:?}"
     );
     let resolved = EmgMapping {
         mtus: vec![entry("gasmed", "tib_ant_r", 0.5)],

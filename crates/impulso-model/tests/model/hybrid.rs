@@ -3,7 +3,8 @@
 
 use impulso_activation::shape;
 use impulso_model::{
-    FrameProblem, FrameSolver, HybridRole, HybridRoles, HybridWeights, hybrid_objective,
+    FrameProblem, FrameSolver, HybridMtuProblem, HybridRole, HybridRoles, HybridWeights,
+    ModelError, hybrid_objective,
 };
 use proptest::prelude::*;
 
@@ -167,6 +168,33 @@ fn roles_name_unknown_repeated_and_double_mtus() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("'b'") && err.contains("twice"), "{err}");
+}
+
+#[test]
+fn hybrid_errors_are_variants_a_caller_can_match() {
+    assert!(matches!(
+        HybridWeights::new(1.0, -2.0, 0.0),
+        Err(ModelError::HybridWeight { weight: "beta", value }) if value == -2.0
+    ));
+    assert!(matches!(
+        HybridWeights::new(0.0, 0.0, 0.0),
+        Err(ModelError::HybridWeightsAllZero)
+    ));
+    let names = ["a", "b", "c"];
+    let err = HybridRoles::new(&names, &["x"], &[] as &[&str]).unwrap_err();
+    assert!(
+        matches!(&err, ModelError::HybridMtu { mtu, problem: HybridMtuProblem::Unknown { role: "synthesised" } } if mtu == "x"),
+        "{err:?}"
+    );
+    let err = HybridRoles::new(&names, &["a"], &["a"]).unwrap_err();
+    assert!(
+        matches!(&err, ModelError::HybridMtu { mtu, problem: HybridMtuProblem::BothRoles } if mtu == "a"),
+        "{err:?}"
+    );
+    assert!(matches!(
+        HybridRoles::new(&names, &[] as &[&str], &[] as &[&str]),
+        Err(ModelError::HybridNothingToOptimise)
+    ));
 }
 
 /// The CEINMS case's inverse-dynamics moments, one column per DOF of `subject` by its name.
