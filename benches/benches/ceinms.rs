@@ -81,11 +81,12 @@ fn open_loop(c: &mut Criterion) {
     group.finish();
 }
 
-/// The hybrid runs of `fixtures/ceinms-reference` (the calibrated subject, online, stiff):
-/// `exec_hyb_stiff_on.xml` (11 MTUs adjusted) and `exec_hyb_synth_stiff_on.xml` (the 23 without
-/// EMG synthesised too); every frame's objective minimised. Per frame, to compare with CEINMS's
-/// simulated annealing on the same files: ≈ 21–23 ms and ≈ 80 ms per frame (CPU time,
-/// `fixtures/ceinms-reference/README.md`).
+/// The hybrid runs of `fixtures/ceinms-reference` (the calibrated subject, online):
+/// `exec_hyb_stiff_on.xml` (11 MTUs adjusted), `exec_hyb_synth_stiff_on.xml` (the 23 without
+/// EMG synthesised too) and `exec_hyb_eq_on.xml` (11 adjusted, equilibrium-elastic tendon);
+/// every frame's objective minimised. Per frame, to compare with CEINMS's simulated annealing
+/// on the same files: ≈ 21–23 ms, ≈ 80 ms and ≈ 66 ms per frame (CPU time,
+/// `fixtures/ceinms-reference/README.md`, `docs/ceinms.md`).
 fn hybrid(c: &mut Criterion) {
     let mut group = c.benchmark_group("ceinms/hybrid run (34 MTUs, 1000 frames)");
     group
@@ -103,6 +104,7 @@ fn hybrid(c: &mut Criterion) {
             "stiff, 11 adjusted + 23 synthesised",
             "exec_hyb_synth_stiff_on.xml",
         ),
+        ("equilibrium-elastic, 11 adjusted", "exec_hyb_eq_on.xml"),
     ] {
         let execution = read_execution(dir.join(file)).expect("fixture");
         let model = CeinmsModel::new(&subject, &execution).expect("valid subject");

@@ -28,8 +28,8 @@
 
 use impulso_activation::{ActivationFilter, Startup};
 use impulso_hill::{
-    Mtu, MtuOutput, MtuState, OnlineWindow, TendonModel, fiber_length_penalty,
-    online_spline_velocity, with_online_velocity,
+    EquilibriumSettings, Mtu, MtuOutput, MtuState, OnlineWindow, RootFinder, TendonModel,
+    fiber_length_penalty, online_spline_velocity, with_online_velocity,
 };
 use impulso_model::{FrameProblem, FrameSolver, HybridRole, HybridRoles, HybridWeights};
 
@@ -63,6 +63,14 @@ pub(crate) fn run_hybrid(
     along: Option<&[Vec<f64>]>,
 ) -> Result<CeinmsRun> {
     let mtus = model.mtus();
+    // The minimisation evaluates the elastic MTUs with the equilibrium solved by Newton's
+    // method (to 1e-10 N, warm-started from the previous frame's linearisation): a smooth
+    // force, at a fraction of the cost of CEINMS's Brent to 1e-6 m; a short descent with
+    // CEINMS's own equilibrium then finishes from there.
+    let newton: Vec<Mtu> = mtus
+        .iter()
+        .map(newton_equilibrium)
+        .collect::<impulso_hill::Result<_>>()?;
     let names: Vec<&str> = mtus.iter().map(|m| m.name()).collect();
     let weights = HybridWeights::new(settings.alpha, settings.beta, settings.gamma)?;
     let roles = HybridRoles::new(&names, &settings.synthesised, &settings.adjusted)?;
@@ -100,7 +108,13 @@ pub(crate) fn run_hybrid(
     let mut windows = vec![OnlineWindow::new(); mtus.len()];
     let mut traces: Vec<CeinmsMtuTrace> = vec![CeinmsMtuTrace::default(); mtus.len()];
     // The force of MTU m at activation a in frame k, from the state of the previous frame.
-    let force = |states: &[MtuState], windows: &[OnlineWindow], m: usize, a: f64, k: usize| {
+    // With `mtus` the model's MTUs or their `newton` copies.
+    let force_with = |mtus: &[Mtu],
+                      states: &[MtuState],
+                      windows: &[OnlineWindow],
+                      m: usize,
+                      a: f64,
+                      k: usize| {
         match &rigid_fibre[m] {
             Some((l, v)) => mtus[m].fiber_forces(l[k], v[k], a).along_tendon,
             None => {
@@ -112,6 +126,10 @@ pub(crate) fn run_hybrid(
             }
         }
     };
+    let force = |states: &[MtuState], windows: &[OnlineWindow], m: usize, a: f64, k: usize| {
+        force_with(mtus, states, windows, m, a, k)
+    };
+    let elastic_free = free.iter().any(|&m| rigid_fibre[m].is_none());
     // Moment arms of every MTU about every DOF at frame k (0 where it does not span it).
     let arm = |m: usize, j: usize, k: usize| -> f64 {
         model.dofs()[j]
@@ -177,10 +195,18 @@ pub(crate) fn run_hybrid(
             let m = free[i];
             force(&states, &windows, m, filters[m].preview(e), k)
         };
+        let mut evaluations = 0;
+        if elastic_free {
+            let newton_forces = |i: usize, e: f64| {
+                let m = free[i];
+                force_with(&newton, &states, &windows, m, filters[m].preview(e), k)
+            };
+            evaluations += solver.solve(&problem, &newton_forces, &mut x).evaluations;
+        }
         let solution = solver.solve(&problem, &forces, &mut x);
         hybrid.objective.push(solution.objective);
         hybrid.start_objective.push(solution.start_objective);
-        hybrid.evaluations += solution.evaluations;
+        hybrid.evaluations += evaluations + solution.evaluations;
         for (i, &m) in free.iter().enumerate() {
             excitation[m] = x[i];
         }
@@ -223,6 +249,21 @@ pub(crate) fn run_hybrid(
         torques,
         hybrid: Some(hybrid),
     })
+}
+
+/// `mtu` with its elastic equilibrium solved by Newton's method on the same bracket
+/// (`RootFinder::Newton`, `EquilibriumSettings::CEINMS`'s tolerance); a rigid tendon as it is.
+fn newton_equilibrium(mtu: &Mtu) -> impulso_hill::Result<Mtu> {
+    let mut options = *mtu.options();
+    if options.tendon == TendonModel::Rigid {
+        return Ok(mtu.clone());
+    }
+    options.equilibrium = EquilibriumSettings {
+        root_finder: RootFinder::Newton,
+        force_tolerance: EquilibriumSettings::CEINMS.force_tolerance,
+        ..options.equilibrium
+    };
+    Mtu::new(mtu.parameters().clone(), mtu.curves().clone(), options)
 }
 
 /// Frame `k` of elastic MTU `m` at activation `a` as CEINMS's online run computes it
