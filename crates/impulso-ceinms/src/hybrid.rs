@@ -107,28 +107,35 @@ pub(crate) fn run_hybrid(
     let mut states: Vec<MtuState> = mtus.iter().map(Mtu::new_state).collect();
     let mut windows = vec![OnlineWindow::new(); mtus.len()];
     let mut traces: Vec<CeinmsMtuTrace> = vec![CeinmsMtuTrace::default(); mtus.len()];
-    // The force of MTU m at activation a in frame k, from the state of the previous frame.
-    // With `mtus` the model's MTUs or their `newton` copies.
-    let force_with = |mtus: &[Mtu],
-                      states: &[MtuState],
-                      windows: &[OnlineWindow],
-                      m: usize,
-                      a: f64,
-                      k: usize| {
-        match &rigid_fibre[m] {
-            Some((l, v)) => mtus[m].fiber_forces(l[k], v[k], a).along_tendon,
-            None => {
-                let (mut state, mut window) = (states[m], windows[m]);
-                // An input the MTU refuses fails again, with its message, when the frame
-                // is committed below.
-                elastic_frame(&mtus[m], &mut state, &mut window, trial, m, k, a)
-                    .map_or(f64::NAN, |o| o.force)
+    // The force of MTU m at activation a in frame k, from the state of the previous frame,
+    // with `mtus` the model's MTUs or their `newton` copies. An elastic MTU's online velocity
+    // is `lines[m]` = (v0, w): its window's slope is v0 + w l_m at the new fibre length l_m
+    // (the spline's slope is linear in the lengths), so an evaluation solves no spline.
+    let force_with =
+        |mtus: &[Mtu], states: &[MtuState], lines: &[(f64, f64)], m: usize, a: f64, k: usize| {
+            let mtu = &mtus[m];
+            match &rigid_fibre[m] {
+                Some((l, v)) => mtu.fiber_forces(l[k], v[k], a).along_tendon,
+                None => {
+                    let mut state = states[m];
+                    let (v0, w) = lines[m];
+                    // An input the MTU refuses fails again, with its message, when the frame
+                    // is committed below.
+                    mtu.step(&mut state, trial.mtu_lengths[m][k], a, frame_dt(trial, k))
+                        .map_or(f64::NAN, |o| {
+                            mtu.fiber_forces(o.fiber_length, v0 + w * o.fiber_length, a)
+                                .along_tendon
+                        })
+                }
             }
-        }
+        };
+    let force = |states: &[MtuState], lines: &[(f64, f64)], m: usize, a: f64, k: usize| {
+        force_with(mtus, states, lines, m, a, k)
     };
-    let force = |states: &[MtuState], windows: &[OnlineWindow], m: usize, a: f64, k: usize| {
-        force_with(mtus, states, windows, m, a, k)
-    };
+    let mut lines = vec![(0.0, 0.0); mtus.len()];
+    // A fixed elastic MTU's frame as evaluated (its activation, state, window, output), kept
+    // for the commit when it is at the same activation.
+    let mut pending: Vec<Option<(f64, MtuState, OnlineWindow, MtuOutput)>> = vec![None; mtus.len()];
     let elastic_free = free.iter().any(|&m| rigid_fibre[m].is_none());
     // Moment arms of every MTU about every DOF at frame k (0 where it does not span it).
     let arm = |m: usize, j: usize, k: usize| -> f64 {
@@ -167,7 +174,20 @@ pub(crate) fn run_hybrid(
         let mut fixed_squares = 0.0;
         for (m, role) in roles.roles().iter().enumerate() {
             if *role == HybridRole::Fixed {
-                let f = force(&states, &windows, m, filters[m].preview(excitation[m]), k);
+                let a = filters[m].preview(excitation[m]);
+                let f = match &rigid_fibre[m] {
+                    Some((l, v)) => mtus[m].fiber_forces(l[k], v[k], a).along_tendon,
+                    None => {
+                        let (mut state, mut window) = (states[m], windows[m]);
+                        elastic_frame(&mtus[m], &mut state, &mut window, trial, m, k, a).map_or(
+                            f64::NAN,
+                            |o| {
+                                pending[m] = Some((a, state, window, o));
+                                o.force
+                            },
+                        )
+                    }
+                };
                 for (j, t) in fixed.iter_mut().enumerate() {
                     *t += arm(m, j, k) * f;
                 }
@@ -175,6 +195,11 @@ pub(crate) fn run_hybrid(
             }
         }
         for (i, &m) in free.iter().enumerate() {
+            if rigid_fibre[m].is_none() {
+                let (mut at_zero, mut at_one) = (windows[m], windows[m]);
+                let v0 = at_zero.push(trial.time[k], 0.0);
+                lines[m] = (v0, at_one.push(trial.time[k], 1.0) - v0);
+            }
             tracked[i] = (roles.roles()[m] == HybridRole::Adjusted).then_some(excitation[m]);
             for j in 0..n_dofs {
                 arms[i * n_dofs + j] = arm(m, j, k);
@@ -193,13 +218,13 @@ pub(crate) fn run_hybrid(
         };
         let forces = |i: usize, e: f64| {
             let m = free[i];
-            force(&states, &windows, m, filters[m].preview(e), k)
+            force(&states, &lines, m, filters[m].preview(e), k)
         };
         let mut evaluations = 0;
         if elastic_free {
             let newton_forces = |i: usize, e: f64| {
                 let m = free[i];
-                force_with(&newton, &states, &windows, m, filters[m].preview(e), k)
+                force_with(&newton, &states, &lines, m, filters[m].preview(e), k)
             };
             evaluations += solver.solve(&problem, &newton_forces, &mut x).evaluations;
         }
@@ -223,8 +248,21 @@ pub(crate) fn run_hybrid(
                     (l[k], v[k], fiber, fiber_length_penalty(norm))
                 }
                 None => {
-                    let o =
-                        elastic_frame(&mtus[m], &mut states[m], &mut windows[m], trial, m, k, a)?;
+                    let o = match pending[m].take() {
+                        Some((evaluated, state, window, o)) if evaluated == a => {
+                            (states[m], windows[m]) = (state, window);
+                            o
+                        }
+                        _ => elastic_frame(
+                            &mtus[m],
+                            &mut states[m],
+                            &mut windows[m],
+                            trial,
+                            m,
+                            k,
+                            a,
+                        )?,
+                    };
                     (o.fiber_length, o.fiber_velocity, o.fiber, o.penalty())
                 }
             };
@@ -281,11 +319,15 @@ fn elastic_frame(
     k: usize,
     a: f64,
 ) -> impulso_hill::Result<MtuOutput> {
-    let dt = if k == 0 {
+    let o = mtu.step(state, trial.mtu_lengths[m][k], a, frame_dt(trial, k))?;
+    Ok(with_online_velocity(mtu, window, trial.time[k], 1.0, a, o))
+}
+
+/// The step from frame `k - 1` to frame `k`, s (0 at the first frame).
+fn frame_dt(trial: &ScheduledTrial, k: usize) -> f64 {
+    if k == 0 {
         0.0
     } else {
         trial.time[k] - trial.time[k - 1]
-    };
-    let o = mtu.step(state, trial.mtu_lengths[m][k], a, dt)?;
-    Ok(with_online_velocity(mtu, window, trial.time[k], 1.0, a, o))
+    }
 }
