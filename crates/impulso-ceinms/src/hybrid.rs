@@ -28,8 +28,8 @@
 
 use impulso_activation::{ActivationFilter, Startup};
 use impulso_hill::{
-    EquilibriumSettings, Mtu, MtuOutput, MtuState, OnlineWindow, RootFinder, TendonModel,
-    fiber_length_penalty, online_spline_velocity, with_online_velocity,
+    EquilibriumSettings, Mtu, MtuOutput, MtuState, ONLINE_WINDOW, RootFinder, TendonModel,
+    fiber_length_penalty, last_knot_slope, online_spline_velocity,
 };
 use impulso_model::{FrameProblem, FrameSolver, HybridRole, HybridRoles, HybridWeights};
 
@@ -105,27 +105,20 @@ pub(crate) fn run_hybrid(
         })
         .collect();
     let mut states: Vec<MtuState> = mtus.iter().map(Mtu::new_state).collect();
-    let mut windows = vec![OnlineWindow::new(); mtus.len()];
     let mut traces: Vec<CeinmsMtuTrace> = vec![CeinmsMtuTrace::default(); mtus.len()];
     // The force of MTU m at activation a in frame k, from the state of the previous frame,
-    // with `mtus` the model's MTUs or their `newton` copies. An elastic MTU's online velocity
-    // is `lines[m]` = (v0, w): its window's slope is v0 + w l_m at the new fibre length l_m
-    // (the spline's slope is linear in the lengths), so an evaluation solves no spline.
+    // with `mtus` the model's MTUs or their `newton` copies; an elastic MTU's online velocity
+    // from `lines[m]` (`online_line`).
     let force_with =
         |mtus: &[Mtu], states: &[MtuState], lines: &[(f64, f64)], m: usize, a: f64, k: usize| {
-            let mtu = &mtus[m];
             match &rigid_fibre[m] {
-                Some((l, v)) => mtu.fiber_forces(l[k], v[k], a).along_tendon,
+                Some((l, v)) => mtus[m].fiber_forces(l[k], v[k], a).along_tendon,
                 None => {
                     let mut state = states[m];
-                    let (v0, w) = lines[m];
                     // An input the MTU refuses fails again, with its message, when the frame
                     // is committed below.
-                    mtu.step(&mut state, trial.mtu_lengths[m][k], a, frame_dt(trial, k))
-                        .map_or(f64::NAN, |o| {
-                            mtu.fiber_forces(o.fiber_length, v0 + w * o.fiber_length, a)
-                                .along_tendon
-                        })
+                    elastic_frame(&mtus[m], &mut state, lines[m], trial, m, k, a)
+                        .map_or(f64::NAN, |o| o.force)
                 }
             }
         };
@@ -133,9 +126,9 @@ pub(crate) fn run_hybrid(
         force_with(mtus, states, lines, m, a, k)
     };
     let mut lines = vec![(0.0, 0.0); mtus.len()];
-    // A fixed elastic MTU's frame as evaluated (its activation, state, window, output), kept
-    // for the commit when it is at the same activation.
-    let mut pending: Vec<Option<(f64, MtuState, OnlineWindow, MtuOutput)>> = vec![None; mtus.len()];
+    // A fixed elastic MTU's frame as evaluated (its activation, state and output), kept for
+    // the commit when it is at the same activation.
+    let mut pending: Vec<Option<(f64, MtuState, MtuOutput)>> = vec![None; mtus.len()];
     let elastic_free = free.iter().any(|&m| rigid_fibre[m].is_none());
     // Moment arms of every MTU about every DOF at frame k (0 where it does not span it).
     let arm = |m: usize, j: usize, k: usize| -> f64 {
@@ -169,6 +162,9 @@ pub(crate) fn run_hybrid(
     for k in 0..n_frames {
         for (m, e) in excitation.iter_mut().enumerate() {
             *e = trial.excitations[m][pre + k].clamp(0.0, 1.0);
+            if rigid_fibre[m].is_none() {
+                lines[m] = online_line(&trial.time, &traces[m].fiber_length, k);
+            }
         }
         fixed.fill(0.0);
         let mut fixed_squares = 0.0;
@@ -178,11 +174,11 @@ pub(crate) fn run_hybrid(
                 let f = match &rigid_fibre[m] {
                     Some((l, v)) => mtus[m].fiber_forces(l[k], v[k], a).along_tendon,
                     None => {
-                        let (mut state, mut window) = (states[m], windows[m]);
-                        elastic_frame(&mtus[m], &mut state, &mut window, trial, m, k, a).map_or(
+                        let mut state = states[m];
+                        elastic_frame(&mtus[m], &mut state, lines[m], trial, m, k, a).map_or(
                             f64::NAN,
                             |o| {
-                                pending[m] = Some((a, state, window, o));
+                                pending[m] = Some((a, state, o));
                                 o.force
                             },
                         )
@@ -195,11 +191,6 @@ pub(crate) fn run_hybrid(
             }
         }
         for (i, &m) in free.iter().enumerate() {
-            if rigid_fibre[m].is_none() {
-                let (mut at_zero, mut at_one) = (windows[m], windows[m]);
-                let v0 = at_zero.push(trial.time[k], 0.0);
-                lines[m] = (v0, at_one.push(trial.time[k], 1.0) - v0);
-            }
             tracked[i] = (roles.roles()[m] == HybridRole::Adjusted).then_some(excitation[m]);
             for j in 0..n_dofs {
                 arms[i * n_dofs + j] = arm(m, j, k);
@@ -249,19 +240,11 @@ pub(crate) fn run_hybrid(
                 }
                 None => {
                     let o = match pending[m].take() {
-                        Some((evaluated, state, window, o)) if evaluated == a => {
-                            (states[m], windows[m]) = (state, window);
+                        Some((evaluated, state, o)) if evaluated == a => {
+                            states[m] = state;
                             o
                         }
-                        _ => elastic_frame(
-                            &mtus[m],
-                            &mut states[m],
-                            &mut windows[m],
-                            trial,
-                            m,
-                            k,
-                            a,
-                        )?,
+                        _ => elastic_frame(&mtus[m], &mut states[m], lines[m], trial, m, k, a)?,
                     };
                     (o.fiber_length, o.fiber_velocity, o.fiber, o.penalty())
                 }
@@ -306,21 +289,43 @@ fn newton_equilibrium(mtu: &Mtu) -> impulso_hill::Result<Mtu> {
 
 /// Frame `k` of elastic MTU `m` at activation `a` as CEINMS's online run computes it
 /// (`updateFibreLength`, `updateFibreVelocity`, `updateMuscleForce`): the equilibrium from
-/// `state`, then the 15-point window's velocity through its fibre length and the fibre force
-/// along the tendon at it; `state` and `window` advance (pass copies to evaluate a candidate,
-/// as CEINMS replaces the window's newest point at each evaluation,
-/// `updateFibreLengthAndVelocity_HYBRID`).
+/// `state` (which advances: pass a copy to evaluate a candidate), then the fibre velocity
+/// `v0 + w l_m` of the frame's `line` (`online_line`: CEINMS's window with the candidate's
+/// fibre length as its newest point, `updateFibreLengthAndVelocity_HYBRID`) and the fibre
+/// force along the tendon at it.
 fn elastic_frame(
     mtu: &Mtu,
     state: &mut MtuState,
-    window: &mut OnlineWindow,
+    (v0, w): (f64, f64),
     trial: &ScheduledTrial,
     m: usize,
     k: usize,
     a: f64,
 ) -> impulso_hill::Result<MtuOutput> {
-    let o = mtu.step(state, trial.mtu_lengths[m][k], a, frame_dt(trial, k))?;
-    Ok(with_online_velocity(mtu, window, trial.time[k], 1.0, a, o))
+    let mut o = mtu.step(state, trial.mtu_lengths[m][k], a, frame_dt(trial, k))?;
+    o.fiber_velocity = v0 + w * o.fiber_length;
+    o.fiber = mtu.fiber_forces(o.fiber_length, o.fiber_velocity, a);
+    o.force = o.fiber.along_tendon;
+    Ok(o)
+}
+
+/// CEINMS's online velocity at frame `k` (the slope at the newest point of the spline
+/// through the last [`ONLINE_WINDOW`] fibre lengths, as `impulso_hill::OnlineWindow`) as an
+/// affine function `v0 + w l_m` of the frame's fibre length `l_m`, from the fibre lengths of
+/// the frames before (`history`, at least `k` of them) and the trial's times (strictly
+/// increasing): the slope is linear in the lengths, so two spline solves per frame serve the
+/// frame's every evaluation.
+fn online_line(time: &[f64], history: &[f64], k: usize) -> (f64, f64) {
+    let from = (k + 1).saturating_sub(ONLINE_WINDOW);
+    let n = k + 1 - from;
+    let (mut lengths, mut unit) = ([0.0; ONLINE_WINDOW], [0.0; ONLINE_WINDOW]);
+    lengths[..n - 1].copy_from_slice(&history[from..k]);
+    unit[n - 1] = 1.0;
+    let x = &time[from..=k];
+    (
+        last_knot_slope(x, &lengths[..n]),
+        last_knot_slope(x, &unit[..n]),
+    )
 }
 
 /// The step from frame `k - 1` to frame `k`, s (0 at the first frame).
