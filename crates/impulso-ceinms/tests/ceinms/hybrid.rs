@@ -194,11 +194,11 @@ fn hybrid_elastic_against_ceinms_from_the_same_state() {
     // only when the time advances, so within a frame re-solved many times its first
     // evaluation (Brent's f(0.2 l_opt)) takes its velocity from the previous solve's length
     // and the solve ends elsewhere within its 1e-6 m, which the 15-point spline's slope
-    // amplifies; Impulso does not reproduce that; and 16 of the 1000 frames end above CEINMS's objective (a local minimum
-    // or that state difference; 8.8 at frame 7 of 4893 the largest).
+    // amplifies; Impulso does not reproduce that; and 11 of the 1000 frames end above CEINMS's
+    // objective (a local minimum or that state difference; 8.8 at frame 7 of 4893 the largest).
     let same_state = SameState {
         torque: (2.5e-2, 6e-2),
-        frames_above: 16,
+        frames_above: 11,
     };
     at_most_ceinms_from_the_same_state(&case, same_state);
     better_than_ceinms_on_its_own_trajectory(&case, "elastic");
