@@ -24,7 +24,11 @@
 //!    time; `AdjustedEmgs.sto` holds every MTU's excitation (`getEmgs`).
 //!
 //! Impulso starts each frame from its previous solution or from the EMG (the better of the
-//! two) and minimises the same objective by damped Gauss–Newton with exact box/ℓ1 steps.
+//! two) and minimises the same objective by damped Gauss–Newton with exact box/ℓ1 steps. With
+//! an elastic MTU among the free ones, that descent evaluates the elastic MTUs with the
+//! equilibrium solved by Newton's method, and a second descent from its result, with CEINMS's
+//! equilibrium (Brent), gives the excitations and the objective; an evaluation takes the online
+//! velocity from the window's slope as an affine function of the candidate's fibre length.
 
 use impulso_activation::{ActivationFilter, Startup};
 use impulso_hill::{
@@ -45,7 +49,8 @@ pub struct HybridTrace {
     pub excitations: Vec<Vec<f64>>,
     /// The objective reached at each frame.
     pub objective: Vec<f64>,
-    /// The objective at the start of each frame's solve.
+    /// The objective at the start of each frame's solve (with an elastic MTU among the free
+    /// ones: of the second descent, from the first one's result or the EMG).
     pub start_objective: Vec<f64>,
     /// Force evaluations over the run.
     pub evaluations: usize,
