@@ -47,6 +47,7 @@ pub mod error;
 pub mod events;
 pub mod ids;
 pub mod metrics;
+pub mod millard;
 pub mod normalize;
 pub mod segment;
 pub mod series;

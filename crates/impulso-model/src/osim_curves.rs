@@ -2,7 +2,7 @@
 //! `Thelen2003Muscle` or `Millard2012EquilibriumMuscle` properties, as `impulso-osim` reads
 //! them, into `impulso-hill`'s curve parameters.
 
-use impulso_hill::{Millard2012Parameters, Thelen2003Parameters};
+use impulso_hill::Thelen2003Parameters;
 use impulso_osim::{Millard2012Properties, Thelen2003Properties};
 
 use crate::curves::{MillardMuscle, PerMtu, SubjectCurves};
@@ -126,35 +126,9 @@ pub fn thelen2003_parameters(p: &Thelen2003Properties) -> Thelen2003Parameters {
 /// A Millard muscle's curves (`impulso-hill`'s parameters and its `fiber_damping`) from
 /// OpenSim's properties.
 pub fn millard_muscle(p: &Millard2012Properties) -> MillardMuscle {
-    let shape = |s: Option<impulso_osim::CurveShape>| {
-        s.map(|s| impulso_hill::CurveShape {
-            low: s.low,
-            stiffness_at_one_norm_force: s.stiffness_at_one_norm_force,
-            curviness: s.curviness,
-        })
-    };
     MillardMuscle {
         fiber_damping: p.fiber_damping,
-        curves: Millard2012Parameters {
-            min_norm_active_fiber_length: p.min_norm_active_fiber_length,
-            transition_norm_fiber_length: p.transition_norm_fiber_length,
-            max_norm_active_fiber_length: p.max_norm_active_fiber_length,
-            shallow_ascending_slope: p.shallow_ascending_slope,
-            minimum_value: p.minimum_value,
-            concentric_slope_at_vmax: p.concentric_slope_at_vmax,
-            concentric_slope_near_vmax: p.concentric_slope_near_vmax,
-            isometric_slope: p.isometric_slope,
-            eccentric_slope_at_vmax: p.eccentric_slope_at_vmax,
-            eccentric_slope_near_vmax: p.eccentric_slope_near_vmax,
-            max_eccentric_velocity_force_multiplier: p.max_eccentric_velocity_force_multiplier,
-            concentric_curviness: p.concentric_curviness,
-            eccentric_curviness: p.eccentric_curviness,
-            passive_strain_at_zero_force: p.passive_strain_at_zero_force,
-            passive_strain_at_one_norm_force: p.passive_strain_at_one_norm_force,
-            passive_shape: shape(p.passive_shape),
-            tendon_strain_at_one_norm_force: p.tendon_strain_at_one_norm_force,
-            tendon_shape: shape(p.tendon_shape),
-        },
+        curves: p.curves,
     }
 }
 
@@ -168,8 +142,8 @@ mod tests {
     fn the_curves_write_as_impulso_osims_properties_did() {
         let mut millard = Millard2012Properties::OPENSIM_DEFAULT;
         millard.fiber_damping = 0.0;
-        millard.tendon_strain_at_one_norm_force = 0.06;
-        millard.passive_shape = Some(impulso_osim::CurveShape {
+        millard.curves.tendon_strain_at_one_norm_force = 0.06;
+        millard.curves.passive_shape = Some(impulso_osim::CurveShape {
             low: 0.2,
             stiffness_at_one_norm_force: 2.9,
             curviness: 0.75,

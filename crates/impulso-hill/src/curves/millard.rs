@@ -7,126 +7,28 @@
 use super::bezier::{BezierCurve, corner, scale_curviness};
 use crate::{HillError, Result};
 
-/// The fitted shape of a passive or tendon curve, when the `.osim` gives all three optional
-/// properties (OpenSim requires all or none).
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(
-    feature = "serde",
-    derive(serde::Serialize, serde::Deserialize),
-    serde(deny_unknown_fields)
-)]
-pub struct CurveShape {
-    /// `stiffness_at_low_force` (passive) or `norm_force_at_toe_end` (tendon).
-    pub low: f64,
-    /// `stiffness_at_one_norm_force`.
-    pub stiffness_at_one_norm_force: f64,
-    /// `curviness`, in `[0, 1]`.
-    pub curviness: f64,
-}
+pub use impulso_core::millard::{CurveShape, Millard2012Parameters};
 
-/// The properties of the four curves of a `Millard2012EquilibriumMuscle` (OpenSim's names),
-/// as the `.osim` gives them (with the `serde` feature: under those names, the two shapes
-/// left out when `None`).
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(
-    feature = "serde",
-    derive(serde::Serialize, serde::Deserialize),
-    serde(deny_unknown_fields)
-)]
-pub struct Millard2012Parameters {
-    /// `ActiveForceLengthCurve/min_norm_active_fiber_length`.
-    pub min_norm_active_fiber_length: f64,
-    /// `ActiveForceLengthCurve/transition_norm_fiber_length`.
-    pub transition_norm_fiber_length: f64,
-    /// `ActiveForceLengthCurve/max_norm_active_fiber_length`.
-    pub max_norm_active_fiber_length: f64,
-    /// `ActiveForceLengthCurve/shallow_ascending_slope`.
-    pub shallow_ascending_slope: f64,
-    /// `ActiveForceLengthCurve/minimum_value`.
-    pub minimum_value: f64,
-    /// `ForceVelocityCurve/concentric_slope_at_vmax`.
-    pub concentric_slope_at_vmax: f64,
-    /// `ForceVelocityCurve/concentric_slope_near_vmax`.
-    pub concentric_slope_near_vmax: f64,
-    /// `ForceVelocityCurve/isometric_slope`.
-    pub isometric_slope: f64,
-    /// `ForceVelocityCurve/eccentric_slope_at_vmax`.
-    pub eccentric_slope_at_vmax: f64,
-    /// `ForceVelocityCurve/eccentric_slope_near_vmax`.
-    pub eccentric_slope_near_vmax: f64,
-    /// `ForceVelocityCurve/max_eccentric_velocity_force_multiplier`.
-    pub max_eccentric_velocity_force_multiplier: f64,
-    /// `ForceVelocityCurve/concentric_curviness`.
-    pub concentric_curviness: f64,
-    /// `ForceVelocityCurve/eccentric_curviness`.
-    pub eccentric_curviness: f64,
-    /// `FiberForceLengthCurve/strain_at_zero_force`.
-    pub passive_strain_at_zero_force: f64,
-    /// `FiberForceLengthCurve/strain_at_one_norm_force`.
-    pub passive_strain_at_one_norm_force: f64,
-    /// `FiberForceLengthCurve`'s `stiffness_at_low_force`, `stiffness_at_one_norm_force` and
-    /// `curviness`; `None`: OpenSim's fitted curve (0.2, 2/(e1 − e0), 0.75).
-    #[cfg_attr(
-        feature = "serde",
-        serde(default, skip_serializing_if = "Option::is_none")
-    )]
-    pub passive_shape: Option<CurveShape>,
-    /// `TendonForceLengthCurve/strain_at_one_norm_force`.
-    pub tendon_strain_at_one_norm_force: f64,
-    /// `TendonForceLengthCurve`'s `norm_force_at_toe_end`, `stiffness_at_one_norm_force` and
-    /// `curviness`; `None`: OpenSim's fitted curve (2/3, 1.375/e0, 0.5).
-    #[cfg_attr(
-        feature = "serde",
-        serde(default, skip_serializing_if = "Option::is_none")
-    )]
-    pub tendon_shape: Option<CurveShape>,
-}
-
-impl Millard2012Parameters {
-    /// OpenSim 4.6's defaults for a new `Millard2012EquilibriumMuscle` (each curve's
-    /// `constructProperties`).
-    pub const OPENSIM_DEFAULT: Millard2012Parameters = Millard2012Parameters {
-        min_norm_active_fiber_length: 0.47 - 0.0259,
-        transition_norm_fiber_length: 0.73,
-        max_norm_active_fiber_length: 1.8123,
-        shallow_ascending_slope: 0.8616,
-        minimum_value: 0.1,
-        concentric_slope_at_vmax: 0.0,
-        concentric_slope_near_vmax: 0.25,
-        isometric_slope: 5.0,
-        eccentric_slope_at_vmax: 0.0,
-        eccentric_slope_near_vmax: 0.15,
-        max_eccentric_velocity_force_multiplier: 1.4,
-        concentric_curviness: 0.6,
-        eccentric_curviness: 0.9,
-        passive_strain_at_zero_force: 0.0,
-        passive_strain_at_one_norm_force: 0.7,
-        passive_shape: None,
-        tendon_strain_at_one_norm_force: 0.049,
-        tendon_shape: None,
-    };
-
-    /// The parameters OpenSim actually uses, after `extendFinalizeFromProperties`: with
-    /// damping (the damped model) the active curve's minimum value and the force–velocity
-    /// end slopes are set to 0; without, the minimum value is raised to 0.1 and each end
-    /// slope to half its near slope.
-    pub fn in_use(&self, damped: bool) -> Millard2012Parameters {
-        let mut p = *self;
-        if damped {
-            p.minimum_value = p.minimum_value.min(0.0);
-            p.concentric_slope_at_vmax = p.concentric_slope_at_vmax.min(0.0);
-            p.eccentric_slope_at_vmax = p.eccentric_slope_at_vmax.min(0.0);
-        } else {
-            p.minimum_value = p.minimum_value.max(0.1);
-            p.concentric_slope_at_vmax = p
-                .concentric_slope_at_vmax
-                .max(0.5 * p.concentric_slope_near_vmax);
-            p.eccentric_slope_at_vmax = p
-                .eccentric_slope_at_vmax
-                .max(0.5 * p.eccentric_slope_near_vmax);
-        }
-        p
+/// The parameters OpenSim actually uses, after `extendFinalizeFromProperties`: with
+/// damping (the damped model) the active curve's minimum value and the force–velocity
+/// end slopes are set to 0; without, the minimum value is raised to 0.1 and each end
+/// slope to half its near slope.
+pub(crate) fn in_use(p: &Millard2012Parameters, damped: bool) -> Millard2012Parameters {
+    let mut p = *p;
+    if damped {
+        p.minimum_value = p.minimum_value.min(0.0);
+        p.concentric_slope_at_vmax = p.concentric_slope_at_vmax.min(0.0);
+        p.eccentric_slope_at_vmax = p.eccentric_slope_at_vmax.min(0.0);
+    } else {
+        p.minimum_value = p.minimum_value.max(0.1);
+        p.concentric_slope_at_vmax = p
+            .concentric_slope_at_vmax
+            .max(0.5 * p.concentric_slope_near_vmax);
+        p.eccentric_slope_at_vmax = p
+            .eccentric_slope_at_vmax
+            .max(0.5 * p.eccentric_slope_near_vmax);
     }
+    p
 }
 
 /// OpenSim's smallest damping coefficient of the damped model (`MIN_NONZERO_DAMPING_COEFFICIENT`);
@@ -468,7 +370,7 @@ mod tests {
     use super::*;
 
     fn curves() -> Millard2012Curves {
-        Millard2012Curves::new(Millard2012Parameters::OPENSIM_DEFAULT.in_use(true)).unwrap()
+        Millard2012Curves::new(in_use(&Millard2012Parameters::OPENSIM_DEFAULT, true)).unwrap()
     }
 
     #[test]
@@ -517,7 +419,7 @@ mod tests {
 
     #[test]
     fn the_undamped_model_raises_the_minimum_and_the_end_slopes() {
-        let p = Millard2012Parameters::OPENSIM_DEFAULT.in_use(false);
+        let p = in_use(&Millard2012Parameters::OPENSIM_DEFAULT, false);
         assert_eq!(p.minimum_value, 0.1);
         assert_eq!(p.concentric_slope_at_vmax, 0.125);
         let c = Millard2012Curves::new(p).unwrap();

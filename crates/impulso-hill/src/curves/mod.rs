@@ -60,7 +60,7 @@ impl CurveSet {
     /// (`damped`: fibre damping ≥ [`MILLARD_MIN_DAMPING`]) or undamped muscle, then validated.
     pub fn millard2012(parameters: Millard2012Parameters, damped: bool) -> crate::Result<Self> {
         Ok(CurveSet::Millard2012(Arc::new(Millard2012Curves::new(
-            parameters.in_use(damped),
+            millard::in_use(&parameters, damped),
         )?)))
     }
 

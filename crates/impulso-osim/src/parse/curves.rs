@@ -50,54 +50,66 @@ fn millard(
         &mut [
             (
                 "min_norm_active_fiber_length",
-                &mut p.min_norm_active_fiber_length,
+                &mut p.curves.min_norm_active_fiber_length,
             ),
             (
                 "transition_norm_fiber_length",
-                &mut p.transition_norm_fiber_length,
+                &mut p.curves.transition_norm_fiber_length,
             ),
             (
                 "max_norm_active_fiber_length",
-                &mut p.max_norm_active_fiber_length,
+                &mut p.curves.max_norm_active_fiber_length,
             ),
-            ("shallow_ascending_slope", &mut p.shallow_ascending_slope),
-            ("minimum_value", &mut p.minimum_value),
+            (
+                "shallow_ascending_slope",
+                &mut p.curves.shallow_ascending_slope,
+            ),
+            ("minimum_value", &mut p.curves.minimum_value),
         ],
     )?;
     numbers(
         "ForceVelocityCurve",
         &mut [
-            ("concentric_slope_at_vmax", &mut p.concentric_slope_at_vmax),
+            (
+                "concentric_slope_at_vmax",
+                &mut p.curves.concentric_slope_at_vmax,
+            ),
             (
                 "concentric_slope_near_vmax",
-                &mut p.concentric_slope_near_vmax,
+                &mut p.curves.concentric_slope_near_vmax,
             ),
-            ("isometric_slope", &mut p.isometric_slope),
-            ("eccentric_slope_at_vmax", &mut p.eccentric_slope_at_vmax),
+            ("isometric_slope", &mut p.curves.isometric_slope),
+            (
+                "eccentric_slope_at_vmax",
+                &mut p.curves.eccentric_slope_at_vmax,
+            ),
             (
                 "eccentric_slope_near_vmax",
-                &mut p.eccentric_slope_near_vmax,
+                &mut p.curves.eccentric_slope_near_vmax,
             ),
             (
                 "max_eccentric_velocity_force_multiplier",
-                &mut p.max_eccentric_velocity_force_multiplier,
+                &mut p.curves.max_eccentric_velocity_force_multiplier,
             ),
-            ("concentric_curviness", &mut p.concentric_curviness),
-            ("eccentric_curviness", &mut p.eccentric_curviness),
+            ("concentric_curviness", &mut p.curves.concentric_curviness),
+            ("eccentric_curviness", &mut p.curves.eccentric_curviness),
         ],
     )?;
     let c = "FiberForceLengthCurve";
     numbers(
         c,
         &mut [
-            ("strain_at_zero_force", &mut p.passive_strain_at_zero_force),
+            (
+                "strain_at_zero_force",
+                &mut p.curves.passive_strain_at_zero_force,
+            ),
             (
                 "strain_at_one_norm_force",
-                &mut p.passive_strain_at_one_norm_force,
+                &mut p.curves.passive_strain_at_one_norm_force,
             ),
         ],
     )?;
-    p.passive_shape = shape(
+    p.curves.passive_shape = shape(
         src,
         child(muscle, c),
         what,
@@ -113,10 +125,10 @@ fn millard(
         c,
         &mut [(
             "strain_at_one_norm_force",
-            &mut p.tendon_strain_at_one_norm_force,
+            &mut p.curves.tendon_strain_at_one_norm_force,
         )],
     )?;
-    p.tendon_shape = shape(
+    p.curves.tendon_shape = shape(
         src,
         child(muscle, c),
         what,

@@ -20,14 +20,15 @@ fn millard_properties_are_those_opensim_reads() {
     assert_eq!(names.len(), 40);
     for (i, name) in names.iter().enumerate() {
         let m = model.muscle(name).unwrap();
-        let Some(MuscleCurves::Millard2012(p)) = m.curves else {
+        let Some(MuscleCurves::Millard2012(muscle)) = m.curves else {
             panic!("{name}: no Millard2012 properties");
         };
+        let p = muscle.curves;
         let c = |f: &str| t.column(f).unwrap()[i];
         // The properties OpenSim does not adjust on finalising (this model is damped, and its
         // minimum value and end slopes are already 0, so these are all of them).
         let pairs = [
-            (p.fiber_damping, c("fiber_damping")),
+            (muscle.fiber_damping, c("fiber_damping")),
             (
                 p.min_norm_active_fiber_length,
                 c("min_norm_active_fiber_length"),
@@ -141,9 +142,10 @@ fn absent_properties_take_opensim_defaults_and_shapes_are_all_or_none() {
          </TendonForceLengthCurve>",
     )
     .unwrap();
-    let Some(MuscleCurves::Millard2012(p)) = m.muscle("mus").unwrap().curves else {
+    let Some(MuscleCurves::Millard2012(muscle)) = m.muscle("mus").unwrap().curves else {
         panic!()
     };
+    let p = muscle.curves;
     assert_eq!(p.tendon_strain_at_one_norm_force, 0.06);
     let s = p.tendon_shape.unwrap();
     assert_eq!(
