@@ -44,6 +44,30 @@ fn signal(len: std::ops::Range<usize>) -> impl Strategy<Value = Vec<f64>> {
     prop::collection::vec(-1.0f64..1.0, len)
 }
 
+/// The largest |input|, |output| or |state| of the sections over a forward pass through `x`
+/// and a backward pass through its output: the magnitude the filter's rounding scales with.
+fn peak_state(sos: &SecondOrderSections, x: &[f64]) -> f64 {
+    let mut peak = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let mut pass = |input: &[f64]| -> Vec<f64> {
+        let mut filter = StreamingFilter::new(sos.clone());
+        let mut output = Vec::with_capacity(input.len());
+        for &v in input {
+            let y = filter.push(v).expect("finite input");
+            let states = filter.state();
+            peak = states
+                .iter()
+                .flatten()
+                .fold(peak.max(y.abs()), |m, s| m.max(s.abs()));
+            output.push(y);
+        }
+        output
+    };
+    let forward = pass(x);
+    let reversed: Vec<f64> = forward.into_iter().rev().collect();
+    pass(&reversed);
+    peak
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(96))]
 
@@ -122,9 +146,20 @@ proptest! {
         let (fx, fw) = (sosfiltfilt(sos, &x).unwrap(), sosfiltfilt(sos, &w).unwrap());
         let expected: Vec<f64> = fx.iter().zip(&fw).map(|(x, w)| a * x + b * w).collect();
         let got = sosfiltfilt(sos, &combined).unwrap();
-        let scale = fx.iter().chain(&fw).fold(0.0f64, |m, v| m.max(v.abs())) * (a.abs() + b.abs());
+        // Rounding happens in the sections' states, which grow with the input, not with the
+        // output, which a stop band can make arbitrarily small: the bound is relative to the
+        // largest state of a forward and a backward pass. Poles within 0.05 of Nyquist of
+        // z = 1 amplify it further (an order-8 band-stop from 0.01 of Nyquist reached 6e-8 in
+        // 20 000 cases; 60 000 cases above 0.05 stayed under 1e-9): a wider bound there, still
+        // far below what a non-linearity (an error of the signal's own size) would give.
+        let lowest = match filter.band() {
+            Band::LowPass { cutoff_hz } | Band::HighPass { cutoff_hz } => cutoff_hz,
+            Band::BandPass { low_hz, .. } | Band::BandStop { low_hz, .. } => low_hz,
+        };
+        let bound = if lowest >= 0.05 * filter.sample_rate_hz() / 2.0 { 1e-9 } else { 1e-6 };
+        let scale = peak_state(sos, &x).max(peak_state(sos, &w)) * (a.abs() + b.abs());
         let err = got.iter().zip(&expected).fold(0.0f64, |m, (g, e)| m.max((g - e).abs()));
-        prop_assert!(err <= 1e-9 * scale.max(1e-300), "{err:e} of {scale:e}");
+        prop_assert!(err <= bound * scale.max(1e-300), "{err:e} of {scale:e}");
     }
 
     #[test]
