@@ -194,29 +194,37 @@ fn hybrid_elastic_against_ceinms_from_the_same_state() {
     // only when the time advances, so within a frame re-solved many times its first
     // evaluation (Brent's f(0.2 l_opt)) takes its velocity from the previous solve's length
     // and the solve ends elsewhere within its 1e-6 m, which the 15-point spline's slope
-    // amplifies; Impulso does not reproduce that; and 11 of the 1000 frames end above CEINMS's
-    // objective (a local minimum or that state difference; 8.8 at frame 7 of 4893 the largest).
+    // amplifies; Impulso does not reproduce that; and 9 of the 1000 frames end above CEINMS's
+    // objective from its printed outputs (0.21 at frame 468 the largest), every one of them that
+    // state difference: scored in Impulso's replay of CEINMS's state, CEINMS's own excitations
+    // are never below Impulso's minimum. (Before the solver's single-MTU escapes, frames 6 and 7
+    // were local minima, 8.8 above: CEINMS raises five MTUs well above their EMG at once there,
+    // e.g. 0.009 → 0.26, which no descent from the EMG or the previous frame crossed.)
     let same_state = SameState {
         torque: (2.5e-2, 6e-2),
-        frames_above: 11,
+        frames_above: 9,
+        frames_above_replay: 0,
     };
     at_most_ceinms_from_the_same_state(&case, same_state);
     better_than_ceinms_on_its_own_trajectory(&case, "elastic");
 }
 
 /// How close the same-state comparison must come: the torques reproduced from CEINMS's
-/// excitations within `rel |τ| + abs`, and at most `frames_above` frames whose minimum is above
-/// CEINMS's objective (beyond its printed precision).
+/// excitations within `rel |τ| + abs`, at most `frames_above` frames whose minimum is above
+/// CEINMS's objective (beyond its printed precision), and at most `frames_above_replay` frames
+/// whose minimum is above the objective of CEINMS's excitations in Impulso's replay of its state.
 #[derive(Clone, Copy)]
 struct SameState {
     torque: (f64, f64),
     frames_above: usize,
+    frames_above_replay: usize,
 }
 
 /// The stiff cases: CEINMS's torques to 1e-4, no frame above CEINMS.
 const STIFF: SameState = SameState {
     torque: (1e-4, 1e-4),
     frames_above: 0,
+    frames_above_replay: 0,
 };
 
 /// Runs Impulso from CEINMS's own state at every frame (following CEINMS's excitations) and
@@ -254,6 +262,31 @@ fn at_most_ceinms_from_the_same_state(case: &Case, bounds: SameState) {
         })
         .collect();
     println!("{} frames above CEINMS", above.len());
+    // The comparison without the printed state: CEINMS's own excitations are a candidate of
+    // the very frame Impulso minimised (the state both start from is Impulso's replay of
+    // CEINMS's), so its minimum must not be above their objective in Impulso's model.
+    let above_replay: Vec<String> = (0..n)
+        .filter_map(|k| {
+            let theirs = case.objective(&|j| run.torques[j][k], &|m| along[m][k], k);
+            (hybrid.objective[k] > theirs + 1e-9 * theirs.max(1.0)).then(|| {
+                format!(
+                    "frame {k}: Impulso {} > CEINMS's excitations {theirs}",
+                    hybrid.objective[k]
+                )
+            })
+        })
+        .collect();
+    println!(
+        "{} frames above CEINMS's excitations in the same model state: {}",
+        above_replay.len(),
+        above_replay.join("; ")
+    );
+    assert!(
+        above_replay.len() <= bounds.frames_above_replay,
+        "{} frames above CEINMS's excitations in the same model state:\n{}",
+        above_replay.len(),
+        above_replay.join("\n")
+    );
     assert!(
         above.len() <= bounds.frames_above,
         "{} frames above CEINMS:\n{}",

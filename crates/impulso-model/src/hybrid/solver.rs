@@ -12,8 +12,11 @@
 //! moments, adds a Levenberg–Marquardt term `μ‖y − x‖²` and minimises the convex model over
 //! the box exactly, coordinate by coordinate (each coordinate is a one-dimensional quadratic
 //! plus `γ|y − ê|`: a soft threshold then a clamp, so the |·| needs no smoothing). A step is
-//! taken only if the true objective decreases; otherwise `μ` grows. The result is therefore
-//! never worse than the start, always inside the bounds, and the same for the same inputs.
+//! taken only if the true objective decreases; otherwise `μ` grows. A descent can stop at an
+//! adjusted MTU's EMG where its force is flat (the `γ|·|` kink outweighs the smooth pull), so
+//! from its end each free MTU alone is tried at a few excitations and the descent resumes from
+//! the lowest if it is lower. The result is therefore never worse than the start, always inside
+//! the bounds, and the same for the same inputs.
 
 /// The force of each free MTU as a function of its excitation, for the current frame.
 pub trait FrameForces {
@@ -68,6 +71,10 @@ const MAX_ITERATIONS: usize = 60;
 const MAX_SWEEPS: usize = 6;
 /// Relative decrease below which the solve stops.
 const RELATIVE_DECREASE: f64 = 1e-9;
+/// Rounds at most of single-MTU escapes from a descent's minimum.
+const ESCAPE_ROUNDS: usize = 2;
+/// The excitations an escape tries for each free MTU.
+const ESCAPE_GRID: [f64; 4] = [0.25, 0.5, 0.75, 1.0];
 /// The excitation of the synthesised MTUs the solve restarts from after the warm start.
 const RESTART_EXCITATION: f64 = 0.0;
 
@@ -225,10 +232,63 @@ impl FrameSolver {
             if g < best {
                 best = g;
                 self.best.copy_from_slice(x);
+            } else {
+                // The forces and residuals at hand are the second descent's.
+                x.copy_from_slice(&self.best);
+                Self::evaluate(problem, forces, x, &mut self.force, &mut self.residual);
+                evaluations += n;
             }
         }
-        x.copy_from_slice(&self.best);
-        let f = best;
+        let mut f = best;
+        // A descent cannot leave a minimum of the |·| term at an MTU's EMG when the force is
+        // flat there (the activation curve): try each free MTU alone at a few excitations and
+        // descend again from the best that is lower (CEINMS's annealing finds such minima).
+        for _ in 0..ESCAPE_ROUNDS {
+            // (MTU, excitation, objective, force) of the best single-MTU move.
+            let mut found: Option<(usize, f64, f64, f64)> = None;
+            for i in 0..n {
+                let xi = x[i];
+                for &y in &ESCAPE_GRID {
+                    if (y - xi).abs() < 0.05 {
+                        continue;
+                    }
+                    let fy = forces.force(i, y);
+                    evaluations += 1;
+                    let change = fy - self.force[i];
+                    for (m, (r, a)) in self
+                        .model
+                        .iter_mut()
+                        .zip(self.residual.iter().zip(&problem.arms[i * d..(i + 1) * d]))
+                    {
+                        *m = r + a * change;
+                    }
+                    x[i] = y;
+                    let g = objective_from(problem, x, &self.model);
+                    x[i] = xi;
+                    if g < found.map_or(f, |(_, _, v, _)| v) {
+                        found = Some((i, y, g, fy));
+                    }
+                }
+            }
+            let Some((i, y, mut g, fy)) = found else {
+                break;
+            };
+            if f - g <= RELATIVE_DECREASE * f.abs().max(1e-300) {
+                break;
+            }
+            let change = fy - self.force[i];
+            for (r, a) in self
+                .residual
+                .iter_mut()
+                .zip(&problem.arms[i * d..(i + 1) * d])
+            {
+                *r += a * change;
+            }
+            x[i] = y;
+            self.force[i] = fy;
+            iterations += self.descend(problem, forces, x, &mut g, &mut evaluations);
+            f = g;
+        }
         FrameSolution {
             objective: f,
             start_objective,

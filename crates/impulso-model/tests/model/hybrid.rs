@@ -131,6 +131,46 @@ proptest! {
     }
 }
 
+/// A force flat at rest (`F = 1000 e³`): at the EMG (0.01) the moment error's pull on the
+/// excitation (0.9) is below `γ` (10), so the EMG is a local minimum that no descent leaves;
+/// the moment asks for `e ≈ 0.84`, where the objective is ~90 times lower. The solver's
+/// single-MTU escapes must find it, from the EMG as from the warm start.
+#[test]
+fn a_minimum_across_the_emg_kink_is_found() {
+    let force = |_: usize, e: f64| 1000.0 * e * e * e;
+    let arms = [0.05, 0.0, 0.0];
+    let problem = FrameProblem {
+        fixed_moments: &[0.0; 3],
+        target_moments: &[30.0, 0.0, 0.0],
+        fixed_excitation_squares: 0.0,
+        arms: &arms,
+        tracked: &[Some(0.01)],
+        weights: HybridWeights::new(1.0, 2.0, 10.0).unwrap(),
+    };
+    let objective = |e: f64| {
+        hybrid_objective(
+            problem.weights,
+            [0.05 * force(0, e) - 30.0, 0.0, 0.0],
+            [e],
+            [(e, 0.01)],
+        )
+    };
+    let grid = (0..=1000)
+        .map(|k| objective(k as f64 / 1000.0))
+        .fold(f64::INFINITY, f64::min);
+    for warm in [0.01, 0.0] {
+        let mut x = [warm];
+        let s = FrameSolver::new(1, 3).solve(&problem, &force, &mut x);
+        assert!(x[0] > 0.8 && x[0] < 0.9, "from {warm}: e = {}", x[0]);
+        assert!(
+            s.objective <= grid * (1.0 + 1e-9),
+            "{} > grid {grid}",
+            s.objective
+        );
+        assert!(s.objective < objective(0.01) / 50.0);
+    }
+}
+
 #[test]
 fn weights_are_checked_by_name() {
     let err = HybridWeights::new(1.0, -2.0, 0.0).unwrap_err().to_string();
