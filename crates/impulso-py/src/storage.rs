@@ -1,0 +1,175 @@
+//! OpenSim storage files (`.sto`, `.mot`) to and from numpy: `read_storage`, `write_storage`.
+
+use std::path::PathBuf;
+
+use impulso_core::{TimeSeries, Unit};
+use impulso_io::storage::{Header, HeaderStyle, Storage as RustStorage, WriteOptions};
+use numpy::{PyArray1, PyArray2};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+use crate::arrays::{self, Input};
+use crate::errors::{FileError, Raise};
+
+/// A storage file's contents: `time` (n,), `data` (n, columns) row per sample, the column
+/// `names` and `units`, the header's `name`, `in_degrees` flag and other lines (`header`).
+#[pyclass(frozen, get_all, module = "impulso")]
+pub(crate) struct Storage {
+    /// The first header line (e.g. "Coordinates").
+    name: String,
+    /// Time, s, strictly increasing.
+    time: Py<PyArray1<f64>>,
+    /// One row per sample, one column per name.
+    data: Py<PyArray2<f64>>,
+    /// The column labels (time excluded).
+    names: Vec<String>,
+    /// Each column's unit: "radian", "degree", "metre", … or "unknown".
+    units: Vec<String>,
+    /// What the file's `inDegrees` said (the angles in `data` are radians unless read with
+    /// `radians=False`).
+    in_degrees: bool,
+    /// The header's other lines, verbatim.
+    header: Vec<String>,
+}
+
+#[pymethods]
+impl Storage {
+    fn __repr__(&self) -> String {
+        format!(
+            "Storage(name={:?}, {} columns, in_degrees={})",
+            self.name,
+            self.names.len(),
+            self.in_degrees
+        )
+    }
+}
+
+/// The lowercase name of a unit.
+pub(crate) fn unit_name(unit: Unit) -> &'static str {
+    match unit {
+        Unit::Unknown => "unknown",
+        Unit::Dimensionless => "dimensionless",
+        Unit::Radian => "radian",
+        Unit::Degree => "degree",
+        Unit::Metre => "metre",
+        Unit::MetrePerSecond => "metre_per_second",
+        Unit::Newton => "newton",
+        Unit::NewtonMetre => "newton_metre",
+        Unit::Volt => "volt",
+    }
+}
+
+/// A series' time (n,) and data (n, columns).
+pub(crate) type SeriesArrays<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
+
+/// A series as (time, data) arrays.
+pub(crate) fn series_arrays<'py>(
+    py: Python<'py>,
+    series: &TimeSeries,
+) -> PyResult<SeriesArrays<'py>> {
+    Ok((
+        arrays::vector_from(py, series.time()),
+        arrays::from_columns(py, series.len(), series.columns())?,
+    ))
+}
+
+/// A series from numpy: `time` (n,) and `data` (n, len(names)).
+pub(crate) fn series_from(
+    time: &Bound<'_, PyAny>,
+    data: &Bound<'_, PyAny>,
+    names: Vec<String>,
+) -> PyResult<TimeSeries> {
+    let time = Input::new(time, "time")?;
+    time.expect_ndim(&[1], "(n,)")?;
+    let data = Input::new(data, "data")?;
+    let n = time.shape()[0];
+    let expected = format!(
+        "({n}, {}) (one row per time, one column per name)",
+        names.len()
+    );
+    if data.shape() != [n, names.len()] {
+        return Err(data.shape_error(&expected));
+    }
+    let values = data.values()?;
+    let columns = (0..names.len())
+        .map(|j| {
+            values
+                .iter()
+                .skip(j)
+                .step_by(names.len().max(1))
+                .copied()
+                .collect()
+        })
+        .collect();
+    TimeSeries::new(time.values()?.into_owned(), names, columns).raise::<PyValueError>()
+}
+
+/// Reads a `.sto`/`.mot` file (also CSV with time first). With `radians=True` (the default)
+/// the columns a `inDegrees=yes` header marks as degrees are converted to radians.
+#[pyfunction]
+#[pyo3(signature = (path, *, radians = true))]
+pub(crate) fn read_storage(py: Python<'_>, path: PathBuf, radians: bool) -> PyResult<Storage> {
+    let storage = py
+        .detach(|| {
+            if path
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
+            {
+                impulso_io::read_series(&path).map(|s| RustStorage::new("", s))
+            } else {
+                impulso_io::read_storage(&path)
+            }
+        })
+        .raise::<FileError>()?;
+    let in_degrees = storage.in_degrees();
+    let series = if radians {
+        storage.series_in_radians()
+    } else {
+        storage.series
+    };
+    let (time, data) = series_arrays(py, &series)?;
+    Ok(Storage {
+        name: storage.header.name,
+        time: time.unbind(),
+        data: data.unbind(),
+        names: series.names().to_vec(),
+        units: series
+            .units()
+            .iter()
+            .map(|u| unit_name(*u).to_string())
+            .collect(),
+        in_degrees,
+        header: storage.header.extra,
+    })
+}
+
+/// Writes `time` (n,) and `data` (n, len(names)) as an OpenSim version-1 storage, atomically,
+/// numbers written so that they read back exactly. `in_degrees` only sets the header flag: the
+/// numbers are written as given.
+#[pyfunction]
+#[pyo3(signature = (path, time, data, names, *, name = String::new(), in_degrees = false, header = Vec::new()))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn write_storage(
+    py: Python<'_>,
+    path: PathBuf,
+    time: &Bound<'_, PyAny>,
+    data: &Bound<'_, PyAny>,
+    names: Vec<String>,
+    name: String,
+    in_degrees: bool,
+    header: Vec<String>,
+) -> PyResult<()> {
+    let series = series_from(time, data, names)?;
+    let storage = RustStorage {
+        header: Header {
+            name,
+            version: Some("1".into()),
+            in_degrees: Some(in_degrees),
+            extra: header,
+            style: HeaderStyle::Version1,
+        },
+        series,
+    };
+    py.detach(|| impulso_io::write_storage(&path, &storage, &WriteOptions::default()))
+        .raise::<FileError>()
+}
