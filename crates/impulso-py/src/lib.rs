@@ -4,11 +4,20 @@
 //! is released around every computation.
 #![deny(missing_docs)]
 
+mod args;
 mod arrays;
+mod calibrate;
+mod ceinms;
+mod drives;
 mod errors;
+mod geometry;
+mod model;
 mod nmf;
+mod primitives;
 mod signal;
 mod storage;
+mod subject;
+mod trial;
 
 use pyo3::prelude::*;
 
@@ -33,5 +42,17 @@ fn _impulso(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<signal::StreamingEnvelope>()?;
     m.add_class::<nmf::Synergies>()?;
     m.add_function(wrap_pyfunction!(nmf::synergies, m)?)?;
+    m.add_class::<primitives::Primitives>()?;
+    m.add_function(wrap_pyfunction!(primitives::fit_primitives, m)?)?;
+    m.add_class::<geometry::MtuGeometry>()?;
+    m.add_function(wrap_pyfunction!(geometry::mtu_geometry, m)?)?;
+    m.add_class::<subject::Subject>()?;
+    m.add_class::<trial::Trial>()?;
+    m.add_function(wrap_pyfunction!(trial::load_trial, m)?)?;
+    m.add_class::<model::Model>()?;
+    m.add_class::<model::RunOutput>()?;
+    m.add_class::<calibrate::CalibrationResult>()?;
+    m.add_function(wrap_pyfunction!(calibrate::calibrate, m)?)?;
+    m.add_function(wrap_pyfunction!(ceinms::ceinms_run, m)?)?;
     Ok(())
 }

@@ -57,7 +57,7 @@ impl Synergies {
     }
 }
 
-fn choice<T: Copy>(name: &str, given: &str, options: &[(&str, T)]) -> PyResult<T> {
+pub(crate) fn choice<T: Copy>(name: &str, given: &str, options: &[(&str, T)]) -> PyResult<T> {
     options
         .iter()
         .find(|(n, _)| *n == given)

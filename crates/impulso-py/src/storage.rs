@@ -7,33 +7,100 @@ use impulso_io::storage::{Header, HeaderStyle, Storage as RustStorage, WriteOpti
 use numpy::{PyArray1, PyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::types::IntoPyDict;
 
 use crate::arrays::{self, Input};
 use crate::errors::{FileError, Raise};
 
 /// A storage file's contents: `time` (n,), `data` (n, columns) row per sample, the column
 /// `names` and `units`, the header's `name`, `in_degrees` flag and other lines (`header`).
-#[pyclass(frozen, get_all, module = "impulso")]
+#[pyclass(frozen, module = "impulso")]
 pub(crate) struct Storage {
     /// The first header line (e.g. "Coordinates").
+    #[pyo3(get)]
     name: String,
     /// Time, s, strictly increasing.
+    #[pyo3(get)]
     time: Py<PyArray1<f64>>,
     /// One row per sample, one column per name.
+    #[pyo3(get)]
     data: Py<PyArray2<f64>>,
     /// The column labels (time excluded).
+    #[pyo3(get)]
     names: Vec<String>,
     /// Each column's unit: "radian", "degree", "metre", … or "unknown".
+    #[pyo3(get)]
     units: Vec<String>,
     /// What the file's `inDegrees` said (the angles in `data` are radians unless read with
     /// `radians=False`).
+    #[pyo3(get)]
     in_degrees: bool,
     /// The header's other lines, verbatim.
+    #[pyo3(get)]
     header: Vec<String>,
+    /// The same data, for the bindings that take a storage.
+    series: TimeSeries,
+}
+
+impl Storage {
+    /// The storage of `series` (its arrays copied out once).
+    pub(crate) fn from_series(
+        py: Python<'_>,
+        name: String,
+        series: TimeSeries,
+        in_degrees: bool,
+        header: Vec<String>,
+    ) -> PyResult<Self> {
+        let (time, data) = series_arrays(py, &series)?;
+        // Read-only: the arrays and `series` stay the same data.
+        let write = [("write", false)].into_py_dict(py)?;
+        time.call_method("setflags", (), Some(&write))?;
+        data.call_method("setflags", (), Some(&write))?;
+        Ok(Storage {
+            name,
+            time: time.unbind(),
+            data: data.unbind(),
+            names: series.names().to_vec(),
+            units: series
+                .units()
+                .iter()
+                .map(|u| unit_name(*u).to_string())
+                .collect(),
+            in_degrees,
+            header,
+            series,
+        })
+    }
+
+    /// The data as a time series.
+    pub(crate) fn series(&self) -> &TimeSeries {
+        &self.series
+    }
 }
 
 #[pymethods]
 impl Storage {
+    /// A storage from arrays: `time` (n,), `data` (n, len(names)); angles in radians.
+    #[new]
+    #[pyo3(signature = (time, data, names, *, name = String::new()))]
+    fn new(
+        py: Python<'_>,
+        time: &Bound<'_, PyAny>,
+        data: &Bound<'_, PyAny>,
+        names: Vec<String>,
+        name: String,
+    ) -> PyResult<Self> {
+        Storage::from_series(py, name, series_from(time, data, names)?, false, Vec::new())
+    }
+
+    /// The column named `name`, (n,).
+    fn column<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        self.series
+            .column(name)
+            .map(|c| arrays::vector_from(py, c))
+            .map_err(|e| pyo3::exceptions::PyKeyError::new_err(e.to_string()))
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Storage(name={:?}, {} columns, in_degrees={})",
@@ -127,20 +194,13 @@ pub(crate) fn read_storage(py: Python<'_>, path: PathBuf, radians: bool) -> PyRe
     } else {
         storage.series
     };
-    let (time, data) = series_arrays(py, &series)?;
-    Ok(Storage {
-        name: storage.header.name,
-        time: time.unbind(),
-        data: data.unbind(),
-        names: series.names().to_vec(),
-        units: series
-            .units()
-            .iter()
-            .map(|u| unit_name(*u).to_string())
-            .collect(),
+    Storage::from_series(
+        py,
+        storage.header.name,
+        series,
         in_degrees,
-        header: storage.header.extra,
-    })
+        storage.header.extra,
+    )
 }
 
 /// Writes `time` (n,) and `data` (n, len(names)) as an OpenSim version-1 storage, atomically,

@@ -34,8 +34,8 @@ impulso-calibration: impulso-activation impulso-anneal impulso-core impulso-hill
     rayon serde thiserror
 impulso-ceinms: impulso-activation impulso-anneal impulso-calibration impulso-core impulso-hill \
     impulso-io impulso-model roxmltree thiserror
-impulso-py: impulso-calibration impulso-ceinms impulso-core impulso-io impulso-model impulso-nmf \
-    impulso-osim impulso-primitives impulso-signal numpy pyo3 serde_json
+impulso-py: impulso-calibration impulso-ceinms impulso-core impulso-io impulso-kinematics impulso-model \
+    impulso-nmf impulso-osim impulso-primitives impulso-signal numpy pyo3 serde_json
 impulso-cli: *
 xtask: *
 impulso-benches: *
