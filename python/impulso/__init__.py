@@ -6,7 +6,7 @@ the model, calibration and CEINMS setups; see ``docs/python.md``. Every error is
 Rust library's message, which names the file, line, MTU, DOF or field.
 """
 
-from . import ceinms
+from . import ceinms, cohort
 from ._impulso import (
     CalibrationError,
     CalibrationResult,
@@ -55,6 +55,7 @@ __all__ = [
     "__version__",
     "calibrate",
     "ceinms",
+    "cohort",
     "envelope",
     "fit_primitives",
     "load_trial",

@@ -54,3 +54,16 @@ def test_write_refuses_bad_arrays(tmp_path):
         impulso.write_storage(tmp_path / "y.sto", time, data, ["a", "b"])
     with pytest.raises(ValueError, match="time"):
         impulso.write_storage(tmp_path / "y.sto", time[::-1].copy(), np.zeros((4, 2)), ["a", "b"])
+
+
+def test_storages_and_trials_pickle(fixtures):
+    import pickle
+
+    trial = impulso.load_trial(fixtures / "ceinmsrt-lowerlimb/walk36")
+    again = pickle.loads(pickle.dumps(trial))
+    assert again.name == trial.name and again.stances == trial.stances
+    for part in ("angles", "moments", "emg", "grf"):
+        a, b = getattr(again, part), getattr(trial, part)
+        assert a.names == b.names and a.units == b.units
+        np.testing.assert_array_equal(a.data, b.data)
+        np.testing.assert_array_equal(a.time, b.time)

@@ -93,6 +93,60 @@ impl Storage {
         Storage::from_series(py, name, series_from(time, data, names)?, false, Vec::new())
     }
 
+    /// A storage as pickled (`__reduce__`).
+    #[staticmethod]
+    #[allow(clippy::too_many_arguments)]
+    fn _restore(
+        py: Python<'_>,
+        time: &Bound<'_, PyAny>,
+        data: &Bound<'_, PyAny>,
+        names: Vec<String>,
+        name: String,
+        in_degrees: bool,
+        header: Vec<String>,
+        units: Vec<String>,
+    ) -> PyResult<Self> {
+        let mut series = series_from(time, data, names)?;
+        for (i, unit) in units.iter().enumerate().take(series.names().len()) {
+            if let Some(u) = UNITS.iter().find(|u| unit_name(**u) == unit) {
+                series.set_unit(i, *u);
+            }
+        }
+        Storage::from_series(py, name, series, in_degrees, header)
+    }
+
+    /// Pickles as its arrays, names and header.
+    #[allow(clippy::type_complexity)]
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(
+        Bound<'py, PyAny>,
+        (
+            Py<PyArray1<f64>>,
+            Py<PyArray2<f64>>,
+            Vec<String>,
+            String,
+            bool,
+            Vec<String>,
+            Vec<String>,
+        ),
+    )> {
+        let py = slf.py();
+        let s = slf.get();
+        Ok((
+            slf.get_type().getattr("_restore")?,
+            (
+                s.time.clone_ref(py),
+                s.data.clone_ref(py),
+                s.names.clone(),
+                s.name.clone(),
+                s.in_degrees,
+                s.header.clone(),
+                s.units.clone(),
+            ),
+        ))
+    }
+
     /// The column named `name`, (n,).
     fn column<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyArray1<f64>>> {
         self.series
@@ -112,6 +166,19 @@ impl Storage {
 }
 
 /// The lowercase name of a unit.
+/// Every unit, for reading a name back.
+const UNITS: [Unit; 9] = [
+    Unit::Unknown,
+    Unit::Dimensionless,
+    Unit::Radian,
+    Unit::Degree,
+    Unit::Metre,
+    Unit::MetrePerSecond,
+    Unit::Newton,
+    Unit::NewtonMetre,
+    Unit::Volt,
+];
+
 pub(crate) fn unit_name(unit: Unit) -> &'static str {
     match unit {
         Unit::Unknown => "unknown",

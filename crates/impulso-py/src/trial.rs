@@ -7,6 +7,7 @@ use impulso_core::{StanceDetector, Trial as RustTrial};
 use impulso_io::TrialFiles;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 
 use crate::errors::{FileError, Raise};
 use crate::storage::Storage;
@@ -117,6 +118,39 @@ impl Trial {
             .iter()
             .map(|s| (s.start, s.end))
             .collect()
+    }
+
+    /// Pickles as its storages and stances.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let py = slf.py();
+        let t = slf.get();
+        let args = PyTuple::new(
+            py,
+            [
+                t.inner.name.clone().into_pyobject(py)?.into_any(),
+                Bound::new(py, t.angles(py)?)?.into_any(),
+                t.moments(py)?.into_pyobject(py)?.into_any(),
+                t.emg(py)?.into_pyobject(py)?.into_any(),
+                t.grf(py)?.into_pyobject(py)?.into_any(),
+                t.stances().into_pyobject(py)?.into_any(),
+            ],
+        )?;
+        Ok((slf.get_type().getattr("_restore")?, args))
+    }
+
+    /// A trial as pickled (`__reduce__`): the stances as they were.
+    #[staticmethod]
+    fn _restore(
+        name: String,
+        angles: PyRef<'_, Storage>,
+        moments: Option<PyRef<'_, Storage>>,
+        emg: Option<PyRef<'_, Storage>>,
+        grf: Option<PyRef<'_, Storage>>,
+        stances: Vec<(f64, f64)>,
+    ) -> PyResult<Self> {
+        Trial::new(name, angles, moments, emg, grf, Some(stances), "")
     }
 
     fn __repr__(&self) -> String {
