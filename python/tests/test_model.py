@@ -3,6 +3,7 @@ the same independent references as the Rust tests: scipy's Gaussian fits
 (fixtures/primitives/) and CEINMS 0.9's own torques (fixtures/ceinms-reference/)."""
 
 import csv
+import json
 import pickle
 
 import numpy as np
@@ -69,13 +70,20 @@ def run_walk36(fixtures, subject):
     return trial, impulso.Model(subject).run(trial, emg_mapping=fixtures / RT / "emg_mapping.json")
 
 
-@pytest.mark.parametrize("tendon", ["rigid", "elastic"])
-def test_step_by_step_is_the_whole_trial_run(fixtures, tendon):
-    subject = impulso.Subject.load(fixtures / "subjects/v0/ceinmsrt_calibrated.json").with_tendon(tendon)
+@pytest.mark.parametrize(("tendon", "delay"), [("rigid", 0.0), ("elastic", 0.0), ("elastic", 0.03)])
+def test_step_by_step_is_the_whole_trial_run(fixtures, tendon, delay):
+    text = (fixtures / "subjects/v0/ceinmsrt_calibrated.json").read_text()
+    data = json.loads(text)
+    data["electromechanical_delay"] = delay
+    subject = impulso.Subject.from_json(json.dumps(data)).with_tendon(tendon)
     trial, out = run_walk36(fixtures, subject)
     assert out.moments.shape == (len(out.time), 3) and out.force.shape == (len(out.time), 11)
     assert set(out.quantities) >= {"activation", "fiber_length", "force", "tendon_strain"}
     model = impulso.Model(subject, rate=100.0)
+    assert model.delay_samples == round(delay * 100)
+    # The whole-trial run starts with the delay line full of the first excitation.
+    for _ in range(model.delay_samples):
+        model.preload(out.excitation[0])
     columns = [trial.angles.names.index(d) for d in model.angle_dofs]
     for i in range(300):
         frame = model.step(trial.angles.data[i, columns], out.excitation[i])

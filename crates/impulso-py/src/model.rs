@@ -213,6 +213,26 @@ impl Model {
         Ok(out)
     }
 
+    /// Feeds one frame of `excitations` (one per MTU) into the delay lines without advancing:
+    /// call it `delay_samples` times before the first `step` to start from a known excitation
+    /// history instead of rest. Needs `rate=`.
+    fn preload(&mut self, excitations: &Bound<'_, PyAny>) -> PyResult<()> {
+        let stepper = self.stepper.as_mut().ok_or_else(|| {
+            PyValueError::new_err("Model.preload needs the frame rate: Model(subject, rate=...)")
+        })?;
+        let e = Input::new(excitations, "excitations")?;
+        if e.shape() != [stepper.mtu_names().len()] {
+            return Err(e.shape_error(&format!("({},) (one per MTU)", stepper.mtu_names().len())));
+        }
+        stepper.preload(&e.values()?).raise::<ModelError>()
+    }
+
+    /// The electromechanical delay in frames at `rate` (0 without `rate=`).
+    #[getter]
+    fn delay_samples(&self) -> usize {
+        self.stepper.as_ref().map_or(0, |s| s.delay().samples())
+    }
+
     /// Back to rest (the activation filters, delay lines and fibre states).
     fn reset(&mut self) {
         if let Some(s) = self.stepper.as_mut() {

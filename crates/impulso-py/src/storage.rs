@@ -165,7 +165,6 @@ impl Storage {
     }
 }
 
-/// The lowercase name of a unit.
 /// Every unit, for reading a name back.
 const UNITS: [Unit; 9] = [
     Unit::Unknown,
@@ -179,6 +178,7 @@ const UNITS: [Unit; 9] = [
     Unit::Volt,
 ];
 
+/// The lowercase name of a unit.
 pub(crate) fn unit_name(unit: Unit) -> &'static str {
     match unit {
         Unit::Unknown => "unknown",
