@@ -117,20 +117,28 @@ pub(crate) fn matrix(
         .map_err(|e| PyValueError::new_err(format!("internal shape error: {e}")))
 }
 
-/// A matrix out from columns (`columns[j][i]` = row `i`, column `j`).
+/// A matrix out from columns (`columns[j][i]` = row `i`, column `j`), in Fortran order: each
+/// column is one contiguous copy of the Rust column (no transposition).
 pub(crate) fn from_columns<'py>(
     py: Python<'py>,
     rows: usize,
     columns: &[impl AsRef<[f64]>],
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let n = columns.len();
-    let mut values = vec![0.0; rows * n];
+    let mut values = Vec::with_capacity(rows * n);
     for (j, column) in columns.iter().enumerate() {
-        for (i, v) in column.as_ref().iter().enumerate().take(rows) {
-            values[i * n + j] = *v;
+        let column = column.as_ref();
+        if column.len() != rows {
+            return Err(PyValueError::new_err(format!(
+                "internal shape error: column {j} has {} rows, expected {rows}",
+                column.len()
+            )));
         }
+        values.extend_from_slice(column);
     }
-    matrix(py, rows, n, values)
+    Array2::from_shape_vec((n, rows), values)
+        .map(|a| a.reversed_axes().into_pyarray(py))
+        .map_err(|e| PyValueError::new_err(format!("internal shape error: {e}")))
 }
 
 /// A vector out, copied from a slice.

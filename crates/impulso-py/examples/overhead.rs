@@ -1,0 +1,80 @@
+//! The Rust side of the bindings' overhead measurement (`python/bench/overhead.py` runs the same
+//! work through the bindings and starts this for the comparison): a whole-trial open-loop run and
+//! a calibration, timed the same way.
+//!
+//! `cargo run -p impulso-py --example overhead -- SUBJECT.json FIXTURES_DIR EVALUATIONS REPEATS`
+//! prints `run <seconds per run>` and `calibrate <seconds> <best value>`.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use impulso_calibration::{
+    CalibrationProblem, CalibrationSettings, ParameterSet, RunControl, Window,
+};
+use impulso_core::StanceDetector;
+use impulso_io::TrialFiles;
+use impulso_model::{
+    EmgDrive, EmgMapping, Model, ModelOptions, PreparedTrial, Subject, TrialGeometry,
+};
+
+type Failure = Box<dyn std::error::Error>;
+
+fn main() -> Result<(), Failure> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let [subject, fixtures, evaluations, repeats] = args.as_slice() else {
+        return Err("usage: overhead SUBJECT.json FIXTURES_DIR EVALUATIONS REPEATS".into());
+    };
+    let subject = Subject::from_json(&impulso_io::read_text(std::path::Path::new(subject))?)?;
+    let rt = PathBuf::from(fixtures).join("ceinmsrt-lowerlimb");
+    let mapping_text = impulso_io::read_text(&rt.join("emg_mapping.json"))?;
+    let detector = StanceDetector::default();
+    let load =
+        |name: &str| impulso_io::load_trial(name, &TrialFiles::ceinms_rt(rt.join(name)), &detector);
+    let (walk45, walk36, run81) = (load("walk45")?, load("walk36")?, load("run81")?);
+
+    // A whole-trial run, as Model.run does it from a subject, a trial and the mapping's text.
+    let repeats: usize = repeats.parse()?;
+    let start = Instant::now();
+    for _ in 0..repeats {
+        let mapping = EmgMapping::from_json(&mapping_text)?;
+        let emg = walk45.emg.clone().ok_or("walk45 has no EMG")?;
+        let mut drive = EmgDrive::new(&subject, emg, &mapping)?;
+        let geometry = TrialGeometry::from_angles(&subject, &walk45.angles)?;
+        let prepared = PreparedTrial::new(&subject, geometry, &mut drive)?;
+        let model = Model::for_trial(&subject, &prepared, ModelOptions::default())?;
+        std::hint::black_box(model.simulate(&prepared)?);
+    }
+    println!("run {}", start.elapsed().as_secs_f64() / repeats as f64);
+
+    // A calibration, as calibrate() does it: stances 10 and 30 of walk36 and run81, 0.3 s lead-in.
+    let start = Instant::now();
+    let mapping = EmgMapping::from_json(&mapping_text)?;
+    let dofs = subject.dofs.clone();
+    let mut problem = CalibrationProblem::new(&subject, &dofs);
+    let layout = problem.layout(&ParameterSet::sartori2013())?;
+    for trial in [&walk36, &run81] {
+        for i in [10, 30] {
+            let s = trial.stances[i];
+            let emg = trial.emg.clone().ok_or("no EMG")?;
+            let mut drive = EmgDrive::new(&subject, emg, &mapping)?;
+            let window = Window {
+                start: s.start,
+                end: s.end,
+                lead_in: 0.3,
+            };
+            problem.add_window(format!("{}#{i}", trial.name), trial, window, &mut drive)?;
+        }
+    }
+    let mut settings = CalibrationSettings::recommended();
+    settings.anneal.max_evaluations = evaluations.parse()?;
+    let mut calibration = problem.calibration(layout.clone(), settings)?;
+    std::hint::black_box(calibration.evaluate(&layout.start())?);
+    let outcome = calibration.run(&mut RunControl::new())?;
+    std::hint::black_box(layout.calibrated_subject(&outcome.best, &subject)?);
+    println!(
+        "calibrate {} {}",
+        start.elapsed().as_secs_f64(),
+        outcome.best_value
+    );
+    Ok(())
+}

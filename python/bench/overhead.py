@@ -1,0 +1,116 @@
+"""The bindings' overhead against the same work in Rust, and the envelope and NMF against scipy
+and scikit-learn, in one run (docs/python.md, "Speed").
+
+    cargo build -p impulso-py --example overhead [--release]   # the Rust side, same profile as the wheel
+    python python/bench/overhead.py target/debug/examples/overhead [--rounds 5] [--evaluations 20000]
+
+Each figure is the best of ``rounds`` interleaved rounds (the machine is shared): a whole-trial
+open-loop run of walk45 (34 MTUs, 6 DOFs, elastic tendon, EMG-driven) through ``Model.run`` and
+through the Rust API; a calibration on four stances (walk36 and run81, stances 10 and 30) through
+``calibrate`` and through ``CalibrationProblem``; the envelope of 4 × 16000 samples against
+scipy's ``sosfiltfilt`` chain; a rank-4 NMF of walk36's envelopes (9 × 6097), 200 HALS iterations,
+against scikit-learn's ``NMF(solver='cd')`` with the same start and iterations.
+"""
+
+import argparse
+import subprocess
+import tempfile
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+from scipy import signal as sp
+from sklearn.decomposition import NMF
+
+import impulso
+
+ROOT = Path(__file__).resolve().parents[2]
+F = ROOT / "fixtures"
+RT = F / "ceinmsrt-lowerlimb"
+
+
+def best(f, repeats):
+    times = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        f()
+        times.append(time.perf_counter() - t)
+    return min(times)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("rust", help="the overhead example binary (cargo build -p impulso-py --example overhead)")
+    ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--evaluations", type=int, default=20000)
+    ap.add_argument("--repeats", type=int, default=10)
+    args = ap.parse_args()
+
+    subject_file = Path(tempfile.mkdtemp()) / "gait2392.json"
+    subject = impulso.Subject.from_osim(F / "models/gait2392_thelen2003muscle.osim", curves="ceinms")
+    subject.save(subject_file)
+    mapping = (RT / "emg_mapping.json").read_text()
+    walk45, walk36, run81 = (impulso.load_trial(RT / n) for n in ("walk45", "walk36", "run81"))
+
+    model = impulso.Model(subject)
+
+    def py_run():
+        model.run(walk45, emg_mapping=mapping)
+
+    def py_calibrate():
+        return impulso.calibrate(subject, [walk36, run81], dofs=subject.dofs, stances=[10, 30], lead_in=0.3,
+                                 emg_mapping=mapping, max_evaluations=args.evaluations, seed=1)
+
+    rows = {"run": ([], []), "calibrate": ([], [])}
+    values = set()
+    for _ in range(args.rounds):
+        out = subprocess.run([args.rust, str(subject_file), str(F), str(args.evaluations), str(args.repeats)],
+                             check=True, capture_output=True, text=True).stdout.split("\n")
+        rust = {line.split()[0]: line.split()[1:] for line in out if line}
+        rows["run"][1].append(float(rust["run"][0]))
+        rows["calibrate"][1].append(float(rust["calibrate"][0]))
+        values.add(float(rust["calibrate"][1]))
+        rows["run"][0].append(best(py_run, args.repeats))
+        t = time.perf_counter()
+        values.add(py_calibrate().best_value)
+        rows["calibrate"][0].append(time.perf_counter() - t)
+    assert len(values) == 1, f"the bindings and Rust disagree: {values}"
+    print(f"{'work':<34} {'Python':>10} {'Rust':>10} {'overhead':>9}")
+    for name, label in [("run", "whole-trial run (walk45)"), ("calibrate", f"calibration ({args.evaluations} evaluations)")]:
+        p, r = min(rows[name][0]), min(rows[name][1])
+        print(f"{label:<34} {p * 1e3:8.1f} ms {r * 1e3:8.1f} ms {100 * (p / r - 1):+8.1f} %")
+
+    counts = np.fromfile(F / "signal/raw_emg.i16", dtype="<i2").astype(float)
+    raw = counts.reshape(4, 16000) * 1e-6
+    bp = sp.butter(4, [30, 450], btype="bandpass", fs=2000, output="sos")
+    lp = sp.butter(4, 6, fs=2000, output="sos")
+
+    def scipy_envelope():
+        x = raw - raw.mean(axis=1, keepdims=True)
+        return sp.sosfiltfilt(lp, np.abs(sp.sosfiltfilt(bp, x, axis=1)), axis=1)
+
+    assert np.max(np.abs(impulso.envelope(raw, 2000.0) - scipy_envelope())) < 1e-9 * np.max(np.abs(scipy_envelope()))
+    sto = impulso.read_storage(RT / "walk36/emgFilt.sto")
+    v = np.ascontiguousarray(np.clip(sto.data.T, 0.0, None))
+
+    def sklearn_nmf():
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            NMF(n_components=4, init="nndsvda", solver="cd", tol=1e-12, max_iter=200).fit_transform(v.T)
+
+    def impulso_nmf():
+        impulso.synergies(v, 4, starts=1, stopping="violation", tol=1e-12, max_iter=200)
+
+    print(f"{'work':<34} {'Impulso':>10} {'reference':>10} {'speed-up':>9}")
+    for label, ours, theirs in [
+        ("envelope 4 x 16000 vs scipy", lambda: impulso.envelope(raw, 2000.0), scipy_envelope),
+        ("NMF k=4, 200 it. vs scikit-learn", impulso_nmf, sklearn_nmf),
+    ]:
+        a = min(best(ours, args.repeats) for _ in range(args.rounds))
+        b = min(best(theirs, args.repeats) for _ in range(args.rounds))
+        print(f"{label:<34} {a * 1e3:8.2f} ms {b * 1e3:8.2f} ms {b / a:8.1f} x")
+
+
+if __name__ == "__main__":
+    main()
