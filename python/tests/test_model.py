@@ -89,6 +89,17 @@ def test_step_by_step_is_the_whole_trial_run(fixtures, tendon, delay):
         frame = model.step(trial.angles.data[i, columns], out.excitation[i])
         np.testing.assert_array_equal(frame["force"], out.force[i])
         np.testing.assert_array_equal(frame["moments"], out.moments[i])
+    # Non-contiguous rows (a row of a Fortran-ordered array) are copied once and give the same.
+    model.reset()
+    for _ in range(model.delay_samples):
+        model.preload(out.excitation[0])
+    strided = np.asfortranarray(trial.angles.data[:, columns])
+    assert not strided[0].flags["C_CONTIGUOUS"] and not out.excitation[0].flags["C_CONTIGUOUS"]
+    np.testing.assert_array_equal(model.step(strided[0], out.excitation[0])["force"], out.force[0])
+    with pytest.raises(TypeError, match="excitations: expected dtype float64, got int64"):
+        model.step(strided[1], np.zeros(11, dtype=np.int64))
+    with pytest.raises(ValueError, match="angles: inf at index 1"):
+        model.step(np.array([0.0, np.inf, 0.0]), out.excitation[1])
     with pytest.raises(ValueError, match=r"angles: expected shape \(3,\)"):
         model.step(np.zeros(2), out.excitation[0])
     with pytest.raises(ValueError, match="needs the frame rate"):
