@@ -1,7 +1,22 @@
 //! Python bindings of Impulso: the module `impulso._impulso`, re-exported by the pure-Python
-//! package `impulso` (`python/impulso/`). Each module binds one stage through its public API;
-//! arrays cross as numpy arrays (`arrays`), errors as the exceptions of `errors`, and the GIL
-//! is released around every computation.
+//! package `impulso` (`python/impulso/`, with its stubs `_impulso.pyi`, `ceinms` and `cohort`).
+//! Each module binds one stage through its public API: `storage` (files ↔ numpy), `signal`
+//! (envelopes), `nmf` (synergies), `primitives`, `geometry` (MTU paths of an `.osim`),
+//! `subject`, `trial`, `model` (whole trials and `step`), `calibrate`, `ceinms`. Arrays cross as
+//! numpy arrays (`arrays`: C-contiguous float64 inputs borrowed in place, outputs one contiguous
+//! copy per column), errors as the exceptions of `errors`, and the GIL is released around every
+//! computation. Built by maturin (`python/pyproject.toml`) into one abi3 wheel; `docs/python.md`
+//! is the user's guide.
+//!
+//! ## Example (Python)
+//!
+//! ```python
+//! import impulso
+//! subject = impulso.Subject.from_osim("fixtures/models/gait2392_thelen2003muscle.osim", curves="ceinms")
+//! trial = impulso.load_trial("fixtures/ceinmsrt-lowerlimb/walk45")
+//! out = impulso.Model(subject).run(trial, emg_mapping="fixtures/ceinmsrt-lowerlimb/emg_mapping.json")
+//! print(out.moments.shape, out.dof_names)        # (5904, 6), the six right-leg DOFs
+//! ```
 #![deny(missing_docs)]
 
 mod args;
