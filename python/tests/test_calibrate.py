@@ -74,3 +74,19 @@ def test_bad_calibration_arguments(problem):
         impulso.calibrate(subject, [trial], progress=3, **options)
     with pytest.raises(ValueError, match="lead_in"):
         impulso.calibrate(subject, [trial], lead_in=-1.0, **options)
+
+
+def test_the_gil_is_released_while_annealing(problem):
+    import threading
+    import time
+
+    subject, trial, options = problem
+    worker = threading.Thread(target=impulso.calibrate, args=(subject, [trial]), kwargs=options)
+    ticks = 0
+    worker.start()
+    while worker.is_alive():
+        ticks += 1
+        time.sleep(0.001)
+    worker.join()
+    # With the GIL held for the whole run this loop could not have gone round.
+    assert ticks > 20
