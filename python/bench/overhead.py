@@ -8,8 +8,9 @@ Each figure is the best of ``rounds`` interleaved rounds (the machine is shared)
 open-loop run of walk45 (34 MTUs, 6 DOFs, elastic tendon, EMG-driven) through ``Model.run`` and
 through the Rust API; a calibration on four stances (walk36 and run81, stances 10 and 30) through
 ``calibrate`` and through ``CalibrationProblem``; the envelope of 4 × 16000 samples against
-scipy's ``sosfiltfilt`` chain; a rank-4 NMF of walk36's envelopes (9 × 6097), 200 HALS iterations,
-against scikit-learn's ``NMF(solver='cd')`` with the same start and iterations.
+scipy's ``sosfiltfilt`` chain; a rank-4 NMF of walk36's envelopes (9 × 6097), 200 HALS iterations
+and to scikit-learn's stopping rule at tol 1e-4, against scikit-learn's ``NMF(solver='cd')`` with the
+same start (scikit-learn the faster of OpenBLAS's default threads and one thread).
 """
 
 import argparse
@@ -22,6 +23,7 @@ from pathlib import Path
 import numpy as np
 from scipy import signal as sp
 from sklearn.decomposition import NMF
+from threadpoolctl import threadpool_limits
 
 import impulso
 
@@ -94,21 +96,32 @@ def main():
     sto = impulso.read_storage(RT / "walk36/emgFilt.sto")
     v = np.ascontiguousarray(np.clip(sto.data.T, 0.0, None))
 
-    def sklearn_nmf():
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            NMF(n_components=4, init="nndsvda", solver="cd", tol=1e-12, max_iter=200).fit_transform(v.T)
+    def sklearn_nmf(tol, iterations):
+        def fit():
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                NMF(n_components=4, init="nndsvda", solver="cd", tol=tol, max_iter=iterations).fit_transform(v.T)
+        return fit
 
-    def impulso_nmf():
-        impulso.synergies(v, 4, starts=1, stopping="violation", tol=1e-12, max_iter=200)
+    def impulso_nmf(tol, iterations):
+        return lambda: impulso.synergies(v, 4, starts=1, stopping="violation", tol=tol, max_iter=iterations)
+
+    def sklearn_best(fit):
+        # As docs/performance.md: OpenBLAS's default threads and one thread, the faster.
+        default = min(best(fit, args.repeats) for _ in range(args.rounds))
+        with threadpool_limits(limits=1):
+            single = min(best(fit, args.repeats) for _ in range(args.rounds))
+        return min(default, single)
 
     print(f"{'work':<34} {'Impulso':>10} {'reference':>10} {'speed-up':>9}")
-    for label, ours, theirs in [
-        ("envelope 4 x 16000 vs scipy", lambda: impulso.envelope(raw, 2000.0), scipy_envelope),
-        ("NMF k=4, 200 it. vs scikit-learn", impulso_nmf, sklearn_nmf),
+    for label, ours, theirs, reference in [
+        ("envelope 4 x 16000 vs scipy", lambda: impulso.envelope(raw, 2000.0), scipy_envelope,
+         lambda f: min(best(f, args.repeats) for _ in range(args.rounds))),
+        ("NMF k=4, tol 1e-4 vs scikit-learn", impulso_nmf(1e-4, 1000), sklearn_nmf(1e-4, 1000), sklearn_best),
+        ("NMF k=4, 200 it. vs scikit-learn", impulso_nmf(1e-12, 200), sklearn_nmf(1e-12, 200), sklearn_best),
     ]:
         a = min(best(ours, args.repeats) for _ in range(args.rounds))
-        b = min(best(theirs, args.repeats) for _ in range(args.rounds))
+        b = reference(theirs)
         print(f"{label:<34} {a * 1e3:8.2f} ms {b * 1e3:8.2f} ms {b / a:8.1f} x")
 
 
