@@ -271,6 +271,7 @@ pub(crate) fn run_hybrid(
         time: trial.time.clone(),
         mtu_names: names.iter().map(|n| n.to_string()).collect(),
         dof_names: model.dofs().iter().map(|d| d.name.clone()).collect(),
+        penalty: traces.iter().map(CeinmsMtuTrace::total_penalty).collect(),
         traces,
         torques,
         hybrid: Some(hybrid),

@@ -28,8 +28,12 @@ use impulso_activation::{ActivationFilter, ActivationParameters, ActivationShape
 use impulso_core::TimeSeries;
 use impulso_core::spline::{CubicSpline, EndCondition};
 use impulso_hill::{
-    CurveSet, EquilibriumSettings, Mtu, MtuOptions, MtuParameters, RootFinder, TendonModel,
+    CurveSet, EquilibriumSettings, Mtu, MtuOptions, RootFinder, TendonModel, VelocityEstimate,
     fiber_length_penalty, online_spline_velocity,
+};
+use impulso_model::{
+    ExcitationSchedule, Model, ModelOptions, PreparedTrial, Quantity, TimeBase, TrialGeometry,
+    TrialOutput,
 };
 
 use crate::convert::{model_curves, model_mtu};
@@ -198,6 +202,8 @@ pub struct CeinmsModel {
     dynamics: Dynamics,
     em_delay: f64,
     hybrid: Option<HybridSettings>,
+    /// The same MTUs as an `impulso-model` subject, with no delay (the schedule applies it).
+    model_subject: impulso_model::Subject,
 }
 
 impl CeinmsModel {
@@ -255,6 +261,17 @@ impl CeinmsModel {
                     .collect(),
             })
             .collect();
+        let model_subject = impulso_model::Subject {
+            name: String::from("CEINMS subject"),
+            dofs: subject.dof_names().iter().map(|d| d.to_string()).collect(),
+            mtus: subject.mtus.iter().map(|m| model_mtu(subject, m)).collect(),
+            strength_groups: Vec::new(),
+            electromechanical_delay: 0.0,
+            tendon: options.tendon,
+            optimal_fiber_length_change: subject.defaults.percentage_change,
+            curves: model_curves(subject).into(),
+            kinematics: None,
+        };
         Ok(CeinmsModel {
             mtus,
             activation,
@@ -263,6 +280,7 @@ impl CeinmsModel {
             dynamics,
             em_delay: subject.em_delay(),
             hybrid: None,
+            model_subject,
         })
     }
 
@@ -289,22 +307,6 @@ impl CeinmsModel {
     /// The activation non-linearity and the velocity mode.
     pub fn dynamics(&self) -> Dynamics {
         self.dynamics
-    }
-
-    /// Replaces MTU `index`'s Hill-type and activation parameters (validated).
-    ///
-    /// # Panics
-    /// If `index` is not below the number of MTUs.
-    pub fn set_mtu(
-        &mut self,
-        index: usize,
-        params: MtuParameters,
-        activation: ActivationParameters,
-    ) -> Result<()> {
-        activation.validate_with(&params.name, self.dynamics.activation)?;
-        self.mtus[index].set_parameters(params)?;
-        self.activation[index] = activation;
-        Ok(())
     }
 
     /// Lays `trial` out on CEINMS's frames ([`Schedule::ceinms`]).
@@ -421,18 +423,94 @@ impl CeinmsModel {
         if let Some(settings) = &self.hybrid {
             return run_hybrid(self, trial, settings, None);
         }
+        let out = self.simulate(trial)?;
         let traces = (0..self.mtus.len())
-            .map(|m| self.simulate_mtu(m, trial))
-            .collect::<Result<Vec<_>>>()?;
+            .map(|m| {
+                let column = |q| out.mtu(q, m).to_vec();
+                let fiber_length = column(Quantity::FiberLength);
+                // CEINMS prints l_m / l_opt.
+                let l_opt = self.mtus[m].parameters().optimal_fiber_length;
+                CeinmsMtuTrace {
+                    activation: column(Quantity::Activation),
+                    norm_fiber_length: fiber_length.iter().map(|l| l / l_opt).collect(),
+                    fiber_length,
+                    fiber_velocity: column(Quantity::FiberVelocity),
+                    norm_fiber_velocity: column(Quantity::NormFiberVelocity),
+                    pennation_angle: column(Quantity::PennationAngle),
+                    force: column(Quantity::Force),
+                    penalty: Vec::new(),
+                }
+            })
+            .collect::<Vec<_>>();
         let torques = self.torques(trial, &traces);
         Ok(CeinmsRun {
             time: trial.time.clone(),
             mtu_names: self.mtus.iter().map(|m| m.name().to_string()).collect(),
             dof_names: self.dofs.iter().map(|d| d.name.clone()).collect(),
+            penalty: (0..self.mtus.len()).map(|m| out.penalty(m)).collect(),
             traces,
             torques,
             hybrid: None,
         })
+    }
+
+    /// The options of `impulso_model::Model` that run this model as CEINMS does: its
+    /// activation shape and Brent tolerance, the whole-trial (offline) or 15-frame (online)
+    /// spline velocity, the steps from the frame times.
+    pub fn model_options(&self) -> ModelOptions {
+        ModelOptions {
+            activation_shape: self.dynamics.activation,
+            equilibrium: mtu_options(self.tendon).equilibrium,
+            velocity: match self.dynamics.mode {
+                Mode::Offline => VelocityEstimate::TrialSpline,
+                Mode::Online => VelocityEstimate::OnlineSpline,
+            },
+            time_base: TimeBase::FrameTimes,
+            ..ModelOptions::default()
+        }
+    }
+
+    /// `trial` as an `impulso-model` trial: its frames (at their logged times), its warm-up
+    /// and frame excitations as the schedule lays them out.
+    pub fn model_trial(&self, trial: &ScheduledTrial) -> Result<PreparedTrial> {
+        let subject = &self.model_subject;
+        let series = |names: Vec<String>, columns: Vec<Vec<f64>>| {
+            TimeSeries::new(trial.time.clone(), names, columns)
+                .map_err(|e| CeinmsError::mismatch(format!("the scheduled trial: {e}")))
+        };
+        let names = |mtus: &[usize]| -> Vec<String> {
+            mtus.iter()
+                .map(|&m| self.mtus[m].name().to_string())
+                .collect()
+        };
+        let all: Vec<usize> = (0..self.mtus.len()).collect();
+        let lengths = series(names(&all), trial.mtu_lengths.clone())?;
+        let arms = self
+            .dofs
+            .iter()
+            .zip(&trial.moment_arms)
+            .map(|(dof, arms)| Ok((dof.name.clone(), series(names(&dof.mtus), arms.clone())?)))
+            .collect::<Result<Vec<_>>>()?;
+        let geometry = TrialGeometry::prescribed(subject, &lengths, &arms)?;
+        let pre = trial.pre_roll();
+        let schedule = ExcitationSchedule {
+            warm_up: (0..pre).collect(),
+            frames: (pre..pre + trial.frames()).collect(),
+        };
+        Ok(PreparedTrial::scheduled(
+            subject,
+            geometry,
+            &trial.excitations,
+            &schedule,
+            "CEINMS excitation generator",
+        )?)
+    }
+
+    /// Runs `trial` open loop on `impulso_model::Model` ([`CeinmsModel::model_options`]).
+    pub fn simulate(&self, trial: &ScheduledTrial) -> Result<TrialOutput> {
+        let prepared = self.model_trial(trial)?;
+        let model = Model::for_trial(&self.model_subject, &prepared, self.model_options())?;
+        Ok(model.simulate(&prepared)?)
     }
 
     /// The hybrid run solved, at every frame, from the state that the excitations `along`
@@ -595,6 +673,8 @@ pub struct CeinmsRun {
     pub torques: Vec<Vec<f64>>,
     /// The hybrid run's excitations and objectives (`None` open loop).
     pub hybrid: Option<HybridTrace>,
+    /// Per MTU, its penalties (CEINMS's `MTU::getPenalty`) summed over the frames.
+    pub penalty: Vec<f64>,
 }
 
 impl CeinmsRun {
@@ -653,6 +733,6 @@ impl CeinmsRun {
 
     /// The sum of every MTU's penalties over the trial.
     pub fn total_penalty(&self) -> f64 {
-        self.traces.iter().map(CeinmsMtuTrace::total_penalty).sum()
+        self.penalty.iter().sum()
     }
 }

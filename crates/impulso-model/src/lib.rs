@@ -178,7 +178,7 @@ pub use hybrid::{
     FrameForces, FrameProblem, FrameSolution, FrameSolver, HybridOutput, HybridRole, HybridRoles,
     HybridRun, HybridWeights, hybrid_objective,
 };
-pub use model::{Model, ModelOptions};
+pub use model::{Model, ModelOptions, TimeBase};
 #[cfg(feature = "osim")]
 pub use osim::{
     FitMuscle, FitMuscles, GAIT_BOX_DEGREES, GridAxis, Notes, OsimGrid, OsimLengthSampler,
@@ -187,7 +187,7 @@ pub use osim::{
 #[cfg(feature = "osim")]
 pub use osim_curves::{CurveChoice, curves_from_osim, millard_muscle, thelen2003_parameters};
 pub use output::{FrameOutput, MtuTrace, Quantity, TrialOutput};
-pub use prepared::PreparedTrial;
+pub use prepared::{ExcitationSchedule, PreparedTrial};
 pub use subject::{SUBJECT_FORMAT, SUBJECT_VERSION, Subject, SubjectMtu};
 pub use validation::{DofAgreement, moment_agreement};
 /// The stage types a subject embeds, re-exported so that a subject can be built in code with

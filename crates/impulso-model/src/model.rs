@@ -7,10 +7,10 @@ use impulso_activation::{
     ActivationFilter, ActivationParameters, ActivationShape, DelayLine, ElectromechanicalDelay,
     Startup,
 };
+use impulso_core::spline::{CubicSpline, EndCondition};
 use impulso_hill::{
     EquilibriumSettings, Mtu, MtuOptions, MtuOutput, MtuParameters, MtuState, OnlineWindow,
-    TendonModel, VelocityEstimate, rigid_frame, simulate_trial, trial_spline_velocity,
-    with_online_velocity,
+    TendonModel, VelocityEstimate, online_spline_velocity, rigid_frame, with_online_velocity,
 };
 use impulso_kinematics::{FrameBuffer, MtuKinematics};
 
@@ -43,6 +43,22 @@ pub struct ModelOptions {
     /// velocity the equilibrium is solved with the history velocity and the force is then the
     /// fibre's along the tendon at the spline's velocity, as CEINMS logs it.
     pub velocity: VelocityEstimate,
+    /// Where the time steps come from: the rate (default) or, [`Model::simulate`] only, the
+    /// trial's own frame times (unevenly spaced or not, as CEINMS 0.9 takes them).
+    pub time_base: TimeBase,
+}
+
+/// Where the model's time steps come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TimeBase {
+    /// Steps of `1 / rate`; the online spline's abscissa is the frame number, scaled by the
+    /// rate (its weights computed once).
+    #[default]
+    Rate,
+    /// The differences of the trial's frame times (CEINMS 0.9's `dt`, which it takes from the
+    /// rows it reads); the splines go through the times in s. [`Model::simulate`] only: a
+    /// stepped frame has no time.
+    FrameTimes,
 }
 
 impl Default for ModelOptions {
@@ -53,6 +69,7 @@ impl Default for ModelOptions {
             equilibrium: EquilibriumSettings::CEINMS,
             velocity_history: 3,
             velocity: VelocityEstimate::History,
+            time_base: TimeBase::Rate,
         }
     }
 }
@@ -171,15 +188,24 @@ impl Model {
     /// Prepares `subject` (validated again) to run at `rate` Hz, the rate of the trial's
     /// kinematics; the electromechanical delay must be a whole number of samples at it.
     pub fn new(subject: &Subject, rate: f64, options: ModelOptions) -> Result<Self> {
-        subject.validate_for(options.activation_shape)?;
         if !(rate.is_finite() && rate > 0.0) {
             return Err(ModelError::input(
                 "model rate",
                 format!("{rate} Hz: must be > 0"),
             ));
         }
+        Model::with_delay(subject, rate, delay_at(subject, rate)?, options)
+    }
+
+    /// [`Model::new`] with the delay given (a scheduled trial's is in its schedule).
+    fn with_delay(
+        subject: &Subject,
+        rate: f64,
+        delay: ElectromechanicalDelay,
+        options: ModelOptions,
+    ) -> Result<Self> {
+        subject.validate_for(options.activation_shape)?;
         let tendon = subject.tendon;
-        let delay = delay_at(subject, rate)?;
         let curves = subject
             .curves
             .curve_sets(subject.mtus.iter().map(|m| m.name.as_str()))?;
@@ -232,13 +258,14 @@ impl Model {
         })
     }
 
-    /// A model at the rate of `trial`.
+    /// A model at the rate and with the delay of `trial` (the subject's, or none for a
+    /// [`PreparedTrial::scheduled`] trial, whose schedule applies it).
     pub fn for_trial(
         subject: &Subject,
         trial: &PreparedTrial,
         options: ModelOptions,
     ) -> Result<Self> {
-        Model::new(subject, trial.rate(), options)
+        Model::with_delay(subject, trial.rate(), trial.delay(), options)
     }
 
     /// The MTU names (output order).
@@ -411,6 +438,12 @@ impl Model {
                 "whole-trial spline velocities need the whole trial: use simulate",
             ));
         }
+        if self.options.time_base == TimeBase::FrameTimes {
+            return Err(ModelError::input(
+                "Model::step",
+                "steps from the trial's frame times need the trial: use simulate",
+            ));
+        }
         for (m, &e) in excitations.iter().enumerate() {
             finite_excitation(&self.mtu_names[m], e, self.frames)?;
             let delayed = self.delay_lines[m].push(e);
@@ -478,8 +511,18 @@ impl Model {
         Ok(())
     }
 
-    /// Runs MTU `m` of `trial` with `mtu` and `filter` from rest, calling `sink(e, a, l_mt,
-    /// output)` at every frame.
+    /// The time step into frame `k` of `time`: `1 / rate`, or the frame times' difference
+    /// (0 into the first frame, where no step is taken).
+    fn step_dt(&self, time: &[f64], k: usize) -> f64 {
+        match self.options.time_base {
+            TimeBase::Rate => self.dt,
+            TimeBase::FrameTimes if k == 0 => 0.0,
+            TimeBase::FrameTimes => time[k] - time[k - 1],
+        }
+    }
+
+    /// Runs MTU `m` of `trial` with `mtu` and `filter` from rest (the filter first stepped
+    /// through the trial's warm-up), calling `sink(e, a, l_mt, output)` at every frame.
     fn run_mtu(
         &self,
         trial: &PreparedTrial,
@@ -489,18 +532,22 @@ impl Model {
         mut sink: impl FnMut(f64, f64, f64, &MtuOutput),
     ) -> Result<()> {
         filter.reset();
+        for &e in trial.warm_up(m) {
+            filter.step(e)?;
+        }
         let lengths = trial.geometry().mtu_length(m);
         let excitation = trial.excitation(m);
-        match self.options.velocity {
-            VelocityEstimate::History => {
+        let time = trial.time();
+        match (self.options.velocity, self.options.time_base) {
+            (VelocityEstimate::History, _) => {
                 let mut state = MtuState::new();
                 for (k, input) in trial.filter_input(m).enumerate() {
                     let a = filter.step(input)?;
-                    let o = mtu.step(&mut state, lengths[k], a, self.dt)?;
+                    let o = mtu.step(&mut state, lengths[k], a, self.step_dt(time, k))?;
                     sink(excitation[k], a, lengths[k], &o);
                 }
             }
-            VelocityEstimate::OnlineSpline => {
+            (VelocityEstimate::OnlineSpline, TimeBase::Rate) => {
                 let (mut state, mut window) = (MtuState::new(), OnlineWindow::new());
                 for (k, input) in trial.filter_input(m).enumerate() {
                     let a = filter.step(input)?;
@@ -509,23 +556,13 @@ impl Model {
                     sink(excitation[k], a, lengths[k], &o);
                 }
             }
-            VelocityEstimate::TrialSpline => {
+            (velocity, _) => {
                 let activation = trial
                     .filter_input(m)
                     .map(|e| filter.step(e))
                     .collect::<std::result::Result<Vec<f64>, _>>()?;
-                let outputs = match mtu.options().tendon {
-                    TendonModel::Rigid => simulate_trial(
-                        mtu,
-                        trial.time(),
-                        lengths,
-                        &activation,
-                        VelocityEstimate::TrialSpline,
-                    )?,
-                    TendonModel::ElasticEquilibrium => {
-                        elastic_trial_spline(mtu, trial.time(), lengths, &activation, self.dt)?
-                    }
-                };
+                let dt = |k| self.step_dt(time, k);
+                let outputs = spline_trial(mtu, time, lengths, &activation, dt, velocity)?;
                 for (k, o) in outputs.iter().enumerate() {
                     sink(excitation[k], activation[k], lengths[k], o);
                 }
@@ -665,37 +702,71 @@ pub(crate) fn online_frame(
     }
 }
 
-/// An elastic MTU over a whole trial as CEINMS 0.9 runs it offline: each frame's equilibrium
-/// solved with the fibre-length-history velocity (steps of `dt`), then the fibre velocity is
-/// the derivative at each frame of the Forsythe–Malcolm–Moler spline through the whole
-/// trial's fibre lengths (`initOfflineCurve`, `updateFibreVelocity_OFFLINE`) and the force the
-/// fibre's along the tendon at it (`updateMuscleForce`); the tendon strain and the status stay
-/// the equilibrium's.
-fn elastic_trial_spline(
+/// An MTU over a whole trial with a spline velocity through its fibre lengths (`velocity`:
+/// the whole trial's, CEINMS 0.9 offline, `initOfflineCurve` and `updateFibreVelocity_OFFLINE`;
+/// or the last 15 lengths', CEINMS 0.9 online, on the frame times in s). The fibre lengths
+/// come first: from the geometry (rigid tendon), or from each frame's equilibrium solved with
+/// the fibre-length-history velocity, the step into frame `k` being `dt(k)` (elastic). Then
+/// each frame's force is the fibre's along the tendon at the spline's velocity (CEINMS's
+/// `updateMuscleForce`); an elastic tendon's strain and status stay the equilibrium's.
+fn spline_trial(
     mtu: &Mtu,
     time: &[f64],
     lengths: &[f64],
     activation: &[f64],
-    dt: f64,
+    dt: impl Fn(usize) -> f64,
+    velocity: VelocityEstimate,
 ) -> Result<Vec<MtuOutput>> {
-    let mut state = MtuState::new();
-    let mut outputs = lengths
-        .iter()
-        .zip(activation)
-        .map(|(&l, &a)| mtu.step(&mut state, l, a, dt))
-        .collect::<std::result::Result<Vec<_>, _>>()?;
-    if outputs.len() < 2 {
-        // One frame: the spline through one point has no slope (the history velocity is 0).
-        return Ok(outputs);
+    let rigid = mtu.options().tendon == TendonModel::Rigid;
+    let mut outputs = Vec::new();
+    let fibre: Vec<f64> = if rigid {
+        lengths.iter().map(|&l| mtu.rigid_fiber_length(l)).collect()
+    } else {
+        let mut state = MtuState::new();
+        outputs = (0..lengths.len())
+            .map(|k| mtu.step(&mut state, lengths[k], activation[k], dt(k)))
+            .collect::<std::result::Result<Vec<_>, _>>()?;
+        outputs.iter().map(|o| o.fiber_length).collect()
+    };
+    let mut v = Vec::with_capacity(fibre.len());
+    match velocity {
+        VelocityEstimate::OnlineSpline => online_spline_velocity(time, &fibre, &mut v),
+        _ => knot_slopes(time, &fibre, &mut v)?,
     }
-    let fibre: Vec<f64> = outputs.iter().map(|o| o.fiber_length).collect();
-    let velocity = trial_spline_velocity(time, &fibre)?;
-    for ((o, v), &a) in outputs.iter_mut().zip(velocity).zip(activation) {
+    if rigid {
+        return (0..fibre.len())
+            .map(|k| {
+                Ok(rigid_frame(
+                    mtu,
+                    k,
+                    lengths[k],
+                    fibre[k],
+                    v[k],
+                    activation[k],
+                )?)
+            })
+            .collect();
+    }
+    for ((o, v), &a) in outputs.iter_mut().zip(v).zip(activation) {
         o.fiber_velocity = v;
         o.fiber = mtu.fiber_forces(o.fiber_length, v, a);
         o.force = o.fiber.along_tendon;
     }
     Ok(outputs)
+}
+
+/// The slope at every knot of the Forsythe–Malcolm–Moler spline through `(time, y)` (its
+/// linear coefficient there, the last knot's included): CEINMS's offline fibre velocity at each
+/// logged time. One point has no slope (0).
+fn knot_slopes(time: &[f64], y: &[f64], out: &mut Vec<f64>) -> Result<()> {
+    out.clear();
+    if y.len() < 2 {
+        out.extend(y.iter().map(|_| 0.0));
+        return Ok(());
+    }
+    let spline = CubicSpline::new(time, y, EndCondition::ForsytheMalcolmMoler)?;
+    out.extend_from_slice(&spline.coefficients().0[..y.len()]);
+    Ok(())
 }
 
 pub(crate) fn finite_excitation(mtu: &str, e: f64, frame: usize) -> Result<()> {

@@ -26,6 +26,8 @@ pub struct PreparedTrial {
     delay: ElectromechanicalDelay,
     excitations: Vec<Vec<f64>>,
     pre_roll: Vec<Vec<f64>>,
+    /// Per MTU: filter inputs stepped before the first frame, no frame logged (a schedule's).
+    warm_up: Vec<Vec<f64>>,
     drive: String,
     notes: Vec<String>,
 }
@@ -70,8 +72,69 @@ impl PreparedTrial {
             delay,
             excitations,
             pre_roll,
+            warm_up: vec![Vec::new(); n],
             drive: drive.describe(),
             notes: drive.notes(),
+        })
+    }
+
+    /// The trial that `schedule` lays out: frame `k` (the geometry's) fed sample
+    /// `schedule.frames[k]` of `excitations` (per MTU of `subject`, in its order, the samples
+    /// the schedule's rows index), after the filter has been stepped through the samples of
+    /// `schedule.warm_up`. The electromechanical delay is the schedule's business (its pairing
+    /// of samples and frames): the trial has none, and neither has the model built for it
+    /// ([`crate::Model::for_trial`]). The frames may be unevenly spaced: the rate is their
+    /// mean (1 Hz for one frame); run with [`crate::TimeBase::FrameTimes`] to take each step
+    /// from the frame times.
+    pub fn scheduled(
+        subject: &Subject,
+        geometry: TrialGeometry,
+        excitations: &[Vec<f64>],
+        schedule: &ExcitationSchedule,
+        drive: impl Into<String>,
+    ) -> Result<Self> {
+        let n = subject.mtus.len();
+        crate::error::check_len("excitation columns", n, excitations.len())?;
+        crate::error::check_len("scheduled frames", geometry.len(), schedule.frames.len())?;
+        let time = geometry.time();
+        let rate = match time.len() {
+            0 | 1 => 1.0,
+            k => (k - 1) as f64 / (time[k - 1] - time[0]),
+        };
+        if !(rate.is_finite() && rate > 0.0) {
+            return Err(ModelError::input(
+                "scheduled frames",
+                "their times must be finite and increasing",
+            ));
+        }
+        let pick = |m: usize, rows: &[usize]| -> Result<Vec<f64>> {
+            let column = &excitations[m];
+            rows.iter()
+                .map(|&r| match column.get(r) {
+                    Some(e) if e.is_finite() => Ok(*e),
+                    found => Err(ModelError::input(
+                        format!("excitation of MTU '{}'", subject.mtus[m].name),
+                        match found {
+                            Some(e) => format!("non-finite ({e}) at sample {r}"),
+                            None => format!("no sample {r} (it has {})", column.len()),
+                        },
+                    )),
+                })
+                .collect()
+        };
+        Ok(PreparedTrial {
+            geometry,
+            rate,
+            delay: ElectromechanicalDelay::from_seconds(0.0, rate)?,
+            excitations: (0..n)
+                .map(|m| pick(m, &schedule.frames))
+                .collect::<Result<_>>()?,
+            pre_roll: vec![Vec::new(); n],
+            warm_up: (0..n)
+                .map(|m| pick(m, &schedule.warm_up))
+                .collect::<Result<_>>()?,
+            drive: drive.into(),
+            notes: Vec::new(),
         })
     }
 
@@ -129,6 +192,15 @@ impl PreparedTrial {
         self.pre_roll.iter().map(|p| p[j]).collect()
     }
 
+    /// What the activation filter of MTU `m` is stepped through before the first frame (a
+    /// [`PreparedTrial::scheduled`] trial's warm-up; empty otherwise).
+    ///
+    /// # Panics
+    /// If `m` is not below the number of MTUs.
+    pub fn warm_up(&self, m: usize) -> &[f64] {
+        &self.warm_up[m]
+    }
+
     /// What the activation filter of MTU `m` is fed at each frame: `e(t_k − d)`.
     ///
     /// # Panics
@@ -171,6 +243,11 @@ impl PreparedTrial {
                 .map(|e| e[start..end].to_vec())
                 .collect(),
             pre_roll: (0..n).map(before).collect(),
+            warm_up: if start == 0 {
+                self.warm_up.clone()
+            } else {
+                vec![Vec::new(); n]
+            },
             drive: self.drive.clone(),
             notes: self.notes.clone(),
         })
@@ -194,6 +271,17 @@ impl PreparedTrial {
     pub fn notes(&self) -> &[String] {
         &self.notes
     }
+}
+
+/// Which rows of an excitation series feed the activation filters, frame by frame: a run's
+/// pairing of excitation samples and frames as data (CEINMS 0.9's, for instance, with its
+/// warm-up over the samples before the first frame and its dropped or reused samples).
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct ExcitationSchedule {
+    /// Rows stepped through the filters before the first frame, in order.
+    pub warm_up: Vec<usize>,
+    /// The row of each frame (the filters step once per frame).
+    pub frames: Vec<usize>,
 }
 
 /// The model's rate (that of the geometry's frames) and the delay in samples at that rate.

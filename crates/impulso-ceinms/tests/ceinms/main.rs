@@ -5,6 +5,7 @@
 
 mod calibrate;
 mod common;
+mod engine;
 mod files;
 mod hybrid;
 mod model;
