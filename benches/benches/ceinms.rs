@@ -133,9 +133,9 @@ fn parts(c: &mut Criterion) {
             });
         }
         let soleus = model
-            .mtus()
+            .mtu_names()
             .iter()
-            .position(|m| m.name() == "soleus_r")
+            .position(|&m| m == "soleus_r")
             .expect("soleus_r");
         both(
             &mut group,

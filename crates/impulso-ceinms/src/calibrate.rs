@@ -25,7 +25,8 @@ use impulso_calibration::{
     ObjectiveKind, ObjectiveSettings, ParameterSet, ParameterSpec as Spec, Quantity,
     QuantityValues, Range as Bounds, TrialModel, TrialScore,
 };
-use impulso_hill::{EquilibriumSettings, Mtu, MtuOptions, TendonModel};
+use impulso_hill::EquilibriumSettings;
+use impulso_model::{Model, ModelOptions, MtuTrace, PreparedTrial};
 
 use crate::calibration::{
     AnnealingSettings, CalibrationStep, CeinmsAssignment, CeinmsCalibration, CeinmsRange,
@@ -35,9 +36,7 @@ use crate::convert::to_model_subject;
 use crate::error::{CeinmsError, Result};
 use crate::excitation::ExcitationGenerator;
 use crate::execution::CeinmsTendon;
-use crate::run::{
-    CeinmsModel, CeinmsMtuTrace, Dynamics, ScheduledTrial, mtu_options, simulate_mtu_into,
-};
+use crate::run::{CeinmsModel, ScheduledTrial};
 use crate::subject::{CalibrationInfo, CeinmsSubject, Dialect};
 use crate::trial::CeinmsTrial;
 
@@ -58,25 +57,27 @@ pub enum CalibrationSolver {
 }
 
 impl CalibrationSolver {
-    /// `options` (an MTU's, as the run builds it) with this solver.
-    fn apply(self, options: MtuOptions) -> MtuOptions {
-        match (self, options.tendon) {
-            (CalibrationSolver::Newton, TendonModel::ElasticEquilibrium) => MtuOptions {
+    /// `options` (the run's, [`CeinmsModel::model_options`]) with this solver.
+    fn apply(self, options: ModelOptions) -> ModelOptions {
+        match self {
+            CalibrationSolver::Newton => ModelOptions {
                 equilibrium: EquilibriumSettings::CEINMS,
                 ..options
             },
-            _ => options,
+            CalibrationSolver::Ceinms => options,
         }
     }
 }
 
-/// One calibration trial, simulated as CEINMS simulates it.
+/// One calibration trial, simulated as CEINMS simulates it: each evaluation is
+/// `impulso_model::Model::simulate_mtu` on the trial laid out on CEINMS's frames.
 #[derive(Debug, Clone)]
 pub struct CeinmsTrialModel {
     name: String,
     model: Arc<CeinmsModel>,
-    /// The options every MTU is simulated with (the model's, with the calibration's solver).
-    options: MtuOptions,
+    /// The model's engine for this trial (its options, with the calibration's solver).
+    engine: Model,
+    prepared: PreparedTrial,
     trial: Arc<ScheduledTrial>,
     /// Calibrated DOF → the model's DOF.
     dofs: Vec<usize>,
@@ -107,7 +108,7 @@ impl CeinmsTrialModel {
                     })
             })
             .collect::<Result<Vec<_>>>()?;
-        let positions = (0..model.mtus().len())
+        let positions = (0..model.subject().mtus.len())
             .map(|m| {
                 indices
                     .iter()
@@ -115,13 +116,12 @@ impl CeinmsTrialModel {
                     .collect()
             })
             .collect();
-        let options = match model.mtus().first() {
-            Some(mtu) => *mtu.options(),
-            None => mtu_options(model.tendon()),
-        };
+        let prepared = model.model_trial(&trial)?;
+        let engine = model.engine(&prepared, model.model_options())?;
         Ok(CeinmsTrialModel {
             name: name.into(),
-            options,
+            engine,
+            prepared,
             model,
             trial,
             dofs: indices,
@@ -130,9 +130,10 @@ impl CeinmsTrialModel {
     }
 
     /// The trial with each frame's elastic equilibrium solved by `solver`.
-    pub fn with_solver(mut self, solver: CalibrationSolver) -> Self {
-        self.options = solver.apply(self.options);
-        self
+    pub fn with_solver(mut self, solver: CalibrationSolver) -> Result<Self> {
+        let options = solver.apply(self.model.model_options());
+        self.engine = self.model.engine(&self.prepared, options)?;
+        Ok(self)
     }
 
     /// The external torques of the calibrated DOFs, for the trial's [`TrialScore`].
@@ -148,10 +149,10 @@ impl CeinmsTrialModel {
 }
 
 impl TrialModel for CeinmsTrialModel {
-    type Scratch = CeinmsMtuTrace;
+    type Scratch = MtuTrace;
 
-    fn new_scratch(&self) -> CeinmsMtuTrace {
-        CeinmsMtuTrace::default()
+    fn new_scratch(&self) -> MtuTrace {
+        MtuTrace::with_frames(self.trial.frames())
     }
 
     fn name(&self) -> &str {
@@ -172,10 +173,9 @@ impl TrialModel for CeinmsTrialModel {
         mtu: usize,
         values: &QuantityValues,
         force: &mut [f64],
-        scratch: &mut CeinmsMtuTrace,
+        scratch: &mut MtuTrace,
     ) -> impulso_calibration::Result<f64> {
-        let base = &self.model.mtus()[mtu];
-        let mut params = base.parameters().clone();
+        let mut params = self.engine.mtu(mtu).parameters().clone();
         params.optimal_fiber_length = values[Quantity::OptimalFiberLength.index()];
         params.tendon_slack_length = values[Quantity::TendonSlackLength.index()];
         params.strength = 1.0;
@@ -184,23 +184,14 @@ impl TrialModel for CeinmsTrialModel {
             values[Quantity::C2.index()],
             values[Quantity::ShapeFactor.index()],
         );
-        let invalid = |e: CeinmsError| CalibrationError::InvalidTrial {
-            trial: self.name.clone(),
-            reason: e.to_string(),
-        };
-        let hill =
-            Mtu::new(params, base.curves().clone(), self.options).map_err(|e| invalid(e.into()))?;
-        simulate_mtu_into(
-            &hill,
-            activation,
-            Dynamics::OFFLINE_EXPONENTIAL,
-            mtu,
-            &self.trial,
-            scratch,
-        )
-        .map_err(invalid)?;
+        self.engine
+            .simulate_mtu(&self.prepared, mtu, &params, activation, scratch)
+            .map_err(|e| CalibrationError::InvalidTrial {
+                trial: self.name.clone(),
+                reason: CeinmsError::from(e).to_string(),
+            })?;
         force.copy_from_slice(&scratch.force);
-        Ok(scratch.total_penalty())
+        Ok(scratch.penalty)
     }
 }
 
@@ -341,7 +332,7 @@ pub fn prepare_calibration(
         let prepared = Arc::new(model.prepare(&trial)?);
         let name = path.display().to_string();
         let trial_model = CeinmsTrialModel::new(name.clone(), model.clone(), prepared, &step.dofs)?
-            .with_solver(solver);
+            .with_solver(solver)?;
         let score = TrialScore::new(&name, &step.dofs, trial_model.experimental()?, objective)
             .map_err(calibration_error)?;
         trials.push((trial_model, score));

@@ -2,8 +2,9 @@
 //! geometry of a trial ([`CeinmsTrial::geometry`]) and the EMG mapping of an excitation
 //! generator ([`ExcitationGenerator::emg_mapping`]) or of CEINMS-RT channels
 //! ([`channel_mapping`]). With these the general model runs CEINMS's cases; `impulso ceinms
-//! run` uses [`crate::CeinmsModel`] instead, which also follows CEINMS where a general model
-//! need not (`docs/ceinms.md`: the pre-roll, subsampled EMG, the logged elastic force).
+//! run` goes through [`crate::CeinmsModel`], the same model with the options and the frame
+//! schedule that follow CEINMS where a general model need not (`docs/ceinms.md`: the pre-roll,
+//! subsampled EMG, the frame times, the logged elastic force).
 
 use impulso_model::{
     ActivationParameters, CurvePoints, Curves, EmgMapping, MtuChannels, MtuParameters, Subject,

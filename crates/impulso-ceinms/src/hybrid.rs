@@ -67,7 +67,12 @@ pub(crate) fn run_hybrid(
     settings: &HybridSettings,
     along: Option<&[Vec<f64>]>,
 ) -> Result<CeinmsRun> {
-    let mtus = model.mtus();
+    let prepared = model.model_trial(trial)?;
+    let engine = model.engine(&prepared, model.model_options())?;
+    let mtus: Vec<Mtu> = (0..engine.mtu_names().len())
+        .map(|m| engine.mtu(m).clone())
+        .collect();
+    let mtus = mtus.as_slice();
     // The minimisation evaluates the elastic MTUs with the equilibrium solved by Newton's
     // method (to 1e-10 N, warm-started from the previous frame's linearisation): a smooth
     // force, at a fraction of the cost of CEINMS's Brent to 1e-6 m; a short descent with
@@ -85,7 +90,7 @@ pub(crate) fn run_hybrid(
     let mut filters = mtus
         .iter()
         .zip(model.activation_parameters())
-        .map(|(m, &a)| {
+        .map(|(m, a)| {
             ActivationFilter::with_shape(m.name(), a, Startup::Ceinms, model.dynamics().activation)
         })
         .collect::<std::result::Result<Vec<_>, _>>()?;
@@ -266,7 +271,7 @@ pub(crate) fn run_hybrid(
             trace.penalty.push(penalty);
         }
     }
-    let torques = model.torques(trial, &traces);
+    let torques = torques(model, trial, &traces);
     Ok(CeinmsRun {
         time: trial.time.clone(),
         mtu_names: names.iter().map(|n| n.to_string()).collect(),
@@ -341,4 +346,27 @@ fn frame_dt(trial: &ScheduledTrial, k: usize) -> f64 {
     } else {
         trial.time[k] - trial.time[k - 1]
     }
+}
+
+/// The torque of each DOF at each frame from the MTU forces of `traces`.
+fn torques(
+    model: &CeinmsModel,
+    trial: &ScheduledTrial,
+    traces: &[CeinmsMtuTrace],
+) -> Vec<Vec<f64>> {
+    model
+        .dofs()
+        .iter()
+        .zip(&trial.moment_arms)
+        .map(|(dof, arms)| {
+            (0..trial.frames())
+                .map(|k| {
+                    dof.mtus
+                        .iter()
+                        .zip(arms)
+                        .fold(0.0, |torque, (&m, r)| torque + traces[m].force[k] * r[k])
+                })
+                .collect()
+        })
+        .collect()
 }

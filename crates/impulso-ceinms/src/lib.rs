@@ -34,7 +34,7 @@
 //! ## Running and calibrating
 //!
 //! * [`CeinmsModel`]: CEINMS 0.9's open-loop run, offline or online, exponential
-//!   or piecewise activation, on `impulso-activation` and `impulso-hill` — CEINMS's pairing
+//!   or piecewise activation, on `impulso_model::Model` with CEINMS's options — CEINMS's pairing
 //!   of EMG samples and frames ([`Schedule`]), the whole-trial (offline) or 15-frame (online)
 //!   spline fibre velocity, the elastic force at that velocity; [`CeinmsRun`] writes CEINMS's
 //!   eight output files. It reproduces CEINMS's stiff outputs on walk36, offline and online, to
@@ -113,8 +113,7 @@ pub use input_data::{InputData, format_input_data, parse_input_data, read_input_
 pub use objective::{TorqueErrorObjective, ceinms_variance};
 pub use output::{CeinmsOutput, format_ceinms_output, format_cpp_double, write_ceinms_output};
 pub use run::{
-    CeinmsModel, CeinmsMtuTrace, CeinmsRun, DofMtus, Dynamics, ScheduledTrial, mtu_options,
-    simulate_mtu, simulate_mtu_into,
+    CeinmsModel, CeinmsMtuTrace, CeinmsRun, DofMtus, Dynamics, ScheduledTrial, ceinms_equilibrium,
 };
 pub use schedule::{Schedule, ScheduledFrame, TIME_TOLERANCE};
 pub use subject::{

@@ -1,39 +1,35 @@
-//! CEINMS 0.9's open-loop offline run (`ModelEvaluationOffline` + `NMSmodel`), on Impulso's
-//! activation (`impulso-activation`) and Hill-type MTUs (`impulso-hill`).
+//! CEINMS 0.9's open-loop run (`ModelEvaluationOffline`, `ModelEvaluationOnline` + `NMSmodel`)
+//! on `impulso_model::Model`: a CEINMS subject and execution become an `impulso-model` subject
+//! and the [`ModelOptions`] that run it as CEINMS does ([`CeinmsModel::model_options`]), a trial
+//! laid out on CEINMS's frames ([`ScheduledTrial`]) an `impulso-model` trial with CEINMS's
+//! warm-up and pairing of samples and frames as data ([`CeinmsModel::model_trial`]). CEINMS's
+//! differences are those options:
 //!
-//! Per MTU, over the frames of the [`Schedule`]:
+//! 1. the activation filter stepped through every pre-roll EMG row, then once per frame
+//!    (`Startup::Ceinms`, an `ExcitationSchedule`); `<piecewise/>` is
+//!    `ActivationShape::Piecewise` (Manal & Buchanan's curve, [`Dynamics`]);
+//! 2. the fibre velocity: offline, the derivative at each logged time of the
+//!    Forsythe–Malcolm–Moler spline through the whole trial's fibre lengths
+//!    (`initOfflineCurve`, `updateFibreVelocity_OFFLINE`: `VelocityEstimate::TrialSpline`);
+//!    online, the slope of the spline through the last 15 (`VelocityEstimate::OnlineSpline`),
+//!    both on the logged times in s (`TimeBase::FrameTimes`, which also gives each step's `dt`);
+//! 3. the equilibrium-elastic tendon solved as CEINMS solves it (Brent on `[0.2, 2] l_opt` to
+//!    the execution's tolerance, the velocity inside the solve from the last four lengths); the
+//!    logged force is the fibre force along the tendon at the spline's velocity
+//!    (`MTU::updateMuscleForce`);
+//! 4. torque of each DOF = Σ r F over its MTUs.
 //!
-//! 1. excitation = the generator's weighted sum at the frame's EMG row; the filter is stepped
-//!    for every pre-roll row, then once per frame (CEINMS's start-up, `Startup::Ceinms`);
-//! 2. stiff tendon: the fibre length from the MTU length; the velocity is the derivative at
-//!    each logged time of the Forsythe–Malcolm–Moler spline through the whole trial's fibre
-//!    lengths (CEINMS's preparatory pass `initOfflineCurve`, then `updateFibreVelocity_OFFLINE`);
-//! 3. equilibrium-elastic tendon: the fibre length from the force equilibrium solved as CEINMS
-//!    solves it (Brent on `[0.2, 2] l_opt` to the execution's tolerance, velocity inside the
-//!    solve from the last four lengths); the logged velocity is again the whole-trial spline's,
-//!    and the logged force is the fibre force along the tendon at that velocity
-//!    (`MTU::updateMuscleForce`), not the tendon force of the solve;
-//! 4. torque of each DOF = Σ r F over its MTUs, in the subject's order.
-//!
-//! Everything is logged at the frame's EMG time plus the delay, as CEINMS logs it.
-//!
-//! Online (`<online/>`, `ModelEvaluationOnline`) differs in two places: the velocity of step
-//! 2–3 is the slope of the spline through the last 15 fibre lengths (`impulso_hill::online_spline_velocity`), and
-//! frames are logged at their MTU-length time. `<piecewise/>` replaces the exponential shape
-//! of step 1 by Manal & Buchanan's curve ([`Dynamics`]).
+//! Offline, everything is logged at the frame's EMG time plus the delay; online, at its
+//! MTU-length time, as CEINMS logs them.
 
 use std::path::Path;
 
-use impulso_activation::{ActivationFilter, ActivationParameters, ActivationShape, Startup};
+use impulso_activation::{ActivationParameters, ActivationShape};
 use impulso_core::TimeSeries;
-use impulso_core::spline::{CubicSpline, EndCondition};
-use impulso_hill::{
-    CurveSet, EquilibriumSettings, Mtu, MtuOptions, RootFinder, TendonModel, VelocityEstimate,
-    fiber_length_penalty, online_spline_velocity,
-};
+use impulso_hill::{EquilibriumSettings, RootFinder, VelocityEstimate};
 use impulso_model::{
-    ExcitationSchedule, Model, ModelOptions, PreparedTrial, Quantity, TimeBase, TrialGeometry,
-    TrialOutput,
+    ExcitationSchedule, Model, ModelOptions, MtuTrace, PreparedTrial, Quantity, TimeBase,
+    TrialGeometry, TrialOutput,
 };
 
 use crate::convert::{model_curves, model_mtu};
@@ -45,10 +41,9 @@ use crate::schedule::Schedule;
 use crate::subject::CeinmsSubject;
 use crate::trial::CeinmsTrial;
 
-/// The curves of `subject` (its own points where it gives them, CEINMS's defaults otherwise,
-/// as `to_model_subject` takes them), their values checked, through Forsythe–Malcolm–Moler splines as
-/// CEINMS's `Curve` draws them.
-fn curve_set(subject: &CeinmsSubject) -> Result<CurveSet> {
+/// Checks the curves of `subject` (its own points where it gives them, CEINMS's defaults
+/// otherwise, as `to_model_subject` takes them): their values, and that they draw.
+fn check_curves(subject: &CeinmsSubject) -> Result<()> {
     let curves = model_curves(subject);
     for (name, points) in [
         ("activeForceLength", &curves.active_force_length),
@@ -58,22 +53,20 @@ fn curve_set(subject: &CeinmsSubject) -> Result<CurveSet> {
     ] {
         impulso_hill::limits::check_curve_values(name, &points.y)?;
     }
-    Ok(curves.curve_set()?)
+    curves.curve_set()?;
+    Ok(())
 }
 
-/// The options of an MTU under `tendon`, as CEINMS runs it.
-pub fn mtu_options(tendon: CeinmsTendon) -> MtuOptions {
+/// The equilibrium solver of `tendon` as CEINMS runs it: Brent's method to the execution's
+/// tolerance on CEINMS's bracket (a stiff tendon has no equilibrium: CEINMS's settings).
+pub fn ceinms_equilibrium(tendon: CeinmsTendon) -> EquilibriumSettings {
     match tendon {
-        CeinmsTendon::Stiff => MtuOptions::ceinms(TendonModel::Rigid),
+        CeinmsTendon::Stiff => EquilibriumSettings::CEINMS,
         CeinmsTendon::EquilibriumElastic { tolerance }
-        | CeinmsTendon::IntegrationElastic { tolerance } => {
-            let mut options = MtuOptions::ceinms(TendonModel::ElasticEquilibrium);
-            options.equilibrium = EquilibriumSettings {
-                root_finder: RootFinder::Brent { tolerance },
-                ..EquilibriumSettings::CEINMS
-            };
-            options
-        }
+        | CeinmsTendon::IntegrationElastic { tolerance } => EquilibriumSettings {
+            root_finder: RootFinder::Brent { tolerance },
+            ..EquilibriumSettings::CEINMS
+        },
     }
 }
 
@@ -108,7 +101,7 @@ impl ScheduledTrial {
     }
 }
 
-/// Everything the model logs for one MTU over a trial, one value per frame.
+/// Everything CEINMS logs for one MTU over a trial, one value per frame.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct CeinmsMtuTrace {
     /// Activation.
@@ -130,23 +123,6 @@ pub struct CeinmsMtuTrace {
 }
 
 impl CeinmsMtuTrace {
-    /// Empties every buffer, keeping room for `frames` values.
-    fn clear(&mut self, frames: usize) {
-        for v in [
-            &mut self.activation,
-            &mut self.fiber_length,
-            &mut self.norm_fiber_length,
-            &mut self.fiber_velocity,
-            &mut self.norm_fiber_velocity,
-            &mut self.pennation_angle,
-            &mut self.force,
-            &mut self.penalty,
-        ] {
-            v.clear();
-            v.reserve(frames);
-        }
-    }
-
     /// The sum of the penalties over the trial.
     pub fn total_penalty(&self) -> f64 {
         self.penalty.iter().sum()
@@ -192,18 +168,18 @@ impl Dynamics {
     }
 }
 
-/// A subject ready to run as CEINMS runs it.
+/// A CEINMS subject and execution as an `impulso-model` subject and the options that run it
+/// as CEINMS does; each trial runs on an `impulso_model::Model` built for it.
 #[derive(Debug, Clone)]
 pub struct CeinmsModel {
-    mtus: Vec<Mtu>,
-    activation: Vec<ActivationParameters>,
+    /// The subject's MTUs and DOFs, with no delay (the schedule applies it).
+    subject: impulso_model::Subject,
+    options: ModelOptions,
     dofs: Vec<DofMtus>,
     tendon: CeinmsTendon,
     dynamics: Dynamics,
     em_delay: f64,
     hybrid: Option<HybridSettings>,
-    /// The same MTUs as an `impulso-model` subject, with no delay (the schedule applies it).
-    model_subject: impulso_model::Subject,
 }
 
 impl CeinmsModel {
@@ -215,10 +191,13 @@ impl CeinmsModel {
         let mut model = Self::with_dynamics(subject, execution.tendon, Dynamics::of(execution))?;
         if let ModelType::Hybrid(settings) = &execution.model_type {
             // Checked now, so that a wrong MTU name fails before any work.
-            let names: Vec<&str> = model.mtus.iter().map(|m| m.name()).collect();
             impulso_model::HybridWeights::new(settings.alpha, settings.beta, settings.gamma)?;
-            impulso_model::HybridRoles::new(&names, &settings.synthesised, &settings.adjusted)
-                .map_err(|e| CeinmsError::mismatch(format!("{}: {e}", execution.path.display())))?;
+            impulso_model::HybridRoles::new(
+                &model.mtu_names(),
+                &settings.synthesised,
+                &settings.adjusted,
+            )
+            .map_err(|e| CeinmsError::mismatch(format!("{}: {e}", execution.path.display())))?;
             model.hybrid = Some(settings.clone());
         }
         Ok(model)
@@ -235,18 +214,13 @@ impl CeinmsModel {
         tendon: CeinmsTendon,
         dynamics: Dynamics,
     ) -> Result<Self> {
-        let curves = curve_set(subject)?;
-        let options = mtu_options(tendon);
-        let mut mtus = Vec::with_capacity(subject.mtus.len());
-        let mut activation = Vec::with_capacity(subject.mtus.len());
+        check_curves(subject)?;
         for m in &subject.mtus {
-            let parameters =
-                model_mtu(subject, m).hill_parameters(subject.defaults.percentage_change);
-            parameters.check_plausible()?;
-            mtus.push(Mtu::new(parameters, curves.clone(), options)?);
-            let a = ActivationParameters::new(m.c1, m.c2, m.shape_factor);
-            a.validate_with(&m.name, dynamics.activation)?;
-            activation.push(a);
+            model_mtu(subject, m)
+                .hill_parameters(subject.defaults.percentage_change)
+                .check_plausible()?;
+            ActivationParameters::new(m.c1, m.c2, m.shape_factor)
+                .validate_with(&m.name, dynamics.activation)?;
         }
         let dofs = subject
             .dofs
@@ -261,37 +235,56 @@ impl CeinmsModel {
                     .collect(),
             })
             .collect();
+        let options = ModelOptions {
+            activation_shape: dynamics.activation,
+            equilibrium: ceinms_equilibrium(tendon),
+            velocity: match dynamics.mode {
+                Mode::Offline => VelocityEstimate::TrialSpline,
+                Mode::Online => VelocityEstimate::OnlineSpline,
+            },
+            time_base: TimeBase::FrameTimes,
+            ..ModelOptions::default()
+        };
         let model_subject = impulso_model::Subject {
             name: String::from("CEINMS subject"),
             dofs: subject.dof_names().iter().map(|d| d.to_string()).collect(),
             mtus: subject.mtus.iter().map(|m| model_mtu(subject, m)).collect(),
             strength_groups: Vec::new(),
             electromechanical_delay: 0.0,
-            tendon: options.tendon,
+            tendon: match tendon {
+                CeinmsTendon::Stiff => impulso_model::TendonModel::Rigid,
+                _ => impulso_model::TendonModel::ElasticEquilibrium,
+            },
             optimal_fiber_length_change: subject.defaults.percentage_change,
             curves: model_curves(subject).into(),
             kinematics: None,
         };
+        // Every MTU, curve and filter built once, so that a subject the model refuses fails
+        // here, naming the MTU and the field.
+        Model::new(&model_subject, 1.0, options)?;
         Ok(CeinmsModel {
-            mtus,
-            activation,
+            subject: model_subject,
+            options,
             dofs,
             tendon,
             dynamics,
             em_delay: subject.em_delay(),
             hybrid: None,
-            model_subject,
         })
     }
 
-    /// The MTUs.
-    pub fn mtus(&self) -> &[Mtu] {
-        &self.mtus
+    /// The MTU names, in the subject's order.
+    pub fn mtu_names(&self) -> Vec<&str> {
+        self.subject.mtus.iter().map(|m| m.name.as_str()).collect()
     }
 
     /// The activation parameters of each MTU.
-    pub fn activation_parameters(&self) -> &[ActivationParameters] {
-        &self.activation
+    pub fn activation_parameters(&self) -> Vec<ActivationParameters> {
+        self.subject
+            .mtus
+            .iter()
+            .map(|m| m.activation_parameters())
+            .collect()
     }
 
     /// The DOFs.
@@ -309,16 +302,22 @@ impl CeinmsModel {
         self.dynamics
     }
 
+    /// The `impulso-model` subject (no delay: the schedule applies it).
+    pub fn subject(&self) -> &impulso_model::Subject {
+        &self.subject
+    }
+
     /// Lays `trial` out on CEINMS's frames ([`Schedule::ceinms`]).
     pub fn prepare(&self, trial: &CeinmsTrial) -> Result<ScheduledTrial> {
         let lmt = &trial.mtu_lengths;
         let emg = &trial.excitations;
-        if lmt.n_columns() != self.mtus.len() || emg.n_columns() != self.mtus.len() {
+        if lmt.n_columns() != self.subject.mtus.len() || emg.n_columns() != self.subject.mtus.len()
+        {
             return Err(CeinmsError::mismatch(format!(
                 "the trial has {} MTU lengths and {} excitations for a model of {} MTUs",
                 lmt.n_columns(),
                 emg.n_columns(),
-                self.mtus.len()
+                self.subject.mtus.len()
             )));
         }
         let torque_time = trial.external_torques.as_ref().map(|t| t.time());
@@ -350,10 +349,10 @@ impl CeinmsModel {
             .copied()
             .chain(schedule.frames.iter().map(|f| f.emg))
             .collect();
-        let excitations = (0..self.mtus.len())
+        let excitations = (0..self.subject.mtus.len())
             .map(|m| emg_rows.iter().map(|&r| emg.column_at(m)[r]).collect())
             .collect();
-        let mtu_lengths = (0..self.mtus.len())
+        let mtu_lengths = (0..self.subject.mtus.len())
             .map(|m| {
                 schedule
                     .frames
@@ -398,98 +397,41 @@ impl CeinmsModel {
         })
     }
 
-    /// Simulates MTU `index` over `trial` with its current parameters.
-    ///
-    /// # Panics
-    /// If `index` is not below the number of MTUs.
-    pub fn simulate_mtu(&self, index: usize, trial: &ScheduledTrial) -> Result<CeinmsMtuTrace> {
-        simulate_mtu(
-            &self.mtus[index],
-            self.activation[index],
-            self.dynamics,
-            index,
-            trial,
-        )
-    }
-
     /// The hybrid settings this model runs with (`None`: open loop).
     pub fn hybrid(&self) -> Option<&HybridSettings> {
         self.hybrid.as_ref()
-    }
-
-    /// Runs every MTU over `trial` and sums the torques; with `<hybrid>`, chooses the
-    /// synthesised and adjusted excitations frame by frame (the `hybrid` module).
-    pub fn run(&self, trial: &ScheduledTrial) -> Result<CeinmsRun> {
-        if let Some(settings) = &self.hybrid {
-            return run_hybrid(self, trial, settings, None);
-        }
-        let out = self.simulate(trial)?;
-        let traces = (0..self.mtus.len())
-            .map(|m| {
-                let column = |q| out.mtu(q, m).to_vec();
-                let fiber_length = column(Quantity::FiberLength);
-                // CEINMS prints l_m / l_opt.
-                let l_opt = self.mtus[m].parameters().optimal_fiber_length;
-                CeinmsMtuTrace {
-                    activation: column(Quantity::Activation),
-                    norm_fiber_length: fiber_length.iter().map(|l| l / l_opt).collect(),
-                    fiber_length,
-                    fiber_velocity: column(Quantity::FiberVelocity),
-                    norm_fiber_velocity: column(Quantity::NormFiberVelocity),
-                    pennation_angle: column(Quantity::PennationAngle),
-                    force: column(Quantity::Force),
-                    penalty: Vec::new(),
-                }
-            })
-            .collect::<Vec<_>>();
-        let torques = self.torques(trial, &traces);
-        Ok(CeinmsRun {
-            time: trial.time.clone(),
-            mtu_names: self.mtus.iter().map(|m| m.name().to_string()).collect(),
-            dof_names: self.dofs.iter().map(|d| d.name.clone()).collect(),
-            penalty: (0..self.mtus.len()).map(|m| out.penalty(m)).collect(),
-            traces,
-            torques,
-            hybrid: None,
-        })
     }
 
     /// The options of `impulso_model::Model` that run this model as CEINMS does: its
     /// activation shape and Brent tolerance, the whole-trial (offline) or 15-frame (online)
     /// spline velocity, the steps from the frame times.
     pub fn model_options(&self) -> ModelOptions {
-        ModelOptions {
-            activation_shape: self.dynamics.activation,
-            equilibrium: mtu_options(self.tendon).equilibrium,
-            velocity: match self.dynamics.mode {
-                Mode::Offline => VelocityEstimate::TrialSpline,
-                Mode::Online => VelocityEstimate::OnlineSpline,
-            },
-            time_base: TimeBase::FrameTimes,
-            ..ModelOptions::default()
-        }
+        self.options
     }
 
     /// `trial` as an `impulso-model` trial: its frames (at their logged times), its warm-up
     /// and frame excitations as the schedule lays them out.
     pub fn model_trial(&self, trial: &ScheduledTrial) -> Result<PreparedTrial> {
-        let subject = &self.model_subject;
+        let subject = &self.subject;
         let series = |names: Vec<String>, columns: Vec<Vec<f64>>| {
             TimeSeries::new(trial.time.clone(), names, columns)
                 .map_err(|e| CeinmsError::mismatch(format!("the scheduled trial: {e}")))
         };
-        let names = |mtus: &[usize]| -> Vec<String> {
-            mtus.iter()
-                .map(|&m| self.mtus[m].name().to_string())
-                .collect()
+        let names = |mtus: &mut dyn Iterator<Item = usize>| -> Vec<String> {
+            mtus.map(|m| subject.mtus[m].name.clone()).collect()
         };
-        let all: Vec<usize> = (0..self.mtus.len()).collect();
-        let lengths = series(names(&all), trial.mtu_lengths.clone())?;
+        let lengths = series(
+            names(&mut (0..subject.mtus.len())),
+            trial.mtu_lengths.clone(),
+        )?;
         let arms = self
             .dofs
             .iter()
             .zip(&trial.moment_arms)
-            .map(|(dof, arms)| Ok((dof.name.clone(), series(names(&dof.mtus), arms.clone())?)))
+            .map(|(dof, arms)| {
+                let columns = series(names(&mut dof.mtus.iter().copied()), arms.clone())?;
+                Ok((dof.name.clone(), columns))
+            })
             .collect::<Result<Vec<_>>>()?;
         let geometry = TrialGeometry::prescribed(subject, &lengths, &arms)?;
         let pre = trial.pre_roll();
@@ -506,11 +448,76 @@ impl CeinmsModel {
         )?)
     }
 
+    /// The `impulso_model::Model` that runs `prepared` (one of [`CeinmsModel::model_trial`])
+    /// with `options` (this model's, [`CeinmsModel::model_options`], or a variant of them).
+    pub fn engine(&self, prepared: &PreparedTrial, options: ModelOptions) -> Result<Model> {
+        Ok(Model::for_trial(&self.subject, prepared, options)?)
+    }
+
     /// Runs `trial` open loop on `impulso_model::Model` ([`CeinmsModel::model_options`]).
     pub fn simulate(&self, trial: &ScheduledTrial) -> Result<TrialOutput> {
         let prepared = self.model_trial(trial)?;
-        let model = Model::for_trial(&self.model_subject, &prepared, self.model_options())?;
-        Ok(model.simulate(&prepared)?)
+        Ok(self.engine(&prepared, self.options)?.simulate(&prepared)?)
+    }
+
+    /// Simulates MTU `index` alone over `trial` with its current parameters, as a calibration
+    /// evaluation does (`impulso_model::Model::simulate_mtu`).
+    pub fn simulate_mtu(&self, index: usize, trial: &ScheduledTrial) -> Result<MtuTrace> {
+        let prepared = self.model_trial(trial)?;
+        let engine = self.engine(&prepared, self.options)?;
+        let mtu = self.subject.mtus.get(index).ok_or_else(|| {
+            CeinmsError::mismatch(format!(
+                "MTU #{index}: the model has {} MTUs",
+                self.subject.mtus.len()
+            ))
+        })?;
+        let mut trace = MtuTrace::default();
+        engine.simulate_mtu(
+            &prepared,
+            index,
+            &self.subject.hill_parameters(index),
+            mtu.activation_parameters(),
+            &mut trace,
+        )?;
+        Ok(trace)
+    }
+
+    /// Runs every MTU over `trial` and sums the torques; with `<hybrid>`, chooses the
+    /// synthesised and adjusted excitations frame by frame (the `hybrid` module).
+    pub fn run(&self, trial: &ScheduledTrial) -> Result<CeinmsRun> {
+        if let Some(settings) = &self.hybrid {
+            return run_hybrid(self, trial, settings, None);
+        }
+        let out = self.simulate(trial)?;
+        let traces = (0..self.subject.mtus.len())
+            .map(|m| {
+                let column = |q| out.mtu(q, m).to_vec();
+                let fiber_length = column(Quantity::FiberLength);
+                // CEINMS prints l_m / l_opt.
+                let l_opt = self.subject.hill_parameters(m).optimal_fiber_length;
+                CeinmsMtuTrace {
+                    activation: column(Quantity::Activation),
+                    norm_fiber_length: fiber_length.iter().map(|l| l / l_opt).collect(),
+                    fiber_length,
+                    fiber_velocity: column(Quantity::FiberVelocity),
+                    norm_fiber_velocity: column(Quantity::NormFiberVelocity),
+                    pennation_angle: column(Quantity::PennationAngle),
+                    force: column(Quantity::Force),
+                    penalty: Vec::new(),
+                }
+            })
+            .collect::<Vec<_>>();
+        Ok(CeinmsRun {
+            time: trial.time.clone(),
+            mtu_names: out.mtu_names().to_vec(),
+            dof_names: out.dof_names().to_vec(),
+            penalty: (0..traces.len()).map(|m| out.penalty(m)).collect(),
+            torques: (0..self.dofs.len())
+                .map(|d| out.moment(d).to_vec())
+                .collect(),
+            traces,
+            hybrid: None,
+        })
     }
 
     /// The hybrid run solved, at every frame, from the state that the excitations `along`
@@ -527,135 +534,15 @@ impl CeinmsModel {
             .hybrid
             .as_ref()
             .ok_or_else(|| CeinmsError::mismatch("run_hybrid_along needs a <hybrid> execution"))?;
-        if along.len() != self.mtus.len() || along.iter().any(|e| e.len() != trial.frames()) {
+        let n = self.subject.mtus.len();
+        if along.len() != n || along.iter().any(|e| e.len() != trial.frames()) {
             return Err(CeinmsError::mismatch(format!(
-                "the excitations to follow need {} MTUs × {} frames",
-                self.mtus.len(),
+                "the excitations to follow need {n} MTUs × {} frames",
                 trial.frames()
             )));
         }
         run_hybrid(self, trial, settings, Some(along))
     }
-
-    /// The torque of each DOF at each frame from the MTU forces of `traces`.
-    pub fn torques(&self, trial: &ScheduledTrial, traces: &[CeinmsMtuTrace]) -> Vec<Vec<f64>> {
-        self.dofs
-            .iter()
-            .zip(&trial.moment_arms)
-            .map(|(dof, arms)| {
-                (0..trial.frames())
-                    .map(|k| {
-                        dof.mtus
-                            .iter()
-                            .zip(arms)
-                            .fold(0.0, |torque, (&m, r)| torque + traces[m].force[k] * r[k])
-                    })
-                    .collect()
-            })
-            .collect()
-    }
-}
-
-/// Simulates one MTU over a prepared trial as CEINMS does (see the module documentation).
-///
-/// # Panics
-/// If `index` is not below the number of MTUs of `trial`.
-pub fn simulate_mtu(
-    mtu: &Mtu,
-    activation: ActivationParameters,
-    dynamics: Dynamics,
-    index: usize,
-    trial: &ScheduledTrial,
-) -> Result<CeinmsMtuTrace> {
-    let mut trace = CeinmsMtuTrace::default();
-    simulate_mtu_into(mtu, activation, dynamics, index, trial, &mut trace)?;
-    Ok(trace)
-}
-
-/// [`simulate_mtu`] into `trace`, whose buffers are reused (no allocation once they have the
-/// trial's length, except the velocity spline's).
-///
-/// # Panics
-/// If `index` is not below the number of MTUs of `trial`.
-pub fn simulate_mtu_into(
-    mtu: &Mtu,
-    activation: ActivationParameters,
-    dynamics: Dynamics,
-    index: usize,
-    trial: &ScheduledTrial,
-    trace: &mut CeinmsMtuTrace,
-) -> Result<()> {
-    let n = trial.frames();
-    trace.clear(n);
-    let mut filter =
-        ActivationFilter::with_shape(mtu.name(), activation, Startup::Ceinms, dynamics.activation)?;
-    let excitations = &trial.excitations[index];
-    let pre = trial.pre_roll();
-    for &e in &excitations[..pre] {
-        filter.step(e)?;
-    }
-    for &e in &excitations[pre..] {
-        trace.activation.push(filter.step(e)?);
-    }
-    let lengths = &trial.mtu_lengths[index];
-    let time = &trial.time;
-    let rigid = mtu.options().tendon == TendonModel::Rigid;
-    // Fibre lengths: geometric (stiff) or from the equilibrium (elastic).
-    if rigid {
-        trace
-            .fiber_length
-            .extend(lengths.iter().map(|&l| mtu.rigid_fiber_length(l)));
-    } else {
-        let mut state = mtu.new_state();
-        for k in 0..n {
-            let dt = if k == 0 { 0.0 } else { time[k] - time[k - 1] };
-            let out = mtu.step(&mut state, lengths[k], trace.activation[k], dt)?;
-            trace.fiber_length.push(out.fiber_length);
-            // The no-root penalty; the fibre-length one is added below.
-            trace
-                .penalty
-                .push(out.penalty() - fiber_length_penalty(out.norm_fiber_length));
-        }
-    }
-    match dynamics.mode {
-        Mode::Offline => knot_derivatives(time, &trace.fiber_length, &mut trace.fiber_velocity)?,
-        Mode::Online => {
-            online_spline_velocity(time, &trace.fiber_length, &mut trace.fiber_velocity)
-        }
-    }
-    let l_opt = mtu.parameters().optimal_fiber_length;
-    for k in 0..n {
-        let (l, v) = (trace.fiber_length[k], trace.fiber_velocity[k]);
-        let fiber = mtu.fiber_forces(l, v, trace.activation[k]);
-        let norm = l / l_opt;
-        trace.norm_fiber_length.push(norm);
-        trace.norm_fiber_velocity.push(fiber.norm_fiber_velocity);
-        trace.pennation_angle.push(fiber.pennation_angle);
-        trace.force.push(fiber.along_tendon);
-        if rigid {
-            trace.penalty.push(fiber_length_penalty(norm));
-        } else {
-            trace.penalty[k] += fiber_length_penalty(norm);
-        }
-    }
-    Ok(())
-}
-
-/// The derivative at every knot of the Forsythe–Malcolm–Moler spline through `(time, y)`:
-/// CEINMS's offline fibre velocity (`MTU::updateFibreVelocity_OFFLINE` at each logged time).
-/// At a knot the derivative is the spline's linear coefficient there.
-fn knot_derivatives(time: &[f64], y: &[f64], out: &mut Vec<f64>) -> Result<()> {
-    out.clear();
-    if y.len() < 2 {
-        // A one-frame trial: CEINMS's spline through one point has no slope.
-        out.extend(y.iter().map(|_| 0.0));
-        return Ok(());
-    }
-    let spline = CubicSpline::new(time, y, EndCondition::ForsytheMalcolmMoler)
-        .map_err(|e| CeinmsError::mismatch(format!("fibre-length spline: {e}")))?;
-    let (b, _, _) = spline.coefficients();
-    out.extend_from_slice(&b[..y.len()]);
-    Ok(())
 }
 
 /// The outputs of a run.

@@ -1,6 +1,7 @@
-//! One engine: the open-loop run goes through `impulso_model::Model` (a scheduled trial,
-//! `TimeBase::FrameTimes`), the calibration through `simulate_mtu`; on every execution of the
-//! fixtures, and on a trial with a warm-up and unevenly spaced frames, they agree bit for bit.
+//! One engine: the open-loop run goes through `impulso_model::Model::simulate` (a scheduled
+//! trial, `TimeBase::FrameTimes`), a calibration evaluation through `Model::simulate_mtu`; on
+//! every execution of the fixtures, and on a trial with a warm-up and unevenly spaced frames,
+//! they agree bit for bit.
 
 use impulso_ceinms::*;
 
@@ -18,22 +19,6 @@ fn check(subject: &CeinmsSubject, execution: &str, trial: &CeinmsTrial) -> usize
         for (what, ours, theirs) in [
             ("activation", &trace.activation, &alone.activation),
             ("fibre length", &trace.fiber_length, &alone.fiber_length),
-            (
-                "norm fibre length",
-                &trace.norm_fiber_length,
-                &alone.norm_fiber_length,
-            ),
-            (
-                "fibre velocity",
-                &trace.fiber_velocity,
-                &alone.fiber_velocity,
-            ),
-            (
-                "norm velocity",
-                &trace.norm_fiber_velocity,
-                &alone.norm_fiber_velocity,
-            ),
-            ("pennation", &trace.pennation_angle, &alone.pennation_angle),
             ("force", &trace.force, &alone.force),
         ] {
             assert_eq!(
@@ -43,12 +28,7 @@ fn check(subject: &CeinmsSubject, execution: &str, trial: &CeinmsTrial) -> usize
                 execution = execution.path
             );
         }
-        let penalty: f64 = alone.total_penalty();
-        assert!(
-            (run.penalty[m] - penalty).abs() <= 1e-9 * penalty.abs().max(1.0),
-            "{name}: penalty {} vs {penalty}",
-            run.penalty[m]
-        );
+        assert_eq!(run.penalty[m], alone.penalty, "{name}: penalty");
     }
     prepared.frames()
 }
