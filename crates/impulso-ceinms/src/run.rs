@@ -488,7 +488,11 @@ impl CeinmsModel {
         if let Some(settings) = &self.hybrid {
             return run_hybrid(self, trial, settings, None);
         }
-        let out = self.simulate(trial)?;
+        Ok(self.ceinms_run(trial, &self.simulate(trial)?))
+    }
+
+    /// CEINMS's outputs of `trial` from the model's.
+    pub(crate) fn ceinms_run(&self, trial: &ScheduledTrial, out: &TrialOutput) -> CeinmsRun {
         let traces = (0..self.subject.mtus.len())
             .map(|m| {
                 let column = |q| out.mtu(q, m).to_vec();
@@ -507,7 +511,7 @@ impl CeinmsModel {
                 }
             })
             .collect::<Vec<_>>();
-        Ok(CeinmsRun {
+        CeinmsRun {
             time: trial.time.clone(),
             mtu_names: out.mtu_names().to_vec(),
             dof_names: out.dof_names().to_vec(),
@@ -517,7 +521,7 @@ impl CeinmsModel {
                 .collect(),
             traces,
             hybrid: None,
-        })
+        }
     }
 
     /// The hybrid run solved, at every frame, from the state that the excitations `along`

@@ -175,8 +175,8 @@ pub use groups::{
     gait2392_strength_groups, rajagopal_strength_groups,
 };
 pub use hybrid::{
-    FrameForces, FrameProblem, FrameSolution, FrameSolver, HybridOutput, HybridRole, HybridRoles,
-    HybridRun, HybridWeights, hybrid_objective,
+    FrameForces, FrameProblem, FrameSolution, FrameSolver, HybridOptions, HybridOutput, HybridRole,
+    HybridRoles, HybridRun, HybridStart, HybridWeights, hybrid_objective,
 };
 pub use model::{Model, ModelOptions, TimeBase};
 #[cfg(feature = "osim")]

@@ -449,28 +449,45 @@ impl Model {
             let delayed = self.delay_lines[m].push(e);
             let a = self.filters[m].step(delayed)?;
             let l_mt = self.out.get(crate::Quantity::MtuLength)[m];
-            let o = self.step_mtu(m, l_mt, a)?;
+            let o = self.step_mtu(m, l_mt, a, self.clock())?;
             self.out.set_mtu(m, e, a, l_mt, &o);
         }
         self.finish_frame();
         Ok(&self.out)
     }
 
+    /// Where the frame being stepped is: at `frames` (the abscissa of the online spline, per
+    /// frame, its slope scaled by the rate), `1 / rate` after the one before.
+    pub(crate) fn clock(&self) -> Clock {
+        Clock {
+            frame: self.frames,
+            at: self.frames as f64,
+            scale: self.rate,
+            dt: self.dt,
+        }
+    }
+
     /// Advances MTU `m`'s state (and online window) by one frame at MTU length `l_mt` and
-    /// activation `a`, with the model's velocity estimate (not the whole-trial spline).
-    pub(crate) fn step_mtu(&mut self, m: usize, l_mt: f64, a: f64) -> Result<MtuOutput> {
+    /// activation `a`, with the model's velocity estimate (not the whole-trial spline), the
+    /// frame at `clock`.
+    pub(crate) fn step_mtu(
+        &mut self,
+        m: usize,
+        l_mt: f64,
+        a: f64,
+        clock: Clock,
+    ) -> Result<MtuOutput> {
         if self.options.velocity == VelocityEstimate::OnlineSpline {
             online_frame(
                 &self.mtus[m],
                 &mut self.states[m],
                 &mut self.windows[m],
-                self.frames,
-                self.rate,
+                clock,
                 l_mt,
                 a,
             )
         } else {
-            Ok(self.mtus[m].step(&mut self.states[m], l_mt, a, self.dt)?)
+            Ok(self.mtus[m].step(&mut self.states[m], l_mt, a, clock.dt)?)
         }
     }
 
@@ -551,8 +568,13 @@ impl Model {
                 let (mut state, mut window) = (MtuState::new(), OnlineWindow::new());
                 for (k, input) in trial.filter_input(m).enumerate() {
                     let a = filter.step(input)?;
-                    let o =
-                        online_frame(mtu, &mut state, &mut window, k, self.rate, lengths[k], a)?;
+                    let clock = Clock {
+                        frame: k,
+                        at: k as f64,
+                        scale: self.rate,
+                        dt: self.dt,
+                    };
+                    let o = online_frame(mtu, &mut state, &mut window, clock, lengths[k], a)?;
                     sink(excitation[k], a, lengths[k], &o);
                 }
             }
@@ -665,36 +687,45 @@ impl Model {
     }
 }
 
-/// Frame `frame` of an MTU at `rate` Hz with the online spline velocity (CEINMS 0.9 online).
+/// Where a frame is: its number `frame`, `at` on the online spline's abscissa (the frame number, or the time in s),
+/// `scale` the factor from the spline's slope to a velocity per second (the rate, or 1), `dt`
+/// the step from the frame before, s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Clock {
+    pub frame: usize,
+    pub at: f64,
+    pub scale: f64,
+    pub dt: f64,
+}
+
+/// A frame of an MTU with the online spline velocity (CEINMS 0.9 online), at `clock`.
 /// Rigid tendon: the fibre length from the geometry. Elastic tendon: the equilibrium advances
 /// `state` (its own velocity from the fibre-length history, as CEINMS's solve), then the
 /// force is the fibre's along the tendon at the spline's velocity (CEINMS's
-/// `updateMuscleForce`); the tendon force stays the equilibrium's. The window's abscissa is
-/// the frame number (exact steps of 1, so its weights are computed once) and its slope per
-/// frame is scaled by the rate.
+/// `updateMuscleForce`); the tendon force stays the equilibrium's. On the frame-number
+/// abscissa (exact steps of 1) the window's weights are computed once.
 #[inline]
 pub(crate) fn online_frame(
     mtu: &Mtu,
     state: &mut MtuState,
     window: &mut OnlineWindow,
-    frame: usize,
-    rate: f64,
+    clock: Clock,
     mtu_length: f64,
     activation: f64,
 ) -> Result<MtuOutput> {
     match mtu.options().tendon {
         TendonModel::Rigid => {
             let l = mtu.rigid_fiber_length(mtu_length);
-            let v = window.push(frame as f64, l) * rate;
-            Ok(rigid_frame(mtu, frame, mtu_length, l, v, activation)?)
+            let v = window.push(clock.at, l) * clock.scale;
+            Ok(rigid_frame(mtu, clock.frame, mtu_length, l, v, activation)?)
         }
         TendonModel::ElasticEquilibrium => {
-            let o = mtu.step(state, mtu_length, activation, 1.0 / rate)?;
+            let o = mtu.step(state, mtu_length, activation, clock.dt)?;
             Ok(with_online_velocity(
                 mtu,
                 window,
-                frame as f64,
-                rate,
+                clock.at,
+                clock.scale,
                 activation,
                 o,
             ))

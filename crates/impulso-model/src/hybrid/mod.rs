@@ -8,6 +8,6 @@ mod model;
 mod solver;
 mod weights;
 
-pub use model::{HybridOutput, HybridRun};
+pub use model::{HybridOptions, HybridOutput, HybridRun, HybridStart};
 pub use solver::{FrameForces, FrameProblem, FrameSolution, FrameSolver, hybrid_objective};
 pub use weights::{HybridRole, HybridRoles, HybridWeights};

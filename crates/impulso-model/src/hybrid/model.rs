@@ -8,11 +8,14 @@
 //! tracked and replaced. The state then advances with the chosen excitations.
 
 use impulso_core::TimeSeries;
-use impulso_hill::{MtuOutput, TendonModel, VelocityEstimate, rigid_frame, with_online_velocity};
+use impulso_hill::{
+    EquilibriumSettings, Mtu, MtuOutput, TendonModel, VelocityEstimate, rigid_frame,
+    with_online_velocity,
+};
 
 use super::{FrameProblem, FrameSolution, FrameSolver, HybridRole, HybridRoles, HybridWeights};
 use crate::error::check_len;
-use crate::model::{Model, finite_excitation};
+use crate::model::{Clock, Model, TimeBase, finite_excitation};
 use crate::output::{FrameOutput, MtuColumns, TrialOutput};
 use crate::{ModelError, PreparedTrial, Result};
 
@@ -31,6 +34,10 @@ pub struct HybridRun {
     delayed: Vec<f64>,
     fibre: Vec<(f64, f64)>,
     last: FrameSolution,
+    /// The MTUs a first descent evaluates (`HybridOptions::presolve`), when there is one.
+    presolve: Option<Vec<Mtu>>,
+    /// The excitations were set before the first frame (`HybridStart::PreviousInput`).
+    started: bool,
 }
 
 impl HybridRun {
@@ -48,6 +55,8 @@ impl HybridRun {
             delayed: vec![0.0; model.mtus.len()],
             fibre: vec![(0.0, 0.0); model.mtus.len()],
             last: FrameSolution::default(),
+            presolve: None,
+            started: false,
             roles,
             weights,
             free,
@@ -68,6 +77,62 @@ impl HybridRun {
     pub fn last(&self) -> FrameSolution {
         self.last
     }
+
+    /// Each frame first descended with the elastic MTUs' equilibrium solved by `settings`
+    /// (with an elastic MTU among the free ones), then from that result with the model's own:
+    /// the first descent on a smooth, cheap force (Newton's equilibrium), the second to the
+    /// model's numbers.
+    pub fn with_presolve(mut self, model: &Model, settings: EquilibriumSettings) -> Result<Self> {
+        let mtus = model
+            .mtus
+            .iter()
+            .map(|mtu| {
+                let mut options = *mtu.options();
+                options.equilibrium = settings;
+                Mtu::new(mtu.parameters().clone(), mtu.curves().clone(), options)
+            })
+            .collect::<std::result::Result<Vec<_>, _>>()?;
+        self.presolve = Some(mtus);
+        Ok(self)
+    }
+
+    /// The free MTUs start the first frame from `previous` (one excitation per MTU of the
+    /// model, clamped to `[0, 1]`), not from their own excitation of that frame.
+    fn start_from(&mut self, previous: &[f64]) {
+        for (x, &m) in self.x.iter_mut().zip(&self.free) {
+            *x = previous[m].clamp(0.0, 1.0);
+        }
+        self.started = true;
+    }
+}
+
+/// Where the free MTUs' excitations start the first frame of a hybrid trial.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum HybridStart {
+    /// From their own excitation of that frame (after the delay).
+    #[default]
+    Excitation,
+    /// From the last input of the filter before the first frame: the last sample of the
+    /// trial's warm-up (`PreparedTrial::warm_up`), 0 without one (CEINMS 0.9's
+    /// `getPastEmgs` at rest).
+    PreviousInput,
+}
+
+/// How [`Model::simulate_hybrid_with`] runs a hybrid trial (the default is
+/// [`Model::simulate_hybrid`]'s).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct HybridOptions<'a> {
+    /// With an elastic MTU among the free ones, a first descent with this equilibrium
+    /// (CEINMS's runs: Newton's method, `EquilibriumSettings::CEINMS`) before the descent with
+    /// the model's own ([`HybridRun::with_presolve`]); `None`: one descent.
+    pub presolve: Option<EquilibriumSettings>,
+    /// Where the first frame starts.
+    pub start: HybridStart,
+    /// Per MTU, one excitation per frame that the state advances with instead of the
+    /// solution's (each frame then solved from the state they lead to: to compare optimisers
+    /// from the same state); the outputs are those of these excitations, the solutions are in
+    /// [`HybridOutput::excitations`].
+    pub along: Option<&'a [Vec<f64>]>,
 }
 
 /// A hybrid trial: the model's outputs (the `Excitation` columns hold the excitations used,
@@ -78,6 +143,10 @@ pub struct HybridOutput {
     pub output: TrialOutput,
     /// The objective reached at each frame.
     pub objective: Vec<f64>,
+    /// The objective at the start of each frame's (last) descent.
+    pub start_objective: Vec<f64>,
+    /// Per MTU, the excitation each frame's solve chose (the drive's for the fixed MTUs).
+    pub excitations: Vec<Vec<f64>>,
     /// Force evaluations over the trial.
     pub evaluations: usize,
 }
@@ -95,12 +164,21 @@ impl Model {
         target_moments: &[f64],
         run: &mut HybridRun,
     ) -> Result<&FrameOutput> {
+        if self.options.time_base == TimeBase::FrameTimes {
+            return Err(ModelError::input(
+                "Model::step_hybrid_prescribed",
+                "steps from the trial's frame times need the trial: use simulate_hybrid",
+            ));
+        }
+        let clock = self.clock();
         self.hybrid_frame(
             mtu_lengths,
             moment_arms,
             excitations,
             target_moments,
             run,
+            clock,
+            None,
             &mut |_, _, _, _, _| {},
         )?;
         Ok(&self.out)
@@ -116,12 +194,36 @@ impl Model {
         roles: HybridRoles,
         weights: HybridWeights,
     ) -> Result<HybridOutput> {
+        self.simulate_hybrid_with(trial, moments, roles, weights, HybridOptions::default())
+    }
+
+    /// [`Model::simulate_hybrid`] with `options`: a first descent with another equilibrium,
+    /// where the first frame starts, excitations to follow. A trial's warm-up
+    /// (`PreparedTrial::scheduled`) is stepped through the filters first; with
+    /// `TimeBase::FrameTimes` each step and the online spline's abscissa are the trial's frame
+    /// times.
+    pub fn simulate_hybrid_with(
+        &self,
+        trial: &PreparedTrial,
+        moments: &TimeSeries,
+        roles: HybridRoles,
+        weights: HybridWeights,
+        options: HybridOptions<'_>,
+    ) -> Result<HybridOutput> {
         self.check_trial(trial)?;
         if self.options.velocity == VelocityEstimate::TrialSpline {
             return Err(ModelError::input(
                 "hybrid mode",
                 "whole-trial spline velocities are not causal: use the online or history velocity",
             ));
+        }
+        let n = trial.len();
+        let n_mtus = self.mtus.len();
+        if let Some(along) = options.along {
+            check_len("excitations to follow (MTUs)", n_mtus, along.len())?;
+            for e in along {
+                check_len("excitations to follow (frames)", n, e.len())?;
+            }
         }
         let targets = moments
             .select(&self.dof_names)
@@ -132,20 +234,35 @@ impl Model {
         for j in 0..trial.delay().samples() {
             model.preload(&trial.pre_roll_frame(j))?;
         }
+        let mut previous = vec![0.0; n_mtus];
+        for (m, (filter, p)) in model.filters.iter_mut().zip(&mut previous).enumerate() {
+            for &e in trial.warm_up(m) {
+                filter.step(e)?;
+                *p = e;
+            }
+        }
         let mut run = HybridRun::new(&model, roles, weights)?;
-        let n = trial.len();
-        let (n_mtus, n_pairs, n_dofs) =
-            (model.mtus.len(), model.pairs.len(), model.dof_names.len());
+        if let Some(settings) = options.presolve {
+            run = run.with_presolve(&model, settings)?;
+        }
+        if options.start == HybridStart::PreviousInput {
+            run.start_from(&previous);
+        }
+        let (n_pairs, n_dofs) = (model.pairs.len(), model.dof_names.len());
         let mut columns: Vec<MtuColumns> =
             (0..n_mtus).map(|_| MtuColumns::with_frames(n)).collect();
-        let (mut lengths, mut arms, mut e, mut goal) = (
+        let (mut lengths, mut arms, mut e, mut goal, mut follow) = (
             vec![0.0; n_mtus],
             vec![0.0; n_pairs],
             vec![0.0; n_mtus],
             vec![0.0; n_dofs],
+            vec![0.0; n_mtus],
         );
         let mut objective = Vec::with_capacity(n);
+        let mut start_objective = Vec::with_capacity(n);
+        let mut chosen = vec![Vec::with_capacity(n); n_mtus];
         let mut evaluations = 0;
+        let time = trial.time();
         for k in 0..n {
             for m in 0..n_mtus {
                 lengths[m] = trial.geometry().mtu_length(m)[k];
@@ -157,16 +274,37 @@ impl Model {
             for (d, g) in goal.iter_mut().enumerate() {
                 *g = targets.column_at(d)[k];
             }
+            let clock = match model.options.time_base {
+                TimeBase::Rate => model.clock(),
+                TimeBase::FrameTimes => Clock {
+                    frame: k,
+                    at: time[k],
+                    scale: 1.0,
+                    dt: if k == 0 { 0.0 } else { time[k] - time[k - 1] },
+                },
+            };
+            let commit = options.along.map(|along| {
+                for (f, a) in follow.iter_mut().zip(along) {
+                    *f = a[k];
+                }
+                follow.as_slice()
+            });
             model.hybrid_frame(
                 &lengths,
                 &arms,
                 &e,
                 &goal,
                 &mut run,
+                clock,
+                commit,
                 &mut |m, e, a, l, o| columns[m].push(e, a, l, o),
             )?;
             objective.push(run.last.objective);
+            start_objective.push(run.last.start_objective);
             evaluations += run.last.evaluations;
+            for (c, &x) in chosen.iter_mut().zip(&run.delayed) {
+                c.push(x);
+            }
         }
         for (c, f) in columns.iter_mut().zip(&model.filters) {
             c.clamped_excitations = f.clamped_samples();
@@ -174,10 +312,16 @@ impl Model {
         Ok(HybridOutput {
             output: model.assemble(trial, columns),
             objective,
+            start_objective,
+            excitations: chosen,
             evaluations,
         })
     }
 
+    /// One hybrid frame at `clock`; the state advances with the solution, or with `commit`
+    /// (one excitation per MTU) when given; `sink(m, e, a, l_mt, output)` sees each MTU's
+    /// committed frame.
+    #[allow(clippy::too_many_arguments)]
     fn hybrid_frame(
         &mut self,
         mtu_lengths: &[f64],
@@ -185,6 +329,8 @@ impl Model {
         excitations: &[f64],
         target_moments: &[f64],
         run: &mut HybridRun,
+        clock: Clock,
+        commit: Option<&[f64]>,
         sink: &mut dyn FnMut(usize, f64, f64, f64, &MtuOutput),
     ) -> Result<()> {
         let n_mtus = self.mtus.len();
@@ -208,8 +354,7 @@ impl Model {
         let online = self.options.velocity == VelocityEstimate::OnlineSpline;
         // Per MTU: online with a rigid tendon (its fibre length and velocity are the
         // geometry's, whatever the activation).
-        let rigid_online =
-            |mtu: &impulso_hill::Mtu| online && mtu.options().tendon == TendonModel::Rigid;
+        let rigid_online = |mtu: &Mtu| online && mtu.options().tendon == TendonModel::Rigid;
         for (m, &e) in excitations.iter().enumerate() {
             finite_excitation(&self.mtu_names[m], e, self.frames)?;
             run.delayed[m] = self.delay_lines[m].push(e).clamp(0.0, 1.0);
@@ -217,26 +362,26 @@ impl Model {
                 // Rigid tendon: the fibre length and its online velocity do not depend on
                 // the activation, so the window advances now.
                 let l = self.mtus[m].rigid_fiber_length(mtu_lengths[m]);
-                let v = self.windows[m].push(self.frames as f64, l) * self.rate;
+                let v = self.windows[m].push(clock.at, l) * clock.scale;
                 run.fibre[m] = (l, v);
             }
         }
         let d = self.dof_names.len();
-        // The force of MTU m at excitation e, from the state of the previous frame.
-        let force = |model: &Model, fibre: &[(f64, f64)], m: usize, e: f64| -> f64 {
+        // The force of MTU m (of `mtus`: the model's or the presolve's) at excitation e, from
+        // the state of the previous frame.
+        let force = |model: &Model, mtus: &[Mtu], fibre: &[(f64, f64)], m: usize, e: f64| -> f64 {
             let a = model.filters[m].preview(e);
-            let mtu = &model.mtus[m];
+            let mtu = &mtus[m];
             let mut state = model.states[m];
             let out = if rigid_online(mtu) {
                 let (l, v) = fibre[m];
-                rigid_frame(mtu, model.frames, mtu_lengths[m], l, v, a)
+                rigid_frame(mtu, clock.frame, mtu_lengths[m], l, v, a)
             } else if online {
                 let mut window = model.windows[m];
-                mtu.step(&mut state, mtu_lengths[m], a, model.dt).map(|o| {
-                    with_online_velocity(mtu, &mut window, model.frames as f64, model.rate, a, o)
-                })
+                mtu.step(&mut state, mtu_lengths[m], a, clock.dt)
+                    .map(|o| with_online_velocity(mtu, &mut window, clock.at, clock.scale, a, o))
             } else {
-                mtu.step(&mut state, mtu_lengths[m], a, model.dt)
+                mtu.step(&mut state, mtu_lengths[m], a, clock.dt)
             };
             // An input the MTU refuses fails again, with its message, when the frame is
             // committed below.
@@ -247,13 +392,14 @@ impl Model {
         let mut fixed_squares = 0.0;
         for (p, &(m, j)) in self.pairs.iter().enumerate() {
             if run.roles.roles()[m] == HybridRole::Fixed {
-                run.fixed[j] += moment_arms[p] * force(self, &run.fibre, m, run.delayed[m]);
+                run.fixed[j] +=
+                    moment_arms[p] * force(self, &self.mtus, &run.fibre, m, run.delayed[m]);
             }
         }
         for (i, &m) in run.free.iter().enumerate() {
             run.tracked[i] =
                 (run.roles.roles()[m] == HybridRole::Adjusted).then_some(run.delayed[m]);
-            if self.frames == 0 {
+            if self.frames == 0 && !run.started {
                 run.x[i] = run.delayed[m];
             }
         }
@@ -278,11 +424,26 @@ impl Model {
         let model: &Model = self;
         let fibre = &run.fibre;
         let free = &run.free;
-        let solution = run.solver.solve(
+        let mut evaluations = 0;
+        let elastic_free = free
+            .iter()
+            .any(|&m| model.mtus[m].options().tendon != TendonModel::Rigid);
+        if let (Some(presolve), true) = (&run.presolve, elastic_free) {
+            evaluations += run
+                .solver
+                .solve(
+                    &problem,
+                    &|i: usize, e: f64| force(model, presolve, fibre, free[i], e),
+                    &mut run.x,
+                )
+                .evaluations;
+        }
+        let mut solution = run.solver.solve(
             &problem,
-            &|i: usize, e: f64| force(model, fibre, free[i], e),
+            &|i: usize, e: f64| force(model, &model.mtus, fibre, free[i], e),
             &mut run.x,
         );
+        solution.evaluations += evaluations;
         run.last = solution;
         for (i, &m) in run.free.iter().enumerate() {
             run.delayed[m] = run.x[i];
@@ -291,13 +452,13 @@ impl Model {
         self.out.moment_arms.copy_from_slice(moment_arms);
         self.out.clamped = false;
         for (m, &l_mt) in mtu_lengths.iter().enumerate() {
-            let e = run.delayed[m];
+            let e = commit.map_or(run.delayed[m], |c| c[m]);
             let a = self.filters[m].step(e)?;
             let o = if rigid_online(&self.mtus[m]) {
                 let (l, v) = run.fibre[m];
-                rigid_frame(&self.mtus[m], self.frames, l_mt, l, v, a)?
+                rigid_frame(&self.mtus[m], clock.frame, l_mt, l, v, a)?
             } else {
-                self.step_mtu(m, l_mt, a)?
+                self.step_mtu(m, l_mt, a, clock)?
             };
             self.out.set_mtu(m, e, a, l_mt, &o);
             sink(m, e, a, l_mt, &o);
