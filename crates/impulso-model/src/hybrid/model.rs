@@ -9,8 +9,8 @@
 
 use impulso_core::TimeSeries;
 use impulso_hill::{
-    EquilibriumSettings, Mtu, MtuOutput, TendonModel, VelocityEstimate, rigid_frame,
-    with_online_velocity,
+    EquilibriumSettings, Mtu, MtuOutput, MtuState, ONLINE_WINDOW, OnlineWindow, TendonModel,
+    VelocityEstimate, last_knot_slope, rigid_frame, with_online_velocity,
 };
 
 use super::{FrameProblem, FrameSolution, FrameSolver, HybridRole, HybridRoles, HybridWeights};
@@ -38,6 +38,80 @@ pub struct HybridRun {
     presolve: Option<Vec<Mtu>>,
     /// The excitations were set before the first frame (`HybridStart::PreviousInput`).
     started: bool,
+    /// With `TimeBase::FrameTimes`: the online spline's window on the frame times.
+    times: Option<TimeWindow>,
+    /// Per MTU: the online velocity of the frame as `v0 + w l_m` (elastic, frame times).
+    lines: Vec<(f64, f64)>,
+    /// Per fixed MTU: its frame as evaluated (activation, state, window, output), committed
+    /// as it is when the activation is the same.
+    pending: Vec<Option<(f64, MtuState, OnlineWindow, MtuOutput)>>,
+}
+
+/// The last [`ONLINE_WINDOW`] frame times (s) and each MTU's fibre lengths at them, for the
+/// online spline velocity on the frame times: its slope at the newest point is linear in the
+/// lengths, `v0 + w l_m` with `l_m` the frame's, so two spline solves per MTU and frame serve
+/// every evaluation of the frame (`OnlineWindow` would recompute its weights at every push,
+/// the spacing of times in s changing in the last bit).
+#[derive(Debug, Clone)]
+struct TimeWindow {
+    time: [f64; ONLINE_WINDOW],
+    len: usize,
+    /// Per MTU, the fibre lengths at `time[..len]` (the newest: the frame being solved).
+    lengths: Vec<[f64; ONLINE_WINDOW]>,
+    /// The slope's weight of the newest length.
+    weight: f64,
+}
+
+impl TimeWindow {
+    fn new(n_mtus: usize) -> Self {
+        TimeWindow {
+            time: [0.0; ONLINE_WINDOW],
+            len: 0,
+            lengths: vec![[0.0; ONLINE_WINDOW]; n_mtus],
+            weight: 0.0,
+        }
+    }
+
+    /// A new frame at `at` s: the oldest point leaves a full window.
+    fn open(&mut self, at: f64) {
+        if self.len == ONLINE_WINDOW {
+            self.time.copy_within(1.., 0);
+            for l in &mut self.lengths {
+                l.copy_within(1.., 0);
+            }
+            self.len -= 1;
+        }
+        self.time[self.len] = at;
+        self.len += 1;
+        let mut unit = [0.0; ONLINE_WINDOW];
+        unit[self.len - 1] = 1.0;
+        self.weight = last_knot_slope(&self.time[..self.len], &unit[..self.len]);
+    }
+
+    /// Sets MTU `m`'s fibre length at the frame being solved.
+    fn set(&mut self, m: usize, length: f64) {
+        self.lengths[m][self.len - 1] = length;
+    }
+
+    /// MTU `m`'s slope with its frame's length as set.
+    fn slope(&self, m: usize) -> f64 {
+        last_knot_slope(&self.time[..self.len], &self.lengths[m][..self.len])
+    }
+
+    /// MTU `m`'s slope as `(v0, w)`: `v0 + w l_m` for a frame length `l_m`.
+    fn line(&mut self, m: usize) -> (f64, f64) {
+        self.set(m, 0.0);
+        (self.slope(m), self.weight)
+    }
+}
+
+/// `o` (an elastic MTU's equilibrium) with the online velocity `v0 + w l_m` of `line` and the
+/// fibre force along the tendon at it (CEINMS's `updateMuscleForce`).
+fn on_line(mtu: &Mtu, (v0, w): (f64, f64), a: f64, mut o: MtuOutput) -> MtuOutput {
+    o.fiber_velocity = v0 + w * o.fiber_length;
+    o.fiber = mtu.fiber_forces(o.fiber_length, o.fiber_velocity, a);
+    o.force = o.fiber.along_tendon;
+    o
 }
 
 impl HybridRun {
@@ -57,6 +131,10 @@ impl HybridRun {
             last: FrameSolution::default(),
             presolve: None,
             started: false,
+            times: (model.options.time_base == TimeBase::FrameTimes)
+                .then(|| TimeWindow::new(model.mtus.len())),
+            lines: vec![(0.0, 0.0); model.mtus.len()],
+            pending: vec![None; model.mtus.len()],
             roles,
             weights,
             free,
@@ -355,46 +433,101 @@ impl Model {
         // Per MTU: online with a rigid tendon (its fibre length and velocity are the
         // geometry's, whatever the activation).
         let rigid_online = |mtu: &Mtu| online && mtu.options().tendon == TendonModel::Rigid;
+        if let (Some(times), true) = (run.times.as_mut(), online) {
+            times.open(clock.at);
+        }
         for (m, &e) in excitations.iter().enumerate() {
             finite_excitation(&self.mtu_names[m], e, self.frames)?;
             run.delayed[m] = self.delay_lines[m].push(e).clamp(0.0, 1.0);
+            if !online {
+                continue;
+            }
             if rigid_online(&self.mtus[m]) {
                 // Rigid tendon: the fibre length and its online velocity do not depend on
                 // the activation, so the window advances now.
                 let l = self.mtus[m].rigid_fiber_length(mtu_lengths[m]);
-                let v = self.windows[m].push(clock.at, l) * clock.scale;
+                let v = match run.times.as_mut() {
+                    Some(times) => {
+                        times.set(m, l);
+                        times.slope(m)
+                    }
+                    None => self.windows[m].push(clock.at, l) * clock.scale,
+                };
                 run.fibre[m] = (l, v);
+            } else if let Some(times) = run.times.as_mut() {
+                run.lines[m] = times.line(m);
             }
         }
         let d = self.dof_names.len();
-        // The force of MTU m (of `mtus`: the model's or the presolve's) at excitation e, from
-        // the state of the previous frame.
-        let force = |model: &Model, mtus: &[Mtu], fibre: &[(f64, f64)], m: usize, e: f64| -> f64 {
-            let a = model.filters[m].preview(e);
+        let on_times = online && run.times.is_some();
+        // MTU m's frame (of `mtus`: the model's or the presolve's) at activation a, from the
+        // state of the previous frame, which `state` and `window` (copies) then hold.
+        let frame = |mtus: &[Mtu],
+                     fibre: &[(f64, f64)],
+                     lines: &[(f64, f64)],
+                     m: usize,
+                     a: f64,
+                     state: &mut MtuState,
+                     window: &mut OnlineWindow|
+         -> impulso_hill::Result<MtuOutput> {
             let mtu = &mtus[m];
-            let mut state = model.states[m];
-            let out = if rigid_online(mtu) {
+            if rigid_online(mtu) {
                 let (l, v) = fibre[m];
                 rigid_frame(mtu, clock.frame, mtu_lengths[m], l, v, a)
+            } else if on_times {
+                let o = mtu.step(state, mtu_lengths[m], a, clock.dt)?;
+                Ok(on_line(mtu, lines[m], a, o))
             } else if online {
-                let mut window = model.windows[m];
-                mtu.step(&mut state, mtu_lengths[m], a, clock.dt)
-                    .map(|o| with_online_velocity(mtu, &mut window, clock.at, clock.scale, a, o))
+                mtu.step(state, mtu_lengths[m], a, clock.dt)
+                    .map(|o| with_online_velocity(mtu, window, clock.at, clock.scale, a, o))
             } else {
-                mtu.step(&mut state, mtu_lengths[m], a, clock.dt)
-            };
-            // An input the MTU refuses fails again, with its message, when the frame is
-            // committed below.
-            out.map_or(f64::NAN, |o| o.force)
+                mtu.step(state, mtu_lengths[m], a, clock.dt)
+            }
+        };
+        // The force of MTU m at excitation e. An input the MTU refuses fails again, with its
+        // message, when the frame is committed below.
+        let force = |model: &Model,
+                     mtus: &[Mtu],
+                     fibre: &[(f64, f64)],
+                     lines: &[(f64, f64)],
+                     m: usize,
+                     e: f64|
+         -> f64 {
+            let a = model.filters[m].preview(e);
+            let (mut state, mut window) = (model.states[m], model.windows[m]);
+            frame(mtus, fibre, lines, m, a, &mut state, &mut window).map_or(f64::NAN, |o| o.force)
         };
         run.fixed.fill(0.0);
         run.arms.fill(0.0);
         let mut fixed_squares = 0.0;
-        for (p, &(m, j)) in self.pairs.iter().enumerate() {
-            if run.roles.roles()[m] == HybridRole::Fixed {
-                run.fixed[j] +=
-                    moment_arms[p] * force(self, &self.mtus, &run.fibre, m, run.delayed[m]);
+        for (m, role) in run.roles.roles().iter().enumerate() {
+            run.pending[m] = None;
+            if *role != HybridRole::Fixed {
+                continue;
             }
+            let a = self.filters[m].preview(run.delayed[m]);
+            let (mut state, mut window) = (self.states[m], self.windows[m]);
+            let f = match frame(
+                &self.mtus,
+                &run.fibre,
+                &run.lines,
+                m,
+                a,
+                &mut state,
+                &mut window,
+            ) {
+                Ok(o) => {
+                    run.pending[m] = Some((a, state, window, o));
+                    o.force
+                }
+                Err(_) => f64::NAN,
+            };
+            for (p, &(pm, j)) in self.pairs.iter().enumerate() {
+                if pm == m {
+                    run.fixed[j] += moment_arms[p] * f;
+                }
+            }
+            fixed_squares += run.delayed[m] * run.delayed[m];
         }
         for (i, &m) in run.free.iter().enumerate() {
             run.tracked[i] =
@@ -408,11 +541,6 @@ impl Model {
                 run.arms[i * d + j] = moment_arms[p];
             }
         }
-        for (m, role) in run.roles.roles().iter().enumerate() {
-            if *role == HybridRole::Fixed {
-                fixed_squares += run.delayed[m] * run.delayed[m];
-            }
-        }
         let problem = FrameProblem {
             fixed_moments: &run.fixed,
             target_moments,
@@ -422,7 +550,7 @@ impl Model {
             weights: run.weights,
         };
         let model: &Model = self;
-        let fibre = &run.fibre;
+        let (fibre, lines) = (&run.fibre, &run.lines);
         let free = &run.free;
         let mut evaluations = 0;
         let elastic_free = free
@@ -433,14 +561,14 @@ impl Model {
                 .solver
                 .solve(
                     &problem,
-                    &|i: usize, e: f64| force(model, presolve, fibre, free[i], e),
+                    &|i: usize, e: f64| force(model, presolve, fibre, lines, free[i], e),
                     &mut run.x,
                 )
                 .evaluations;
         }
         let mut solution = run.solver.solve(
             &problem,
-            &|i: usize, e: f64| force(model, &model.mtus, fibre, free[i], e),
+            &|i: usize, e: f64| force(model, &model.mtus, fibre, lines, free[i], e),
             &mut run.x,
         );
         solution.evaluations += evaluations;
@@ -454,12 +582,33 @@ impl Model {
         for (m, &l_mt) in mtu_lengths.iter().enumerate() {
             let e = commit.map_or(run.delayed[m], |c| c[m]);
             let a = self.filters[m].step(e)?;
-            let o = if rigid_online(&self.mtus[m]) {
-                let (l, v) = run.fibre[m];
-                rigid_frame(&self.mtus[m], clock.frame, l_mt, l, v, a)?
-            } else {
-                self.step_mtu(m, l_mt, a, clock)?
+            let o = match run.pending[m].take() {
+                // The fixed MTU's frame as evaluated, at the same activation.
+                Some((evaluated, state, window, o)) if evaluated == a => {
+                    self.states[m] = state;
+                    self.windows[m] = window;
+                    o
+                }
+                _ if rigid_online(&self.mtus[m]) || on_times => {
+                    let (mut state, mut window) = (self.states[m], self.windows[m]);
+                    let o = frame(
+                        &self.mtus,
+                        &run.fibre,
+                        &run.lines,
+                        m,
+                        a,
+                        &mut state,
+                        &mut window,
+                    )?;
+                    self.states[m] = state;
+                    self.windows[m] = window;
+                    o
+                }
+                _ => self.step_mtu(m, l_mt, a, clock)?,
             };
+            if let (Some(times), true) = (run.times.as_mut(), online) {
+                times.set(m, o.fiber_length);
+            }
             self.out.set_mtu(m, e, a, l_mt, &o);
             sink(m, e, a, l_mt, &o);
         }
