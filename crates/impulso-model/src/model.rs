@@ -9,7 +9,7 @@ use impulso_activation::{
 };
 use impulso_core::spline::{CubicSpline, EndCondition};
 use impulso_hill::{
-    EquilibriumSettings, Mtu, MtuOptions, MtuOutput, MtuParameters, MtuState, OnlineWindow,
+    EquilibriumSettings, Mtu, MtuOptions, MtuOutput, MtuParameters, MtuState, OnlineWindow, Status,
     TendonModel, VelocityEstimate, online_spline_velocity, rigid_frame, with_online_velocity,
 };
 use impulso_kinematics::{FrameBuffer, MtuKinematics};
@@ -584,10 +584,9 @@ impl Model {
                     .map(|e| filter.step(e))
                     .collect::<std::result::Result<Vec<f64>, _>>()?;
                 let dt = |k| self.step_dt(time, k);
-                let outputs = spline_trial(mtu, time, lengths, &activation, dt, velocity)?;
-                for (k, o) in outputs.iter().enumerate() {
-                    sink(excitation[k], activation[k], lengths[k], o);
-                }
+                spline_trial(mtu, time, lengths, &activation, dt, velocity, |k, o| {
+                    sink(excitation[k], activation[k], lengths[k], o)
+                })?;
             }
         }
         Ok(())
@@ -747,7 +746,8 @@ fn spline_trial(
     activation: &[f64],
     dt: impl Fn(usize) -> f64,
     velocity: VelocityEstimate,
-) -> Result<Vec<MtuOutput>> {
+    mut sink: impl FnMut(usize, &MtuOutput),
+) -> Result<()> {
     let rigid = mtu.options().tendon == TendonModel::Rigid;
     let mut outputs = Vec::new();
     let fibre: Vec<f64> = if rigid {
@@ -765,25 +765,51 @@ fn spline_trial(
         _ => knot_slopes(time, &fibre, &mut v)?,
     }
     if rigid {
-        return (0..fibre.len())
-            .map(|k| {
-                Ok(rigid_frame(
-                    mtu,
-                    k,
-                    lengths[k],
-                    fibre[k],
-                    v[k],
-                    activation[k],
-                )?)
-            })
-            .collect();
+        for k in 0..fibre.len() {
+            let o = rigid_spline_frame(mtu, k, lengths[k], fibre[k], v[k], activation[k])?;
+            sink(k, &o);
+        }
+        return Ok(());
     }
-    for ((o, v), &a) in outputs.iter_mut().zip(v).zip(activation) {
+    for (k, ((o, v), &a)) in outputs.iter_mut().zip(v).zip(activation).enumerate() {
         o.fiber_velocity = v;
         o.fiber = mtu.fiber_forces(o.fiber_length, v, a);
         o.force = o.fiber.along_tendon;
+        sink(k, o);
     }
-    Ok(outputs)
+    Ok(())
+}
+
+/// The rigid-tendon frame at fibre length `l` and velocity `v`: [`rigid_frame`]'s numbers
+/// from the fibre forces alone (the hot path of a calibration on the whole-trial spline).
+/// Inputs `rigid_frame` refuses go to it, for its error naming the MTU and the frame.
+#[inline]
+fn rigid_spline_frame(
+    mtu: &Mtu,
+    frame: usize,
+    mtu_length: f64,
+    l: f64,
+    v: f64,
+    a: f64,
+) -> Result<MtuOutput> {
+    if !(mtu_length.is_finite() && mtu_length > 0.0 && (0.0..=1.0).contains(&a)) {
+        return Ok(rigid_frame(mtu, frame, mtu_length, l, v, a)?);
+    }
+    let p = mtu.parameters();
+    let fiber = mtu.fiber_forces(l, v, a);
+    Ok(MtuOutput {
+        fiber_length: l,
+        norm_fiber_length: l * (1.0 / p.optimal_fiber_length),
+        fiber_velocity: v,
+        fiber,
+        tendon_length: p.tendon_slack_length,
+        tendon_strain: 0.0,
+        tendon_force: fiber.along_tendon,
+        force: fiber.along_tendon,
+        residual: 0.0,
+        iterations: 0,
+        status: Status::Rigid,
+    })
 }
 
 /// The slope at every knot of the Forsythe–Malcolm–Moler spline through `(time, y)` (its
