@@ -87,7 +87,8 @@ pub use curves::{
 pub use error::{HillError, Result};
 pub use geometry::{Pennation, PennationState};
 pub use mtu::{
-    FiberForces, Mtu, MtuOutput, MtuState, NO_ROOT_PENALTY, Status, fiber_length_penalty,
+    FiberForces, LANES, Mtu, MtuOutput, MtuState, NO_ROOT_PENALTY, Status, fiber_length_penalty,
+    step_lanes,
 };
 pub use online::{ONLINE_WINDOW, OnlineWindow, last_knot_slope, online_spline_velocity};
 pub use options::{EquilibriumSettings, MtuOptions, NoRootFallback, RootFinder, TendonModel};

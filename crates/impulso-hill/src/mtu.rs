@@ -7,6 +7,10 @@ use crate::solver::{Bracketed, Residual, Solve, brent, solve, solve_outlined};
 use crate::velocity::FiberHistory;
 use crate::{CurveSet, HillError, MtuParameters, Result};
 
+mod lanes;
+
+pub use lanes::{LANES, step_lanes};
+
 /// Penalty CEINMS adds to the calibration objective for a frame whose elastic equilibrium has
 /// no root (`ElasticTendon_BiSec::tendonPenalty_`).
 pub const NO_ROOT_PENALTY: f64 = 100.0;
@@ -96,7 +100,7 @@ impl FiberParts {
 
 /// What stays fixed within a frame: inputs, `1/l_opt(a)` and the velocity line
 /// `v = v_slope·l + v_offset`.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, Default)]
 struct Frame {
     mtu_length: f64,
     activation: f64,
@@ -655,15 +659,32 @@ impl Mtu {
         streaming: bool,
     ) -> (MtuOutput, Option<Linearisation>) {
         let eq = &self.options.equilibrium;
-        let along = |l: f64| self.pennation.at(l).along;
+        let (lo, hi) = self.along_bracket();
         let f = |u| self.evaluate_at(fr, u, &mut cache.hints);
-        let (lo, hi) = (along(self.lower), along(self.upper));
         let (tol, max_iter) = (eq.force_tolerance, eq.max_iterations);
         let outcome = if streaming {
             solve(f, lo, hi, guess, tol, max_iter)
         } else {
             solve_outlined(f, lo, hi, guess, tol, max_iter)
         };
+        self.newton_result(fr, outcome, cache)
+    }
+
+    /// Newton's bracket on the fibre length along the tendon.
+    #[inline(always)]
+    fn along_bracket(&self) -> (f64, f64) {
+        let along = |l: f64| self.pennation.at(l).along;
+        (along(self.lower), along(self.upper))
+    }
+
+    /// The frame and the next frame's linearisation from a Newton solve's outcome.
+    #[inline(always)]
+    fn newton_result(
+        &self,
+        fr: &Frame,
+        outcome: Solve<Evaluation>,
+        cache: &mut Caches,
+    ) -> (MtuOutput, Option<Linearisation>) {
         match outcome {
             Solve::Root {
                 best,
@@ -771,6 +792,30 @@ impl Mtu {
         activation: f64,
         dt: f64,
     ) -> Result<MtuOutput> {
+        let fr = self.begin_step(state, mtu_length, activation, dt)?;
+        let out = match self.options.tendon {
+            TendonModel::Rigid => self.rigid_step(&fr, state),
+            TendonModel::ElasticEquilibrium => {
+                let guess = self.guess(state, &fr);
+                let (out, linear) = self.equilibrium(&fr, guess, &mut state.cache, true);
+                state.linear = linear;
+                out
+            }
+        };
+        end_step(state, &out);
+        Ok(out)
+    }
+
+    /// The start of [`Mtu::step`]: the inputs checked, the clock and the history advanced,
+    /// the frame's constants.
+    #[inline(always)]
+    fn begin_step(
+        &self,
+        state: &mut MtuState,
+        mtu_length: f64,
+        activation: f64,
+        dt: f64,
+    ) -> Result<Frame> {
         self.check_inputs(state.frame, mtu_length, activation)?;
         if state.frame > 0 {
             if !(dt.is_finite() && dt > 0.0) {
@@ -786,44 +831,41 @@ impl Mtu {
             state.history.advance(dt);
         }
         let (slope, offset) = state.history.velocity_line(self.options.velocity_history);
-        let fr = self.frame(mtu_length, activation, slope, offset);
-        let out = match self.options.tendon {
-            TendonModel::Rigid => {
-                let l = self.rigid_fiber_length(mtu_length);
-                self.rigid_output(&fr, l, Status::Rigid, &mut state.cache)
+        Ok(self.frame(mtu_length, activation, slope, offset))
+    }
+
+    /// The rigid-tendon frame of [`Mtu::step`].
+    #[inline(always)]
+    fn rigid_step(&self, fr: &Frame, state: &mut MtuState) -> MtuOutput {
+        let l = self.rigid_fiber_length(fr.mtu_length);
+        self.rigid_output(fr, l, Status::Rigid, &mut state.cache)
+    }
+
+    /// Newton's starting point (along the tendon) for the elastic frame `fr` of a stream.
+    #[inline(always)]
+    fn guess(&self, state: &MtuState, fr: &Frame) -> f64 {
+        let (mtu_length, activation) = (fr.mtu_length, fr.activation);
+        match state.linear {
+            // Warm start: one Newton step on the last frame's linearisation, for the
+            // changes of MTU length, activation and velocity history.
+            Some(p) if p.inv_slope.is_finite() && p.inv_slope != 0.0 => {
+                let frozen_velocity = fr.v_slope * p.fiber_length + fr.v_offset;
+                let predicted = -p.dtendon * (mtu_length - p.mtu_length)
+                    - p.dforce_dv * (frozen_velocity - p.velocity)
+                    - p.dforce_da * (activation - p.activation);
+                p.along - predicted * p.inv_slope
             }
-            TendonModel::ElasticEquilibrium => {
-                let guess = match state.linear {
-                    // Warm start: one Newton step on the last frame's linearisation, for the
-                    // changes of MTU length, activation and velocity history.
-                    Some(p) if p.inv_slope.is_finite() && p.inv_slope != 0.0 => {
-                        let frozen_velocity = slope * p.fiber_length + offset;
-                        let predicted = -p.dtendon * (mtu_length - p.mtu_length)
-                            - p.dforce_dv * (frozen_velocity - p.velocity)
-                            - p.dforce_da * (activation - p.activation);
-                        p.along - predicted * p.inv_slope
-                    }
-                    // Otherwise the tendon length extrapolated from the last two frames, the
-                    // fibre taking the rest of the MTU length.
-                    _ => {
-                        let tendon = match (state.tendon_length, state.tendon_length_before) {
-                            (Some(last), Some(before)) => 2.0 * last - before,
-                            (Some(last), None) => last,
-                            _ => self.params.tendon_slack_length,
-                        };
-                        mtu_length - tendon
-                    }
+            // Otherwise the tendon length extrapolated from the last two frames, the
+            // fibre taking the rest of the MTU length.
+            _ => {
+                let tendon = match (state.tendon_length, state.tendon_length_before) {
+                    (Some(last), Some(before)) => 2.0 * last - before,
+                    (Some(last), None) => last,
+                    _ => self.params.tendon_slack_length,
                 };
-                let (out, linear) = self.equilibrium(&fr, guess, &mut state.cache, true);
-                state.linear = linear;
-                out
+                mtu_length - tendon
             }
-        };
-        state.history.push(out.fiber_length);
-        state.tendon_length_before = state.tendon_length;
-        state.tendon_length = Some(out.tendon_length);
-        state.frame += 1;
-        Ok(out)
+        }
     }
 
     /// Static equilibrium: the frame with zero fibre velocity (OpenSim's
@@ -866,4 +908,14 @@ impl Mtu {
             ),
         })
     }
+}
+
+/// The end of [`Mtu::step`]: the frame's fibre and tendon lengths remembered, the frame
+/// counted.
+#[inline(always)]
+fn end_step(state: &mut MtuState, out: &MtuOutput) {
+    state.history.push(out.fiber_length);
+    state.tendon_length_before = state.tendon_length;
+    state.tendon_length = Some(out.tendon_length);
+    state.frame += 1;
 }

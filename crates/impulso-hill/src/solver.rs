@@ -50,7 +50,7 @@ pub(crate) fn solve_outlined<E: Residual>(
     solve(f, lo, hi, guess, tol, max_iter)
 }
 
-/// Solves `f(x) = 0` on `[lo, hi]` from `guess`.
+/// Solves `f(x) = 0` on `[lo, hi]` from `guess`: [`Newton`] driven by one function.
 #[inline(always)]
 pub(crate) fn solve<E: Residual>(
     mut f: impl FnMut(f64) -> E,
@@ -60,60 +60,181 @@ pub(crate) fn solve<E: Residual>(
     tol: f64,
     max_iter: u32,
 ) -> Solve<E> {
-    let mut e = f(guess.clamp(lo, hi));
-    // The best point seen, as (x, value, slope); its full evaluation is `e` unless a later
-    // iterate was worse (then it is evaluated again at the end, which is rare).
-    let mut best = (e.x(), e.value(), e.slope());
-    let finish = |f: &mut dyn FnMut(f64) -> E, e: E, best: (f64, f64, f64)| {
-        if e.x() == best.0 { e } else { f(best.0) }
-    };
-    // Points where f < 0 and f > 0, once known.
-    let mut neg: Option<f64> = None;
-    let mut pos: Option<f64> = None;
-    let mut step_before = hi - lo;
-    let mut step = step_before;
-    for iteration in 0..max_iter {
+    let (mut newton, mut x) = Newton::start(lo, hi, guess, tol, max_iter);
+    loop {
+        match newton.next(f(x)) {
+            Step::Evaluate(next) => x = next,
+            Step::Done(outcome) => return outcome,
+        }
+    }
+}
+
+/// What [`Newton::next`] asks for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum Step<E> {
+    /// Evaluate the function here and pass the evaluation to [`Newton::next`].
+    Evaluate(f64),
+    /// The solve is over.
+    Done(Solve<E>),
+}
+
+/// Where a [`Newton`] solve is: which point the evaluation it is given belongs to.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Phase<E> {
+    /// The starting point.
+    Start,
+    /// The next iterate.
+    Iterate,
+    /// The lower end of the bracket.
+    Lower,
+    /// The upper end, the lower one's evaluation kept.
+    Upper(E),
+    /// The best point again, to return its full evaluation.
+    Best { iterations: u32, converged: bool },
+}
+
+/// The solver of [`solve`] as a state machine: it asks for one evaluation at a time
+/// ([`Step::Evaluate`]) and is given it ([`Newton::next`]), so several solves can run in
+/// lockstep, their evaluations computed together (MTUs in lanes), each stopping on its own,
+/// with exactly the steps and the result of [`solve`].
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Newton<E> {
+    lo: f64,
+    hi: f64,
+    tol: f64,
+    max_iter: u32,
+    phase: Phase<E>,
+    /// The last evaluation of an iterate.
+    e: Option<E>,
+    /// The best point seen, as (x, value, slope); its full evaluation is `e` unless a later
+    /// iterate was worse (then it is evaluated again at the end, which is rare).
+    best: (f64, f64, f64),
+    /// Points where f < 0 and f > 0, once known.
+    neg: Option<f64>,
+    pos: Option<f64>,
+    step_before: f64,
+    step: f64,
+    iteration: u32,
+}
+
+impl<E: Residual> Newton<E> {
+    /// A solve of `f(x) = 0` on `[lo, hi]` from `guess`, and the first point to evaluate.
+    #[inline(always)]
+    pub(crate) fn start(lo: f64, hi: f64, guess: f64, tol: f64, max_iter: u32) -> (Self, f64) {
+        let newton = Newton {
+            lo,
+            hi,
+            tol,
+            max_iter,
+            phase: Phase::Start,
+            e: None,
+            best: (0.0, 0.0, 0.0),
+            neg: None,
+            pos: None,
+            step_before: hi - lo,
+            step: hi - lo,
+            iteration: 0,
+        };
+        (newton, guess.clamp(lo, hi))
+    }
+
+    /// Takes the evaluation of the point last asked for and says what comes next.
+    #[inline(always)]
+    pub(crate) fn next(&mut self, evaluation: E) -> Step<E> {
+        match self.phase {
+            Phase::Start => {
+                self.best = (evaluation.x(), evaluation.value(), evaluation.slope());
+                self.e = Some(evaluation);
+                self.iterate(evaluation)
+            }
+            Phase::Iterate => {
+                self.e = Some(evaluation);
+                self.iteration += 1;
+                self.iterate(evaluation)
+            }
+            Phase::Lower => {
+                self.phase = Phase::Upper(evaluation);
+                Step::Evaluate(self.hi)
+            }
+            Phase::Upper(lower) => self.ends(lower, evaluation),
+            Phase::Best {
+                iterations,
+                converged,
+            } => Step::Done(Solve::Root {
+                best: evaluation,
+                iterations,
+                converged,
+            }),
+        }
+    }
+
+    /// The best evaluation: `e` if it is the best point, else the best point evaluated again.
+    #[inline(always)]
+    fn finish(&mut self, e: E, iterations: u32, converged: bool) -> Step<E> {
+        if e.x() == self.best.0 {
+            Step::Done(Solve::Root {
+                best: e,
+                iterations,
+                converged,
+            })
+        } else {
+            self.phase = Phase::Best {
+                iterations,
+                converged,
+            };
+            Step::Evaluate(self.best.0)
+        }
+    }
+
+    /// One iteration from the evaluation `e` of the current iterate.
+    #[inline(always)]
+    fn iterate(&mut self, e: E) -> Step<E> {
+        let (tol, iteration) = (self.tol, self.iteration);
+        if iteration >= self.max_iter {
+            if e.value().abs() < self.best.1.abs() {
+                self.best = (e.x(), e.value(), e.slope());
+            }
+            let converged = self.best.1.abs() <= tol;
+            return self.finish(e, self.max_iter, converged);
+        }
         let (x, g, dg) = (e.x(), e.value(), e.slope());
-        if g.abs() <= best.1.abs() {
-            best = (x, g, dg);
+        if g.abs() <= self.best.1.abs() {
+            self.best = (x, g, dg);
         }
         if g.abs() <= tol {
-            return Solve::Root {
+            return Step::Done(Solve::Root {
                 best: e,
                 iterations: iteration,
                 converged: true,
-            };
+            });
         }
         if g < 0.0 {
-            neg = Some(x);
+            self.neg = Some(x);
         } else {
-            pos = Some(x);
+            self.pos = Some(x);
         }
         let ulp = f64::EPSILON * x.abs();
         let newton = x - g / dg;
         if newton.is_finite() && (newton - x).abs() <= 4.0 * ulp {
             // Newton has stagnated at machine precision.
-            return Solve::Root {
-                best: finish(&mut f, e, best),
-                iterations: iteration,
-                converged: best.1.abs() <= tol.max(8.0 * ulp * best.2.abs()),
-            };
+            let converged = self.best.1.abs() <= tol.max(8.0 * ulp * self.best.2.abs());
+            return self.finish(e, iteration, converged);
         }
-        let next = match (neg, pos) {
+        let next = match (self.neg, self.pos) {
             (Some(a), Some(b)) => {
                 let inside = (newton - a) * (newton - b) < 0.0;
-                if dg != 0.0 && inside && (2.0 * g).abs() <= (step_before * dg).abs() {
-                    step_before = step;
-                    step = g / dg;
+                if dg != 0.0 && inside && (2.0 * g).abs() <= (self.step_before * dg).abs() {
+                    self.step_before = self.step;
+                    self.step = g / dg;
                     newton
                 } else {
-                    step_before = step;
-                    step = 0.5 * (b - a);
-                    a + step
+                    self.step_before = self.step;
+                    self.step = 0.5 * (b - a);
+                    a + self.step
                 }
             }
             _ if newton.is_finite()
-                && (lo..=hi).contains(&newton)
+                && (self.lo..=self.hi).contains(&newton)
                 && iteration < ONE_SIDED_STEPS =>
             {
                 newton
@@ -122,58 +243,61 @@ pub(crate) fn solve<E: Residual>(
                 // Newton left the bracket, stalled or is taking too long from one side: the
                 // ends decide whether there is a root at all (evaluated once; afterwards both
                 // signs are known and this arm is not reached again).
-                let lower = f(lo);
-                let upper = f(hi);
-                if (lower.value() > 0.0) == (upper.value() > 0.0)
-                    && lower.value() != 0.0
-                    && upper.value() != 0.0
-                {
-                    return Solve::NoSignChange { lower, upper };
-                }
-                for end in [lower, upper] {
-                    if end.value().abs() <= tol {
-                        return Solve::Root {
-                            best: end,
-                            iterations: iteration + 1,
-                            converged: true,
-                        };
-                    }
-                    // Keep the tightest known point of each sign.
-                    let slot = if end.value() < 0.0 {
-                        &mut neg
-                    } else {
-                        &mut pos
-                    };
-                    if slot.is_none() {
-                        *slot = Some(end.x());
-                    }
-                }
-                let (a, b) = (neg.unwrap_or(lo), pos.unwrap_or(hi));
-                step_before = (b - a).abs();
-                step = step_before;
-                0.5 * (a + b)
+                self.phase = Phase::Lower;
+                return Step::Evaluate(self.lo);
             }
         };
-        if let (Some(a), Some(b)) = (neg, pos) {
-            let width = (b - a).abs();
-            if width <= 4.0 * f64::EPSILON * a.abs().max(b.abs()) {
-                let at_precision = best.1.abs() <= tol.max(8.0 * width * best.2.abs());
-                return Solve::Root {
-                    best: finish(&mut f, e, best),
-                    iterations: iteration + 1,
-                    converged: at_precision,
-                };
+        self.towards(e, next)
+    }
+
+    /// The ends of the bracket, evaluated: no root, a root at an end, or bisection.
+    #[inline(always)]
+    fn ends(&mut self, lower: E, upper: E) -> Step<E> {
+        let tol = self.tol;
+        if (lower.value() > 0.0) == (upper.value() > 0.0)
+            && lower.value() != 0.0
+            && upper.value() != 0.0
+        {
+            return Step::Done(Solve::NoSignChange { lower, upper });
+        }
+        for end in [lower, upper] {
+            if end.value().abs() <= tol {
+                return Step::Done(Solve::Root {
+                    best: end,
+                    iterations: self.iteration + 1,
+                    converged: true,
+                });
+            }
+            // Keep the tightest known point of each sign.
+            let slot = if end.value() < 0.0 {
+                &mut self.neg
+            } else {
+                &mut self.pos
+            };
+            if slot.is_none() {
+                *slot = Some(end.x());
             }
         }
-        e = f(next);
+        let (a, b) = (self.neg.unwrap_or(self.lo), self.pos.unwrap_or(self.hi));
+        self.step_before = (b - a).abs();
+        self.step = self.step_before;
+        let e = self.e.unwrap_or(lower);
+        self.towards(e, 0.5 * (a + b))
     }
-    if e.value().abs() < best.1.abs() {
-        best = (e.x(), e.value(), e.slope());
-    }
-    Solve::Root {
-        best: finish(&mut f, e, best),
-        iterations: max_iter,
-        converged: best.1.abs() <= tol,
+
+    /// Asks for `next`, unless the bracket is already at machine precision.
+    #[inline(always)]
+    fn towards(&mut self, e: E, next: f64) -> Step<E> {
+        if let (Some(a), Some(b)) = (self.neg, self.pos) {
+            let width = (b - a).abs();
+            if width <= 4.0 * f64::EPSILON * a.abs().max(b.abs()) {
+                let at_precision =
+                    self.best.1.abs() <= self.tol.max(8.0 * width * self.best.2.abs());
+                return self.finish(e, self.iteration + 1, at_precision);
+            }
+        }
+        self.phase = Phase::Iterate;
+        Step::Evaluate(next)
     }
 }
 

@@ -153,6 +153,7 @@ mod geometry;
 mod groups;
 mod hybrid;
 mod json;
+mod lanes;
 mod model;
 #[cfg(feature = "osim")]
 mod osim;

@@ -15,6 +15,7 @@ use impulso_hill::{
 use impulso_kinematics::{FrameBuffer, MtuKinematics};
 
 use crate::error::check_len;
+use crate::lanes::FrameLanes;
 use crate::output::{FrameOutput, MtuColumns, MtuTrace, TrialOutput};
 use crate::prepared::{PreparedTrial, delay_at};
 use crate::subject::{Subject, kinematics_dof, kinematics_mtu};
@@ -165,6 +166,8 @@ pub struct Model {
     pub(crate) options: ModelOptions,
     pub(crate) out: FrameOutput,
     pub(crate) frames: usize,
+    /// The MTUs-in-lanes path of [`Model::step`], when the options allow it.
+    lanes: Option<FrameLanes>,
 }
 
 impl Model {
@@ -229,6 +232,7 @@ impl Model {
             delay,
             options,
             frames: 0,
+            lanes: FrameLanes::new(options.velocity, n),
         })
     }
 
@@ -410,6 +414,11 @@ impl Model {
                 "Model::step",
                 "whole-trial spline velocities need the whole trial: use simulate",
             ));
+        }
+        if let Some(mut lanes) = self.lanes.take() {
+            let frame = crate::lanes::advance(self, &mut lanes, excitations);
+            self.lanes = Some(lanes);
+            return frame.map(|()| &self.out);
         }
         for (m, &e) in excitations.iter().enumerate() {
             finite_excitation(&self.mtu_names[m], e, self.frames)?;

@@ -7,6 +7,7 @@
 mod ceinms;
 mod common;
 mod elastic;
+mod lanes;
 mod millard;
 mod opensim;
 mod properties;
