@@ -1,6 +1,7 @@
 //! MTUs in lanes (`step_lanes`) against the scalar reference (`Mtu::step`, one MTU at a
 //! time): every output and every state bit-identical, over random parameters, curve sets,
-//! tendon models, solvers and frames.
+//! tendon models, solvers and frames, with the curve sets shared (the lanes' vector path) or
+//! not.
 
 use impulso_hill::{
     CurveSet, EquilibriumSettings, LANES, Millard2012Parameters, Mtu, MtuOptions, MtuOutput,
@@ -38,7 +39,7 @@ fn curves(kind: usize) -> CurveSet {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    #![proptest_config(ProptestConfig::with_cases(128))]
 
     /// A frame stream of several groups of lanes (and a partial one) gives the scalar path's
     /// outputs and states, bit for bit.
@@ -50,6 +51,7 @@ proptest! {
         history in 1..=3usize,
         steps in proptest::collection::vec((-1.0..1.0f64, 0.0..=1.0f64), 1..40),
         jump in 0..40usize,
+        all_splines in any::<bool>(),
     ) {
         let options = MtuOptions {
             tendon,
@@ -61,9 +63,15 @@ proptest! {
                 EquilibriumSettings::CEINMS
             },
         };
+        // One set of each kind, shared as a model shares them (the lanes evaluate a shared
+        // spline set for the whole group at once); half the cases all on the splines.
+        let sets = [curves(0), curves(1), curves(2)];
         let mtus: Vec<Mtu> = specs
             .iter()
-            .map(|(p, c, _)| Mtu::new(p.clone(), curves(*c), options).unwrap())
+            .map(|(p, c, _)| {
+                let set = if all_splines { &sets[0] } else { &sets[*c] };
+                Mtu::new(p.clone(), set.clone(), options).unwrap()
+            })
             .collect();
         let n = mtus.len();
         let mut scalar = vec![MtuState::new(); n];
