@@ -67,7 +67,7 @@ pub struct FiberForces {
 }
 
 /// The fibre force components along the fibre, before projection on the tendon.
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy)]
 struct FiberParts {
     velocity: f64,
     norm_velocity: f64,
@@ -98,15 +98,6 @@ impl FiberParts {
     }
 }
 
-/// Where the fibre side evaluates its curves: the normalised lengths of the active and
-/// passive force–length curves and the normalised velocity with its derivative `∂ṽ/∂v`.
-#[derive(Debug, Clone, Copy, Default)]
-struct FiberInputs {
-    active: f64,
-    passive: f64,
-    velocity: (f64, f64),
-}
-
 /// What stays fixed within a frame: inputs, `1/l_opt(a)` and the velocity line
 /// `v = v_slope·l + v_offset`.
 #[derive(Debug, Clone, Copy, Default)]
@@ -124,7 +115,7 @@ struct Frame {
 /// Everything computed at one trial fibre length that the solver and the output need (at
 /// most 128 bytes, which the compiler copies inline; `sin φ`, `l_t` and the strain are
 /// recomputed, identically, for the output).
-#[derive(Debug, Clone, Copy, Default)]
+#[derive(Debug, Clone, Copy)]
 struct Evaluation {
     /// The solver's unknown: the fibre length along the tendon, `l cos φ`.
     along: f64,
@@ -398,41 +389,14 @@ impl Mtu {
     /// of their sum along the frame's velocity line.
     #[inline(always)]
     fn fiber_side(&self, fr: &Frame, l: f64, hints: &mut CurveHints) -> (FiberParts, f64) {
-        let x = self.fiber_inputs(fr, l);
-        let a = fr.activation;
-        let c = &self.curves;
-        let curves = [
-            c.eval(Curve::Active, x.active, a, hints),
-            c.eval(Curve::Passive, x.passive, a, hints),
-            c.eval(Curve::Velocity, x.velocity.0, a, hints),
-        ];
-        self.fiber_parts(fr, l, &x, curves)
-    }
-
-    /// Where the fibre side evaluates its curves at fibre length `l`.
-    #[inline(always)]
-    fn fiber_inputs(&self, fr: &Frame, l: f64) -> FiberInputs {
-        FiberInputs {
-            active: l * fr.inv_optimal_at,
-            passive: l * self.inv_optimal,
-            velocity: self.norm_velocity(fr, l),
-        }
-    }
-
-    /// The fibre side from its curves' values and slopes at [`Mtu::fiber_inputs`]:
-    /// `[active force–length, passive force–length, force–velocity]`.
-    #[inline(always)]
-    fn fiber_parts(
-        &self,
-        fr: &Frame,
-        l: f64,
-        x: &FiberInputs,
-        [(fa, dfa), (fp, dfp), (fv, dfv)]: [(f64, f64); 3],
-    ) -> (FiberParts, f64) {
         let p = &self.params;
         let a = fr.activation;
         let v = fr.v_slope * l + fr.v_offset;
-        let (vn, dvn_dv) = x.velocity;
+        let c = &self.curves;
+        let (fa, dfa) = c.eval(Curve::Active, l * fr.inv_optimal_at, a, hints);
+        let (fp, dfp) = c.eval(Curve::Passive, l * self.inv_optimal, a, hints);
+        let (vn, dvn_dv) = self.norm_velocity(fr, l);
+        let (fv, dfv) = c.eval(Curve::Velocity, vn, a, hints);
         let s = self.force_scale;
         let dvn = dvn_dv * fr.v_slope;
         let dtotal = s
@@ -440,7 +404,7 @@ impl Mtu {
                 + a * fa * dfv * dvn
                 + dfp * self.inv_optimal
                 + p.damping * dvn);
-        let x = x.active;
+        let x = l * fr.inv_optimal_at;
         let dx_da = x * p.optimal_length_change * p.optimal_fiber_length * fr.inv_optimal_at;
         let parts = FiberParts {
             velocity: v,
@@ -468,40 +432,19 @@ impl Mtu {
     /// `l = √(along² + h²)`, `∂l/∂along = cos φ`, `∂cos φ/∂along = h²/l³`.
     #[inline(always)]
     fn evaluate_at(&self, fr: &Frame, along: f64, hints: &mut CurveHints) -> Evaluation {
+        let h = self.pennation.height();
         let (_, strain) = self.tendon_strain(fr, along);
-        let tendon = self
+        let (ft, dft) = self
             .curves
             .eval(Curve::Tendon, strain, fr.activation, hints);
-        let l = self.fiber_length_along(along);
-        let (fiber, dtotal) = self.fiber_side(fr, l, hints);
-        self.evaluation(along, l, tendon, fiber, dtotal)
-    }
-
-    /// The fibre length when it spans `along` along the tendon.
-    #[inline(always)]
-    fn fiber_length_along(&self, along: f64) -> f64 {
-        let h = self.pennation.height();
-        if h > 0.0 {
+        let tendon_force = self.force_scale * ft;
+        let dtendon = -self.force_scale * dft * self.inv_slack;
+        let l = if h > 0.0 {
             (along * along + h * h).sqrt()
         } else {
             along
-        }
-    }
-
-    /// [`Mtu::evaluate_at`] from the tendon curve's value and slope `(ft, dft)` and the fibre
-    /// side at fibre length `l`.
-    #[inline(always)]
-    fn evaluation(
-        &self,
-        along: f64,
-        l: f64,
-        (ft, dft): (f64, f64),
-        fiber: FiberParts,
-        dtotal: f64,
-    ) -> Evaluation {
-        let h = self.pennation.height();
-        let tendon_force = self.force_scale * ft;
-        let dtendon = -self.force_scale * dft * self.inv_slack;
+        };
+        let (fiber, dtotal) = self.fiber_side(fr, l, hints);
         let inv_l = 1.0 / l;
         let (cos, dcos) = if h > 0.0 {
             (along * inv_l, h * h * inv_l * inv_l * inv_l)
@@ -572,20 +515,8 @@ impl Mtu {
     /// The rigid-tendon frame at fibre length `l`.
     fn rigid_output(&self, fr: &Frame, l: f64, status: Status, cache: &mut Caches) -> MtuOutput {
         let (parts, _) = self.fiber_side(fr, l, &mut cache.hints);
-        self.rigid_from_parts(l, &parts, status, &mut cache.angle)
-    }
-
-    /// [`Mtu::rigid_output`] from the fibre side at fibre length `l`.
-    #[inline(always)]
-    fn rigid_from_parts(
-        &self,
-        l: f64,
-        parts: &FiberParts,
-        status: Status,
-        angle: &mut AngleAnchor,
-    ) -> MtuOutput {
         let pen = self.pennation.at(l);
-        let fiber = parts.forces(pen.sin, pen.cos, angle);
+        let fiber = parts.forces(pen.sin, pen.cos, &mut cache.angle);
         MtuOutput {
             fiber_length: l,
             norm_fiber_length: l * self.inv_optimal,

@@ -25,19 +25,6 @@ pub(crate) enum Curve {
     Tendon,
 }
 
-impl Curve {
-    /// The curve's slot in [`CurveHints`].
-    #[inline(always)]
-    pub(crate) const fn index(self) -> usize {
-        match self {
-            Curve::Active => 0,
-            Curve::Passive => 1,
-            Curve::Velocity => 2,
-            Curve::Tendon => 3,
-        }
-    }
-}
-
 /// The spline interval each curve used last, per MTU: consecutive evaluations of one MTU stay
 /// in the same intervals, and a hit skips the search.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -116,18 +103,6 @@ impl CurveSet {
             CurveSet::Thelen2003(c) => c.tendon_force_strain(x),
             CurveSet::Millard2012(c) => c.tendon_force_strain(x),
         }
-    }
-
-    /// The spline curves every set of `sets` is (one shared `Arc`), if they all are.
-    #[inline]
-    pub(crate) fn shared_splines<'a>(
-        mut sets: impl Iterator<Item = &'a CurveSet>,
-    ) -> Option<&'a SplineCurves> {
-        let CurveSet::Spline(first) = sets.next()? else {
-            return None;
-        };
-        sets.all(|s| matches!(s, CurveSet::Spline(c) if Arc::ptr_eq(c, first)))
-            .then_some(&**first)
     }
 
     /// One curve at `x` (and activation `a` for force–velocity), using and updating `hints`.

@@ -1,33 +1,12 @@
 //! A spline laid out for fast evaluation: up to [`MAX_POINTS`] knots in a fixed array padded
 //! with +∞ for a branchless binary search, and each interval's four polynomial coefficients
-//! side by side, evaluated at one point or at [`LANES`] points at once (the cubics of all
-//! lanes together, as vectors). Built from an `impulso_core` spline (same coefficients, same arithmetic, same
+//! side by side. Built from an `impulso_core` spline (same coefficients, same arithmetic, same
 //! results), it holds the end values outside the knots, as CEINMS's curves do.
 
 use impulso_core::spline::CubicSpline;
 
-use crate::LANES;
-
 /// The most points a spline curve may have (CEINMS's have at most 17).
 pub const MAX_POINTS: usize = 64;
-
-/// Where a point falls on a [`PackedSpline`].
-#[derive(Debug, Clone, Copy)]
-enum Located {
-    /// Beyond an end knot: that end's value, slope 0.
-    Outside(f64),
-    /// In interval `i`.
-    In(usize),
-}
-
-/// `S = y + b t + c t² + d t³` and `S' = b + t (2c + 3d t)` at `t`, by Horner.
-#[inline(always)]
-fn cubic(&[y, b, c, d]: &[f64; 4], t: f64) -> (f64, f64) {
-    (
-        y + t * (b + t * (c + t * d)),
-        b + t * (2.0 * c + 3.0 * d * t),
-    )
-}
 
 /// A cubic spline packed for evaluation, constant beyond its end knots.
 #[derive(Debug, Clone, PartialEq)]
@@ -80,59 +59,11 @@ impl PackedSpline {
     /// costs two comparisons instead of a search) and updating it.
     #[inline(always)]
     pub(crate) fn eval_hinted(&self, x: f64, hint: &mut u8) -> (f64, f64) {
-        match self.locate(x, hint) {
-            Located::Outside(end) => (end, 0.0),
-            Located::In(i) => cubic(&self.segments[i], x - self.knots[i]),
-        }
-    }
-
-    /// [`PackedSpline::eval_hinted`] at [`LANES`] points at once, each with its own hint: the
-    /// intervals found lane by lane, then the cubics of all lanes evaluated together, as
-    /// vectors (the same operations in the same order as one lane at a time: the same bits).
-    #[inline(always)]
-    pub(crate) fn eval_lanes(
-        &self,
-        x: &[f64; LANES],
-        hints: &mut [u8; LANES],
-    ) -> ([f64; LANES], [f64; LANES]) {
-        let mut coefficients = [[0.0; LANES]; 4];
-        let mut t = [0.0; LANES];
-        let mut outside = [None; LANES];
-        for j in 0..LANES {
-            match self.locate(x[j], &mut hints[j]) {
-                Located::Outside(end) => outside[j] = Some(end),
-                Located::In(i) => {
-                    let s = &self.segments[i];
-                    for (c, &v) in coefficients.iter_mut().zip(s) {
-                        c[j] = v;
-                    }
-                    t[j] = x[j] - self.knots[i];
-                }
-            }
-        }
-        let [y, b, c, d] = coefficients;
-        let mut value = [0.0; LANES];
-        let mut slope = [0.0; LANES];
-        for j in 0..LANES {
-            (value[j], slope[j]) = cubic(&[y[j], b[j], c[j], d[j]], t[j]);
-        }
-        for j in 0..LANES {
-            if let Some(end) = outside[j] {
-                (value[j], slope[j]) = (end, 0.0);
-            }
-        }
-        (value, slope)
-    }
-
-    /// Where `x` falls: outside the knots (the end value held) or in interval `i`, found from
-    /// `hint` or by a search (and `hint` updated).
-    #[inline(always)]
-    fn locate(&self, x: f64, hint: &mut u8) -> Located {
         if x < self.first.0 {
-            return Located::Outside(self.first.1);
+            return (self.first.1, 0.0);
         }
         if x > self.last.0 {
-            return Located::Outside(self.last.1);
+            return (self.last.1, 0.0);
         }
         let mut i = usize::from(*hint) & (MAX_POINTS - 1);
         if !(self.knots[i] <= x
@@ -142,7 +73,12 @@ impl PackedSpline {
             i = self.search(x);
             *hint = i as u8;
         }
-        Located::In(i)
+        let [y, b, c, d] = self.segments[i];
+        let t = x - self.knots[i];
+        (
+            y + t * (b + t * (c + t * d)),
+            b + t * (2.0 * c + 3.0 * d * t),
+        )
     }
 
     /// The interval of `x` in `[first, last]`: the largest `i ≤ n − 2` with `knots[i] ≤ x`
@@ -201,40 +137,5 @@ mod tests {
         assert!(
             PackedSpline::new(&CubicSpline::new(&x, &x, EndCondition::Natural).unwrap()).is_none()
         );
-    }
-
-    #[test]
-    fn lanes_are_one_point_at_a_time() {
-        let x = [-5.0, 0.0, 0.401, 0.402, 0.7, 1.0, 1.3, 2.0, 5.0];
-        let y = [0.0, 0.0, 0.0, 0.1, 0.8, 1.0, 0.6, 0.0, 0.0];
-        let core = CubicSpline::new(&x, &x.map(|v| v * v - 0.5), EndCondition::Natural)
-            .unwrap()
-            .with_extrapolation(Extrapolation::Constant);
-        for spline in [
-            PackedSpline::new(&core).unwrap(),
-            PackedSpline::new(
-                &CubicSpline::new(&x, &y, EndCondition::ForsytheMalcolmMoler)
-                    .unwrap()
-                    .with_extrapolation(Extrapolation::Constant),
-            )
-            .unwrap(),
-        ] {
-            let (mut lanes, mut one) = ([3, 0, 7, 1], [3, 0, 7, 1]);
-            for i in 0..=300 {
-                // Lanes inside, outside, on knots, and one not a number.
-                let at = |j: usize| -6.0 + 12.0 * ((i * (j + 1) * 7) % 301) as f64 / 300.0;
-                let mut points = [at(0), at(1), at(2), x[i % x.len()]];
-                if i == 150 {
-                    points[1] = f64::NAN;
-                }
-                let (v, s) = spline.eval_lanes(&points, &mut lanes);
-                for j in 0..LANES {
-                    let (ev, es) = spline.eval_hinted(points[j], &mut one[j]);
-                    assert_eq!(v[j].to_bits(), ev.to_bits(), "x = {}", points[j]);
-                    assert_eq!(s[j].to_bits(), es.to_bits(), "x = {}", points[j]);
-                }
-                assert_eq!(lanes, one);
-            }
-        }
     }
 }

@@ -5,7 +5,7 @@ use impulso_core::spline::{CubicSpline, EndCondition, Extrapolation};
 
 use super::packed::{MAX_POINTS, PackedSpline};
 use super::{Curve, CurveHints};
-use crate::{HillError, LANES, Result};
+use crate::{HillError, Result};
 
 /// A curve's points: abscissae (strictly increasing) and ordinates.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -154,31 +154,13 @@ impl SplineCurves {
     /// tendon).
     #[inline(always)]
     pub(crate) fn hinted(&self, curve: Curve, x: f64, hints: &mut CurveHints) -> (f64, f64) {
-        self.packed(curve)
-            .eval_hinted(x, &mut hints.0[curve.index()])
-    }
-
-    /// One curve at [`LANES`] points, lane `j` with the hints `hints[j]` (see
-    /// [`SplineCurves::hinted`]): the same numbers, the cubics of all lanes evaluated together.
-    #[inline(always)]
-    pub(crate) fn hinted_lanes(
-        &self,
-        curve: Curve,
-        x: &[f64; LANES],
-        hints: &mut [u8; LANES],
-    ) -> ([f64; LANES], [f64; LANES]) {
-        self.packed(curve).eval_lanes(x, hints)
-    }
-
-    /// The packed spline of `curve`.
-    #[inline(always)]
-    fn packed(&self, curve: Curve) -> &PackedSpline {
-        match curve {
-            Curve::Active => &self.active_force_length,
-            Curve::Passive => &self.passive_force_length,
-            Curve::Velocity => &self.force_velocity,
-            Curve::Tendon => &self.tendon_force_strain,
-        }
+        let (spline, hint) = match curve {
+            Curve::Active => (&self.active_force_length, &mut hints.0[0]),
+            Curve::Passive => (&self.passive_force_length, &mut hints.0[1]),
+            Curve::Velocity => (&self.force_velocity, &mut hints.0[2]),
+            Curve::Tendon => (&self.tendon_force_strain, &mut hints.0[3]),
+        };
+        spline.eval_hinted(x, hint)
     }
 
     /// The underlying splines: active, passive, force–velocity, tendon.

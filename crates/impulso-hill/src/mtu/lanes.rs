@@ -4,13 +4,12 @@
 //! ([`evaluate_lanes`]), so that four independent dependency chains (square root, division,
 //! curves, update) fill the core instead of one. Every lane takes exactly the steps of
 //! [`Mtu::step`] with the same operations in the same order: the results are bit-identical
-//! to the scalar path, which stays the reference.
+//! to the scalar path, which stays the reference. The whole frame is compiled twice and
+//! chosen at run time by pulp (AVX2 where the CPU has it, baseline x86-64 or aarch64
+//! otherwise; no `unsafe`): about 5 % fewer instructions per elastic frame with AVX2
+//! (`docs/performance.md`), the same numbers either way.
 
-use super::{
-    Caches, Evaluation, FiberInputs, FiberParts, Frame, Mtu, MtuOutput, MtuState, Status, end_step,
-};
-use crate::SplineCurves;
-use crate::curves::{Curve, CurveSet};
+use super::{Caches, Evaluation, Frame, Mtu, MtuOutput, MtuState, end_step};
 use crate::options::{RootFinder, TendonModel};
 use crate::solver::{Newton, Step};
 use crate::{HillError, Result};
@@ -47,30 +46,47 @@ pub fn step_lanes(
             });
         }
     }
-    // Compiled for the best instruction set of this CPU (pulp: AVX2 where present, baseline
-    // otherwise); multiplications and additions stay separate, so the numbers do not depend
-    // on it.
-    pulp::Arch::new().dispatch(|| {
-        for start in (0..n).step_by(LANES) {
-            let end = (start + LANES).min(n);
-            step_group(
-                &mtus[start..end],
-                &mut states[start..end],
-                &mtu_lengths[start..end],
-                &activations[start..end],
-                dt,
-                &mut out[start..end],
-            )?;
-        }
-        Ok(())
+    pulp::Arch::new().dispatch(Frames {
+        mtus,
+        states,
+        mtu_lengths,
+        activations,
+        dt,
+        out,
     })
 }
 
-/// One group's MTUs, their frames and the spline curves they share, if they do.
-struct Group<'a> {
+/// The arguments of [`step_lanes`], checked, as one operation for pulp's dispatch: compiled
+/// for the best instruction set of this CPU (AVX2 where present, baseline otherwise);
+/// multiplications and additions stay separate, so the numbers do not depend on it.
+struct Frames<'a> {
     mtus: &'a [Mtu],
-    frames: [Frame; LANES],
-    shared: Option<&'a SplineCurves>,
+    states: &'a mut [MtuState],
+    mtu_lengths: &'a [f64],
+    activations: &'a [f64],
+    dt: f64,
+    out: &'a mut [MtuOutput],
+}
+
+impl pulp::WithSimd for Frames<'_> {
+    type Output = Result<()>;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> Result<()> {
+        let n = self.mtus.len();
+        for start in (0..n).step_by(LANES) {
+            let end = (start + LANES).min(n);
+            step_group(
+                &self.mtus[start..end],
+                &mut self.states[start..end],
+                &self.mtu_lengths[start..end],
+                &self.activations[start..end],
+                self.dt,
+                &mut self.out[start..end],
+            )?;
+        }
+        Ok(())
+    }
 }
 
 /// One group of at most [`LANES`] MTUs (all slices of its length).
@@ -85,7 +101,6 @@ fn step_group(
 ) -> Result<()> {
     let mut frames = [Frame::default(); LANES];
     let mut solves: [Option<Newton<Evaluation>>; LANES] = [None; LANES];
-    let mut rigid = [false; LANES];
     let mut at = [0.0; LANES];
     for (j, mtu) in mtus.iter().enumerate() {
         let state = &mut states[j];
@@ -93,8 +108,8 @@ fn step_group(
         frames[j] = fr;
         match (mtu.options.tendon, mtu.options.equilibrium.root_finder) {
             (TendonModel::Rigid, _) => {
-                rigid[j] = true;
-                at[j] = mtu.rigid_fiber_length(fr.mtu_length);
+                out[j] = mtu.rigid_step(&fr, state);
+                end_step(state, &out[j]);
             }
             (TendonModel::ElasticEquilibrium, RootFinder::Newton) => {
                 let eq = &mtu.options.equilibrium;
@@ -115,37 +130,17 @@ fn step_group(
             }
         }
     }
-    let group = Group {
-        mtus,
-        frames,
-        shared: CurveSet::shared_splines(mtus.iter().map(|m| &m.curves)),
-    };
     let mut caches = [Caches::default(); LANES];
     for (cache, state) in caches.iter_mut().zip(states.iter()) {
         *cache = state.cache;
     }
-    if rigid.iter().any(|&r| r) {
-        // The rigid lanes' fibre lengths are in `at`.
-        let (parts, _) = fiber_lanes(&group, &at, &rigid, &mut caches);
-        for (j, mtu) in mtus.iter().enumerate() {
-            if rigid[j] {
-                out[j] =
-                    mtu.rigid_from_parts(at[j], &parts[j], Status::Rigid, &mut caches[j].angle);
-                end_step(&mut states[j], &out[j]);
-            }
-        }
-    }
     while solves.iter().any(Option::is_some) {
-        let mut solving = [false; LANES];
-        for (s, slot) in solving.iter_mut().zip(&solves) {
-            *s = slot.is_some();
-        }
-        let evaluations = evaluate_lanes(&group, &at, &solving, &mut caches);
+        let evaluations = evaluate_lanes(mtus, &frames, &at, &solves, &mut caches);
         for (j, slot) in solves.iter_mut().enumerate() {
-            let Some(solve) = slot.as_mut() else {
+            let (Some(solve), Some(e)) = (slot.as_mut(), evaluations[j]) else {
                 continue;
             };
-            match solve.next(evaluations[j]) {
+            match solve.next(e) {
                 Step::Evaluate(x) => at[j] = x,
                 Step::Done(outcome) => {
                     *slot = None;
@@ -164,111 +159,20 @@ fn step_group(
     Ok(())
 }
 
-/// Curve `curve` of the lanes in `active` at `x`, with their hints in `caches`: all lanes
-/// together when they share one spline set (`shared`), otherwise lane by lane. The other lanes
-/// give zeros and keep their hints.
-#[inline(always)]
-fn curve_lanes(
-    mtus: &[Mtu],
-    frames: &[Frame; LANES],
-    shared: Option<&SplineCurves>,
-    curve: Curve,
-    x: &[f64; LANES],
-    active: &[bool; LANES],
-    caches: &mut [Caches; LANES],
-) -> [(f64, f64); LANES] {
-    let k = mtus.len();
-    let mut out = [(0.0, 0.0); LANES];
-    if let Some(splines) = shared {
-        let slot = curve.index();
-        let mut hints = [0; LANES];
-        for j in 0..k {
-            hints[j] = caches[j].hints.0[slot];
-        }
-        let (value, slope) = splines.hinted_lanes(curve, x, &mut hints);
-        for j in 0..k {
-            if active[j] {
-                out[j] = (value[j], slope[j]);
-                caches[j].hints.0[slot] = hints[j];
-            }
-        }
-    } else {
-        for j in 0..k {
-            if active[j] {
-                out[j] =
-                    mtus[j]
-                        .curves
-                        .eval(curve, x[j], frames[j].activation, &mut caches[j].hints);
-            }
-        }
-    }
-    out
-}
-
-/// The fibre side of the lanes in `active` at fibre lengths `l` ([`Mtu::fiber_side`]),
-/// phase by phase: every lane's curve inputs, then each curve for every lane, then every
-/// lane's forces. Lanes not in `active` (or beyond the group) hold zeros.
-#[inline(always)]
-fn fiber_lanes(
-    group: &Group<'_>,
-    l: &[f64; LANES],
-    active: &[bool; LANES],
-    caches: &mut [Caches; LANES],
-) -> ([FiberParts; LANES], [f64; LANES]) {
-    let (mtus, frames) = (group.mtus, &group.frames);
-    let k = mtus.len();
-    let mut inputs = [FiberInputs::default(); LANES];
-    let mut x = [[0.0; LANES]; 3];
-    for j in 0..k {
-        inputs[j] = mtus[j].fiber_inputs(&frames[j], l[j]);
-        x[0][j] = inputs[j].active;
-        x[1][j] = inputs[j].passive;
-        x[2][j] = inputs[j].velocity.0;
-    }
-    let curve =
-        |c, x, caches: &mut _| curve_lanes(mtus, frames, group.shared, c, x, active, caches);
-    let fa = curve(Curve::Active, &x[0], caches);
-    let fp = curve(Curve::Passive, &x[1], caches);
-    let fv = curve(Curve::Velocity, &x[2], caches);
-    let mut parts = [FiberParts::default(); LANES];
-    let mut dtotal = [0.0; LANES];
-    for j in 0..k {
-        (parts[j], dtotal[j]) =
-            mtus[j].fiber_parts(&frames[j], l[j], &inputs[j], [fa[j], fp[j], fv[j]]);
-    }
-    (parts, dtotal)
-}
-
-/// [`Mtu::evaluate_at`] for every lane in `active` at its own point `along`, phase by phase
-/// (the lanes not in `active` are evaluated too, at their last point, and not used).
+/// The evaluations of the lanes still solving, each at its own point.
 #[inline(always)]
 fn evaluate_lanes(
-    group: &Group<'_>,
-    along: &[f64; LANES],
-    active: &[bool; LANES],
+    mtus: &[Mtu],
+    frames: &[Frame; LANES],
+    at: &[f64; LANES],
+    solves: &[Option<Newton<Evaluation>>; LANES],
     caches: &mut [Caches; LANES],
-) -> [Evaluation; LANES] {
-    let (mtus, frames) = (group.mtus, &group.frames);
-    let k = mtus.len();
-    let mut strain = [0.0; LANES];
-    let mut l = [0.0; LANES];
-    for j in 0..k {
-        strain[j] = mtus[j].tendon_strain(&frames[j], along[j]).1;
-        l[j] = mtus[j].fiber_length_along(along[j]);
-    }
-    let tendon = curve_lanes(
-        mtus,
-        frames,
-        group.shared,
-        Curve::Tendon,
-        &strain,
-        active,
-        caches,
-    );
-    let (parts, dtotal) = fiber_lanes(group, &l, active, caches);
-    let mut evaluations = [Evaluation::default(); LANES];
-    for j in 0..k {
-        evaluations[j] = mtus[j].evaluation(along[j], l[j], tendon[j], parts[j], dtotal[j]);
+) -> [Option<Evaluation>; LANES] {
+    let mut evaluations = [None; LANES];
+    for (j, mtu) in mtus.iter().enumerate() {
+        if solves[j].is_some() {
+            evaluations[j] = Some(mtu.evaluate_at(&frames[j], at[j], &mut caches[j].hints));
+        }
     }
     evaluations
 }
