@@ -27,7 +27,7 @@ impulso-primitives: impulso-anneal impulso-core serde thiserror | serde
 impulso-osim: impulso-core nalgebra roxmltree serde thiserror
 impulso-kinematics: faer impulso-core pulp rayon serde serde_json thiserror | serde
 impulso-activation: impulso-core thiserror | serde
-impulso-hill: impulso-core thiserror | serde
+impulso-hill: impulso-core pulp thiserror | serde
 impulso-model: impulso-activation impulso-core impulso-hill impulso-kinematics \
     impulso-primitives rayon serde serde_json thiserror | impulso-osim
 impulso-calibration: impulso-activation impulso-anneal impulso-core impulso-hill impulso-model \
