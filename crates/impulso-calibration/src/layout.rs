@@ -5,7 +5,7 @@ use impulso_model::Subject;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{CalibrationError, Result};
-use crate::parameters::{Assignment, ParameterSet, Quantity, Range};
+use crate::parameters::{Assignment, DEFAULT_PATH_REGULARISATION, ParameterSet, Quantity, Range};
 use crate::subject::quantity_values;
 
 /// The values of every [`Quantity`] of one MTU, indexed by [`Quantity::index`].
@@ -53,6 +53,10 @@ pub struct Coordinate {
     pub start: f64,
     /// The parameter-set entry it comes from (0-based).
     pub entry: usize,
+    /// The weight of its penalty `w Σ_members (value − 1)²` in the objective (path scales;
+    /// 0 for every other quantity).
+    #[serde(default)]
+    pub regularisation: f64,
 }
 
 /// A parameter set resolved against a subject and a set of calibrated DOFs.
@@ -117,6 +121,12 @@ fn check_range(entry: usize, quantity: Quantity, range: &Range) -> Result<()> {
                     "relative range [{lo}, {hi}] must be positive factors"
                 ));
             }
+            if quantity == Quantity::PathScale {
+                return bad(
+                    "a path scale is relative to the model's own geometry already: give an absolute range holding 1"
+                        .into(),
+                );
+            }
             if quantity == Quantity::C1
                 || quantity == Quantity::C2
                 || quantity == Quantity::ShapeFactor
@@ -126,6 +136,12 @@ fn check_range(entry: usize, quantity: Quantity, range: &Range) -> Result<()> {
                         .into(),
                 );
             }
+        }
+        Range::Absolute(_) if quantity == Quantity::PathScale && !(lo <= 1.0 && 1.0 <= hi) => {
+            return bad(format!(
+                "range [{lo}, {hi}] excludes the model's own geometry (path scale 1): the \
+                 personalised path is regularised toward it and must be able to stay there"
+            ));
         }
         Range::Absolute(_) => {
             let (pl, ph, inclusive) = quantity.physical_range();
@@ -170,6 +186,26 @@ impl Layout {
         for (entry, spec) in set.parameters.iter().enumerate() {
             let q = spec.quantity;
             check_range(entry, q, &spec.range)?;
+            let invalid = |reason: String| CalibrationError::InvalidParameter {
+                entry,
+                quantity: q.name(),
+                reason,
+            };
+            let regularisation = match (q, spec.regularisation) {
+                (Quantity::PathScale, None) => DEFAULT_PATH_REGULARISATION,
+                (Quantity::PathScale, Some(w)) if w.is_finite() && w >= 0.0 => w,
+                (Quantity::PathScale, Some(w)) => {
+                    return Err(invalid(format!(
+                        "regularisation {w} must be finite and >= 0"
+                    )));
+                }
+                (_, None) => 0.0,
+                (_, Some(_)) => {
+                    return Err(invalid(
+                        "a regularisation applies to path_scale entries only".into(),
+                    ));
+                }
+            };
             let candidates: Vec<usize> = match &spec.mtus {
                 Some(names) => {
                     let mut idx = Vec::with_capacity(names.len());
@@ -225,6 +261,13 @@ impl Layout {
                 if members.is_empty() {
                     continue;
                 }
+                if q == Quantity::PathScale && subject.kinematics.is_none() {
+                    return Err(invalid(format!(
+                        "MTU '{}': the subject has no kinematics (its geometry is prescribed, \
+                         e.g. CEINMS's lmt.sto and ma files), so a path scale cannot act on it",
+                        subject.mtus[members[0]].name
+                    )));
+                }
                 for &m in &members {
                     if let Some(first) = owner[m][q.index()] {
                         return Err(CalibrationError::Conflict {
@@ -261,6 +304,7 @@ impl Layout {
                     upper,
                     start,
                     entry,
+                    regularisation,
                 });
             }
         }
@@ -384,6 +428,32 @@ impl Layout {
         }
     }
 
+    /// True when some coordinate personalises the geometry ([`Quantity::PathScale`]).
+    pub fn personalises_geometry(&self) -> bool {
+        self.coordinates
+            .iter()
+            .any(|c| c.quantity == Quantity::PathScale)
+    }
+
+    /// The geometry penalty at the MTU values `values` (one row per MTU of the subject):
+    /// `Σ_c w_c Σ_{m ∈ members(c)} (k_m − 1)²` over the path-scale coordinates, 0 at the
+    /// model's own geometry (every `k = 1`) and without path scales. A function of the point
+    /// alone, summed in a fixed order.
+    pub fn geometry_penalty(&self, values: &[QuantityValues]) -> f64 {
+        let k = Quantity::PathScale.index();
+        self.coordinates
+            .iter()
+            .filter(|c| c.quantity == Quantity::PathScale)
+            .map(|c| {
+                c.regularisation
+                    * c.members
+                        .iter()
+                        .map(|&m| (values[m][k] - 1.0).powi(2))
+                        .sum::<f64>()
+            })
+            .sum()
+    }
+
     /// Every MTU's values at point `x`.
     pub fn values(&self, x: &[f64]) -> Vec<QuantityValues> {
         let mut v = self.initial.clone();
@@ -438,7 +508,7 @@ mod tests {
     use crate::parameters::ParameterSpec;
 
     fn table() -> Subject {
-        let values = |strength| [-0.5, -0.4, -1.0, 0.05, 0.25, strength];
+        let values = |strength| [-0.5, -0.4, -1.0, 0.05, 0.25, strength, 1.0];
         crate::toy::subject(
             &["hip_flexion_r", "knee_angle_r", "ankle_angle_r"],
             &[

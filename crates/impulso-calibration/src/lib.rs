@@ -88,6 +88,7 @@
 //!         vec![named("soleus_r", spline(0.31, 0.04)), named("tib_ant_r", spline(0.30, -0.03))],
 //!         "example",
 //!     ).unwrap()),
+//!     path_scales: Vec::new(),
 //! };
 //! // 2 s at 100 Hz: the ankle swings, both MTUs get bursts of excitation.
 //! let time: Vec<f64> = (0..200).map(|i| i as f64 / 100.0).collect();

@@ -23,8 +23,11 @@ pub struct ModelTrial {
     model: Arc<Model>,
     prepared: Arc<PreparedTrial>,
     scored: Range<usize>,
-    /// `[mtu][calibrated dof]`: the moment arm over the scored frames.
+    /// `[mtu][calibrated dof]`: the moment arm over the scored frames at path scale 1 (the
+    /// prepared geometry's divided by the subject's path scale).
     arms: Arc<Vec<Vec<Option<Vec<f64>>>>>,
+    /// The subject's path scale of every MTU: the prepared geometry has it already.
+    path_scales: Arc<Vec<f64>>,
     /// The subject's parameters of every MTU (strength and the calibrated values are
     /// overwritten per call).
     hill: Arc<Vec<MtuParameters>>,
@@ -73,15 +76,21 @@ impl ModelTrial {
             })
             .collect::<Result<Vec<_>>>()?;
         let pairs = prepared.geometry().pairs();
+        let path_scales: Vec<f64> = (0..subject.mtus.len())
+            .map(|m| subject.path_scale(m))
+            .collect();
         let arms = (0..subject.mtus.len())
             .map(|m| {
                 dof_index
                     .iter()
                     .map(|&d| {
-                        pairs
-                            .iter()
-                            .position(|&p| p == (m, d))
-                            .map(|p| prepared.geometry().moment_arm(p)[scored.clone()].to_vec())
+                        pairs.iter().position(|&p| p == (m, d)).map(|p| {
+                            let arm = &prepared.geometry().moment_arm(p)[scored.clone()];
+                            match path_scales[m] {
+                                1.0 => arm.to_vec(),
+                                k => arm.iter().map(|r| r / k).collect(),
+                            }
+                        })
                     })
                     .collect()
             })
@@ -92,6 +101,7 @@ impl ModelTrial {
             prepared,
             scored,
             arms: Arc::new(arms),
+            path_scales: Arc::new(path_scales),
             hill: Arc::new(
                 (0..subject.mtus.len())
                     .map(|m| subject.hill_parameters(m))
@@ -138,6 +148,17 @@ impl TrialModel for ModelTrial {
         self.arms[mtu][dof].as_deref()
     }
 
+    fn personalisable_geometry(&self) -> bool {
+        self.prepared.geometry().from_subject_splines()
+    }
+
+    /// The path scale `k` acts through the MTU's length scale invariance: a Hill MTU of path
+    /// `ρ l(q)` with `l_opt`, `l_ts` has exactly the fibre state and force of one of path
+    /// `l(q)` with `l_opt / ρ`, `l_ts / ρ` (every length, velocity included, enters
+    /// normalised by `l_opt` or `l_ts`; the pennation width is `l_opt sin φ0`), `ρ = k / k₀`
+    /// and `k₀` the scale the prepared geometry has. So a path-scale move re-simulates only
+    /// its MTU, on the prepared geometry; its moment arms are scaled by the objective. Tested
+    /// against a simulation on the scaled splines.
     fn simulate(
         &self,
         mtu: usize,
@@ -146,8 +167,9 @@ impl TrialModel for ModelTrial {
         scratch: &mut ModelScratch,
     ) -> Result<f64> {
         let hill = &mut scratch.hill[mtu];
-        hill.optimal_fiber_length = values[Quantity::OptimalFiberLength.index()];
-        hill.tendon_slack_length = values[Quantity::TendonSlackLength.index()];
+        let rho = values[Quantity::PathScale.index()] / self.path_scales[mtu];
+        hill.optimal_fiber_length = values[Quantity::OptimalFiberLength.index()] / rho;
+        hill.tendon_slack_length = values[Quantity::TendonSlackLength.index()] / rho;
         hill.strength = 1.0;
         let activation = ActivationParameters::new(
             values[Quantity::C1.index()],

@@ -37,13 +37,22 @@ pub trait TrialModel: Send + Sync {
     fn scored_frames(&self) -> usize;
 
     /// The moment arm of MTU `mtu` (index into the subject) about calibrated DOF `dof` (index
-    /// into [`Layout::dofs`]) over the scored frames, or `None` when it does not span it.
+    /// into [`Layout::dofs`]) over the scored frames **at path scale 1** (the model's own
+    /// geometry), or `None` when it does not span it. The objective multiplies it by the
+    /// point's path scale ([`Quantity::PathScale`]).
     fn moment_arm(&self, mtu: usize, dof: usize) -> Option<&[f64]>;
 
+    /// True when the trial's geometry can be personalised ([`Quantity::PathScale`]): the
+    /// subject's B-splines, not lengths and moment arms given by the caller. Default: true.
+    fn personalisable_geometry(&self) -> bool {
+        true
+    }
+
     /// Simulates MTU `mtu` over the whole trial with the parameters `values` **at unit
-    /// strength** (the strength in `values` is ignored), writes its force over the scored
-    /// frames into `force` and returns its penalty summed over the scored frames. Must be a
-    /// function of `mtu` and `values` alone, and allocate nothing.
+    /// strength** (the strength in `values` is ignored) and its path scaled by the path scale
+    /// in `values`, writes its force over the scored frames into `force` and returns its
+    /// penalty summed over the scored frames. Must be a function of `mtu` and `values` alone,
+    /// and allocate nothing.
     fn simulate(
         &self,
         mtu: usize,
@@ -66,6 +75,9 @@ impl<T: TrialModel> TrialModel for &T {
     }
     fn moment_arm(&self, mtu: usize, dof: usize) -> Option<&[f64]> {
         (**self).moment_arm(mtu, dof)
+    }
+    fn personalisable_geometry(&self) -> bool {
+        (**self).personalisable_geometry()
     }
     fn simulate(
         &self,
@@ -140,7 +152,7 @@ impl<T: TrialModel> TrialState<T> {
 
     /// The predicted moment of DOF `d` into `self.predicted`.
     fn predict(&mut self, d: usize, values: &[QuantityValues], is_pending: &[bool]) {
-        let s = Quantity::Strength.index();
+        let (s, k) = (Quantity::Strength.index(), Quantity::PathScale.index());
         self.predicted.fill(0.0);
         for &m in &self.spanning[d] {
             let force = if is_pending[m] {
@@ -152,7 +164,9 @@ impl<T: TrialModel> TrialState<T> {
                 .model
                 .moment_arm(m, d)
                 .expect("spanning lists only MTUs with a moment arm");
-            let strength = values[m][s];
+            // The path scale multiplies the moment arm: at 1 the product is the strength
+            // itself, bit for bit.
+            let strength = values[m][s] * values[m][k];
             for ((p, r), f) in self.predicted.iter_mut().zip(arm).zip(force) {
                 *p += strength * r * f;
             }
@@ -226,6 +240,8 @@ pub struct CalibrationObjective<T: TrialModel> {
     first_error: Option<CalibrationError>,
     evaluations: u64,
     simulations: u64,
+    /// Whether the layout has path scales (then their penalty is added).
+    personalised: bool,
 }
 
 impl<T: TrialModel> CalibrationObjective<T> {
@@ -248,7 +264,26 @@ impl<T: TrialModel> CalibrationObjective<T> {
         let n_mtus = layout.mtu_names().len();
         let calibrated = layout.calibrated_mtus().to_vec();
         let mut states = Vec::with_capacity(trials.len());
+        let personalised = layout
+            .coordinates()
+            .iter()
+            .find(|c| c.quantity == Quantity::PathScale);
         for (model, score) in trials {
+            if let Some(c) = personalised
+                && !model.personalisable_geometry()
+            {
+                return Err(CalibrationError::InvalidParameter {
+                    entry: c.entry,
+                    quantity: Quantity::PathScale.name(),
+                    reason: format!(
+                        "MTU '{}': the geometry of trial '{}' is prescribed (lengths and \
+                         moment arms given, e.g. CEINMS's lmt.sto and ma files), so a path \
+                         scale cannot act on it: use the subject's B-splines",
+                        layout.mtu_names()[c.members[0]],
+                        model.name()
+                    ),
+                });
+            }
             let frames = model.scored_frames();
             if score.frames() != frames || score.dofs() != layout.dofs().len() {
                 return Err(CalibrationError::InvalidTrial {
@@ -330,6 +365,7 @@ impl<T: TrialModel> CalibrationObjective<T> {
             first_error: None,
             evaluations: 0,
             simulations: 0,
+            personalised: layout.personalises_geometry(),
             layout,
         })
     }
@@ -405,6 +441,9 @@ impl<T: TrialModel> CalibrationObjective<T> {
                 value = f64::NAN;
             }
             value += t.value;
+        }
+        if self.personalised {
+            value += self.layout.geometry_penalty(&self.candidate);
         }
         value
     }

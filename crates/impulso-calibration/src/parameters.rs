@@ -35,21 +35,27 @@ pub enum Quantity {
     /// The strength coefficient `s` (scales `F_max`).
     #[serde(alias = "strength_coefficient")]
     Strength,
+    /// The MTU's path scale `k` (issue 20): its length is `k l(q)` and its moment arms
+    /// `k r(q)`, `l` the model's own B-spline geometry (`impulso_model::PathScale`). An
+    /// absolute coordinate whose range must hold 1 (the model's own geometry), regularised
+    /// toward 1 by [`ParameterSpec::regularisation`].
+    PathScale,
 }
 
 impl Quantity {
     /// Every quantity, in the order of [`Quantity::index`].
-    pub const ALL: [Quantity; 6] = [
+    pub const ALL: [Quantity; 7] = [
         Quantity::C1,
         Quantity::C2,
         Quantity::ShapeFactor,
         Quantity::OptimalFiberLength,
         Quantity::TendonSlackLength,
         Quantity::Strength,
+        Quantity::PathScale,
     ];
 
     /// Number of quantities.
-    pub const COUNT: usize = 6;
+    pub const COUNT: usize = 7;
 
     /// Position in [`Quantity::ALL`].
     pub fn index(self) -> usize {
@@ -65,6 +71,7 @@ impl Quantity {
             Quantity::OptimalFiberLength => "optimal_fiber_length",
             Quantity::TendonSlackLength => "tendon_slack_length",
             Quantity::Strength => "strength",
+            Quantity::PathScale => "path_scale",
         }
     }
 
@@ -84,6 +91,11 @@ impl Quantity {
             Quantity::ShapeFactor => (-3.0, 0.0, true),
             Quantity::OptimalFiberLength | Quantity::TendonSlackLength | Quantity::Strength => {
                 (0.0, f64::INFINITY, false)
+            }
+            Quantity::PathScale => {
+                let [lo, hi] = impulso_model::PATH_SCALE_RANGE;
+                // Closed at both ends in the subject; the open lower end costs nothing.
+                (lo - f64::EPSILON, hi, true)
             }
         }
     }
@@ -172,7 +184,19 @@ pub struct ParameterSpec {
     /// otherwise every MTU that spans a calibrated DOF.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mtus: Option<Vec<String>>,
+    /// `path_scale` only: the weight `w` of the penalty `w Σ_m (k_m − 1)²` over the entry's
+    /// MTUs added to the objective, keeping the personalised geometry near the model's own
+    /// ([`DEFAULT_PATH_REGULARISATION`] when not given; 0 switches it off).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub regularisation: Option<f64>,
 }
+
+/// The default weight of the path-scale penalty: a 10 % scale of one MTU costs 0.1, a tenth of
+/// what predicting the mean moment of one DOF on one trial costs in SPEC §9's objective.
+pub const DEFAULT_PATH_REGULARISATION: f64 = 10.0;
+
+/// The bounds of [`ParameterSet::personalised`]'s path scales.
+pub const PERSONALISED_PATH_SCALE: [f64; 2] = [0.8, 1.2];
 
 impl ParameterSpec {
     /// An entry for every MTU spanning a calibrated DOF.
@@ -182,6 +206,7 @@ impl ParameterSpec {
             assignment,
             range,
             mtus: None,
+            regularisation: None,
         }
     }
 
@@ -229,6 +254,25 @@ impl ParameterSet {
                 ParameterSpec::new(Quantity::Strength, SubjectGroups, Absolute([0.5, 2.0])),
             ],
         }
+    }
+
+    /// SPEC §9's set ([`ParameterSet::sartori2013`]) plus geometry personalisation: a path
+    /// scale per MTU in [`PERSONALISED_PATH_SCALE`], regularised toward the model's geometry
+    /// with [`DEFAULT_PATH_REGULARISATION`] (`docs/calibration.md`).
+    ///
+    /// ```
+    /// use impulso_calibration::{ParameterSet, Quantity};
+    /// let set = ParameterSet::personalised();
+    /// assert_eq!(set.parameters.last().unwrap().quantity, Quantity::PathScale);
+    /// ```
+    pub fn personalised() -> Self {
+        let mut set = Self::sartori2013();
+        set.parameters.push(ParameterSpec::new(
+            Quantity::PathScale,
+            Assignment::PerMtu,
+            Range::Absolute(PERSONALISED_PATH_SCALE),
+        ));
+        set
     }
 
     /// The same set without the entries of `quantity`.

@@ -22,10 +22,12 @@ pub fn quantity_values(subject: &Subject, m: usize) -> QuantityValues {
         Quantity::OptimalFiberLength => hill.optimal_fiber_length,
         Quantity::TendonSlackLength => hill.tendon_slack_length,
         Quantity::Strength => hill.strength,
+        Quantity::PathScale => subject.path_scale(m),
     })
 }
 
-/// Writes `values` (indexed by [`Quantity::index`]) into `mtu`, the other parameters untouched.
+/// Writes `values` (indexed by [`Quantity::index`]) into `mtu`, the other parameters untouched;
+/// the path scale is the subject's ([`Subject::set_path_scales`]), not the MTU's.
 pub(crate) fn set_quantity_values(mtu: &mut SubjectMtu, values: &QuantityValues) {
     mtu.activation.c1 = values[Quantity::C1.index()];
     mtu.activation.c2 = values[Quantity::C2.index()];
@@ -53,9 +55,15 @@ impl Layout {
             ));
         }
         let mut out = subject.clone();
-        for (m, v) in out.mtus.iter_mut().zip(self.values(x)) {
-            set_quantity_values(m, &v);
+        let values = self.values(x);
+        for (m, v) in out.mtus.iter_mut().zip(&values) {
+            set_quantity_values(m, v);
         }
+        let scales: Vec<f64> = values
+            .iter()
+            .map(|v| v[Quantity::PathScale.index()])
+            .collect();
+        out.set_path_scales(&scales)?;
         out.validate()?;
         Ok(out)
     }

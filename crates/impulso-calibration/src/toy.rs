@@ -53,7 +53,7 @@ pub fn subject(
 }
 
 pub fn table() -> Subject {
-    let values = |m: usize| [-0.5, -0.5, -0.5, 0.05 + 0.01 * m as f64, 0.25, 1.0];
+    let values = |m: usize| [-0.5, -0.5, -0.5, 0.05 + 0.01 * m as f64, 0.25, 1.0, 1.0];
     let (knee, ankle) = (&DOFS[..1], &DOFS[1..]);
     subject(
         &DOFS,

@@ -87,6 +87,7 @@ pub fn to_model_subject(subject: &CeinmsSubject, tendon: TendonModel) -> Result<
         optimal_fiber_length_change: subject.defaults.percentage_change,
         curves: curves.into(),
         kinematics: None,
+        path_scales: Vec::new(),
     };
     model
         .validate()

@@ -114,6 +114,7 @@
 //!     optimal_fiber_length_change: 0.15,
 //!     curves: Curves::default().into(),
 //!     kinematics: Some(kinematics),
+//!     path_scales: Vec::new(),
 //! };
 //! let subject = Subject::from_json(&subject.to_json().unwrap()).unwrap(); // validated
 //!
@@ -169,7 +170,7 @@ pub use drive::{
     WeightedChannel, XpStanceDrive,
 };
 pub use error::{EmgMappingProblem, HybridMtuProblem, ModelError, MtuPart, Result};
-pub use geometry::TrialGeometry;
+pub use geometry::{PATH_SCALE_RANGE, PathScale, TrialGeometry, scale_paths};
 pub use groups::{
     GAIT2392_STRENGTH_GROUPS, RAJAGOPAL_STRENGTH_GROUPS, StrengthGroup, default_strength_groups,
     gait2392_strength_groups, rajagopal_strength_groups,

@@ -581,6 +581,7 @@ pub fn subject_from_osim(
         optimal_fiber_length_change: options.optimal_fiber_length_change,
         curves,
         kinematics: Some(kinematics),
+        path_scales: Vec::new(),
     };
     subject.validate()?;
     Ok((subject, notes))

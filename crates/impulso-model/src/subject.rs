@@ -10,6 +10,7 @@ use impulso_kinematics::MtuKinematics;
 
 use crate::curves::SubjectCurves;
 use crate::error::MtuPart;
+use crate::geometry::{PATH_SCALE_RANGE, PathScale, scale_paths};
 use crate::groups::StrengthGroup;
 use crate::json::{Node, to_readable_json};
 use crate::{ModelError, Result};
@@ -205,6 +206,11 @@ pub struct Subject {
     pub curves: SubjectCurves,
     /// MTU lengths and moment arms as B-splines of the joint angles (`impulso-kinematics`).
     pub kinematics: Option<MtuKinematics>,
+    /// The MTUs whose path is personalised (issue 20): the factor their length spline in
+    /// `kinematics` was scaled by, relative to the model's own geometry. The splines in
+    /// `kinematics` are already scaled ([`Subject::set_path_scales`] keeps both in step); this
+    /// records by how much. Empty for a subject on the model's own geometry.
+    pub path_scales: Vec<PathScale>,
 }
 
 /// The subject as written: the kinematics as its own JSON document, inline.
@@ -220,6 +226,8 @@ struct SubjectFile<'a> {
     strength_groups: &'a [StrengthGroup],
     mtus: Vec<MtuEntry>,
     curves: &'a SubjectCurves,
+    #[serde(skip_serializing_if = "<[_]>::is_empty")]
+    path_scales: &'a [PathScale],
     #[serde(skip_serializing_if = "Option::is_none")]
     kinematics: Option<Node>,
 }
@@ -242,6 +250,8 @@ struct RawSubject {
     mtus: Vec<serde_json::Value>,
     #[serde(default)]
     curves: SubjectCurves,
+    #[serde(default)]
+    path_scales: Vec<PathScale>,
     #[serde(default)]
     kinematics: Option<serde_json::Value>,
 }
@@ -299,6 +309,7 @@ impl TryFrom<RawSubject> for Subject {
             optimal_fiber_length_change: raw.optimal_fiber_length_change,
             curves: raw.curves,
             kinematics,
+            path_scales: raw.path_scales,
         };
         subject.validate()?;
         Ok(subject)
@@ -327,6 +338,7 @@ impl Serialize for Subject {
             strength_groups: &self.strength_groups,
             mtus: self.mtus.iter().map(MtuEntry::new).collect(),
             curves: &self.curves,
+            path_scales: &self.path_scales,
             kinematics,
         }
         .serialize(s)
@@ -361,7 +373,74 @@ impl Subject {
             optimal_fiber_length_change: 0.15,
             curves: SubjectCurves::default(),
             kinematics: None,
+            path_scales: Vec::new(),
         }
+    }
+
+    /// The path scale of MTU `m` relative to the model's own geometry (1 when not listed in
+    /// [`Subject::path_scales`]).
+    ///
+    /// # Panics
+    ///
+    /// If `m` is not below `mtus.len()`.
+    pub fn path_scale(&self, m: usize) -> f64 {
+        let mtu = &self.mtus[m];
+        self.path_scales
+            .iter()
+            .find(|p| p.mtu == mtu.name || (!mtu.short_name.is_empty() && p.mtu == mtu.short_name))
+            .map_or(1.0, |p| p.scale)
+    }
+
+    /// Personalises the paths: MTU `m`'s length spline becomes `scales[m]` times the model's
+    /// own (one factor per MTU, 1 for the model's geometry), by scaling its B-spline
+    /// coefficients by `scales[m] / path_scale(m)`; [`Subject::path_scales`] then lists the
+    /// MTUs whose scale is not 1. Needs kinematics (an error names the MTU otherwise) and
+    /// scales in [`PATH_SCALE_RANGE`]. MTUs whose scale does not change are left bit for bit.
+    pub fn set_path_scales(&mut self, scales: &[f64]) -> Result<()> {
+        crate::error::check_len("path scales", self.mtus.len(), scales.len())?;
+        let mut factors = Vec::new();
+        for (m, &k) in scales.iter().enumerate() {
+            check_path_scale(&self.mtus[m].name, k)?;
+            let old = self.path_scale(m);
+            if k.to_bits() == old.to_bits() {
+                continue;
+            }
+            let kinematics = self.kinematics.as_ref().ok_or_else(|| {
+                ModelError::mtu(
+                    &self.mtus[m].name,
+                    MtuPart::Kinematics,
+                    format!(
+                        "path scale {k}: the subject has no kinematics (its geometry is \
+                         prescribed), so its path cannot be personalised"
+                    ),
+                )
+            })?;
+            let km = kinematics_mtu(kinematics, &self.mtus[m]).ok_or_else(|| {
+                ModelError::mtu(
+                    &self.mtus[m].name,
+                    MtuPart::Kinematics,
+                    "no spline for this MTU in the kinematics",
+                )
+            })?;
+            factors.push((km, k / old));
+        }
+        if factors.is_empty() {
+            return Ok(());
+        }
+        if let Some(k) = &self.kinematics {
+            self.kinematics = Some(scale_paths(k, &factors)?);
+        }
+        self.path_scales = self
+            .mtus
+            .iter()
+            .zip(scales)
+            .filter(|(_, k)| **k != 1.0)
+            .map(|(m, &scale)| PathScale {
+                mtu: m.name.clone(),
+                scale,
+            })
+            .collect();
+        Ok(())
     }
 
     /// Reads a subject file (JSON), then validates it. Errors name the field, and the MTU or
@@ -495,6 +574,33 @@ impl Subject {
         if let Some(k) = &self.kinematics {
             self.validate_kinematics(k)?;
         }
+        self.validate_path_scales()
+    }
+
+    fn validate_path_scales(&self) -> Result<()> {
+        let mut seen = Vec::new();
+        for p in &self.path_scales {
+            let field = |reason: String| ModelError::subject_field("path_scales", reason);
+            let m = self
+                .mtu_index(&p.mtu)
+                .ok_or_else(|| field(format!("MTU '{}' is not an MTU of the subject", p.mtu)))?;
+            if seen.contains(&m) {
+                return Err(field(format!("MTU '{}' is listed twice", p.mtu)));
+            }
+            seen.push(m);
+            check_path_scale(&p.mtu, p.scale)?;
+            if self.kinematics.is_none() {
+                return Err(ModelError::mtu(
+                    &p.mtu,
+                    MtuPart::Kinematics,
+                    format!(
+                        "path scale {}: the subject has no kinematics (its geometry is \
+                         prescribed), so its path cannot be personalised",
+                        p.scale
+                    ),
+                ));
+            }
+        }
         Ok(())
     }
 
@@ -596,6 +702,19 @@ impl Subject {
             }
         }
         Ok(())
+    }
+}
+
+/// A path scale must be finite and in [`PATH_SCALE_RANGE`].
+fn check_path_scale(mtu: &str, k: f64) -> Result<()> {
+    let [lo, hi] = PATH_SCALE_RANGE;
+    if k.is_finite() && (lo..=hi).contains(&k) {
+        Ok(())
+    } else {
+        Err(ModelError::subject_field(
+            "path_scales",
+            format!("MTU '{mtu}': path scale {k} must be in [{lo}, {hi}]"),
+        ))
     }
 }
 

@@ -103,6 +103,7 @@ fn subject(tendon: TendonModel) -> Subject {
         optimal_fiber_length_change: number(defaults, "percentageChange"),
         curves: Curves::default().into(),
         kinematics: None,
+        path_scales: Vec::new(),
     }
 }
 

@@ -141,6 +141,7 @@ pub fn subject(tendon: TendonModel) -> Subject {
         optimal_fiber_length_change: 0.15,
         curves: Curves::default().into(),
         kinematics: Some(MtuKinematics::from_named(splines, "synthetic").unwrap()),
+        path_scales: Vec::new(),
     }
 }
 

@@ -5,5 +5,6 @@
 
 mod ceinms;
 mod common;
+mod geometry;
 mod mutation;
 mod synthetic;

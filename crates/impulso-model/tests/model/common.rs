@@ -121,6 +121,7 @@ pub fn ceinms_subject(tendon: TendonModel) -> Subject {
         optimal_fiber_length_change: value(default, "percentageChange"),
         curves: curves.into(),
         kinematics: None,
+        path_scales: Vec::new(),
     }
 }
 
@@ -260,6 +261,7 @@ pub fn synthetic_subject(tendon: TendonModel) -> Subject {
         optimal_fiber_length_change: 0.15,
         curves: Curves::default().into(),
         kinematics: Some(kinematics),
+        path_scales: Vec::new(),
     }
 }
 
