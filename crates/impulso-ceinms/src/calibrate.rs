@@ -282,6 +282,7 @@ pub fn parameter_set(step: &CalibrationStep) -> Result<ParameterSet> {
             assignment,
             range,
             mtus: None,
+            regularisation: None,
         });
     }
     Ok(ParameterSet { parameters })

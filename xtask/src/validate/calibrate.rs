@@ -15,7 +15,7 @@ use impulso_calibration::{
     Assignment, CalibrationProblem, CalibrationSettings, ParameterSet, Quantity, RunControl,
     RunProgress, Window,
 };
-use impulso_core::Agreement;
+use impulso_core::{Agreement, Stance, Trial};
 use impulso_model::{EmgDrive, ExcitationDrive, OutsideStance, Subject, XpStanceDrive};
 
 use super::Mode;
@@ -45,6 +45,10 @@ pub struct Calibrated {
     pub status: String,
     /// In-sample agreement on the calibration stances: DOF → mean over the stances.
     pub in_sample: Vec<(String, Agreement)>,
+    /// Coordinates that ended on a bound (within 0.1 % of their range).
+    pub at_bound: usize,
+    /// The geometry penalty at the end (0 without path scales).
+    pub geometry_penalty: f64,
 }
 
 /// The annealing settings of each mode.
@@ -64,7 +68,9 @@ pub const QUICK_BUDGET: u64 = 30_000;
 /// Evaluations per chain in a full run.
 pub const FULL_BUDGET: u64 = 150_000;
 
-fn parameter_set(drive: Drive) -> ParameterSet {
+/// The paper's parameter set for `drive` (SPEC §9; the EMG-driven model's activation
+/// parameters global over the MTUs the EMG drives).
+pub fn parameter_set(drive: Drive) -> ParameterSet {
     let set = ParameterSet::sartori2013();
     match drive {
         Drive::Xp => set,
@@ -88,16 +94,19 @@ fn parameter_set(drive: Drive) -> ParameterSet {
     }
 }
 
-/// The calibration problem of one model: the calibration stances of every task.
+/// The calibration stances of one model: each trial with the stances cut from it.
+pub type Stances<'t> = [(&'t Trial, Vec<Stance>)];
+
+/// The calibration problem of one model on `stances`.
 fn problem<'s>(
     drive: Drive,
     subject: &'s Subject,
-    tasks: &[TaskData],
+    stances: &Stances<'_>,
     synergies: &Synergies,
 ) -> Result<CalibrationProblem<'s>> {
     let mut problem = CalibrationProblem::new(subject, &subject.dofs);
-    for t in tasks {
-        for (i, stance) in t.calibration.iter().enumerate() {
+    for (trial, cut) in stances {
+        for (i, stance) in cut.iter().enumerate() {
             let mut excitation: Box<dyn ExcitationDrive> = match drive {
                 Drive::Xp => Box::new(XpStanceDrive::new(
                     subject,
@@ -108,7 +117,7 @@ fn problem<'s>(
                 )?),
                 Drive::Emg => Box::new(EmgDrive::new(
                     subject,
-                    t.trial.emg.clone().context("no EMG")?,
+                    trial.emg.clone().context("no EMG")?,
                     &emg_mapping(),
                 )?),
             };
@@ -117,14 +126,14 @@ fn problem<'s>(
                 end: stance.end,
                 lead_in: LEAD_IN,
             };
-            let name = format!("{} calibration stance {}", t.trial.name, i + 1);
-            problem.add_window(name, &t.trial, window, excitation.as_mut())?;
+            let name = format!("{} calibration stance {}", trial.name, i + 1);
+            problem.add_window(name, trial, window, excitation.as_mut())?;
         }
     }
     Ok(problem)
 }
 
-/// Calibrates one model on the calibration stances of every task.
+/// Calibrates one model on the calibration stances of every task with the paper's set.
 pub fn calibrate(
     drive: Drive,
     subject: &Subject,
@@ -132,11 +141,34 @@ pub fn calibrate(
     synergies: &Synergies,
     mode: Mode,
 ) -> Result<Calibrated> {
-    let problem = problem(drive, subject, tasks, synergies)?;
+    let stances: Vec<(&Trial, Vec<Stance>)> = tasks
+        .iter()
+        .map(|t| (&t.trial, t.calibration.clone()))
+        .collect();
+    calibrate_on(
+        drive,
+        subject,
+        &stances,
+        &parameter_set(drive),
+        synergies,
+        settings(mode),
+    )
+}
+
+/// Calibrates one model on `stances` with the parameter set `set`.
+pub fn calibrate_on(
+    drive: Drive,
+    subject: &Subject,
+    stances: &Stances<'_>,
+    set: &ParameterSet,
+    synergies: &Synergies,
+    settings: CalibrationSettings,
+) -> Result<Calibrated> {
+    let problem = problem(drive, subject, stances, synergies)?;
     let scores = problem.scores();
-    let layout = problem.layout(&parameter_set(drive))?;
+    let layout = problem.layout(set)?;
     let parameters = layout.len();
-    let mut calibration = problem.calibration(layout, settings(mode))?;
+    let mut calibration = problem.calibration(layout, settings)?;
     let start = calibration.layout().start();
     let before = calibration.evaluate(&start)?;
     let label = drive.label();
@@ -154,9 +186,14 @@ pub fn calibrate(
     let outcome = calibration.run(&mut RunControl::new().with_progress(&mut progress))?;
     let seconds = started.elapsed().as_secs_f64();
     eprintln!();
-    let calibrated = calibration
-        .layout()
-        .calibrated_subject(&outcome.best, subject)?;
+    let layout = calibration.layout();
+    let calibrated = layout.calibrated_subject(&outcome.best, subject)?;
+    let at_bound = layout
+        .describe(&outcome.best)
+        .iter()
+        .filter(|c| c.at_bound)
+        .count();
+    let geometry_penalty = layout.geometry_penalty(&layout.values(&outcome.best));
     let moments = calibration.moments(&outcome.best)?;
     let short = dof_short_names(subject);
     let mut in_sample = Vec::new();
@@ -186,6 +223,8 @@ pub fn calibrate(
         objective: (before, outcome.best_value),
         status: format!("{:?}", outcome.status),
         in_sample,
+        at_bound,
+        geometry_penalty,
     })
 }
 

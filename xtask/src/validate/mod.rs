@@ -19,6 +19,7 @@
 
 use anyhow::{Result, bail};
 
+mod ablation;
 mod activations;
 mod calibrate;
 mod checks;
@@ -101,6 +102,20 @@ pub struct Options {
     /// The data to validate on.
     #[arg(long, value_enum, default_value_t = Dataset::All)]
     dataset: Dataset,
+    /// Instead of the validation: the ablation of docs/validation.md (issue 20), each
+    /// configuration a full calibration pair validated out of sample on the same stances
+    /// (with --quick: reduced budget and validation stances, for a smoke run).
+    #[arg(long, conflicts_with_all = ["write_baseline", "dataset"])]
+    ablation: bool,
+    /// With --ablation: only these rows (1-based, in the table's order; default all), e.g. to
+    /// finish an interrupted run. Every row is validated on the same stances whichever run.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        requires = "ablation",
+        value_name = "ROWS"
+    )]
+    rows: Option<Vec<usize>>,
 }
 
 fn reason(text: &str) -> std::result::Result<String, String> {
@@ -118,6 +133,9 @@ pub fn run(options: Options) -> Result<()> {
     } else {
         Mode::Full
     };
+    if options.ablation {
+        return ablation::run(mode, options.rows.as_deref());
+    }
     let (dataset, write_baseline) = (options.dataset, options.write_baseline);
     // The scaled Rajagopal subject (issue 17; its own module), before the CEINMS-RT one.
     let mut rajagopal_walk = None;
@@ -159,7 +177,22 @@ pub fn run(options: Options) -> Result<()> {
     let pooled = curves::TaskCurves::pooled(&curves)?;
     summary.activations = activations::run(&curves, &pooled, &mut report)?;
     summary.moments = moments::run(&curves, &mut report)?;
+    // Issue 20: the ablation's best out-of-sample configuration as a second, labelled row of
+    // Tests 3 and 4 (full run only: CI's quick run keeps its time).
+    let best = match mode {
+        Mode::Full => Some(ablation::best_curves(
+            &subject, &tasks, &synergies, &prepared, mode,
+        )?),
+        Mode::Quick => None,
+    };
+    if let Some((best_curves, seconds)) = &best {
+        moments::best(ablation::BEST.name, best_curves, *seconds, &mut report)?;
+    }
     variability::run(&curves, &pooled, &mut report)?;
+    if let Some((best_curves, _)) = &best {
+        let pooled = curves::TaskCurves::pooled(best_curves)?;
+        variability::best(ablation::BEST.name, &pooled, &mut report)?;
+    }
     let frame = timing::frame_time(&xp.subject, &synergies, &tasks[0], mode.pick(3, 10))?;
     summary.frame_us = frame.0;
     timing::report_timing(summary.calibration_seconds, frame, &mut report)?;

@@ -172,6 +172,67 @@ pub fn run(tasks: &[TaskCurves], report: &mut Report) -> Result<MomentAgreements
     Ok(out)
 }
 
+/// Test 3's second row (issue 20): both models of the best out-of-sample configuration of the
+/// ablation (`label`), mean ± SD over every DOF and task next to the paper's, and Tables A3
+/// and A4 for it. Returns its XP- and EMG-driven overall figures.
+pub fn best(
+    label: &str,
+    tasks: &[TaskCurves],
+    seconds: (f64, f64),
+    report: &mut Report,
+) -> Result<(Overall, Overall)> {
+    let xp = agreements(tasks, |t| &t.xp.moments)?;
+    let emg = agreements(tasks, |t| &t.emg.moments)?;
+    let n: usize = tasks.iter().map(|t| t.experimental.n_stances()).sum();
+    let mut t = Table::new(
+        "test3_best",
+        format!(
+            "Test 3, second row — best out-of-sample configuration ({label}): mean ± SD over all DOFs and tasks"
+        ),
+        &[
+            "model",
+            "NRMSD",
+            "R²",
+            "both bars met",
+            "calibration",
+            "paper NRMSD",
+            "paper R²",
+        ],
+    );
+    let (o_xp, o_emg) = (overall(&xp)?, overall(&emg)?);
+    for (name, o, s, paper) in [
+        ("XP-driven", &o_xp, seconds.0, paper::MEANS_XP),
+        ("EMG-driven", &o_emg, seconds.1, paper::MEANS_EMG),
+    ] {
+        t.row(vec![
+            name.into(),
+            format!("{:.2} ± {:.2}", o.nrmsd.0, o.nrmsd.1),
+            format!("{:.2} ± {:.2}", o.r2.0, o.r2.1),
+            format!("{} of {}", o.met, o.n),
+            format!("{s:.1} s"),
+            format!("{:.2} ± {:.2}", paper.0, paper.1),
+            format!("{:.2} ± {:.2}", paper.2, paper.3),
+        ]);
+    }
+    t.note(format!("Not the paper's method (the headline above is): the ablation's best configuration out of sample (docs/validation.md), on the {n} validation stances it does not calibrate on."));
+    report.table(t)?;
+    report.table(table(
+        "table_a3_best",
+        &format!("Table A3, second row — {label}: XP-driven moments against inverse dynamics"),
+        tasks,
+        &xp,
+        &paper::TABLE_A3,
+    ))?;
+    report.table(table(
+        "table_a4_best",
+        &format!("Table A4, second row — {label}: EMG-driven moments against inverse dynamics"),
+        tasks,
+        &emg,
+        &paper::TABLE_A4,
+    ))?;
+    Ok((o_xp, o_emg))
+}
+
 fn verdict(a: Option<&Agreement>) -> String {
     match a {
         None => "–".into(),

@@ -99,3 +99,32 @@ pub fn run(tasks: &[TaskCurves], pooled: &TaskCurves, report: &mut Report) -> Re
     }
     Ok(())
 }
+
+/// Test 4's second row (issue 20): Table 2 for both models of the best out-of-sample
+/// configuration of the ablation (`label`), pooled over its validation stances.
+pub fn best(label: &str, pooled: &TaskCurves, report: &mut Report) -> Result<()> {
+    for (stem, model, pick) in [
+        (
+            "test4_best_xp",
+            "XP-driven",
+            (|t: &TaskCurves| &t.xp.moments) as fn(&TaskCurves) -> &Curves,
+        ),
+        ("test4_best_emg", "EMG-driven", |t: &TaskCurves| {
+            &t.emg.moments
+        }),
+    ] {
+        let mut t = table(
+            stem,
+            format!(
+                "Test 4, second row — best out-of-sample configuration ({label}): {model} against experimental moment SD envelopes, {} validation stances",
+                pooled.experimental.n_stances()
+            ),
+            pooled,
+            pick,
+            true,
+        )?;
+        t.note("Not the paper's method: the ablation's best configuration (docs/validation.md). The headline is Table 2 above.");
+        report.table(t)?;
+    }
+    Ok(())
+}

@@ -48,8 +48,9 @@ use super::run::read_subject;
 ///
 /// By default the parameters are SPEC §9's (per MTU C1, C2, A, tendon slack length ±5 %,
 /// optimal fibre length ±2.5 %; strength in [0.5, 2] per strength group of the subject) for
-/// every MTU spanning a calibrated DOF; --parameters gives another set (JSON, see
-/// docs/calibration.md). Prints the objective and per-DOF RMSE, R² and NRMSD on the
+/// every MTU spanning a calibrated DOF; --preset personalised adds a path scale per MTU
+/// (geometry personalisation, regularised toward the model's geometry) and --parameters gives
+/// any other set (JSON, see docs/calibration.md). Prints the objective and per-DOF RMSE, R² and NRMSD on the
 /// calibration trials before and after; writes the calibrated subject atomically. Ctrl-C stops
 /// cleanly: the best subject so far and a checkpoint are written, and --resume CHECKPOINT
 /// continues exactly where the run stopped.
@@ -88,9 +89,13 @@ pub struct Args {
     /// have moments for).
     #[arg(long, value_delimiter = ',')]
     dofs: Option<Vec<String>>,
-    /// The parameter set (JSON; default SPEC §9's).
-    #[arg(long)]
+    /// The parameter set (JSON; default: the --preset's).
+    #[arg(long, conflicts_with = "preset")]
     parameters: Option<PathBuf>,
+    /// A built-in parameter set: the paper's (SPEC §9) or the personalised one (the paper's
+    /// plus a path scale per MTU, docs/calibration.md).
+    #[arg(long, value_enum, default_value_t = Preset::Paper)]
+    preset: Preset,
     /// Evaluations of the objective per annealing chain.
     #[arg(long)]
     budget: Option<u64>,
@@ -133,6 +138,25 @@ pub struct Args {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+}
+
+/// The built-in parameter sets, as `--preset` names them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Preset {
+    /// SPEC §9 (Sartori et al. 2013): `ParameterSet::sartori2013`.
+    Paper,
+    /// The paper's set plus geometry personalisation: `ParameterSet::personalised`.
+    Personalised,
+}
+
+impl Preset {
+    /// The parameter set.
+    pub fn set(self) -> ParameterSet {
+        match self {
+            Preset::Paper => ParameterSet::sartori2013(),
+            Preset::Personalised => ParameterSet::personalised(),
+        }
+    }
 }
 
 /// The objective, as `--objective` names it.
@@ -363,6 +387,10 @@ struct Report<'a> {
     wall_time_s: f64,
     objective_before: f64,
     objective_after: f64,
+    /// The geometry penalty `Σ w (k − 1)²` inside `objective_after` (absent without path
+    /// scales).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    geometry_penalty: Option<f64>,
     before: Vec<DofMetrics>,
     after: Vec<DofMetrics>,
     parameters: Vec<impulso_calibration::CoordinateReport>,
@@ -519,7 +547,7 @@ pub fn run(args: Args) -> Result<()> {
     let dofs = calibrated_dofs(&subject, &loaded, args.dofs.as_ref())?;
     let set = match &args.parameters {
         Some(p) => crate::files::read_json::<ParameterSet>(p)?,
-        None => ParameterSet::sartori2013(),
+        None => args.preset.set(),
     };
     let mut settings = settings(&args)?;
     let mut problem = CalibrationProblem::new(&subject, &dofs).with_objective(settings.objective);
@@ -587,6 +615,9 @@ pub fn run(args: Args) -> Result<()> {
         wall_time_s: wall + calibration.elapsed_before(),
         objective_before: before_value,
         objective_after: outcome.best_value,
+        geometry_penalty: layout
+            .personalises_geometry()
+            .then(|| layout.geometry_penalty(&layout.values(&outcome.best))),
         before,
         after,
         parameters: layout.describe(&outcome.best),
@@ -739,6 +770,12 @@ fn print_summary(report: &Report<'_>, wall: f64, evaluations: u64, earlier: f64)
         report.objective_before,
         report.objective_after
     )?;
+    if let Some(penalty) = report.geometry_penalty {
+        writeln!(
+            std::io::stdout(),
+            "  of which geometry penalty {penalty:.5} (path scales kept near the model's geometry)"
+        )?;
+    }
     print_metrics(&report.before, &report.after)?;
     writeln!(
         std::io::stdout(),
@@ -823,6 +860,7 @@ mod tests {
             output: dir.join(format!("{name}.json")),
             dofs: None,
             parameters: None,
+            preset: Preset::Paper,
             budget: Some(3000),
             seed: Some(3),
             chains: None,
@@ -894,6 +932,91 @@ mod tests {
         assert_eq!(
             std::fs::read_to_string(dir.path().join("resumed.json")).unwrap(),
             std::fs::read_to_string(dir.path().join("whole.json")).unwrap()
+        );
+
+        // --preset personalised: a path scale per MTU, in the report and in the subject file,
+        // which reads back (validated) and gives the trial geometry on its scaled splines.
+        let mut personalised = args(dir.path(), &subject_path, "personalised");
+        personalised.preset = Preset::Personalised;
+        run(personalised).unwrap();
+        let scales: Vec<f64> = report("personalised")["parameters"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|p| p["label"].as_str().unwrap().starts_with("path_scale["))
+            .map(|p| p["value"].as_f64().unwrap())
+            .collect();
+        assert_eq!(scales.len(), 3);
+        // The geometry penalty is reported: w Σ (k − 1)² with the default w = 10; absent
+        // from a run without path scales.
+        let penalty: f64 = scales.iter().map(|k| 10.0 * (k - 1.0).powi(2)).sum();
+        let reported = report("personalised")["geometry_penalty"].as_f64().unwrap();
+        assert!(
+            (reported - penalty).abs() <= 1e-12 * penalty.max(1.0),
+            "{reported} {penalty}"
+        );
+        assert!(report("whole").get("geometry_penalty").is_none());
+        let written = Subject::from_json(
+            &std::fs::read_to_string(dir.path().join("personalised.json")).unwrap(),
+        )
+        .unwrap();
+        for (m, k) in scales.iter().enumerate() {
+            assert_eq!(written.path_scale(m), *k);
+        }
+        assert!(!written.path_scales.is_empty());
+        let trial = impulso_io::load_trial(
+            "walk36",
+            &impulso_io::TrialFiles::ceinms_rt(
+                PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+                    .join("../../fixtures/ceinmsrt-lowerlimb/walk36"),
+            ),
+            &impulso_core::StanceDetector::default(),
+        )
+        .unwrap();
+        let angles = trial.angles.slice(0, 20);
+        let own = impulso_model::TrialGeometry::from_angles(&subject, &angles).unwrap();
+        let scaled = impulso_model::TrialGeometry::from_angles(&written, &angles).unwrap();
+        for (m, k) in scales.iter().enumerate() {
+            let (a, b) = (own.mtu_length(m)[5], scaled.mtu_length(m)[5]);
+            assert!((b - k * a).abs() < 1e-12, "{a} {b}");
+        }
+    }
+
+    /// `--preset` is a closed set, and cannot be combined with `--parameters`.
+    #[test]
+    fn presets_are_named_and_exclusive_with_a_parameter_file() {
+        #[derive(clap::Parser)]
+        struct Cli {
+            #[command(flatten)]
+            args: Args,
+        }
+        use clap::Parser;
+        let base = [
+            "impulso",
+            "--subject",
+            "s.json",
+            "--trials",
+            "t",
+            "--emg",
+            "-o",
+            "o.json",
+        ];
+        let parse =
+            |extra: &[&str]| Cli::try_parse_from(base.iter().chain(extra)).map(|c| c.args.preset);
+        assert_eq!(parse(&[]).unwrap(), Preset::Paper);
+        assert_eq!(
+            parse(&["--preset", "personalised"]).unwrap(),
+            Preset::Personalised
+        );
+        assert!(parse(&["--preset", "scaled"]).is_err());
+        assert!(parse(&["--preset", "paper", "--parameters", "p.json"]).is_err());
+        assert_eq!(
+            Preset::Personalised
+                .set()
+                .parameters
+                .last()
+                .map(|p| p.quantity),
+            Some(impulso_calibration::Quantity::PathScale)
         );
     }
 }

@@ -1,0 +1,719 @@
+//! `cargo xtask validate --ablation` (issue 20): what moves the predicted moments. Each row is
+//! a full calibration pair (XP- and EMG-driven) of one configuration, then both models open
+//! loop on the same validation stances: every stance no row calibrates on, so that every row
+//! is out of sample on the same set. Not part of CI's quick run.
+
+use std::collections::BTreeMap;
+
+use anyhow::{Context, Result};
+use impulso_calibration::{ParameterSet, Quantity, Range};
+use impulso_core::metrics::{Agreement, mean_sd};
+use impulso_core::{Stance, Trial};
+use impulso_model::Subject;
+
+use super::calibrate::{self, Calibrated};
+use super::curves::{Curves, Predicted, TaskCurves, agreement_of_means};
+use super::data::TaskData;
+use super::pipeline::{self, Drive, PreparedTask};
+use super::report::Report;
+use super::synergies::Synergies;
+use super::table::Table;
+use super::{Mode, progress};
+
+/// Which subjects a configuration calibrates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Grouping {
+    /// One subject on the calibration stances of every task (the paper).
+    One,
+    /// One subject per task group: walking (walk36, walk45) and running (run81), each
+    /// validated on its own tasks.
+    PerTaskGroup,
+}
+
+/// One row of the ablation.
+#[derive(Debug, Clone, Copy)]
+pub struct Configuration {
+    /// Its name in the table.
+    pub name: &'static str,
+    /// The calibration stances of each task (0-based indices of the detected stances).
+    pub stances: &'static [usize],
+    /// The parameter set of each model.
+    pub set: fn(Drive) -> ParameterSet,
+    /// The subjects.
+    pub grouping: Grouping,
+}
+
+/// Stances 10 and 30 (the paper's 2 per task, `data::CALIBRATION_STANCES`).
+const TWO: &[usize] = &[10, 30];
+const FOUR: &[usize] = &[10, 20, 30, 40];
+const EIGHT: &[usize] = &[5, 10, 15, 20, 25, 30, 35, 40];
+
+/// The paper's set with path scales ([`ParameterSet::personalised`]'s entry).
+pub fn personalised(drive: Drive) -> ParameterSet {
+    let mut set = calibrate::parameter_set(drive);
+    let extra = ParameterSet::personalised();
+    set.parameters.extend(
+        extra
+            .parameters
+            .into_iter()
+            .filter(|p| p.quantity == Quantity::PathScale),
+    );
+    set
+}
+
+/// `set` with the range of `quantity` replaced.
+fn with_range(mut set: ParameterSet, quantity: Quantity, range: Range) -> ParameterSet {
+    for p in &mut set.parameters {
+        if p.quantity == quantity {
+            p.range = range;
+        }
+    }
+    set
+}
+
+/// Strength in [0.25, 4] (the paper's [0.5, 2]).
+fn wide_strength_of(set: ParameterSet) -> ParameterSet {
+    with_range(set, Quantity::Strength, Range::Absolute([0.25, 4.0]))
+}
+
+fn wide_strength(drive: Drive) -> ParameterSet {
+    wide_strength_of(calibrate::parameter_set(drive))
+}
+
+/// Tendon slack ±15 % and optimal fibre length ±10 % (the paper's ±5 % and ±2.5 %).
+fn wide_lengths_of(set: ParameterSet) -> ParameterSet {
+    let set = with_range(
+        set,
+        Quantity::TendonSlackLength,
+        Range::Relative([0.85, 1.15]),
+    );
+    with_range(
+        set,
+        Quantity::OptimalFiberLength,
+        Range::Relative([0.9, 1.1]),
+    )
+}
+
+fn wide_lengths(drive: Drive) -> ParameterSet {
+    wide_lengths_of(calibrate::parameter_set(drive))
+}
+
+fn personalised_wide_lengths(drive: Drive) -> ParameterSet {
+    wide_lengths_of(personalised(drive))
+}
+
+/// [`personalised`] with the path-scale penalty weight `w`.
+fn personalised_with_weight(drive: Drive, w: f64) -> ParameterSet {
+    let mut set = personalised(drive);
+    for p in &mut set.parameters {
+        if p.quantity == Quantity::PathScale {
+            p.regularisation = Some(w);
+        }
+    }
+    set
+}
+
+fn unregularised(drive: Drive) -> ParameterSet {
+    personalised_with_weight(drive, 0.0)
+}
+
+fn weakly_regularised(drive: Drive) -> ParameterSet {
+    personalised_with_weight(drive, 1.0)
+}
+
+/// Every bound widened at once: path scales (w = 1), lengths and strength.
+fn everything_wide(drive: Drive) -> ParameterSet {
+    wide_strength_of(wide_lengths_of(personalised_with_weight(drive, 1.0)))
+}
+
+/// The rows, in the table's order.
+pub const CONFIGURATIONS: [Configuration; 13] = [
+    Configuration {
+        name: "paper (SPEC §9, 2 stances per task)",
+        stances: TWO,
+        set: calibrate::parameter_set,
+        grouping: Grouping::One,
+    },
+    Configuration {
+        name: "+ geometry (path scale per MTU in [0.8, 1.2], w = 10)",
+        stances: TWO,
+        set: personalised,
+        grouping: Grouping::One,
+    },
+    Configuration {
+        name: "4 calibration stances per task",
+        stances: FOUR,
+        set: calibrate::parameter_set,
+        grouping: Grouping::One,
+    },
+    Configuration {
+        name: "wider strength bounds [0.25, 4]",
+        stances: TWO,
+        set: wide_strength,
+        grouping: Grouping::One,
+    },
+    Configuration {
+        name: "one subject per task group (walking, running)",
+        stances: TWO,
+        set: calibrate::parameter_set,
+        grouping: Grouping::PerTaskGroup,
+    },
+    Configuration {
+        name: "wider length bounds (l_ts ±15 %, l_opt ±10 %)",
+        stances: TWO,
+        set: wide_lengths,
+        grouping: Grouping::One,
+    },
+    Configuration {
+        name: "+ geometry, unregularised (w = 0)",
+        stances: TWO,
+        set: unregularised,
+        grouping: Grouping::One,
+    },
+    Configuration {
+        name: "8 calibration stances per task",
+        stances: EIGHT,
+        set: calibrate::parameter_set,
+        grouping: Grouping::One,
+    },
+    Configuration {
+        name: "+ geometry + wider lengths + 8 stances",
+        stances: EIGHT,
+        set: personalised_wide_lengths,
+        grouping: Grouping::One,
+    },
+    Configuration {
+        name: "+ geometry, weakly regularised (w = 1)",
+        stances: TWO,
+        set: weakly_regularised,
+        grouping: Grouping::One,
+    },
+    Configuration {
+        name: "+ geometry (w = 1) + wider lengths + wider strength",
+        stances: TWO,
+        set: everything_wide,
+        grouping: Grouping::One,
+    },
+    Configuration {
+        name: "+ geometry (w = 1) + wider lengths + wider strength, one subject per task group",
+        stances: TWO,
+        set: everything_wide,
+        grouping: Grouping::PerTaskGroup,
+    },
+    Configuration {
+        name: "+ geometry (w = 1) + wider lengths + wider strength, one subject per task group, 4 stances",
+        stances: FOUR,
+        set: everything_wide,
+        grouping: Grouping::PerTaskGroup,
+    },
+];
+
+/// The stances (0-based) some configuration calibrates on, sorted, without repeats.
+fn used_stances() -> Vec<usize> {
+    let mut used: Vec<usize> = CONFIGURATIONS
+        .iter()
+        .flat_map(|c| c.stances.iter().copied())
+        .collect();
+    used.sort_unstable();
+    used.dedup();
+    used
+}
+
+/// The validation stances of every row: those no configuration calibrates on.
+pub fn common_validation(trial: &Trial) -> Vec<Stance> {
+    let used = used_stances();
+    trial
+        .stances
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| !used.contains(i))
+        .map(|(_, s)| *s)
+        .collect()
+}
+
+/// One model of one row: out of sample on the common stances, and what its calibration did.
+#[derive(Debug, Clone)]
+pub struct ModelResult {
+    /// Mean ± SD of R² over every task and DOF (ensemble means, as Test 3).
+    pub r2: (f64, f64),
+    /// Mean ± SD of NRMSD.
+    pub nrmsd: (f64, f64),
+    /// Per DOF: R² and NRMSD, mean over the tasks.
+    pub per_dof: Vec<(String, f64, f64)>,
+    /// Calibration wall time, s (summed over the subjects).
+    pub seconds: f64,
+    /// Coordinates, and how many ended on a bound (summed over the subjects).
+    pub parameters: usize,
+    /// Coordinates on a bound.
+    pub at_bound: usize,
+    /// In-sample mean R² over the calibration stances and DOFs (mean over the subjects).
+    pub in_sample_r2: f64,
+    /// The geometry penalty at the end.
+    pub geometry_penalty: f64,
+}
+
+/// One row.
+#[derive(Debug, Clone)]
+pub struct Row {
+    /// The configuration's name.
+    pub name: &'static str,
+    /// XP-driven.
+    pub xp: ModelResult,
+    /// EMG-driven.
+    pub emg: ModelResult,
+}
+
+/// The task groups of a grouping: the indices of the tasks each subject is calibrated and
+/// validated on.
+fn groups(grouping: Grouping, tasks: &[TaskData]) -> Vec<Vec<usize>> {
+    match grouping {
+        Grouping::One => vec![(0..tasks.len()).collect()],
+        Grouping::PerTaskGroup => {
+            let running = |t: &TaskData| t.trial.name.starts_with("run");
+            let walking: Vec<usize> = (0..tasks.len()).filter(|&i| !running(&tasks[i])).collect();
+            let run: Vec<usize> = (0..tasks.len()).filter(|&i| running(&tasks[i])).collect();
+            vec![walking, run]
+        }
+    }
+}
+
+/// Per task and DOF: the agreement of the ensemble means of the predicted and experimental
+/// moments.
+type ByTaskDof = BTreeMap<(String, String), Agreement>;
+
+/// The inverse-dynamics moments of `task` over `validation`.
+fn experimental(subject: &Subject, task: &TaskData, validation: &[Stance]) -> Result<Curves> {
+    let cut = TaskData {
+        trial: task.trial.clone(),
+        calibration: Vec::new(),
+        validation: validation.to_vec(),
+    };
+    pipeline::experimental(subject, &cut)
+}
+
+fn agreements(
+    predicted: &Predicted,
+    experimental: &Curves,
+    task: &str,
+    out: &mut ByTaskDof,
+) -> Result<()> {
+    for (d, dof) in experimental.names.iter().enumerate() {
+        let p = predicted.moments.ensemble(predicted.moments.index(dof)?)?;
+        let e = experimental.ensemble(d)?;
+        if let Some(a) = agreement_of_means(&p, &e) {
+            out.insert((task.to_string(), dof.clone()), a);
+        }
+    }
+    Ok(())
+}
+
+/// One model of a configuration: its calibrations (one per subject) and its open-loop
+/// prediction of each task's `validation` stances.
+struct Predictions {
+    calibrated: Vec<Calibrated>,
+    per_task: Vec<Option<Predicted>>,
+}
+
+#[allow(clippy::too_many_arguments)] // the data, the configuration and the settings
+fn predict(
+    configuration: &Configuration,
+    drive: Drive,
+    subject: &Subject,
+    tasks: &[TaskData],
+    synergies: &Synergies,
+    prepared: &[PreparedTask],
+    validation: &[Vec<Stance>],
+    settings: &impulso_calibration::CalibrationSettings,
+) -> Result<Predictions> {
+    let mut calibrated = Vec::new();
+    let mut per_task: Vec<Option<Predicted>> = tasks.iter().map(|_| None).collect();
+    for group in groups(configuration.grouping, tasks) {
+        let stances: Vec<(&Trial, Vec<Stance>)> = group
+            .iter()
+            .map(|&i| {
+                let t = &tasks[i].trial;
+                let cut = configuration
+                    .stances
+                    .iter()
+                    .map(|&k| {
+                        t.stances
+                            .get(k)
+                            .copied()
+                            .with_context(|| format!("{} has no stance {k}", t.name))
+                    })
+                    .collect::<Result<Vec<_>>>()?;
+                Ok((t, cut))
+            })
+            .collect::<Result<_>>()?;
+        let c = calibrate::calibrate_on(
+            drive,
+            subject,
+            &stances,
+            &(configuration.set)(drive),
+            synergies,
+            settings.clone(),
+        )?;
+        for &i in &group {
+            let own;
+            let inputs = if c.subject.path_scales.is_empty() {
+                &prepared[i]
+            } else {
+                // A personalised geometry: the trial's inputs again, on its splines.
+                own = pipeline::prepare(&c.subject, std::slice::from_ref(&tasks[i]), synergies)?
+                    .pop()
+                    .context("no prepared task")?;
+                &own
+            };
+            let trial = match drive {
+                Drive::Xp => &inputs.xp,
+                Drive::Emg => &inputs.emg,
+            };
+            per_task[i] = Some(pipeline::open_loop(&c.subject, trial, &validation[i])?);
+        }
+        calibrated.push(c);
+    }
+    Ok(Predictions {
+        calibrated,
+        per_task,
+    })
+}
+
+fn summarise(by: &ByTaskDof, calibrated: &[Calibrated]) -> Result<ModelResult> {
+    let r2: Vec<f64> = by.values().map(|a| a.r2).collect();
+    let nrmsd: Vec<f64> = by.values().map(|a| a.nrmsd).collect();
+    let mut dofs: BTreeMap<&str, Vec<Agreement>> = BTreeMap::new();
+    for ((_, dof), a) in by {
+        dofs.entry(dof.as_str()).or_default().push(*a);
+    }
+    let per_dof = dofs
+        .into_iter()
+        .map(|(dof, a)| {
+            let n = a.len() as f64;
+            (
+                dof.to_string(),
+                a.iter().map(|a| a.r2).sum::<f64>() / n,
+                a.iter().map(|a| a.nrmsd).sum::<f64>() / n,
+            )
+        })
+        .collect();
+    let n = calibrated.len() as f64;
+    Ok(ModelResult {
+        r2: mean_sd(&r2)?,
+        nrmsd: mean_sd(&nrmsd)?,
+        per_dof,
+        seconds: calibrated.iter().map(|c| c.seconds).sum(),
+        parameters: calibrated.iter().map(|c| c.parameters).sum(),
+        at_bound: calibrated.iter().map(|c| c.at_bound).sum(),
+        in_sample_r2: calibrated
+            .iter()
+            .map(|c| c.in_sample.iter().map(|(_, a)| a.r2).sum::<f64>() / c.in_sample.len() as f64)
+            .sum::<f64>()
+            / n,
+        // + 0.0: an empty sum is −0.0.
+        geometry_penalty: calibrated.iter().map(|c| c.geometry_penalty).sum::<f64>() + 0.0,
+    })
+}
+
+/// Calibrates both models of `configuration` and validates them on each task's `validation`
+/// stances (`prepared`: the generic subject's inputs, used when the geometry is the model's).
+pub fn run_configuration(
+    configuration: &Configuration,
+    subject: &Subject,
+    tasks: &[TaskData],
+    synergies: &Synergies,
+    prepared: &[PreparedTask],
+    validation: &[Vec<Stance>],
+    mode: Mode,
+) -> Result<Row> {
+    let mut results = Vec::new();
+    for drive in [Drive::Xp, Drive::Emg] {
+        let p = predict(
+            configuration,
+            drive,
+            subject,
+            tasks,
+            synergies,
+            prepared,
+            validation,
+            &settings(mode),
+        )?;
+        let mut by = ByTaskDof::new();
+        for ((task, predicted), stances) in tasks.iter().zip(&p.per_task).zip(validation) {
+            let predicted = predicted.as_ref().context("a task was not predicted")?;
+            let e = experimental(subject, task, stances)?;
+            agreements(predicted, &e, &task.trial.name, &mut by)?;
+        }
+        results.push(summarise(&by, &p.calibrated)?);
+    }
+    let emg = results.pop().context("no EMG-driven result")?;
+    let xp = results.pop().context("no XP-driven result")?;
+    Ok(Row {
+        name: configuration.name,
+        xp,
+        emg,
+    })
+}
+
+/// The configuration `cargo xtask validate` (full) reports as its second row in Tests 3 and
+/// 4: the best out of sample in the ablation (docs/validation.md).
+pub const BEST: Configuration = CONFIGURATIONS[11];
+
+/// The best configuration ([`BEST`]), both models calibrated with the validation's settings,
+/// run open loop on each task's validation stances that it does not calibrate on: the curves
+/// (no EMG-assisted run: its field is left empty) and the calibration times (XP, EMG).
+pub fn best_curves(
+    subject: &Subject,
+    tasks: &[TaskData],
+    synergies: &Synergies,
+    prepared: &[PreparedTask],
+    mode: Mode,
+) -> Result<(Vec<TaskCurves>, (f64, f64))> {
+    let validation: Vec<Vec<Stance>> = tasks
+        .iter()
+        .map(|t| {
+            let own: Vec<Stance> = BEST
+                .stances
+                .iter()
+                .filter_map(|&k| t.trial.stances.get(k).copied())
+                .collect();
+            t.validation
+                .iter()
+                .copied()
+                .filter(|s| !own.contains(s))
+                .collect()
+        })
+        .collect();
+    let settings = calibrate::settings(mode);
+    let run = |drive| {
+        predict(
+            &BEST,
+            drive,
+            subject,
+            tasks,
+            synergies,
+            prepared,
+            &validation,
+            &settings,
+        )
+    };
+    let (xp, emg) = (run(Drive::Xp)?, run(Drive::Emg)?);
+    let seconds = |p: &Predictions| p.calibrated.iter().map(|c| c.seconds).sum::<f64>();
+    let times = (seconds(&xp), seconds(&emg));
+    let mut curves = Vec::new();
+    for (i, task) in tasks.iter().enumerate() {
+        let pick = |p: &Predictions| p.per_task[i].clone().context("a task was not predicted");
+        let xp = pick(&xp)?;
+        curves.push(TaskCurves {
+            task: task.trial.name.clone(),
+            experimental: experimental(subject, task, &validation[i])?,
+            hybrid: Predicted {
+                moments: Curves::new(xp.moments.names.clone()),
+                activations: Curves::new(xp.activations.names.clone()),
+            },
+            xp,
+            emg: pick(&emg)?,
+        });
+    }
+    Ok((curves, times))
+}
+
+/// The annealing settings of every row: the validation's of `mode`, on one chain (the full
+/// validation runs two; one halves the time of the nine pairs on this 2-core machine).
+pub fn settings(mode: Mode) -> impulso_calibration::CalibrationSettings {
+    impulso_calibration::CalibrationSettings {
+        chains: 1,
+        ..calibrate::settings(mode)
+    }
+}
+
+fn pm(v: (f64, f64)) -> String {
+    format!("{:.3} ± {:.2}", v.0, v.1)
+}
+
+/// Runs every configuration and reports the tables (printed, and under
+/// `target/validation/ablation/`).
+pub fn run(mode: Mode, only: Option<&[usize]>) -> Result<()> {
+    let chosen: Vec<(usize, &Configuration)> = match only {
+        None => CONFIGURATIONS.iter().enumerate().collect(),
+        Some(rows) => rows
+            .iter()
+            .map(|&r| {
+                r.checked_sub(1)
+                    .and_then(|i| CONFIGURATIONS.get(i).map(|c| (i, c)))
+                    .with_context(|| format!("--rows: no row {r} (1 to {})", CONFIGURATIONS.len()))
+            })
+            .collect::<Result<_>>()?,
+    };
+    let root = super::data::root();
+    let out = root.join("target/validation/ablation");
+    let mut report = Report::new(
+        &out,
+        format!(
+            "Impulso ablation ({}) on fixtures/ceinmsrt-lowerlimb",
+            mode.name()
+        ),
+    )?;
+    let tasks = super::data::load_tasks(false)?;
+    let validation: Vec<Vec<Stance>> = tasks
+        .iter()
+        .map(|t| {
+            let all = common_validation(&t.trial);
+            match mode {
+                Mode::Full => all,
+                Mode::Quick => all.into_iter().step_by(8).collect(),
+            }
+        })
+        .collect();
+    let n_validation: usize = validation.iter().map(Vec::len).sum();
+    let synergies = super::synergies::run(&tasks, mode, &mut report)?;
+    let subject = pipeline::generic_subject(&mut report)?;
+    let prepared = pipeline::prepare(&subject, &tasks, &synergies)?;
+    report.section("Ablation: what moves the predicted moments");
+    let mut rows = Vec::new();
+    for (n, &(i, c)) in chosen.iter().enumerate() {
+        progress("ablation", n, chosen.len());
+        eprintln!("\n== row {}: {}", i + 1, c.name);
+        let row = run_configuration(
+            c,
+            &subject,
+            &tasks,
+            &synergies,
+            &prepared,
+            &validation,
+            mode,
+        )?;
+        println!(
+            "row {}: {}: XP R² {} NRMSD {} ({:.1} s), EMG R² {} NRMSD {} ({:.1} s)",
+            i + 1,
+            row.name,
+            pm(row.xp.r2),
+            pm(row.xp.nrmsd),
+            row.xp.seconds,
+            pm(row.emg.r2),
+            pm(row.emg.nrmsd),
+            row.emg.seconds
+        );
+        rows.push((i, row));
+    }
+    let mut t = Table::new(
+        "ablation",
+        format!(
+            "Out of sample on the {n_validation} stances no row calibrates on: mean ± SD of R² and NRMSD over 3 tasks × 6 DOFs (ensemble means, as Test 3)"
+        ),
+        &[
+            "configuration",
+            "XP R²",
+            "XP NRMSD",
+            "EMG R²",
+            "EMG NRMSD",
+            "calibration s (XP + EMG)",
+            "on a bound (XP; EMG)",
+            "in-sample R² (XP; EMG)",
+            "geometry penalty (XP; EMG)",
+        ],
+    );
+    for (i, r) in &rows {
+        t.row(vec![
+            format!("{}. {}", i + 1, r.name),
+            pm(r.xp.r2),
+            pm(r.xp.nrmsd),
+            pm(r.emg.r2),
+            pm(r.emg.nrmsd),
+            format!("{:.0} + {:.0}", r.xp.seconds, r.emg.seconds),
+            format!(
+                "{}/{}; {}/{}",
+                r.xp.at_bound, r.xp.parameters, r.emg.at_bound, r.emg.parameters
+            ),
+            format!("{:.2}; {:.2}", r.xp.in_sample_r2, r.emg.in_sample_r2),
+            format!(
+                "{:.2}; {:.2}",
+                r.xp.geometry_penalty, r.emg.geometry_penalty
+            ),
+        ]);
+    }
+    println!("\n{}", t.to_markdown());
+    report.table(t)?;
+    let Some((_, first)) = rows.first() else {
+        return Ok(());
+    };
+    let mut header = vec!["configuration".to_string()];
+    for (dof, ..) in &first.xp.per_dof {
+        header.push(format!("{dof} XP; EMG"));
+    }
+    let refs: Vec<&str> = header.iter().map(String::as_str).collect();
+    let mut t = Table::new(
+        "ablation_dofs",
+        "Per DOF: out-of-sample R² (mean over the tasks), XP-driven; EMG-driven",
+        &refs,
+    );
+    for (i, r) in &rows {
+        let mut row = vec![format!("{}. {}", i + 1, r.name)];
+        for ((_, a, _), (_, b, _)) in r.xp.per_dof.iter().zip(&r.emg.per_dof) {
+            row.push(format!("{a:.2}; {b:.2}"));
+        }
+        t.row(row);
+    }
+    println!("\n{}", t.to_markdown());
+    report.table(t)?;
+    report.finish()?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Row 1 is the paper's split; every row is validated on the stances none calibrates on
+    /// (the full run's 175 less 3 × 6 = 157, as docs/validation.md says); the second row of
+    /// `cargo xtask validate` calibrates on the paper's stances, so it predicts all 175.
+    #[test]
+    fn rows_share_one_out_of_sample_set_and_the_best_keeps_the_papers_stances() {
+        let used = used_stances();
+        assert_eq!(used, EIGHT);
+        let paper = super::super::data::CALIBRATION_STANCES;
+        assert_eq!(CONFIGURATIONS[0].stances, paper);
+        assert_eq!(BEST.stances, paper);
+        assert_eq!(used.len() - paper.len(), 6);
+        for c in &CONFIGURATIONS {
+            assert!(c.stances.iter().all(|k| used.contains(k)), "{}", c.name);
+        }
+    }
+
+    /// The sets say what their names say.
+    #[test]
+    fn the_sets_widen_what_they_name() {
+        let range = |set: &ParameterSet, q: Quantity| {
+            set.parameters
+                .iter()
+                .find(|p| p.quantity == q)
+                .map(|p| (p.range, p.regularisation))
+        };
+        for drive in [Drive::Xp, Drive::Emg] {
+            let paper = calibrate::parameter_set(drive);
+            assert_eq!(range(&paper, Quantity::PathScale), None);
+            let wide = everything_wide(drive);
+            assert_eq!(
+                range(&wide, Quantity::Strength),
+                Some((Range::Absolute([0.25, 4.0]), None))
+            );
+            assert_eq!(
+                range(&wide, Quantity::TendonSlackLength),
+                Some((Range::Relative([0.85, 1.15]), None))
+            );
+            assert_eq!(
+                range(&wide, Quantity::PathScale),
+                Some((Range::Absolute([0.8, 1.2]), Some(1.0)))
+            );
+            assert_eq!(
+                range(&unregularised(drive), Quantity::PathScale).map(|r| r.1),
+                Some(Some(0.0))
+            );
+            // Everything else is the paper's.
+            assert_eq!(
+                wide.parameters.len(),
+                paper.parameters.len() + 1,
+                "{drive:?}"
+            );
+        }
+    }
+}
