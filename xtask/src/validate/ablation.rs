@@ -530,8 +530,9 @@ fn pm(v: (f64, f64)) -> String {
     format!("{:.3} ± {:.2}", v.0, v.1)
 }
 
-/// Runs every configuration and reports the tables (printed, and under
-/// `target/validation/ablation/`).
+/// Runs every configuration (or the `only` rows, 1-based) and reports the tables (printed,
+/// and under `target/validation-ablation/`: not inside `target/validation/`, which a
+/// validation run empties).
 pub fn run(mode: Mode, only: Option<&[usize]>) -> Result<()> {
     let chosen: Vec<(usize, &Configuration)> = match only {
         None => CONFIGURATIONS.iter().enumerate().collect(),
@@ -545,7 +546,7 @@ pub fn run(mode: Mode, only: Option<&[usize]>) -> Result<()> {
             .collect::<Result<_>>()?,
     };
     let root = super::data::root();
-    let out = root.join("target/validation/ablation");
+    let out = root.join("target/validation-ablation");
     let mut report = Report::new(
         &out,
         format!(
