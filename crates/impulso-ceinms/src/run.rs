@@ -258,6 +258,7 @@ impl CeinmsModel {
             optimal_fiber_length_change: subject.defaults.percentage_change,
             curves: model_curves(subject).into(),
             kinematics: None,
+            path_scales: Vec::new(),
         };
         // Every MTU, curve and filter built once, so that a subject the model refuses fails
         // here, naming the MTU and the field.
