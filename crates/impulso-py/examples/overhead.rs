@@ -34,8 +34,11 @@ fn main() -> Result<(), Failure> {
 
     // A whole-trial run, as Model.run does it from a subject, a trial and the mapping's text.
     let repeats: usize = repeats.parse()?;
-    let start = Instant::now();
+    // The best of `repeats`, as the Python side takes (not the mean, which a shared machine's
+    // slow runs inflate).
+    let mut best = f64::INFINITY;
     for _ in 0..repeats {
+        let start = Instant::now();
         let mapping = EmgMapping::from_json(&mapping_text)?;
         let emg = walk45.emg.clone().ok_or("walk45 has no EMG")?;
         let mut drive = EmgDrive::new(&subject, emg, &mapping)?;
@@ -43,8 +46,9 @@ fn main() -> Result<(), Failure> {
         let prepared = PreparedTrial::new(&subject, geometry, &mut drive)?;
         let model = Model::for_trial(&subject, &prepared, ModelOptions::default())?;
         std::hint::black_box(model.simulate(&prepared)?);
+        best = best.min(start.elapsed().as_secs_f64());
     }
-    println!("run {}", start.elapsed().as_secs_f64() / repeats as f64);
+    println!("run {best}");
 
     // A calibration, as calibrate() does it: stances 10 and 30 of walk36 and run81, 0.3 s lead-in.
     let start = Instant::now();
