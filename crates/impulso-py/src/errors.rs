@@ -63,10 +63,16 @@ pub(crate) fn message(error: &dyn Error) -> String {
 pub(crate) trait Raise<T> {
     /// Turns the error into an exception of class `E`.
     fn raise<E: pyo3::PyTypeInfo>(self) -> PyResult<T>;
+    /// The same, the message prefixed with the file it concerns (`path: message`).
+    fn raise_at<E: pyo3::PyTypeInfo>(self, path: &std::path::Path) -> PyResult<T>;
 }
 
 impl<T, X: Error> Raise<T> for Result<T, X> {
     fn raise<E: pyo3::PyTypeInfo>(self) -> PyResult<T> {
         self.map_err(|e| PyErr::new::<E, _>(message(&e)))
+    }
+
+    fn raise_at<E: pyo3::PyTypeInfo>(self, path: &std::path::Path) -> PyResult<T> {
+        self.map_err(|e| PyErr::new::<E, _>(format!("{}: {}", path.display(), message(&e))))
     }
 }

@@ -71,13 +71,7 @@ impl Subject {
         let model = py.detach(|| crate::geometry::read_osim(&path))?;
         let (inner, _notes) = py
             .detach(|| impulso_model::subject_from_osim(&model, &options, &|_, _| {}))
-            .map_err(|e| {
-                PyErr::new::<ModelError, _>(format!(
-                    "{}: {}",
-                    path.display(),
-                    crate::errors::message(&e)
-                ))
-            })?;
+            .raise_at::<ModelError>(&path)?;
         Ok(Subject { inner })
     }
 
@@ -98,13 +92,7 @@ impl Subject {
             .detach(|| impulso_ceinms::read_subject(&path))
             .raise::<FileError>()?;
         let mut inner = impulso_ceinms::to_model_subject(&ceinms, tendon)
-            .map_err(|e| {
-                PyErr::new::<CeinmsError, _>(format!(
-                    "{}: {}",
-                    path.display(),
-                    crate::errors::message(&e)
-                ))
-            })?
+            .raise_at::<CeinmsError>(&path)?
             .subject;
         if let Some(delay) = delay {
             inner.electromechanical_delay = delay;
@@ -130,13 +118,7 @@ impl Subject {
         let text = py
             .detach(|| impulso_io::read_text(&path))
             .raise::<FileError>()?;
-        let inner = RustSubject::from_json(&text).map_err(|e| {
-            PyErr::new::<ModelError, _>(format!(
-                "{}: {}",
-                path.display(),
-                crate::errors::message(&e)
-            ))
-        })?;
+        let inner = RustSubject::from_json(&text).raise_at::<ModelError>(&path)?;
         Ok(Subject { inner })
     }
 
@@ -220,14 +202,11 @@ impl Subject {
 
 /// MTU kinematics from one JSON file or from CEINMS-RT coefficient files.
 fn read_kinematics(files: &[PathBuf]) -> PyResult<MtuKinematics> {
-    let file_error = |path: &PathBuf, e: &dyn std::error::Error| {
-        PyErr::new::<FileError, _>(format!("{}: {}", path.display(), crate::errors::message(e)))
-    };
     if let [one] = files
         && one.extension().is_some_and(|e| e == "json")
     {
         let text = impulso_io::read_text(one).raise::<FileError>()?;
-        return MtuKinematics::from_json(&text).map_err(|e| file_error(one, &e));
+        return MtuKinematics::from_json(&text).raise_at::<FileError>(one);
     }
     if files.is_empty() {
         return Err(PyValueError::new_err("kinematics: no file given"));
@@ -235,8 +214,8 @@ fn read_kinematics(files: &[PathBuf]) -> PyResult<MtuKinematics> {
     let mut splines: Vec<NamedSpline> = Vec::new();
     for file in files {
         let text = impulso_io::read_text(file).raise::<FileError>()?;
-        let parsed = parse_ceinms_rt(&text, &file.display().to_string())
-            .map_err(|e| file_error(file, &e))?;
+        let parsed =
+            parse_ceinms_rt(&text, &file.display().to_string()).raise_at::<FileError>(file)?;
         splines.extend(parsed.splines);
     }
     let source = format!("CEINMS-RT coefficients ({} files)", files.len());
