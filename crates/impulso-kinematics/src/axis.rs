@@ -15,16 +15,18 @@
 //! (they sum to 6). [`Axis::basis`] returns these four values and their derivatives with
 //! respect to `q`, and clamps `q` into the axis, saying so.
 
-use serde::{Deserialize, Serialize};
-
 use crate::error::{KinematicsError, Result};
 
 /// The largest number of intervals accepted on one axis.
 pub const MAX_INTERVALS: usize = 1000;
 
 /// A uniform grid on one joint angle (radians).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "AxisFields", into = "AxisFields")]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "AxisFields", into = "AxisFields")
+)]
 pub struct Axis {
     lower: f64,
     upper: f64,
@@ -33,13 +35,15 @@ pub struct Axis {
 }
 
 /// The serialised fields of an [`Axis`] (validated on reading).
-#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+#[cfg(feature = "serde")]
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 struct AxisFields {
     lower: f64,
     upper: f64,
     intervals: usize,
 }
 
+#[cfg(feature = "serde")]
 impl TryFrom<AxisFields> for Axis {
     type Error = KinematicsError;
     fn try_from(f: AxisFields) -> Result<Self> {
@@ -47,6 +51,7 @@ impl TryFrom<AxisFields> for Axis {
     }
 }
 
+#[cfg(feature = "serde")]
 impl From<Axis> for AxisFields {
     fn from(a: Axis) -> Self {
         AxisFields {
@@ -58,7 +63,8 @@ impl From<Axis> for AxisFields {
 }
 
 /// Where a coordinate was relative to its axis.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Clamp {
     /// Inside `[lower, upper]`: evaluated as given.
     Inside,

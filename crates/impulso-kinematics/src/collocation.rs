@@ -16,12 +16,12 @@
 
 use faer::Mat;
 use faer::linalg::solvers::Solve as _;
-use serde::{Deserialize, Serialize};
 
 use crate::error::{KinematicsError, Result};
 
 /// The two conditions that complete the interpolation system on each axis.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum EndCondition {
     /// Continuous third derivative at the second and the last-but-one node (de Boor's
     /// "not-a-knot"; MATLAB `spline`, scipy `CubicSpline`): `c_0 − 4c_1 + 6c_2 − 4c_3 + c_4 = 0`

@@ -76,6 +76,7 @@ pub enum KinematicsError {
 
     /// A JSON kinematics file that does not deserialise (the JSON error, with its line and
     /// column, is in the message and not chained as a source, which would repeat it).
+    #[cfg(feature = "serde")]
     #[error("kinematics JSON: {0}")]
     Json(serde_json::Error),
 
@@ -84,6 +85,7 @@ pub enum KinematicsError {
     Core(#[from] impulso_core::Error),
 }
 
+#[cfg(feature = "serde")]
 impl From<serde_json::Error> for KinematicsError {
     fn from(e: serde_json::Error) -> Self {
         KinematicsError::Json(e)

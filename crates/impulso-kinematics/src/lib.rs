@@ -38,10 +38,12 @@
 //! [`MtuKinematics::evaluate`] computes all lengths and moment arms of a frame into a
 //! caller-owned [`FrameBuffer`] without allocating (the basis of each DOF is computed once per
 //! frame and shared by the MTUs that span it), and [`MtuKinematics::evaluate_frames`] a whole
-//! trial across threads. Sets are saved and loaded as JSON ([`MtuKinematics::to_json`]).
+//! trial across threads. With the `serde` feature the splines and the set are serde data
+//! (deserialising validates them, so a subject file embeds a set as it is) and sets are saved
+//! and loaded as JSON ([`MtuKinematics::to_json`], [`MtuKinematics::from_json`]).
 //!
-//! This crate does no file I/O and knows no model format: the CLI glues it to `impulso-osim`
-//! and `impulso-io`.
+//! This crate does no file I/O and knows no model format: `impulso-model`'s `osim` feature
+//! samples `impulso-osim`'s paths for it, and the CLI reads and writes the files.
 //!
 //! ## Example
 //!

@@ -14,27 +14,31 @@
 //! fastest, neighbours sharing their bound exactly. A pose on a break belongs to the piece
 //! above it.
 
-use serde::{Deserialize, Serialize};
-
 use crate::axis::Axis;
 use crate::error::{KinematicsError, Result, ensure_finite};
 use crate::tensor::{MAX_DIMS, TensorSpline};
 
 /// A spline made of tensor-product pieces that tile its box (one piece: no break).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "PiecewiseFields", into = "PiecewiseFields")]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "PiecewiseFields", into = "PiecewiseFields")
+)]
 pub struct PiecewiseSpline {
     counts: Vec<usize>,
     pieces: Vec<TensorSpline>,
     breaks: Vec<Vec<f64>>,
 }
 
-#[derive(Serialize, Deserialize)]
+#[cfg(feature = "serde")]
+#[derive(serde::Serialize, serde::Deserialize)]
 struct PiecewiseFields {
     counts: Vec<usize>,
     pieces: Vec<TensorSpline>,
 }
 
+#[cfg(feature = "serde")]
 impl TryFrom<PiecewiseFields> for PiecewiseSpline {
     type Error = KinematicsError;
     fn try_from(f: PiecewiseFields) -> Result<Self> {
@@ -42,6 +46,7 @@ impl TryFrom<PiecewiseFields> for PiecewiseSpline {
     }
 }
 
+#[cfg(feature = "serde")]
 impl From<PiecewiseSpline> for PiecewiseFields {
     fn from(s: PiecewiseSpline) -> Self {
         PiecewiseFields {

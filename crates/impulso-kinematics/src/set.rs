@@ -11,7 +11,6 @@
 //! Evaluation writes into a caller-owned [`FrameBuffer`] and allocates nothing.
 
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
 
 use impulso_core::ids::{DofSet, Identity, MtuSet, gait2392};
 
@@ -140,7 +139,8 @@ impl crate::lanes::WithLanes for Contract<'_> {
 }
 
 /// How often each DOF was clamped over a batch of frames.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct ClampCount {
     /// Frames with the angle below the spline's lower bound.
     pub below: usize,
@@ -590,9 +590,23 @@ impl MtuKinematics {
     }
 
     /// The set as JSON text (see [`MtuKinematics::from_json`]). Numbers are written so that
-    /// they read back exactly.
+    /// they read back exactly. With the `serde` feature.
+    #[cfg(feature = "serde")]
     pub fn to_json(&self) -> Result<String> {
-        let file = KinematicsFile {
+        Ok(serde_json::to_string(&self.file())?)
+    }
+
+    /// Reads a set written by [`MtuKinematics::to_json`], validating every spline. With the
+    /// `serde` feature.
+    #[cfg(feature = "serde")]
+    pub fn from_json(text: &str) -> Result<Self> {
+        MtuKinematics::from_file(serde_json::from_str(text)?)
+    }
+
+    /// The set as its file writes it.
+    #[cfg(feature = "serde")]
+    fn file(&self) -> KinematicsFile {
+        KinematicsFile {
             format: FORMAT.into(),
             version: VERSION,
             source: self.source.clone(),
@@ -608,13 +622,12 @@ impl MtuKinematics {
                     spline: s.spline.clone(),
                 })
                 .collect(),
-        };
-        Ok(serde_json::to_string(&file)?)
+        }
     }
 
-    /// Reads a set written by [`MtuKinematics::to_json`], validating every spline.
-    pub fn from_json(text: &str) -> Result<Self> {
-        let file: KinematicsFile = serde_json::from_str(text)?;
+    /// The set a file gives, validated.
+    #[cfg(feature = "serde")]
+    fn from_file(file: KinematicsFile) -> Result<Self> {
         if file.format != FORMAT || file.version != VERSION {
             return Err(KinematicsError::invalid(
                 "kinematics file format",
@@ -644,6 +657,23 @@ impl MtuKinematics {
     }
 }
 
+/// With the `serde` feature a set reads and writes as [`MtuKinematics::to_json`] writes it,
+/// and reading validates it as [`MtuKinematics::from_json`] does.
+#[cfg(feature = "serde")]
+impl serde::Serialize for MtuKinematics {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        serde::Serialize::serialize(&self.file(), s)
+    }
+}
+
+#[cfg(feature = "serde")]
+impl<'de> serde::Deserialize<'de> for MtuKinematics {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        let file = <KinematicsFile as serde::Deserialize>::deserialize(d)?;
+        MtuKinematics::from_file(file).map_err(serde::de::Error::custom)
+    }
+}
+
 fn at_frame(error: KinematicsError, frame: usize) -> KinematicsError {
     match error {
         KinematicsError::NonFinite { what, value } => KinematicsError::NonFinite {
@@ -654,10 +684,13 @@ fn at_frame(error: KinematicsError, frame: usize) -> KinematicsError {
     }
 }
 
+#[cfg(feature = "serde")]
 const FORMAT: &str = "impulso-kinematics";
+#[cfg(feature = "serde")]
 const VERSION: u32 = 1;
 
-#[derive(Serialize, Deserialize)]
+#[cfg(feature = "serde")]
+#[derive(serde::Serialize, serde::Deserialize)]
 struct KinematicsFile {
     format: String,
     version: u32,
@@ -670,7 +703,8 @@ struct KinematicsFile {
     mtus: Vec<MtuEntry>,
 }
 
-#[derive(Serialize, Deserialize)]
+#[cfg(feature = "serde")]
+#[derive(serde::Serialize, serde::Deserialize)]
 struct MtuEntry {
     #[serde(flatten)]
     identity: Identity,

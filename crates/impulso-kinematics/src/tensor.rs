@@ -4,8 +4,6 @@
 //! stored with axis 0 varying fastest, `index = k_0 + (n_0 + 3)·(k_1 + (n_1 + 3)·(k_2 + …))`,
 //! which is CEINMS-RT's order, so its files are read as they are.
 
-use serde::{Deserialize, Serialize};
-
 use crate::axis::{Axis, Basis, Clamp};
 use crate::collocation::{EndCondition, Interpolator, apply_along_axis};
 use crate::error::{KinematicsError, Result, ensure_finite};
@@ -14,19 +12,25 @@ use crate::error::{KinematicsError, Result, ensure_finite};
 pub const MAX_DIMS: usize = 4;
 
 /// A tensor-product uniform cubic B-spline over 1 to [`MAX_DIMS`] axes.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "SplineFields", into = "SplineFields")]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(try_from = "SplineFields", into = "SplineFields")
+)]
 pub struct TensorSpline {
     axes: Vec<Axis>,
     coefficients: Vec<f64>,
 }
 
-#[derive(Serialize, Deserialize)]
+#[cfg(feature = "serde")]
+#[derive(serde::Serialize, serde::Deserialize)]
 struct SplineFields {
     axes: Vec<Axis>,
     coefficients: Vec<f64>,
 }
 
+#[cfg(feature = "serde")]
 impl TryFrom<SplineFields> for TensorSpline {
     type Error = KinematicsError;
     fn try_from(f: SplineFields) -> Result<Self> {
@@ -34,6 +38,7 @@ impl TryFrom<SplineFields> for TensorSpline {
     }
 }
 
+#[cfg(feature = "serde")]
 impl From<TensorSpline> for SplineFields {
     fn from(s: TensorSpline) -> Self {
         SplineFields {

@@ -12,7 +12,7 @@ use crate::curves::SubjectCurves;
 use crate::error::MtuPart;
 use crate::geometry::{PATH_SCALE_RANGE, PathScale, scale_paths};
 use crate::groups::StrengthGroup;
-use crate::json::{Node, to_readable_json};
+use crate::json::to_readable_json;
 use crate::{ModelError, Result};
 
 /// The `format` field of a subject file.
@@ -213,7 +213,7 @@ pub struct Subject {
     pub path_scales: Vec<PathScale>,
 }
 
-/// The subject as written: the kinematics as its own JSON document, inline.
+/// The subject as written: the kinematics inline, as `impulso-kinematics` writes them.
 #[derive(Serialize)]
 struct SubjectFile<'a> {
     format: &'static str,
@@ -229,7 +229,7 @@ struct SubjectFile<'a> {
     #[serde(skip_serializing_if = "<[_]>::is_empty")]
     path_scales: &'a [PathScale],
     #[serde(skip_serializing_if = "Option::is_none")]
-    kinematics: Option<Node>,
+    kinematics: Option<&'a MtuKinematics>,
 }
 
 /// The subject as read, before each MTU and the kinematics are parsed with context.
@@ -290,10 +290,11 @@ impl TryFrom<RawSubject> for Subject {
                     .map_err(|e| ModelError::json(name, e))
             })
             .collect::<Result<Vec<_>>>()?;
+        // Read by `impulso-kinematics`' serde, which validates the splines.
         let kinematics = raw
             .kinematics
             .map(|k| {
-                MtuKinematics::from_json(&k.to_string()).map_err(|e| ModelError::SubjectFile {
+                MtuKinematics::deserialize(k).map_err(|e| ModelError::SubjectFile {
                     field: "kinematics",
                     reason: e.to_string(),
                 })
@@ -318,15 +319,6 @@ impl TryFrom<RawSubject> for Subject {
 
 impl Serialize for Subject {
     fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
-        use serde::ser::Error as _;
-        let kinematics = self
-            .kinematics
-            .as_ref()
-            .map(|k| {
-                let text = k.to_json().map_err(S::Error::custom)?;
-                serde_json::from_str::<Node>(&text).map_err(S::Error::custom)
-            })
-            .transpose()?;
         SubjectFile {
             format: SUBJECT_FORMAT,
             version: SUBJECT_VERSION,
@@ -339,7 +331,7 @@ impl Serialize for Subject {
             mtus: self.mtus.iter().map(MtuEntry::new).collect(),
             curves: &self.curves,
             path_scales: &self.path_scales,
-            kinematics,
+            kinematics: self.kinematics.as_ref(),
         }
         .serialize(s)
     }

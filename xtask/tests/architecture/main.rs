@@ -25,7 +25,7 @@ impulso-nmf: faer impulso-core pulp rand rand_chacha rayon thiserror
 impulso-anneal: rand rand_chacha serde thiserror
 impulso-primitives: impulso-anneal impulso-core serde thiserror | serde
 impulso-osim: impulso-core nalgebra roxmltree serde thiserror
-impulso-kinematics: faer impulso-core pulp rayon serde serde_json thiserror | serde
+impulso-kinematics: faer impulso-core pulp rayon thiserror | serde serde_json
 impulso-activation: impulso-core thiserror | serde
 impulso-hill: impulso-core pulp thiserror | serde
 impulso-model: impulso-activation impulso-core impulso-hill impulso-kinematics \

@@ -252,6 +252,19 @@ fn json_round_trip_is_exact() {
             .to_string()
             .contains("intervals")
     );
+    // The serde feature: the set is serde data in the file's form, validated on reading
+    // (what a subject file embeds).
+    assert_eq!(serde_json::to_string(&set).unwrap(), set.to_json().unwrap());
+    let read: MtuKinematics = serde_json::from_str(&set.to_json().unwrap()).unwrap();
+    assert_eq!(read.to_json().unwrap(), set.to_json().unwrap());
+    let err = serde_json::from_str::<MtuKinematics>(&broken).unwrap_err();
+    assert!(err.to_string().contains("intervals"), "{err}");
+    let other_version = set
+        .to_json()
+        .unwrap()
+        .replacen("\"version\":1", "\"version\":2", 1);
+    let err = serde_json::from_str::<MtuKinematics>(&other_version).unwrap_err();
+    assert!(err.to_string().contains("version 2"), "{err}");
 }
 
 #[test]
