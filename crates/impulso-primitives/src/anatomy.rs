@@ -5,13 +5,12 @@
 //! femoris and sartorius: "two MTUs that shared the same innervation and contributed to the
 //! same mechanical action").
 
-use impulso_core::MtuSet;
-use serde::{Deserialize, Serialize};
-
 use crate::error::{PrimitivesError, Result};
+use impulso_core::MtuSet;
 
 /// A muscle group: one EMG channel's worth of MTUs.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct MuscleGroup {
     /// Short name (the paper's: `medham`, `sol`, …).
     pub name: String,
@@ -22,7 +21,8 @@ pub struct MuscleGroup {
 }
 
 /// An MTU with no EMG channel of its own, and the groups whose XPs it takes.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Companion {
     /// The MTU (gait2392 name).
     pub mtu: String,
@@ -31,7 +31,8 @@ pub struct Companion {
 }
 
 /// Muscle groups and companions; see [`Anatomy::sartori2013`].
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Anatomy {
     /// The muscle groups.
     pub groups: Vec<MuscleGroup>,

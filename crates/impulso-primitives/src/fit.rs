@@ -5,19 +5,18 @@
 //! The curve fitted is the excitation the model will use, `clamp(g(t), 0, 1)`, so the RMSE, R²
 //! and NRMSD reported are those of the primitive as used.
 
+use crate::error::{PrimitivesError, Result};
+use crate::gaussian::{Gaussian, Impulse, TwoGaussians, bell};
 use impulso_anneal::{
     AnnealParams, Annealer, Bounds, Control, InitialSteps, NelderMeadParams, NelderMeadSettings,
     Objective, nelder_mead,
 };
 use impulso_core::metrics::{Agreement, NRMSD_ACCEPTABLE, R2_ACCEPTABLE, rmse};
-use serde::{Deserialize, Serialize};
-
-use crate::error::{PrimitivesError, Result};
-use crate::gaussian::{Gaussian, Impulse, TwoGaussians, bell};
 
 /// Settings of the fit, unchecked; [`FitParams::check`] validates them.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default))]
 pub struct FitParams {
     /// Narrowest bell, `c` in % of stance (> 0).
     pub min_width: f64,
@@ -74,8 +73,9 @@ impl Default for FitParams {
 }
 
 /// Validated [`FitParams`].
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "FitParams", into = "FitParams")]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(try_from = "FitParams", into = "FitParams"))]
 pub struct FitSettings {
     params: FitParams,
     polish: NelderMeadSettings,
@@ -172,7 +172,8 @@ impl FitSettings {
 }
 
 /// A fit of one or two impulses, with its quality against the factor.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct FitQuality {
     /// Root-mean-square difference.
     pub rmse: f64,
@@ -185,7 +186,8 @@ pub struct FitQuality {
 }
 
 /// The best single Gaussian.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct GaussianFit {
     /// Its parameters.
     pub gaussian: Gaussian,
@@ -194,7 +196,8 @@ pub struct GaussianFit {
 }
 
 /// The best sum of two Gaussians.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct TwoGaussianFit {
     /// Its parameters.
     pub gaussians: TwoGaussians,
@@ -203,7 +206,8 @@ pub struct TwoGaussianFit {
 }
 
 /// Everything known about how well impulses describe one factor.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct FactorFit {
     /// The factor's name.
     pub name: String,

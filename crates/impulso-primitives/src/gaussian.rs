@@ -1,7 +1,5 @@
 //! The paper's Eq. 1, `g(t) = h·exp(−(t − b)²/(2c²)) − s`, and sums of such impulses.
 
-use serde::{Deserialize, Serialize};
-
 /// `exp(−(t − b)²/(2c²))`, the unit bell. One expression for every caller, so that a value
 /// computed in pieces (per impulse) and one computed at once agree bit for bit.
 #[inline]
@@ -11,7 +9,8 @@ pub(crate) fn bell(t: f64, b: f64, c: f64) -> f64 {
 }
 
 /// One impulse `h·exp(−(t − b)²/(2c²))`, `t` in % of stance.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Impulse {
     /// Peak height.
     pub h: f64,
@@ -37,7 +36,8 @@ impl Impulse {
 /// assert!((g.value(40.0) - 0.75).abs() < 1e-12);
 /// assert!((g.value(50.0) - (0.8 * (-0.5f64).exp() - 0.05)).abs() < 1e-12);
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Gaussian {
     /// Peak height.
     pub h: f64,
@@ -68,7 +68,8 @@ impl Gaussian {
 
 /// Two impulses over one baseline: `h₁·e₁(t) + h₂·e₂(t) − s`; what describes a factor with two
 /// bursts (e.g. one at each end of stance) that one Gaussian cannot.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct TwoGaussians {
     /// The earlier impulse (smaller `b`).
     pub first: Impulse,

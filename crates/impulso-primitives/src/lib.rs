@@ -20,7 +20,9 @@
 //!    one Gaussian does not describe (below the paper's bars R² ≥ 0.7, NRMSD ≤ 0.3) is
 //!    reported as such, with the two-Gaussian fit that does and its quality;
 //! 3. [`Primitive`] and [`PrimitiveSet`] evaluate `clamp(g, 0, 1)` at any instant of a stance
-//!    of any duration (only time-scaled, as the paper) and are saved as JSON;
+//!    of any duration (only time-scaled, as the paper) and are saved as JSON (the `serde`
+//!    feature: the sets, fits, segments and mappings are serde data, checked on reading by
+//!    their constructors);
 //! 4. [`MtuMapping`] is the XP→MTU mapping as data: modules whose MTUs take the average of
 //!    the same primitives. [`MtuMapping::sartori2013`] is Table 1 for the 34 gait2392 MTUs;
 //!    [`MtuMapping::from_weights`] derives one from NMF weights (`W̄ = W / max over factors`,

@@ -4,17 +4,16 @@
 //! ([`MtuMapping::from_weights`]); resolved against a model's MTUs and a primitive set into an
 //! allocation-free evaluator ([`XpDrive`]).
 
-use impulso_core::MtuSet;
-use serde::{Deserialize, Serialize};
-
 use crate::anatomy::{Anatomy, ChannelTarget};
 use crate::error::{PrimitivesError, Result};
 use crate::primitive::{PrimitiveSet, StancePhase};
 use crate::weights::{Labelling, Weights};
+use impulso_core::MtuSet;
 
 /// How an MTU came to its primitives.
-#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum Origin {
     /// Its own EMG channel(s), through the NMF weights and the cut-off.
     Emg {
@@ -32,17 +31,19 @@ pub enum Origin {
 }
 
 /// An MTU of a module.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Member {
     /// The MTU (gait2392 name).
     pub mtu: String,
     /// How it came to this module.
-    #[serde(default)]
+    #[cfg_attr(feature = "serde", serde(default))]
     pub origin: Origin,
 }
 
 /// A module: MTUs excited by the average of the same primitives.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Module {
     /// A name for reports (`module 1`, …).
     pub name: String,
@@ -62,18 +63,21 @@ pub struct Module {
 /// let json = serde_json::to_string_pretty(&table1).unwrap();
 /// assert_eq!(serde_json::from_str::<MtuMapping>(&json).unwrap(), table1);
 /// ```
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(try_from = "RawMapping")]
+#[derive(Debug, Clone, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(try_from = "RawMapping"))]
 pub struct MtuMapping {
     /// The modules.
     pub modules: Vec<Module>,
 }
 
-#[derive(Deserialize)]
+#[cfg(feature = "serde")]
+#[derive(serde::Deserialize)]
 struct RawMapping {
     modules: Vec<Module>,
 }
 
+#[cfg(feature = "serde")]
 impl TryFrom<RawMapping> for MtuMapping {
     type Error = PrimitivesError;
     fn try_from(raw: RawMapping) -> Result<Self> {

@@ -2,8 +2,6 @@
 //! evaluated at any instant of a stance of any duration (only time-scaled, as the paper),
 //! clamped to [0, 1], saved and loaded as JSON (contracts: `primitives.json`).
 
-use serde::{Deserialize, Serialize};
-
 use crate::error::{PrimitivesError, Result};
 use crate::fit::{FactorFit, GaussianFit, TwoGaussianFit};
 use crate::gaussian::{Gaussian, Impulse, bell};
@@ -46,7 +44,8 @@ impl StancePhase {
 }
 
 /// Quality of a fit as stored with a primitive.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct FitSummary {
     /// R² against the factor.
     pub r2: f64,
@@ -55,7 +54,8 @@ pub struct FitSummary {
 }
 
 /// Why a factor is not one impulse, and what describes it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct NotSingleImpulse {
     /// What the factor looks like, e.g. "bursts at both ends of stance (0 % and 100 %)".
     pub pattern: String,
@@ -75,7 +75,8 @@ pub struct NotSingleImpulse {
 }
 
 /// The averaged factor a primitive was fitted to, kept for plots and reports.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct FactorSummary {
     /// Percent of stance of each point.
     pub percent: Vec<f64>,
@@ -98,12 +99,16 @@ pub struct FactorSummary {
 /// let run = xp.excitation(StancePhase::new(0.175, 0.25).unwrap());
 /// assert!((walk - 0.9).abs() < 1e-12 && (run - 0.9).abs() < 1e-12);
 /// ```
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Primitive {
     /// The name (the factor's, e.g. `factor3`, or `XP1`).
     pub name: String,
     /// The paper's XPs this primitive stands for (e.g. `["XP1"]`), by dominant muscles.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Vec::is_empty")
+    )]
     pub labels: Vec<String>,
     /// Peak height.
     pub h: f64,
@@ -114,17 +119,26 @@ pub struct Primitive {
     /// Vertical shift.
     pub s: f64,
     /// A second impulse, only when a factor is described by two (see `not_single_impulse`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Option::is_none")
+    )]
     pub second: Option<Impulse>,
     /// R² of the curve evaluated here against its factor.
     pub r2: f64,
     /// NRMSD of the curve evaluated here against its factor.
     pub nrmsd: f64,
     /// Set when one Gaussian does not describe the factor.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Option::is_none")
+    )]
     pub not_single_impulse: Option<NotSingleImpulse>,
     /// The averaged factor it was fitted to.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Option::is_none")
+    )]
     pub factor: Option<FactorSummary>,
 }
 
@@ -288,17 +302,20 @@ impl Primitive {
 /// set.evaluate(StancePhase::from_percent(45.0).unwrap(), &mut values);
 /// assert!((values[1] - 0.7).abs() < 1e-12);
 /// ```
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "RawSet")]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(try_from = "RawSet"))]
 pub struct PrimitiveSet {
     primitives: Vec<Primitive>,
 }
 
-#[derive(Deserialize)]
+#[cfg(feature = "serde")]
+#[derive(serde::Deserialize)]
 struct RawSet {
     primitives: Vec<Primitive>,
 }
 
+#[cfg(feature = "serde")]
 impl TryFrom<RawSet> for PrimitiveSet {
     type Error = PrimitivesError;
     fn try_from(raw: RawSet) -> Result<Self> {

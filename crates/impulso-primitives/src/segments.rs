@@ -8,17 +8,16 @@
 
 use std::collections::BTreeMap;
 
+use crate::error::{PrimitivesError, Result};
 use impulso_core::metrics::mean_sd;
 use impulso_core::normalize::time_normalize;
 use impulso_core::{Stance, TimeSeries};
-use serde::{Deserialize, Serialize};
-
-use crate::error::{PrimitivesError, Result};
 
 pub use impulso_core::Segment;
 
 /// The factor time courses `H` with their segment table, checked against each other.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Factorisation {
     names: Vec<String>,
     activations: Vec<Vec<f64>>,
@@ -26,8 +25,9 @@ pub struct Factorisation {
 }
 
 /// How stance pieces are averaged into one curve per factor.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "snake_case"))]
 pub enum Averaging {
     /// Every stance weighs the same (the paper's average across trials, each trial a stance).
     #[default]
@@ -37,7 +37,8 @@ pub enum Averaging {
 }
 
 /// One stance cut out of `H`: every factor on `points` samples from 0 to 100 % of stance.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct StancePiece {
     /// The source file.
     pub source: String,
@@ -50,7 +51,8 @@ pub struct StancePiece {
 }
 
 /// All stance pieces of a factorisation.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct StanceCurves {
     /// Factor names.
     pub names: Vec<String>,
@@ -61,7 +63,8 @@ pub struct StanceCurves {
 }
 
 /// One factor averaged across stances.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct FactorCurve {
     /// The factor's name.
     pub name: String,
@@ -76,7 +79,8 @@ pub struct FactorCurve {
 }
 
 /// The mean curve of one factor over the stances of one source.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct SourceCurve {
     /// The source file.
     pub source: String,
@@ -87,7 +91,8 @@ pub struct SourceCurve {
 }
 
 /// Every factor averaged across stances, on a common percent-of-stance axis.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct FactorCurves {
     /// Percent of stance of each point (0 … 100).
     pub percent: Vec<f64>,

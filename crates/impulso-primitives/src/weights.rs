@@ -2,17 +2,16 @@
 //! max_j W_j,i` per group), and the labelling of factors as the paper's XPs by their dominant
 //! muscles.
 
-use impulso_core::MtuSet;
-use serde::{Deserialize, Serialize};
-
 use crate::anatomy::{Anatomy, ChannelTarget};
 use crate::error::{PrimitivesError, Result};
+use impulso_core::MtuSet;
 
 /// The paper's cut-off: a group belongs to XP `j` when `W̄_j,i ≥ 0.4` (Neptune et al. 2009).
 pub const MODULE_CUTOFF: f64 = 0.4;
 
 /// Raw NMF weights: `values[i][j]` is the weight of factor `j` on group (EMG channel) `i`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Weights {
     groups: Vec<String>,
     factors: Vec<String>,
@@ -131,7 +130,8 @@ impl Weights {
 }
 
 /// Which factor stands for one of the paper's XPs.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct XpMatch {
     /// The XP (`XP1` … `XP5`).
     pub xp: String,
@@ -144,7 +144,8 @@ pub struct XpMatch {
 }
 
 /// What dominates one factor, and which XPs it stands for.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct FactorLabel {
     /// The factor's name.
     pub factor: String,
@@ -155,7 +156,8 @@ pub struct FactorLabel {
 }
 
 /// The factors labelled as the paper's XPs.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Labelling {
     /// One entry per XP of Table 1.
     pub xps: Vec<XpMatch>,

@@ -23,7 +23,7 @@ impulso-io: csv impulso-core thiserror | c3dio proptest
 impulso-signal: impulso-core rayon thiserror
 impulso-nmf: faer impulso-core pulp rand rand_chacha rayon thiserror
 impulso-anneal: rand rand_chacha serde thiserror
-impulso-primitives: impulso-anneal impulso-core serde thiserror | serde
+impulso-primitives: impulso-anneal impulso-core thiserror | serde
 impulso-osim: impulso-core nalgebra roxmltree serde thiserror
 impulso-kinematics: faer impulso-core pulp rayon thiserror | serde serde_json
 impulso-activation: impulso-core thiserror | serde

@@ -169,3 +169,30 @@ fn thirty_four_mtus_from_five_primitives() {
     assert!(drive.excitations_at(0.7, duration, &mut e).is_err());
     assert!(drive.excitations_at(0.1, duration, &mut e[..10]).is_err());
 }
+
+/// The serde feature checks what it reads as the constructors do: a set with a name twice, a
+/// fit with a negative width.
+#[test]
+fn primitive_sets_and_fit_settings_are_checked_when_read() {
+    let set = impulso_primitives::PrimitiveSet::new(vec![
+        impulso_primitives::Primitive::gaussian("XP1", 0.5, 10.0, 8.0, 0.0),
+        impulso_primitives::Primitive::gaussian("XP2", 0.7, 45.0, 9.0, 0.0),
+    ])
+    .unwrap();
+    let mut json = serde_json::to_value(&set).unwrap();
+    assert_eq!(
+        serde_json::from_value::<impulso_primitives::PrimitiveSet>(json.clone()).unwrap(),
+        set
+    );
+    json["primitives"][1]["name"] = "XP1".into();
+    let err = serde_json::from_value::<impulso_primitives::PrimitiveSet>(json)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("unique"), "{err}");
+    let mut fit = serde_json::to_value(impulso_primitives::FitSettings::default()).unwrap();
+    fit["min_width"] = (-1.0).into();
+    let err = serde_json::from_value::<impulso_primitives::FitSettings>(fit)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("min_width"), "{err}");
+}
