@@ -152,10 +152,6 @@ impl SubjectMtu {
     }
 
     /// The `impulso-hill` parameters, with the subject's `γ`.
-    ///
-    /// # Panics
-    ///
-    /// If `m` is not below `mtus.len()` ([`Subject::mtu_index`] finds it by name).
     pub fn hill_parameters(&self, optimal_fiber_length_change: f64) -> MtuParameters {
         self.parameters
             .clone()
@@ -494,7 +490,11 @@ impl Subject {
             .collect()
     }
 
-    /// The `impulso-hill` parameters of MTU `m`.
+    /// The `impulso-hill` parameters of MTU `m`, with the subject's `γ`.
+    ///
+    /// # Panics
+    ///
+    /// If `m` is not below `mtus.len()` ([`Subject::mtu_index`] finds it by name).
     pub fn hill_parameters(&self, m: usize) -> MtuParameters {
         self.mtus[m].hill_parameters(self.optimal_fiber_length_change)
     }
