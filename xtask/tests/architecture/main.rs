@@ -1,7 +1,8 @@
 //! The architecture of `docs/architecture.md`, checked on `cargo metadata`: each crate depends
 //! only on what its row of [`ALLOWED`] lists (normal and optional dependencies apart; build
-//! dependencies on none), and each crate has at most one integration-test binary
-//! (`tests/<name>/main.rs` with modules).
+//! dependencies on none), turns on none of its optional dependencies by default (so a user of
+//! `Model::step` compiles no XML parser), and each crate has at most one integration-test
+//! binary (`tests/<name>/main.rs` with modules).
 //!
 //! Dev-dependencies are free: the stage crates' tests read fixtures through `impulso-io`.
 
@@ -93,6 +94,12 @@ fn violations(metadata: &Value) -> Vec<String> {
         let Some((normal, optional)) = allowed else {
             continue;
         };
+        for dep in enabled_by_default(package) {
+            out.push(format!(
+                "{name} turns on its optional {dep} by default: an optional dependency (the \
+                 `.osim` bridge, serde) stays off unless a user asks for its feature"
+            ));
+        }
         for dep in list(&package["dependencies"]) {
             let dep_name = dep["name"].as_str().unwrap_or("?");
             let (kind, allowed) = match (dep["kind"].as_str(), dep["optional"].as_bool()) {
@@ -109,6 +116,43 @@ fn violations(metadata: &Value) -> Vec<String> {
         }
     }
     out
+}
+
+/// The optional dependencies of `package` that its `default` feature turns on, through any
+/// chain of its features (`dep:x`, `x/feature`, or a feature named after the dependency).
+fn enabled_by_default(package: &Value) -> Vec<String> {
+    let features = &package["features"];
+    let optional: Vec<&str> = list(&package["dependencies"])
+        .iter()
+        .filter(|d| d["optional"].as_bool() == Some(true))
+        .filter_map(|d| d["name"].as_str())
+        .collect();
+    let mut found = Vec::new();
+    let mut todo = vec!["default".to_string()];
+    let mut seen = Vec::new();
+    while let Some(feature) = todo.pop() {
+        if seen.contains(&feature) {
+            continue;
+        }
+        for entry in list(&features[feature.as_str()])
+            .iter()
+            .filter_map(Value::as_str)
+        {
+            let target = entry.strip_prefix("dep:").unwrap_or(entry);
+            let target = target
+                .split('/')
+                .next()
+                .unwrap_or(target)
+                .trim_end_matches('?');
+            if features.get(entry).is_some() {
+                todo.push(entry.to_string());
+            } else if optional.contains(&target) && !found.iter().any(|f| f == target) {
+                found.push(target.to_string());
+            }
+        }
+        seen.push(feature);
+    }
+    found
 }
 
 fn workspace_metadata() -> Value {
@@ -150,8 +194,9 @@ fn every_crate_keeps_its_dependencies_and_one_test_binary() {
 }
 
 /// The checker on a hand-made workspace: a stage crate reading another stage's files, an
-/// optional dependency its row does not list, a build dependency, a second test binary and a
-/// crate without a row are each reported; dev-dependencies and the binaries' are not.
+/// optional dependency its row does not list, a build dependency, a second test binary, an
+/// optional dependency turned on by default and a crate without a row are each reported;
+/// dev-dependencies and the binaries' are not.
 #[test]
 fn forbidden_dependencies_and_a_second_test_binary_are_reported() {
     let dep = |name: &str, kind: Value, optional: bool| json!({"name": name, "kind": kind, "optional": optional});
@@ -168,7 +213,7 @@ fn forbidden_dependencies_and_a_second_test_binary_are_reported() {
         {"name": "impulso-model", "targets": [test("model")], "dependencies": [
             dep("impulso-osim", Value::Null, true),
             dep("impulso-io", Value::Null, false),
-        ]},
+        ], "features": {"default": ["osim"], "osim": ["dep:impulso-osim"]}},
         {"name": "impulso-cli", "targets": [], "dependencies": [
             dep("impulso-io", Value::Null, false),
         ]},
@@ -182,6 +227,8 @@ fn forbidden_dependencies_and_a_second_test_binary_are_reported() {
             "impulso-hill depends on impulso-io (normal), which its row does not allow",
             "impulso-hill depends on roxmltree (optional), which its row does not allow",
             "impulso-hill depends on cc (build), which its row does not allow",
+            "impulso-model turns on its optional impulso-osim by default: an optional \
+             dependency (the `.osim` bridge, serde) stays off unless a user asks for its feature",
             "impulso-model depends on impulso-io (normal), which its row does not allow",
             "impulso-new has no row in the table of allowed dependencies",
         ]
