@@ -18,7 +18,10 @@
 //! MTUs spanning those DOFs are calibrated (CEINMS's rule), so the default set calibrating the
 //! ankle alone moves only the ankle's MTUs and groups. The result is the optimiser's
 //! coordinates with their bounds and starting point ([`Layout::calibrated_subject`] writes a
-//! point back into a subject).
+//! point back into a subject). [`ParameterSet::personalised`] adds a path scale per MTU
+//! (geometry personalisation) and [`ParameterSet::personalised_wide`] is the best set of the
+//! ablation in `docs/validation.md` (light path-scale penalty, wider length and strength
+//! bounds).
 //!
 //! ## The objective: [`ObjectiveKind`]
 //! For trial `k` (`n_k` scored frames, `m_k` simulated ones), calibrated DOF `X`, and `P_k` the
@@ -150,6 +153,7 @@ mod layout;
 mod model_trial;
 mod objective;
 mod parameters;
+mod presets;
 mod problem;
 mod run;
 mod score;
@@ -162,6 +166,9 @@ pub use layout::{Coordinate, CoordinateReport, Layout, QuantityValues};
 pub use model_trial::{ModelScratch, ModelTrial};
 pub use objective::{Caching, CalibrationObjective, Parallelism, TrialModel};
 pub use parameters::{Assignment, MtuGroup, ParameterSet, ParameterSpec, Quantity, Range};
+pub use presets::{
+    LIGHT_PATH_REGULARISATION, WIDE_OPTIMAL_FIBER_LENGTH, WIDE_STRENGTH, WIDE_TENDON_SLACK_LENGTH,
+};
 pub use problem::{CalibrationProblem, Window};
 pub use run::{
     Calibration, CalibrationOutcome, CalibrationSettings, Checkpoint, RunControl, RunProgress,

@@ -6,7 +6,7 @@
 use std::collections::BTreeMap;
 
 use anyhow::{Context, Result};
-use impulso_calibration::{ParameterSet, Quantity, Range};
+use impulso_calibration::ParameterSet;
 use impulso_core::metrics::{Agreement, mean_sd};
 use impulso_core::{Stance, Trial};
 use impulso_model::Subject;
@@ -48,82 +48,38 @@ const TWO: &[usize] = &[10, 30];
 const FOUR: &[usize] = &[10, 20, 30, 40];
 const EIGHT: &[usize] = &[5, 10, 15, 20, 25, 30, 35, 40];
 
-/// The paper's set with path scales ([`ParameterSet::personalised`]'s entry).
+/// The paper's set with path scales ([`ParameterSet::personalised`]).
 pub fn personalised(drive: Drive) -> ParameterSet {
-    let mut set = calibrate::parameter_set(drive);
-    let extra = ParameterSet::personalised();
-    set.parameters.extend(
-        extra
-            .parameters
-            .into_iter()
-            .filter(|p| p.quantity == Quantity::PathScale),
-    );
-    set
+    calibrate::for_drive(ParameterSet::personalised(), drive)
 }
 
-/// `set` with the range of `quantity` replaced.
-fn with_range(mut set: ParameterSet, quantity: Quantity, range: Range) -> ParameterSet {
-    for p in &mut set.parameters {
-        if p.quantity == quantity {
-            p.range = range;
-        }
-    }
-    set
-}
-
-/// Strength in [0.25, 4] (the paper's [0.5, 2]).
-fn wide_strength_of(set: ParameterSet) -> ParameterSet {
-    with_range(set, Quantity::Strength, Range::Absolute([0.25, 4.0]))
-}
-
+/// Strength in [0.25, 4] (the paper's [0.5, 2]; [`ParameterSet::with_wide_strength`]).
 fn wide_strength(drive: Drive) -> ParameterSet {
-    wide_strength_of(calibrate::parameter_set(drive))
+    calibrate::parameter_set(drive).with_wide_strength()
 }
 
-/// Tendon slack ±15 % and optimal fibre length ±10 % (the paper's ±5 % and ±2.5 %).
-fn wide_lengths_of(set: ParameterSet) -> ParameterSet {
-    let set = with_range(
-        set,
-        Quantity::TendonSlackLength,
-        Range::Relative([0.85, 1.15]),
-    );
-    with_range(
-        set,
-        Quantity::OptimalFiberLength,
-        Range::Relative([0.9, 1.1]),
-    )
-}
-
+/// Tendon slack ±15 % and optimal fibre length ±10 % (the paper's ±5 % and ±2.5 %;
+/// [`ParameterSet::with_wide_lengths`]).
 fn wide_lengths(drive: Drive) -> ParameterSet {
-    wide_lengths_of(calibrate::parameter_set(drive))
+    calibrate::parameter_set(drive).with_wide_lengths()
 }
 
 fn personalised_wide_lengths(drive: Drive) -> ParameterSet {
-    wide_lengths_of(personalised(drive))
-}
-
-/// [`personalised`] with the path-scale penalty weight `w`.
-fn personalised_with_weight(drive: Drive, w: f64) -> ParameterSet {
-    let mut set = personalised(drive);
-    for p in &mut set.parameters {
-        if p.quantity == Quantity::PathScale {
-            p.regularisation = Some(w);
-        }
-    }
-    set
+    personalised(drive).with_wide_lengths()
 }
 
 fn unregularised(drive: Drive) -> ParameterSet {
-    personalised_with_weight(drive, 0.0)
+    personalised(drive).with_path_regularisation(0.0)
 }
 
 fn weakly_regularised(drive: Drive) -> ParameterSet {
-    personalised_with_weight(drive, 1.0)
+    personalised(drive).with_path_regularisation(1.0)
 }
 
-/// Every bound widened at once: path scales (w = 1), lengths and strength.
-fn everything_wide(drive: Drive) -> ParameterSet {
-    wide_strength_of(wide_lengths_of(personalised_with_weight(drive, 1.0)))
+/// Every bound widened at once: path scales (w = 1), lengths and strength: the best set,
+/// [`ParameterSet::personalised_wide`] (`impulso calibrate --preset personalised-wide`).
+pub fn everything_wide(drive: Drive) -> ParameterSet {
+    calibrate::for_drive(ParameterSet::personalised_wide(), drive)
 }
 
 /// The rows, in the table's order.
@@ -663,6 +619,7 @@ pub fn run(mode: Mode, only: Option<&[usize]>) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use impulso_calibration::{Assignment, ParameterSpec, Quantity, Range};
 
     /// Row 1 is the paper's split; every row is validated on the stances none calibrates on
     /// (the full run's 175 less 3 × 6 = 157, as docs/validation.md says); the second row of
@@ -715,6 +672,26 @@ mod tests {
                 paper.parameters.len() + 1,
                 "{drive:?}"
             );
+            // Entry for entry the set row 12 was built with before it became a preset: the
+            // drive's paper set, the path scale appended, then the three ranges.
+            let mut before = paper.clone();
+            before.parameters.push(ParameterSpec {
+                regularisation: Some(1.0),
+                ..ParameterSpec::new(
+                    Quantity::PathScale,
+                    Assignment::PerMtu,
+                    Range::Absolute([0.8, 1.2]),
+                )
+            });
+            for p in &mut before.parameters {
+                match p.quantity {
+                    Quantity::TendonSlackLength => p.range = Range::Relative([0.85, 1.15]),
+                    Quantity::OptimalFiberLength => p.range = Range::Relative([0.9, 1.1]),
+                    Quantity::Strength => p.range = Range::Absolute([0.25, 4.0]),
+                    _ => {}
+                }
+            }
+            assert_eq!(wide, before, "{drive:?}");
         }
     }
 }

@@ -71,7 +71,13 @@ pub const FULL_BUDGET: u64 = 150_000;
 /// The paper's parameter set for `drive` (SPEC §9; the EMG-driven model's activation
 /// parameters global over the MTUs the EMG drives).
 pub fn parameter_set(drive: Drive) -> ParameterSet {
-    let set = ParameterSet::sartori2013();
+    for_drive(ParameterSet::sartori2013(), drive)
+}
+
+/// `set` as `drive`'s model calibrates it: unchanged for the XP-driven model; for the
+/// EMG-driven one, `C1`, `C2` and `A` one global value over the MTUs the EMG drives (the
+/// paper's "same values … for all MTUs"; the others have no excitation).
+pub fn for_drive(set: ParameterSet, drive: Drive) -> ParameterSet {
     match drive {
         Drive::Xp => set,
         Drive::Emg => {

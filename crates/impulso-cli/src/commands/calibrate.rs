@@ -49,7 +49,9 @@ use super::run::read_subject;
 /// By default the parameters are SPEC §9's (per MTU C1, C2, A, tendon slack length ±5 %,
 /// optimal fibre length ±2.5 %; strength in [0.5, 2] per strength group of the subject) for
 /// every MTU spanning a calibrated DOF; --preset personalised adds a path scale per MTU
-/// (geometry personalisation, regularised toward the model's geometry) and --parameters gives
+/// (geometry personalisation, regularised toward the model's geometry), --preset
+/// personalised-wide is the best set of the ablation in docs/validation.md (run once per task
+/// group: walking trials, then running trials, each to its own output), and --parameters gives
 /// any other set (JSON, see docs/calibration.md). Prints the objective and per-DOF RMSE, R² and NRMSD on the
 /// calibration trials before and after; writes the calibrated subject atomically. Ctrl-C stops
 /// cleanly: the best subject so far and a checkpoint are written, and --resume CHECKPOINT
@@ -92,8 +94,9 @@ pub struct Args {
     /// The parameter set (JSON; default: the --preset's).
     #[arg(long, conflicts_with = "preset")]
     parameters: Option<PathBuf>,
-    /// A built-in parameter set: the paper's (SPEC §9) or the personalised one (the paper's
-    /// plus a path scale per MTU, docs/calibration.md).
+    /// A built-in parameter set: the paper's (SPEC §9), the personalised one (the paper's
+    /// plus a path scale per MTU) or the ablation's best (personalised-wide: light geometry
+    /// penalty, wider length and strength bounds; docs/calibration.md).
     #[arg(long, value_enum, default_value_t = Preset::Paper)]
     preset: Preset,
     /// Evaluations of the objective per annealing chain.
@@ -147,6 +150,10 @@ pub enum Preset {
     Paper,
     /// The paper's set plus geometry personalisation: `ParameterSet::personalised`.
     Personalised,
+    /// The ablation's best set out of sample (docs/validation.md): path scales with a light
+    /// penalty (w = 1), l_ts ±15 %, l_opt ±10 %, strength in [0.25, 4]
+    /// (`ParameterSet::personalised_wide`); best run once per task group (docs/calibration.md).
+    PersonalisedWide,
 }
 
 impl Preset {
@@ -155,6 +162,7 @@ impl Preset {
         match self {
             Preset::Paper => ParameterSet::sartori2013(),
             Preset::Personalised => ParameterSet::personalised(),
+            Preset::PersonalisedWide => ParameterSet::personalised_wide(),
         }
     }
 }

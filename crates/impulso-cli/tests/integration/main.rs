@@ -5,6 +5,7 @@
 mod foundation;
 mod hybrid;
 mod mutation;
+mod presets;
 mod primitives;
 mod robustness;
 mod trials;
