@@ -28,6 +28,8 @@ pub enum Grouping {
     /// One subject per task group: walking (walk36, walk45) and running (run81), each
     /// validated on its own tasks.
     PerTaskGroup,
+    /// One subject per task (walk36, walk45, run81), each validated on its own task.
+    PerTask,
 }
 
 /// One row of the ablation.
@@ -82,8 +84,22 @@ pub fn everything_wide(drive: Drive) -> ParameterSet {
     calibrate::for_drive(ParameterSet::personalised_wide(), drive)
 }
 
+/// Row 12's set with the EMG-driven model's `C1`, `C2` and `A` per MTU over the 11 MTUs the
+/// EMG drives (the paper shares one value; here each channel's MTUs get their own activation
+/// dynamics and non-linearity, the nearest the model has to a per-channel excitation scale).
+/// The XP-driven set is row 12's (its activation parameters are per MTU already).
+fn wide_own_activation(drive: Drive) -> ParameterSet {
+    match drive {
+        Drive::Xp => everything_wide(drive),
+        Drive::Emg => calibrate::emg_activation(
+            ParameterSet::personalised_wide(),
+            impulso_calibration::Assignment::PerMtu,
+        ),
+    }
+}
+
 /// The rows, in the table's order.
-pub const CONFIGURATIONS: [Configuration; 13] = [
+pub const CONFIGURATIONS: [Configuration; 16] = [
     Configuration {
         name: "paper (SPEC §9, 2 stances per task)",
         stances: TWO,
@@ -162,6 +178,24 @@ pub const CONFIGURATIONS: [Configuration; 13] = [
         set: everything_wide,
         grouping: Grouping::PerTaskGroup,
     },
+    Configuration {
+        name: "row 12, EMG-driven C1, C2, A per MTU (the 11 with EMG)",
+        stances: TWO,
+        set: wide_own_activation,
+        grouping: Grouping::PerTaskGroup,
+    },
+    Configuration {
+        name: "row 12, one subject per task (walk36, walk45, run81)",
+        stances: TWO,
+        set: everything_wide,
+        grouping: Grouping::PerTask,
+    },
+    Configuration {
+        name: "row 12, EMG-driven C1, C2, A per MTU, one subject per task",
+        stances: TWO,
+        set: wide_own_activation,
+        grouping: Grouping::PerTask,
+    },
 ];
 
 /// The stances (0-based) some configuration calibrates on, sorted, without repeats.
@@ -196,8 +230,10 @@ pub struct ModelResult {
     pub nrmsd: (f64, f64),
     /// Per DOF: R² and NRMSD, mean over the tasks.
     pub per_dof: Vec<(String, f64, f64)>,
-    /// Calibration wall time, s (summed over the subjects).
-    pub seconds: f64,
+    /// Wall time of the model's calibrations, s (the subjects side by side).
+    pub wall: f64,
+    /// Each subject's calibration time, s (in the order of [`groups`]).
+    pub per_subject: Vec<f64>,
     /// Coordinates, and how many ended on a bound (summed over the subjects).
     pub parameters: usize,
     /// Coordinates on a bound.
@@ -230,6 +266,7 @@ fn groups(grouping: Grouping, tasks: &[TaskData]) -> Vec<Vec<usize>> {
             let run: Vec<usize> = (0..tasks.len()).filter(|&i| running(&tasks[i])).collect();
             vec![walking, run]
         }
+        Grouping::PerTask => (0..tasks.len()).map(|i| vec![i]).collect(),
     }
 }
 
@@ -267,7 +304,75 @@ fn agreements(
 /// prediction of each task's `validation` stances.
 struct Predictions {
     calibrated: Vec<Calibrated>,
+    /// Wall time of the calibrations, s: the subjects are calibrated side by side.
+    wall: f64,
     per_task: Vec<Option<Predicted>>,
+}
+
+/// The calibration stances of `configuration` in the tasks of `group`.
+fn calibration_stances<'t>(
+    configuration: &Configuration,
+    tasks: &'t [TaskData],
+    group: &[usize],
+) -> Result<Vec<(&'t Trial, Vec<Stance>)>> {
+    group
+        .iter()
+        .map(|&i| {
+            let t = &tasks[i].trial;
+            let cut = configuration
+                .stances
+                .iter()
+                .map(|&k| {
+                    t.stances
+                        .get(k)
+                        .copied()
+                        .with_context(|| format!("{} has no stance {k}", t.name))
+                })
+                .collect::<Result<Vec<_>>>()?;
+            Ok((t, cut))
+        })
+        .collect()
+}
+
+/// Calibrates one subject per group of `tasks`, the groups side by side (one thread each:
+/// the calibrations are independent, each deterministic for its seed, so the result is the
+/// one of calibrating them one after the other).
+fn calibrate_groups(
+    configuration: &Configuration,
+    drive: Drive,
+    subject: &Subject,
+    tasks: &[TaskData],
+    groups: &[Vec<usize>],
+    synergies: &Synergies,
+    settings: &impulso_calibration::CalibrationSettings,
+) -> Result<Vec<Calibrated>> {
+    let set = (configuration.set)(drive);
+    std::thread::scope(|scope| {
+        let running: Vec<_> = groups
+            .iter()
+            .map(|group| {
+                let set = &set;
+                scope.spawn(move || {
+                    let stances = calibration_stances(configuration, tasks, group)?;
+                    calibrate::calibrate_on(
+                        drive,
+                        subject,
+                        &stances,
+                        set,
+                        synergies,
+                        settings.clone(),
+                    )
+                })
+            })
+            .collect();
+        running
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .map_err(|_| anyhow::anyhow!("a calibration thread panicked"))?
+            })
+            .collect()
+    })
 }
 
 #[allow(clippy::too_many_arguments)] // the data, the configuration and the settings
@@ -281,35 +386,21 @@ fn predict(
     validation: &[Vec<Stance>],
     settings: &impulso_calibration::CalibrationSettings,
 ) -> Result<Predictions> {
-    let mut calibrated = Vec::new();
     let mut per_task: Vec<Option<Predicted>> = tasks.iter().map(|_| None).collect();
-    for group in groups(configuration.grouping, tasks) {
-        let stances: Vec<(&Trial, Vec<Stance>)> = group
-            .iter()
-            .map(|&i| {
-                let t = &tasks[i].trial;
-                let cut = configuration
-                    .stances
-                    .iter()
-                    .map(|&k| {
-                        t.stances
-                            .get(k)
-                            .copied()
-                            .with_context(|| format!("{} has no stance {k}", t.name))
-                    })
-                    .collect::<Result<Vec<_>>>()?;
-                Ok((t, cut))
-            })
-            .collect::<Result<_>>()?;
-        let c = calibrate::calibrate_on(
-            drive,
-            subject,
-            &stances,
-            &(configuration.set)(drive),
-            synergies,
-            settings.clone(),
-        )?;
-        for &i in &group {
+    let groups = groups(configuration.grouping, tasks);
+    let started = std::time::Instant::now();
+    let calibrated = calibrate_groups(
+        configuration,
+        drive,
+        subject,
+        tasks,
+        &groups,
+        synergies,
+        settings,
+    )?;
+    let wall = started.elapsed().as_secs_f64();
+    for (group, c) in groups.iter().zip(&calibrated) {
+        for &i in group {
             let own;
             let inputs = if c.subject.path_scales.is_empty() {
                 &prepared[i]
@@ -326,15 +417,15 @@ fn predict(
             };
             per_task[i] = Some(pipeline::open_loop(&c.subject, trial, &validation[i])?);
         }
-        calibrated.push(c);
     }
     Ok(Predictions {
         calibrated,
+        wall,
         per_task,
     })
 }
 
-fn summarise(by: &ByTaskDof, calibrated: &[Calibrated]) -> Result<ModelResult> {
+fn summarise(by: &ByTaskDof, calibrated: &[Calibrated], wall: f64) -> Result<ModelResult> {
     let r2: Vec<f64> = by.values().map(|a| a.r2).collect();
     let nrmsd: Vec<f64> = by.values().map(|a| a.nrmsd).collect();
     let mut dofs: BTreeMap<&str, Vec<Agreement>> = BTreeMap::new();
@@ -357,7 +448,8 @@ fn summarise(by: &ByTaskDof, calibrated: &[Calibrated]) -> Result<ModelResult> {
         r2: mean_sd(&r2)?,
         nrmsd: mean_sd(&nrmsd)?,
         per_dof,
-        seconds: calibrated.iter().map(|c| c.seconds).sum(),
+        wall,
+        per_subject: calibrated.iter().map(|c| c.seconds).collect(),
         parameters: calibrated.iter().map(|c| c.parameters).sum(),
         at_bound: calibrated.iter().map(|c| c.at_bound).sum(),
         in_sample_r2: calibrated
@@ -399,7 +491,7 @@ pub fn run_configuration(
             let e = experimental(subject, task, stances)?;
             agreements(predicted, &e, &task.trial.name, &mut by)?;
         }
-        results.push(summarise(&by, &p.calibrated)?);
+        results.push(summarise(&by, &p.calibrated, p.wall)?);
     }
     let emg = results.pop().context("no EMG-driven result")?;
     let xp = results.pop().context("no XP-driven result")?;
@@ -453,8 +545,7 @@ pub fn best_curves(
         )
     };
     let (xp, emg) = (run(Drive::Xp)?, run(Drive::Emg)?);
-    let seconds = |p: &Predictions| p.calibrated.iter().map(|c| c.seconds).sum::<f64>();
-    let times = (seconds(&xp), seconds(&emg));
+    let times = (xp.wall, emg.wall);
     let mut curves = Vec::new();
     for (i, task) in tasks.iter().enumerate() {
         let pick = |p: &Predictions| p.per_task[i].clone().context("a task was not predicted");
@@ -480,6 +571,12 @@ pub fn settings(mode: Mode) -> impulso_calibration::CalibrationSettings {
         chains: 1,
         ..calibrate::settings(mode)
     }
+}
+
+/// Calibration times, `65 + 70`.
+fn seconds(per_subject: &[f64]) -> String {
+    let each: Vec<String> = per_subject.iter().map(|s| format!("{s:.0}")).collect();
+    each.join(" + ")
 }
 
 fn pm(v: (f64, f64)) -> String {
@@ -540,15 +637,17 @@ pub fn run(mode: Mode, only: Option<&[usize]>) -> Result<()> {
             mode,
         )?;
         println!(
-            "row {}: {}: XP R² {} NRMSD {} ({:.1} s), EMG R² {} NRMSD {} ({:.1} s)",
+            "row {}: {}: XP R² {} NRMSD {} ({:.1} s wall; {}), EMG R² {} NRMSD {} ({:.1} s wall; {})",
             i + 1,
             row.name,
             pm(row.xp.r2),
             pm(row.xp.nrmsd),
-            row.xp.seconds,
+            row.xp.wall,
+            seconds(&row.xp.per_subject),
             pm(row.emg.r2),
             pm(row.emg.nrmsd),
-            row.emg.seconds
+            row.emg.wall,
+            seconds(&row.emg.per_subject)
         );
         rows.push((i, row));
     }
@@ -563,7 +662,8 @@ pub fn run(mode: Mode, only: Option<&[usize]>) -> Result<()> {
             "XP NRMSD",
             "EMG R²",
             "EMG NRMSD",
-            "calibration s (XP + EMG)",
+            "calibration wall s (XP + EMG)",
+            "per subject s (XP; EMG)",
             "on a bound (XP; EMG)",
             "in-sample R² (XP; EMG)",
             "geometry penalty (XP; EMG)",
@@ -576,7 +676,12 @@ pub fn run(mode: Mode, only: Option<&[usize]>) -> Result<()> {
             pm(r.xp.nrmsd),
             pm(r.emg.r2),
             pm(r.emg.nrmsd),
-            format!("{:.0} + {:.0}", r.xp.seconds, r.emg.seconds),
+            format!("{:.0} + {:.0}", r.xp.wall, r.emg.wall),
+            format!(
+                "{}; {}",
+                seconds(&r.xp.per_subject),
+                seconds(&r.emg.per_subject)
+            ),
             format!(
                 "{}/{}; {}/{}",
                 r.xp.at_bound, r.xp.parameters, r.emg.at_bound, r.emg.parameters
@@ -692,6 +797,19 @@ mod tests {
                 }
             }
             assert_eq!(wide, before, "{drive:?}");
+            // Row 14: the EMG-driven activation parameters per MTU, nothing else changed.
+            let own = wide_own_activation(drive);
+            for (a, b) in own.parameters.iter().zip(&wide.parameters) {
+                let activation = matches!(
+                    a.quantity,
+                    Quantity::C1 | Quantity::C2 | Quantity::ShapeFactor
+                );
+                assert_eq!(a == b, drive == Drive::Xp || !activation, "{}", a.quantity);
+                if activation {
+                    assert_eq!(a.assignment, Assignment::PerMtu);
+                    assert_eq!(a.mtus, b.mtus);
+                }
+            }
         }
     }
 }

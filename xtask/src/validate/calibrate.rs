@@ -80,23 +80,27 @@ pub fn parameter_set(drive: Drive) -> ParameterSet {
 pub fn for_drive(set: ParameterSet, drive: Drive) -> ParameterSet {
     match drive {
         Drive::Xp => set,
-        Drive::Emg => {
-            let driven: Vec<String> = emg_mapping().mtus.into_iter().map(|m| m.mtu).collect();
-            ParameterSet {
-                parameters: set
-                    .parameters
-                    .into_iter()
-                    .map(|p| match p.quantity {
-                        Quantity::C1 | Quantity::C2 | Quantity::ShapeFactor => {
-                            let mut p = p.only(driven.clone());
-                            p.assignment = Assignment::Global;
-                            p
-                        }
-                        _ => p,
-                    })
-                    .collect(),
-            }
-        }
+        Drive::Emg => emg_activation(set, Assignment::Global),
+    }
+}
+
+/// `set` with `C1`, `C2` and `A` calibrated only for the MTUs the EMG drives, shared as
+/// `assignment` says.
+pub fn emg_activation(set: ParameterSet, assignment: Assignment) -> ParameterSet {
+    let driven: Vec<String> = emg_mapping().mtus.into_iter().map(|m| m.mtu).collect();
+    ParameterSet {
+        parameters: set
+            .parameters
+            .into_iter()
+            .map(|p| match p.quantity {
+                Quantity::C1 | Quantity::C2 | Quantity::ShapeFactor => {
+                    let mut p = p.only(driven.clone());
+                    p.assignment = assignment.clone();
+                    p
+                }
+                _ => p,
+            })
+            .collect(),
     }
 }
 

@@ -194,7 +194,7 @@ pub fn best(
             "NRMSD",
             "R²",
             "both bars met",
-            "calibration",
+            "calibration (wall, subjects side by side)",
             "paper NRMSD",
             "paper R²",
         ],
