@@ -43,6 +43,8 @@ pub struct Configuration {
     pub set: fn(Drive) -> ParameterSet,
     /// The subjects.
     pub grouping: Grouping,
+    /// The electromechanical delay of the subject, s (`None`: the generic subject's 10 ms).
+    pub delay: Option<f64>,
 }
 
 /// Stances 10 and 30 (the paper's 2 per task, `data::CALIBRATION_STANCES`).
@@ -105,96 +107,112 @@ pub const CONFIGURATIONS: [Configuration; 16] = [
         stances: TWO,
         set: calibrate::parameter_set,
         grouping: Grouping::One,
+        delay: None,
     },
     Configuration {
         name: "+ geometry (path scale per MTU in [0.8, 1.2], w = 10)",
         stances: TWO,
         set: personalised,
         grouping: Grouping::One,
+        delay: None,
     },
     Configuration {
         name: "4 calibration stances per task",
         stances: FOUR,
         set: calibrate::parameter_set,
         grouping: Grouping::One,
+        delay: None,
     },
     Configuration {
         name: "wider strength bounds [0.25, 4]",
         stances: TWO,
         set: wide_strength,
         grouping: Grouping::One,
+        delay: None,
     },
     Configuration {
         name: "one subject per task group (walking, running)",
         stances: TWO,
         set: calibrate::parameter_set,
         grouping: Grouping::PerTaskGroup,
+        delay: None,
     },
     Configuration {
         name: "wider length bounds (l_ts ±15 %, l_opt ±10 %)",
         stances: TWO,
         set: wide_lengths,
         grouping: Grouping::One,
+        delay: None,
     },
     Configuration {
         name: "+ geometry, unregularised (w = 0)",
         stances: TWO,
         set: unregularised,
         grouping: Grouping::One,
+        delay: None,
     },
     Configuration {
         name: "8 calibration stances per task",
         stances: EIGHT,
         set: calibrate::parameter_set,
         grouping: Grouping::One,
+        delay: None,
     },
     Configuration {
         name: "+ geometry + wider lengths + 8 stances",
         stances: EIGHT,
         set: personalised_wide_lengths,
         grouping: Grouping::One,
+        delay: None,
     },
     Configuration {
         name: "+ geometry, weakly regularised (w = 1)",
         stances: TWO,
         set: weakly_regularised,
         grouping: Grouping::One,
+        delay: None,
     },
     Configuration {
         name: "+ geometry (w = 1) + wider lengths + wider strength",
         stances: TWO,
         set: everything_wide,
         grouping: Grouping::One,
+        delay: None,
     },
     Configuration {
         name: "+ geometry (w = 1) + wider lengths + wider strength, one subject per task group",
         stances: TWO,
         set: everything_wide,
         grouping: Grouping::PerTaskGroup,
+        delay: None,
     },
     Configuration {
         name: "+ geometry (w = 1) + wider lengths + wider strength, one subject per task group, 4 stances",
         stances: FOUR,
         set: everything_wide,
         grouping: Grouping::PerTaskGroup,
+        delay: None,
     },
     Configuration {
         name: "row 12, EMG-driven C1, C2, A per MTU (the 11 with EMG)",
         stances: TWO,
         set: wide_own_activation,
         grouping: Grouping::PerTaskGroup,
+        delay: None,
     },
     Configuration {
         name: "row 12, one subject per task (walk36, walk45, run81)",
         stances: TWO,
         set: everything_wide,
         grouping: Grouping::PerTask,
+        delay: None,
     },
     Configuration {
-        name: "row 12, EMG-driven C1, C2, A per MTU, one subject per task",
+        name: "row 12, electromechanical delay 40 ms (the paper's 10 ms)",
         stances: TWO,
-        set: wide_own_activation,
-        grouping: Grouping::PerTask,
+        set: everything_wide,
+        grouping: Grouping::PerTaskGroup,
+        delay: Some(0.04),
     },
 ];
 
@@ -240,6 +258,8 @@ pub struct ModelResult {
     pub at_bound: usize,
     /// In-sample mean R² over the calibration stances and DOFs (mean over the subjects).
     pub in_sample_r2: f64,
+    /// Per DOF: in-sample R² (mean over the calibration stances, then over the subjects).
+    pub in_sample_dofs: Vec<(String, f64)>,
     /// The geometry penalty at the end.
     pub geometry_penalty: f64,
 }
@@ -388,6 +408,17 @@ fn predict(
 ) -> Result<Predictions> {
     let mut per_task: Vec<Option<Predicted>> = tasks.iter().map(|_| None).collect();
     let groups = groups(configuration.grouping, tasks);
+    let delayed;
+    let subject = match configuration.delay {
+        Some(d) => {
+            delayed = Subject {
+                electromechanical_delay: d,
+                ..subject.clone()
+            };
+            &delayed
+        }
+        None => subject,
+    };
     let started = std::time::Instant::now();
     let calibrated = calibrate_groups(
         configuration,
@@ -402,10 +433,10 @@ fn predict(
     for (group, c) in groups.iter().zip(&calibrated) {
         for &i in group {
             let own;
-            let inputs = if c.subject.path_scales.is_empty() {
+            let inputs = if c.subject.path_scales.is_empty() && configuration.delay.is_none() {
                 &prepared[i]
             } else {
-                // A personalised geometry: the trial's inputs again, on its splines.
+                // A personalised geometry or another delay: the trial's inputs again.
                 own = pipeline::prepare(&c.subject, std::slice::from_ref(&tasks[i]), synergies)?
                     .pop()
                     .context("no prepared task")?;
@@ -444,7 +475,18 @@ fn summarise(by: &ByTaskDof, calibrated: &[Calibrated], wall: f64) -> Result<Mod
         })
         .collect();
     let n = calibrated.len() as f64;
+    let mut in_sample: BTreeMap<&str, Vec<f64>> = BTreeMap::new();
+    for c in calibrated {
+        for (dof, a) in &c.in_sample {
+            in_sample.entry(dof.as_str()).or_default().push(a.r2);
+        }
+    }
+    let in_sample_dofs = in_sample
+        .into_iter()
+        .map(|(dof, r2)| (dof.to_string(), r2.iter().sum::<f64>() / r2.len() as f64))
+        .collect();
     Ok(ModelResult {
+        in_sample_dofs,
         r2: mean_sd(&r2)?,
         nrmsd: mean_sd(&nrmsd)?,
         per_dof,
@@ -711,6 +753,20 @@ pub fn run(mode: Mode, only: Option<&[usize]>) -> Result<()> {
     for (i, r) in &rows {
         let mut row = vec![format!("{}. {}", i + 1, r.name)];
         for ((_, a, _), (_, b, _)) in r.xp.per_dof.iter().zip(&r.emg.per_dof) {
+            row.push(format!("{a:.2}; {b:.2}"));
+        }
+        t.row(row);
+    }
+    println!("\n{}", t.to_markdown());
+    report.table(t)?;
+    let mut t = Table::new(
+        "ablation_dofs_in_sample",
+        "Per DOF: in-sample R² on the calibration stances (mean over the stances and subjects), XP-driven; EMG-driven",
+        &refs,
+    );
+    for (i, r) in &rows {
+        let mut row = vec![format!("{}. {}", i + 1, r.name)];
+        for ((_, a), (_, b)) in r.xp.in_sample_dofs.iter().zip(&r.emg.in_sample_dofs) {
             row.push(format!("{a:.2}; {b:.2}"));
         }
         t.row(row);
