@@ -167,7 +167,8 @@ pub use model_trial::{ModelScratch, ModelTrial};
 pub use objective::{Caching, CalibrationObjective, Parallelism, TrialModel};
 pub use parameters::{Assignment, MtuGroup, ParameterSet, ParameterSpec, Quantity, Range};
 pub use presets::{
-    LIGHT_PATH_REGULARISATION, WIDE_OPTIMAL_FIBER_LENGTH, WIDE_STRENGTH, WIDE_TENDON_SLACK_LENGTH,
+    LIGHT_PATH_REGULARISATION, PERSONALISED_WIDE_DELAY, WIDE_OPTIMAL_FIBER_LENGTH, WIDE_STRENGTH,
+    WIDE_TENDON_SLACK_LENGTH,
 };
 pub use problem::{CalibrationProblem, Window};
 pub use run::{

@@ -6,8 +6,9 @@
 //! MTU in `[0.8, 1.2]` with the light penalty weight [`LIGHT_PATH_REGULARISATION`], tendon slack
 //! lengths within [`WIDE_TENDON_SLACK_LENGTH`] and optimal fibre lengths within
 //! [`WIDE_OPTIMAL_FIBER_LENGTH`] of their initial values, and strength coefficients in
-//! [`WIDE_STRENGTH`]. Out of sample it predicted the moments best when each task group
-//! (walking, running) has its own subject, i.e. one calibration per task group
+//! [`WIDE_STRENGTH`]. Out of sample it predicted the moments best with the subject's
+//! electromechanical delay at [`PERSONALISED_WIDE_DELAY`] (40 ms instead of 10) and one
+//! subject per task group (walking, running), i.e. one calibration per task group
 //! (`docs/calibration.md`).
 
 use crate::parameters::{ParameterSet, Quantity, Range};
@@ -27,6 +28,14 @@ pub const WIDE_OPTIMAL_FIBER_LENGTH: [f64; 2] = [0.9, 1.1];
 /// MTU costs 0.01 (the default weight, 10, of [`ParameterSet::personalised`] ten times as
 /// much).
 pub const LIGHT_PATH_REGULARISATION: f64 = 1.0;
+
+/// The electromechanical delay, s, that goes with [`ParameterSet::personalised_wide`] (the
+/// subject's `electromechanical_delay`, not a calibrated quantity; SPEC §9 and CEINMS use
+/// 0.01 s). Measured delays between surface EMG and force are some 30–100 ms (Cavanagh & Komi
+/// 1979; Corcos et al. 1992); with 40 ms the ablation's row 16 predicted the EMG-driven moments
+/// best out of sample (`docs/validation.md`). A whole number of samples at 100 Hz (4), 200 Hz
+/// (8), 250 Hz (10), 500 and 1000 Hz, as the model requires.
+pub const PERSONALISED_WIDE_DELAY: f64 = 0.04;
 
 impl ParameterSet {
     /// The ablation's best set out of sample (`docs/validation.md`, row 12):

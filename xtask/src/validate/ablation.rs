@@ -212,7 +212,7 @@ pub const CONFIGURATIONS: [Configuration; 16] = [
         stances: TWO,
         set: everything_wide,
         grouping: Grouping::PerTaskGroup,
-        delay: Some(0.04),
+        delay: Some(impulso_calibration::PERSONALISED_WIDE_DELAY),
     },
 ];
 
@@ -273,6 +273,10 @@ pub struct Row {
     pub xp: ModelResult,
     /// EMG-driven.
     pub emg: ModelResult,
+    /// The EMG-driven subjects in the EMG-assisted mode: tracking the inverse-dynamics
+    /// moments frame by frame, not a prediction (its calibration fields are the EMG-driven
+    /// model's).
+    pub hybrid: ModelResult,
 }
 
 /// The task groups of a grouping: the indices of the tasks each subject is calibrated and
@@ -327,6 +331,9 @@ struct Predictions {
     /// Wall time of the calibrations, s: the subjects are calibrated side by side.
     wall: f64,
     per_task: Vec<Option<Predicted>>,
+    /// The EMG-driven subjects in the EMG-assisted mode (tracking the inverse-dynamics
+    /// moments), when asked for.
+    hybrid: Vec<Option<Predicted>>,
 }
 
 /// The calibration stances of `configuration` in the tasks of `group`.
@@ -405,8 +412,10 @@ fn predict(
     prepared: &[PreparedTask],
     validation: &[Vec<Stance>],
     settings: &impulso_calibration::CalibrationSettings,
+    with_hybrid: bool,
 ) -> Result<Predictions> {
     let mut per_task: Vec<Option<Predicted>> = tasks.iter().map(|_| None).collect();
+    let mut hybrid: Vec<Option<Predicted>> = tasks.iter().map(|_| None).collect();
     let groups = groups(configuration.grouping, tasks);
     let delayed;
     let subject = match configuration.delay {
@@ -447,12 +456,21 @@ fn predict(
                 Drive::Emg => &inputs.emg,
             };
             per_task[i] = Some(pipeline::open_loop(&c.subject, trial, &validation[i])?);
+            if with_hybrid && drive == Drive::Emg {
+                let cut = TaskData {
+                    trial: tasks[i].trial.clone(),
+                    calibration: Vec::new(),
+                    validation: validation[i].clone(),
+                };
+                hybrid[i] = Some(pipeline::hybrid(&c.subject, trial, &cut)?);
+            }
         }
     }
     Ok(Predictions {
         calibrated,
         wall,
         per_task,
+        hybrid,
     })
 }
 
@@ -516,6 +534,7 @@ pub fn run_configuration(
     mode: Mode,
 ) -> Result<Row> {
     let mut results = Vec::new();
+    let mut hybrid = None;
     for drive in [Drive::Xp, Drive::Emg] {
         let p = predict(
             configuration,
@@ -526,14 +545,22 @@ pub fn run_configuration(
             prepared,
             validation,
             &settings(mode),
+            true,
         )?;
         let mut by = ByTaskDof::new();
-        for ((task, predicted), stances) in tasks.iter().zip(&p.per_task).zip(validation) {
-            let predicted = predicted.as_ref().context("a task was not predicted")?;
+        let mut by_hybrid = ByTaskDof::new();
+        for (i, (task, stances)) in tasks.iter().zip(validation).enumerate() {
+            let predicted = p.per_task[i].as_ref().context("a task was not predicted")?;
             let e = experimental(subject, task, stances)?;
             agreements(predicted, &e, &task.trial.name, &mut by)?;
+            if let Some(h) = &p.hybrid[i] {
+                agreements(h, &e, &task.trial.name, &mut by_hybrid)?;
+            }
         }
         results.push(summarise(&by, &p.calibrated, p.wall)?);
+        if drive == Drive::Emg {
+            hybrid = Some(summarise(&by_hybrid, &p.calibrated, p.wall)?);
+        }
     }
     let emg = results.pop().context("no EMG-driven result")?;
     let xp = results.pop().context("no XP-driven result")?;
@@ -541,12 +568,15 @@ pub fn run_configuration(
         name: configuration.name,
         xp,
         emg,
+        hybrid: hybrid.context("no EMG-assisted result")?,
     })
 }
 
 /// The configuration `cargo xtask validate` (full) reports as its second row in Tests 3 and
-/// 4: the best out of sample in the ablation (docs/validation.md).
-pub const BEST: Configuration = CONFIGURATIONS[11];
+/// 4: the best out of sample in the ablation (docs/validation.md), row 16: the wide set
+/// with its 40 ms delay (`impulso calibrate --preset personalised-wide`), one subject per
+/// task group.
+pub const BEST: Configuration = CONFIGURATIONS[15];
 
 /// The best configuration ([`BEST`]), both models calibrated with the validation's settings,
 /// run open loop on each task's validation stances that it does not calibrate on: the curves
@@ -584,6 +614,7 @@ pub fn best_curves(
             prepared,
             &validation,
             &settings,
+            false,
         )
     };
     let (xp, emg) = (run(Drive::Xp)?, run(Drive::Emg)?);
@@ -755,6 +786,27 @@ pub fn run(mode: Mode, only: Option<&[usize]>) -> Result<()> {
         for ((_, a, _), (_, b, _)) in r.xp.per_dof.iter().zip(&r.emg.per_dof) {
             row.push(format!("{a:.2}; {b:.2}"));
         }
+        t.row(row);
+    }
+    println!("\n{}", t.to_markdown());
+    report.table(t)?;
+    let mut hybrid_header = vec!["configuration".to_string()];
+    for (dof, ..) in &first.hybrid.per_dof {
+        hybrid_header.push(dof.clone());
+    }
+    hybrid_header.push("mean (R²; NRMSD)".to_string());
+    let hybrid_refs: Vec<&str> = hybrid_header.iter().map(String::as_str).collect();
+    let mut t = Table::new(
+        "ablation_dofs_hybrid",
+        "Per DOF: R² of the EMG-assisted model (the EMG-driven subjects tracking inverse dynamics, 23 MTUs synthesised; not a prediction) on the same stances, mean over the tasks; last column: mean ± SD over the 18 comparisons, R²; NRMSD",
+        &hybrid_refs,
+    );
+    for (i, r) in &rows {
+        let mut row = vec![format!("{}. {}", i + 1, r.name)];
+        for (_, a, _) in &r.hybrid.per_dof {
+            row.push(format!("{a:.2}"));
+        }
+        row.push(format!("{}; {}", pm(r.hybrid.r2), pm(r.hybrid.nrmsd)));
         t.row(row);
     }
     println!("\n{}", t.to_markdown());

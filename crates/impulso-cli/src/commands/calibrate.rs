@@ -50,8 +50,9 @@ use super::run::read_subject;
 /// optimal fibre length ±2.5 %; strength in [0.5, 2] per strength group of the subject) for
 /// every MTU spanning a calibrated DOF; --preset personalised adds a path scale per MTU
 /// (geometry personalisation, regularised toward the model's geometry), --preset
-/// personalised-wide is the best set of the ablation in docs/validation.md (run once per task
-/// group: walking trials, then running trials, each to its own output), and --parameters gives
+/// personalised-wide is the best configuration of the ablation in docs/validation.md (a wider
+/// set, and the subject's electromechanical delay set to 40 ms; run once per task group:
+/// walking trials, then running trials, each to its own output), and --parameters gives
 /// any other set (JSON, see docs/calibration.md). Prints the objective and per-DOF RMSE, R² and NRMSD on the
 /// calibration trials before and after; writes the calibrated subject atomically. Ctrl-C stops
 /// cleanly: the best subject so far and a checkpoint are written, and --resume CHECKPOINT
@@ -150,9 +151,10 @@ pub enum Preset {
     Paper,
     /// The paper's set plus geometry personalisation: `ParameterSet::personalised`.
     Personalised,
-    /// The ablation's best set out of sample (docs/validation.md): path scales with a light
-    /// penalty (w = 1), l_ts ±15 %, l_opt ±10 %, strength in [0.25, 4]
-    /// (`ParameterSet::personalised_wide`); best run once per task group (docs/calibration.md).
+    /// The ablation's best configuration out of sample (docs/validation.md): path scales with
+    /// a light penalty (w = 1), l_ts ±15 %, l_opt ±10 %, strength in [0.25, 4]
+    /// (`ParameterSet::personalised_wide`), and the subject's electromechanical delay set to
+    /// 40 ms; best run once per task group (docs/calibration.md).
     PersonalisedWide,
 }
 
@@ -163,6 +165,14 @@ impl Preset {
             Preset::Paper => ParameterSet::sartori2013(),
             Preset::Personalised => ParameterSet::personalised(),
             Preset::PersonalisedWide => ParameterSet::personalised_wide(),
+        }
+    }
+
+    /// The electromechanical delay the preset gives the subject, s (`None`: the subject's).
+    pub fn electromechanical_delay(self) -> Option<f64> {
+        match self {
+            Preset::Paper | Preset::Personalised => None,
+            Preset::PersonalisedWide => Some(impulso_calibration::PERSONALISED_WIDE_DELAY),
         }
     }
 }
@@ -549,7 +559,10 @@ pub fn run(args: Args) -> Result<()> {
     // Outputs checked and claimed before any work: a second run on the same output (or
     // checkpoint) stops here instead of overwriting the first one's checkpoint.
     let _locks = claim_outputs(&args, &checkpoint_path)?;
-    let subject = read_subject(&args.subject)?;
+    let mut subject = read_subject(&args.subject)?;
+    if let Some(delay) = args.preset.electromechanical_delay() {
+        subject.electromechanical_delay = delay;
+    }
     let drives = Drives::from_args(&args)?;
     let loaded = load_trials(&args.trials)?;
     let dofs = calibrated_dofs(&subject, &loaded, args.dofs.as_ref())?;

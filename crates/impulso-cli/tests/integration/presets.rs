@@ -62,8 +62,9 @@ fn check_bounds(report: &serde_json::Value) -> Vec<f64> {
     scales
 }
 
-/// The preset parses, gives the wide set's bounds and the light geometry penalty (w = 1), and
-/// one calibration per task group (walking, running) writes one subject per group.
+/// The preset parses, gives the wide set's bounds, the light geometry penalty (w = 1) and the
+/// 40 ms delay, and one calibration per task group (walking, running) writes one subject per
+/// group.
 #[test]
 fn the_wide_preset_calibrates_each_task_group_with_its_bounds() {
     let dir = tempfile::tempdir().unwrap();
@@ -129,6 +130,10 @@ fn the_wide_preset_calibrates_each_task_group_with_its_bounds() {
             (reported - penalty).abs() <= 1e-12 * penalty.max(1.0),
             "{group}: {reported} {penalty}"
         );
+        let subject: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&output).unwrap()).unwrap();
+        // The preset's delay (40 ms; the uncalibrated subject has 10 ms).
+        assert_eq!(subject["electromechanical_delay"], 0.04, "{group}");
         written.push(std::fs::read_to_string(&output).unwrap());
     }
     // Two subjects, each calibrated on its own group's stances.
