@@ -97,7 +97,8 @@ pub struct Args {
     parameters: Option<PathBuf>,
     /// A built-in parameter set: the paper's (SPEC §9), the personalised one (the paper's
     /// plus a path scale per MTU) or the ablation's best (personalised-wide: light geometry
-    /// penalty, wider length and strength bounds; docs/calibration.md).
+    /// penalty, wider length and strength bounds, the subject's delay set to 40 ms;
+    /// docs/calibration.md).
     #[arg(long, value_enum, default_value_t = Preset::Paper)]
     preset: Preset,
     /// Evaluations of the objective per annealing chain.
