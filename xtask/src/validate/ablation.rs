@@ -6,7 +6,7 @@
 use std::collections::BTreeMap;
 
 use anyhow::{Context, Result};
-use impulso_calibration::{ParameterSet, Quantity, Range};
+use impulso_calibration::ParameterSet;
 use impulso_core::metrics::{Agreement, mean_sd};
 use impulso_core::{Stance, Trial};
 use impulso_model::Subject;
@@ -28,6 +28,8 @@ pub enum Grouping {
     /// One subject per task group: walking (walk36, walk45) and running (run81), each
     /// validated on its own tasks.
     PerTaskGroup,
+    /// One subject per task (walk36, walk45, run81), each validated on its own task.
+    PerTask,
 }
 
 /// One row of the ablation.
@@ -41,6 +43,8 @@ pub struct Configuration {
     pub set: fn(Drive) -> ParameterSet,
     /// The subjects.
     pub grouping: Grouping,
+    /// The electromechanical delay of the subject, s (`None`: the generic subject's 10 ms).
+    pub delay: Option<f64>,
 }
 
 /// Stances 10 and 30 (the paper's 2 per task, `data::CALIBRATION_STANCES`).
@@ -48,163 +52,167 @@ const TWO: &[usize] = &[10, 30];
 const FOUR: &[usize] = &[10, 20, 30, 40];
 const EIGHT: &[usize] = &[5, 10, 15, 20, 25, 30, 35, 40];
 
-/// The paper's set with path scales ([`ParameterSet::personalised`]'s entry).
+/// The paper's set with path scales ([`ParameterSet::personalised`]).
 pub fn personalised(drive: Drive) -> ParameterSet {
-    let mut set = calibrate::parameter_set(drive);
-    let extra = ParameterSet::personalised();
-    set.parameters.extend(
-        extra
-            .parameters
-            .into_iter()
-            .filter(|p| p.quantity == Quantity::PathScale),
-    );
-    set
+    calibrate::for_drive(ParameterSet::personalised(), drive)
 }
 
-/// `set` with the range of `quantity` replaced.
-fn with_range(mut set: ParameterSet, quantity: Quantity, range: Range) -> ParameterSet {
-    for p in &mut set.parameters {
-        if p.quantity == quantity {
-            p.range = range;
-        }
-    }
-    set
-}
-
-/// Strength in [0.25, 4] (the paper's [0.5, 2]).
-fn wide_strength_of(set: ParameterSet) -> ParameterSet {
-    with_range(set, Quantity::Strength, Range::Absolute([0.25, 4.0]))
-}
-
+/// Strength in [0.25, 4] (the paper's [0.5, 2]; [`ParameterSet::with_wide_strength`]).
 fn wide_strength(drive: Drive) -> ParameterSet {
-    wide_strength_of(calibrate::parameter_set(drive))
+    calibrate::parameter_set(drive).with_wide_strength()
 }
 
-/// Tendon slack ±15 % and optimal fibre length ±10 % (the paper's ±5 % and ±2.5 %).
-fn wide_lengths_of(set: ParameterSet) -> ParameterSet {
-    let set = with_range(
-        set,
-        Quantity::TendonSlackLength,
-        Range::Relative([0.85, 1.15]),
-    );
-    with_range(
-        set,
-        Quantity::OptimalFiberLength,
-        Range::Relative([0.9, 1.1]),
-    )
-}
-
+/// Tendon slack ±15 % and optimal fibre length ±10 % (the paper's ±5 % and ±2.5 %;
+/// [`ParameterSet::with_wide_lengths`]).
 fn wide_lengths(drive: Drive) -> ParameterSet {
-    wide_lengths_of(calibrate::parameter_set(drive))
+    calibrate::parameter_set(drive).with_wide_lengths()
 }
 
 fn personalised_wide_lengths(drive: Drive) -> ParameterSet {
-    wide_lengths_of(personalised(drive))
-}
-
-/// [`personalised`] with the path-scale penalty weight `w`.
-fn personalised_with_weight(drive: Drive, w: f64) -> ParameterSet {
-    let mut set = personalised(drive);
-    for p in &mut set.parameters {
-        if p.quantity == Quantity::PathScale {
-            p.regularisation = Some(w);
-        }
-    }
-    set
+    personalised(drive).with_wide_lengths()
 }
 
 fn unregularised(drive: Drive) -> ParameterSet {
-    personalised_with_weight(drive, 0.0)
+    personalised(drive).with_path_regularisation(0.0)
 }
 
 fn weakly_regularised(drive: Drive) -> ParameterSet {
-    personalised_with_weight(drive, 1.0)
+    personalised(drive).with_path_regularisation(1.0)
 }
 
-/// Every bound widened at once: path scales (w = 1), lengths and strength.
-fn everything_wide(drive: Drive) -> ParameterSet {
-    wide_strength_of(wide_lengths_of(personalised_with_weight(drive, 1.0)))
+/// Every bound widened at once: path scales (w = 1), lengths and strength: the best set,
+/// [`ParameterSet::personalised_wide`] (`impulso calibrate --preset personalised-wide`).
+pub fn everything_wide(drive: Drive) -> ParameterSet {
+    calibrate::for_drive(ParameterSet::personalised_wide(), drive)
+}
+
+/// Row 12's set with the EMG-driven model's `C1`, `C2` and `A` per MTU over the 11 MTUs the
+/// EMG drives (the paper shares one value; here each channel's MTUs get their own activation
+/// dynamics and non-linearity, the nearest the model has to a per-channel excitation scale).
+/// The XP-driven set is row 12's (its activation parameters are per MTU already).
+fn wide_own_activation(drive: Drive) -> ParameterSet {
+    match drive {
+        Drive::Xp => everything_wide(drive),
+        Drive::Emg => calibrate::emg_activation(
+            ParameterSet::personalised_wide(),
+            impulso_calibration::Assignment::PerMtu,
+        ),
+    }
 }
 
 /// The rows, in the table's order.
-pub const CONFIGURATIONS: [Configuration; 13] = [
+pub const CONFIGURATIONS: [Configuration; 16] = [
     Configuration {
         name: "paper (SPEC §9, 2 stances per task)",
         stances: TWO,
         set: calibrate::parameter_set,
         grouping: Grouping::One,
+        delay: None,
     },
     Configuration {
         name: "+ geometry (path scale per MTU in [0.8, 1.2], w = 10)",
         stances: TWO,
         set: personalised,
         grouping: Grouping::One,
+        delay: None,
     },
     Configuration {
         name: "4 calibration stances per task",
         stances: FOUR,
         set: calibrate::parameter_set,
         grouping: Grouping::One,
+        delay: None,
     },
     Configuration {
         name: "wider strength bounds [0.25, 4]",
         stances: TWO,
         set: wide_strength,
         grouping: Grouping::One,
+        delay: None,
     },
     Configuration {
         name: "one subject per task group (walking, running)",
         stances: TWO,
         set: calibrate::parameter_set,
         grouping: Grouping::PerTaskGroup,
+        delay: None,
     },
     Configuration {
         name: "wider length bounds (l_ts ±15 %, l_opt ±10 %)",
         stances: TWO,
         set: wide_lengths,
         grouping: Grouping::One,
+        delay: None,
     },
     Configuration {
         name: "+ geometry, unregularised (w = 0)",
         stances: TWO,
         set: unregularised,
         grouping: Grouping::One,
+        delay: None,
     },
     Configuration {
         name: "8 calibration stances per task",
         stances: EIGHT,
         set: calibrate::parameter_set,
         grouping: Grouping::One,
+        delay: None,
     },
     Configuration {
         name: "+ geometry + wider lengths + 8 stances",
         stances: EIGHT,
         set: personalised_wide_lengths,
         grouping: Grouping::One,
+        delay: None,
     },
     Configuration {
         name: "+ geometry, weakly regularised (w = 1)",
         stances: TWO,
         set: weakly_regularised,
         grouping: Grouping::One,
+        delay: None,
     },
     Configuration {
         name: "+ geometry (w = 1) + wider lengths + wider strength",
         stances: TWO,
         set: everything_wide,
         grouping: Grouping::One,
+        delay: None,
     },
     Configuration {
         name: "+ geometry (w = 1) + wider lengths + wider strength, one subject per task group",
         stances: TWO,
         set: everything_wide,
         grouping: Grouping::PerTaskGroup,
+        delay: None,
     },
     Configuration {
         name: "+ geometry (w = 1) + wider lengths + wider strength, one subject per task group, 4 stances",
         stances: FOUR,
         set: everything_wide,
         grouping: Grouping::PerTaskGroup,
+        delay: None,
+    },
+    Configuration {
+        name: "row 12, EMG-driven C1, C2, A per MTU (the 11 with EMG)",
+        stances: TWO,
+        set: wide_own_activation,
+        grouping: Grouping::PerTaskGroup,
+        delay: None,
+    },
+    Configuration {
+        name: "row 12, one subject per task (walk36, walk45, run81)",
+        stances: TWO,
+        set: everything_wide,
+        grouping: Grouping::PerTask,
+        delay: None,
+    },
+    Configuration {
+        name: "row 12, electromechanical delay 40 ms (the paper's 10 ms)",
+        stances: TWO,
+        set: everything_wide,
+        grouping: Grouping::PerTaskGroup,
+        delay: Some(impulso_calibration::PERSONALISED_WIDE_DELAY),
     },
 ];
 
@@ -240,14 +248,18 @@ pub struct ModelResult {
     pub nrmsd: (f64, f64),
     /// Per DOF: R² and NRMSD, mean over the tasks.
     pub per_dof: Vec<(String, f64, f64)>,
-    /// Calibration wall time, s (summed over the subjects).
-    pub seconds: f64,
+    /// Wall time of the model's calibrations, s (the subjects side by side).
+    pub wall: f64,
+    /// Each subject's calibration time, s (in the order of [`groups`]).
+    pub per_subject: Vec<f64>,
     /// Coordinates, and how many ended on a bound (summed over the subjects).
     pub parameters: usize,
     /// Coordinates on a bound.
     pub at_bound: usize,
     /// In-sample mean R² over the calibration stances and DOFs (mean over the subjects).
     pub in_sample_r2: f64,
+    /// Per DOF: in-sample R² (mean over the calibration stances, then over the subjects).
+    pub in_sample_dofs: Vec<(String, f64)>,
     /// The geometry penalty at the end.
     pub geometry_penalty: f64,
 }
@@ -261,6 +273,10 @@ pub struct Row {
     pub xp: ModelResult,
     /// EMG-driven.
     pub emg: ModelResult,
+    /// The EMG-driven subjects in the EMG-assisted mode: tracking the inverse-dynamics
+    /// moments frame by frame, not a prediction (its calibration fields are the EMG-driven
+    /// model's).
+    pub hybrid: ModelResult,
 }
 
 /// The task groups of a grouping: the indices of the tasks each subject is calibrated and
@@ -274,6 +290,7 @@ fn groups(grouping: Grouping, tasks: &[TaskData]) -> Vec<Vec<usize>> {
             let run: Vec<usize> = (0..tasks.len()).filter(|&i| running(&tasks[i])).collect();
             vec![walking, run]
         }
+        Grouping::PerTask => (0..tasks.len()).map(|i| vec![i]).collect(),
     }
 }
 
@@ -311,7 +328,78 @@ fn agreements(
 /// prediction of each task's `validation` stances.
 struct Predictions {
     calibrated: Vec<Calibrated>,
+    /// Wall time of the calibrations, s: the subjects are calibrated side by side.
+    wall: f64,
     per_task: Vec<Option<Predicted>>,
+    /// The EMG-driven subjects in the EMG-assisted mode (tracking the inverse-dynamics
+    /// moments), when asked for.
+    hybrid: Vec<Option<Predicted>>,
+}
+
+/// The calibration stances of `configuration` in the tasks of `group`.
+fn calibration_stances<'t>(
+    configuration: &Configuration,
+    tasks: &'t [TaskData],
+    group: &[usize],
+) -> Result<Vec<(&'t Trial, Vec<Stance>)>> {
+    group
+        .iter()
+        .map(|&i| {
+            let t = &tasks[i].trial;
+            let cut = configuration
+                .stances
+                .iter()
+                .map(|&k| {
+                    t.stances
+                        .get(k)
+                        .copied()
+                        .with_context(|| format!("{} has no stance {k}", t.name))
+                })
+                .collect::<Result<Vec<_>>>()?;
+            Ok((t, cut))
+        })
+        .collect()
+}
+
+/// Calibrates one subject per group of `tasks`, the groups side by side (one thread each:
+/// the calibrations are independent, each deterministic for its seed, so the result is the
+/// one of calibrating them one after the other).
+fn calibrate_groups(
+    configuration: &Configuration,
+    drive: Drive,
+    subject: &Subject,
+    tasks: &[TaskData],
+    groups: &[Vec<usize>],
+    synergies: &Synergies,
+    settings: &impulso_calibration::CalibrationSettings,
+) -> Result<Vec<Calibrated>> {
+    let set = (configuration.set)(drive);
+    std::thread::scope(|scope| {
+        let running: Vec<_> = groups
+            .iter()
+            .map(|group| {
+                let set = &set;
+                scope.spawn(move || {
+                    let stances = calibration_stances(configuration, tasks, group)?;
+                    calibrate::calibrate_on(
+                        drive,
+                        subject,
+                        &stances,
+                        set,
+                        synergies,
+                        settings.clone(),
+                    )
+                })
+            })
+            .collect();
+        running
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .map_err(|_| anyhow::anyhow!("a calibration thread panicked"))?
+            })
+            .collect()
+    })
 }
 
 #[allow(clippy::too_many_arguments)] // the data, the configuration and the settings
@@ -324,41 +412,40 @@ fn predict(
     prepared: &[PreparedTask],
     validation: &[Vec<Stance>],
     settings: &impulso_calibration::CalibrationSettings,
+    with_hybrid: bool,
 ) -> Result<Predictions> {
-    let mut calibrated = Vec::new();
     let mut per_task: Vec<Option<Predicted>> = tasks.iter().map(|_| None).collect();
-    for group in groups(configuration.grouping, tasks) {
-        let stances: Vec<(&Trial, Vec<Stance>)> = group
-            .iter()
-            .map(|&i| {
-                let t = &tasks[i].trial;
-                let cut = configuration
-                    .stances
-                    .iter()
-                    .map(|&k| {
-                        t.stances
-                            .get(k)
-                            .copied()
-                            .with_context(|| format!("{} has no stance {k}", t.name))
-                    })
-                    .collect::<Result<Vec<_>>>()?;
-                Ok((t, cut))
-            })
-            .collect::<Result<_>>()?;
-        let c = calibrate::calibrate_on(
-            drive,
-            subject,
-            &stances,
-            &(configuration.set)(drive),
-            synergies,
-            settings.clone(),
-        )?;
-        for &i in &group {
+    let mut hybrid: Vec<Option<Predicted>> = tasks.iter().map(|_| None).collect();
+    let groups = groups(configuration.grouping, tasks);
+    let delayed;
+    let subject = match configuration.delay {
+        Some(d) => {
+            delayed = Subject {
+                electromechanical_delay: d,
+                ..subject.clone()
+            };
+            &delayed
+        }
+        None => subject,
+    };
+    let started = std::time::Instant::now();
+    let calibrated = calibrate_groups(
+        configuration,
+        drive,
+        subject,
+        tasks,
+        &groups,
+        synergies,
+        settings,
+    )?;
+    let wall = started.elapsed().as_secs_f64();
+    for (group, c) in groups.iter().zip(&calibrated) {
+        for &i in group {
             let own;
-            let inputs = if c.subject.path_scales.is_empty() {
+            let inputs = if c.subject.path_scales.is_empty() && configuration.delay.is_none() {
                 &prepared[i]
             } else {
-                // A personalised geometry: the trial's inputs again, on its splines.
+                // A personalised geometry or another delay: the trial's inputs again.
                 own = pipeline::prepare(&c.subject, std::slice::from_ref(&tasks[i]), synergies)?
                     .pop()
                     .context("no prepared task")?;
@@ -369,16 +456,25 @@ fn predict(
                 Drive::Emg => &inputs.emg,
             };
             per_task[i] = Some(pipeline::open_loop(&c.subject, trial, &validation[i])?);
+            if with_hybrid && drive == Drive::Emg {
+                let cut = TaskData {
+                    trial: tasks[i].trial.clone(),
+                    calibration: Vec::new(),
+                    validation: validation[i].clone(),
+                };
+                hybrid[i] = Some(pipeline::hybrid(&c.subject, trial, &cut)?);
+            }
         }
-        calibrated.push(c);
     }
     Ok(Predictions {
         calibrated,
+        wall,
         per_task,
+        hybrid,
     })
 }
 
-fn summarise(by: &ByTaskDof, calibrated: &[Calibrated]) -> Result<ModelResult> {
+fn summarise(by: &ByTaskDof, calibrated: &[Calibrated], wall: f64) -> Result<ModelResult> {
     let r2: Vec<f64> = by.values().map(|a| a.r2).collect();
     let nrmsd: Vec<f64> = by.values().map(|a| a.nrmsd).collect();
     let mut dofs: BTreeMap<&str, Vec<Agreement>> = BTreeMap::new();
@@ -397,11 +493,23 @@ fn summarise(by: &ByTaskDof, calibrated: &[Calibrated]) -> Result<ModelResult> {
         })
         .collect();
     let n = calibrated.len() as f64;
+    let mut in_sample: BTreeMap<&str, Vec<f64>> = BTreeMap::new();
+    for c in calibrated {
+        for (dof, a) in &c.in_sample {
+            in_sample.entry(dof.as_str()).or_default().push(a.r2);
+        }
+    }
+    let in_sample_dofs = in_sample
+        .into_iter()
+        .map(|(dof, r2)| (dof.to_string(), r2.iter().sum::<f64>() / r2.len() as f64))
+        .collect();
     Ok(ModelResult {
+        in_sample_dofs,
         r2: mean_sd(&r2)?,
         nrmsd: mean_sd(&nrmsd)?,
         per_dof,
-        seconds: calibrated.iter().map(|c| c.seconds).sum(),
+        wall,
+        per_subject: calibrated.iter().map(|c| c.seconds).collect(),
         parameters: calibrated.iter().map(|c| c.parameters).sum(),
         at_bound: calibrated.iter().map(|c| c.at_bound).sum(),
         in_sample_r2: calibrated
@@ -426,6 +534,7 @@ pub fn run_configuration(
     mode: Mode,
 ) -> Result<Row> {
     let mut results = Vec::new();
+    let mut hybrid = None;
     for drive in [Drive::Xp, Drive::Emg] {
         let p = predict(
             configuration,
@@ -436,14 +545,22 @@ pub fn run_configuration(
             prepared,
             validation,
             &settings(mode),
+            true,
         )?;
         let mut by = ByTaskDof::new();
-        for ((task, predicted), stances) in tasks.iter().zip(&p.per_task).zip(validation) {
-            let predicted = predicted.as_ref().context("a task was not predicted")?;
+        let mut by_hybrid = ByTaskDof::new();
+        for (i, (task, stances)) in tasks.iter().zip(validation).enumerate() {
+            let predicted = p.per_task[i].as_ref().context("a task was not predicted")?;
             let e = experimental(subject, task, stances)?;
             agreements(predicted, &e, &task.trial.name, &mut by)?;
+            if let Some(h) = &p.hybrid[i] {
+                agreements(h, &e, &task.trial.name, &mut by_hybrid)?;
+            }
         }
-        results.push(summarise(&by, &p.calibrated)?);
+        results.push(summarise(&by, &p.calibrated, p.wall)?);
+        if drive == Drive::Emg {
+            hybrid = Some(summarise(&by_hybrid, &p.calibrated, p.wall)?);
+        }
     }
     let emg = results.pop().context("no EMG-driven result")?;
     let xp = results.pop().context("no XP-driven result")?;
@@ -451,12 +568,15 @@ pub fn run_configuration(
         name: configuration.name,
         xp,
         emg,
+        hybrid: hybrid.context("no EMG-assisted result")?,
     })
 }
 
 /// The configuration `cargo xtask validate` (full) reports as its second row in Tests 3 and
-/// 4: the best out of sample in the ablation (docs/validation.md).
-pub const BEST: Configuration = CONFIGURATIONS[11];
+/// 4: the best out of sample in the ablation (docs/validation.md), row 16: the wide set
+/// with its 40 ms delay (`impulso calibrate --preset personalised-wide`), one subject per
+/// task group.
+pub const BEST: Configuration = CONFIGURATIONS[15];
 
 /// The best configuration ([`BEST`]), both models calibrated with the validation's settings,
 /// run open loop on each task's validation stances that it does not calibrate on: the curves
@@ -494,11 +614,11 @@ pub fn best_curves(
             prepared,
             &validation,
             &settings,
+            false,
         )
     };
     let (xp, emg) = (run(Drive::Xp)?, run(Drive::Emg)?);
-    let seconds = |p: &Predictions| p.calibrated.iter().map(|c| c.seconds).sum::<f64>();
-    let times = (seconds(&xp), seconds(&emg));
+    let times = (xp.wall, emg.wall);
     let mut curves = Vec::new();
     for (i, task) in tasks.iter().enumerate() {
         let pick = |p: &Predictions| p.per_task[i].clone().context("a task was not predicted");
@@ -524,6 +644,12 @@ pub fn settings(mode: Mode) -> impulso_calibration::CalibrationSettings {
         chains: 1,
         ..calibrate::settings(mode)
     }
+}
+
+/// Calibration times, `65 + 70`.
+fn seconds(per_subject: &[f64]) -> String {
+    let each: Vec<String> = per_subject.iter().map(|s| format!("{s:.0}")).collect();
+    each.join(" + ")
 }
 
 fn pm(v: (f64, f64)) -> String {
@@ -584,15 +710,17 @@ pub fn run(mode: Mode, only: Option<&[usize]>) -> Result<()> {
             mode,
         )?;
         println!(
-            "row {}: {}: XP R² {} NRMSD {} ({:.1} s), EMG R² {} NRMSD {} ({:.1} s)",
+            "row {}: {}: XP R² {} NRMSD {} ({:.1} s wall; {}), EMG R² {} NRMSD {} ({:.1} s wall; {})",
             i + 1,
             row.name,
             pm(row.xp.r2),
             pm(row.xp.nrmsd),
-            row.xp.seconds,
+            row.xp.wall,
+            seconds(&row.xp.per_subject),
             pm(row.emg.r2),
             pm(row.emg.nrmsd),
-            row.emg.seconds
+            row.emg.wall,
+            seconds(&row.emg.per_subject)
         );
         rows.push((i, row));
     }
@@ -607,7 +735,8 @@ pub fn run(mode: Mode, only: Option<&[usize]>) -> Result<()> {
             "XP NRMSD",
             "EMG R²",
             "EMG NRMSD",
-            "calibration s (XP + EMG)",
+            "calibration wall s (XP + EMG)",
+            "per subject s (XP; EMG)",
             "on a bound (XP; EMG)",
             "in-sample R² (XP; EMG)",
             "geometry penalty (XP; EMG)",
@@ -620,7 +749,12 @@ pub fn run(mode: Mode, only: Option<&[usize]>) -> Result<()> {
             pm(r.xp.nrmsd),
             pm(r.emg.r2),
             pm(r.emg.nrmsd),
-            format!("{:.0} + {:.0}", r.xp.seconds, r.emg.seconds),
+            format!("{:.0} + {:.0}", r.xp.wall, r.emg.wall),
+            format!(
+                "{}; {}",
+                seconds(&r.xp.per_subject),
+                seconds(&r.emg.per_subject)
+            ),
             format!(
                 "{}/{}; {}/{}",
                 r.xp.at_bound, r.xp.parameters, r.emg.at_bound, r.emg.parameters
@@ -656,6 +790,41 @@ pub fn run(mode: Mode, only: Option<&[usize]>) -> Result<()> {
     }
     println!("\n{}", t.to_markdown());
     report.table(t)?;
+    let mut hybrid_header = vec!["configuration".to_string()];
+    for (dof, ..) in &first.hybrid.per_dof {
+        hybrid_header.push(dof.clone());
+    }
+    hybrid_header.push("mean (R²; NRMSD)".to_string());
+    let hybrid_refs: Vec<&str> = hybrid_header.iter().map(String::as_str).collect();
+    let mut t = Table::new(
+        "ablation_dofs_hybrid",
+        "Per DOF: R² of the EMG-assisted model (the EMG-driven subjects tracking inverse dynamics, 23 MTUs synthesised; not a prediction) on the same stances, mean over the tasks; last column: mean ± SD over the 18 comparisons, R²; NRMSD",
+        &hybrid_refs,
+    );
+    for (i, r) in &rows {
+        let mut row = vec![format!("{}. {}", i + 1, r.name)];
+        for (_, a, _) in &r.hybrid.per_dof {
+            row.push(format!("{a:.2}"));
+        }
+        row.push(format!("{}; {}", pm(r.hybrid.r2), pm(r.hybrid.nrmsd)));
+        t.row(row);
+    }
+    println!("\n{}", t.to_markdown());
+    report.table(t)?;
+    let mut t = Table::new(
+        "ablation_dofs_in_sample",
+        "Per DOF: in-sample R² on the calibration stances (mean over the stances and subjects), XP-driven; EMG-driven",
+        &refs,
+    );
+    for (i, r) in &rows {
+        let mut row = vec![format!("{}. {}", i + 1, r.name)];
+        for ((_, a), (_, b)) in r.xp.in_sample_dofs.iter().zip(&r.emg.in_sample_dofs) {
+            row.push(format!("{a:.2}; {b:.2}"));
+        }
+        t.row(row);
+    }
+    println!("\n{}", t.to_markdown());
+    report.table(t)?;
     report.finish()?;
     Ok(())
 }
@@ -663,6 +832,7 @@ pub fn run(mode: Mode, only: Option<&[usize]>) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use impulso_calibration::{Assignment, ParameterSpec, Quantity, Range};
 
     /// Row 1 is the paper's split; every row is validated on the stances none calibrates on
     /// (the full run's 175 less 3 × 6 = 157, as docs/validation.md says); the second row of
@@ -715,6 +885,39 @@ mod tests {
                 paper.parameters.len() + 1,
                 "{drive:?}"
             );
+            // Entry for entry the set row 12 was built with before it became a preset: the
+            // drive's paper set, the path scale appended, then the three ranges.
+            let mut before = paper.clone();
+            before.parameters.push(ParameterSpec {
+                regularisation: Some(1.0),
+                ..ParameterSpec::new(
+                    Quantity::PathScale,
+                    Assignment::PerMtu,
+                    Range::Absolute([0.8, 1.2]),
+                )
+            });
+            for p in &mut before.parameters {
+                match p.quantity {
+                    Quantity::TendonSlackLength => p.range = Range::Relative([0.85, 1.15]),
+                    Quantity::OptimalFiberLength => p.range = Range::Relative([0.9, 1.1]),
+                    Quantity::Strength => p.range = Range::Absolute([0.25, 4.0]),
+                    _ => {}
+                }
+            }
+            assert_eq!(wide, before, "{drive:?}");
+            // Row 14: the EMG-driven activation parameters per MTU, nothing else changed.
+            let own = wide_own_activation(drive);
+            for (a, b) in own.parameters.iter().zip(&wide.parameters) {
+                let activation = matches!(
+                    a.quantity,
+                    Quantity::C1 | Quantity::C2 | Quantity::ShapeFactor
+                );
+                assert_eq!(a == b, drive == Drive::Xp || !activation, "{}", a.quantity);
+                if activation {
+                    assert_eq!(a.assignment, Assignment::PerMtu);
+                    assert_eq!(a.mtus, b.mtus);
+                }
+            }
         }
     }
 }

@@ -71,26 +71,36 @@ pub const FULL_BUDGET: u64 = 150_000;
 /// The paper's parameter set for `drive` (SPEC §9; the EMG-driven model's activation
 /// parameters global over the MTUs the EMG drives).
 pub fn parameter_set(drive: Drive) -> ParameterSet {
-    let set = ParameterSet::sartori2013();
+    for_drive(ParameterSet::sartori2013(), drive)
+}
+
+/// `set` as `drive`'s model calibrates it: unchanged for the XP-driven model; for the
+/// EMG-driven one, `C1`, `C2` and `A` one global value over the MTUs the EMG drives (the
+/// paper's "same values … for all MTUs"; the others have no excitation).
+pub fn for_drive(set: ParameterSet, drive: Drive) -> ParameterSet {
     match drive {
         Drive::Xp => set,
-        Drive::Emg => {
-            let driven: Vec<String> = emg_mapping().mtus.into_iter().map(|m| m.mtu).collect();
-            ParameterSet {
-                parameters: set
-                    .parameters
-                    .into_iter()
-                    .map(|p| match p.quantity {
-                        Quantity::C1 | Quantity::C2 | Quantity::ShapeFactor => {
-                            let mut p = p.only(driven.clone());
-                            p.assignment = Assignment::Global;
-                            p
-                        }
-                        _ => p,
-                    })
-                    .collect(),
-            }
-        }
+        Drive::Emg => emg_activation(set, Assignment::Global),
+    }
+}
+
+/// `set` with `C1`, `C2` and `A` calibrated only for the MTUs the EMG drives, shared as
+/// `assignment` says.
+pub fn emg_activation(set: ParameterSet, assignment: Assignment) -> ParameterSet {
+    let driven: Vec<String> = emg_mapping().mtus.into_iter().map(|m| m.mtu).collect();
+    ParameterSet {
+        parameters: set
+            .parameters
+            .into_iter()
+            .map(|p| match p.quantity {
+                Quantity::C1 | Quantity::C2 | Quantity::ShapeFactor => {
+                    let mut p = p.only(driven.clone());
+                    p.assignment = assignment.clone();
+                    p
+                }
+                _ => p,
+            })
+            .collect(),
     }
 }
 

@@ -49,7 +49,10 @@ use super::run::read_subject;
 /// By default the parameters are SPEC §9's (per MTU C1, C2, A, tendon slack length ±5 %,
 /// optimal fibre length ±2.5 %; strength in [0.5, 2] per strength group of the subject) for
 /// every MTU spanning a calibrated DOF; --preset personalised adds a path scale per MTU
-/// (geometry personalisation, regularised toward the model's geometry) and --parameters gives
+/// (geometry personalisation, regularised toward the model's geometry), --preset
+/// personalised-wide is the best configuration of the ablation in docs/validation.md (a wider
+/// set, and the subject's electromechanical delay set to 40 ms; run once per task group:
+/// walking trials, then running trials, each to its own output), and --parameters gives
 /// any other set (JSON, see docs/calibration.md). Prints the objective and per-DOF RMSE, R² and NRMSD on the
 /// calibration trials before and after; writes the calibrated subject atomically. Ctrl-C stops
 /// cleanly: the best subject so far and a checkpoint are written, and --resume CHECKPOINT
@@ -92,8 +95,10 @@ pub struct Args {
     /// The parameter set (JSON; default: the --preset's).
     #[arg(long, conflicts_with = "preset")]
     parameters: Option<PathBuf>,
-    /// A built-in parameter set: the paper's (SPEC §9) or the personalised one (the paper's
-    /// plus a path scale per MTU, docs/calibration.md).
+    /// A built-in parameter set: the paper's (SPEC §9), the personalised one (the paper's
+    /// plus a path scale per MTU) or the ablation's best (personalised-wide: light geometry
+    /// penalty, wider length and strength bounds, the subject's delay set to 40 ms;
+    /// docs/calibration.md).
     #[arg(long, value_enum, default_value_t = Preset::Paper)]
     preset: Preset,
     /// Evaluations of the objective per annealing chain.
@@ -147,6 +152,11 @@ pub enum Preset {
     Paper,
     /// The paper's set plus geometry personalisation: `ParameterSet::personalised`.
     Personalised,
+    /// The ablation's best configuration out of sample (docs/validation.md): path scales with
+    /// a light penalty (w = 1), l_ts ±15 %, l_opt ±10 %, strength in [0.25, 4]
+    /// (`ParameterSet::personalised_wide`), and the subject's electromechanical delay set to
+    /// 40 ms; best run once per task group (docs/calibration.md).
+    PersonalisedWide,
 }
 
 impl Preset {
@@ -155,6 +165,15 @@ impl Preset {
         match self {
             Preset::Paper => ParameterSet::sartori2013(),
             Preset::Personalised => ParameterSet::personalised(),
+            Preset::PersonalisedWide => ParameterSet::personalised_wide(),
+        }
+    }
+
+    /// The electromechanical delay the preset gives the subject, s (`None`: the subject's).
+    pub fn electromechanical_delay(self) -> Option<f64> {
+        match self {
+            Preset::Paper | Preset::Personalised => None,
+            Preset::PersonalisedWide => Some(impulso_calibration::PERSONALISED_WIDE_DELAY),
         }
     }
 }
@@ -541,7 +560,10 @@ pub fn run(args: Args) -> Result<()> {
     // Outputs checked and claimed before any work: a second run on the same output (or
     // checkpoint) stops here instead of overwriting the first one's checkpoint.
     let _locks = claim_outputs(&args, &checkpoint_path)?;
-    let subject = read_subject(&args.subject)?;
+    let mut subject = read_subject(&args.subject)?;
+    if let Some(delay) = args.preset.electromechanical_delay() {
+        subject.electromechanical_delay = delay;
+    }
     let drives = Drives::from_args(&args)?;
     let loaded = load_trials(&args.trials)?;
     let dofs = calibrated_dofs(&subject, &loaded, args.dofs.as_ref())?;
