@@ -401,6 +401,11 @@ impl Layout {
     }
 
     /// The value coordinate `i` at `xi` gives MTU `mtu` (one of its members).
+    ///
+    /// # Panics
+    ///
+    /// If `i` is not below [`Layout::len`] or `mtu` not below the subject's number of MTUs
+    /// (a per-evaluation path: the indices come from the layout itself).
     #[inline]
     pub fn member_value(&self, i: usize, xi: f64, mtu: usize) -> f64 {
         let c = &self.coordinates[i];
@@ -412,6 +417,11 @@ impl Layout {
     }
 
     /// Writes coordinate `i` at `xi` into `values` (one row per MTU of the subject).
+    ///
+    /// # Panics
+    ///
+    /// If `i` is not below [`Layout::len`] or `values` has fewer rows than the subject has
+    /// MTUs.
     #[inline]
     pub fn apply_coordinate(&self, i: usize, xi: f64, values: &mut [QuantityValues]) {
         let c = &self.coordinates[i];
@@ -421,6 +431,11 @@ impl Layout {
     }
 
     /// Every MTU's values at point `x` into `values` (which must have one row per MTU).
+    ///
+    /// # Panics
+    ///
+    /// If `values` does not have one row per MTU of the subject, or `x` more coordinates
+    /// than [`Layout::len`].
     pub fn values_into(&self, x: &[f64], values: &mut [QuantityValues]) {
         values.copy_from_slice(&self.initial);
         for (i, &xi) in x.iter().enumerate() {

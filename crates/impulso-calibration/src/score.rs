@@ -155,11 +155,19 @@ impl TrialScore {
     }
 
     /// `M̂` of DOF `d` over the scored frames.
+    ///
+    /// # Panics
+    ///
+    /// If `d` is not below [`TrialScore::dofs`].
     pub fn experimental(&self, d: usize) -> &[f64] {
         &self.experimental[d]
     }
 
     /// The error term of DOF `d` given the sum of squared errors of its predicted moment.
+    ///
+    /// # Panics
+    ///
+    /// If `d` is not below [`TrialScore::dofs`].
     #[inline]
     pub fn dof_term(&self, d: usize, sse: f64) -> f64 {
         match self.settings.kind {
@@ -178,7 +186,12 @@ impl TrialScore {
         }
     }
 
-    /// The sum of squared errors of `predicted` against DOF `d`'s moment.
+    /// The sum of squared errors of `predicted` against DOF `d`'s moment (over the shorter
+    /// of the two).
+    ///
+    /// # Panics
+    ///
+    /// If `d` is not below [`TrialScore::dofs`].
     #[inline]
     pub fn sse(&self, d: usize, predicted: &[f64]) -> f64 {
         predicted
@@ -190,6 +203,10 @@ impl TrialScore {
 
     /// The trial's whole contribution from its predicted moments (`predicted[d][frame]`) and
     /// penalty sum.
+    ///
+    /// # Panics
+    ///
+    /// If `predicted` has fewer rows than [`TrialScore::dofs`].
     pub fn value(&self, predicted: &[Vec<f64>], penalty: f64) -> f64 {
         (0..self.dofs())
             .map(|d| self.dof_term(d, self.sse(d, &predicted[d])))

@@ -46,6 +46,34 @@ pub enum CeinmsError {
         message: String,
     },
 
+    /// A DOF to calibrate that the subject does not have.
+    #[error("DOF '{dof}' to calibrate is not a DOF of the subject")]
+    UnknownDof {
+        /// The DOF named.
+        dof: String,
+    },
+
+    /// A DOF to calibrate whose external torque is constant over the trial.
+    #[error(
+        "the external torque of DOF '{dof}' is constant over the trial: its variance \
+         ({variance}) cannot normalise the error"
+    )]
+    ConstantTorque {
+        /// The DOF.
+        dof: String,
+        /// Its variance (0 or NaN).
+        variance: f64,
+    },
+
+    /// An MTU of the subject that the excitation generator does not excite.
+    #[error(
+        "the excitation generator has no <excitation id=\"{mtu}\"> for the subject's MTU '{mtu}'"
+    )]
+    MissingExcitation {
+        /// The MTU.
+        mtu: String,
+    },
+
     /// The musculotendon model refused a parameter or an input (the message names the MTU).
     #[error(transparent)]
     Hill(#[from] impulso_hill::HillError),

@@ -51,11 +51,9 @@ impl ExcitationGenerator {
     pub fn inputs_for(&self, mtus: &[&str]) -> Result<Vec<Vec<(usize, f64)>>> {
         mtus.iter()
             .map(|m| {
-                let e = self.excitation(m).ok_or_else(|| {
-                    CeinmsError::mismatch(format!(
-                        "the excitation generator has no <excitation id=\"{m}\"> for the subject's MTU '{m}'"
-                    ))
-                })?;
+                let e = self
+                    .excitation(m)
+                    .ok_or_else(|| CeinmsError::MissingExcitation { mtu: m.to_string() })?;
                 Ok(e.inputs
                     .iter()
                     // Checked on reading: every input names a signal.
@@ -87,6 +85,11 @@ impl ExcitationGenerator {
     /// The excitation of each MTU of `mtus` from one sample of the input signals (in the
     /// order of [`ExcitationGenerator::input_signals`]), summed as CEINMS sums: from 0, in the
     /// file's order of the inputs.
+    ///
+    /// # Panics
+    ///
+    /// If an input's index is not below `signals.len()` (the indices
+    /// [`ExcitationGenerator::inputs_for`] gives are below the number of input signals).
     pub fn excite(inputs: &[Vec<(usize, f64)>], signals: &[f64], out: &mut [f64]) {
         for (e, mtu_inputs) in out.iter_mut().zip(inputs) {
             *e = mtu_inputs

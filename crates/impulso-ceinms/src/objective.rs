@@ -59,17 +59,13 @@ impl TorqueErrorObjective {
                 .dofs()
                 .iter()
                 .position(|k| &k.name == name)
-                .ok_or_else(|| {
-                    CeinmsError::mismatch(format!(
-                        "DOF '{name}' to calibrate is not a DOF of the subject"
-                    ))
-                })?;
+                .ok_or_else(|| CeinmsError::UnknownDof { dof: name.clone() })?;
             let var = ceinms_variance(&torques[d]);
             if var.is_nan() || var <= 0.0 {
-                return Err(CeinmsError::mismatch(format!(
-                    "the external torque of DOF '{name}' is constant over the trial: its \
-                     variance ({var}) cannot normalise the error"
-                )));
+                return Err(CeinmsError::ConstantTorque {
+                    dof: name.clone(),
+                    variance: var,
+                });
             }
             indices.push(d);
             external.push(torques[d].clone());

@@ -466,12 +466,14 @@ impl CeinmsModel {
     pub fn simulate_mtu(&self, index: usize, trial: &ScheduledTrial) -> Result<MtuTrace> {
         let prepared = self.model_trial(trial)?;
         let engine = self.engine(&prepared, self.options)?;
-        let mtu = self.subject.mtus.get(index).ok_or_else(|| {
-            CeinmsError::mismatch(format!(
-                "MTU #{index}: the model has {} MTUs",
-                self.subject.mtus.len()
-            ))
-        })?;
+        let mtu = self
+            .subject
+            .mtus
+            .get(index)
+            .ok_or(impulso_model::ModelError::MtuIndex {
+                index,
+                count: self.subject.mtus.len(),
+            })?;
         let mut trace = MtuTrace::default();
         engine.simulate_mtu(
             &prepared,

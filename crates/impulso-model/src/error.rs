@@ -114,6 +114,36 @@ pub enum ModelError {
         cause: serde_json::Error,
     },
 
+    /// An MTU index beyond the model's MTUs ([`crate::Model::set_mtu_parameters`],
+    /// [`crate::Model::simulate_mtu`]).
+    #[error("MTU #{index}: the model has {count} MTUs")]
+    MtuIndex {
+        /// The index given.
+        index: usize,
+        /// The model's number of MTUs.
+        count: usize,
+    },
+
+    /// An excitation of an MTU that is not finite or not there.
+    #[error("excitation of MTU '{mtu}': {problem}")]
+    Excitation {
+        /// The MTU.
+        mtu: String,
+        /// What is wrong, and where.
+        problem: ExcitationProblem,
+    },
+
+    /// A moment arm that is not finite, given to [`crate::Model::step_prescribed`].
+    #[error("moment arm of MTU '{mtu}' about '{dof}': non-finite at frame {frame}")]
+    NonFiniteMomentArm {
+        /// The MTU.
+        mtu: String,
+        /// The DOF.
+        dof: String,
+        /// The model's frame.
+        frame: usize,
+    },
+
     /// Inputs that do not fit the model or the trial (lengths, columns, rates).
     #[error("{what}: {reason}")]
     Input {
@@ -186,6 +216,50 @@ fn mtu_place(mtu: &str, part: &MtuPart) -> String {
         MtuPart::Kinematics => format!("MTU '{mtu}', kinematics"),
         MtuPart::Curves => format!("MTU '{mtu}', subject field 'curves'"),
         MtuPart::Muscle => format!("muscle '{mtu}'"),
+    }
+}
+/// What is wrong with an MTU's excitation ([`ModelError::Excitation`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ExcitationProblem {
+    /// Not finite (`value`) at `at`.
+    NonFinite {
+        /// The value found.
+        value: f64,
+        /// Where.
+        at: SamplePlace,
+    },
+    /// The excitations have no sample `sample` (they have `len`).
+    Missing {
+        /// The sample asked for.
+        sample: usize,
+        /// The samples there are.
+        len: usize,
+    },
+}
+
+/// Where in a trial a value was found: a model frame, an instant or a sample of the input.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SamplePlace {
+    /// The model's frame.
+    Frame(usize),
+    /// An instant, s.
+    Time(f64),
+    /// A sample (row) of the input.
+    Sample(usize),
+}
+
+impl std::fmt::Display for ExcitationProblem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ExcitationProblem::NonFinite { value, at } => match at {
+                SamplePlace::Frame(k) => write!(f, "non-finite ({value}) at frame {k}"),
+                SamplePlace::Time(t) => write!(f, "non-finite ({value}) at t = {t} s"),
+                SamplePlace::Sample(r) => write!(f, "non-finite ({value}) at sample {r}"),
+            },
+            ExcitationProblem::Missing { sample, len } => {
+                write!(f, "no sample {sample} (it has {len})")
+            }
+        }
     }
 }
 

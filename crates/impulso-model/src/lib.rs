@@ -170,7 +170,10 @@ pub use drive::{
     EmgDrive, EmgMapping, ExcitationDrive, MtuChannels, OutsideStance, ResolvedEmgMapping,
     WeightedChannel, XpStanceDrive,
 };
-pub use error::{EmgMappingProblem, HybridMtuProblem, ModelError, MtuPart, Result};
+pub use error::{
+    EmgMappingProblem, ExcitationProblem, HybridMtuProblem, ModelError, MtuPart, Result,
+    SamplePlace,
+};
 pub use geometry::{PATH_SCALE_RANGE, PathScale, TrialGeometry, scale_paths};
 pub use groups::{
     GAIT2392_STRENGTH_GROUPS, RAJAGOPAL_STRENGTH_GROUPS, StrengthGroup, default_strength_groups,

@@ -19,7 +19,7 @@ use crate::lanes::FrameLanes;
 use crate::output::{FrameOutput, MtuColumns, MtuTrace, TrialOutput};
 use crate::prepared::{PreparedTrial, delay_at};
 use crate::subject::{Subject, kinematics_dof, kinematics_mtu};
-use crate::{ModelError, MtuPart, Result};
+use crate::{ExcitationProblem, ModelError, MtuPart, Result, SamplePlace};
 
 /// Below this many MTU-frames, [`Model::simulate`] stays on one thread.
 const PARALLEL_WORK: usize = 20_000;
@@ -337,11 +337,9 @@ impl Model {
         let mut mtu = self
             .mtus
             .get(m)
-            .ok_or_else(|| {
-                ModelError::input(
-                    format!("MTU #{m}"),
-                    format!("the model has {} MTUs", self.mtus.len()),
-                )
+            .ok_or(ModelError::MtuIndex {
+                index: m,
+                count: self.mtus.len(),
             })?
             .clone();
         mtu.set_parameters(hill)?;
@@ -419,13 +417,11 @@ impl Model {
         check_len("moment arms", self.pairs.len(), moment_arms.len())?;
         if let Some(p) = moment_arms.iter().position(|r| !r.is_finite()) {
             let (m, d) = self.pairs[p];
-            return Err(ModelError::input(
-                format!(
-                    "moment arm of MTU '{}' about '{}'",
-                    self.mtu_names[m], self.dof_names[d]
-                ),
-                format!("non-finite at frame {}", self.frames),
-            ));
+            return Err(ModelError::NonFiniteMomentArm {
+                mtu: self.mtu_names[m].clone(),
+                dof: self.dof_names[d].clone(),
+                frame: self.frames,
+            });
         }
         self.out.mtu_length_mut().copy_from_slice(mtu_lengths);
         self.out.moment_arms.copy_from_slice(moment_arms);
@@ -674,10 +670,10 @@ impl Model {
     ) -> Result<()> {
         self.check_trial(trial)?;
         if m >= self.mtus.len() {
-            return Err(ModelError::input(
-                "MTU index",
-                format!("{m}: the model has {} MTUs", self.mtus.len()),
-            ));
+            return Err(ModelError::MtuIndex {
+                index: m,
+                count: self.mtus.len(),
+            });
         }
         let mtu = Mtu::new(
             hill.clone(),
@@ -839,9 +835,12 @@ pub(crate) fn finite_excitation(mtu: &str, e: f64, frame: usize) -> Result<()> {
     if e.is_finite() {
         Ok(())
     } else {
-        Err(ModelError::input(
-            format!("excitation of MTU '{mtu}'"),
-            format!("non-finite ({e}) at frame {frame}"),
-        ))
+        Err(ModelError::Excitation {
+            mtu: mtu.to_string(),
+            problem: ExcitationProblem::NonFinite {
+                value: e,
+                at: SamplePlace::Frame(frame),
+            },
+        })
     }
 }

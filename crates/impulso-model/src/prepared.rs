@@ -7,7 +7,7 @@ use impulso_core::TimeSeries;
 use crate::drive::ExcitationDrive;
 use crate::geometry::TrialGeometry;
 use crate::subject::Subject;
-use crate::{ModelError, Result};
+use crate::{ExcitationProblem, ModelError, Result, SamplePlace};
 
 /// The inputs of one trial, ready for the model.
 ///
@@ -57,10 +57,13 @@ impl PreparedTrial {
                 column.len(),
             )?;
             if let Some(k) = column.iter().position(|e| !e.is_finite()) {
-                return Err(ModelError::input(
-                    format!("excitation of MTU '{}'", subject.mtus[m].name),
-                    format!("non-finite ({}) at t = {} s", column[k], times[k]),
-                ));
+                return Err(ModelError::Excitation {
+                    mtu: subject.mtus[m].name.clone(),
+                    problem: ExcitationProblem::NonFinite {
+                        value: column[k],
+                        at: SamplePlace::Time(times[k]),
+                    },
+                });
             }
             let frames = column.split_off(d);
             pre_roll.push(column);
@@ -112,13 +115,19 @@ impl PreparedTrial {
             rows.iter()
                 .map(|&r| match column.get(r) {
                     Some(e) if e.is_finite() => Ok(*e),
-                    found => Err(ModelError::input(
-                        format!("excitation of MTU '{}'", subject.mtus[m].name),
-                        match found {
-                            Some(e) => format!("non-finite ({e}) at sample {r}"),
-                            None => format!("no sample {r} (it has {})", column.len()),
+                    found => Err(ModelError::Excitation {
+                        mtu: subject.mtus[m].name.clone(),
+                        problem: match found {
+                            Some(&value) => ExcitationProblem::NonFinite {
+                                value,
+                                at: SamplePlace::Sample(r),
+                            },
+                            None => ExcitationProblem::Missing {
+                                sample: r,
+                                len: column.len(),
+                            },
                         },
-                    )),
+                    }),
                 })
                 .collect()
         };
