@@ -13,14 +13,24 @@
 //! `impulso-calibration`'s `calibration/objective evaluation` benchmark measures its own case;
 //! the elastic case with CEINMS's Brent solver (the default) and with Newton's
 //! (`--equilibrium newton`). Thread CPU time.
+//!
+//! `calibration run` is the whole of `impulso ceinms calibrate --setup
+//! fixtures/ceinms/ceinmsCalibrationSetup_{stiff,eq}.xml` but reading the XML files and
+//! writing the subject: the step prepared (`prepare_calibration`: its trial read and laid out),
+//! the annealing built with CEINMS's settings and seed 1, the start evaluated and the run to
+//! CEINMS's budget (20 581 evaluations) — the library's time for the CLI's problem, to compare
+//! with the CLI's whole-process time (issue 19). The process's CPU time (every thread's, as
+//! `/usr/bin/time` counts the CLI's user + system time); one sample is one whole run.
 
 use std::hint::black_box;
 use std::time::Duration;
 
-use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{
+    BenchmarkId, Criterion, SamplingMode, Throughput, criterion_group, criterion_main,
+};
 use impulso_anneal::Objective;
-use impulso_benches::{cpu_time, fixtures};
-use impulso_calibration::{Caching, CalibrationObjective, Parallelism};
+use impulso_benches::{cpu_time, fixtures, process_cpu_time};
+use impulso_calibration::{Caching, CalibrationObjective, Parallelism, RunControl};
 use impulso_ceinms::{
     CalibrationSolver, CeinmsModel, CeinmsTrial, ScheduledTrial, prepare_calibration,
     read_calibration, read_calibration_setup, read_excitation_generator, read_execution,
@@ -215,5 +225,56 @@ fn calibration(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, open_loop, hybrid, parts, calibration);
+/// `impulso ceinms calibrate`'s whole run on the fixtures, file I/O aside (see the module
+/// documentation).
+fn calibration_run(c: &mut Criterion) {
+    let mut group = c.benchmark_group(
+        "ceinms/calibration run, impulso ceinms calibrate's problem (147 parameters, 1000 frames)",
+    );
+    group
+        .sampling_mode(SamplingMode::Flat)
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(60));
+    let dir = fixtures().join("ceinms");
+    for (label, setup) in [
+        ("stiff", "ceinmsCalibrationSetup_stiff.xml"),
+        ("elastic, Brent", "ceinmsCalibrationSetup_eq.xml"),
+    ] {
+        let setup = read_calibration_setup(dir.join(setup)).expect("fixture");
+        let subject = read_subject(&setup.subject).expect("fixture");
+        let generator = read_excitation_generator(&setup.excitation_generator).expect("fixture");
+        let calibration = read_calibration(&setup.calibration).expect("fixture");
+        let run = || {
+            let prepared = prepare_calibration(
+                &subject,
+                &generator,
+                &calibration,
+                0,
+                CalibrationSolver::Ceinms,
+            )
+            .expect("fixture");
+            let start = prepared.layout.start();
+            let mut annealing = prepared
+                .annealing(&calibration.annealing, 1)
+                .expect("annealing");
+            annealing.evaluate(&start).expect("start");
+            let outcome = annealing.run(&mut RunControl::new()).expect("run");
+            black_box(outcome.best_value)
+        };
+        group.bench_function(
+            BenchmarkId::new(format!("cpu/{label}"), "20581 evaluations"),
+            |b| b.iter_custom(|iters| process_cpu_time(iters, &run)),
+        );
+    }
+    group.finish();
+}
+
+criterion_group!(
+    benches,
+    open_loop,
+    hybrid,
+    parts,
+    calibration,
+    calibration_run
+);
 criterion_main!(benches);

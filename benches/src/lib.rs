@@ -63,6 +63,29 @@ pub fn cpu_time<R>(iters: u64, mut f: impl FnMut() -> R) -> Duration {
     Duration::from_nanos(thread_cpu_ns().saturating_sub(start))
 }
 
+/// The whole process's CPU time, ns: `/proc/self/task/*/schedstat` summed over its threads
+/// (rayon's workers included), what `/usr/bin/time` reports as user + system time of a
+/// command, to compare a library benchmark with a whole process on a shared machine.
+pub fn process_cpu_ns() -> u64 {
+    std::fs::read_dir("/proc/self/task")
+        .expect("/proc/self/task (Linux) lists the process's threads")
+        .filter_map(|task| {
+            let stat = std::fs::read_to_string(task.ok()?.path().join("schedstat")).ok()?;
+            stat.split_whitespace().next()?.parse::<u64>().ok()
+        })
+        .sum()
+}
+
+/// `iters` runs of `f` timed by the process's CPU time ([`process_cpu_ns`]): for criterion's
+/// `iter_custom`, for work spread over threads.
+pub fn process_cpu_time<R>(iters: u64, mut f: impl FnMut() -> R) -> Duration {
+    let start = process_cpu_ns();
+    for _ in 0..iters {
+        black_box(f());
+    }
+    Duration::from_nanos(process_cpu_ns().saturating_sub(start))
+}
+
 /// A criterion [`Measurement`]: the benchmark thread's CPU time in ns ([`thread_cpu_ns`]).
 /// Use with `SamplingMode::Flat` and long samples: the clock ticks at scheduler resolution.
 pub struct ThreadCpu;

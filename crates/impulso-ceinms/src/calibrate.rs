@@ -101,11 +101,7 @@ impl CeinmsTrialModel {
                     .dofs()
                     .iter()
                     .position(|d| &d.name == name)
-                    .ok_or_else(|| {
-                        CeinmsError::mismatch(format!(
-                            "DOF '{name}' to calibrate is not the subject's"
-                        ))
-                    })
+                    .ok_or_else(|| CeinmsError::UnknownDof { dof: name.clone() })
             })
             .collect::<Result<Vec<_>>>()?;
         let positions = (0..model.subject().mtus.len())
@@ -287,6 +283,21 @@ pub struct PreparedCalibration {
     pub trials: Vec<(CeinmsTrialModel, TrialScore)>,
     /// The model the trials were prepared with (the starting subject).
     pub model: Arc<CeinmsModel>,
+}
+
+impl PreparedCalibration {
+    /// The annealing of this step as `impulso ceinms calibrate` runs it: CEINMS's settings
+    /// `annealing` ([`calibration_settings`], its evaluation budget included) with `seed`,
+    /// from [`Layout::start`].
+    pub fn annealing(
+        self,
+        annealing: &AnnealingSettings,
+        seed: u64,
+    ) -> Result<impulso_calibration::Calibration<CeinmsTrialModel>> {
+        let settings = calibration_settings(annealing, self.layout.len(), seed);
+        impulso_calibration::Calibration::new(self.layout, self.trials, settings)
+            .map_err(calibration_error)
+    }
 }
 
 /// Prepares step `step` of `calibration` for `subject`, its excitations made by `generator`,

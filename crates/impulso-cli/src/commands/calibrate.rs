@@ -542,37 +542,15 @@ pub fn run(args: Args) -> Result<()> {
     // checkpoint) stops here instead of overwriting the first one's checkpoint.
     let _locks = claim_outputs(&args, &checkpoint_path)?;
     let subject = read_subject(&args.subject)?;
-    let drives = Drives::from_args(&args)?;
-    let loaded = load_trials(&args.trials)?;
-    let dofs = calibrated_dofs(&subject, &loaded, args.dofs.as_ref())?;
-    let set = match &args.parameters {
-        Some(p) => crate::files::read_json::<ParameterSet>(p)?,
-        None => args.preset.set(),
-    };
-    let mut settings = settings(&args)?;
-    let mut problem = CalibrationProblem::new(&subject, &dofs).with_objective(settings.objective);
-    let layout = problem.layout(&set)?;
-    layout.check_plausible(&subject)?;
-    for (spec, stem, trial) in &loaded {
-        for (name, window) in windows(spec, stem, trial, args.lead_in)? {
-            let mut drive = drives.for_trial(&subject, trial)?;
-            problem.add_window(name, trial, window, drive.as_mut())?;
-        }
-    }
-    let names = problem.names();
-    let scores = problem.scores();
+    let Setup {
+        dofs,
+        layout,
+        names,
+        scores,
+        settings,
+        mut calibration,
+    } = setup(&args, &subject)?;
     let frames: usize = scores.iter().map(TrialScore::frames).sum();
-    let mut calibration = match &args.resume {
-        Some(path) => {
-            let checkpoint: Checkpoint = crate::files::read_json(path)?;
-            let c = problem
-                .resume(layout.clone(), checkpoint)
-                .with_context(|| format!("resuming from {}", path.display()))?;
-            settings = c.settings().clone();
-            c
-        }
-        None => problem.calibration(layout.clone(), settings.clone())?,
-    };
     let resumed_at = args.resume.as_ref().map(|_| calibration.evaluations());
     print_header(
         &subject,
@@ -591,19 +569,7 @@ pub fn run(args: Args) -> Result<()> {
 
     let after = metrics(&dofs, &scores, &calibration.moments(&outcome.best)?)?;
     let calibrated = layout.calibrated_subject(&outcome.best, &subject)?;
-    atomic_write(&args.output, calibrated.to_json()?.as_bytes()).with_context(|| {
-        if checkpoint_path.exists() {
-            format!(
-                "writing {} (the run is saved in the checkpoint {}: fix the output and \
-                 continue with --resume {0})",
-                args.output.display(),
-                checkpoint_path.display()
-            )
-        } else {
-            format!("writing {}", args.output.display())
-        }
-    })?;
-    let stopped = STOP.load(Ordering::Relaxed);
+    write_subject(&args, &checkpoint_path, &calibrated)?;
     let report = Report {
         subject: subject.name.clone(),
         trials: names,
@@ -622,14 +588,104 @@ pub fn run(args: Args) -> Result<()> {
         after,
         parameters: layout.describe(&outcome.best),
     };
+    let this_session = report.evaluations.saturating_sub(evaluations_before);
+    finish(
+        &args,
+        &checkpoint_path,
+        &report,
+        wall,
+        this_session,
+        calibration.elapsed_before(),
+    )
+}
+
+/// The calibration the command line asks for, built (or resumed), with what `run` reports.
+struct Setup {
+    dofs: Vec<String>,
+    layout: Layout,
+    names: Vec<String>,
+    scores: Vec<TrialScore>,
+    settings: CalibrationSettings,
+    calibration: Calibration<ModelTrial>,
+}
+
+/// The trials read, the DOFs chosen, the parameter set resolved and checked, the windows
+/// added to a [`CalibrationProblem`] and its calibration built or resumed from `--resume`.
+fn setup(args: &Args, subject: &Subject) -> Result<Setup> {
+    let drives = Drives::from_args(args)?;
+    let loaded = load_trials(&args.trials)?;
+    let dofs = calibrated_dofs(subject, &loaded, args.dofs.as_ref())?;
+    let set = match &args.parameters {
+        Some(p) => crate::files::read_json::<ParameterSet>(p)?,
+        None => args.preset.set(),
+    };
+    let mut settings = settings(args)?;
+    let mut problem = CalibrationProblem::new(subject, &dofs).with_objective(settings.objective);
+    let layout = problem.layout(&set)?;
+    layout.check_plausible(subject)?;
+    for (spec, stem, trial) in &loaded {
+        for (name, window) in windows(spec, stem, trial, args.lead_in)? {
+            let mut drive = drives.for_trial(subject, trial)?;
+            problem.add_window(name, trial, window, drive.as_mut())?;
+        }
+    }
+    let names = problem.names();
+    let scores = problem.scores();
+    let calibration = match &args.resume {
+        Some(path) => {
+            let checkpoint: Checkpoint = crate::files::read_json(path)?;
+            let c = problem
+                .resume(layout.clone(), checkpoint)
+                .with_context(|| format!("resuming from {}", path.display()))?;
+            settings = c.settings().clone();
+            c
+        }
+        None => problem.calibration(layout.clone(), settings.clone())?,
+    };
+    Ok(Setup {
+        dofs,
+        layout,
+        names,
+        scores,
+        settings,
+        calibration,
+    })
+}
+
+/// Writes the calibrated subject to `--output` (pointing at the checkpoint when that fails).
+fn write_subject(args: &Args, checkpoint_path: &Path, calibrated: &Subject) -> Result<()> {
+    atomic_write(&args.output, calibrated.to_json()?.as_bytes()).with_context(|| {
+        if checkpoint_path.exists() {
+            format!(
+                "writing {} (the run is saved in the checkpoint {}: fix the output and \
+                 continue with --resume {0})",
+                args.output.display(),
+                checkpoint_path.display()
+            )
+        } else {
+            format!("writing {}", args.output.display())
+        }
+    })
+}
+
+/// Writes the report, prints the summary, removes the checkpoint of a finished run (or says
+/// how to continue a stopped one).
+fn finish(
+    args: &Args,
+    checkpoint_path: &Path,
+    report: &Report<'_>,
+    wall: f64,
+    this_session: u64,
+    elapsed_before: f64,
+) -> Result<()> {
+    let stopped = STOP.load(Ordering::Relaxed);
     // Every file is written before anything is printed: a closed stdout (`| head`) loses
     // nothing.
     if let Some(path) = &args.report {
-        atomic_write(path, serde_json::to_string_pretty(&report)?.as_bytes())
+        atomic_write(path, serde_json::to_string_pretty(report)?.as_bytes())
             .with_context(|| format!("writing {}", path.display()))?;
     }
-    let this_session = report.evaluations.saturating_sub(evaluations_before);
-    print_summary(&report, wall, this_session, calibration.elapsed_before())?;
+    print_summary(report, wall, this_session, elapsed_before)?;
     writeln!(std::io::stdout(), "wrote {}", args.output.display())?;
     if stopped {
         writeln!(
@@ -639,7 +695,7 @@ pub fn run(args: Args) -> Result<()> {
         )?;
     } else if checkpoint_path.exists() {
         // Finished: the checkpoint has served.
-        let _ = std::fs::remove_file(&checkpoint_path);
+        let _ = std::fs::remove_file(checkpoint_path);
     }
     if let Some(path) = &args.report {
         writeln!(std::io::stdout(), "wrote {}", path.display())?;

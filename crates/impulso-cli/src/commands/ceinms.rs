@@ -2,12 +2,14 @@
 
 use std::io::Write as _;
 use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use impulso_ceinms::{
-    CeinmsModel, CeinmsTendon, CeinmsTrial, read_excitation_generator, read_execution,
-    read_input_data, read_run_setup, read_subject,
+    CeinmsModel, CeinmsTendon, CeinmsTrial, read_calibration_setup, read_excitation_generator,
+    read_execution, read_input_data, read_run_setup, read_subject,
 };
 
 /// Run CEINMS 0.9 files with Impulso: the same inputs, the same outputs, much faster.
@@ -69,31 +71,15 @@ pub fn run(args: Args) -> Result<()> {
     }
 }
 
-fn run_open_loop(args: RunArgs) -> Result<()> {
+fn run_open_loop(mut args: RunArgs) -> Result<()> {
     let start = Instant::now();
-    let (subject_file, trial_file, generator_file, execution_file, setup_output) = match &args.setup
-    {
-        Some(setup) => {
-            let s = read_run_setup(setup)?;
-            (
-                s.subject,
-                s.input_data,
-                s.excitation_generator,
-                s.execution,
-                s.output_directory,
-            )
-        }
-        None => (
-            required(args.subject, "--subject")?,
-            required(args.trial, "--trial")?,
-            required(args.excitation_generator, "--excitation-generator")?,
-            required(args.execution, "--execution")?,
-            None,
-        ),
-    };
-    let Some(output) = args.output.or(setup_output) else {
-        bail!("give the output folder with -o (the setup file has no <outputDirectory>)");
-    };
+    let [
+        subject_file,
+        trial_file,
+        generator_file,
+        execution_file,
+        output,
+    ] = run_files(&mut args)?;
     let staged = crate::files::output_folder(
         &output,
         &[&subject_file, &trial_file, &generator_file, &execution_file],
@@ -219,35 +205,12 @@ impl From<Equilibrium> for impulso_ceinms::CalibrationSolver {
     }
 }
 
-fn run_calibrate(args: CalibrateArgs) -> Result<()> {
-    use impulso_calibration::{Calibration as Annealing, RunControl, RunProgress};
+fn run_calibrate(mut args: CalibrateArgs) -> Result<()> {
     use impulso_ceinms::{
-        calibrated_subject, calibration_settings, prepare_calibration, read_calibration,
-        read_calibration_setup, write_subject,
+        calibrated_subject, prepare_calibration, read_calibration, write_subject,
     };
-    use std::sync::Arc;
-    use std::sync::atomic::{AtomicBool, Ordering};
 
-    let (subject_file, generator_file, calibration_file, setup_output) = match &args.setup {
-        Some(setup) => {
-            let s = read_calibration_setup(setup)?;
-            (
-                s.subject,
-                s.excitation_generator,
-                s.calibration,
-                Some(s.output_subject),
-            )
-        }
-        None => (
-            required(args.subject, "--subject")?,
-            required(args.excitation_generator, "--excitation-generator")?,
-            required(args.calibration, "--calibration")?,
-            None,
-        ),
-    };
-    let Some(output) = args.output.or(setup_output) else {
-        bail!("give the calibrated subject's path with -o");
-    };
+    let [subject_file, generator_file, calibration_file, output] = calibration_files(&mut args)?;
     crate::files::output_file(
         &output,
         impulso_io::output::OutputFormat::Xml,
@@ -263,6 +226,9 @@ fn run_calibrate(args: CalibrateArgs) -> Result<()> {
         // A second handler cannot be installed (e.g. in tests): run without one.
         let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
     }
+    let name = calibration_file
+        .file_name()
+        .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
     let mut sequence = Vec::new();
     for step in 0..calibration.steps.len() {
         let start = Instant::now();
@@ -273,43 +239,11 @@ fn run_calibrate(args: CalibrateArgs) -> Result<()> {
             step,
             args.equilibrium.into(),
         )?;
-        let n = prepared.layout.len();
-        let settings = calibration_settings(&calibration.annealing, n, args.seed);
-        let budget = settings.anneal.max_evaluations;
         let layout = prepared.layout.clone();
-        let mut annealing = Annealing::new(layout.clone(), prepared.trials, settings)?;
+        let mut annealing = prepared.annealing(&calibration.annealing, args.seed)?;
         let initial = annealing.evaluate(&layout.start())?;
-        let bar = if args.quiet {
-            indicatif::ProgressBar::hidden()
-        } else {
-            let bar = indicatif::ProgressBar::new(budget);
-            bar.set_style(
-                indicatif::ProgressStyle::with_template(
-                    "{elapsed_precise} [{bar:40}] {pos}/{len} evaluations {msg}",
-                )?
-                .progress_chars("=> "),
-            );
-            bar
-        };
-        let mut progress = |p: &RunProgress| {
-            bar.set_position(p.evaluations);
-            bar.set_message(format!(
-                "best {:.4}, T = {:.3e}",
-                p.best_value, p.temperature
-            ));
-        };
-        let mut control = RunControl::new()
-            .with_stop(&stop)
-            .with_progress(&mut progress);
-        let outcome = annealing.run(&mut control)?;
-        bar.finish_and_clear();
-        sequence.push(format!(
-            "{}#{}",
-            calibration_file
-                .file_name()
-                .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
-            step + 1
-        ));
+        let outcome = anneal_with_progress(&mut annealing, &stop, args.quiet)?;
+        sequence.push(format!("{name}#{}", step + 1));
         subject = calibrated_subject(
             &subject,
             &layout,
@@ -322,7 +256,7 @@ fn run_calibrate(args: CalibrateArgs) -> Result<()> {
                 std::io::stdout(),
                 "step {}: {} parameters, DOFs {}: objective {:.4} → {:.4} in {} evaluations, {:.1} s ({:?})",
                 step + 1,
-                n,
+                layout.len(),
                 calibration.steps[step].dofs.join(" "),
                 initial,
                 outcome.best_value,
@@ -348,4 +282,91 @@ fn run_calibrate(args: CalibrateArgs) -> Result<()> {
         return Err(crate::Interrupted.into());
     }
     Ok(())
+}
+
+/// Runs `annealing` until it ends or `stop` is set, with a progress bar (hidden when `quiet`).
+fn anneal_with_progress(
+    annealing: &mut impulso_calibration::Calibration<impulso_ceinms::CeinmsTrialModel>,
+    stop: &AtomicBool,
+    quiet: bool,
+) -> Result<impulso_calibration::CalibrationOutcome> {
+    let bar = if quiet {
+        indicatif::ProgressBar::hidden()
+    } else {
+        let bar = indicatif::ProgressBar::new(annealing.settings().anneal.max_evaluations);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:40}] {pos}/{len} evaluations {msg}",
+            )?
+            .progress_chars("=> "),
+        );
+        bar
+    };
+    let mut progress = |p: &impulso_calibration::RunProgress| {
+        bar.set_position(p.evaluations);
+        bar.set_message(format!(
+            "best {:.4}, T = {:.3e}",
+            p.best_value, p.temperature
+        ));
+    };
+    let mut control = impulso_calibration::RunControl::new()
+        .with_stop(stop)
+        .with_progress(&mut progress);
+    let outcome = annealing.run(&mut control)?;
+    bar.finish_and_clear();
+    Ok(outcome)
+}
+
+/// The subject, excitation generator, calibration file and output of `impulso ceinms
+/// calibrate`: from `--setup` or the flags (the flags' output first).
+fn calibration_files(args: &mut CalibrateArgs) -> Result<[PathBuf; 4]> {
+    let (subject, generator, calibration, setup_output) = match &args.setup {
+        Some(setup) => {
+            let s = read_calibration_setup(setup)?;
+            (
+                s.subject,
+                s.excitation_generator,
+                s.calibration,
+                Some(s.output_subject),
+            )
+        }
+        None => (
+            required(args.subject.take(), "--subject")?,
+            required(args.excitation_generator.take(), "--excitation-generator")?,
+            required(args.calibration.take(), "--calibration")?,
+            None,
+        ),
+    };
+    let Some(output) = args.output.take().or(setup_output) else {
+        bail!("give the calibrated subject's path with -o");
+    };
+    Ok([subject, generator, calibration, output])
+}
+
+/// The subject, trial, excitation generator, execution file and output folder of `impulso
+/// ceinms run`: from `--setup` or the flags (the flags' output first).
+fn run_files(args: &mut RunArgs) -> Result<[PathBuf; 5]> {
+    let (subject, trial, generator, execution, setup_output) = match &args.setup {
+        Some(setup) => {
+            let s = read_run_setup(setup)?;
+            (
+                s.subject,
+                s.input_data,
+                s.excitation_generator,
+                s.execution,
+                s.output_directory,
+            )
+        }
+        None => (
+            required(args.subject.take(), "--subject")?,
+            required(args.trial.take(), "--trial")?,
+            required(args.excitation_generator.take(), "--excitation-generator")?,
+            required(args.execution.take(), "--execution")?,
+            None,
+        ),
+    };
+    let Some(output) = args.output.take().or(setup_output) else {
+        bail!("give the output folder with -o (the setup file has no <outputDirectory>)");
+    };
+    Ok([subject, trial, generator, execution, output])
 }

@@ -5,12 +5,13 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use impulso_core::{StanceDetector, TimeSeries, Trial};
+use impulso_io::output::StagedFolder;
 use impulso_io::storage::{Storage, WriteOptions, write_storage};
 
 use crate::trials::TrialSource;
 use impulso_model::{
     EmgDrive, EmgMapping, ExcitationDrive, Model, ModelOptions, OutsideStance, PreparedTrial,
-    Quantity, Subject, TrialGeometry, XpStanceDrive, moment_agreement,
+    Quantity, Subject, TrialGeometry, TrialOutput, XpStanceDrive, moment_agreement,
 };
 
 /// Run a subject's model open loop over a trial: muscle activations, fibre lengths, MTU forces
@@ -236,29 +237,8 @@ pub fn run(args: Args) -> Result<()> {
     }
     let hybrid = args.hybrid.setup(&subject)?;
     let trial = load(&args)?;
-    let geometry = match &args.muscle_analysis {
-        Some(path) => {
-            let (lengths, arms) = super::muscle_analysis::read(path)?;
-            TrialGeometry::prescribed(&subject, &lengths, &arms)
-                .with_context(|| path.display().to_string())?
-        }
-        None => TrialGeometry::from_angles(&subject, &trial.angles)
-            .with_context(|| args.trial.display().to_string())?,
-    };
     let mut err = std::io::stderr().lock();
-    for (dof, count) in geometry.clamp_counts() {
-        if count.total() > 0 {
-            writeln!(
-                err,
-                "warning: {dof} outside the splines' range at {} of {} frames ({} below, {} \
-                 above): lengths and moment arms there are those at the bound",
-                count.total(),
-                geometry.len(),
-                count.below,
-                count.above
-            )?;
-        }
-    }
+    let geometry = geometry(&args, &subject, &trial, &mut err)?;
     let mut drive = drive(&args, &subject, &trial)?;
     let prepared = PreparedTrial::new(&subject, geometry, drive.as_mut())?;
     for note in prepared.notes() {
@@ -275,40 +255,8 @@ pub fn run(args: Args) -> Result<()> {
         }
     };
     let elapsed = started.elapsed();
-    for m in 0..out.mtu_names().len() {
-        if out.no_root_frames(m) > 0 {
-            writeln!(
-                err,
-                "warning: {}: no elastic equilibrium at {} frames (computed as a rigid tendon \
-                 there)",
-                out.mtu_names()[m],
-                out.no_root_frames(m)
-            )?;
-        }
-        if out.clamped_excitations(m) > 0 {
-            writeln!(
-                err,
-                "note: {}: {} excitations outside [0, 1] clamped",
-                out.mtu_names()[m],
-                out.clamped_excitations(m)
-            )?;
-        }
-    }
-    let mut written = Vec::new();
-    for (quantity, name) in OUTPUTS {
-        let series = out
-            .series(quantity)
-            .with_context(|| format!("the simulation's output for {name}.sto"))?;
-        written.push(
-            write(staged.path(), name, series).with_context(|| crate::files::unkept(&staged))?,
-        );
-    }
-    let torques = out
-        .moments_series()
-        .context("the simulation's output for Torques.sto")?;
-    written.push(
-        write(staged.path(), "Torques", torques).with_context(|| crate::files::unkept(&staged))?,
-    );
+    warn_mtus(&out, &mut err)?;
+    let written = write_outputs(&staged, &out)?;
     staged.commit()?;
 
     let mut stdout = std::io::stdout().lock();
@@ -338,29 +286,121 @@ pub fn run(args: Args) -> Result<()> {
         writeln!(stdout, "{line}")?;
     }
     if let Some(moments) = &trial.moments {
-        match moment_agreement(
-            &out.moments_series()?,
-            moments,
-            &subject.dofs,
-            &trial.stances,
-        ) {
-            Ok(agreement) => {
+        print_agreement(&out, moments, &subject, &trial, &mut stdout, &mut err)?;
+    }
+    Ok(())
+}
+
+/// The trial's MTU lengths and moment arms (from `--muscle-analysis` or the subject's
+/// splines), with a warning on `err` for each DOF outside the splines' range.
+fn geometry(
+    args: &Args,
+    subject: &Subject,
+    trial: &Trial,
+    err: &mut impl std::io::Write,
+) -> Result<TrialGeometry> {
+    let geometry = match &args.muscle_analysis {
+        Some(path) => {
+            let (lengths, arms) = super::muscle_analysis::read(path)?;
+            TrialGeometry::prescribed(subject, &lengths, &arms)
+                .with_context(|| path.display().to_string())?
+        }
+        None => TrialGeometry::from_angles(subject, &trial.angles)
+            .with_context(|| args.trial.display().to_string())?,
+    };
+    for (dof, count) in geometry.clamp_counts() {
+        if count.total() > 0 {
+            writeln!(
+                err,
+                "warning: {dof} outside the splines' range at {} of {} frames ({} below, {} \
+                 above): lengths and moment arms there are those at the bound",
+                count.total(),
+                geometry.len(),
+                count.below,
+                count.above
+            )?;
+        }
+    }
+    Ok(geometry)
+}
+
+/// A warning for each MTU with frames without elastic equilibrium, a note for each with
+/// clamped excitations.
+fn warn_mtus(out: &TrialOutput, err: &mut impl std::io::Write) -> Result<()> {
+    for m in 0..out.mtu_names().len() {
+        if out.no_root_frames(m) > 0 {
+            writeln!(
+                err,
+                "warning: {}: no elastic equilibrium at {} frames (computed as a rigid tendon \
+                 there)",
+                out.mtu_names()[m],
+                out.no_root_frames(m)
+            )?;
+        }
+        if out.clamped_excitations(m) > 0 {
+            writeln!(
+                err,
+                "note: {}: {} excitations outside [0, 1] clamped",
+                out.mtu_names()[m],
+                out.clamped_excitations(m)
+            )?;
+        }
+    }
+    Ok(())
+}
+
+/// Every output file (CEINMS's names) written into the staged folder; their names.
+fn write_outputs(staged: &StagedFolder, out: &TrialOutput) -> Result<Vec<String>> {
+    let mut written = Vec::new();
+    for (quantity, name) in OUTPUTS {
+        let series = out
+            .series(quantity)
+            .with_context(|| format!("the simulation's output for {name}.sto"))?;
+        written.push(
+            write(staged.path(), name, series).with_context(|| crate::files::unkept(staged))?,
+        );
+    }
+    let torques = out
+        .moments_series()
+        .context("the simulation's output for Torques.sto")?;
+    written.push(
+        write(staged.path(), "Torques", torques).with_context(|| crate::files::unkept(staged))?,
+    );
+    Ok(written)
+}
+
+/// The moments' agreement with inverse dynamics per DOF on `stdout` (a note on `err` when
+/// there is none to compute).
+fn print_agreement(
+    out: &TrialOutput,
+    moments: &TimeSeries,
+    subject: &Subject,
+    trial: &Trial,
+    stdout: &mut impl std::io::Write,
+    err: &mut impl std::io::Write,
+) -> Result<()> {
+    match moment_agreement(
+        &out.moments_series()?,
+        moments,
+        &subject.dofs,
+        &trial.stances,
+    ) {
+        Ok(agreement) => {
+            writeln!(
+                stdout,
+                "against inverse dynamics over {} stances (time-normalised):",
+                agreement[0].per_stance.len()
+            )?;
+            writeln!(stdout, "dof\tR2_mean\tNRMSD_mean\tR2_pooled\tNRMSD_pooled")?;
+            for a in agreement {
                 writeln!(
                     stdout,
-                    "against inverse dynamics over {} stances (time-normalised):",
-                    agreement[0].per_stance.len()
+                    "{}\t{:.3}\t{:.3}\t{:.3}\t{:.3}",
+                    a.dof, a.mean.r2, a.mean.nrmsd, a.pooled.r2, a.pooled.nrmsd
                 )?;
-                writeln!(stdout, "dof\tR2_mean\tNRMSD_mean\tR2_pooled\tNRMSD_pooled")?;
-                for a in agreement {
-                    writeln!(
-                        stdout,
-                        "{}\t{:.3}\t{:.3}\t{:.3}\t{:.3}",
-                        a.dof, a.mean.r2, a.mean.nrmsd, a.pooled.r2, a.pooled.nrmsd
-                    )?;
-                }
             }
-            Err(e) => writeln!(err, "note: no comparison with inverse dynamics: {e}")?,
         }
+        Err(e) => writeln!(err, "note: no comparison with inverse dynamics: {e}")?,
     }
     Ok(())
 }
