@@ -295,8 +295,11 @@ impl PreparedCalibration {
         seed: u64,
     ) -> Result<impulso_calibration::Calibration<CeinmsTrialModel>> {
         let settings = calibration_settings(annealing, self.layout.len(), seed);
-        impulso_calibration::Calibration::new(self.layout, self.trials, settings)
-            .map_err(calibration_error)
+        Ok(impulso_calibration::Calibration::new(
+            self.layout,
+            self.trials,
+            settings,
+        )?)
     }
 }
 
@@ -332,8 +335,7 @@ pub fn prepare_calibration(
     })?;
     let model = Arc::new(CeinmsModel::with_tendon(subject, tendon)?);
     let converted = to_model_subject(subject, impulso_model::TendonModel::Rigid)?;
-    let layout = Layout::resolve(&parameter_set(step)?, &converted.subject, &step.dofs)
-        .map_err(calibration_error)?;
+    let layout = Layout::resolve(&parameter_set(step)?, &converted.subject, &step.dofs)?;
     let objective = ObjectiveSettings {
         kind: ObjectiveKind::Ceinms,
         penalty_weight: 1.0,
@@ -345,8 +347,7 @@ pub fn prepare_calibration(
         let name = path.display().to_string();
         let trial_model = CeinmsTrialModel::new(name.clone(), model.clone(), prepared, &step.dofs)?
             .with_solver(solver)?;
-        let score = TrialScore::new(&name, &step.dofs, trial_model.experimental()?, objective)
-            .map_err(calibration_error)?;
+        let score = TrialScore::new(&name, &step.dofs, trial_model.experimental()?, objective)?;
         trials.push((trial_model, score));
     }
     Ok(PreparedCalibration {
@@ -354,10 +355,6 @@ pub fn prepare_calibration(
         trials,
         model,
     })
-}
-
-fn calibration_error(e: CalibrationError) -> CeinmsError {
-    CeinmsError::mismatch(e.to_string())
 }
 
 /// `subject` with the values of the optimiser's point `x` of `layout` (c1, c2, shape factor,

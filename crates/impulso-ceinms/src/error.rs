@@ -86,6 +86,10 @@ pub enum CeinmsError {
     #[error(transparent)]
     Model(#[from] impulso_model::ModelError),
 
+    /// From `impulso-calibration` (the parameter layout, the trials' scores, the annealing).
+    #[error(transparent)]
+    Calibration(#[from] impulso_calibration::CalibrationError),
+
     /// A setting CEINMS has but Impulso does not run (hybrid mode, piecewise activation, …).
     #[error("{}: {what} is not supported: {why}", path.display())]
     Unsupported {
