@@ -21,6 +21,11 @@
 //! CEINMS's budget (20 581 evaluations) — the library's time for the CLI's problem, to compare
 //! with the CLI's whole-process time (issue 19). The process's CPU time (every thread's, as
 //! `/usr/bin/time` counts the CLI's user + system time); one sample is one whole run.
+//! Measured 2026-12-22 (AMD EPYC, 2 vCPUs shared, load 5–10): stiff 1.89 s, elastic (Brent)
+//! 20.0 s; `impulso ceinms calibrate` on the same setups 1.93 s and 19.5 s user + system —
+//! the CLI is the library plus file I/O. (The 5.5 s "benchmark" once quoted against it was
+//! `calibration/run, CEINMS case and annealing`: gait2392's subject with Newton's equilibrium,
+//! another problem; the CLI with `--equilibrium newton` takes 7.9 s.)
 
 use std::hint::black_box;
 use std::time::Duration;
