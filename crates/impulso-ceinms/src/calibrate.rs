@@ -101,11 +101,7 @@ impl CeinmsTrialModel {
                     .dofs()
                     .iter()
                     .position(|d| &d.name == name)
-                    .ok_or_else(|| {
-                        CeinmsError::mismatch(format!(
-                            "DOF '{name}' to calibrate is not the subject's"
-                        ))
-                    })
+                    .ok_or_else(|| CeinmsError::UnknownDof { dof: name.clone() })
             })
             .collect::<Result<Vec<_>>>()?;
         let positions = (0..model.subject().mtus.len())
@@ -289,6 +285,24 @@ pub struct PreparedCalibration {
     pub model: Arc<CeinmsModel>,
 }
 
+impl PreparedCalibration {
+    /// The annealing of this step as `impulso ceinms calibrate` runs it: CEINMS's settings
+    /// `annealing` ([`calibration_settings`], its evaluation budget included) with `seed`,
+    /// from [`Layout::start`].
+    pub fn annealing(
+        self,
+        annealing: &AnnealingSettings,
+        seed: u64,
+    ) -> Result<impulso_calibration::Calibration<CeinmsTrialModel>> {
+        let settings = calibration_settings(annealing, self.layout.len(), seed);
+        Ok(impulso_calibration::Calibration::new(
+            self.layout,
+            self.trials,
+            settings,
+        )?)
+    }
+}
+
 /// Prepares step `step` of `calibration` for `subject`, its excitations made by `generator`,
 /// the elastic equilibria solved by `solver`.
 pub fn prepare_calibration(
@@ -321,8 +335,7 @@ pub fn prepare_calibration(
     })?;
     let model = Arc::new(CeinmsModel::with_tendon(subject, tendon)?);
     let converted = to_model_subject(subject, impulso_model::TendonModel::Rigid)?;
-    let layout = Layout::resolve(&parameter_set(step)?, &converted.subject, &step.dofs)
-        .map_err(calibration_error)?;
+    let layout = Layout::resolve(&parameter_set(step)?, &converted.subject, &step.dofs)?;
     let objective = ObjectiveSettings {
         kind: ObjectiveKind::Ceinms,
         penalty_weight: 1.0,
@@ -334,8 +347,7 @@ pub fn prepare_calibration(
         let name = path.display().to_string();
         let trial_model = CeinmsTrialModel::new(name.clone(), model.clone(), prepared, &step.dofs)?
             .with_solver(solver)?;
-        let score = TrialScore::new(&name, &step.dofs, trial_model.experimental()?, objective)
-            .map_err(calibration_error)?;
+        let score = TrialScore::new(&name, &step.dofs, trial_model.experimental()?, objective)?;
         trials.push((trial_model, score));
     }
     Ok(PreparedCalibration {
@@ -343,10 +355,6 @@ pub fn prepare_calibration(
         trials,
         model,
     })
-}
-
-fn calibration_error(e: CalibrationError) -> CeinmsError {
-    CeinmsError::mismatch(e.to_string())
 }
 
 /// `subject` with the values of the optimiser's point `x` of `layout` (c1, c2, shape factor,
