@@ -295,10 +295,13 @@ def load_trial(folder: Path, *, name: Optional[str] = None) -> Trial:
 
 class RunOutput:
     """A run's results: ``time`` (frames,), ``moments`` (frames, DOFs), N·m, and one
-    (frames, MTUs) array per quantity, also as attributes (``out.force``)."""
+    (frames, MTUs) array per quantity, also as attributes (``out.force``). ``time`` is the run's
+    own buffer, handed to numpy without a copy; a quantity's array is made on first read, one
+    copy of its MTUs' columns into a Fortran-ordered array (each column contiguous), and the
+    same array object at every later read. Not pickled: send ``quantities`` instead."""
 
     time: Array
-    """Time of each frame, s."""
+    """Time of each frame, s (the run's own buffer: ``time.flags.owndata`` is false)."""
     moments: Array
     """Joint moments, N·m, (frames, DOFs)."""
     mtu_names: List[str]
@@ -307,7 +310,8 @@ class RunOutput:
     """The DOF names (columns of ``moments``)."""
     quantities: Dict[str, Array]
     """excitation, activation, mtu_length, fiber_length, norm_fiber_length, fiber_velocity,
-    norm_fiber_velocity, pennation_angle, tendon_strain, force (SI units)."""
+    norm_fiber_velocity, pennation_angle, tendon_strain, force (SI units): a new dict of the
+    (frames, MTUs) arrays, each made on its first read and then kept."""
     excitation: Array
     activation: Array
     mtu_length: Array

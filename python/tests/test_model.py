@@ -106,6 +106,27 @@ def test_step_by_step_is_the_whole_trial_run(fixtures, tendon, delay):
         impulso.Model(subject).step(np.zeros(3), out.excitation[0])
 
 
+def test_run_results_are_handed_over_not_copied(fixtures):
+    subject = impulso.Subject.load(fixtures / "subjects/v0/ceinmsrt_calibrated.json")
+    _, out = run_walk36(fixtures, subject)
+    frames = len(out.time)
+    # `time` is the run's own Rust buffer: numpy does not own the data, a Rust container does
+    # (a copy would own its data, or be a view of another ndarray).
+    assert not out.time.flags.owndata and not isinstance(out.time.base, np.ndarray)
+    # A quantity is made on first read from its MTUs' columns, in Fortran order (each column
+    # contiguous), handed to numpy without a further copy, and the same array at every read.
+    force = out.force
+    assert force.shape == (frames, 11) and force.flags.f_contiguous and force.dtype == np.float64
+    assert not force.flags.owndata and not isinstance(force.base, np.ndarray)
+    assert out.force is force and out.quantities["force"] is force
+    assert out.moments.shape == (frames, 3) and out.moments.flags.f_contiguous
+    # Every quantity read through the dict is the attribute.
+    for name, array in out.quantities.items():
+        assert getattr(out, name) is array and array.shape == (frames, 11), name
+    with pytest.raises(AttributeError, match="forces"):
+        out.forces
+
+
 def test_the_model_names_what_is_wrong(fixtures):
     subject = impulso.Subject.load(fixtures / "subjects/v0/gait2392_subject_new.json")
     with pytest.raises(impulso.ModelError, match="walk36: EMG mapping: unknown MTU 'lat_gas_r'"):

@@ -188,7 +188,7 @@ pub use osim::{
 };
 #[cfg(feature = "osim")]
 pub use osim_curves::{CurveChoice, curves_from_osim, millard_muscle, thelen2003_parameters};
-pub use output::{FrameOutput, MtuTrace, Quantity, TrialOutput};
+pub use output::{FrameOutput, MtuTrace, Quantity, TrialColumns, TrialOutput};
 pub use prepared::{ExcitationSchedule, PreparedTrial};
 pub use subject::{SUBJECT_FORMAT, SUBJECT_VERSION, Subject, SubjectMtu};
 pub use validation::{DofAgreement, moment_agreement};

@@ -264,6 +264,49 @@ impl TrialOutput {
     }
 }
 
+/// A whole trial's outputs taken apart by [`TrialOutput::into_columns`]: the output's own
+/// buffers, moved out, not copied (bindings hand them to another owner, e.g. numpy).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrialColumns {
+    /// Frame times, s.
+    pub time: Vec<f64>,
+    /// The MTU names, in column order.
+    pub mtu_names: Vec<String>,
+    /// The DOF names, in column order.
+    pub dof_names: Vec<String>,
+    /// `[quantity][mtu][frame]`, the quantities in [`Quantity::ALL`] order
+    /// ([`TrialColumns::quantity`] picks one).
+    pub quantities: [Vec<Vec<f64>>; 10],
+    /// `[dof][frame]`, N·m.
+    pub moments: Vec<Vec<f64>>,
+}
+
+impl TrialColumns {
+    /// One quantity's columns, one per MTU (`[mtu][frame]`).
+    pub fn quantity(&self, quantity: Quantity) -> &[Vec<f64>] {
+        &self.quantities[quantity.index()]
+    }
+
+    /// Moves one quantity's columns out (`[mtu][frame]`), leaving none in their place.
+    pub fn take(&mut self, quantity: Quantity) -> Vec<Vec<f64>> {
+        std::mem::take(&mut self.quantities[quantity.index()])
+    }
+}
+
+impl TrialOutput {
+    /// The output's columns, moved out without a copy (the penalties and counts, needed by
+    /// calibration only, are dropped).
+    pub fn into_columns(self) -> TrialColumns {
+        TrialColumns {
+            time: self.time,
+            mtu_names: self.mtu_names,
+            dof_names: self.dof_names,
+            quantities: self.values,
+            moments: self.moments,
+        }
+    }
+}
+
 /// One MTU simulated over a trial, into buffers the caller keeps and reuses (calibration
 /// re-simulates only the MTUs a move changes): its force and fibre-length traces, and their
 /// penalty.
@@ -341,7 +384,50 @@ impl MtuColumns {
 
 #[cfg(test)]
 mod tests {
-    use super::Quantity;
+    use super::{Quantity, TrialOutput};
+
+    /// A two-frame output of two MTUs and one DOF whose every value is distinct.
+    fn output() -> TrialOutput {
+        let column = |q: usize, m: usize| vec![(10 * q + m) as f64, (10 * q + m) as f64 + 0.5];
+        TrialOutput {
+            time: vec![0.0, 0.01],
+            mtu_names: vec!["soleus_r".into(), "tib_ant_r".into()],
+            dof_names: vec!["ankle_angle_r".into()],
+            values: std::array::from_fn(|q| (0..2).map(|m| column(q, m)).collect()),
+            moments: vec![vec![-3.0, 4.0]],
+            penalty: vec![0.0; 2],
+            no_root_frames: vec![0; 2],
+            clamped_excitations: vec![0; 2],
+        }
+    }
+
+    #[test]
+    fn into_columns_moves_the_buffers_out_unchanged() {
+        let out = output();
+        let time = out.time().as_ptr();
+        let force = out.mtu(Quantity::Force, 1).as_ptr();
+        let moment = out.moment(0).as_ptr();
+        let expected = out.clone();
+        let columns = out.into_columns();
+        // The same allocations: moved, not copied.
+        assert_eq!(columns.time.as_ptr(), time);
+        assert_eq!(columns.quantity(Quantity::Force)[1].as_ptr(), force);
+        assert_eq!(columns.moments[0].as_ptr(), moment);
+        // And the same values, in the accessors' order.
+        assert_eq!(columns.time, expected.time());
+        assert_eq!(columns.mtu_names, expected.mtu_names());
+        assert_eq!(columns.dof_names, expected.dof_names());
+        for q in Quantity::ALL {
+            for m in 0..2 {
+                assert_eq!(columns.quantity(q)[m], expected.mtu(q, m), "{q:?}, MTU {m}");
+            }
+        }
+        assert_eq!(columns.moments[0], expected.moment(0));
+        let mut columns = columns;
+        let forces = columns.take(Quantity::Force);
+        assert_eq!(forces[1].as_ptr(), force);
+        assert!(columns.quantity(Quantity::Force).is_empty());
+    }
 
     #[test]
     fn a_quantity_indexes_its_place_in_all() {

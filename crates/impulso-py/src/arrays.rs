@@ -124,8 +124,12 @@ pub(crate) fn from_columns<'py>(
     rows: usize,
     columns: &[impl AsRef<[f64]>],
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-    let n = columns.len();
-    let mut values = Vec::with_capacity(rows * n);
+    fortran(py, rows, columns.len(), concatenate(rows, columns)?)
+}
+
+/// The columns one after the other (column-major), each checked to have `rows` values.
+pub(crate) fn concatenate(rows: usize, columns: &[impl AsRef<[f64]>]) -> PyResult<Vec<f64>> {
+    let mut values = Vec::with_capacity(rows * columns.len());
     for (j, column) in columns.iter().enumerate() {
         let column = column.as_ref();
         if column.len() != rows {
@@ -136,9 +140,25 @@ pub(crate) fn from_columns<'py>(
         }
         values.extend_from_slice(column);
     }
-    Array2::from_shape_vec((n, rows), values)
+    Ok(values)
+}
+
+/// A `rows × columns` matrix in Fortran order that owns `values` (column-major), no copy.
+pub(crate) fn fortran(
+    py: Python<'_>,
+    rows: usize,
+    columns: usize,
+    values: Vec<f64>,
+) -> PyResult<Bound<'_, PyArray2<f64>>> {
+    Array2::from_shape_vec((columns, rows), values)
         .map(|a| a.reversed_axes().into_pyarray(py))
         .map_err(|e| PyValueError::new_err(format!("internal shape error: {e}")))
+}
+
+/// A vector out that owns `values`: the buffer is handed to numpy, not copied (the array's
+/// `base` is the object that keeps the Rust allocation; `flags.owndata` is false).
+pub(crate) fn vector(py: Python<'_>, values: Vec<f64>) -> Bound<'_, PyArray1<f64>> {
+    values.into_pyarray(py)
 }
 
 /// A vector out, copied from a slice.

@@ -6,7 +6,10 @@ use impulso_model::{
     Model as RustModel, ModelOptions, PreparedTrial, Quantity, TrialGeometry, TrialOutput,
 };
 use numpy::{PyArray1, PyArray2};
-use pyo3::exceptions::PyValueError;
+use std::borrow::Cow;
+use std::sync::{Mutex, MutexGuard};
+
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -31,10 +34,18 @@ const QUANTITIES: [(Quantity, &str); 10] = [
     (Quantity::Force, "force"),
 ];
 
+/// One per-MTU quantity of a run: Impulso's own columns (one buffer per MTU) until Python
+/// first reads it, then the (frames, MTUs) array made from them, kept.
+enum Slot {
+    Columns(Vec<Vec<f64>>),
+    Array(Py<PyArray2<f64>>),
+}
+
 /// What a run gives: `time` (frames,), one (frames, MTUs) array per quantity in `quantities`
 /// (excitation, activation, mtu_length, fiber_length, norm_fiber_length, fiber_velocity,
 /// norm_fiber_velocity, pennation_angle, tendon_strain, force — SI units) and `moments`
-/// (frames, DOFs), N·m, M = Σ r·F.
+/// (frames, DOFs), N·m, M = Σ r·F. `time` is the run's own buffer (no copy); a quantity's array
+/// is made on first read (one copy of its columns, then the same array at every read).
 #[pyclass(frozen, module = "impulso")]
 pub(crate) struct RunOutput {
     /// Time of each frame, s.
@@ -49,18 +60,68 @@ pub(crate) struct RunOutput {
     /// The DOF names (columns of `moments`).
     #[pyo3(get)]
     dof_names: Vec<String>,
-    /// The per-MTU quantities by name.
-    #[pyo3(get)]
-    quantities: Py<PyDict>,
+    frames: usize,
+    /// In `QUANTITIES` order.
+    slots: Mutex<[Slot; 10]>,
+}
+
+impl RunOutput {
+    fn new(py: Python<'_>, out: TrialOutput) -> PyResult<Self> {
+        let frames = out.len();
+        let mut columns = out.into_columns();
+        let slots = QUANTITIES.map(|(q, _)| Slot::Columns(columns.take(q)));
+        Ok(RunOutput {
+            time: arrays::vector(py, columns.time).unbind(),
+            moments: arrays::from_columns(py, frames, &columns.moments)?.unbind(),
+            mtu_names: columns.mtu_names,
+            dof_names: columns.dof_names,
+            frames,
+            slots: Mutex::new(slots),
+        })
+    }
+
+    fn slots(&self) -> PyResult<MutexGuard<'_, [Slot; 10]>> {
+        self.slots
+            .lock()
+            .map_err(|_| PyRuntimeError::new_err("RunOutput: a conversion panicked"))
+    }
+
+    /// Quantity `i`'s array, made from the columns on first read. No lock is held while Python
+    /// allocates (a finalizer run by the garbage collector may read this output).
+    fn quantity<'py>(&self, py: Python<'py>, i: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let values = match &self.slots()?[i] {
+            Slot::Array(a) => return Ok(a.bind(py).clone()),
+            Slot::Columns(columns) => arrays::concatenate(self.frames, columns)?,
+        };
+        let array = arrays::fortran(py, self.frames, self.mtu_names.len(), values)?;
+        let mut slots = self.slots()?;
+        if let Slot::Array(a) = &slots[i] {
+            return Ok(a.bind(py).clone());
+        }
+        slots[i] = Slot::Array(array.clone().unbind());
+        Ok(array)
+    }
 }
 
 #[pymethods]
 impl RunOutput {
+    /// The per-MTU quantities by name.
+    #[getter]
+    fn quantities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let dict = PyDict::new(py);
+        for (i, (_, name)) in QUANTITIES.iter().enumerate() {
+            dict.set_item(name, self.quantity(py, i)?)?;
+        }
+        Ok(dict)
+    }
+
     fn __getattr__<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
-        self.quantities
-            .bind(py)
-            .get_item(name)?
-            .ok_or_else(|| pyo3::exceptions::PyAttributeError::new_err(name.to_string()))
+        match QUANTITIES.iter().position(|(_, n)| *n == name) {
+            Some(i) => Ok(self.quantity(py, i)?.into_any()),
+            None => Err(pyo3::exceptions::PyAttributeError::new_err(
+                name.to_string(),
+            )),
+        }
     }
 
     fn __repr__(&self) -> String {
@@ -70,23 +131,6 @@ impl RunOutput {
             self.dof_names.len()
         )
     }
-}
-
-fn run_output(py: Python<'_>, out: &TrialOutput) -> PyResult<RunOutput> {
-    let frames = out.len();
-    let quantities = PyDict::new(py);
-    for (q, name) in QUANTITIES {
-        let columns: Vec<&[f64]> = (0..out.mtu_names().len()).map(|m| out.mtu(q, m)).collect();
-        quantities.set_item(name, arrays::from_columns(py, frames, &columns)?)?;
-    }
-    let moments: Vec<&[f64]> = (0..out.dof_names().len()).map(|d| out.moment(d)).collect();
-    Ok(RunOutput {
-        time: arrays::vector_from(py, out.time()).unbind(),
-        moments: arrays::from_columns(py, frames, &moments)?.unbind(),
-        mtu_names: out.mtu_names().to_vec(),
-        dof_names: out.dof_names().to_vec(),
-        quantities: quantities.unbind(),
-    })
 }
 
 /// The model options by name.
@@ -149,36 +193,34 @@ impl Model {
         stances: Option<Vec<(f64, f64)>>,
         outside_stance: &str,
     ) -> PyResult<RunOutput> {
-        let (name, angles, trial_emg, trial_stances) = match ik.cast::<Trial>() {
-            Ok(t) => {
-                let t = &t.get().inner;
-                (
-                    t.name.clone(),
-                    t.angles.clone(),
-                    t.emg.clone(),
-                    t.stances.clone(),
-                )
-            }
-            Err(_) => (
-                "ik".to_string(),
-                crate::args::series(ik, "ik")?,
-                None,
-                Vec::new(),
+        // A Trial's series are borrowed (the object is frozen and alive for the call), not copied.
+        let trial = ik.cast::<Trial>().ok().map(|t| &t.get().inner);
+        let owned;
+        let (name, angles, trial_emg, trial_stances) = match trial {
+            Some(t) => (
+                t.name.as_str(),
+                &t.angles,
+                t.emg.as_ref(),
+                t.stances.as_slice(),
             ),
+            None => {
+                owned = crate::args::series(ik, "ik")?;
+                ("ik", &owned, None, &[][..])
+            }
         };
-        let stances = match stances {
+        let stances: Cow<'_, [Stance]> = match stances {
             Some(list) => list
                 .into_iter()
                 .map(|(start, end)| Stance { start, end })
                 .collect(),
-            None => trial_stances,
+            None => Cow::Borrowed(trial_stances),
         };
         let drive = Drive::from_args(emg, emg_mapping, primitives, mapping, outside_stance)?;
-        let mut drive = drive.build(&self.subject, trial_emg.as_ref(), &stances, &name)?;
+        let mut drive = drive.build(&self.subject, trial_emg, &stances, name)?;
         let subject = &self.subject;
         let options = self.options;
-        let out = py.detach(|| simulate(subject, &angles, drive.as_mut(), options))?;
-        run_output(py, &out)
+        let out = py.detach(|| simulate(subject, angles, drive.as_mut(), options))?;
+        RunOutput::new(py, out)
     }
 
     /// One frame: `angles` (radians, one per `angle_dofs`) and `excitations` (one per MTU, in
