@@ -6,7 +6,7 @@ and scikit-learn, in one run (docs/python.md, "Speed").
 
 Each figure is the best of ``rounds`` interleaved rounds (the machine is shared): a whole-trial
 open-loop run of walk45 (34 MTUs, 6 DOFs, elastic tendon, EMG-driven) through ``Model.run`` and
-through the Rust API; a calibration on four stances (walk36 and run81, stances 10 and 30) through
+through the Rust API (and the same run with every one of its arrays read, which makes them); a calibration on four stances (walk36 and run81, stances 10 and 30) through
 ``calibrate`` and through ``CalibrationProblem``; the envelope of 4 × 16000 samples against
 scipy's ``sosfiltfilt`` chain; a rank-4 NMF of walk36's envelopes (9 × 6097), 200 HALS iterations
 and to scikit-learn's stopping rule at tol 1e-4, against scikit-learn's ``NMF(solver='cd')`` with the
@@ -60,26 +60,33 @@ def main():
     def py_run():
         model.run(walk45, emg_mapping=mapping)
 
+    def py_run_read():
+        # The run and every one of its arrays read (each quantity's columns gathered once).
+        model.run(walk45, emg_mapping=mapping).quantities
+
     def py_calibrate():
         return impulso.calibrate(subject, [walk36, run81], dofs=subject.dofs, stances=[10, 30], lead_in=0.3,
                                  emg_mapping=mapping, max_evaluations=args.evaluations, seed=1)
 
-    rows = {"run": ([], []), "calibrate": ([], [])}
+    rows = {"run": ([], []), "run_read": ([], []), "calibrate": ([], [])}
     values = set()
     for _ in range(args.rounds):
         out = subprocess.run([args.rust, str(subject_file), str(F), str(args.evaluations), str(args.repeats)],
                              check=True, capture_output=True, text=True).stdout.split("\n")
         rust = {line.split()[0]: line.split()[1:] for line in out if line}
         rows["run"][1].append(float(rust["run"][0]))
+        rows["run_read"][1].append(float(rust["run"][0]))
         rows["calibrate"][1].append(float(rust["calibrate"][0]))
         values.add(float(rust["calibrate"][1]))
         rows["run"][0].append(best(py_run, args.repeats))
+        rows["run_read"][0].append(best(py_run_read, args.repeats))
         t = time.perf_counter()
         values.add(py_calibrate().best_value)
         rows["calibrate"][0].append(time.perf_counter() - t)
     assert len(values) == 1, f"the bindings and Rust disagree: {values}"
     print(f"{'work':<34} {'Python':>10} {'Rust':>10} {'overhead':>9}")
-    for name, label in [("run", "whole-trial run (walk45)"), ("calibrate", f"calibration ({args.evaluations} evaluations)")]:
+    for name, label in [("run", "whole-trial run (walk45)"), ("run_read", "the same, every array read"),
+                        ("calibrate", f"calibration ({args.evaluations} evaluations)")]:
         p, r = min(rows[name][0]), min(rows[name][1])
         print(f"{label:<34} {p * 1e3:8.1f} ms {r * 1e3:8.1f} ms {100 * (p / r - 1):+8.1f} %")
 

@@ -22,6 +22,8 @@ def test_lengths_and_moment_arms_equal_opensim(fixtures):
     g = impulso.mtu_geometry(fixtures / "models/gait2392_thelen2003muscle.osim", motion, muscles=muscles, about=meta["dofs"])
     assert g.muscles == muscles and g.coordinates == meta["dofs"]
     assert g.lengths.shape == (len(table), 34) and g.moment_arms.shape == (len(table), 34, 6)
+    # time and the moment arms are Rust's own buffers handed over (a copy would own its data).
+    assert not g.time.flags.owndata and not g.moment_arms.flags.owndata
     lengths = np.column_stack([table[f"L_{t}"] for t in teams])
     assert np.abs(g.lengths - lengths).max() < 1e-6
     spanned = 0

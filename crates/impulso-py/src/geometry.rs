@@ -96,7 +96,7 @@ pub(crate) fn mtu_geometry(
     );
     let arms = Array3::from_shape_fn((frames, m, c), |(i, j, k)| series.moment_arms[k][j][i]);
     Ok(MtuGeometry {
-        time: arrays::vector_from(py, &series.time).unbind(),
+        time: arrays::vector(py, series.time).unbind(),
         lengths: arrays::from_columns(py, frames, &series.lengths)?.unbind(),
         moment_arms: arms.into_pyarray(py).unbind(),
         muscles: series.muscles,
