@@ -11,9 +11,16 @@ through the Rust API (and the same run with every one of its arrays read, which 
 scipy's ``sosfiltfilt`` chain; a rank-4 NMF of walk36's envelopes (9 × 6097), 200 HALS iterations
 and to scikit-learn's stopping rule at tol 1e-4, against scikit-learn's ``NMF(solver='cd')`` with the
 same start (scikit-learn the faster of OpenBLAS's default threads and one thread).
+
+Wall and CPU times are both given: the CPU time (all the process's threads, from
+/proc/self/task/*/schedstat on both sides) excludes the waits a loaded machine adds. With
+``RAYON_NUM_THREADS=1`` in the environment (both sides inherit it) no worker spins while waiting
+for work, and the CPU times compare the same single-threaded work.
 """
 
 import argparse
+import glob
+import math
 import subprocess
 import tempfile
 import time
@@ -32,13 +39,28 @@ F = ROOT / "fixtures"
 RT = F / "ceinmsrt-lowerlimb"
 
 
+def cpu_seconds():
+    """CPU time used so far by all this process's threads, s, read as the Rust side reads it
+    (the first field of each /proc/self/task/*/schedstat, ns); NaN without them."""
+    try:
+        return sum(int(Path(f).read_text().split()[0]) for f in glob.glob("/proc/self/task/*/schedstat")) * 1e-9 or math.nan
+    except (OSError, ValueError, IndexError):
+        return math.nan
+
+
 def best(f, repeats):
-    times = []
+    return best_both(f, repeats)[0]
+
+
+def best_both(f, repeats):
+    """The best wall time and the best CPU time of ``repeats`` calls of ``f``."""
+    times, cpus = [], []
     for _ in range(repeats):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), cpu_seconds()
         f()
         times.append(time.perf_counter() - t)
-    return min(times)
+        cpus.append(cpu_seconds() - c)
+    return min(times), min(cpus)
 
 
 def main():
@@ -68,27 +90,32 @@ def main():
         return impulso.calibrate(subject, [walk36, run81], dofs=subject.dofs, stances=[10, 30], lead_in=0.3,
                                  emg_mapping=mapping, max_evaluations=args.evaluations, seed=1)
 
-    rows = {"run": ([], []), "run_read": ([], []), "calibrate": ([], [])}
+    # rows[work][clock] = (Python times, Rust times); clock 0 is wall time, 1 CPU time.
+    rows = {name: (([], []), ([], [])) for name in ("run", "run_read", "calibrate")}
+
+    def add(name, python, rust):
+        for clock in (0, 1):
+            rows[name][clock][0].append(python[clock])
+            rows[name][clock][1].append(rust[clock])
+
     values = set()
     for _ in range(args.rounds):
         out = subprocess.run([args.rust, str(subject_file), str(F), str(args.evaluations), str(args.repeats)],
                              check=True, capture_output=True, text=True).stdout.split("\n")
-        rust = {line.split()[0]: line.split()[1:] for line in out if line}
-        rows["run"][1].append(float(rust["run"][0]))
-        rows["run_read"][1].append(float(rust["run"][0]))
-        rows["calibrate"][1].append(float(rust["calibrate"][0]))
-        values.add(float(rust["calibrate"][1]))
-        rows["run"][0].append(best(py_run, args.repeats))
-        rows["run_read"][0].append(best(py_run_read, args.repeats))
-        t = time.perf_counter()
+        rust = {line.split()[0]: [float(v) for v in line.split()[1:]] for line in out if line}
+        values.add(rust["calibrate"][1])
+        add("run", best_both(py_run, args.repeats), rust["run"])
+        add("run_read", best_both(py_run_read, args.repeats), rust["run"])
+        t, c = time.perf_counter(), cpu_seconds()
         values.add(py_calibrate().best_value)
-        rows["calibrate"][0].append(time.perf_counter() - t)
+        add("calibrate", (time.perf_counter() - t, cpu_seconds() - c), (rust["calibrate"][0], rust["calibrate"][2]))
     assert len(values) == 1, f"the bindings and Rust disagree: {values}"
-    print(f"{'work':<34} {'Python':>10} {'Rust':>10} {'overhead':>9}")
-    for name, label in [("run", "whole-trial run (walk45)"), ("run_read", "the same, every array read"),
-                        ("calibrate", f"calibration ({args.evaluations} evaluations)")]:
-        p, r = min(rows[name][0]), min(rows[name][1])
-        print(f"{label:<34} {p * 1e3:8.1f} ms {r * 1e3:8.1f} ms {100 * (p / r - 1):+8.1f} %")
+    for clock, title in [(0, "wall"), (1, "CPU")]:
+        print(f"{'work (' + title + ' time)':<34} {'Python':>10} {'Rust':>10} {'overhead':>9}")
+        for name, label in [("run", "whole-trial run (walk45)"), ("run_read", "the same, every array read"),
+                            ("calibrate", f"calibration ({args.evaluations} evaluations)")]:
+            p, r = min(rows[name][clock][0]), min(rows[name][clock][1])
+            print(f"{label:<34} {p * 1e3:8.1f} ms {r * 1e3:8.1f} ms {100 * (p / r - 1):+8.1f} %")
 
     counts = np.fromfile(F / "signal/raw_emg.i16", dtype="<i2").astype(float)
     raw = counts.reshape(4, 16000) * 1e-6

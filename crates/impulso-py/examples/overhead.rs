@@ -3,7 +3,10 @@
 //! a calibration, timed the same way.
 //!
 //! `cargo run -p impulso-py --example overhead -- SUBJECT.json FIXTURES_DIR EVALUATIONS REPEATS`
-//! prints `run <seconds per run>` and `calibrate <seconds> <best value>`.
+//! prints `run <seconds per run> <CPU seconds per run>` and
+//! `calibrate <seconds> <best value> <CPU seconds>`. CPU time is the sum over the process's
+//! threads of `/proc/self/task/*/schedstat`'s time on a CPU (NaN where there is none), read the
+//! same way by the Python side: on a loaded machine it is what each side used, waits excluded.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -36,9 +39,9 @@ fn main() -> Result<(), Failure> {
     let repeats: usize = repeats.parse()?;
     // The best of `repeats`, as the Python side takes (not the mean, which a shared machine's
     // slow runs inflate).
-    let mut best = f64::INFINITY;
+    let (mut best, mut best_cpu) = (f64::INFINITY, f64::INFINITY);
     for _ in 0..repeats {
-        let start = Instant::now();
+        let (start, cpu) = (Instant::now(), cpu_seconds());
         let mapping = EmgMapping::from_json(&mapping_text)?;
         let emg = walk45.emg.clone().ok_or("walk45 has no EMG")?;
         let mut drive = EmgDrive::new(&subject, emg, &mapping)?;
@@ -47,11 +50,12 @@ fn main() -> Result<(), Failure> {
         let model = Model::for_trial(&subject, &prepared, ModelOptions::default())?;
         std::hint::black_box(model.simulate(&prepared)?);
         best = best.min(start.elapsed().as_secs_f64());
+        best_cpu = best_cpu.min(cpu_seconds() - cpu);
     }
-    println!("run {best}");
+    println!("run {best} {best_cpu}");
 
     // A calibration, as calibrate() does it: stances 10 and 30 of walk36 and run81, 0.3 s lead-in.
-    let start = Instant::now();
+    let (start, cpu) = (Instant::now(), cpu_seconds());
     let mapping = EmgMapping::from_json(&mapping_text)?;
     let dofs = subject.dofs.clone();
     let mut problem = CalibrationProblem::new(&subject, &dofs);
@@ -76,9 +80,29 @@ fn main() -> Result<(), Failure> {
     let outcome = calibration.run(&mut RunControl::new())?;
     std::hint::black_box(layout.calibrated_subject(&outcome.best, &subject)?);
     println!(
-        "calibrate {} {}",
+        "calibrate {} {} {}",
         start.elapsed().as_secs_f64(),
-        outcome.best_value
+        outcome.best_value,
+        cpu_seconds() - cpu
     );
     Ok(())
+}
+
+/// CPU time used so far by all the process's threads, s: the first field (ns) of each
+/// `/proc/self/task/<tid>/schedstat`; NaN without them (not Linux).
+fn cpu_seconds() -> f64 {
+    let Ok(tasks) = std::fs::read_dir("/proc/self/task") else {
+        return f64::NAN;
+    };
+    let mut ns = 0.0;
+    for task in tasks.flatten() {
+        let Ok(text) = std::fs::read_to_string(task.path().join("schedstat")) else {
+            return f64::NAN;
+        };
+        match text.split_whitespace().next().map(str::parse::<f64>) {
+            Some(Ok(v)) => ns += v,
+            _ => return f64::NAN,
+        }
+    }
+    ns * 1e-9
 }
