@@ -296,14 +296,15 @@ def load_trial(folder: Path, *, name: Optional[str] = None) -> Trial:
 class RunOutput:
     """A run's results: ``time`` (frames,), ``moments`` (frames, DOFs), N·m, and one
     (frames, MTUs) array per quantity, also as attributes (``out.force``). ``time`` is the run's
-    own buffer, handed to numpy without a copy; a quantity's array is made on first read, one
-    copy of its MTUs' columns into a Fortran-ordered array (each column contiguous), and the
-    same array object at every later read. Not pickled: send ``quantities`` instead."""
+    own buffer, handed to numpy without a copy; ``moments`` and each quantity are made on first
+    read, one copy of their columns (one per DOF or MTU) into a Fortran-ordered array (each
+    column contiguous), and the same array object at every later read. Not pickled: send
+    ``time``, ``moments`` and ``quantities`` instead."""
 
     time: Array
     """Time of each frame, s (the run's own buffer: ``time.flags.owndata`` is false)."""
     moments: Array
-    """Joint moments, N·m, (frames, DOFs)."""
+    """Joint moments, N·m, (frames, DOFs), made on first read."""
     mtu_names: List[str]
     """The MTU names (columns of the per-MTU arrays)."""
     dof_names: List[str]

@@ -119,7 +119,10 @@ def test_run_results_are_handed_over_not_copied(fixtures):
     assert force.shape == (frames, 11) and force.flags.f_contiguous and force.dtype == np.float64
     assert not force.flags.owndata and not isinstance(force.base, np.ndarray)
     assert out.force is force and out.quantities["force"] is force
-    assert out.moments.shape == (frames, 3) and out.moments.flags.f_contiguous
+    # The moments too (one column per DOF).
+    moments = out.moments
+    assert moments.shape == (frames, 3) and moments.flags.f_contiguous and not moments.flags.owndata
+    assert out.moments is moments
     # Every quantity read through the dict is the attribute.
     for name, array in out.quantities.items():
         assert getattr(out, name) is array and array.shape == (frames, 11), name

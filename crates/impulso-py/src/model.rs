@@ -34,8 +34,11 @@ const QUANTITIES: [(Quantity, &str); 10] = [
     (Quantity::Force, "force"),
 ];
 
-/// One per-MTU quantity of a run: Impulso's own columns (one buffer per MTU) until Python
-/// first reads it, then the (frames, MTUs) array made from them, kept.
+/// Where a run's moments are among its slots, after the quantities.
+const MOMENTS: usize = QUANTITIES.len();
+
+/// One (frames, columns) array of a run: Impulso's own columns (one buffer per MTU or DOF)
+/// until Python first reads it, then the array made from them, kept.
 enum Slot {
     Columns(Vec<Vec<f64>>),
     Array(Py<PyArray2<f64>>),
@@ -44,16 +47,13 @@ enum Slot {
 /// What a run gives: `time` (frames,), one (frames, MTUs) array per quantity in `quantities`
 /// (excitation, activation, mtu_length, fiber_length, norm_fiber_length, fiber_velocity,
 /// norm_fiber_velocity, pennation_angle, tendon_strain, force — SI units) and `moments`
-/// (frames, DOFs), N·m, M = Σ r·F. `time` is the run's own buffer (no copy); a quantity's array
-/// is made on first read (one copy of its columns, then the same array at every read).
+/// (frames, DOFs), N·m, M = Σ r·F. `time` is the run's own buffer (no copy); the other arrays
+/// are made on first read (one copy of their columns, then the same array at every read).
 #[pyclass(frozen, module = "impulso")]
 pub(crate) struct RunOutput {
     /// Time of each frame, s.
     #[pyo3(get)]
     time: Py<PyArray1<f64>>,
-    /// Joint moments, N·m, (frames, DOFs).
-    #[pyo3(get)]
-    moments: Py<PyArray2<f64>>,
     /// The MTU names (columns of the per-MTU arrays).
     #[pyo3(get)]
     mtu_names: Vec<String>,
@@ -61,18 +61,21 @@ pub(crate) struct RunOutput {
     #[pyo3(get)]
     dof_names: Vec<String>,
     frames: usize,
-    /// In `QUANTITIES` order.
-    slots: Mutex<[Slot; 10]>,
+    /// The quantities in `QUANTITIES` order, then the moments (`MOMENTS`).
+    slots: Mutex<[Slot; 11]>,
 }
 
 impl RunOutput {
     fn new(py: Python<'_>, out: TrialOutput) -> PyResult<Self> {
         let frames = out.len();
         let mut columns = out.into_columns();
-        let slots = QUANTITIES.map(|(q, _)| Slot::Columns(columns.take(q)));
+        let mut slots: [Slot; 11] = std::array::from_fn(|_| Slot::Columns(Vec::new()));
+        for (slot, (q, _)) in slots.iter_mut().zip(QUANTITIES) {
+            *slot = Slot::Columns(columns.take(q));
+        }
+        slots[MOMENTS] = Slot::Columns(columns.moments);
         Ok(RunOutput {
             time: arrays::vector(py, columns.time).unbind(),
-            moments: arrays::from_columns(py, frames, &columns.moments)?.unbind(),
             mtu_names: columns.mtu_names,
             dof_names: columns.dof_names,
             frames,
@@ -80,20 +83,20 @@ impl RunOutput {
         })
     }
 
-    fn slots(&self) -> PyResult<MutexGuard<'_, [Slot; 10]>> {
+    fn slots(&self) -> PyResult<MutexGuard<'_, [Slot; 11]>> {
         self.slots
             .lock()
             .map_err(|_| PyRuntimeError::new_err("RunOutput: a conversion panicked"))
     }
 
-    /// Quantity `i`'s array, made from the columns on first read. No lock is held while Python
+    /// Slot `i`'s array, made from the columns on first read. No lock is held while Python
     /// allocates (a finalizer run by the garbage collector may read this output).
     fn quantity<'py>(&self, py: Python<'py>, i: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let values = match &self.slots()?[i] {
+        let (values, n) = match &self.slots()?[i] {
             Slot::Array(a) => return Ok(a.bind(py).clone()),
-            Slot::Columns(columns) => arrays::concatenate(self.frames, columns)?,
+            Slot::Columns(columns) => (arrays::concatenate(self.frames, columns)?, columns.len()),
         };
-        let array = arrays::fortran(py, self.frames, self.mtu_names.len(), values)?;
+        let array = arrays::fortran(py, self.frames, n, values)?;
         let mut slots = self.slots()?;
         if let Slot::Array(a) = &slots[i] {
             return Ok(a.bind(py).clone());
@@ -105,6 +108,12 @@ impl RunOutput {
 
 #[pymethods]
 impl RunOutput {
+    /// Joint moments, N·m, (frames, DOFs).
+    #[getter]
+    fn moments<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.quantity(py, MOMENTS)
+    }
+
     /// The per-MTU quantities by name.
     #[getter]
     fn quantities<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
