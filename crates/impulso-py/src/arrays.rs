@@ -114,7 +114,12 @@ pub(crate) fn matrix(
 ) -> PyResult<Bound<'_, PyArray2<f64>>> {
     Array2::from_shape_vec((rows, columns), values)
         .map(|a| a.into_pyarray(py))
-        .map_err(|e| PyValueError::new_err(format!("internal shape error: {e}")))
+        .map_err(internal_shape_error)
+}
+
+/// A buffer that does not fill the shape asked of it: a bug of the bindings, not of the input.
+pub(crate) fn internal_shape_error(e: numpy::ndarray::ShapeError) -> PyErr {
+    PyValueError::new_err(format!("internal shape error: {e}"))
 }
 
 /// A matrix out from columns (`columns[j][i]` = row `i`, column `j`), in Fortran order: each
@@ -152,7 +157,7 @@ pub(crate) fn fortran(
 ) -> PyResult<Bound<'_, PyArray2<f64>>> {
     Array2::from_shape_vec((columns, rows), values)
         .map(|a| a.reversed_axes().into_pyarray(py))
-        .map_err(|e| PyValueError::new_err(format!("internal shape error: {e}")))
+        .map_err(internal_shape_error)
 }
 
 /// A vector out that owns `values`: the buffer is handed to numpy, not copied (the array's

@@ -66,7 +66,7 @@ pub(crate) fn envelope<'py>(
         .raise::<SignalError>()?;
     ArrayD::from_shape_vec(IxDyn(&shape), out.concat())
         .map(|a| a.into_pyarray(py))
-        .map_err(|e| PyValueError::new_err(format!("internal shape error: {e}")))
+        .map_err(crate::arrays::internal_shape_error)
 }
 
 /// The on-line envelope: causal band-pass, rectification, causal low-pass, one sample in and
@@ -141,7 +141,7 @@ impl StreamingEnvelope {
             .raise::<SignalError>()?;
         ArrayD::from_shape_vec(IxDyn(&shape), out)
             .map(|a| a.into_pyarray(py))
-            .map_err(|e| PyValueError::new_err(format!("internal shape error: {e}")))
+            .map_err(crate::arrays::internal_shape_error)
     }
 
     /// Back to rest.
