@@ -74,6 +74,7 @@ mod options;
 mod params;
 #[cfg(feature = "serde")]
 mod serde_impl;
+mod simd;
 mod solver;
 mod trial;
 mod velocity;

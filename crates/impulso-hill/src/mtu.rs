@@ -389,12 +389,28 @@ impl Mtu {
     /// of their sum along the frame's velocity line.
     #[inline(always)]
     fn fiber_side(&self, fr: &Frame, l: f64, hints: &mut CurveHints) -> (FiberParts, f64) {
+        let c = &self.curves;
+        let a = fr.activation;
+        let active = c.eval(Curve::Active, l * fr.inv_optimal_at, a, hints);
+        let passive = c.eval(Curve::Passive, l * self.inv_optimal, a, hints);
+        self.fiber_side_with(fr, l, active, passive, hints)
+    }
+
+    /// [`Mtu::fiber_side`] with the force–length curves' values and slopes given (`active` at
+    /// `l/l_opt(a)`, `passive` at `l/l_opt`: the lanes compute them four MTUs at a time).
+    #[inline(always)]
+    fn fiber_side_with(
+        &self,
+        fr: &Frame,
+        l: f64,
+        (fa, dfa): (f64, f64),
+        (fp, dfp): (f64, f64),
+        hints: &mut CurveHints,
+    ) -> (FiberParts, f64) {
         let p = &self.params;
         let a = fr.activation;
         let v = fr.v_slope * l + fr.v_offset;
         let c = &self.curves;
-        let (fa, dfa) = c.eval(Curve::Active, l * fr.inv_optimal_at, a, hints);
-        let (fp, dfp) = c.eval(Curve::Passive, l * self.inv_optimal, a, hints);
         let (vn, dvn_dv) = self.norm_velocity(fr, l);
         let (fv, dfv) = c.eval(Curve::Velocity, vn, a, hints);
         let s = self.force_scale;
@@ -432,19 +448,46 @@ impl Mtu {
     /// `l = √(along² + h²)`, `∂l/∂along = cos φ`, `∂cos φ/∂along = h²/l³`.
     #[inline(always)]
     fn evaluate_at(&self, fr: &Frame, along: f64, hints: &mut CurveHints) -> Evaluation {
-        let h = self.pennation.height();
         let (_, strain) = self.tendon_strain(fr, along);
-        let (ft, dft) = self
-            .curves
-            .eval(Curve::Tendon, strain, fr.activation, hints);
-        let tendon_force = self.force_scale * ft;
-        let dtendon = -self.force_scale * dft * self.inv_slack;
-        let l = if h > 0.0 {
+        let c = &self.curves;
+        let tendon = c.eval(Curve::Tendon, strain, fr.activation, hints);
+        let l = self.fiber_length_along(along);
+        let a = fr.activation;
+        let active = c.eval(Curve::Active, l * fr.inv_optimal_at, a, hints);
+        let passive = c.eval(Curve::Passive, l * self.inv_optimal, a, hints);
+        self.evaluation(fr, along, l, tendon, active, passive, hints)
+    }
+
+    /// The fibre length `l = √(along² + h²)` when it spans `along` along the tendon.
+    #[inline(always)]
+    fn fiber_length_along(&self, along: f64) -> f64 {
+        let h = self.pennation.height();
+        if h > 0.0 {
             (along * along + h * h).sqrt()
         } else {
             along
-        };
-        let (fiber, dtotal) = self.fiber_side(fr, l, hints);
+        }
+    }
+
+    /// [`Mtu::evaluate_at`] with the fibre length `l` ([`Mtu::fiber_length_along`]) and the
+    /// tendon and force–length curves' values and slopes given (the tendon's at the strain of
+    /// [`Mtu::tendon_strain`]).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn evaluation(
+        &self,
+        fr: &Frame,
+        along: f64,
+        l: f64,
+        (ft, dft): (f64, f64),
+        active: (f64, f64),
+        passive: (f64, f64),
+        hints: &mut CurveHints,
+    ) -> Evaluation {
+        let h = self.pennation.height();
+        let tendon_force = self.force_scale * ft;
+        let dtendon = -self.force_scale * dft * self.inv_slack;
+        let (fiber, dtotal) = self.fiber_side_with(fr, l, active, passive, hints);
         let inv_l = 1.0 / l;
         let (cos, dcos) = if h > 0.0 {
             (along * inv_l, h * h * inv_l * inv_l * inv_l)
@@ -515,6 +558,18 @@ impl Mtu {
     /// The rigid-tendon frame at fibre length `l`.
     fn rigid_output(&self, fr: &Frame, l: f64, status: Status, cache: &mut Caches) -> MtuOutput {
         let (parts, _) = self.fiber_side(fr, l, &mut cache.hints);
+        self.rigid_output_of(l, parts, status, cache)
+    }
+
+    /// [`Mtu::rigid_output`] from the fibre side at `l`.
+    #[inline(always)]
+    fn rigid_output_of(
+        &self,
+        l: f64,
+        parts: FiberParts,
+        status: Status,
+        cache: &mut Caches,
+    ) -> MtuOutput {
         let pen = self.pennation.at(l);
         let fiber = parts.forces(pen.sin, pen.cos, &mut cache.angle);
         MtuOutput {

@@ -146,18 +146,52 @@ impl Thelen2003Curves {
     /// `calcfal`: `exp(−(l − 1)²/KshapeActive)` and its slope.
     #[inline]
     pub fn active_force_length(&self, l: f64) -> (f64, f64) {
+        self.active_from(l, self.active_exponent(l).exp())
+    }
+
+    /// The exponent of [`Self::active_force_length`] at `l`.
+    #[inline(always)]
+    pub(crate) fn active_exponent(&self, l: f64) -> f64 {
         let d = l - 1.0;
-        let f = (-(d * d) / self.p.kshape_active).exp();
-        (f, -2.0 * d / self.p.kshape_active * f)
+        -(d * d) / self.p.kshape_active
+    }
+
+    /// [`Self::active_force_length`] at `l` from `e`, the exponential of its exponent.
+    #[inline(always)]
+    pub(crate) fn active_from(&self, l: f64, e: f64) -> (f64, f64) {
+        let d = l - 1.0;
+        (e, -2.0 * d / self.p.kshape_active * e)
     }
 
     /// `calcfpe`: `(exp(KshapePassive (l − 1)/FmaxMuscleStrain) − 1)/(exp(KshapePassive) − 1)`
     /// for `l > 1`, else 0; and its slope.
     #[inline]
     pub fn passive_force_length(&self, l: f64) -> (f64, f64) {
+        let e = if l > 1.0 {
+            self.passive_exponent(l).exp()
+        } else {
+            0.0
+        };
+        self.passive_from(l, e)
+    }
+
+    /// The exponent of [`Self::passive_force_length`] at `l` (used where `l > 1`).
+    #[inline(always)]
+    pub(crate) fn passive_exponent(&self, l: f64) -> f64 {
+        self.passive_rate() * (l - 1.0)
+    }
+
+    #[inline(always)]
+    fn passive_rate(&self) -> f64 {
+        self.p.kshape_passive / self.p.fmax_muscle_strain
+    }
+
+    /// [`Self::passive_force_length`] at `l` from `e`, the exponential of its exponent
+    /// (unused where `l ≤ 1`).
+    #[inline(always)]
+    pub(crate) fn passive_from(&self, l: f64, e: f64) -> (f64, f64) {
         if l > 1.0 {
-            let k = self.p.kshape_passive / self.p.fmax_muscle_strain;
-            let e = (k * (l - 1.0)).exp();
+            let k = self.passive_rate();
             ((e - 1.0) * self.passive_scale, k * e * self.passive_scale)
         } else {
             (0.0, 0.0)
@@ -168,13 +202,31 @@ impl Thelen2003Curves {
     /// at tendon strain `x`.
     #[inline]
     pub fn tendon_force_strain(&self, x: f64) -> (f64, f64) {
+        let e = if x > 0.0 && x <= self.toe_strain {
+            self.tendon_exponent(x).exp()
+        } else {
+            0.0
+        };
+        self.tendon_from(x, e)
+    }
+
+    /// The exponent of [`Self::tendon_force_strain`]'s toe at strain `x` (used where
+    /// `0 < x ≤ eToe`).
+    #[inline(always)]
+    pub(crate) fn tendon_exponent(&self, x: f64) -> f64 {
+        K_TOE * x / self.toe_strain
+    }
+
+    /// [`Self::tendon_force_strain`] at `x` from `e`, the exponential of its toe's exponent
+    /// (unused outside the toe).
+    #[inline(always)]
+    pub(crate) fn tendon_from(&self, x: f64, e: f64) -> (f64, f64) {
         if x > self.toe_strain {
             (
                 self.linear_stiffness * (x - self.toe_strain) + F_TOE,
                 self.linear_stiffness,
             )
         } else if x > 0.0 {
-            let e = (K_TOE * x / self.toe_strain).exp();
             (
                 self.toe_scale * (e - 1.0),
                 self.toe_scale * K_TOE / self.toe_strain * e,
