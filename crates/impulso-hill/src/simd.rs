@@ -143,7 +143,7 @@ impl Lanes for pulp::x86::V3 {
 /// (subnormal results to within their spacing); `+∞` above 709.78, 0 below −745.1, NaN for
 /// NaN. The reduction `x = k ln 2 + r`, `|r| ≤ ln 2 / 2`, with `ln 2` split in two (Cody and
 /// Waite: `k ln2_hi` is exact), the Taylor polynomial of degree 13 in `r` (truncation below
-/// 5e-18), and `2^k` as two factors (`2^(k − k₁) 2^k₁`, `k₁` clamped to ±1000) so that
+/// 5e-18) by Estrin's scheme, and `2^k` as two factors (`2^(k − k₁) 2^k₁`, `k₁` clamped to ±1000) so that
 /// overflow and gradual underflow round once, in the last product.
 #[inline(always)]
 pub(crate) fn exp<L: Lanes>(l: L, x: L::V) -> L::V {
@@ -151,8 +151,10 @@ pub(crate) fn exp<L: Lanes>(l: L, x: L::V) -> L::V {
     // fdlibm's split of ln 2: the high part has 21 trailing zero bits.
     const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
     const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
-    // 1/n!, n = 2..=13.
-    const C: [f64; 12] = [
+    // 1/n!, n = 0..=13.
+    const C: [f64; 14] = [
+        1.0,
+        1.0,
         1.0 / 2.0,
         1.0 / 6.0,
         1.0 / 24.0,
@@ -175,12 +177,21 @@ pub(crate) fn exp<L: Lanes>(l: L, x: L::V) -> L::V {
         l.sub(xc, l.mul(k, l.splat(LN2_HI))),
         l.mul(k, l.splat(LN2_LO)),
     );
-    let mut p = l.splat(C[11]);
-    for &c in C[..11].iter().rev() {
-        p = l.add(l.mul(p, r), l.splat(c));
-    }
-    let one = l.splat(1.0);
-    p = l.add(l.mul(l.add(l.mul(p, r), one), r), one);
+    // Estrin's scheme: a dependency chain of four multiply–adds instead of Horner's 13 (the
+    // exponential is on each Newton round's critical path).
+    // (No closures: they would not inherit the caller's instruction set.)
+    let r2 = l.mul(r, r);
+    let r4 = l.mul(r2, r2);
+    let r8 = l.mul(r4, r4);
+    let pairs: [L::V; 7] = std::array::from_fn(|i| horner(l, C[2 * i], C[2 * i + 1], r));
+    let low = horner_v(
+        l,
+        horner_v(l, pairs[0], pairs[1], r2),
+        horner_v(l, pairs[2], pairs[3], r2),
+        r4,
+    );
+    let high = horner_v(l, horner_v(l, pairs[4], pairs[5], r2), pairs[6], r4);
+    let p = horner_v(l, low, high, r8);
     let k1 = l.clamp(k, -1000.0, 1000.0);
     let k2 = l.sub(k, k1);
     let scaled = l.mul(
@@ -188,6 +199,18 @@ pub(crate) fn exp<L: Lanes>(l: L, x: L::V) -> L::V {
         l.pow2(l.add(k1, shifter)),
     );
     l.keep_nan(x, scaled)
+}
+
+/// `a + b x` for constants `a`, `b`.
+#[inline(always)]
+fn horner<L: Lanes>(l: L, a: f64, b: f64, x: L::V) -> L::V {
+    l.add(l.splat(a), l.mul(l.splat(b), x))
+}
+
+/// `a + b x`.
+#[inline(always)]
+fn horner_v<L: Lanes>(l: L, a: L::V, b: L::V, x: L::V) -> L::V {
+    l.add(a, l.mul(b, x))
 }
 
 /// A computation over four lanes, for [`run`].
