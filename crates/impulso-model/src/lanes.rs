@@ -1,6 +1,8 @@
 //! The model frame with its MTUs in lanes: [`Model::step`] and [`Model::step_prescribed`]
 //! run the frame's MTUs through `impulso_hill::step_lanes` (four at a time, elastic
-//! equilibria in lockstep) instead of one by one, with bit-identical numbers. Used with the
+//! equilibria in lockstep) instead of one by one: bit-identical numbers, except in groups of
+//! four Thelen2003 MTUs, whose exponentials the lanes compute with their own vector `exp`
+//! (within 1e-12 relative of the scalar path; `docs/hill.md`). Used with the
 //! fibre-length-history velocity (the online spline keeps the scalar path).
 
 use impulso_hill::{MtuOutput, Status, VelocityEstimate, step_lanes};
