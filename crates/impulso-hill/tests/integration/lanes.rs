@@ -79,7 +79,7 @@ fn curves(kind: usize) -> CurveSet {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(128))]
+    #![proptest_config(ProptestConfig::with_cases(512))]
 
     /// A frame stream of several groups of lanes (and a partial one) gives the scalar path's
     /// outputs and states, bit for bit.
