@@ -238,11 +238,7 @@ impl Layout {
                 )?,
                 Assignment::SubjectGroups => {
                     if subject.strength_groups.is_empty() {
-                        return Err(CalibrationError::InvalidParameter {
-                            entry,
-                            quantity: q.name(),
-                            reason: "the subject has no strength groups".into(),
-                        });
+                        return Err(invalid("the subject has no strength groups".into()));
                     }
                     Self::groups(
                         subject,

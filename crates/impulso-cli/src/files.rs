@@ -1,6 +1,7 @@
 //! How the subcommands read their inputs and claim their outputs: every input through
 //! `impulso_io::input` (regular files only, a size limit, no BOM), every output checked
-//! before the work starts (`impulso_io::output`), multi-file outputs written as a whole.
+//! before the work starts (`impulso_io::output`), multi-file outputs written as a whole; and
+//! the progress bar of a long step.
 
 use std::path::{Path, PathBuf};
 
@@ -66,4 +67,18 @@ pub fn unkept(staged: &StagedFolder) -> String {
 /// replaces `path` when [`StagedFolder::commit`] is called.
 pub fn output_folder(path: &Path, inputs: &[&Path]) -> Result<StagedFolder> {
     Ok(StagedFolder::create(path, inputs)?)
+}
+
+/// The progress bar of a fit over the poses of a model.
+pub const POSES: &str = "{msg} [{bar:30}] {pos}/{len} poses";
+
+/// A progress bar of `len` steps (0: set later) drawn by the indicatif `template`, showing
+/// `message`.
+pub fn progress_bar(len: u64, template: &str, message: &'static str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(len).with_message(message);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(template)
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar
 }

@@ -442,15 +442,14 @@ pub fn subject_from_osim(
             .into_iter()
             .find(|(dependent, _)| *dependent == c)
         {
+            let independent = &coordinates[independent].name;
             return Err(ModelError::Dof {
                 dof: d.clone(),
                 grid: false,
                 reason: format!(
-                    "a CoordinateCouplerConstraint drives it from '{}': it is not a DOF of its \
-                     own (its moment arms are folded into '{}'); give '{}' instead",
-                    coordinates[independent].name,
-                    coordinates[independent].name,
-                    coordinates[independent].name
+                    "a CoordinateCouplerConstraint drives it from '{independent}': it is not a \
+                     DOF of its own (its moment arms are folded into '{independent}'); give \
+                     '{independent}' instead"
                 ),
             });
         }

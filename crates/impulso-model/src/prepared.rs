@@ -262,15 +262,6 @@ impl PreparedTrial {
         })
     }
 
-    /// The excitations as a series (one column per MTU, named as `names`).
-    pub fn excitation_series(&self, names: &[String]) -> Result<TimeSeries> {
-        Ok(TimeSeries::new(
-            self.time().to_vec(),
-            names.to_vec(),
-            self.excitations.clone(),
-        )?)
-    }
-
     /// The drive, as it describes itself.
     pub fn drive(&self) -> &str {
         &self.drive

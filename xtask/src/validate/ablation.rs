@@ -775,11 +775,10 @@ pub fn run(mode: Mode, only: Option<&[usize]>) -> Result<()> {
     for (dof, ..) in &first.xp.per_dof {
         header.push(format!("{dof} XP; EMG"));
     }
-    let refs: Vec<&str> = header.iter().map(String::as_str).collect();
     let mut t = Table::new(
         "ablation_dofs",
         "Per DOF: out-of-sample R² (mean over the tasks), XP-driven; EMG-driven",
-        &refs,
+        &header,
     );
     for (i, r) in &rows {
         let mut row = vec![format!("{}. {}", i + 1, r.name)];
@@ -795,11 +794,10 @@ pub fn run(mode: Mode, only: Option<&[usize]>) -> Result<()> {
         hybrid_header.push(dof.clone());
     }
     hybrid_header.push("mean (R²; NRMSD)".to_string());
-    let hybrid_refs: Vec<&str> = hybrid_header.iter().map(String::as_str).collect();
     let mut t = Table::new(
         "ablation_dofs_hybrid",
         "Per DOF: R² of the EMG-assisted model (the EMG-driven subjects tracking inverse dynamics, 23 MTUs synthesised; not a prediction) on the same stances, mean over the tasks; last column: mean ± SD over the 18 comparisons, R²; NRMSD",
-        &hybrid_refs,
+        &hybrid_header,
     );
     for (i, r) in &rows {
         let mut row = vec![format!("{}. {}", i + 1, r.name)];
@@ -814,7 +812,7 @@ pub fn run(mode: Mode, only: Option<&[usize]>) -> Result<()> {
     let mut t = Table::new(
         "ablation_dofs_in_sample",
         "Per DOF: in-sample R² on the calibration stances (mean over the stances and subjects), XP-driven; EMG-driven",
-        &refs,
+        &header,
     );
     for (i, r) in &rows {
         let mut row = vec![format!("{}. {}", i + 1, r.name)];

@@ -34,11 +34,10 @@ pub fn run(tasks: &[TaskCurves], pooled: &TaskCurves, report: &mut Report) -> Re
     header.extend(tasks.iter().map(|t| format!("{} (R²/NRMSD)", t.task)));
     header.push("all tasks".into());
     header.push("paper, all tasks".into());
-    let refs: Vec<&str> = header.iter().map(String::as_str).collect();
     let mut table = Table::new(
         "table_a2",
         "Table A2: XP-driven against EMG-driven MTU activations",
-        &refs,
+        &header,
     );
     let mut compared = 0;
     for name in &pooled.emg.activations.names {
@@ -105,11 +104,10 @@ fn hybrid_table(tasks: &[TaskCurves], pooled: &TaskCurves) -> Result<Table> {
     header.extend(tasks.iter().map(|t| format!("{} (R²/NRMSD)", t.task)));
     header.push("all tasks".into());
     header.push("peak of the mean, all tasks (EMG-driven → EMG-assisted)".into());
-    let refs: Vec<&str> = header.iter().map(String::as_str).collect();
     let mut table = Table::new(
         "test2_hybrid",
         "Test 2: EMG-assisted against EMG-driven MTU activations",
-        &refs,
+        &header,
     );
     for (m, name) in pooled.hybrid.activations.names.iter().enumerate() {
         let e = pooled.emg.activations.index(name)?;

@@ -49,8 +49,7 @@ fn table(
     header.extend(tasks.iter().map(|t| format!("{} (R²/NRMSD)", t.task)));
     header.push("paper FW (S1; S2)".into());
     header.push("paper RN (S1; S2)".into());
-    let refs: Vec<&str> = header.iter().map(String::as_str).collect();
-    let mut table = Table::new(stem, title, &refs);
+    let mut table = Table::new(stem, title, &header);
     if let Some(first) = tasks.first() {
         for dof in &first.experimental.names {
             let mut row = vec![dof.clone()];
@@ -251,13 +250,12 @@ fn bars_table(tasks: &[TaskCurves], xp: &ByTask, emg: &ByTask) -> Table {
         header.push(format!("{} XP", t.task));
         header.push(format!("{} EMG", t.task));
     }
-    let refs: Vec<&str> = header.iter().map(String::as_str).collect();
     let mut table = Table::new(
         "test3_bars",
         format!(
             "Test 3: the paper's acceptance bars (R² ≥ {R2_ACCEPTABLE}, NRMSD ≤ {NRMSD_ACCEPTABLE}) for every DOF and task"
         ),
-        &refs,
+        &header,
     );
     if let Some(first) = tasks.first() {
         for dof in &first.experimental.names {

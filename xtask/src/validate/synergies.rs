@@ -324,11 +324,10 @@ fn table_a1(weights: &Weights, set: &PrimitiveSet, labelling: &Labelling) -> Res
     let mut header: Vec<String> = vec!["channel".into()];
     header.extend((1..=n).map(|j| format!("f{j}")));
     header.extend((1..=n).map(|j| format!("f{j}·peak")));
-    let header_refs: Vec<&str> = header.iter().map(String::as_str).collect();
     let mut t = Table::new(
         "table_a1",
         "Table A1: normalised weights W̄ without (fj) and with (fj·peak) the XP peak",
-        &header_refs,
+        &header,
     );
     for (i, group) in weights.groups().iter().enumerate() {
         let mut row = vec![short_channel(group)];

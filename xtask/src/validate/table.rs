@@ -20,11 +20,11 @@ pub struct Table {
 
 impl Table {
     /// An empty table with these headers.
-    pub fn new(stem: &str, title: impl Into<String>, header: &[&str]) -> Self {
+    pub fn new(stem: &str, title: impl Into<String>, header: &[impl AsRef<str>]) -> Self {
         Table {
             stem: stem.to_string(),
             title: title.into(),
-            header: header.iter().map(|h| h.to_string()).collect(),
+            header: header.iter().map(|h| h.as_ref().to_string()).collect(),
             rows: Vec::new(),
             notes: Vec::new(),
         }

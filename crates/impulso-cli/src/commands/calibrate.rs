@@ -314,26 +314,19 @@ fn windows(
     trial: &Trial,
     lead_in: f64,
 ) -> Result<Vec<(String, Window)>> {
+    let window = |start, end, lead_in| Window {
+        start,
+        end,
+        lead_in,
+    };
     Ok(match &spec.selection {
         Selection::All => {
             let (start, end) = trial.angles.span().context("empty trial")?;
-            vec![(
-                stem.to_string(),
-                Window {
-                    start,
-                    end,
-                    lead_in: 0.0,
-                },
-            )]
+            vec![(stem.to_string(), window(start, end, 0.0))]
         }
-        Selection::Window(start, end) => vec![(
-            format!("{stem}@{start}:{end}"),
-            Window {
-                start: *start,
-                end: *end,
-                lead_in,
-            },
-        )],
+        &Selection::Window(start, end) => {
+            vec![(format!("{stem}@{start}:{end}"), window(start, end, lead_in))]
+        }
         Selection::Stances(list) => list
             .iter()
             .map(|&i| {
@@ -345,14 +338,7 @@ fn windows(
                         trial.stances.len().saturating_sub(1)
                     )
                 })?;
-                Ok((
-                    format!("{stem}#{i}"),
-                    Window {
-                        start: s.start,
-                        end: s.end,
-                        lead_in,
-                    },
-                ))
+                Ok((format!("{stem}#{i}"), window(s.start, s.end, lead_in)))
             })
             .collect::<Result<_>>()?,
     })
@@ -416,39 +402,21 @@ struct Report<'a> {
 }
 
 fn print_metrics(before: &[DofMetrics], after: &[DofMetrics]) -> Result<()> {
-    writeln!(
-        std::io::stdout(),
-        "  {:<20} {:>10} {:>10}   {:>6} {:>6}   {:>6} {:>6}",
-        "DOF",
-        "RMSE N·m",
-        "",
-        "R²",
-        "",
-        "NRMSD",
-        ""
-    )?;
-    writeln!(
-        std::io::stdout(),
-        "  {:<20} {:>10} {:>10}   {:>6} {:>6}   {:>6} {:>6}",
-        "",
-        "before",
-        "after",
-        "before",
-        "after",
-        "before",
-        "after"
-    )?;
-    for (b, a) in before.iter().zip(after) {
+    let mut out = std::io::stdout().lock();
+    for [dof, r, rr, q, qq, n, nn] in [
+        ["DOF", "RMSE N·m", "", "R²", "", "NRMSD", ""],
+        ["", "before", "after", "before", "after", "before", "after"],
+    ] {
         writeln!(
-            std::io::stdout(),
-            "  {:<20} {:>10.2} {:>10.2}   {:>6.3} {:>6.3}   {:>6.3} {:>6.3}",
-            b.dof,
-            b.rmse,
-            a.rmse,
-            b.r2,
-            a.r2,
-            b.nrmsd,
-            a.nrmsd
+            out,
+            "  {dof:<20} {r:>10} {rr:>10}   {q:>6} {qq:>6}   {n:>6} {nn:>6}"
+        )?;
+    }
+    for (b, a) in before.iter().zip(after) {
+        let (dof, r, rr, q, qq, n, nn) = (&b.dof, b.rmse, a.rmse, b.r2, a.r2, b.nrmsd, a.nrmsd);
+        writeln!(
+            out,
+            "  {dof:<20} {r:>10.2} {rr:>10.2}   {q:>6.3} {qq:>6.3}   {n:>6.3} {nn:>6.3}"
         )?;
     }
     Ok(())
@@ -459,15 +427,9 @@ fn settings(args: &Args) -> Result<CalibrationSettings> {
         Some(p) => crate::files::read_json(p)?,
         None => CalibrationSettings::recommended(),
     };
-    if let Some(b) = args.budget {
-        s.anneal.max_evaluations = b;
-    }
-    if let Some(seed) = args.seed {
-        s.seed = seed;
-    }
-    if let Some(c) = args.chains {
-        s.chains = c;
-    }
+    s.anneal.max_evaluations = args.budget.unwrap_or(s.anneal.max_evaluations);
+    s.seed = args.seed.unwrap_or(s.seed);
+    s.chains = args.chains.unwrap_or(s.chains);
     if let Some(o) = args.objective {
         s.objective.kind = match o {
             Objective::Sartori2013 => ObjectiveKind::Sartori2013,
@@ -708,19 +670,20 @@ fn finish(
             .with_context(|| format!("writing {}", path.display()))?;
     }
     print_summary(report, wall, this_session, elapsed_before)?;
-    writeln!(std::io::stdout(), "wrote {}", args.output.display())?;
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "wrote {}", args.output.display())?;
     if stopped {
+        let checkpoint = checkpoint_path.display();
         writeln!(
-            std::io::stdout(),
-            "stopped: the best subject so far is written; continue with --resume {}",
-            checkpoint_path.display()
+            out,
+            "stopped: the best subject so far is written; continue with --resume {checkpoint}"
         )?;
     } else if checkpoint_path.exists() {
         // Finished: the checkpoint has served.
         let _ = std::fs::remove_file(checkpoint_path);
     }
     if let Some(path) = &args.report {
-        writeln!(std::io::stdout(), "wrote {}", path.display())?;
+        writeln!(out, "wrote {}", path.display())?;
     }
     if stopped {
         return Err(crate::Interrupted.into());
@@ -737,34 +700,28 @@ fn print_header(
     settings: &CalibrationSettings,
     resumed_at: Option<u64>,
 ) -> Result<()> {
+    let mut out = std::io::stdout().lock();
+    let (mtus, dofs) = (layout.calibrated_mtus().len(), layout.dofs().join(", "));
     writeln!(
-        std::io::stdout(),
-        "Calibrating {} ({} MTUs) on {} trials ({} scored frames), DOFs {}",
-        subject.name,
-        layout.calibrated_mtus().len(),
-        trials,
-        frames,
-        layout.dofs().join(", ")
+        out,
+        "Calibrating {} ({mtus} MTUs) on {trials} trials ({frames} scored frames), DOFs {dofs}",
+        subject.name
     )?;
+    let resumed = resumed_at.map_or(String::new(), |e| format!("; resumed at {e} evaluations"));
     writeln!(
-        std::io::stdout(),
-        "  {} coordinates; {:?} objective; {} chain(s) x {} evaluations; seed {}{}",
+        out,
+        "  {} coordinates; {:?} objective; {} chain(s) x {} evaluations; seed {}{resumed}",
         layout.len(),
         settings.objective.kind,
         settings.chains,
         settings.anneal.max_evaluations,
         settings.seed,
-        if let Some(evaluations) = resumed_at {
-            format!("; resumed at {evaluations} evaluations")
-        } else {
-            String::new()
-        }
     )?;
     for &i in layout.clamped() {
+        let label = &layout.coordinates()[i].label;
         writeln!(
-            std::io::stdout(),
-            "  note: {} started outside its bounds and was clamped",
-            layout.coordinates()[i].label
+            out,
+            "  note: {label} started outside its bounds and was clamped"
         )?;
     }
     Ok(())
@@ -783,17 +740,14 @@ fn anneal(
     let mut installed = Ok(());
     HANDLER.call_once(|| installed = ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed)));
     installed.context("installing the Ctrl-C handler")?;
-    let bar = if args.quiet {
-        indicatif::ProgressBar::hidden()
-    } else {
-        indicatif::ProgressBar::new(settings.anneal.max_evaluations * settings.chains as u64)
-    };
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:30}] {pos}/{len} evaluations, {msg}",
-        )
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    let bar = crate::files::progress_bar(
+        settings.anneal.max_evaluations * settings.chains as u64,
+        "{elapsed_precise} [{bar:30}] {pos}/{len} evaluations, {msg}",
+        "",
     );
+    if args.quiet {
+        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    }
     let mut on_progress = |p: &RunProgress| {
         bar.set_position(p.evaluations);
         bar.set_message(format!("best {:.5}, T {:.3e}", p.best_value, p.temperature));
@@ -829,37 +783,33 @@ fn anneal(
 /// How the run ended, the objective and the per-DOF metrics before and after: `wall` s and
 /// `evaluations` in this session, `earlier` s in earlier ones.
 fn print_summary(report: &Report<'_>, wall: f64, evaluations: u64, earlier: f64) -> Result<()> {
+    let mut out = std::io::stdout().lock();
+    let rate = evaluations as f64 / wall.max(1e-9);
+    let earlier = if earlier > 0.0 {
+        format!("; {earlier:.2} s in earlier sessions")
+    } else {
+        String::new()
+    };
     writeln!(
-        std::io::stdout(),
-        "{} after {} evaluations in {:.2} s ({:.0} evaluations/s{})",
-        report.status,
-        report.evaluations,
-        wall,
-        evaluations as f64 / wall.max(1e-9),
-        if earlier > 0.0 {
-            format!("; {earlier:.2} s in earlier sessions")
-        } else {
-            String::new()
-        }
+        out,
+        "{} after {} evaluations in {wall:.2} s ({rate:.0} evaluations/s{earlier})",
+        report.status, report.evaluations
     )?;
-    writeln!(
-        std::io::stdout(),
-        "objective {:.5} -> {:.5}",
-        report.objective_before,
-        report.objective_after
-    )?;
+    let (before, after) = (report.objective_before, report.objective_after);
+    writeln!(out, "objective {before:.5} -> {after:.5}")?;
     if let Some(penalty) = report.geometry_penalty {
         writeln!(
-            std::io::stdout(),
+            out,
             "  of which geometry penalty {penalty:.5} (path scales kept near the model's geometry)"
         )?;
     }
+    drop(out);
     print_metrics(&report.before, &report.after)?;
+    let at_bound = report.parameters.iter().filter(|r| r.at_bound).count();
+    let n = report.parameters.len();
     writeln!(
         std::io::stdout(),
-        "{} of {} coordinates ended on a bound",
-        report.parameters.iter().filter(|r| r.at_bound).count(),
-        report.parameters.len()
+        "{at_bound} of {n} coordinates ended on a bound"
     )?;
     Ok(())
 }

@@ -360,16 +360,13 @@ fn fit_model(model_path: &Path, args: &FitArgs) -> Result<()> {
             } else {
                 1.0
             };
-            lo = a
-                .trim()
-                .parse::<f64>()
-                .with_context(|| format!("--range {range}"))?
-                * scale;
-            hi = b
-                .trim()
-                .parse::<f64>()
-                .with_context(|| format!("--range {range}"))?
-                * scale;
+            let bound = |v: &str| -> Result<f64> {
+                Ok(v.trim()
+                    .parse::<f64>()
+                    .with_context(|| format!("--range {range}"))?
+                    * scale)
+            };
+            [lo, hi] = [bound(a)?, bound(b)?];
         }
         let n = match intervals.iter().find(|(n, _)| matches(n)) {
             Some((_, v)) => v.parse().with_context(|| format!("--dof-intervals {v}"))?,
@@ -384,24 +381,15 @@ fn fit_model(model_path: &Path, args: &FitArgs) -> Result<()> {
     } else {
         SplineSplits::ConditionalPointsAndKinks
     };
-    let mut refine = [1; 4];
-    if args.refine.len() != 4 {
-        bail!(
-            "--refine takes 4 factors (splines of 1, 2, 3, 4 coordinates), got {}",
-            args.refine.len()
-        );
-    }
-    refine.copy_from_slice(&args.refine);
+    let refine = args.refine.as_slice().try_into().map_err(|_| {
+        let n = args.refine.len();
+        anyhow::anyhow!("--refine takes 4 factors (splines of 1, 2, 3, 4 coordinates), got {n}")
+    })?;
     let options = GridOptions {
         end: args.end.into(),
         refine,
     };
-    let bar = indicatif::ProgressBar::new(0);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} poses")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
-    bar.set_message("sampling the model");
+    let bar = crate::files::progress_bar(0, crate::files::POSES, "sampling the model");
     let kinematics = grid.fit(
         axes,
         splits,
@@ -440,16 +428,8 @@ fn fit_muscle_analysis(lengths_path: &Path, args: &FitArgs) -> Result<()> {
     };
     let fit = fit_scattered(&samples, &options)?;
     let mut err = std::io::stderr().lock();
-    let worst = fit
-        .residuals
-        .iter()
-        .map(|r| r.length_rms)
-        .fold(0.0, f64::max);
-    let worst_arm = fit
-        .residuals
-        .iter()
-        .map(|r| r.moment_arm_rms)
-        .fold(0.0, f64::max);
+    let worst_of = |rms: fn(&_) -> f64| fit.residuals.iter().map(rms).fold(0.0, f64::max);
+    let (worst, worst_arm) = (worst_of(|r| r.length_rms), worst_of(|r| r.moment_arm_rms));
     writeln!(
         err,
         "note: fitted {} frames; worst residual RMS {worst:.2e} m (lengths), {worst_arm:.2e} m (moment arms)",

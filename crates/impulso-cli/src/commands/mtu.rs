@@ -153,12 +153,11 @@ fn run_lengths(args: LengthArgs) -> Result<()> {
     }
     report_motion(&mut err, &model, &motion, motion_path)?;
 
-    let bar = indicatif::ProgressBar::new(motion.len() as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} frames")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    let bar = crate::files::progress_bar(
+        motion.len() as u64,
+        "{msg} [{bar:30}] {pos}/{len} frames",
+        "MTU kinematics",
     );
-    bar.set_message("MTU kinematics");
     let series = evaluator
         .evaluate_motion(&motion, |done| {
             if done % 256 == 0 {
@@ -205,58 +204,52 @@ fn report_motion(
     motion: &Motion,
     path: &Path,
 ) -> Result<()> {
+    let list = |what: &str, names: &[String]| {
+        (!names.is_empty()).then(|| format!("{what}: {}", names.join(", ")))
+    };
+    let defaulted: Vec<String> = motion
+        .defaulted
+        .iter()
+        .map(|name| {
+            let value = model
+                .coordinate_index(name)
+                .map_or(0.0, |i| model.coordinates()[i].default_value);
+            format!("{name} = {value}")
+        })
+        .collect();
+    let converted = motion.converted.len();
+    let notes = [
+        (converted > 0).then(|| {
+            format!("{converted} rotational coordinate(s) converted from degrees (inDegrees=yes)")
+        }),
+        list(
+            &format!(
+                "{} coordinate(s) are not in the file and keep the model's default value",
+                defaulted.len()
+            ),
+            &defaulted,
+        ),
+        list(
+            "coordinate(s) not in the file, computed from the coordinate their CoordinateCouplerConstraint follows",
+            &motion.coupled,
+        ),
+        list(
+            "locked coordinate(s) held at their default value, as OpenSim does",
+            &motion.held_locked,
+        ),
+    ];
+    let clamped = motion.clamped.iter().map(|(name, frames)| {
+        format!(
+            "clamped coordinate {name} was outside its range in {frames} frame(s) and was clamped"
+        )
+    });
+    let unused = list(
+        "column(s) that are not coordinates of the model are ignored",
+        &motion.unused,
+    );
     let file = path.display();
-    if !motion.converted.is_empty() {
-        writeln!(
-            err,
-            "note: {file}: {} rotational coordinate(s) converted from degrees (inDegrees=yes)",
-            motion.converted.len()
-        )?;
-    }
-    if !motion.defaulted.is_empty() {
-        let listing: Vec<String> = motion
-            .defaulted
-            .iter()
-            .map(|name| {
-                let value = model
-                    .coordinate_index(name)
-                    .map_or(0.0, |i| model.coordinates()[i].default_value);
-                format!("{name} = {value}")
-            })
-            .collect();
-        writeln!(
-            err,
-            "note: {file}: {} coordinate(s) are not in the file and keep the model's default value: {}",
-            listing.len(),
-            listing.join(", ")
-        )?;
-    }
-    if !motion.coupled.is_empty() {
-        writeln!(
-            err,
-            "note: {file}: coordinate(s) not in the file, computed from the coordinate their CoordinateCouplerConstraint follows: {}",
-            motion.coupled.join(", ")
-        )?;
-    }
-    if !motion.held_locked.is_empty() {
-        writeln!(
-            err,
-            "note: {file}: locked coordinate(s) held at their default value, as OpenSim does: {}",
-            motion.held_locked.join(", ")
-        )?;
-    }
-    for (name, frames) in &motion.clamped {
-        writeln!(
-            err,
-            "note: {file}: clamped coordinate {name} was outside its range in {frames} frame(s) and was clamped"
-        )?;
-    }
-    if !motion.unused.is_empty() {
-        writeln!(
-            err,
-            "note: {file}: column(s) that are not coordinates of the model are ignored: {}",
-            motion.unused.join(", ")
-        )?;
+    for note in notes.into_iter().flatten().chain(clamped).chain(unused) {
+        writeln!(err, "note: {file}: {note}")?;
     }
     Ok(())
 }

@@ -212,12 +212,7 @@ fn new(args: &NewArgs) -> Result<()> {
         curves: args.curves.into(),
         ..OsimSubjectOptions::default()
     };
-    let bar = indicatif::ProgressBar::new(0);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} poses")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
-    bar.set_message("fitting the MTU kinematics");
+    let bar = crate::files::progress_bar(0, crate::files::POSES, "fitting the MTU kinematics");
     let (subject, notes) = subject_from_osim(&model, &options, &|done, total| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
