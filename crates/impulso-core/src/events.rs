@@ -23,12 +23,11 @@
 //! assert!((stances[0].duration() - 0.8).abs() < 0.02);
 //! ```
 
-use serde::{Deserialize, Serialize};
-
 use crate::error::{Error, Result, ensure_finite};
 
 /// One stance phase: from foot strike to foot off, in seconds.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Stance {
     /// Foot strike.
     pub start: f64,
@@ -49,7 +48,8 @@ impl Stance {
 }
 
 /// Settings of the stance detector, checked at construction.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct StanceDetector {
     /// Force above which the foot is on the ground, N.
     pub threshold: f64,

@@ -8,19 +8,21 @@
 
 use std::collections::HashMap;
 
-use serde::{Deserialize, Serialize};
-
 use crate::error::{Error, Result};
 
 /// A named identity: a DOF or an MTU.
-#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Identity {
     /// Canonical (OpenSim) name, e.g. `knee_angle_r` or `med_gas_r`.
     pub name: String,
     /// Short (paper) name, e.g. `KneeFE` or `gasmed`. Equal to `name` when there is none.
     pub short_name: String,
     /// Other accepted spellings.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Vec::is_empty")
+    )]
     pub aliases: Vec<String>,
 }
 
@@ -65,22 +67,28 @@ pub trait IdKind: Clone + std::fmt::Debug {
 }
 
 /// Marker for sets of degrees of freedom.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct DofKind;
 impl IdKind for DofKind {
     const KIND: &'static str = "DOF";
 }
 
 /// Marker for sets of musculotendon units.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct MtuKind;
 impl IdKind for MtuKind {
     const KIND: &'static str = "MTU";
 }
 
 /// An ordered set of identities with lookup by any name.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(into = "Vec<Identity>", try_from = "Vec<Identity>")]
+#[derive(Debug, Clone)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(
+    feature = "serde",
+    serde(into = "Vec<Identity>", try_from = "Vec<Identity>")
+)]
 pub struct IdSet<K: IdKind> {
     items: Vec<Identity>,
     lookup: HashMap<String, usize>,

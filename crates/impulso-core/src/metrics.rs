@@ -15,8 +15,6 @@
 //! assert!((nrmsd(&predicted, &experimental).unwrap() - 3.5f64.sqrt() / 6.0).abs() < 1e-12);
 //! ```
 
-use serde::{Deserialize, Serialize};
-
 use crate::error::{Error, Result, ensure_finite};
 
 /// The paper's bar for an acceptable R² (at least).
@@ -97,7 +95,8 @@ pub fn nrmsd(predicted: &[f64], experimental: &[f64]) -> Result<f64> {
 }
 
 /// R² and NRMSD of one comparison.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Agreement {
     /// Square of Pearson's r.
     pub r2: f64,

@@ -2,12 +2,11 @@
 //! `impulso-osim` reads from an `.osim` and `impulso-hill` builds the curves from (one
 //! definition for both; `impulso_hill::Millard2012Curves` checks and evaluates them).
 
-use serde::{Deserialize, Serialize};
-
 /// The fitted shape of a passive or tendon curve, when the `.osim` gives all three optional
 /// properties (OpenSim requires all or none).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct CurveShape {
     /// `stiffness_at_low_force` (passive) or `norm_force_at_toe_end` (tendon).
     pub low: f64,
@@ -20,8 +19,9 @@ pub struct CurveShape {
 /// The properties of the four curves of a `Millard2012EquilibriumMuscle` (OpenSim's names),
 /// as the `.osim` gives them (serialised under those names, the two shapes left out when
 /// `None`).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(deny_unknown_fields))]
 pub struct Millard2012Parameters {
     /// `ActiveForceLengthCurve/min_norm_active_fiber_length`.
     pub min_norm_active_fiber_length: f64,
@@ -55,13 +55,19 @@ pub struct Millard2012Parameters {
     pub passive_strain_at_one_norm_force: f64,
     /// `FiberForceLengthCurve`'s `stiffness_at_low_force`, `stiffness_at_one_norm_force` and
     /// `curviness`; `None`: OpenSim's fitted curve (0.2, 2/(e1 − e0), 0.75).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Option::is_none")
+    )]
     pub passive_shape: Option<CurveShape>,
     /// `TendonForceLengthCurve/strain_at_one_norm_force`.
     pub tendon_strain_at_one_norm_force: f64,
     /// `TendonForceLengthCurve`'s `norm_force_at_toe_end`, `stiffness_at_one_norm_force` and
     /// `curviness`; `None`: OpenSim's fitted curve (2/3, 1.375/e0, 0.5).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, skip_serializing_if = "Option::is_none")
+    )]
     pub tendon_shape: Option<CurveShape>,
 }
 

@@ -3,10 +3,9 @@
 //! factors' time courses H back into the same blocks). `impulso synergies` writes the table as
 //! `segments.csv`, `impulso primitives` reads it.
 
-use serde::{Deserialize, Serialize};
-
 /// One block of columns: a time-normalised stance or a whole recording.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Segment {
     /// The source file (its path as the user gave it).
     pub source: String,

@@ -5,13 +5,12 @@
 //! slice. Every value is finite: the constructors reject NaN and infinities, so nothing
 //! non-finite travels silently through the pipeline.
 
-use serde::{Deserialize, Serialize};
-
 use crate::error::{Error, Result, ensure_finite};
 use crate::spline::{CubicSpline, EndCondition};
 
 /// The physical unit of a column.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Unit {
     /// No unit, or not known.
     #[default]
@@ -38,7 +37,8 @@ pub enum Unit {
 pub const UNIFORM_TOLERANCE: f64 = 1e-6;
 
 /// A time axis with named, equally long columns of finite values.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct TimeSeries {
     time: Vec<f64>,
     names: Vec<String>,

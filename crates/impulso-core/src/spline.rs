@@ -16,12 +16,11 @@
 //! assert!((s.derivative(1.5) - 6.75).abs() < 1e-12);
 //! ```
 
-use serde::{Deserialize, Serialize};
-
 use crate::error::{Error, Result, ensure_finite};
 
 /// How the two missing conditions of an interpolating cubic spline are chosen.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum EndCondition {
     /// Zero second derivative at both ends.
     Natural,
@@ -34,7 +33,8 @@ pub enum EndCondition {
 }
 
 /// What the spline returns outside `[x_0, x_n]`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Extrapolation {
     /// Continue the end cubic (scipy's `extrapolate=True`).
     Cubic,
@@ -45,7 +45,8 @@ pub enum Extrapolation {
 }
 
 /// An interpolating cubic spline through `(x_i, y_i)`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct CubicSpline {
     x: Vec<f64>,
     y: Vec<f64>,

@@ -5,14 +5,13 @@
 //! from the ground reactions or given. [`Trial::check`] verifies that the parts agree: angles in
 //! radians, time bases that overlap, moments on the DOFs that the angles give.
 
-use serde::{Deserialize, Serialize};
-
 use crate::error::{Error, Result};
 use crate::events::{Stance, StanceDetector};
 use crate::series::{TimeSeries, Unit};
 
 /// One trial of one subject.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Trial {
     /// A name for reports (e.g. `walk36`).
     pub name: String,

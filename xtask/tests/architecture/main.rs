@@ -1,8 +1,10 @@
 //! The architecture of `docs/architecture.md`, checked on `cargo metadata`: each crate depends
 //! only on what its row of [`ALLOWED`] lists (normal and optional dependencies apart; build
 //! dependencies on none), turns on none of its optional dependencies by default (so a user of
-//! `Model::step` compiles no XML parser), and each crate has at most one integration-test
-//! binary (`tests/<name>/main.rs` with modules).
+//! `Model::step` compiles no XML parser), turns on no serde feature of a dependency unless it
+//! serialises itself, through serde or serde_json (so a user of a stage crate compiles no
+//! serde), and each crate has at most one integration-test binary (`tests/<name>/main.rs` with
+//! modules).
 //!
 //! Dev-dependencies are free: the stage crates' tests read fixtures through `impulso-io`.
 
@@ -16,10 +18,10 @@ use serde_json::{Value, json};
 /// dependencies") and each crate's third-party crates: a stage crate never depends on the CLI,
 /// on xtask, or on another stage's file formats (`impulso-io`, `impulso-osim`,
 /// `impulso-ceinms`). The one exception: `impulso-osim` in `impulso-model` is the `.osim`
-/// bridge (`subject_from_osim`), an optional dependency behind its `osim` feature. The optional `serde` of the stage
-/// crates is their serde feature.
+/// bridge (`subject_from_osim`), an optional dependency behind its `osim` feature. The optional
+/// `serde` of `impulso-core` and the stage crates is their serde feature.
 const ALLOWED: &str = "
-impulso-core: serde thiserror
+impulso-core: thiserror | serde
 impulso-io: csv impulso-core thiserror | c3dio proptest
 impulso-signal: impulso-core rayon thiserror
 impulso-nmf: faer impulso-core pulp rand rand_chacha rayon thiserror
@@ -113,6 +115,14 @@ fn violations(metadata: &Value) -> Vec<String> {
                     "{name} depends on {dep_name} ({kind}), which its row does not allow"
                 ));
             }
+            let serde_on = list(&dep["features"]).iter().any(|f| f == "serde");
+            let serialises = normal.iter().any(|d| *d == "serde" || *d == "serde_json");
+            if kind == "normal" && serde_on && !serialises {
+                out.push(format!(
+                    "{name} turns on the serde feature of {dep_name} always: serde stays off \
+                     unless a user asks for it (turn it on from {name}'s own serde feature)"
+                ));
+            }
         }
     }
     out
@@ -195,7 +205,8 @@ fn every_crate_keeps_its_dependencies_and_one_test_binary() {
 
 /// The checker on a hand-made workspace: a stage crate reading another stage's files, an
 /// optional dependency its row does not list, a build dependency, a second test binary, an
-/// optional dependency turned on by default and a crate without a row are each reported;
+/// optional dependency turned on by default, a dependency's serde turned on always and a crate
+/// without a row are each reported;
 /// dev-dependencies and the binaries' are not.
 #[test]
 fn forbidden_dependencies_and_a_second_test_binary_are_reported() {
@@ -203,7 +214,7 @@ fn forbidden_dependencies_and_a_second_test_binary_are_reported() {
     let test = |name: &str| json!({"name": name, "kind": ["test"]});
     let metadata = json!({"packages": [
         {"name": "impulso-hill", "targets": [test("integration"), test("extra")], "dependencies": [
-            dep("impulso-core", Value::Null, false),
+            json!({"name": "impulso-core", "kind": null, "optional": false, "features": ["serde"]}),
             dep("impulso-io", Value::Null, false),
             dep("impulso-io", "dev".into(), false),
             dep("serde", Value::Null, true),
@@ -224,6 +235,8 @@ fn forbidden_dependencies_and_a_second_test_binary_are_reported() {
         [
             "impulso-hill has 2 integration-test binaries (integration, extra): one per crate, \
              tests/<name>/main.rs with modules",
+            "impulso-hill turns on the serde feature of impulso-core always: serde stays off \
+             unless a user asks for it (turn it on from impulso-hill's own serde feature)",
             "impulso-hill depends on impulso-io (normal), which its row does not allow",
             "impulso-hill depends on roxmltree (optional), which its row does not allow",
             "impulso-hill depends on cc (build), which its row does not allow",
