@@ -37,7 +37,7 @@ use crate::error::{CeinmsError, Result};
 use crate::execution::{ActivationModel, CeinmsTendon, Execution, HybridSettings, Mode, ModelType};
 use crate::hybrid::{HybridTrace, run_hybrid};
 use crate::output::{CeinmsOutput, write_ceinms_output};
-use crate::schedule::Schedule;
+use crate::schedule::{Schedule, ScheduledFrame};
 use crate::subject::CeinmsSubject;
 use crate::trial::CeinmsTrial;
 
@@ -350,43 +350,24 @@ impl CeinmsModel {
             .copied()
             .chain(schedule.frames.iter().map(|f| f.emg))
             .collect();
-        let excitations = (0..self.subject.mtus.len())
-            .map(|m| emg_rows.iter().map(|&r| emg.column_at(m)[r]).collect())
-            .collect();
-        let mtu_lengths = (0..self.subject.mtus.len())
-            .map(|m| {
-                schedule
-                    .frames
-                    .iter()
-                    .map(|f| lmt.column_at(m)[f.lmt])
-                    .collect()
-            })
-            .collect();
-        let moment_arms = trial
-            .moment_arms
+        let excitations = emg
+            .columns()
             .iter()
-            .map(|arms| {
-                (0..arms.n_columns())
-                    .map(|j| {
-                        schedule
-                            .frames
-                            .iter()
-                            .map(|f| arms.column_at(j)[f.lmt])
-                            .collect()
-                    })
-                    .collect()
-            })
+            .map(|c| emg_rows.iter().map(|&r| c[r]).collect())
             .collect();
+        // Every column of `series` at the frames' MTU-length rows.
+        let at_frames = |series: &TimeSeries| -> Vec<Vec<f64>> {
+            let rows = |c: &Vec<f64>| schedule.frames.iter().map(|f| c[f.lmt]).collect();
+            series.columns().iter().map(rows).collect()
+        };
+        let mtu_lengths = at_frames(lmt);
+        let moment_arms = trial.moment_arms.iter().map(at_frames).collect();
         let external_torques = trial.external_torques.as_ref().map(|torques| {
-            (0..torques.n_columns())
-                .map(|d| {
-                    schedule
-                        .frames
-                        .iter()
-                        .map(|f| f.torque.map_or(0.0, |r| torques.column_at(d)[r]))
-                        .collect()
-                })
-                .collect()
+            let rows = |c: &Vec<f64>| {
+                let at = |f: &ScheduledFrame| f.torque.map_or(0.0, |r| c[r]);
+                schedule.frames.iter().map(at).collect()
+            };
+            torques.columns().iter().map(rows).collect()
         });
         Ok(ScheduledTrial {
             time: times,
