@@ -131,17 +131,14 @@ pub fn run(args: Args) -> Result<()> {
         (None, None) => bail!("give either -k K or --vaf THRESHOLD"),
     };
     let mut selection = select_rank(v, &template, choice, |p| {
+        let limit = if p.converged {
+            ""
+        } else {
+            " (iteration limit)"
+        };
         eprintln!(
-            "k = {:>2}: VAF {:.4} (centred {:.4}), {} iterations{}",
-            p.rank,
-            p.vaf,
-            p.vaf_centred,
-            p.iterations,
-            if p.converged {
-                ""
-            } else {
-                " (iteration limit)"
-            }
+            "k = {:>2}: VAF {:.4} (centred {:.4}), {} iterations{limit}",
+            p.rank, p.vaf, p.vaf_centred, p.iterations
         );
     })?;
     match built.stance_points() {
@@ -394,18 +391,13 @@ fn summary(
     );
     let _ = writeln!(out, "\nVAF by number of synergies (uncentred, centred)");
     for p in &selection.curve {
-        let _ = writeln!(
-            out,
-            "  k = {:>2}  {:.4}  {:.4}{}",
-            p.rank,
-            p.vaf,
-            p.vaf_centred,
-            if p.rank == f.rank() {
-                "  <- chosen"
-            } else {
-                ""
-            }
-        );
+        let chosen = if p.rank == f.rank() {
+            "  <- chosen"
+        } else {
+            ""
+        };
+        let (k, vaf, centred) = (p.rank, p.vaf, p.vaf_centred);
+        let _ = writeln!(out, "  k = {k:>2}  {vaf:.4}  {centred:.4}{chosen}");
     }
     let reason = match (args.k, args.vaf) {
         (Some(_), _) => "given with -k".to_string(),
