@@ -13,7 +13,7 @@ use impulso_model::{
 
 use crate::error::{CeinmsError, Result};
 use crate::excitation::ExcitationGenerator;
-use crate::subject::{CeinmsMtu, CeinmsSubject, Dialect};
+use crate::subject::{CeinmsMtu, CeinmsSubject, CurveName, Dialect};
 use crate::trial::CeinmsTrial;
 
 /// An `impulso-model` subject made from a CEINMS file, and what had to be adjusted.
@@ -131,7 +131,7 @@ pub(crate) fn model_mtu(subject: &CeinmsSubject, m: &CeinmsMtu) -> SubjectMtu {
 
 /// The curve points of `subject`: its own where it gives them, CEINMS's defaults otherwise.
 pub(crate) fn model_curves(subject: &CeinmsSubject) -> Curves {
-    let curve = |name: &str, default: CurvePoints| -> CurvePoints {
+    let curve = |name: CurveName, default: CurvePoints| -> CurvePoints {
         subject
             .defaults
             .curve(name)
@@ -142,10 +142,10 @@ pub(crate) fn model_curves(subject: &CeinmsSubject) -> Curves {
     };
     let d = Curves::default();
     Curves {
-        active_force_length: curve("activeForceLength", d.active_force_length),
-        passive_force_length: curve("passiveForceLength", d.passive_force_length),
-        force_velocity: curve("forceVelocity", d.force_velocity),
-        tendon_force_strain: curve("tendonForceStrain", d.tendon_force_strain),
+        active_force_length: curve(CurveName::ActiveForceLength, d.active_force_length),
+        passive_force_length: curve(CurveName::PassiveForceLength, d.passive_force_length),
+        force_velocity: curve(CurveName::ForceVelocity, d.force_velocity),
+        tendon_force_strain: curve(CurveName::TendonForceStrain, d.tendon_force_strain),
     }
 }
 

@@ -117,7 +117,7 @@ pub use run::{
 };
 pub use schedule::{Schedule, ScheduledFrame, TIME_TOLERANCE};
 pub use subject::{
-    CURVE_NAMES, CalibrationInfo, CeinmsDof, CeinmsMtu, CeinmsSubject, Channel, Curve,
+    CalibrationInfo, CeinmsDof, CeinmsMtu, CeinmsSubject, Channel, Curve, CurveName,
     DEFAULT_MAX_CONTRACTION_VELOCITY, Dialect, MtuDefaults, format_subject, parse_subject,
     read_subject, write_subject,
 };

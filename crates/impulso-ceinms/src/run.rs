@@ -38,7 +38,7 @@ use crate::execution::{ActivationModel, CeinmsTendon, Execution, HybridSettings,
 use crate::hybrid::{HybridTrace, run_hybrid};
 use crate::output::{CeinmsOutput, write_ceinms_output};
 use crate::schedule::{Schedule, ScheduledFrame};
-use crate::subject::CeinmsSubject;
+use crate::subject::{CeinmsSubject, CurveName};
 use crate::trial::CeinmsTrial;
 
 /// Checks the curves of `subject` (its own points where it gives them, CEINMS's defaults
@@ -46,12 +46,12 @@ use crate::trial::CeinmsTrial;
 fn check_curves(subject: &CeinmsSubject) -> Result<()> {
     let curves = model_curves(subject);
     for (name, points) in [
-        ("activeForceLength", &curves.active_force_length),
-        ("passiveForceLength", &curves.passive_force_length),
-        ("forceVelocity", &curves.force_velocity),
-        ("tendonForceStrain", &curves.tendon_force_strain),
+        (CurveName::ActiveForceLength, &curves.active_force_length),
+        (CurveName::PassiveForceLength, &curves.passive_force_length),
+        (CurveName::ForceVelocity, &curves.force_velocity),
+        (CurveName::TendonForceStrain, &curves.tendon_force_strain),
     ] {
-        impulso_hill::limits::check_curve_values(name, &points.y)?;
+        impulso_hill::limits::check_curve_values(name.as_str(), &points.y)?;
     }
     curves.curve_set()?;
     Ok(())

@@ -29,21 +29,51 @@ pub enum Dialect {
 /// A curve of the subject: points through which CEINMS draws its spline.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Curve {
-    /// `activeForceLength`, `passiveForceLength`, `forceVelocity` or `tendonForceStrain`.
-    pub name: String,
+    /// Which of CEINMS's four curves it is.
+    pub name: CurveName,
     /// Abscissae, strictly increasing.
     pub x: Vec<f64>,
     /// Ordinates, as many as abscissae.
     pub y: Vec<f64>,
 }
 
-/// The names CEINMS gives its four curves.
-pub const CURVE_NAMES: [&str; 4] = [
-    "activeForceLength",
-    "passiveForceLength",
-    "forceVelocity",
-    "tendonForceStrain",
-];
+/// CEINMS's four curves, under the names its files give them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CurveName {
+    /// `activeForceLength`.
+    ActiveForceLength,
+    /// `passiveForceLength`.
+    PassiveForceLength,
+    /// `forceVelocity`.
+    ForceVelocity,
+    /// `tendonForceStrain`.
+    TendonForceStrain,
+}
+
+impl CurveName {
+    /// The four, in CEINMS's order.
+    pub const ALL: [CurveName; 4] = [
+        CurveName::ActiveForceLength,
+        CurveName::PassiveForceLength,
+        CurveName::ForceVelocity,
+        CurveName::TendonForceStrain,
+    ];
+
+    /// The name in CEINMS's files.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            CurveName::ActiveForceLength => "activeForceLength",
+            CurveName::PassiveForceLength => "passiveForceLength",
+            CurveName::ForceVelocity => "forceVelocity",
+            CurveName::TendonForceStrain => "tendonForceStrain",
+        }
+    }
+
+    /// The curve a file names `name`, if CEINMS has one of that name.
+    pub fn from_file(name: &str) -> Option<CurveName> {
+        CurveName::ALL.into_iter().find(|c| c.as_str() == name)
+    }
+}
 
 /// What every MTU shares (`<mtuDefault>` / `<muscleDefault>`).
 #[derive(Debug, Clone, PartialEq)]
@@ -59,8 +89,8 @@ pub struct MtuDefaults {
 }
 
 impl MtuDefaults {
-    /// The curve named `name`, when the file gives it.
-    pub fn curve(&self, name: &str) -> Option<&Curve> {
+    /// The curve `name`, when the file gives it.
+    pub fn curve(&self, name: CurveName) -> Option<&Curve> {
         self.curves.iter().find(|c| c.name == name)
     }
 }
@@ -378,29 +408,27 @@ fn read_curves(default: Element<'_, '_>, tag: &'static str) -> Result<Vec<Curve>
     let mut curves: Vec<Curve> = Vec::new();
     for c in default.all(tag) {
         let name_el = c.required("name")?;
-        let name = name_el.token()?;
-        if !CURVE_NAMES.contains(&name.as_str()) {
-            return Err(name_el.error(format!(
-                "unknown curve '{name}' (CEINMS has {})",
-                CURVE_NAMES.join(", ")
-            )));
-        }
+        let token = name_el.token()?;
+        let Some(name) = CurveName::from_file(&token) else {
+            let known = CurveName::ALL.map(CurveName::as_str).join(", ");
+            return Err(name_el.error(format!("unknown curve '{token}' (CEINMS has {known})")));
+        };
         if curves.iter().any(|k| k.name == name) {
-            return Err(name_el.error(format!("curve '{name}' is given twice")));
+            return Err(name_el.error(format!("curve '{token}' is given twice")));
         }
         let x_el = c.required("xPoints")?;
         let x = x_el.numbers()?;
         let y = c.required("yPoints")?.numbers()?;
         if x.len() != y.len() || x.len() < 2 {
             return Err(x_el.error(format!(
-                "curve '{name}' has {} x and {} y points (they must match, at least 2)",
+                "curve '{token}' has {} x and {} y points (they must match, at least 2)",
                 x.len(),
                 y.len()
             )));
         }
         if let Some(i) = x.windows(2).position(|w| w[1] <= w[0]) {
             return Err(x_el.error(format!(
-                "curve '{name}': x points must increase, but point {} ({}) is not above point {} ({})",
+                "curve '{token}': x points must increase, but point {} ({}) is not above point {} ({})",
                 i + 2,
                 x[i + 1],
                 i + 1,
@@ -489,7 +517,7 @@ pub fn write_subject(path: impl AsRef<Path>, subject: &CeinmsSubject) -> Result<
 fn write_curves(w: &mut XmlWriter, tag: &'static str, curves: &[Curve]) {
     for c in curves {
         w.open(tag, &[]);
-        w.leaf("name", &[], &c.name);
+        w.leaf("name", &[], c.name.as_str());
         w.numbers("xPoints", &c.x);
         w.numbers("yPoints", &c.y);
         w.close();

@@ -144,6 +144,17 @@ pub enum ModelError {
         frame: usize,
     },
 
+    /// The moment arms of one MTU about one DOF (given geometry).
+    #[error("MTU '{mtu}', moment arm about '{dof}': {reason}")]
+    MomentArm {
+        /// The MTU.
+        mtu: String,
+        /// The DOF.
+        dof: String,
+        /// What is wrong and what is expected.
+        reason: String,
+    },
+
     /// Inputs that do not fit the model or the trial (lengths, columns, rates).
     #[error("{what}: {reason}")]
     Input {

@@ -17,7 +17,7 @@ use impulso_kinematics::{
 use serde::{Deserialize, Serialize};
 
 use crate::subject::Subject;
-use crate::{ModelError, Result};
+use crate::{ModelError, MtuPart, Result};
 
 /// Frames may differ in time by this much (s) between the lengths and the moment arms.
 const TIME_TOLERANCE: f64 = 1e-9;
@@ -140,8 +140,9 @@ impl TrialGeometry {
         moment_arms: &[(String, TimeSeries)],
     ) -> Result<Self> {
         if let Some(p) = subject.path_scales.first() {
-            return Err(ModelError::input(
-                format!("MTU '{}'", p.mtu),
+            return Err(ModelError::mtu(
+                &p.mtu,
+                MtuPart::Whole,
                 format!(
                     "its path is personalised (path scale {}), which acts on the subject's \
                      B-splines only: prescribed lengths and moment arms cannot carry it (use \
@@ -166,8 +167,9 @@ impl TrialGeometry {
                 .find_map(|n| series.column(n).ok())
                 .map(<[f64]>::to_vec)
                 .ok_or_else(|| {
-                    ModelError::input(
-                        format!("MTU '{}'", mtus[m].name),
+                    ModelError::mtu(
+                        &mtus[m].name,
+                        MtuPart::Kinematics,
                         format!("no {what} column (columns: {})", series.names().join(", ")),
                     )
                 })
@@ -183,18 +185,17 @@ impl TrialGeometry {
             let (_, series) = moment_arms
                 .iter()
                 .find(|(name, _)| dof.all_names().any(|n| n == name))
-                .ok_or_else(|| {
-                    ModelError::input(
-                        format!("MTU '{}', DOF '{}'", mtus[m].name, dof.name),
-                        format!(
-                            "no moment arms about this DOF (given: {})",
-                            moment_arms
-                                .iter()
-                                .map(|(n, _)| n.as_str())
-                                .collect::<Vec<_>>()
-                                .join(", ")
-                        ),
-                    )
+                .ok_or_else(|| ModelError::MomentArm {
+                    mtu: mtus[m].name.clone(),
+                    dof: dof.name.clone(),
+                    reason: format!(
+                        "no series about this DOF (given: {})",
+                        moment_arms
+                            .iter()
+                            .map(|(n, _)| n.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
                 })?;
             same_time(&time, series.time(), &dof.name)?;
             arms.push(column(
@@ -208,7 +209,7 @@ impl TrialGeometry {
         }
         let implausible = |m: usize, limit: &limits::Limit, values: &[f64]| -> Result<()> {
             limits::check_trace(limit, &time, values)
-                .map_err(|reason| ModelError::input(format!("MTU '{}'", mtus[m].name), reason))
+                .map_err(|reason| ModelError::mtu(&mtus[m].name, MtuPart::Kinematics, reason))
         };
         for (m, l) in lengths_by_mtu.iter().enumerate() {
             implausible(m, &limits::MTU_LENGTH, l)?;

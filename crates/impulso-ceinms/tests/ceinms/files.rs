@@ -71,7 +71,7 @@ fn ceinms_rt_subjects() {
         assert_eq!(s.channels.len(), 9);
         assert_eq!(s.defaults.em_delay, None);
         assert_eq!(s.defaults.damping, 0.5);
-        assert!(s.defaults.curve("tendonForceStrain").is_none());
+        assert!(s.defaults.curve(CurveName::TendonForceStrain).is_none());
         // Pennation angles are degrees in CEINMS-RT files.
         let glut_med1 = s.mtu("glut_med1_r").unwrap();
         assert!((glut_med1.pennation_angle - 8f64.to_radians()).abs() < 1e-9);

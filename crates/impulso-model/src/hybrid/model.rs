@@ -418,10 +418,11 @@ impl Model {
         check_len("target moments", self.dof_names.len(), target_moments.len())?;
         check_len("hybrid roles", n_mtus, run.roles.roles().len())?;
         if let Some(d) = target_moments.iter().position(|t| !t.is_finite()) {
-            return Err(ModelError::input(
-                format!("moment to track about '{}'", self.dof_names[d]),
-                format!("non-finite at frame {}", self.frames),
-            ));
+            return Err(ModelError::Dof {
+                dof: self.dof_names[d].clone(),
+                grid: false,
+                reason: format!("the moment to track is non-finite at frame {}", self.frames),
+            });
         }
         if self.options.velocity == VelocityEstimate::TrialSpline {
             return Err(ModelError::input(

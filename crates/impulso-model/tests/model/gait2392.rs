@@ -8,8 +8,8 @@ use impulso_core::ids::gait2392;
 use impulso_core::{Agreement, TimeSeries};
 use impulso_hill::TendonModel;
 use impulso_model::{
-    CurveChoice, EmgDrive, Model, ModelOptions, OsimSubjectOptions, PreparedTrial, Subject,
-    TrialGeometry, subject_from_osim,
+    CurveChoice, EmgDrive, Model, ModelError, ModelOptions, MtuPart, OsimSubjectOptions,
+    PreparedTrial, Subject, TrialGeometry, subject_from_osim,
 };
 
 use crate::common::{ceinms, ceinms_mapping, fixtures, read, walk36};
@@ -146,6 +146,20 @@ fn ceinms_torques_are_reproduced_from_the_splines() {
             )
         })
         .collect();
+    // Missing moment arms, or a missing length, are errors naming the MTU and the DOF.
+    let e = TrialGeometry::prescribed(&s, &lengths, &arms[1..]).unwrap_err();
+    assert!(
+        matches!(&e, ModelError::MomentArm { dof, .. } if *dof == kept[0]),
+        "{e:?}"
+    );
+    let first = s.mtus[0].name.clone();
+    let others = lengths.select(&lengths.names()[1..]).unwrap();
+    let e = TrialGeometry::prescribed(&s, &others, &arms).unwrap_err();
+    let kinematics = MtuPart::Kinematics;
+    assert!(
+        matches!(&e, ModelError::Mtu { mtu, part, .. } if *mtu == first && *part == kinematics),
+        "{e:?}"
+    );
     let geometry = TrialGeometry::prescribed(&s, &lengths, &arms).unwrap();
     let emg = read(ceinms("inputs/emg.sto"));
     let mut drive = EmgDrive::new(&s, emg, &ceinms_mapping()).unwrap();
