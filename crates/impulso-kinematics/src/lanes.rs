@@ -5,35 +5,44 @@
 //! products per row of four coefficients: `(D + 1)·4^D` scalar multiply–adds for the value
 //! and the `D` derivatives. Here each row is loaded once as a vector and accumulated into
 //! `D` vector accumulators (the value's and one per outer derivative), weighted by the outer
-//! bases; axis 0 is contracted last, by `D + 1` dot products of four. About `D·4^(D−1)` vector
-//! multiply–adds: a 4-D spline takes 192 instead of about 800 scalar ones.
+//! bases; axis 0 is contracted last, by `D + 1` dot products of four, done four at a time as a
+//! transposed sum. About `D·4^(D−1)` vector multiply–adds: a 4-D spline takes 192 instead of
+//! about 800 scalar ones.
 //!
-//! The vector operations are a [`Lanes`] implementation: pulp's AVX2 `f64x4` where the CPU has
-//! it ([`pulp::x86::V3`]), plain `[f64; 4]` arrays elsewhere (baseline x86-64, aarch64: the
-//! compiler vectorises them as it can, under `pulp::Arch::dispatch`). Both do the same
-//! operations in the same order, multiplication and addition kept separate, so the numbers are
-//! the same on every machine; they differ from the scalar kernel's by the order of the sums
-//! only (rounding: within 1e-12 of the scale `max |c| Π Σ |B|`, tested in
+//! The vector operations are a [`Lanes`] implementation: pulp's AVX2 `f64x4` with FMA where the
+//! CPU has it ([`pulp::x86::V3`]), plain `[f64; 4]` arrays elsewhere (baseline x86-64, aarch64:
+//! the compiler vectorises them as it can, under `pulp::Arch::dispatch`). Both do the same
+//! operations in the same order; the AVX2 lanes fuse each multiply–add (one rounding instead of
+//! two), so the two differ in the last bits, and both differ from the scalar kernel by the
+//! order of the sums (within 1e-12 of the scale `max |c| Π Σ |B|`, tested here and in
 //! `tests/kinematics/lanes.rs`). No `unsafe` here: pulp's token proves the features.
+//!
+//! Row offsets are computed from `u32` strides (a set holds fewer than 2³² coefficients), so
+//! the compiler knows they cannot overflow and each row costs one bounds check.
 
 use crate::axis::Basis;
 use crate::tensor::MAX_DIMS;
 
-/// The four-lane operations the kernel needs. Every implementation computes exactly the same
-/// numbers (lane-wise IEEE multiply, then add; dot products summed left to right).
+/// The four-lane operations the kernel needs. Every implementation computes the same numbers
+/// up to the rounding of its multiply–adds (fused or not); the sums are in the same order.
 pub(crate) trait Lanes: Copy {
     /// Four `f64`, one row of coefficients along axis 0 or an accumulator of such rows.
     type Row: Copy;
     fn zero(self) -> Self::Row;
-    /// The four values at `at`.
+    /// `[w; 4]`.
+    fn splat(self, w: f64) -> Self::Row;
+    /// The four values at `c[at..at + 4]`.
     fn load(self, c: &[f64], at: usize) -> Self::Row;
-    /// `acc + w x`, lane by lane.
-    fn add_scaled(self, acc: Self::Row, w: f64, x: Self::Row) -> Self::Row;
-    /// `x₀w₀ + x₁w₁ + x₂w₂ + x₃w₃`, left to right.
-    fn dot(self, x: Self::Row, w: &[f64; 4]) -> f64;
+    /// `acc + w x`, lane by lane (fused where the lanes have FMA).
+    fn mul_add(self, w: Self::Row, x: Self::Row, acc: Self::Row) -> Self::Row;
+    /// The four dot products `x_k · w_k`, each summed as `(p₀ + p₁) + (p₂ + p₃)` of the
+    /// products `p_j = x_kj w_kj`.
+    fn dots(self, x: [Self::Row; 4], w: [Self::Row; 4]) -> [f64; 4];
+    /// One dot product, summed as in [`Lanes::dots`].
+    fn dot(self, x: Self::Row, w: Self::Row) -> f64;
 }
 
-/// Plain arrays: any CPU.
+/// Plain arrays: any CPU; multiplications and additions rounded separately.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Portable;
 
@@ -46,6 +55,11 @@ impl Lanes for Portable {
     }
 
     #[inline(always)]
+    fn splat(self, w: f64) -> [f64; 4] {
+        [w; 4]
+    }
+
+    #[inline(always)]
     fn load(self, c: &[f64], at: usize) -> [f64; 4] {
         let mut r = [0.0; 4];
         r.copy_from_slice(&c[at..at + 4]);
@@ -53,16 +67,26 @@ impl Lanes for Portable {
     }
 
     #[inline(always)]
-    fn add_scaled(self, mut acc: [f64; 4], w: f64, x: [f64; 4]) -> [f64; 4] {
-        for (a, x) in acc.iter_mut().zip(x) {
+    fn mul_add(self, w: [f64; 4], x: [f64; 4], mut acc: [f64; 4]) -> [f64; 4] {
+        for ((a, w), x) in acc.iter_mut().zip(w).zip(x) {
             *a += w * x;
         }
         acc
     }
 
     #[inline(always)]
-    fn dot(self, x: [f64; 4], w: &[f64; 4]) -> f64 {
-        x[0] * w[0] + x[1] * w[1] + x[2] * w[2] + x[3] * w[3]
+    fn dots(self, x: [[f64; 4]; 4], w: [[f64; 4]; 4]) -> [f64; 4] {
+        [
+            self.dot(x[0], w[0]),
+            self.dot(x[1], w[1]),
+            self.dot(x[2], w[2]),
+            self.dot(x[3], w[3]),
+        ]
+    }
+
+    #[inline(always)]
+    fn dot(self, x: [f64; 4], w: [f64; 4]) -> f64 {
+        (x[0] * w[0] + x[1] * w[1]) + (x[2] * w[2] + x[3] * w[3])
     }
 }
 
@@ -76,31 +100,48 @@ impl Lanes for pulp::x86::V3 {
     }
 
     #[inline(always)]
+    fn splat(self, w: f64) -> pulp::f64x4 {
+        self.splat_f64x4(w)
+    }
+
+    #[inline(always)]
     fn load(self, c: &[f64], at: usize) -> pulp::f64x4 {
         pulp::cast(Portable.load(c, at))
     }
 
     #[inline(always)]
-    fn add_scaled(self, acc: pulp::f64x4, w: f64, x: pulp::f64x4) -> pulp::f64x4 {
-        self.add_f64x4(acc, self.mul_f64x4(self.splat_f64x4(w), x))
+    fn mul_add(self, w: pulp::f64x4, x: pulp::f64x4, acc: pulp::f64x4) -> pulp::f64x4 {
+        self.mul_add_f64x4(w, x, acc)
     }
 
     #[inline(always)]
-    fn dot(self, x: pulp::f64x4, w: &[f64; 4]) -> f64 {
-        Portable.dot(pulp::cast(x), w)
+    fn dots(self, x: [pulp::f64x4; 4], w: [pulp::f64x4; 4]) -> [f64; 4] {
+        let p = |k: usize| pulp::cast(self.mul_f64x4(x[k], w[k]));
+        // [p0₀ + p0₁, p1₀ + p1₁, p0₂ + p0₃, p1₂ + p1₃] and the same of p2, p3; then the low
+        // halves of both plus the high halves: (pk₀ + pk₁) + (pk₂ + pk₃) in lane k.
+        let h01 = self.avx._mm256_hadd_pd(p(0), p(1));
+        let h23 = self.avx._mm256_hadd_pd(p(2), p(3));
+        let lo = self.avx._mm256_permute2f128_pd::<0x20>(h01, h23);
+        let hi = self.avx._mm256_permute2f128_pd::<0x31>(h01, h23);
+        pulp::cast(self.add_f64x4(pulp::cast(lo), pulp::cast(hi)))
+    }
+
+    #[inline(always)]
+    fn dot(self, x: pulp::f64x4, w: pulp::f64x4) -> f64 {
+        Portable.dot(pulp::cast(x), pulp::cast(w))
     }
 }
 
-/// One axis: the row at `base`.
+/// One axis: the row at `at`.
 #[inline(always)]
 fn rows1<L: Lanes>(
     l: L,
     c: &[f64],
-    base: usize,
+    at: usize,
     _strides: &[usize; MAX_DIMS],
     _b: &[&Basis; MAX_DIMS],
 ) -> [L::Row; 1] {
-    [l.load(c, base)]
+    [l.load(c, at)]
 }
 
 /// Defines the contraction of the outer axes `1..$d` from that of `1..$d − 1`: along axis
@@ -112,19 +153,19 @@ macro_rules! rows {
         fn $name<L: Lanes>(
             l: L,
             c: &[f64],
-            base: usize,
+            at: usize,
             strides: &[usize; MAX_DIMS],
             b: &[&Basis; MAX_DIMS],
         ) -> [L::Row; $d] {
             let axis = b[$d - 1];
             let mut acc = [l.zero(); $d];
             for j in 0..4 {
-                let inner = $inner(l, c, base + j * strides[$d - 1], strides, b);
-                let w = axis.value[j];
+                let inner = $inner(l, c, at + j * strides[$d - 1], strides, b);
+                let w = l.splat(axis.value[j]);
                 for i in 0..$d - 1 {
-                    acc[i] = l.add_scaled(acc[i], w, inner[i]);
+                    acc[i] = l.mul_add(w, inner[i], acc[i]);
                 }
-                acc[$d - 1] = l.add_scaled(acc[$d - 1], axis.slope[j], inner[0]);
+                acc[$d - 1] = l.mul_add(l.splat(axis.slope[j]), inner[0], acc[$d - 1]);
             }
             acc
         }
@@ -136,7 +177,7 @@ rows!(rows3, rows2, 3);
 rows!(rows4, rows3, 4);
 
 /// Axis 0 contracted last: the value and the derivative along axis 0 from the value's
-/// accumulator, the derivative along axis `i ≥ 1` from its own.
+/// accumulator, the derivative along axis `i ≥ 1` from its own; four dot products at once.
 #[inline(always)]
 fn finish<L: Lanes, const N: usize>(
     l: L,
@@ -144,32 +185,36 @@ fn finish<L: Lanes, const N: usize>(
     axis0: &Basis,
     gradient: &mut [f64],
 ) -> f64 {
-    gradient[0] = l.dot(acc[0], &axis0.slope);
-    for i in 1..N {
-        gradient[i] = l.dot(acc[i], &axis0.value);
+    let (v, s) = (l.load(&axis0.value, 0), l.load(&axis0.slope, 0));
+    let pick = |i: usize| if i < N { acc[i] } else { l.zero() };
+    let d = l.dots([acc[0], acc[0], pick(1), pick(2)], [v, s, v, v]);
+    gradient[..N.min(3)].copy_from_slice(&d[1..1 + N.min(3)]);
+    if N == 4 {
+        gradient[3] = l.dot(acc[N - 1], v);
     }
-    l.dot(acc[0], &axis0.value)
+    d[0]
 }
 
 /// The value of a spline of `dims` (1 to 4) axes and its derivative along each axis, written
 /// to `gradient[..dims]`: the same arguments and the same result (to rounding) as
-/// [`crate::kernel::value_and_gradient`].
+/// [`crate::kernel::value_and_gradient`], except that `c` starts at the first coefficient of
+/// the cell (`&coefficients[base..]`) and the strides are `u32`.
 #[inline(always)]
 pub(crate) fn value_and_gradient<L: Lanes>(
     l: L,
     dims: usize,
     c: &[f64],
-    base: usize,
-    strides: &[usize; MAX_DIMS],
+    strides: &[u32; MAX_DIMS],
     bases: &[&Basis; MAX_DIMS],
     gradient: &mut [f64],
 ) -> f64 {
+    let s = strides.map(|s| s as usize);
     let axis0 = bases[0];
     match dims {
-        1 => finish(l, rows1(l, c, base, strides, bases), axis0, gradient),
-        2 => finish(l, rows2(l, c, base, strides, bases), axis0, gradient),
-        3 => finish(l, rows3(l, c, base, strides, bases), axis0, gradient),
-        _ => finish(l, rows4(l, c, base, strides, bases), axis0, gradient),
+        1 => finish(l, rows1(l, c, 0, &s, bases), axis0, gradient),
+        2 => finish(l, rows2(l, c, 0, &s, bases), axis0, gradient),
+        3 => finish(l, rows3(l, c, 0, &s, bases), axis0, gradient),
+        _ => finish(l, rows4(l, c, 0, &s, bases), axis0, gradient),
     }
 }
 
@@ -210,9 +255,9 @@ impl<Op: WithLanes, L: Lanes> pulp::WithSimd for Vectorized<Op, L> {
 /// One call of [`value_and_gradient`], its arguments by name ([`run`] it).
 pub(crate) struct Kernel<'a> {
     pub(crate) dims: usize,
+    /// From the cell's first coefficient on.
     pub(crate) coefficients: &'a [f64],
-    pub(crate) base: usize,
-    pub(crate) strides: &'a [usize; MAX_DIMS],
+    pub(crate) strides: &'a [u32; MAX_DIMS],
     pub(crate) bases: &'a [&'a Basis; MAX_DIMS],
     pub(crate) gradient: &'a mut [f64],
 }
@@ -223,15 +268,7 @@ impl WithLanes for Kernel<'_> {
     #[inline(always)]
     fn with_lanes<L: Lanes>(self, l: L) -> f64 {
         let k = self;
-        value_and_gradient(
-            l,
-            k.dims,
-            k.coefficients,
-            k.base,
-            k.strides,
-            k.bases,
-            k.gradient,
-        )
+        value_and_gradient(l, k.dims, k.coefficients, k.strides, k.bases, k.gradient)
     }
 }
 
@@ -240,7 +277,9 @@ mod tests {
     use super::*;
     use crate::axis::Axis;
 
-    /// Every [`Lanes`] gives the same bits, and the scalar kernel's numbers to rounding.
+    /// Every [`Lanes`] gives the scalar kernel's numbers to rounding, and so each other's: the
+    /// AVX2 lanes fuse their multiply–adds, so they agree with the portable ones within 1e-12
+    /// of the terms' scale `max |c| Π Σ |B|`, not bit for bit.
     #[test]
     fn every_lanes_gives_the_same_numbers() {
         let axes = [
@@ -253,12 +292,9 @@ mod tests {
         let c: Vec<f64> = (0..n)
             .map(|k| ((k * 7919) % 1000) as f64 / 500.0 - 1.0)
             .collect();
-        let mut strides = [0; MAX_DIMS];
-        let mut stride = 1;
-        for (s, a) in strides.iter_mut().zip(&axes) {
-            *s = stride;
-            stride *= a.n_coefficients();
-        }
+        let strides = crate::tensor::strides(&axes);
+        let lane_strides = crate::tensor::lane_strides(strides);
+        let sum = |w: &[f64; 4]| w.iter().map(|x| x.abs()).sum::<f64>();
         for (f, q) in [
             [0.3, 1.7, -0.2, -1.1],
             [-1.0, 0.0, 0.49, 0.3],
@@ -270,23 +306,27 @@ mod tests {
             let b: Vec<Basis> = axes.iter().zip(q).map(|(a, &x)| a.basis(x)).collect();
             let refs = [&b[0], &b[1], &b[2], &b[3]];
             for dims in 1..=MAX_DIMS {
+                // |c| ≤ 1: the scale of the value and of each derivative.
+                let scale: f64 = b[..dims].iter().map(|x| sum(&x.value)).product();
+                let slope_scale = |i: usize| scale / sum(&b[i].value) * sum(&b[i].slope);
+                let close = |x: f64, y: f64, scale: f64| (x - y).abs() <= 1e-12 * scale;
                 let base: usize = (0..dims).map(|i| b[i].first * strides[i]).sum();
                 let (mut g, mut r) = ([0.0; MAX_DIMS], [0.0; MAX_DIMS]);
-                let v = value_and_gradient(Portable, dims, &c, base, &strides, &refs, &mut g);
+                let window = &c[base..];
+                let v = value_and_gradient(Portable, dims, window, &lane_strides, &refs, &mut g);
                 let s = crate::kernel::value_and_gradient(dims, &c, base, &strides, &refs, &mut r);
-                assert!(
-                    (v - s).abs() <= 1e-12 * 6f64.powi(dims as i32),
-                    "{f} {dims}: {v} {s}"
-                );
-                for (x, y) in g.iter().zip(&r) {
-                    assert!((x - y).abs() <= 1e-10 * 6f64.powi(dims as i32), "{x} {y}");
+                assert!(close(v, s, scale), "{f} {dims}: {v} {s}");
+                for i in 0..dims {
+                    assert!(close(g[i], r[i], slope_scale(i)), "{f} {dims}: {g:?} {r:?}");
                 }
                 #[cfg(target_arch = "x86_64")]
                 if let Some(v3) = pulp::x86::V3::try_new() {
                     let mut h = [0.0; MAX_DIMS];
-                    let w = value_and_gradient(v3, dims, &c, base, &strides, &refs, &mut h);
-                    assert_eq!(w.to_bits(), v.to_bits());
-                    assert_eq!(h.map(f64::to_bits), g.map(f64::to_bits));
+                    let w = value_and_gradient(v3, dims, window, &lane_strides, &refs, &mut h);
+                    assert!(close(w, v, scale), "{f} {dims}: {w} {v}");
+                    for i in 0..dims {
+                        assert!(close(h[i], g[i], slope_scale(i)), "{f} {dims}: {h:?} {g:?}");
+                    }
                 }
             }
         }

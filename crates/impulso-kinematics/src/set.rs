@@ -18,7 +18,7 @@ use crate::axis::{Axis, Basis, Clamp};
 use crate::error::{KinematicsError, Result, ensure_finite};
 use crate::kernel::value_and_gradient;
 use crate::piecewise::PiecewiseSpline;
-use crate::tensor::{MAX_DIMS, strides};
+use crate::tensor::{MAX_COEFFICIENTS, MAX_DIMS, lane_strides, strides};
 
 /// One MTU's spline and the DOFs of its axes.
 #[derive(Debug, Clone, PartialEq)]
@@ -47,13 +47,13 @@ struct Slot {
     axis: Axis,
 }
 
-/// Per MTU: its DOFs, its box, how it is split and where its pieces and moment arms are.
+/// Per MTU: its DOFs, how it is split and where its pieces and moment arms are.
 #[derive(Debug, Clone, Copy)]
 struct Record {
     dims: usize,
+    /// Whether the spline has more than one piece (else the piece is `first_piece`).
+    split: bool,
     dofs: [usize; MAX_DIMS],
-    lower: [f64; MAX_DIMS],
-    upper: [f64; MAX_DIMS],
     counts: [usize; MAX_DIMS],
     /// Range of this axis' break angles in `MtuKinematics::breaks`.
     breaks: [(usize, usize); MAX_DIMS],
@@ -62,12 +62,17 @@ struct Record {
 }
 
 /// Per piece: the slot of each axis, the coefficient strides and where its coefficients start.
+/// Beyond the spline's axes the slot repeats the last axis' and the stride is 0, so every
+/// record has four of each.
 #[derive(Debug, Clone, Copy)]
 struct PieceRecord {
     slots: [usize; MAX_DIMS],
-    strides: [usize; MAX_DIMS],
+    strides: [u32; MAX_DIMS],
     offset: usize,
 }
+
+/// One spline box along one DOF, for the clamp flags: `(dof, lower, upper)`.
+type DofBox = (usize, f64, f64);
 
 /// Lengths and moment arms of a set of MTUs as functions of the joint angles, one
 /// multidimensional cubic B-spline per MTU over exactly the DOFs it spans.
@@ -84,6 +89,9 @@ pub struct MtuKinematics {
     breaks: Vec<f64>,
     coefficients: Vec<f64>,
     pairs: Vec<(usize, usize)>,
+    /// The distinct boxes of the splines along each DOF, each at its last occurrence in MTU
+    /// order: checking these flags every clamp the MTUs' own boxes would, identically.
+    boxes: Vec<DofBox>,
 }
 
 /// Where one frame's results go; made by [`MtuKinematics::buffer`] and reused frame after
@@ -205,6 +213,7 @@ impl MtuKinematics {
         let mut breaks = Vec::new();
         let mut coefficients = Vec::new();
         let mut pairs = Vec::new();
+        let mut boxes: Vec<DofBox> = Vec::new();
         for (m, s) in splines.iter().enumerate() {
             let name = &mtus[m].name;
             let dims = s.spline.dims();
@@ -217,9 +226,8 @@ impl MtuKinematics {
             }
             let mut record = Record {
                 dims,
+                split: s.spline.pieces().len() > 1,
                 dofs: [0; MAX_DIMS],
-                lower: [0.0; MAX_DIMS],
-                upper: [0.0; MAX_DIMS],
                 counts: [1; MAX_DIMS],
                 breaks: [(0, 0); MAX_DIMS],
                 first_piece: pieces.len(),
@@ -234,8 +242,9 @@ impl MtuKinematics {
                     ));
                 }
                 record.dofs[i] = dof;
-                record.lower[i] = s.spline.lower(i);
-                record.upper[i] = s.spline.upper(i);
+                let bounds = (dof, s.spline.lower(i), s.spline.upper(i));
+                boxes.retain(|b| *b != bounds);
+                boxes.push(bounds);
                 record.counts[i] = s.spline.counts()[i];
                 record.breaks[i] = (breaks.len(), breaks.len() + s.spline.breaks(i).len());
                 breaks.extend_from_slice(s.spline.breaks(i));
@@ -244,7 +253,7 @@ impl MtuKinematics {
             for piece in s.spline.pieces() {
                 let mut p = PieceRecord {
                     slots: [0; MAX_DIMS],
-                    strides: strides(piece.axes()),
+                    strides: lane_strides(strides(piece.axes())),
                     offset: coefficients.len(),
                 };
                 for (i, (&dof, &axis)) in s.dofs.iter().zip(piece.axes()).enumerate() {
@@ -257,7 +266,17 @@ impl MtuKinematics {
                         }
                     };
                 }
+                for i in dims..MAX_DIMS {
+                    p.slots[i] = p.slots[dims - 1];
+                }
                 coefficients.extend_from_slice(piece.coefficients());
+                if coefficients.len() > MAX_COEFFICIENTS {
+                    return Err(KinematicsError::invalid(
+                        "coefficients of the set",
+                        format!("{} at MTU '{name}'", coefficients.len()),
+                        format!("at most {MAX_COEFFICIENTS}"),
+                    ));
+                }
                 pieces.push(p);
             }
             records.push(record);
@@ -274,6 +293,7 @@ impl MtuKinematics {
             breaks,
             coefficients,
             pairs,
+            boxes,
         })
     }
 
@@ -474,48 +494,74 @@ impl MtuKinematics {
         buffer: &mut FrameBuffer,
         lanes: Option<L>,
     ) {
-        buffer.clamps.fill(Clamp::Inside);
-        let bases = &buffer.bases;
-        let mut gradient = [0.0; MAX_DIMS];
-        for (record, length) in self.records.iter().zip(buffer.lengths.iter_mut()) {
-            let d = record.dims;
-            let (mut flat, mut stride) = (0, 1);
-            for i in 0..d {
-                let q = pose[record.dofs[i]];
-                if q < record.lower[i] {
-                    buffer.clamps[record.dofs[i]] = Clamp::Below;
-                } else if q > record.upper[i] {
-                    buffer.clamps[record.dofs[i]] = Clamp::Above;
-                }
-                if record.counts[i] > 1 {
-                    let (a, b) = record.breaks[i];
-                    flat += stride * self.breaks[a..b].iter().filter(|&&x| q >= x).count();
-                    stride *= record.counts[i];
-                }
+        let FrameBuffer {
+            bases,
+            lengths,
+            moment_arms,
+            clamps,
+        } = buffer;
+        clamps.fill(Clamp::Inside);
+        for &(dof, lower, upper) in &self.boxes {
+            let q = pose[dof];
+            if q < lower {
+                clamps[dof] = Clamp::Below;
+            } else if q > upper {
+                clamps[dof] = Clamp::Above;
             }
-            let piece = &self.pieces[record.first_piece + flat];
-            let b = [
-                &bases[piece.slots[0]],
-                &bases[piece.slots[1.min(d - 1)]],
-                &bases[piece.slots[2.min(d - 1)]],
-                &bases[piece.slots[3.min(d - 1)]],
-            ];
-            let base = piece.offset
-                + b[..d]
-                    .iter()
-                    .zip(&piece.strides)
-                    .map(|(x, s)| x.first * s)
-                    .sum::<usize>();
-            let (c, s) = (&self.coefficients, &piece.strides);
-            *length = match lanes {
-                Some(l) => crate::lanes::value_and_gradient(l, d, c, base, s, &b, &mut gradient),
-                None => value_and_gradient(d, c, base, s, &b, &mut gradient),
+        }
+        let mut gradient = [0.0; MAX_DIMS];
+        for (record, length) in self.records.iter().zip(lengths.iter_mut()) {
+            let d = record.dims;
+            let piece = if record.split {
+                &self.pieces[record.first_piece + self.piece_of(record, pose)]
+            } else {
+                &self.pieces[record.first_piece]
             };
-            let arms = &mut buffer.moment_arms[record.arm_offset..record.arm_offset + d];
+            let b = piece.slots.map(|slot| &bases[slot]);
+            // `first < 2³²` (at most `MAX_INTERVALS` cells): the offsets cannot overflow.
+            let cell: usize = b
+                .iter()
+                .zip(&piece.strides)
+                .map(|(x, &s)| (x.first as u32 as usize) * s as usize)
+                .sum();
+            let base = piece.offset + cell;
+            *length = match lanes {
+                Some(l) => crate::lanes::value_and_gradient(
+                    l,
+                    d,
+                    &self.coefficients[base..],
+                    &piece.strides,
+                    &b,
+                    &mut gradient,
+                ),
+                None => value_and_gradient(
+                    d,
+                    &self.coefficients,
+                    base,
+                    &piece.strides.map(|s| s as usize),
+                    &b,
+                    &mut gradient,
+                ),
+            };
+            let arms = &mut moment_arms[record.arm_offset..record.arm_offset + d];
             for (r, g) in arms.iter_mut().zip(&gradient) {
                 *r = -g;
             }
         }
+    }
+
+    /// The piece of a split spline that contains `pose` (its flat index among the record's).
+    fn piece_of(&self, record: &Record, pose: &[f64]) -> usize {
+        let (mut flat, mut stride) = (0, 1);
+        for i in 0..record.dims {
+            if record.counts[i] > 1 {
+                let q = pose[record.dofs[i]];
+                let (a, b) = record.breaks[i];
+                flat += stride * self.breaks[a..b].iter().filter(|&&x| q >= x).count();
+                stride *= record.counts[i];
+            }
+        }
+        flat
     }
 
     /// Evaluates many frames: `poses` is frame-major (`poses[f * n_dofs + i]`). Frames are

@@ -69,6 +69,16 @@ pub(crate) fn strides(axes: &[Axis]) -> [usize; MAX_DIMS] {
     s
 }
 
+/// The strides as the SIMD kernel takes them ([`crate::lanes`]): `u32`, which they fit, as
+/// [`TensorSpline::new`] and `MtuKinematics::new` accept at most `u32::MAX` coefficients.
+pub(crate) fn lane_strides(strides: [usize; MAX_DIMS]) -> [u32; MAX_DIMS] {
+    strides.map(|s| u32::try_from(s).unwrap_or(u32::MAX))
+}
+
+/// The most coefficients a spline or a set of splines may have (32 GB): the SIMD kernel
+/// indexes them with `u32` strides.
+pub(crate) const MAX_COEFFICIENTS: usize = u32::MAX as usize;
+
 fn check_dims(dims: usize) -> Result<()> {
     if (1..=MAX_DIMS).contains(&dims) {
         Ok(())
@@ -87,6 +97,13 @@ impl TensorSpline {
     pub fn new(axes: Vec<Axis>, coefficients: Vec<f64>) -> Result<Self> {
         check_dims(axes.len())?;
         let expected = n_coefficients(&axes);
+        if expected > MAX_COEFFICIENTS {
+            return Err(KinematicsError::invalid(
+                "spline coefficients",
+                expected,
+                format!("at most {MAX_COEFFICIENTS}"),
+            ));
+        }
         if coefficients.len() != expected {
             return Err(KinematicsError::LengthMismatch {
                 what: "spline coefficients".into(),
@@ -179,9 +196,8 @@ impl TensorSpline {
         // The SIMD kernel, as `MtuKinematics::evaluate`: a set and its splines agree exactly.
         crate::lanes::run(crate::lanes::Kernel {
             dims: self.dims(),
-            coefficients: &self.coefficients,
-            base,
-            strides: &s,
+            coefficients: &self.coefficients[base..],
+            strides: &lane_strides(s),
             bases: &refs,
             gradient,
         })
