@@ -175,8 +175,9 @@ impl Axis {
         let (x, clamp) = self.clamp(q);
         let u = (x - self.lower) * self.inv_step;
         // `u` is in [0, n]; the last cell [n − 1, n] includes u = n.
-        // `as` truncates, which is the floor of a non-negative `u`.
-        let first = (u as usize).min(self.intervals - 1);
+        // `as` truncates, which is the floor of a non-negative `u` (below 2³²: at most
+        // `MAX_INTERVALS`; `u32` converts in fewer instructions than `usize`).
+        let first = (u as u32 as usize).min(self.intervals - 1);
         let t = u - first as f64;
         let s = 1.0 - t;
         let (t2, s2) = (t * t, s * s);

@@ -178,27 +178,39 @@ rows!(rows4, rows3, 4);
 
 /// Axis 0 contracted last: the value and the derivative along axis 0 from the value's
 /// accumulator, the derivative along axis `i ≥ 1` from its own; four dot products at once.
+/// The derivatives go to `gradient[..N]`, negated if `negate` (the weights are negated, which
+/// is exact: the same numbers with the other sign).
 #[inline(always)]
 fn finish<L: Lanes, const N: usize>(
     l: L,
     acc: [L::Row; N],
     axis0: &Basis,
     gradient: &mut [f64],
+    negate: bool,
 ) -> f64 {
-    let (v, s) = (l.load(&axis0.value, 0), l.load(&axis0.slope, 0));
+    let v = l.load(&axis0.value, 0);
+    let sign = |x: &[f64; 4]| {
+        if negate {
+            l.load(&x.map(|x| -x), 0)
+        } else {
+            l.load(x, 0)
+        }
+    };
+    let (gv, gs) = (sign(&axis0.value), sign(&axis0.slope));
     let pick = |i: usize| if i < N { acc[i] } else { l.zero() };
-    let d = l.dots([acc[0], acc[0], pick(1), pick(2)], [v, s, v, v]);
+    let d = l.dots([acc[0], acc[0], pick(1), pick(2)], [v, gs, gv, gv]);
+    let gradient = &mut gradient[..N];
     gradient[..N.min(3)].copy_from_slice(&d[1..1 + N.min(3)]);
     if N == 4 {
-        gradient[3] = l.dot(acc[N - 1], v);
+        gradient[N - 1] = l.dot(acc[N - 1], gv);
     }
     d[0]
 }
 
 /// The value of a spline of `dims` (1 to 4) axes and its derivative along each axis, written
-/// to `gradient[..dims]`: the same arguments and the same result (to rounding) as
-/// [`crate::kernel::value_and_gradient`], except that `c` starts at the first coefficient of
-/// the cell (`&coefficients[base..]`) and the strides are `u32`.
+/// to `gradient[..dims]` (negated if `negate`: the moment arms): the same arguments and the same
+/// result (to rounding) as [`crate::kernel::value_and_gradient`], except that `c` starts at the
+/// first coefficient of the cell (`&coefficients[base..]`) and the strides are `u32`.
 #[inline(always)]
 pub(crate) fn value_and_gradient<L: Lanes>(
     l: L,
@@ -207,14 +219,26 @@ pub(crate) fn value_and_gradient<L: Lanes>(
     strides: &[u32; MAX_DIMS],
     bases: &[&Basis; MAX_DIMS],
     gradient: &mut [f64],
+    negate: bool,
 ) -> f64 {
     let s = strides.map(|s| s as usize);
-    let axis0 = bases[0];
+    // The cell's coefficients end within `3 Σ s_i + 4` (`i` from 1 to `dims − 1`): one bounds
+    // check here, from which the compiler can prove most rows'.
+    let (axis0, g) = (bases[0], gradient);
     match dims {
-        1 => finish(l, rows1(l, c, 0, &s, bases), axis0, gradient),
-        2 => finish(l, rows2(l, c, 0, &s, bases), axis0, gradient),
-        3 => finish(l, rows3(l, c, 0, &s, bases), axis0, gradient),
-        _ => finish(l, rows4(l, c, 0, &s, bases), axis0, gradient),
+        1 => finish(l, rows1(l, &c[..4], 0, &s, bases), axis0, g, negate),
+        2 => {
+            let c = &c[..3 * s[1] + 4];
+            finish(l, rows2(l, c, 0, &s, bases), axis0, g, negate)
+        }
+        3 => {
+            let c = &c[..3 * (s[1] + s[2]) + 4];
+            finish(l, rows3(l, c, 0, &s, bases), axis0, g, negate)
+        }
+        _ => {
+            let c = &c[..3 * (s[1] + s[2] + s[3]) + 4];
+            finish(l, rows4(l, c, 0, &s, bases), axis0, g, negate)
+        }
     }
 }
 
@@ -268,7 +292,15 @@ impl WithLanes for Kernel<'_> {
     #[inline(always)]
     fn with_lanes<L: Lanes>(self, l: L) -> f64 {
         let k = self;
-        value_and_gradient(l, k.dims, k.coefficients, k.strides, k.bases, k.gradient)
+        value_and_gradient(
+            l,
+            k.dims,
+            k.coefficients,
+            k.strides,
+            k.bases,
+            k.gradient,
+            false,
+        )
     }
 }
 
@@ -313,20 +345,33 @@ mod tests {
                 let base: usize = (0..dims).map(|i| b[i].first * strides[i]).sum();
                 let (mut g, mut r) = ([0.0; MAX_DIMS], [0.0; MAX_DIMS]);
                 let window = &c[base..];
-                let v = value_and_gradient(Portable, dims, window, &lane_strides, &refs, &mut g);
+                let v =
+                    value_and_gradient(Portable, dims, window, &lane_strides, &refs, &mut g, false);
                 let s = crate::kernel::value_and_gradient(dims, &c, base, &strides, &refs, &mut r);
                 assert!(close(v, s, scale), "{f} {dims}: {v} {s}");
+                // Negated moment arms: the same numbers, exactly.
+                let mut n = [0.0; MAX_DIMS];
+                let u =
+                    value_and_gradient(Portable, dims, window, &lane_strides, &refs, &mut n, true);
+                assert_eq!(u.to_bits(), v.to_bits());
+                assert!((0..dims).all(|i| (-n[i]).to_bits() == g[i].to_bits()));
                 for i in 0..dims {
                     assert!(close(g[i], r[i], slope_scale(i)), "{f} {dims}: {g:?} {r:?}");
                 }
                 #[cfg(target_arch = "x86_64")]
                 if let Some(v3) = pulp::x86::V3::try_new() {
                     let mut h = [0.0; MAX_DIMS];
-                    let w = value_and_gradient(v3, dims, window, &lane_strides, &refs, &mut h);
+                    let w =
+                        value_and_gradient(v3, dims, window, &lane_strides, &refs, &mut h, false);
                     assert!(close(w, v, scale), "{f} {dims}: {w} {v}");
                     for i in 0..dims {
                         assert!(close(h[i], g[i], slope_scale(i)), "{f} {dims}: {h:?} {g:?}");
                     }
+                    let mut n = [0.0; MAX_DIMS];
+                    let u =
+                        value_and_gradient(v3, dims, window, &lane_strides, &refs, &mut n, true);
+                    assert_eq!(u.to_bits(), w.to_bits());
+                    assert!((0..dims).all(|i| (-n[i]).to_bits() == h[i].to_bits()));
                 }
             }
         }

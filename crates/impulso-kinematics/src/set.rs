@@ -92,6 +92,8 @@ pub struct MtuKinematics {
     /// The distinct boxes of the splines along each DOF, each at its last occurrence in MTU
     /// order: checking these flags every clamp the MTUs' own boxes would, identically.
     boxes: Vec<DofBox>,
+    /// The DOFs of `slots`, each once, in the order they first appear there.
+    slot_dofs: Vec<usize>,
 }
 
 /// Where one frame's results go; made by [`MtuKinematics::buffer`] and reused frame after
@@ -281,6 +283,12 @@ impl MtuKinematics {
             }
             records.push(record);
         }
+        let mut slot_dofs: Vec<usize> = Vec::new();
+        for slot in &slots {
+            if !slot_dofs.contains(&slot.dof) {
+                slot_dofs.push(slot.dof);
+            }
+        }
         Ok(MtuKinematics {
             dofs,
             mtus,
@@ -294,6 +302,7 @@ impl MtuKinematics {
             coefficients,
             pairs,
             boxes,
+            slot_dofs,
         })
     }
 
@@ -440,7 +449,7 @@ impl MtuKinematics {
     /// used DOF, or a buffer made by another set; allocates nothing. The tensor products run
     /// on SIMD lanes (AVX2 where the CPU has it); [`MtuKinematics::evaluate_scalar`] is the reference.
     pub fn evaluate(&self, pose: &[f64], buffer: &mut FrameBuffer) -> Result<()> {
-        self.prepare_bases(pose, buffer)?;
+        self.check(pose, buffer)?;
         crate::lanes::run(Contract {
             set: self,
             pose,
@@ -452,13 +461,13 @@ impl MtuKinematics {
     /// [`MtuKinematics::evaluate`] with the scalar kernel, one multiply–add at a time: the
     /// reference the SIMD lanes are tested against (equal within 1e-12 of the terms' scale).
     pub fn evaluate_scalar(&self, pose: &[f64], buffer: &mut FrameBuffer) -> Result<()> {
-        self.prepare_bases(pose, buffer)?;
+        self.check(pose, buffer)?;
         self.contract::<crate::lanes::Portable>(pose, buffer, None);
         Ok(())
     }
 
-    /// Checks `pose` and `buffer` and computes the basis of every slot at `pose`.
-    fn prepare_bases(&self, pose: &[f64], buffer: &mut FrameBuffer) -> Result<()> {
+    /// Checks `pose` (the angles the slots need finite) and `buffer`.
+    fn check(&self, pose: &[f64], buffer: &mut FrameBuffer) -> Result<()> {
         if pose.len() != self.dofs.len() {
             return Err(KinematicsError::LengthMismatch {
                 what: "pose".into(),
@@ -477,16 +486,16 @@ impl MtuKinematics {
                 "make it with this set's buffer()",
             ));
         }
-        for (slot, basis) in self.slots.iter().zip(buffer.bases.iter_mut()) {
-            let q = pose[slot.dof];
-            ensure_finite(q, || format!("pose, DOF '{}'", self.dofs[slot.dof].name))?;
-            *basis = slot.axis.basis(q);
+        // The DOFs of the slots in the order they first appear: the first non-finite one is
+        // that of the first slot whose angle is not finite.
+        for &dof in &self.slot_dofs {
+            ensure_finite(pose[dof], || format!("pose, DOF '{}'", self.dofs[dof].name))?;
         }
         Ok(())
     }
 
-    /// Every MTU's length and moment arms from the bases in `buffer`, contracted on `lanes`, or
-    /// by the scalar kernel without them.
+    /// The basis of every slot at `pose`, then every MTU's length and moment arms from them,
+    /// contracted on `lanes`, or by the scalar kernel without them.
     #[inline(always)]
     fn contract<L: crate::lanes::Lanes>(
         &self,
@@ -509,6 +518,10 @@ impl MtuKinematics {
                 clamps[dof] = Clamp::Above;
             }
         }
+        for slot_basis in bases.iter_mut().zip(&self.slots) {
+            let (basis, slot) = slot_basis;
+            *basis = slot.axis.basis(pose[slot.dof]);
+        }
         let mut gradient = [0.0; MAX_DIMS];
         for (record, length) in self.records.iter().zip(lengths.iter_mut()) {
             let d = record.dims;
@@ -525,28 +538,22 @@ impl MtuKinematics {
                 .map(|(x, &s)| (x.first as u32 as usize) * s as usize)
                 .sum();
             let base = piece.offset + cell;
-            *length = match lanes {
-                Some(l) => crate::lanes::value_and_gradient(
-                    l,
-                    d,
-                    &self.coefficients[base..],
-                    &piece.strides,
-                    &b,
-                    &mut gradient,
-                ),
-                None => value_and_gradient(
-                    d,
-                    &self.coefficients,
-                    base,
-                    &piece.strides.map(|s| s as usize),
-                    &b,
-                    &mut gradient,
-                ),
-            };
             let arms = &mut moment_arms[record.arm_offset..record.arm_offset + d];
-            for (r, g) in arms.iter_mut().zip(&gradient) {
-                *r = -g;
-            }
+            *length = match lanes {
+                Some(l) => {
+                    let c = &self.coefficients[base..];
+                    crate::lanes::value_and_gradient(l, d, c, &piece.strides, &b, arms, true)
+                }
+                None => {
+                    let strides = piece.strides.map(|s| s as usize);
+                    let c = &self.coefficients;
+                    let v = value_and_gradient(d, c, base, &strides, &b, &mut gradient);
+                    for (r, g) in arms.iter_mut().zip(&gradient) {
+                        *r = -g;
+                    }
+                    v
+                }
+            };
         }
     }
 
