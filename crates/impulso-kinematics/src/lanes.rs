@@ -40,6 +40,8 @@ pub(crate) trait Lanes: Copy {
     fn dots(self, x: [Self::Row; 4], w: [Self::Row; 4]) -> [f64; 4];
     /// One dot product, summed as in [`Lanes::dots`].
     fn dot(self, x: Self::Row, w: Self::Row) -> f64;
+    /// The four lanes.
+    fn to_array(self, x: Self::Row) -> [f64; 4];
 }
 
 /// Plain arrays: any CPU; multiplications and additions rounded separately.
@@ -88,6 +90,11 @@ impl Lanes for Portable {
     fn dot(self, x: [f64; 4], w: [f64; 4]) -> f64 {
         (x[0] * w[0] + x[1] * w[1]) + (x[2] * w[2] + x[3] * w[3])
     }
+
+    #[inline(always)]
+    fn to_array(self, x: [f64; 4]) -> [f64; 4] {
+        x
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -129,6 +136,11 @@ impl Lanes for pulp::x86::V3 {
     #[inline(always)]
     fn dot(self, x: pulp::f64x4, w: pulp::f64x4) -> f64 {
         Portable.dot(pulp::cast(x), pulp::cast(w))
+    }
+
+    #[inline(always)]
+    fn to_array(self, x: pulp::f64x4) -> [f64; 4] {
+        pulp::cast(x)
     }
 }
 
@@ -240,6 +252,94 @@ pub(crate) fn value_and_gradient<L: Lanes>(
             finish(l, rows4(l, c, 0, &s, bases), axis0, g, negate)
         }
     }
+}
+
+/// Four MTUs whose splines share all their axes, one per lane: their coefficients interleaved
+/// (`c[4 k + lane]` is coefficient `k` of the lane's MTU), so a row of four axis-0 coefficients
+/// is four vectors and the contraction is the scalar kernel's ([`crate::kernel`]), axis 0 first,
+/// on vectors of four MTUs: no horizontal sums, and the bookkeeping of one MTU for four.
+/// `[value, ∂/∂q₀, …, ∂/∂q_{D−1}]`, each for the four MTUs.
+#[inline(always)]
+fn mtus1<L: Lanes>(
+    l: L,
+    c: &[f64],
+    at: usize,
+    _strides: &[usize; MAX_DIMS],
+    b: &[&Basis; MAX_DIMS],
+) -> [L::Row; 2] {
+    let axis = b[0];
+    let mut acc = [l.zero(); 2];
+    for j in 0..4 {
+        let x = l.load(c, at + 4 * j);
+        acc[0] = l.mul_add(l.splat(axis.value[j]), x, acc[0]);
+        acc[1] = l.mul_add(l.splat(axis.slope[j]), x, acc[1]);
+    }
+    acc
+}
+
+/// The contraction of axes `0..$d` from that of `0..$d − 1` for four MTUs in lanes (as
+/// [`crate::kernel`]'s `level!`).
+macro_rules! mtus {
+    ($name:ident, $inner:ident, $d:literal) => {
+        #[inline(always)]
+        fn $name<L: Lanes>(
+            l: L,
+            c: &[f64],
+            at: usize,
+            strides: &[usize; MAX_DIMS],
+            b: &[&Basis; MAX_DIMS],
+        ) -> [L::Row; $d + 1] {
+            let axis = b[$d - 1];
+            let mut acc = [l.zero(); $d + 1];
+            for j in 0..4 {
+                let inner = $inner(l, c, at + j * strides[$d - 1], strides, b);
+                let w = l.splat(axis.value[j]);
+                for i in 0..$d {
+                    acc[i] = l.mul_add(w, inner[i], acc[i]);
+                }
+                acc[$d] = l.mul_add(l.splat(axis.slope[j]), inner[0], acc[$d]);
+            }
+            acc
+        }
+    };
+}
+
+mtus!(mtus2, mtus1, 2);
+mtus!(mtus3, mtus2, 3);
+mtus!(mtus4, mtus3, 4);
+
+/// Four MTUs of `dims` axes in lanes: their lengths and, per axis, their derivatives
+/// (`out[0]` and `out[1 + i]`, lane `m` for the group's MTU `m`). `c` starts at the cell's
+/// first interleaved coefficient; `strides` count coefficients (not interleaved numbers).
+#[inline(always)]
+pub(crate) fn four_mtus<L: Lanes>(
+    l: L,
+    dims: usize,
+    c: &[f64],
+    strides: &[u32; MAX_DIMS],
+    bases: &[&Basis; MAX_DIMS],
+) -> [[f64; 4]; MAX_DIMS + 1] {
+    let s = strides.map(|s| 4 * s as usize);
+    let mut out = [[0.0; 4]; MAX_DIMS + 1];
+    fn put<L: Lanes, const N: usize>(l: L, r: [L::Row; N], out: &mut [[f64; 4]; MAX_DIMS + 1]) {
+        for (o, r) in out.iter_mut().zip(r) {
+            *o = l.to_array(r);
+        }
+    }
+    match dims {
+        1 => put(l, mtus1(l, &c[..16], 0, &s, bases), &mut out),
+        2 => put(l, mtus2(l, &c[..3 * s[1] + 16], 0, &s, bases), &mut out),
+        3 => put(
+            l,
+            mtus3(l, &c[..3 * (s[1] + s[2]) + 16], 0, &s, bases),
+            &mut out,
+        ),
+        _ => {
+            let c = &c[..3 * (s[1] + s[2] + s[3]) + 16];
+            put(l, mtus4(l, c, 0, &s, bases), &mut out)
+        }
+    }
+    out
 }
 
 /// Runs `op` with the best [`Lanes`] of this CPU, compiled for its instruction set: AVX2

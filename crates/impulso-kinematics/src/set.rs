@@ -71,6 +71,28 @@ struct PieceRecord {
     offset: usize,
 }
 
+/// Up to four unsplit MTUs whose splines share all their axes, contracted together with one
+/// MTU per lane ([`crate::lanes::four_mtus`]) from their interleaved coefficients.
+#[derive(Debug, Clone, Copy)]
+struct Group {
+    dims: usize,
+    /// The MTUs of the lanes; lanes from `count` on repeat the first (computed, not written).
+    mtus: [usize; 4],
+    count: usize,
+    slots: [usize; MAX_DIMS],
+    strides: [u32; MAX_DIMS],
+    /// Where the interleaved coefficients start in `MtuKinematics::grouped`.
+    offset: usize,
+}
+
+/// The fewest MTUs of one shape that make a [`Group`] (with fewer, one by one is as fast).
+const GROUP_MIN: usize = 3;
+
+/// The most axes of a [`Group`]'s splines. With four, the MTUs in lanes do 788 vector
+/// multiply–adds per four MTUs against 192 per MTU one by one: slower for three MTUs, no
+/// faster for four, and a second copy of 550 kB per MTU.
+const GROUP_MAX_DIMS: usize = 3;
+
 /// One spline box along one DOF, for the clamp flags: `(dof, lower, upper)`.
 type DofBox = (usize, f64, f64);
 
@@ -94,6 +116,12 @@ pub struct MtuKinematics {
     boxes: Vec<DofBox>,
     /// The DOFs of `slots`, each once, in the order they first appear there.
     slot_dofs: Vec<usize>,
+    /// MTUs evaluated four at a time on the SIMD lanes, and their interleaved coefficients
+    /// (a second copy of theirs).
+    groups: Vec<Group>,
+    grouped: Vec<f64>,
+    /// The MTUs the SIMD lanes evaluate one by one (those in no group).
+    singles: Vec<usize>,
 }
 
 /// Where one frame's results go; made by [`MtuKinematics::buffer`] and reused frame after
@@ -283,6 +311,7 @@ impl MtuKinematics {
             }
             records.push(record);
         }
+        let (groups, grouped, singles) = group(&records, &pieces, &coefficients);
         let mut slot_dofs: Vec<usize> = Vec::new();
         for slot in &slots {
             if !slot_dofs.contains(&slot.dof) {
@@ -303,6 +332,9 @@ impl MtuKinematics {
             pairs,
             boxes,
             slot_dofs,
+            groups,
+            grouped,
+            singles,
         })
     }
 
@@ -522,39 +554,78 @@ impl MtuKinematics {
             let (basis, slot) = slot_basis;
             *basis = slot.axis.basis(pose[slot.dof]);
         }
-        let mut gradient = [0.0; MAX_DIMS];
-        for (record, length) in self.records.iter().zip(lengths.iter_mut()) {
-            let d = record.dims;
-            let piece = if record.split {
-                &self.pieces[record.first_piece + self.piece_of(record, pose)]
-            } else {
-                &self.pieces[record.first_piece]
-            };
-            let b = piece.slots.map(|slot| &bases[slot]);
-            // `first < 2³²` (at most `MAX_INTERVALS` cells): the offsets cannot overflow.
+        let Some(l) = lanes else {
+            for m in 0..self.records.len() {
+                self.one::<L>(m, pose, bases, lengths, moment_arms, None);
+            }
+            return;
+        };
+        for g in &self.groups {
+            let b = g.slots.map(|slot| &bases[slot]);
             let cell: usize = b
                 .iter()
-                .zip(&piece.strides)
+                .zip(&g.strides)
                 .map(|(x, &s)| (x.first as u32 as usize) * s as usize)
                 .sum();
-            let base = piece.offset + cell;
-            let arms = &mut moment_arms[record.arm_offset..record.arm_offset + d];
-            *length = match lanes {
-                Some(l) => {
-                    let c = &self.coefficients[base..];
-                    crate::lanes::value_and_gradient(l, d, c, &piece.strides, &b, arms, true)
+            let c = &self.grouped[g.offset + 4 * cell..];
+            let out = crate::lanes::four_mtus(l, g.dims, c, &g.strides, &b);
+            for (lane, &m) in g.mtus[..g.count].iter().enumerate() {
+                lengths[m] = out[0][lane];
+                let at = self.records[m].arm_offset;
+                let arms = &mut moment_arms[at..at + g.dims];
+                for (arm, d) in arms.iter_mut().zip(&out[1..]) {
+                    *arm = -d[lane];
                 }
-                None => {
-                    let strides = piece.strides.map(|s| s as usize);
-                    let c = &self.coefficients;
-                    let v = value_and_gradient(d, c, base, &strides, &b, &mut gradient);
-                    for (r, g) in arms.iter_mut().zip(&gradient) {
-                        *r = -g;
-                    }
-                    v
-                }
-            };
+            }
         }
+        for &m in &self.singles {
+            self.one(m, pose, bases, lengths, moment_arms, Some(l));
+        }
+    }
+
+    /// MTU `m`'s length and moment arms, on `lanes` or by the scalar kernel.
+    #[inline(always)]
+    fn one<L: crate::lanes::Lanes>(
+        &self,
+        m: usize,
+        pose: &[f64],
+        bases: &[Basis],
+        lengths: &mut [f64],
+        moment_arms: &mut [f64],
+        lanes: Option<L>,
+    ) {
+        let record = &self.records[m];
+        let d = record.dims;
+        let piece = if record.split {
+            &self.pieces[record.first_piece + self.piece_of(record, pose)]
+        } else {
+            &self.pieces[record.first_piece]
+        };
+        let b = piece.slots.map(|slot| &bases[slot]);
+        // `first < 2³²` (at most `MAX_INTERVALS` cells): the offsets cannot overflow.
+        let cell: usize = b
+            .iter()
+            .zip(&piece.strides)
+            .map(|(x, &s)| (x.first as u32 as usize) * s as usize)
+            .sum();
+        let base = piece.offset + cell;
+        let arms = &mut moment_arms[record.arm_offset..record.arm_offset + d];
+        lengths[m] = match lanes {
+            Some(l) => {
+                let c = &self.coefficients[base..];
+                crate::lanes::value_and_gradient(l, d, c, &piece.strides, &b, arms, true)
+            }
+            None => {
+                let mut gradient = [0.0; MAX_DIMS];
+                let strides = piece.strides.map(|s| s as usize);
+                let c = &self.coefficients;
+                let v = value_and_gradient(d, c, base, &strides, &b, &mut gradient);
+                for (r, g) in arms.iter_mut().zip(&gradient) {
+                    *r = -g;
+                }
+                v
+            }
+        };
     }
 
     /// The piece of a split spline that contains `pose` (its flat index among the record's).
@@ -725,6 +796,64 @@ impl<'de> serde::Deserialize<'de> for MtuKinematics {
         let file = <KinematicsFile as serde::Deserialize>::deserialize(d)?;
         MtuKinematics::from_file(file).map_err(serde::de::Error::custom)
     }
+}
+
+/// The groups of [`Group`]: unsplit MTUs of two or three axes with the same slots, four at a
+/// time in MTU order (a last group of at least [`GROUP_MIN`]); their interleaved coefficients;
+/// and the MTUs left one by one.
+fn group(
+    records: &[Record],
+    pieces: &[PieceRecord],
+    coefficients: &[f64],
+) -> (Vec<Group>, Vec<f64>, Vec<usize>) {
+    let mut shapes: Vec<(usize, [usize; MAX_DIMS], Vec<usize>)> = Vec::new();
+    let mut singles = Vec::new();
+    for (m, r) in records.iter().enumerate() {
+        if r.split || !(2..=GROUP_MAX_DIMS).contains(&r.dims) {
+            singles.push(m);
+            continue;
+        }
+        let slots = pieces[r.first_piece].slots;
+        match shapes
+            .iter_mut()
+            .find(|(d, s, _)| *d == r.dims && *s == slots)
+        {
+            Some((_, _, members)) => members.push(m),
+            None => shapes.push((r.dims, slots, vec![m])),
+        }
+    }
+    let (mut groups, mut grouped) = (Vec::new(), Vec::new());
+    for (dims, slots, members) in shapes {
+        for chunk in members.chunks(4) {
+            if chunk.len() < GROUP_MIN {
+                singles.extend_from_slice(chunk);
+                continue;
+            }
+            let mut mtus = [chunk[0]; 4];
+            mtus[..chunk.len()].copy_from_slice(chunk);
+            let piece = |lane: usize| &pieces[records[mtus[lane]].first_piece];
+            let n = pieces
+                .get(records[mtus[0]].first_piece + 1)
+                .map_or(coefficients.len(), |next| next.offset)
+                - piece(0).offset;
+            let offset = grouped.len();
+            for k in 0..n {
+                for lane in 0..4 {
+                    grouped.push(coefficients[piece(lane).offset + k]);
+                }
+            }
+            groups.push(Group {
+                dims,
+                mtus,
+                count: chunk.len(),
+                slots,
+                strides: piece(0).strides,
+                offset,
+            });
+        }
+    }
+    singles.sort_unstable();
+    (groups, grouped, singles)
 }
 
 fn at_frame(error: KinematicsError, frame: usize) -> KinematicsError {

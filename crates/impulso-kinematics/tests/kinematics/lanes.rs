@@ -58,7 +58,41 @@ proptest! {
         coefficients in prop::collection::vec(-1.0f64..1.0, 64..256),
         poses in prop::collection::vec(-3.0f64..3.0, 4 * 20),
     ) {
-        let set = set_of(&mtus, &coefficients);
+        check_against_scalar(&mtus, &coefficients, &poses)?;
+    }
+
+    /// MTUs whose splines share all their axes, as a fitted set's do (14 of gait2392's 18 3-D
+    /// splines): evaluated four at a time, one MTU per lane; each layout repeated 1 to 9 times
+    /// (full groups, a last group of three, left-overs one by one), in shuffled order.
+    #[test]
+    fn mtus_in_lanes_equal_the_scalar_kernel(
+        layouts in prop::collection::vec((mtu_strategy(), 1usize..10), 1..4),
+        seed in any::<u64>(),
+        coefficients in prop::collection::vec(-1.0f64..1.0, 64..256),
+        poses in prop::collection::vec(-3.0f64..3.0, 4 * 10),
+    ) {
+        let mut mtus: Vec<Layout> = layouts
+            .iter()
+            .flat_map(|(layout, n)| std::iter::repeat_n(layout.clone(), *n))
+            .collect();
+        // A fixed permutation from the seed: the members of a group are not adjacent.
+        let n = mtus.len();
+        for i in (1..n).rev() {
+            let j = (seed.wrapping_mul(6364136223846793005).wrapping_add(i as u64) >> 33) as usize % (i + 1);
+            mtus.swap(i, j);
+        }
+        check_against_scalar(&mtus, &coefficients, &poses)?;
+    }
+}
+
+/// `MtuKinematics::evaluate` against `evaluate_scalar` on `mtus` at `poses` (4 DOFs each).
+fn check_against_scalar(
+    mtus: &[Layout],
+    coefficients: &[f64],
+    poses: &[f64],
+) -> Result<(), TestCaseError> {
+    {
+        let set = set_of(mtus, coefficients);
         let (mut lanes, mut scalar) = (set.buffer(), set.buffer());
         let largest = coefficients.iter().fold(0.0f64, |m, c| m.max(c.abs()));
         for pose in poses.chunks(4) {
@@ -69,7 +103,12 @@ proptest! {
             for m in 0..mtus.len() {
                 let s = set.spline(m);
                 let axes = s.spline.pieces()[0].axes();
-                let bases: Vec<_> = s.dofs.iter().zip(axes).map(|(&d, a)| a.basis(pose[d])).collect();
+                let bases: Vec<_> = s
+                    .dofs
+                    .iter()
+                    .zip(axes)
+                    .map(|(&d, a)| a.basis(pose[d]))
+                    .collect();
                 let sum = |w: &[f64; 4]| w.iter().map(|x| x.abs()).sum::<f64>();
                 let values: f64 = bases.iter().map(|b| sum(&b.value)).product();
                 let scale = largest * values;
@@ -87,4 +126,5 @@ proptest! {
             }
         }
     }
+    Ok(())
 }
