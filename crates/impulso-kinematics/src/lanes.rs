@@ -17,6 +17,9 @@
 //! order of the sums (within 1e-12 of the scale `max |c| Π Σ |B|`, tested here and in
 //! `tests/kinematics/lanes.rs`). No `unsafe` here: pulp's token proves the features.
 //!
+//! [`four_mtus`] is the other layout: four MTUs whose splines share their axes, one per lane,
+//! their coefficients interleaved; the scalar kernel's contraction on vectors of four MTUs.
+//!
 //! Row offsets are computed from `u32` strides (a set holds fewer than 2³² coefficients), so
 //! the compiler knows they cannot overflow and each row costs one bounds check.
 

@@ -7,6 +7,8 @@
 //! * the distinct axes ("slots": a DOF with its bounds and intervals) listed once; at each
 //!   frame the basis of each slot is computed once and shared by every MTU spanning that DOF;
 //! * per MTU a small record (dimension, slots, strides, offsets) and no pointer chasing.
+//! * unsplit 2-D and 3-D MTUs that share all their axes also in groups of four, their
+//!   coefficients interleaved (a second copy), evaluated one MTU per SIMD lane.
 //!
 //! Evaluation writes into a caller-owned [`FrameBuffer`] and allocates nothing.
 
