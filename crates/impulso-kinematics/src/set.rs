@@ -91,8 +91,9 @@ struct Group {
 const GROUP_MIN: usize = 3;
 
 /// The most axes of a [`Group`]'s splines. With four, the MTUs in lanes do 788 vector
-/// multiply–adds per four MTUs against 192 per MTU one by one: slower for three MTUs, no
-/// faster for four, and a second copy of 550 kB per MTU.
+/// multiply–adds per four MTUs against 192 per MTU one by one: gait2392's group of three 4-D
+/// MTUs was slower (callgrind), four would do about as many, and each costs a second copy of
+/// 550 kB.
 const GROUP_MAX_DIMS: usize = 3;
 
 /// One spline box along one DOF, for the clamp flags: `(dof, lower, upper)`.
