@@ -7,6 +7,8 @@
 //! * the distinct axes ("slots": a DOF with its bounds and intervals) listed once; at each
 //!   frame the basis of each slot is computed once and shared by every MTU spanning that DOF;
 //! * per MTU a small record (dimension, slots, strides, offsets) and no pointer chasing.
+//! * unsplit 2-D and 3-D MTUs that share all their axes also in groups of four, their
+//!   coefficients interleaved (a second copy), evaluated one MTU per SIMD lane.
 //!
 //! Evaluation writes into a caller-owned [`FrameBuffer`] and allocates nothing.
 
@@ -18,7 +20,7 @@ use crate::axis::{Axis, Basis, Clamp};
 use crate::error::{KinematicsError, Result, ensure_finite};
 use crate::kernel::value_and_gradient;
 use crate::piecewise::PiecewiseSpline;
-use crate::tensor::{MAX_DIMS, strides};
+use crate::tensor::{MAX_COEFFICIENTS, MAX_DIMS, lane_strides, strides};
 
 /// One MTU's spline and the DOFs of its axes.
 #[derive(Debug, Clone, PartialEq)]
@@ -47,13 +49,13 @@ struct Slot {
     axis: Axis,
 }
 
-/// Per MTU: its DOFs, its box, how it is split and where its pieces and moment arms are.
+/// Per MTU: its DOFs, how it is split and where its pieces and moment arms are.
 #[derive(Debug, Clone, Copy)]
 struct Record {
     dims: usize,
+    /// Whether the spline has more than one piece (else the piece is `first_piece`).
+    split: bool,
     dofs: [usize; MAX_DIMS],
-    lower: [f64; MAX_DIMS],
-    upper: [f64; MAX_DIMS],
     counts: [usize; MAX_DIMS],
     /// Range of this axis' break angles in `MtuKinematics::breaks`.
     breaks: [(usize, usize); MAX_DIMS],
@@ -62,12 +64,40 @@ struct Record {
 }
 
 /// Per piece: the slot of each axis, the coefficient strides and where its coefficients start.
+/// Beyond the spline's axes the slot repeats the last axis' and the stride is 0, so every
+/// record has four of each.
 #[derive(Debug, Clone, Copy)]
 struct PieceRecord {
     slots: [usize; MAX_DIMS],
-    strides: [usize; MAX_DIMS],
+    strides: [u32; MAX_DIMS],
     offset: usize,
 }
+
+/// Up to four unsplit MTUs whose splines share all their axes, contracted together with one
+/// MTU per lane ([`crate::lanes::four_mtus`]) from their interleaved coefficients.
+#[derive(Debug, Clone, Copy)]
+struct Group {
+    dims: usize,
+    /// The MTUs of the lanes; lanes from `count` on repeat the first (computed, not written).
+    mtus: [usize; 4],
+    count: usize,
+    slots: [usize; MAX_DIMS],
+    strides: [u32; MAX_DIMS],
+    /// Where the interleaved coefficients start in `MtuKinematics::grouped`.
+    offset: usize,
+}
+
+/// The fewest MTUs of one shape that make a [`Group`] (with fewer, one by one is as fast).
+const GROUP_MIN: usize = 3;
+
+/// The most axes of a [`Group`]'s splines. With four, the MTUs in lanes do 788 vector
+/// multiply–adds per four MTUs against 192 per MTU one by one: gait2392's group of three 4-D
+/// MTUs was slower (callgrind), four would do about as many, and each costs a second copy of
+/// 550 kB.
+const GROUP_MAX_DIMS: usize = 3;
+
+/// One spline box along one DOF, for the clamp flags: `(dof, lower, upper)`.
+type DofBox = (usize, f64, f64);
 
 /// Lengths and moment arms of a set of MTUs as functions of the joint angles, one
 /// multidimensional cubic B-spline per MTU over exactly the DOFs it spans.
@@ -84,6 +114,17 @@ pub struct MtuKinematics {
     breaks: Vec<f64>,
     coefficients: Vec<f64>,
     pairs: Vec<(usize, usize)>,
+    /// The distinct boxes of the splines along each DOF, each at its last occurrence in MTU
+    /// order: checking these flags every clamp the MTUs' own boxes would, identically.
+    boxes: Vec<DofBox>,
+    /// The DOFs of `slots`, each once, in the order they first appear there.
+    slot_dofs: Vec<usize>,
+    /// MTUs evaluated four at a time on the SIMD lanes, and their interleaved coefficients
+    /// (a second copy of theirs).
+    groups: Vec<Group>,
+    grouped: Vec<f64>,
+    /// The MTUs the SIMD lanes evaluate one by one (those in no group).
+    singles: Vec<usize>,
 }
 
 /// Where one frame's results go; made by [`MtuKinematics::buffer`] and reused frame after
@@ -205,6 +246,7 @@ impl MtuKinematics {
         let mut breaks = Vec::new();
         let mut coefficients = Vec::new();
         let mut pairs = Vec::new();
+        let mut boxes: Vec<DofBox> = Vec::new();
         for (m, s) in splines.iter().enumerate() {
             let name = &mtus[m].name;
             let dims = s.spline.dims();
@@ -217,9 +259,8 @@ impl MtuKinematics {
             }
             let mut record = Record {
                 dims,
+                split: s.spline.pieces().len() > 1,
                 dofs: [0; MAX_DIMS],
-                lower: [0.0; MAX_DIMS],
-                upper: [0.0; MAX_DIMS],
                 counts: [1; MAX_DIMS],
                 breaks: [(0, 0); MAX_DIMS],
                 first_piece: pieces.len(),
@@ -234,8 +275,9 @@ impl MtuKinematics {
                     ));
                 }
                 record.dofs[i] = dof;
-                record.lower[i] = s.spline.lower(i);
-                record.upper[i] = s.spline.upper(i);
+                let bounds = (dof, s.spline.lower(i), s.spline.upper(i));
+                boxes.retain(|b| *b != bounds);
+                boxes.push(bounds);
                 record.counts[i] = s.spline.counts()[i];
                 record.breaks[i] = (breaks.len(), breaks.len() + s.spline.breaks(i).len());
                 breaks.extend_from_slice(s.spline.breaks(i));
@@ -244,7 +286,7 @@ impl MtuKinematics {
             for piece in s.spline.pieces() {
                 let mut p = PieceRecord {
                     slots: [0; MAX_DIMS],
-                    strides: strides(piece.axes()),
+                    strides: lane_strides(strides(piece.axes())),
                     offset: coefficients.len(),
                 };
                 for (i, (&dof, &axis)) in s.dofs.iter().zip(piece.axes()).enumerate() {
@@ -257,10 +299,27 @@ impl MtuKinematics {
                         }
                     };
                 }
+                for i in dims..MAX_DIMS {
+                    p.slots[i] = p.slots[dims - 1];
+                }
                 coefficients.extend_from_slice(piece.coefficients());
+                if coefficients.len() > MAX_COEFFICIENTS {
+                    return Err(KinematicsError::invalid(
+                        "coefficients of the set",
+                        format!("{} at MTU '{name}'", coefficients.len()),
+                        format!("at most {MAX_COEFFICIENTS}"),
+                    ));
+                }
                 pieces.push(p);
             }
             records.push(record);
+        }
+        let (groups, grouped, singles) = group(&records, &pieces, &coefficients);
+        let mut slot_dofs: Vec<usize> = Vec::new();
+        for slot in &slots {
+            if !slot_dofs.contains(&slot.dof) {
+                slot_dofs.push(slot.dof);
+            }
         }
         Ok(MtuKinematics {
             dofs,
@@ -274,6 +333,11 @@ impl MtuKinematics {
             breaks,
             coefficients,
             pairs,
+            boxes,
+            slot_dofs,
+            groups,
+            grouped,
+            singles,
         })
     }
 
@@ -420,7 +484,7 @@ impl MtuKinematics {
     /// used DOF, or a buffer made by another set; allocates nothing. The tensor products run
     /// on SIMD lanes (AVX2 where the CPU has it); [`MtuKinematics::evaluate_scalar`] is the reference.
     pub fn evaluate(&self, pose: &[f64], buffer: &mut FrameBuffer) -> Result<()> {
-        self.prepare_bases(pose, buffer)?;
+        self.check(pose, buffer)?;
         crate::lanes::run(Contract {
             set: self,
             pose,
@@ -432,13 +496,13 @@ impl MtuKinematics {
     /// [`MtuKinematics::evaluate`] with the scalar kernel, one multiply–add at a time: the
     /// reference the SIMD lanes are tested against (equal within 1e-12 of the terms' scale).
     pub fn evaluate_scalar(&self, pose: &[f64], buffer: &mut FrameBuffer) -> Result<()> {
-        self.prepare_bases(pose, buffer)?;
+        self.check(pose, buffer)?;
         self.contract::<crate::lanes::Portable>(pose, buffer, None);
         Ok(())
     }
 
-    /// Checks `pose` and `buffer` and computes the basis of every slot at `pose`.
-    fn prepare_bases(&self, pose: &[f64], buffer: &mut FrameBuffer) -> Result<()> {
+    /// Checks `pose` (the angles the slots need finite) and `buffer`.
+    fn check(&self, pose: &[f64], buffer: &mut FrameBuffer) -> Result<()> {
         if pose.len() != self.dofs.len() {
             return Err(KinematicsError::LengthMismatch {
                 what: "pose".into(),
@@ -457,16 +521,16 @@ impl MtuKinematics {
                 "make it with this set's buffer()",
             ));
         }
-        for (slot, basis) in self.slots.iter().zip(buffer.bases.iter_mut()) {
-            let q = pose[slot.dof];
-            ensure_finite(q, || format!("pose, DOF '{}'", self.dofs[slot.dof].name))?;
-            *basis = slot.axis.basis(q);
+        // The DOFs of the slots in the order they first appear: the first non-finite one is
+        // that of the first slot whose angle is not finite.
+        for &dof in &self.slot_dofs {
+            ensure_finite(pose[dof], || format!("pose, DOF '{}'", self.dofs[dof].name))?;
         }
         Ok(())
     }
 
-    /// Every MTU's length and moment arms from the bases in `buffer`, contracted on `lanes`, or
-    /// by the scalar kernel without them.
+    /// The basis of every slot at `pose`, then every MTU's length and moment arms from them,
+    /// contracted on `lanes`, or by the scalar kernel without them.
     #[inline(always)]
     fn contract<L: crate::lanes::Lanes>(
         &self,
@@ -474,48 +538,111 @@ impl MtuKinematics {
         buffer: &mut FrameBuffer,
         lanes: Option<L>,
     ) {
-        buffer.clamps.fill(Clamp::Inside);
-        let bases = &buffer.bases;
-        let mut gradient = [0.0; MAX_DIMS];
-        for (record, length) in self.records.iter().zip(buffer.lengths.iter_mut()) {
-            let d = record.dims;
-            let (mut flat, mut stride) = (0, 1);
-            for i in 0..d {
-                let q = pose[record.dofs[i]];
-                if q < record.lower[i] {
-                    buffer.clamps[record.dofs[i]] = Clamp::Below;
-                } else if q > record.upper[i] {
-                    buffer.clamps[record.dofs[i]] = Clamp::Above;
-                }
-                if record.counts[i] > 1 {
-                    let (a, b) = record.breaks[i];
-                    flat += stride * self.breaks[a..b].iter().filter(|&&x| q >= x).count();
-                    stride *= record.counts[i];
-                }
-            }
-            let piece = &self.pieces[record.first_piece + flat];
-            let b = [
-                &bases[piece.slots[0]],
-                &bases[piece.slots[1.min(d - 1)]],
-                &bases[piece.slots[2.min(d - 1)]],
-                &bases[piece.slots[3.min(d - 1)]],
-            ];
-            let base = piece.offset
-                + b[..d]
-                    .iter()
-                    .zip(&piece.strides)
-                    .map(|(x, s)| x.first * s)
-                    .sum::<usize>();
-            let (c, s) = (&self.coefficients, &piece.strides);
-            *length = match lanes {
-                Some(l) => crate::lanes::value_and_gradient(l, d, c, base, s, &b, &mut gradient),
-                None => value_and_gradient(d, c, base, s, &b, &mut gradient),
-            };
-            let arms = &mut buffer.moment_arms[record.arm_offset..record.arm_offset + d];
-            for (r, g) in arms.iter_mut().zip(&gradient) {
-                *r = -g;
+        let FrameBuffer {
+            bases,
+            lengths,
+            moment_arms,
+            clamps,
+        } = buffer;
+        clamps.fill(Clamp::Inside);
+        for &(dof, lower, upper) in &self.boxes {
+            let q = pose[dof];
+            if q < lower {
+                clamps[dof] = Clamp::Below;
+            } else if q > upper {
+                clamps[dof] = Clamp::Above;
             }
         }
+        for slot_basis in bases.iter_mut().zip(&self.slots) {
+            let (basis, slot) = slot_basis;
+            *basis = slot.axis.basis(pose[slot.dof]);
+        }
+        let Some(l) = lanes else {
+            for m in 0..self.records.len() {
+                self.one::<L>(m, pose, bases, lengths, moment_arms, None);
+            }
+            return;
+        };
+        for g in &self.groups {
+            let b = g.slots.map(|slot| &bases[slot]);
+            let cell: usize = b
+                .iter()
+                .zip(&g.strides)
+                .map(|(x, &s)| (x.first as u32 as usize) * s as usize)
+                .sum();
+            let c = &self.grouped[g.offset + 4 * cell..];
+            let out = crate::lanes::four_mtus(l, g.dims, c, &g.strides, &b);
+            for (lane, &m) in g.mtus[..g.count].iter().enumerate() {
+                lengths[m] = out[0][lane];
+                let at = self.records[m].arm_offset;
+                let arms = &mut moment_arms[at..at + g.dims];
+                for (arm, d) in arms.iter_mut().zip(&out[1..]) {
+                    *arm = -d[lane];
+                }
+            }
+        }
+        for &m in &self.singles {
+            self.one(m, pose, bases, lengths, moment_arms, Some(l));
+        }
+    }
+
+    /// MTU `m`'s length and moment arms, on `lanes` or by the scalar kernel.
+    #[inline(always)]
+    fn one<L: crate::lanes::Lanes>(
+        &self,
+        m: usize,
+        pose: &[f64],
+        bases: &[Basis],
+        lengths: &mut [f64],
+        moment_arms: &mut [f64],
+        lanes: Option<L>,
+    ) {
+        let record = &self.records[m];
+        let d = record.dims;
+        let piece = if record.split {
+            &self.pieces[record.first_piece + self.piece_of(record, pose)]
+        } else {
+            &self.pieces[record.first_piece]
+        };
+        let b = piece.slots.map(|slot| &bases[slot]);
+        // `first < 2³²` (at most `MAX_INTERVALS` cells): the offsets cannot overflow.
+        let cell: usize = b
+            .iter()
+            .zip(&piece.strides)
+            .map(|(x, &s)| (x.first as u32 as usize) * s as usize)
+            .sum();
+        let base = piece.offset + cell;
+        let arms = &mut moment_arms[record.arm_offset..record.arm_offset + d];
+        lengths[m] = match lanes {
+            Some(l) => {
+                let c = &self.coefficients[base..];
+                crate::lanes::value_and_gradient(l, d, c, &piece.strides, &b, arms, true)
+            }
+            None => {
+                let mut gradient = [0.0; MAX_DIMS];
+                let strides = piece.strides.map(|s| s as usize);
+                let c = &self.coefficients;
+                let v = value_and_gradient(d, c, base, &strides, &b, &mut gradient);
+                for (r, g) in arms.iter_mut().zip(&gradient) {
+                    *r = -g;
+                }
+                v
+            }
+        };
+    }
+
+    /// The piece of a split spline that contains `pose` (its flat index among the record's).
+    fn piece_of(&self, record: &Record, pose: &[f64]) -> usize {
+        let (mut flat, mut stride) = (0, 1);
+        for i in 0..record.dims {
+            if record.counts[i] > 1 {
+                let q = pose[record.dofs[i]];
+                let (a, b) = record.breaks[i];
+                flat += stride * self.breaks[a..b].iter().filter(|&&x| q >= x).count();
+                stride *= record.counts[i];
+            }
+        }
+        flat
     }
 
     /// Evaluates many frames: `poses` is frame-major (`poses[f * n_dofs + i]`). Frames are
@@ -672,6 +799,64 @@ impl<'de> serde::Deserialize<'de> for MtuKinematics {
         let file = <KinematicsFile as serde::Deserialize>::deserialize(d)?;
         MtuKinematics::from_file(file).map_err(serde::de::Error::custom)
     }
+}
+
+/// The groups of [`Group`]: unsplit MTUs of two or three axes with the same slots, four at a
+/// time in MTU order (a last group of at least [`GROUP_MIN`]); their interleaved coefficients;
+/// and the MTUs left one by one.
+fn group(
+    records: &[Record],
+    pieces: &[PieceRecord],
+    coefficients: &[f64],
+) -> (Vec<Group>, Vec<f64>, Vec<usize>) {
+    let mut shapes: Vec<(usize, [usize; MAX_DIMS], Vec<usize>)> = Vec::new();
+    let mut singles = Vec::new();
+    for (m, r) in records.iter().enumerate() {
+        if r.split || !(2..=GROUP_MAX_DIMS).contains(&r.dims) {
+            singles.push(m);
+            continue;
+        }
+        let slots = pieces[r.first_piece].slots;
+        match shapes
+            .iter_mut()
+            .find(|(d, s, _)| *d == r.dims && *s == slots)
+        {
+            Some((_, _, members)) => members.push(m),
+            None => shapes.push((r.dims, slots, vec![m])),
+        }
+    }
+    let (mut groups, mut grouped) = (Vec::new(), Vec::new());
+    for (dims, slots, members) in shapes {
+        for chunk in members.chunks(4) {
+            if chunk.len() < GROUP_MIN {
+                singles.extend_from_slice(chunk);
+                continue;
+            }
+            let mut mtus = [chunk[0]; 4];
+            mtus[..chunk.len()].copy_from_slice(chunk);
+            let piece = |lane: usize| &pieces[records[mtus[lane]].first_piece];
+            let n = pieces
+                .get(records[mtus[0]].first_piece + 1)
+                .map_or(coefficients.len(), |next| next.offset)
+                - piece(0).offset;
+            let offset = grouped.len();
+            for k in 0..n {
+                for lane in 0..4 {
+                    grouped.push(coefficients[piece(lane).offset + k]);
+                }
+            }
+            groups.push(Group {
+                dims,
+                mtus,
+                count: chunk.len(),
+                slots,
+                strides: piece(0).strides,
+                offset,
+            });
+        }
+    }
+    singles.sort_unstable();
+    (groups, grouped, singles)
 }
 
 fn at_frame(error: KinematicsError, frame: usize) -> KinematicsError {
