@@ -307,10 +307,11 @@ fn same_time(expected: &[f64], found: &[f64], dof: &str) -> Result<()> {
     if same {
         Ok(())
     } else {
-        Err(ModelError::input(
-            format!("moment arms about '{dof}'"),
-            "their time axis is not that of the MTU lengths",
-        ))
+        Err(ModelError::Dof {
+            dof: dof.to_string(),
+            grid: false,
+            reason: "its moment arms' time axis is not that of the MTU lengths".into(),
+        })
     }
 }
 

@@ -160,6 +160,15 @@ fn ceinms_torques_are_reproduced_from_the_splines() {
         matches!(&e, ModelError::Mtu { mtu, part, .. } if *mtu == first && *part == kinematics),
         "{e:?}"
     );
+    let mut shifted = arms.clone();
+    let (time, names) = (arms[0].1.time().iter().map(|t| t + 1.0), arms[0].1.names());
+    shifted[0].1 =
+        TimeSeries::new(time.collect(), names.to_vec(), arms[0].1.columns().to_vec()).unwrap();
+    let e = TrialGeometry::prescribed(&s, &lengths, &shifted).unwrap_err();
+    assert!(
+        matches!(&e, ModelError::Dof { dof, .. } if *dof == kept[0]),
+        "{e:?}"
+    );
     let geometry = TrialGeometry::prescribed(&s, &lengths, &arms).unwrap();
     let emg = read(ceinms("inputs/emg.sto"));
     let mut drive = EmgDrive::new(&s, emg, &ceinms_mapping()).unwrap();
