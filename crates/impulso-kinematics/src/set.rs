@@ -565,12 +565,7 @@ impl MtuKinematics {
         };
         for g in &self.groups {
             let b = g.slots.map(|slot| &bases[slot]);
-            let cell: usize = b
-                .iter()
-                .zip(&g.strides)
-                .map(|(x, &s)| (x.first as u32 as usize) * s as usize)
-                .sum();
-            let c = &self.grouped[g.offset + 4 * cell..];
+            let c = &self.grouped[g.offset + 4 * cell_offset(&b, &g.strides)..];
             let out = crate::lanes::four_mtus(l, g.dims, c, &g.strides, &b);
             for (lane, &m) in g.mtus[..g.count].iter().enumerate() {
                 lengths[m] = out[0][lane];
@@ -605,13 +600,7 @@ impl MtuKinematics {
             &self.pieces[record.first_piece]
         };
         let b = piece.slots.map(|slot| &bases[slot]);
-        // `first < 2³²` (at most `MAX_INTERVALS` cells): the offsets cannot overflow.
-        let cell: usize = b
-            .iter()
-            .zip(&piece.strides)
-            .map(|(x, &s)| (x.first as u32 as usize) * s as usize)
-            .sum();
-        let base = piece.offset + cell;
+        let base = piece.offset + cell_offset(&b, &piece.strides);
         let arms = &mut moment_arms[record.arm_offset..record.arm_offset + d];
         lengths[m] = match lanes {
             Some(l) => {
@@ -895,4 +884,14 @@ struct MtuEntry {
     identity: Identity,
     dofs: Vec<String>,
     spline: PiecewiseSpline,
+}
+
+/// The offset of the cell the bases `b` start in, in coefficients of a spline with `strides`.
+/// `first < 2³²` (at most `MAX_INTERVALS` cells): the offsets cannot overflow.
+#[inline(always)]
+fn cell_offset(b: &[&Basis; MAX_DIMS], strides: &[u32; MAX_DIMS]) -> usize {
+    b.iter()
+        .zip(strides)
+        .map(|(x, &s)| (x.first as u32 as usize) * s as usize)
+        .sum()
 }
